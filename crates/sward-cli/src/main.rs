@@ -1,0 +1,168 @@
+//! `sward`: render the responsive grass layer headless, list adapters.
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+use sward::render::GrassImages;
+use sward::{Field, FieldConfig, GpuContext, Renderer, RendererConfig, Scene};
+
+#[derive(Parser)]
+#[command(
+    name = "sward",
+    version,
+    about = "Responsive grass for wgpu (Orthmann et al., GPU-based Responsive Grass)",
+    after_help = "Adapter choice follows wgpu's variables: WGPU_BACKEND (vulkan, gl, metal, dx12), \
+WGPU_ADAPTER_NAME (substring of the adapter name), WGPU_FORCE_FALLBACK_ADAPTER=1 (software), \
+WGPU_POWER_PREF (low, high). Log detail: RUST_LOG=info."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render the embedded default scene to PNG frames.
+    Render(RenderArgs),
+    /// List the GPU adapters wgpu can see.
+    Info,
+}
+
+#[derive(clap::Args)]
+struct RenderArgs {
+    /// Frame size in pixels, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    size: (u32, u32),
+    /// MSAA samples per pixel for alpha-to-coverage: 1, 2, 4 or 8.
+    #[arg(long, default_value_t = 4)]
+    msaa: u32,
+    /// Turn alpha-to-coverage off (alpha test at 0.5 instead).
+    #[arg(long)]
+    no_alpha_to_coverage: bool,
+    /// Number of frames to render.
+    #[arg(long, default_value_t = 1)]
+    frames: u32,
+    /// Frames per second of the fixed time step (frame N is at time N / fps).
+    #[arg(long, default_value_t = 30.0)]
+    fps: f32,
+    /// Seed of the terrain, the maps and the clumps.
+    #[arg(long, default_value_t = 1)]
+    seed: u32,
+    /// Grass density in clumps per m² where the extent map is full.
+    #[arg(long, default_value_t = FieldConfig::default().density)]
+    density: f32,
+    /// Camera preset: meadow, overview, closeup or top.
+    #[arg(long, default_value = "meadow")]
+    camera: String,
+    /// Directory the PNG frames are written to (frame_0000.png, …).
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("{s:?} is not WIDTHxHEIGHT, e.g. 1280x720"))?;
+    let p = |v: &str| v.trim().parse::<u32>().map_err(|e| format!("{v:?} in {s:?}: {e}"));
+    let (w, h) = (p(w)?, p(h)?);
+    if w == 0 || h == 0 {
+        return Err(format!("{s:?}: width and height must be > 0"));
+    }
+    Ok((w, h))
+}
+
+fn main() -> Result<()> {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    match Cli::parse().command {
+        Command::Info => info(),
+        Command::Render(args) => render(args),
+    }
+}
+
+fn info() -> Result<()> {
+    let adapters = sward::gpu::list_adapters();
+    if adapters.is_empty() {
+        bail!("no GPU adapter found; on a machine without a GPU install Mesa's lavapipe (Debian: mesa-vulkan-drivers)");
+    }
+    for a in adapters {
+        println!("{} | {:?} | {:?} | driver {} {}", a.name, a.backend, a.device_type, a.driver, a.driver_info);
+    }
+    Ok(())
+}
+
+fn render(args: RenderArgs) -> Result<()> {
+    if !(args.fps.is_finite() && args.fps > 0.0) {
+        bail!("--fps {} must be a positive number", args.fps);
+    }
+    if args.frames == 0 {
+        bail!("--frames must be at least 1");
+    }
+    let ctx = GpuContext::new_headless()?;
+    println!("adapter: {}", ctx.describe());
+    if !ctx.has_timestamps() {
+        println!("note: adapter has no timestamp queries; GPU ms per pass are not shown");
+    }
+    let scene = Scene::default_scene(args.seed);
+    let camera = scene.camera(&args.camera)?;
+    let images = GrassImages::procedural(256, 4, args.seed)?;
+    let textures = images.upload(&ctx);
+    let config = FieldConfig {
+        density: args.density,
+        seed: args.seed,
+        ..Default::default()
+    };
+    let t0 = std::time::Instant::now();
+    let field = Field::generate(&ctx, &scene, &config, textures.layers)?;
+    println!(
+        "field: {} clumps, {} tiles ({} x {}), {} octree nodes, {:.1} MB clump buffer, generated in {:.0} ms",
+        field.clump_count,
+        field.tiles.len(),
+        field.tiles.count.x,
+        field.tiles.count.y,
+        field.octree.nodes.len(),
+        field.clump_bytes() as f64 / 1e6,
+        t0.elapsed().as_secs_f64() * 1e3
+    );
+    let rc = RendererConfig {
+        width: args.size.0,
+        height: args.size.1,
+        msaa: args.msaa,
+        alpha_to_coverage: !args.no_alpha_to_coverage,
+    };
+    let mut renderer = Renderer::new(&ctx, &scene, &field, &textures, rc)?;
+    std::fs::create_dir_all(&args.out).with_context(|| format!("creating output directory {}", args.out.display()))?;
+
+    let bar = (args.frames > 1).then(|| {
+        let b = ProgressBar::new(args.frames as u64);
+        b.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {elapsed} elapsed, eta {eta} {msg}").unwrap());
+        b
+    });
+    for n in 0..args.frames {
+        let time = n as f32 / args.fps;
+        let stats = renderer.render(&ctx, &scene, &field, &camera, time)?;
+        let path = args.out.join(format!("frame_{n:04}.png"));
+        renderer.save_png(&ctx, &path)?;
+        let passes: Vec<String> = stats.passes.iter().map(|p| format!("{} {:.3} ms", p.pass, p.ms)).collect();
+        let line = format!(
+            "frame {n}: t={time:.3}s clumps {}/{} drawn in {} draws, tiles {}/{} visible{}{} -> {}",
+            stats.drawn_clumps,
+            stats.clumps,
+            stats.grass_draws,
+            stats.visible_tiles,
+            stats.total_tiles,
+            if passes.is_empty() { "" } else { ", GPU " },
+            passes.join(", "),
+            path.display()
+        );
+        match &bar {
+            Some(b) => {
+                b.println(line);
+                b.inc(1);
+            }
+            None => println!("{line}"),
+        }
+    }
+    if let Some(b) = bar {
+        b.finish();
+    }
+    Ok(())
+}

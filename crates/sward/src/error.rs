@@ -1,0 +1,102 @@
+//! The library's error type. Each variant names the input that caused it.
+
+use std::path::PathBuf;
+
+/// Result alias for sward.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Everything that can go wrong in sward.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// No GPU adapter matched the request (backends from `WGPU_BACKEND`,
+    /// fallback from `WGPU_FORCE_FALLBACK_ADAPTER`).
+    #[error("no GPU adapter found for backends {backends} (fallback adapter forced: {forced_fallback}); on a machine without a GPU install Mesa's lavapipe (Debian: mesa-vulkan-drivers)")]
+    NoAdapter {
+        /// The backends that were searched.
+        backends: String,
+        /// Whether `WGPU_FORCE_FALLBACK_ADAPTER` asked for a software adapter.
+        forced_fallback: bool,
+    },
+    /// `WGPU_ADAPTER_NAME` named an adapter that does not exist.
+    #[error("WGPU_ADAPTER_NAME={name:?} matches none of the adapters: {available:?}")]
+    AdapterNotFound {
+        /// The requested name (a case-insensitive substring).
+        name: String,
+        /// Names of the adapters that exist.
+        available: Vec<String>,
+    },
+    /// The adapter refused to create a device.
+    #[error("the adapter {adapter:?} could not create a device: {source}")]
+    RequestDevice {
+        /// Adapter name.
+        adapter: String,
+        /// wgpu's reason.
+        #[source]
+        source: wgpu::RequestDeviceError,
+    },
+    /// A file could not be read.
+    #[error("cannot read {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The OS error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A PNG file could not be decoded or has a layout sward does not accept.
+    #[error("{path}: {reason}")]
+    Image {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A parameter is out of its valid range (NaN, negative, zero where a size is needed…).
+    #[error("invalid {name}: {reason}")]
+    InvalidParameter {
+        /// The parameter, as the API or the CLI names it.
+        name: &'static str,
+        /// Why it is rejected.
+        reason: String,
+    },
+    /// The adapter cannot render with the requested MSAA sample count.
+    #[error("MSAA with {requested} samples is not supported by adapter {adapter:?} for {format:?}; supported: {supported:?}")]
+    UnsupportedSampleCount {
+        /// The requested sample count.
+        requested: u32,
+        /// Sample counts the adapter offers.
+        supported: Vec<u32>,
+        /// The render target format.
+        format: wgpu::TextureFormat,
+        /// Adapter name.
+        adapter: String,
+    },
+    /// A buffer or texture would exceed what the device can hold.
+    #[error("{what} needs {requested} but the device allows at most {limit}")]
+    TooLarge {
+        /// What was being allocated.
+        what: String,
+        /// The size asked for (with unit).
+        requested: String,
+        /// The device limit (with unit).
+        limit: String,
+    },
+    /// The GPU reported a validation or out-of-memory error for an operation.
+    #[error("GPU error during {during}: {message}")]
+    Gpu {
+        /// The operation.
+        during: String,
+        /// wgpu's message.
+        message: String,
+    },
+}
+
+impl Error {
+    pub(crate) fn invalid(name: &'static str, reason: impl Into<String>) -> Self {
+        Error::InvalidParameter {
+            name,
+            reason: reason.into(),
+        }
+    }
+}

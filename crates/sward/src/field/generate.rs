@@ -1,0 +1,310 @@
+//! Paper §4: procedural generation of the clumps, one workgroup per tile
+//! (`shaders/generate.wgsl`), and its CPU port ([`cpu`]).
+//!
+//! Candidates lie on a grid of `cells_per_tile`² cells per tile, one per
+//! cell, jittered inside it. A candidate survives with probability equal to
+//! the extent map at its cell, so the density is `density * extent` clumps
+//! per m². Every random number is a PCG hash of the seed and the candidate's
+//! global cell, so a field is the same for a seed whatever the tile size.
+
+use crate::field::clump::{pack2x16float, Clump, NO_SLOT};
+use crate::scene::{LayoutMaps, Terrain};
+use crate::{gpu::readback, Error, GpuContext, Result};
+use glam::{UVec2, Vec2, Vec3};
+use wgpu::util::DeviceExt;
+
+/// Uniforms of the generation pass. Mirrors `struct GenParams` in `shaders/generate.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct GenParams {
+    /// Terrain origin (x, z).
+    pub world_min: [f32; 2],
+    /// Terrain size (x, z).
+    pub world_size: [f32; 2],
+    /// Tiles along x and z.
+    pub tiles: [u32; 2],
+    /// Heightfield samples along x and z.
+    pub height_res: [u32; 2],
+    /// Layout map texels along x and z.
+    pub layout_res: [u32; 2],
+    /// Candidate cells per tile side.
+    pub cells_per_tile: u32,
+    /// Random seed.
+    pub seed: u32,
+    /// Mean clump (width, height) in metres.
+    pub clump_size: [f32; 2],
+    /// Largest lean (horizontal offset per metre of height).
+    pub max_lean: f32,
+    /// Grass texture layers.
+    pub texture_count: u32,
+    /// 0 = count clumps per tile, 1 = write them.
+    pub mode: u32,
+    /// First tile slot of this dispatch.
+    pub slot_base: u32,
+    /// Padding to 16 bytes.
+    pub _pad: [u32; 2],
+}
+
+/// PCG hash (Jarzynski & Olano 2020). Mirrors `pcg` in `shaders/layout.wgsl`.
+pub fn pcg(v: u32) -> u32 {
+    let state = v.wrapping_mul(747796405).wrapping_add(2891336453);
+    let word = ((state >> ((state >> 28) + 4)) ^ state).wrapping_mul(277803737);
+    (word >> 22) ^ word
+}
+
+/// Uniform float in [0, 1) from a hash. Mirrors `rand01`.
+pub fn rand01(h: u32) -> f32 {
+    (h >> 8) as f32 * (1.0 / 16_777_216.0)
+}
+
+/// CPU port of `shaders/generate.wgsl`.
+pub mod cpu {
+    use super::*;
+
+    fn unorm8(v: u32, shift: u32) -> f32 {
+        ((v >> shift) & 0xff) as f32 / 255.0
+    }
+
+    /// The candidate of `cell` in `tile`, and whether it survives the extent test.
+    pub fn candidate(p: &GenParams, terrain: &Terrain, layout: &[[u32; 2]], tile: UVec2, cell: u32) -> (bool, Clump) {
+        let c = p.cells_per_tile;
+        let cells = UVec2::from(p.tiles) * c;
+        let g = tile * c + UVec2::new(cell % c, cell / c);
+        let texel = g * UVec2::from(p.layout_res) / cells;
+        let lay = layout[(texel.y * p.layout_res[0] + texel.x) as usize];
+        let extent = unorm8(lay[0], 0);
+        let messiness = unorm8(lay[0], 8);
+        let dir = Vec3::new(unorm8(lay[1], 0), unorm8(lay[1], 8), unorm8(lay[1], 16)) * 2.0 - 1.0;
+
+        let h = p.seed ^ pcg(g.y.wrapping_mul(cells.x).wrapping_add(g.x));
+        let h = pcg(h);
+        let r = |k: u32| rand01(pcg(h.wrapping_add(k)));
+        let accepted = r(0) < extent;
+
+        let cell_size = Vec2::from(p.world_size) / cells.as_vec2();
+        let jitter = (Vec2::new(r(1), r(2)) - 0.5) * (0.15 + 0.85 * messiness);
+        let xz = Vec2::from(p.world_min) + (g.as_vec2() + 0.5 + jitter) * cell_size;
+        let yaw = (r(3) - 0.5) * std::f32::consts::TAU * (0.25 + 0.75 * messiness);
+        let w = p.clump_size[0] * (1.0 + (r(4) - 0.5) * (0.1 + 0.5 * messiness));
+        let ht = p.clump_size[1] * (0.55 + 0.45 * extent) * (1.0 + (r(5) - 0.5) * (0.1 + 0.6 * messiness));
+        let mut lean = Vec2::new(dir.x, dir.z) / dir.y.max(0.25) + (Vec2::new(r(6), r(7)) - 0.5) * (0.8 * messiness);
+        let len = lean.length();
+        if len > p.max_lean {
+            lean *= p.max_lean / len;
+        }
+        let layer = pcg(h.wrapping_add(8)) % p.texture_count;
+        let phase = pcg(h.wrapping_add(9)) >> 24;
+        let clump = Clump {
+            position: [xz.x, terrain.height(xz), xz.y],
+            yaw,
+            size: pack2x16float(Vec2::new(w, ht)),
+            lean: pack2x16float(lean),
+            info: layer | (phase << 8),
+            slot: NO_SLOT,
+        };
+        (accepted, clump)
+    }
+
+    /// All clumps, tile slot by tile slot in `tile_order`; returns the clump
+    /// count of each slot and the clumps.
+    pub fn generate(p: &GenParams, terrain: &Terrain, maps: &LayoutMaps, tile_order: &[u32]) -> (Vec<u32>, Vec<Clump>) {
+        let layout = maps.packed();
+        let n = p.cells_per_tile * p.cells_per_tile;
+        let mut counts = Vec::with_capacity(tile_order.len());
+        let mut clumps = Vec::new();
+        for &t in tile_order {
+            let tile = UVec2::new(t % p.tiles[0], t / p.tiles[0]);
+            let before = clumps.len();
+            for cell in 0..n {
+                let (ok, c) = candidate(p, terrain, &layout, tile, cell);
+                if ok {
+                    clumps.push(c);
+                }
+            }
+            counts.push((clumps.len() - before) as u32);
+        }
+        (counts, clumps)
+    }
+}
+
+/// GPU resources of the generation pass.
+pub struct GeneratePass {
+    pipeline: wgpu::ComputePipeline,
+    layout: wgpu::BindGroupLayout,
+}
+
+fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+/// Largest dispatch along one dimension that every backend accepts.
+const MAX_GROUPS: u32 = 65535;
+
+impl GeneratePass {
+    /// Compiles the kernel.
+    pub fn new(ctx: &GpuContext) -> Result<Self> {
+        ctx.checked("creating the generation pipeline", || {
+            let device = &ctx.device;
+            let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("sward generate bind group layout"),
+                entries: &[
+                    wgpu::BindGroupLayoutEntry {
+                        binding: 0,
+                        visibility: wgpu::ShaderStages::COMPUTE,
+                        ty: wgpu::BindingType::Buffer {
+                            ty: wgpu::BufferBindingType::Uniform,
+                            has_dynamic_offset: false,
+                            min_binding_size: None,
+                        },
+                        count: None,
+                    },
+                    storage_entry(1, true),
+                    storage_entry(2, true),
+                    storage_entry(3, true),
+                    storage_entry(4, true),
+                    storage_entry(5, false),
+                    storage_entry(6, false),
+                ],
+            });
+            let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("sward generate pipeline layout"),
+                bind_group_layouts: &[Some(&layout)],
+                immediate_size: 0,
+            });
+            let module = crate::shaders::GENERATE.module(device);
+            let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("sward generate pipeline"),
+                layout: Some(&pl),
+                module: &module,
+                entry_point: Some("main"),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+            Self { pipeline, layout }
+        })
+    }
+
+    /// Runs count and emit; returns the clump count of each tile slot and the
+    /// clump buffer (`STORAGE | COPY_SRC`, at least one element long).
+    pub fn run(
+        &self,
+        ctx: &GpuContext,
+        params: GenParams,
+        terrain: &Terrain,
+        maps: &LayoutMaps,
+        tile_order: &[u32],
+    ) -> Result<(Vec<u32>, wgpu::Buffer)> {
+        let device = &ctx.device;
+        let storage = |label: &str, bytes: &[u8]| {
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: bytes,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            })
+        };
+        let heights = storage("sward heightfield", bytemuck::cast_slice(&terrain.heights));
+        let layout = storage("sward layout maps", bytemuck::cast_slice(&maps.packed()));
+        let order = storage("sward tile order", bytemuck::cast_slice(tile_order));
+        let slots = tile_order.len();
+        let zeros = vec![0u32; slots];
+        let counts_buf = storage("sward tile clump counts", bytemuck::cast_slice(&zeros));
+
+        let dummy = storage("sward clumps (count pass)", &[0u8; 32]);
+        let offsets0 = storage("sward tile offsets (count pass)", bytemuck::cast_slice(&zeros));
+        self.dispatch(ctx, params, 0, [&heights, &layout, &order, &offsets0, &counts_buf, &dummy], slots)?;
+        let counts: Vec<u32> = readback::read_pod(ctx, &counts_buf, slots)?;
+
+        let mut offsets = Vec::with_capacity(slots);
+        let mut total = 0u64;
+        for &c in &counts {
+            offsets.push(total as u32);
+            total += c as u64;
+        }
+        let bytes = total.max(1) * std::mem::size_of::<Clump>() as u64;
+        ctx.check_buffer_size("the clump buffer", bytes)?;
+        let clumps = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("sward clumps"),
+            size: bytes,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let offsets_buf = storage("sward tile offsets", bytemuck::cast_slice(&offsets));
+        self.dispatch(ctx, params, 1, [&heights, &layout, &order, &offsets_buf, &counts_buf, &clumps], slots)?;
+        Ok((counts, clumps))
+    }
+
+    fn dispatch(
+        &self,
+        ctx: &GpuContext,
+        params: GenParams,
+        mode: u32,
+        buffers: [&wgpu::Buffer; 6],
+        slots: usize,
+    ) -> Result<()> {
+        ctx.checked("generating clumps", || {
+            let device = &ctx.device;
+            let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("sward generate"),
+            });
+            for base in (0..slots as u32).step_by(MAX_GROUPS as usize) {
+                let p = GenParams {
+                    mode,
+                    slot_base: base,
+                    ..params
+                };
+                let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("sward generate params"),
+                    contents: bytemuck::bytes_of(&p),
+                    usage: wgpu::BufferUsages::UNIFORM,
+                });
+                let mut entries = vec![wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: uniform.as_entire_binding(),
+                }];
+                for (i, b) in buffers.iter().enumerate() {
+                    entries.push(wgpu::BindGroupEntry {
+                        binding: i as u32 + 1,
+                        resource: b.as_entire_binding(),
+                    });
+                }
+                let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("sward generate bind group"),
+                    layout: &self.layout,
+                    entries: &entries,
+                });
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some(if mode == 0 { "sward generate: count" } else { "sward generate: emit" }),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&self.pipeline);
+                pass.set_bind_group(0, &bind, &[]);
+                pass.dispatch_workgroups((slots as u32 - base).min(MAX_GROUPS), 1, 1);
+            }
+            ctx.queue.submit([enc.finish()]);
+        })?;
+        ctx.wait_idle()
+    }
+}
+
+/// Validates the generation inputs that could overflow the kernel's integer math.
+pub fn check_params(p: &GenParams) -> Result<()> {
+    let cells = [p.tiles[0] as u64 * p.cells_per_tile as u64, p.tiles[1] as u64 * p.cells_per_tile as u64];
+    for (axis, (&c, &r)) in cells.iter().zip(&p.layout_res).enumerate() {
+        if c * r as u64 >= 1 << 32 || c * c >= 1 << 32 {
+            return Err(Error::invalid(
+                "density",
+                format!("{c} candidate cells along axis {axis} with a {r}-texel map overflow the generator; lower the density or the map resolution"),
+            ));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,169 @@
+//! The grass field: clump generation (§4), tiles and the tile octree (§3).
+
+pub mod clump;
+pub mod generate;
+pub mod octree;
+pub mod tiles;
+
+pub use clump::Clump;
+
+use crate::{Error, GpuContext, Result, Scene};
+use generate::{GenParams, GeneratePass};
+use glam::Vec2;
+use octree::{Aabb, Octree};
+use tiles::{ClumpReach, TileGrid};
+
+/// How the field is generated.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FieldConfig {
+    /// Clumps per m² where the extent map is 1.
+    pub density: f32,
+    /// Edge of a tile in metres (rounded so tiles fill the terrain).
+    pub tile_size: f32,
+    /// Mean clump width and height in metres.
+    pub clump_size: Vec2,
+    /// Largest lean: horizontal offset of the top per metre of height.
+    pub max_lean: f32,
+    /// Random seed.
+    pub seed: u32,
+}
+
+impl Default for FieldConfig {
+    fn default() -> Self {
+        Self {
+            density: 14.0,
+            tile_size: 4.0,
+            clump_size: Vec2::new(0.55, 0.42),
+            max_lean: 0.6,
+            seed: 1,
+        }
+    }
+}
+
+impl FieldConfig {
+    /// Checks the ranges of every parameter.
+    pub fn validate(&self) -> Result<()> {
+        let pos = |name, v: f32| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(Error::invalid(name, format!("{v} must be finite and > 0")))
+            }
+        };
+        pos("density", self.density)?;
+        pos("tile size", self.tile_size)?;
+        pos("clump width", self.clump_size.x)?;
+        pos("clump height", self.clump_size.y)?;
+        if !(self.max_lean.is_finite() && self.max_lean >= 0.0) {
+            return Err(Error::invalid("max lean", format!("{} must be finite and >= 0", self.max_lean)));
+        }
+        if self.density > 10_000.0 {
+            return Err(Error::invalid("density", format!("{} clumps per m² is beyond any meadow (max 10000)", self.density)));
+        }
+        Ok(())
+    }
+
+    /// Candidate cells per tile side for `tile` of `tile_size` metres.
+    fn cells_per_tile(&self, tile_size: Vec2) -> u32 {
+        ((self.density * tile_size.x * tile_size.y).sqrt().round() as u32).max(1)
+    }
+
+    /// The furthest a clump reaches from its root.
+    pub fn reach(&self) -> ClumpReach {
+        // Extremes of the jitter terms in generate.wgsl: width x1.3, height x1.35.
+        let w = self.clump_size.x * 1.3;
+        let h = self.clump_size.y * 1.35;
+        ClumpReach {
+            half_width: 0.5 * w,
+            length: h * (1.0 + self.max_lean * self.max_lean).sqrt(),
+        }
+    }
+}
+
+/// A generated field on the GPU, with its tiles and octree.
+pub struct Field {
+    /// All clumps, tile by tile in octree order (`STORAGE | COPY_SRC | COPY_DST`).
+    pub clumps: wgpu::Buffer,
+    /// Number of clumps in `clumps`.
+    pub clump_count: u32,
+    /// The tile grid.
+    pub tiles: TileGrid,
+    /// Bounds of each tile (by tile index).
+    pub tile_bounds: Vec<Aabb>,
+    /// The octree; leaves index ranges of `clumps`.
+    pub octree: Octree,
+    /// The generation parameters used (the CPU reference takes the same).
+    pub params: GenParams,
+    /// The configuration.
+    pub config: FieldConfig,
+}
+
+impl Field {
+    /// Generation parameters, tile grid, tile bounds and octree for a scene.
+    pub fn plan(scene: &Scene, config: &FieldConfig, texture_count: u32) -> Result<(GenParams, TileGrid, Vec<Aabb>, Octree)> {
+        config.validate()?;
+        if texture_count == 0 || texture_count > 255 {
+            return Err(Error::invalid("texture count", format!("{texture_count} (1..=255)")));
+        }
+        let terrain = &scene.terrain;
+        let tiles = TileGrid::new(terrain, config.tile_size);
+        let reach = config.reach();
+        let tile_bounds: Vec<Aabb> = (0..tiles.len() as u32).map(|i| tiles.bounds(terrain, i, reach)).collect();
+        let octree = Octree::build(&tile_bounds, 1);
+        let params = GenParams {
+            world_min: terrain.origin.to_array(),
+            world_size: terrain.size.to_array(),
+            tiles: tiles.count.to_array(),
+            height_res: [terrain.resolution.0, terrain.resolution.1],
+            layout_res: [scene.maps.resolution.0, scene.maps.resolution.1],
+            cells_per_tile: config.cells_per_tile(tiles.tile_size),
+            seed: config.seed,
+            clump_size: config.clump_size.to_array(),
+            max_lean: config.max_lean,
+            texture_count,
+            ..Default::default()
+        };
+        generate::check_params(&params)?;
+        Ok((params, tiles, tile_bounds, octree))
+    }
+
+    /// Generates the field on the GPU (§4).
+    pub fn generate(ctx: &GpuContext, scene: &Scene, config: &FieldConfig, texture_count: u32) -> Result<Self> {
+        let (params, tiles, tile_bounds, mut octree) = Self::plan(scene, config, texture_count)?;
+        let pass = GeneratePass::new(ctx)?;
+        let (counts, clumps) = pass.run(ctx, params, &scene.terrain, &scene.maps, &octree.tile_order)?;
+        octree.assign_clumps(&counts);
+        let clump_count = counts.iter().map(|&c| c as u64).sum::<u64>();
+        let clump_count = u32::try_from(clump_count)
+            .map_err(|_| Error::invalid("density", format!("{clump_count} clumps exceed 2^32")))?;
+        log::info!(
+            "field: {clump_count} clumps in {} tiles ({} x {}), {} octree nodes",
+            tiles.len(),
+            tiles.count.x,
+            tiles.count.y,
+            octree.nodes.len()
+        );
+        Ok(Self {
+            clumps,
+            clump_count,
+            tiles,
+            tile_bounds,
+            octree,
+            params,
+            config: *config,
+        })
+    }
+
+    /// Reads the clumps back (tests, tools).
+    pub fn read_clumps(&self, ctx: &GpuContext) -> Result<Vec<Clump>> {
+        if self.clump_count == 0 {
+            return Ok(Vec::new());
+        }
+        crate::gpu::readback::read_pod(ctx, &self.clumps, self.clump_count as usize)
+    }
+
+    /// Bytes of GPU memory held by the clump buffer.
+    pub fn clump_bytes(&self) -> u64 {
+        self.clumps.size()
+    }
+}

@@ -1,0 +1,68 @@
+//! Paper §3: the terrain is split into tiles; each tile's clumps are
+//! generated together and culled together.
+
+use crate::field::octree::Aabb;
+use crate::scene::Terrain;
+use glam::{UVec2, Vec2, Vec3};
+
+/// A regular grid of square-ish tiles over the terrain.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TileGrid {
+    /// World position (x, z) of tile (0, 0)'s corner.
+    pub origin: Vec2,
+    /// Size (x, z) of one tile.
+    pub tile_size: Vec2,
+    /// Tiles along x and z.
+    pub count: UVec2,
+}
+
+impl TileGrid {
+    /// Tiles of about `tile_size` metres over the terrain.
+    pub fn new(terrain: &Terrain, tile_size: f32) -> Self {
+        let count = (terrain.size / tile_size).round().max(Vec2::ONE).as_uvec2();
+        Self {
+            origin: terrain.origin,
+            tile_size: terrain.size / count.as_vec2(),
+            count,
+        }
+    }
+
+    /// Number of tiles.
+    pub fn len(&self) -> usize {
+        (self.count.x * self.count.y) as usize
+    }
+
+    /// Whether the grid has no tile (never, for a valid terrain).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Ground rectangle of tile `index` (= z * count.x + x).
+    pub fn rect(&self, index: u32) -> (Vec2, Vec2) {
+        let t = UVec2::new(index % self.count.x, index / self.count.x).as_vec2();
+        let lo = self.origin + t * self.tile_size;
+        (lo, lo + self.tile_size)
+    }
+
+    /// Bounds of everything a tile's clumps can cover: the terrain under it
+    /// raised by the tallest clump and widened by its widest reach (half
+    /// width plus full length, since lean and wind can tip the blade over).
+    pub fn bounds(&self, terrain: &Terrain, index: u32, reach: ClumpReach) -> Aabb {
+        let (lo, hi) = self.rect(index);
+        let (hmin, hmax) = terrain.height_range(lo, hi);
+        let side = reach.half_width + reach.length;
+        Aabb {
+            min: Vec3::new(lo.x - side, hmin, lo.y - side),
+            max: Vec3::new(hi.x + side, hmax + reach.length, hi.y + side),
+        }
+    }
+}
+
+/// The largest extent of a clump from its root.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClumpReach {
+    /// Half the widest quad.
+    pub half_width: f32,
+    /// Longest distance from a bottom to a top vertex.
+    pub length: f32,
+}

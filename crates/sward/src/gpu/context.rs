@@ -1,0 +1,201 @@
+//! Headless device creation that honours wgpu's environment variables.
+
+use crate::{Error, Result};
+
+/// The device sward works on: either created headless, or handed in by an
+/// engine that already owns one.
+#[derive(Clone, Debug)]
+pub struct GpuContext {
+    /// The wgpu device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    /// What the adapter is (logged on creation, shown by the CLI).
+    pub adapter_info: wgpu::AdapterInfo,
+    /// Adapter, kept to query format features (MSAA sample counts). `None`
+    /// when the context came from an engine's device.
+    pub adapter: Option<wgpu::Adapter>,
+}
+
+fn backends_from_env() -> wgpu::Backends {
+    wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all())
+}
+
+fn forced_fallback() -> bool {
+    std::env::var("WGPU_FORCE_FALLBACK_ADAPTER")
+        .map(|v| v == "1" || v.eq_ignore_ascii_case("true"))
+        .unwrap_or(false)
+}
+
+fn new_instance() -> wgpu::Instance {
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+    desc.backends = backends_from_env();
+    wgpu::Instance::new(desc)
+}
+
+/// Every adapter the instance sees on the backends of `WGPU_BACKEND`.
+pub fn list_adapters() -> Vec<wgpu::AdapterInfo> {
+    let instance = new_instance();
+    pollster::block_on(instance.enumerate_adapters(backends_from_env()))
+        .iter()
+        .map(|a| a.get_info())
+        .collect()
+}
+
+async fn choose_adapter(instance: &wgpu::Instance) -> Result<wgpu::Adapter> {
+    let backends = backends_from_env();
+    if let Ok(name) = std::env::var("WGPU_ADAPTER_NAME") {
+        let wanted = name.to_lowercase();
+        let adapters = instance.enumerate_adapters(backends).await;
+        let available: Vec<String> = adapters.iter().map(|a| a.get_info().name).collect();
+        return adapters
+            .into_iter()
+            .find(|a| a.get_info().name.to_lowercase().contains(&wanted))
+            .ok_or(Error::AdapterNotFound { name, available });
+    }
+    let forced = forced_fallback();
+    instance
+        .request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::from_env()
+                .unwrap_or(wgpu::PowerPreference::HighPerformance),
+            force_fallback_adapter: forced,
+            compatible_surface: None,
+            ..Default::default()
+        })
+        .await
+        .map_err(|_| Error::NoAdapter {
+            backends: format!("{backends:?}"),
+            forced_fallback: forced,
+        })
+}
+
+impl GpuContext {
+    /// Creates a device without a window. Honours `WGPU_BACKEND`,
+    /// `WGPU_ADAPTER_NAME`, `WGPU_POWER_PREF` and `WGPU_FORCE_FALLBACK_ADAPTER`,
+    /// and logs the adapter it picked. Timestamp queries are enabled when the
+    /// adapter has them.
+    pub fn new_headless() -> Result<Self> {
+        pollster::block_on(Self::new_headless_async())
+    }
+
+    /// Async form of [`GpuContext::new_headless`].
+    pub async fn new_headless_async() -> Result<Self> {
+        let instance = new_instance();
+        let adapter = choose_adapter(&instance).await?;
+        let info = adapter.get_info();
+        log::info!(
+            "adapter: {} ({:?}, {:?}, driver {} {})",
+            info.name,
+            info.backend,
+            info.device_type,
+            info.driver,
+            info.driver_info
+        );
+        let optional = wgpu::Features::TIMESTAMP_QUERY;
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("sward device"),
+                required_features: adapter.features() & optional,
+                required_limits: adapter.limits(),
+                ..Default::default()
+            })
+            .await
+            .map_err(|source| Error::RequestDevice {
+                adapter: info.name.clone(),
+                source,
+            })?;
+        Ok(Self {
+            device,
+            queue,
+            adapter_info: info,
+            adapter: Some(adapter),
+        })
+    }
+
+    /// Wraps a device an engine already owns. sward uses only the features the
+    /// device has; GPU timers are off unless it has `TIMESTAMP_QUERY`.
+    pub fn from_device(
+        device: wgpu::Device,
+        queue: wgpu::Queue,
+        adapter_info: wgpu::AdapterInfo,
+    ) -> Self {
+        Self {
+            device,
+            queue,
+            adapter_info,
+            adapter: None,
+        }
+    }
+
+    /// One line naming the adapter, for logs and the CLI.
+    pub fn describe(&self) -> String {
+        let i = &self.adapter_info;
+        format!(
+            "{} ({:?}, {:?}, {} {})",
+            i.name, i.backend, i.device_type, i.driver, i.driver_info
+        )
+    }
+
+    /// Whether per-pass GPU timing is available.
+    pub fn has_timestamps(&self) -> bool {
+        self.device.features().contains(wgpu::Features::TIMESTAMP_QUERY)
+    }
+
+    /// Runs `f` inside a validation + out-of-memory error scope and turns a
+    /// captured error into [`Error::Gpu`] naming `during`.
+    pub fn checked<T>(&self, during: &str, f: impl FnOnce() -> T) -> Result<T> {
+        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let value = f();
+        let v = pollster::block_on(validation.pop());
+        let o = pollster::block_on(oom.pop());
+        match v.or(o) {
+            Some(e) => Err(Error::Gpu {
+                during: during.to_string(),
+                message: e.to_string(),
+            }),
+            None => Ok(value),
+        }
+    }
+
+    /// Checks that a storage buffer of `bytes` fits the device's limits.
+    pub fn check_buffer_size(&self, what: &str, bytes: u64) -> Result<()> {
+        let limits = self.device.limits();
+        let limit = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size);
+        if bytes > limit {
+            return Err(Error::TooLarge {
+                what: what.to_string(),
+                requested: format!("{bytes} bytes"),
+                limit: format!("{limit} bytes"),
+            });
+        }
+        Ok(())
+    }
+
+    /// Blocks until the queue is idle.
+    pub fn wait_idle(&self) -> Result<()> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map(|_| ())
+            .map_err(|e| Error::Gpu {
+                during: "waiting for the GPU".into(),
+                message: e.to_string(),
+            })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn missing_named_adapter_is_a_clear_error() {
+        // Env vars are process-wide; this test only reads the error text path.
+        let e = crate::Error::AdapterNotFound {
+            name: "nope".into(),
+            available: vec!["llvmpipe".into()],
+        };
+        let s = e.to_string();
+        assert!(s.contains("nope") && s.contains("llvmpipe"), "{s}");
+    }
+}

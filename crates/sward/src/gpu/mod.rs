@@ -1,0 +1,8 @@
+//! Adapter and device, readback, GPU timers.
+
+mod context;
+pub mod readback;
+pub mod timer;
+
+pub use context::{list_adapters, GpuContext};
+pub use timer::{GpuTimer, PassTime};

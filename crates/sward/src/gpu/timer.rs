@@ -1,0 +1,124 @@
+//! Per-pass GPU time from timestamp queries.
+//!
+//! Each pass asks for a pair of timestamps (begin, end). The timer resolves
+//! them after the frame and reports milliseconds per pass. On adapters
+//! without `TIMESTAMP_QUERY` every method is a no-op and `read` returns an
+//! empty list, so callers need no special case.
+
+use crate::{gpu::readback, GpuContext, Result};
+
+/// GPU time of one pass.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PassTime {
+    /// Pass label ("terrain", "grass", …).
+    pub pass: &'static str,
+    /// Milliseconds between the pass's begin and end timestamps.
+    pub ms: f64,
+}
+
+/// Timestamp pairs for up to `capacity` passes per frame.
+pub struct GpuTimer {
+    queries: Option<(wgpu::QuerySet, wgpu::Buffer)>,
+    capacity: u32,
+    used: Vec<&'static str>,
+    period_ns: f64,
+}
+
+impl GpuTimer {
+    /// A timer for `capacity` passes; inert when the device lacks timestamps.
+    pub fn new(ctx: &GpuContext, capacity: u32) -> Self {
+        let queries = ctx.has_timestamps().then(|| {
+            let set = ctx.device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("sward pass timestamps"),
+                ty: wgpu::QueryType::Timestamp,
+                count: capacity * 2,
+            });
+            let resolve = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("sward timestamp resolve"),
+                size: capacity as u64 * 16,
+                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            (set, resolve)
+        });
+        Self {
+            queries,
+            capacity,
+            used: Vec::new(),
+            period_ns: ctx.queue.get_timestamp_period() as f64,
+        }
+    }
+
+    /// Whether timestamps are recorded.
+    pub fn enabled(&self) -> bool {
+        self.queries.is_some()
+    }
+
+    /// Forgets the passes of the previous frame.
+    pub fn begin_frame(&mut self) {
+        self.used.clear();
+    }
+
+    fn next_pair(&mut self, pass: &'static str) -> Option<(&wgpu::QuerySet, u32)> {
+        let (set, _) = self.queries.as_ref()?;
+        if self.used.len() as u32 >= self.capacity {
+            log::warn!("GPU timer full: pass {pass} is not timed");
+            return None;
+        }
+        let i = self.used.len() as u32;
+        self.used.push(pass);
+        Some((set, i * 2))
+    }
+
+    /// Timestamp writes for a render pass named `pass`.
+    pub fn render_pass(&mut self, pass: &'static str) -> Option<wgpu::RenderPassTimestampWrites<'_>> {
+        self.next_pair(pass)
+            .map(|(query_set, i)| wgpu::RenderPassTimestampWrites {
+                query_set,
+                beginning_of_pass_write_index: Some(i),
+                end_of_pass_write_index: Some(i + 1),
+            })
+    }
+
+    /// Timestamp writes for a compute pass named `pass`.
+    pub fn compute_pass(&mut self, pass: &'static str) -> Option<wgpu::ComputePassTimestampWrites<'_>> {
+        self.next_pair(pass)
+            .map(|(query_set, i)| wgpu::ComputePassTimestampWrites {
+                query_set,
+                beginning_of_pass_write_index: Some(i),
+                end_of_pass_write_index: Some(i + 1),
+            })
+    }
+
+    /// Records the resolve of this frame's queries into `encoder`.
+    pub fn resolve(&self, encoder: &mut wgpu::CommandEncoder) {
+        if let Some((set, buf)) = &self.queries {
+            if !self.used.is_empty() {
+                encoder.resolve_query_set(set, 0..self.used.len() as u32 * 2, buf, 0);
+            }
+        }
+    }
+
+    /// Reads back the resolved times (after the frame was submitted).
+    pub fn read(&self, ctx: &GpuContext) -> Result<Vec<PassTime>> {
+        let Some((_, buf)) = &self.queries else {
+            return Ok(Vec::new());
+        };
+        if self.used.is_empty() {
+            return Ok(Vec::new());
+        }
+        let ticks: Vec<u64> = readback::read_pod(ctx, buf, self.used.len() * 2)?;
+        Ok(self
+            .used
+            .iter()
+            .enumerate()
+            .map(|(i, &pass)| {
+                let dt = ticks[2 * i + 1].saturating_sub(ticks[2 * i]);
+                PassTime {
+                    pass,
+                    ms: dt as f64 * self.period_ns * 1e-6,
+                }
+            })
+            .collect())
+    }
+}

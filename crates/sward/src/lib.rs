@@ -1,0 +1,30 @@
+//! sward: a responsive grass layer for wgpu.
+//!
+//! An implementation of Orthmann, Rezk-Salama and Kolb, *GPU-based Responsive
+//! Grass* (2009). The modules follow the paper:
+//!
+//! | paper | module |
+//! |---|---|
+//! | §3 system overview, tiles | [`field::tiles`] |
+//! | §4 procedural generation from extent / direction / messiness maps | [`scene::maps`], [`field::generate`] |
+//! | §4 octree over the tiles, leaf = index range | [`field::octree`] |
+//! | §5 wind animation (weighted sum of trigonometric terms) | [`sim::wind`] |
+//! | §6 rendering, §6.2 alpha-to-coverage | [`render`] |
+//!
+//! Every compute kernel has a CPU port next to it (`cpu` functions in the same
+//! module) that is the reference for the GPU-versus-CPU tests.
+
+pub mod error;
+pub mod field;
+pub mod gpu;
+pub mod render;
+pub mod scene;
+pub mod shaders;
+pub mod sim;
+
+pub use error::{Error, Result};
+pub use field::{Clump, Field, FieldConfig};
+pub use gpu::GpuContext;
+pub use render::{Camera, FrameStats, Renderer, RendererConfig};
+pub use scene::{LayoutMaps, Scene, Terrain};
+pub use sim::wind::Wind;

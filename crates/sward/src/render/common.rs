@@ -1,0 +1,110 @@
+//! Pieces every render pipeline shares.
+
+use crate::render::targets::{COLOR_FORMAT, DEPTH_FORMAT};
+
+/// Layout entry of the frame uniform at binding 0.
+pub fn frame_entry(visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding: 0,
+        visibility,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+/// Pipeline state shared by the passes: target format, depth and MSAA.
+#[derive(Clone, Copy, Debug)]
+pub struct TargetState {
+    /// Samples per pixel.
+    pub samples: u32,
+    /// Alpha-to-coverage (grass only).
+    pub alpha_to_coverage: bool,
+    /// Whether the pass writes and tests depth.
+    pub depth: bool,
+}
+
+impl TargetState {
+    /// Depth-stencil state: less-test and write when `depth`, else always pass.
+    pub fn depth_stencil(&self) -> Option<wgpu::DepthStencilState> {
+        Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(self.depth),
+            depth_compare: Some(if self.depth {
+                wgpu::CompareFunction::Less
+            } else {
+                wgpu::CompareFunction::Always
+            }),
+            stencil: Default::default(),
+            bias: Default::default(),
+        })
+    }
+
+    /// Multisample state.
+    pub fn multisample(&self) -> wgpu::MultisampleState {
+        wgpu::MultisampleState {
+            count: self.samples,
+            mask: !0,
+            alpha_to_coverage_enabled: self.alpha_to_coverage && self.samples > 1,
+        }
+    }
+
+    /// The colour target.
+    pub fn color_targets(&self) -> [Option<wgpu::ColorTargetState>; 1] {
+        [Some(wgpu::ColorTargetState {
+            format: COLOR_FORMAT,
+            blend: None,
+            write_mask: wgpu::ColorWrites::ALL,
+        })]
+    }
+}
+
+/// Builds a render pipeline from a kernel's `vs_main` / `fs_main`.
+pub fn render_pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    kernel: &crate::shaders::Kernel,
+    layout: &wgpu::PipelineLayout,
+    buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+    state: TargetState,
+) -> wgpu::RenderPipeline {
+    let module = kernel.module(device);
+    let targets = state.color_targets();
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(label),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some("vs_main"),
+            compilation_options: Default::default(),
+            buffers,
+        },
+        primitive: wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::TriangleList,
+            cull_mode: None,
+            ..Default::default()
+        },
+        depth_stencil: state.depth_stencil(),
+        multisample: state.multisample(),
+        fragment: Some(wgpu::FragmentState {
+            module: &module,
+            entry_point: Some("fs_main"),
+            compilation_options: Default::default(),
+            targets: &targets,
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+/// A pipeline layout with one bind group.
+pub fn single_group_layout(device: &wgpu::Device, label: &str, group: &wgpu::BindGroupLayout) -> wgpu::PipelineLayout {
+    device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(label),
+        bind_group_layouts: &[Some(group)],
+        immediate_size: 0,
+    })
+}

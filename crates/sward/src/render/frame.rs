@@ -1,0 +1,59 @@
+//! The per-frame uniform shared by the render passes.
+
+use crate::scene::{Camera, Lighting};
+use crate::sim::wind::WindUniform;
+use glam::Mat4;
+
+/// Mirrors `struct Frame` in `shaders/layout.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct FrameUniform {
+    /// Clip from world.
+    pub view_proj: [[f32; 4]; 4],
+    /// World from clip.
+    pub inv_view_proj: [[f32; 4]; 4],
+    /// Eye position (w unused).
+    pub camera_pos: [f32; 4],
+    /// Unit vector toward the sun.
+    pub sun_dir: [f32; 4],
+    /// Sun radiance.
+    pub sun_color: [f32; 4],
+    /// Ambient sky light.
+    pub ambient: [f32; 4],
+    /// Sky at the zenith.
+    pub sky_zenith: [f32; 4],
+    /// Sky at the horizon, the fog colour.
+    pub sky_horizon: [f32; 4],
+    /// x: fog density per metre.
+    pub fog: [f32; 4],
+    /// Wind of this frame.
+    pub wind: WindUniform,
+    /// x: alpha-to-coverage on, y: texture layers.
+    pub flags: [u32; 4],
+}
+
+impl FrameUniform {
+    /// The uniform for a camera, lighting and wind.
+    pub fn new(camera: &Camera, aspect: f32, lighting: &Lighting, wind: WindUniform, alpha_to_coverage: bool, layers: u32) -> Self {
+        let vp = camera.view_proj(aspect);
+        let v4 = |v: glam::Vec3| v.extend(0.0).to_array();
+        Self {
+            view_proj: vp.to_cols_array_2d(),
+            inv_view_proj: vp.inverse().to_cols_array_2d(),
+            camera_pos: camera.eye.extend(1.0).to_array(),
+            sun_dir: v4(lighting.sun_direction.normalize()),
+            sun_color: v4(lighting.sun_color),
+            ambient: v4(lighting.ambient),
+            sky_zenith: v4(lighting.sky_zenith),
+            sky_horizon: v4(lighting.sky_horizon),
+            fog: [lighting.fog_density, 0.0, 0.0, 0.0],
+            wind,
+            flags: [alpha_to_coverage as u32, layers, 0, 0],
+        }
+    }
+
+    /// The view-projection matrix.
+    pub fn view_proj(&self) -> Mat4 {
+        Mat4::from_cols_array_2d(&self.view_proj)
+    }
+}

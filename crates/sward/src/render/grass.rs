@@ -1,0 +1,109 @@
+//! Paper §6: the undeformed clumps as instanced quads, pulled from the clump
+//! buffer, one draw per contiguous range of visible tiles.
+
+use crate::render::common::{self, TargetState};
+use crate::render::textures::GrassTextures;
+use std::ops::Range;
+
+/// Pipeline and bind group of the quad pass.
+pub struct GrassPass {
+    pipeline: wgpu::RenderPipeline,
+    bind_group: wgpu::BindGroup,
+}
+
+impl GrassPass {
+    /// Builds the pass. `alpha_to_coverage` selects §6.2's alpha-to-coverage;
+    /// without it the fragment stage alpha-tests at one half. It must match
+    /// the `flags.x` of the frame uniform.
+    pub fn new(
+        device: &wgpu::Device,
+        frame: &wgpu::Buffer,
+        clumps: &wgpu::Buffer,
+        textures: &GrassTextures,
+        samples: u32,
+        alpha_to_coverage: bool,
+    ) -> Self {
+        let stage = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
+        let group = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("sward grass bind group layout"),
+            entries: &[
+                common::frame_entry(stage),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::VERTEX,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Storage { read_only: true },
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2Array,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 3,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        let layout = common::single_group_layout(device, "sward grass pipeline layout", &group);
+        let state = TargetState {
+            samples,
+            alpha_to_coverage,
+            depth: true,
+        };
+        let pipeline = common::render_pipeline(device, "sward grass pipeline", &crate::shaders::GRASS, &layout, &[], state);
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("sward grass sampler"),
+            address_mode_u: wgpu::AddressMode::ClampToEdge,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            mipmap_filter: wgpu::MipmapFilterMode::Linear,
+            ..Default::default()
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("sward grass bind group"),
+            layout: &group,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: frame.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: clumps.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(&textures.view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::Sampler(&sampler),
+                },
+            ],
+        });
+        Self { pipeline, bind_group }
+    }
+
+    /// Draws the clumps of `ranges` (clump index ranges) as quads: six
+    /// vertices per instance, the instance index being the clump index.
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, ranges: &[Range<u32>]) {
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &self.bind_group, &[]);
+        for r in ranges {
+            pass.draw(0..6, r.clone());
+        }
+    }
+}

@@ -1,0 +1,176 @@
+//! Paper §6: rendering. Sky, terrain and the undeformed clumps as instanced
+//! quads with alpha-to-coverage (§6.2) into MSAA targets, resolved.
+
+pub mod common;
+pub mod frame;
+pub mod grass;
+pub mod sky;
+pub mod targets;
+pub mod terrain;
+pub mod textures;
+
+pub use crate::scene::Camera;
+pub use frame::FrameUniform;
+pub use textures::{GrassImages, GrassTextures};
+
+use crate::gpu::{readback, GpuTimer, PassTime};
+use crate::scene::Frustum;
+use crate::{Field, GpuContext, Result, Scene};
+use targets::FrameTargets;
+
+/// How frames are rendered.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RendererConfig {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// MSAA samples: 1, 2, 4 (default) or 8.
+    pub msaa: u32,
+    /// Alpha-to-coverage for the grass (§6.2); off = alpha test at 0.5.
+    pub alpha_to_coverage: bool,
+}
+
+impl Default for RendererConfig {
+    fn default() -> Self {
+        Self {
+            width: 1280,
+            height: 720,
+            msaa: 4,
+            alpha_to_coverage: true,
+        }
+    }
+}
+
+/// What one frame did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FrameStats {
+    /// Clumps in the field.
+    pub clumps: u32,
+    /// Clumps in the drawn ranges.
+    pub drawn_clumps: u32,
+    /// Tiles that passed view culling.
+    pub visible_tiles: u32,
+    /// Tiles in the field.
+    pub total_tiles: u32,
+    /// Instanced draws issued for the grass.
+    pub grass_draws: u32,
+    /// GPU milliseconds per pass (empty without timestamp queries).
+    pub passes: Vec<PassTime>,
+}
+
+impl FrameStats {
+    /// GPU milliseconds of pass `name`, if timed.
+    pub fn pass_ms(&self, name: &str) -> Option<f64> {
+        self.passes.iter().find(|p| p.pass == name).map(|p| p.ms)
+    }
+}
+
+/// Renders a field offscreen. An engine with its own render pass uses the
+/// passes ([`grass::GrassPass`] etc.) directly instead.
+pub struct Renderer {
+    config: RendererConfig,
+    targets: FrameTargets,
+    frame: wgpu::Buffer,
+    sky: sky::SkyPass,
+    terrain: terrain::TerrainPass,
+    grass: grass::GrassPass,
+    timer: GpuTimer,
+    layers: u32,
+}
+
+impl Renderer {
+    /// Creates targets and pipelines for `field` of `scene`.
+    pub fn new(ctx: &GpuContext, scene: &Scene, field: &Field, textures: &GrassTextures, config: RendererConfig) -> Result<Self> {
+        let targets = FrameTargets::new(ctx, config.width, config.height, config.msaa)?;
+        ctx.checked("creating the render pipelines", || {
+            let device = &ctx.device;
+            let frame = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("sward frame uniform"),
+                size: std::mem::size_of::<FrameUniform>() as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let samples = config.msaa;
+            Self {
+                sky: sky::SkyPass::new(device, &frame, samples),
+                terrain: terrain::TerrainPass::new(device, &frame, scene, samples),
+                grass: grass::GrassPass::new(device, &frame, &field.clumps, textures, samples, config.alpha_to_coverage),
+                timer: GpuTimer::new(ctx, 4),
+                frame,
+                targets,
+                config,
+                layers: textures.layers,
+            }
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> RendererConfig {
+        self.config
+    }
+
+    /// Renders one frame at `time` seconds and waits for it.
+    pub fn render(&mut self, ctx: &GpuContext, scene: &Scene, field: &Field, camera: &Camera, time: f32) -> Result<FrameStats> {
+        camera.validate()?;
+        if !time.is_finite() {
+            return Err(crate::Error::invalid("time", format!("{time} is not finite")));
+        }
+        let aspect = self.config.width as f32 / self.config.height as f32;
+        let uniform = FrameUniform::new(camera, aspect, &scene.lighting, scene.wind.uniform(time), self.config.alpha_to_coverage, self.layers);
+        ctx.queue.write_buffer(&self.frame, 0, bytemuck::bytes_of(&uniform));
+
+        let frustum = Frustum::from_view_proj(uniform.view_proj());
+        let (ranges, visible_tiles) = field.octree.visible_ranges(&frustum);
+
+        self.timer.begin_frame();
+        let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("sward frame"),
+        });
+        {
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("sward sky + terrain pass"),
+                color_attachments: &[Some(self.targets.color_attachment(wgpu::LoadOp::Clear(wgpu::Color::BLACK), false))],
+                depth_stencil_attachment: Some(self.targets.depth_attachment(wgpu::LoadOp::Clear(1.0))),
+                timestamp_writes: self.timer.render_pass("terrain"),
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            self.sky.draw(&mut pass);
+            self.terrain.draw(&mut pass);
+        }
+        {
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("sward grass pass"),
+                color_attachments: &[Some(self.targets.color_attachment(wgpu::LoadOp::Load, true))],
+                depth_stencil_attachment: Some(self.targets.depth_attachment(wgpu::LoadOp::Load)),
+                timestamp_writes: self.timer.render_pass("grass"),
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            self.grass.draw(&mut pass, &ranges);
+        }
+        self.timer.resolve(&mut enc);
+        ctx.queue.submit([enc.finish()]);
+        ctx.wait_idle()?;
+        Ok(FrameStats {
+            clumps: field.clump_count,
+            drawn_clumps: ranges.iter().map(|r| r.len() as u32).sum(),
+            visible_tiles,
+            total_tiles: field.tiles.len() as u32,
+            grass_draws: ranges.len() as u32,
+            passes: self.timer.read(ctx)?,
+        })
+    }
+
+    /// The last frame as tightly packed RGBA8 (sRGB) rows.
+    pub fn read_rgba(&self, ctx: &GpuContext) -> Result<Vec<u8>> {
+        readback::read_rgba8(ctx, &self.targets.resolved)
+    }
+
+    /// Writes the last frame as a PNG.
+    pub fn save_png(&self, ctx: &GpuContext, path: &std::path::Path) -> Result<()> {
+        let rgba = self.read_rgba(ctx)?;
+        crate::scene::image_io::write_png_rgba(path, self.config.width, self.config.height, &rgba)
+    }
+}

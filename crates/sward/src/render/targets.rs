@@ -1,0 +1,126 @@
+//! Offscreen frame targets: multisampled colour and depth, resolved colour.
+
+use crate::{Error, GpuContext, Result};
+
+/// Colour format of the frame (sRGB, so PNGs come out as displayed).
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// Depth format.
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// The textures one frame renders into.
+pub struct FrameTargets {
+    /// Multisampled colour (`None` without MSAA: then `resolved` is drawn directly).
+    pub msaa_color: Option<wgpu::TextureView>,
+    /// Single-sample colour, readable (`COPY_SRC`).
+    pub resolved: wgpu::Texture,
+    /// View of `resolved`.
+    pub resolved_view: wgpu::TextureView,
+    /// Depth, with the MSAA sample count.
+    pub depth: wgpu::TextureView,
+    /// Samples per pixel.
+    pub samples: u32,
+}
+
+/// Sample counts the adapter supports for both frame formats.
+pub fn supported_sample_counts(ctx: &GpuContext) -> Option<Vec<u32>> {
+    let adapter = ctx.adapter.as_ref()?;
+    let c = adapter.get_texture_format_features(COLOR_FORMAT).flags;
+    let d = adapter.get_texture_format_features(DEPTH_FORMAT).flags;
+    Some(
+        [1, 2, 4, 8, 16]
+            .into_iter()
+            .filter(|&n| c.sample_count_supported(n) && d.sample_count_supported(n))
+            .collect(),
+    )
+}
+
+/// Checks that `samples` is 1, 2, 4 or 8 and supported by the adapter.
+pub fn check_sample_count(ctx: &GpuContext, samples: u32) -> Result<()> {
+    if ![1, 2, 4, 8].contains(&samples) {
+        return Err(Error::invalid("msaa", format!("{samples} samples (use 1, 2, 4 or 8)")));
+    }
+    if let Some(supported) = supported_sample_counts(ctx) {
+        if !supported.contains(&samples) {
+            return Err(Error::UnsupportedSampleCount {
+                requested: samples,
+                supported,
+                format: COLOR_FORMAT,
+                adapter: ctx.adapter_info.name.clone(),
+            });
+        }
+    }
+    Ok(())
+}
+
+impl FrameTargets {
+    /// Targets of `width` x `height` with `samples` per pixel.
+    pub fn new(ctx: &GpuContext, width: u32, height: u32, samples: u32) -> Result<Self> {
+        check_sample_count(ctx, samples)?;
+        let max = ctx.device.limits().max_texture_dimension_2d;
+        if width == 0 || height == 0 || width > max || height > max {
+            return Err(Error::TooLarge {
+                what: "the frame".into(),
+                requested: format!("{width} x {height} px"),
+                limit: format!("1..={max} px per side"),
+            });
+        }
+        let size = wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        };
+        let make = |label, format, sample_count, usage| {
+            ctx.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size,
+                mip_level_count: 1,
+                sample_count,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let attach = wgpu::TextureUsages::RENDER_ATTACHMENT;
+        let resolved = make("sward frame colour", COLOR_FORMAT, 1, attach | wgpu::TextureUsages::COPY_SRC);
+        let msaa_color = (samples > 1).then(|| make("sward frame colour (MSAA)", COLOR_FORMAT, samples, attach).create_view(&Default::default()));
+        let depth = make("sward frame depth", DEPTH_FORMAT, samples, attach).create_view(&Default::default());
+        Ok(Self {
+            msaa_color,
+            resolved_view: resolved.create_view(&Default::default()),
+            resolved,
+            depth,
+            samples,
+        })
+    }
+
+    /// Colour attachment: the MSAA target (resolved into `resolved` when
+    /// `resolve` is set), or `resolved` itself without MSAA.
+    pub fn color_attachment(&self, load: wgpu::LoadOp<wgpu::Color>, resolve: bool) -> wgpu::RenderPassColorAttachment<'_> {
+        let (view, resolve_target) = match &self.msaa_color {
+            Some(msaa) => (msaa, resolve.then_some(&self.resolved_view)),
+            None => (&self.resolved_view, None),
+        };
+        wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target,
+            ops: wgpu::Operations {
+                load,
+                store: wgpu::StoreOp::Store,
+            },
+        }
+    }
+
+    /// Depth attachment.
+    pub fn depth_attachment(&self, load: wgpu::LoadOp<f32>) -> wgpu::RenderPassDepthStencilAttachment<'_> {
+        wgpu::RenderPassDepthStencilAttachment {
+            view: &self.depth,
+            depth_ops: Some(wgpu::Operations {
+                load,
+                store: wgpu::StoreOp::Store,
+            }),
+            stencil_ops: None,
+        }
+    }
+}

@@ -1,0 +1,76 @@
+//! The terrain pass: the heightfield mesh.
+
+use crate::render::common::{self, TargetState};
+use crate::scene::terrain::TerrainVertex;
+use crate::Scene;
+use wgpu::util::DeviceExt;
+
+/// Largest number of quads per side of the terrain mesh.
+const MAX_QUADS: u32 = 256;
+
+/// Pipeline, mesh and bind group of the terrain.
+pub struct TerrainPass {
+    pipeline: wgpu::RenderPipeline,
+    bind_group: wgpu::BindGroup,
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    index_count: u32,
+}
+
+impl TerrainPass {
+    /// Builds the mesh of the scene's terrain and its pipeline.
+    pub fn new(device: &wgpu::Device, frame: &wgpu::Buffer, scene: &Scene, samples: u32) -> Self {
+        let (verts, idx) = scene.terrain.mesh(MAX_QUADS, |p| scene.extent_at(p));
+        let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("sward terrain vertices"),
+            contents: bytemuck::cast_slice(&verts),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("sward terrain indices"),
+            contents: bytemuck::cast_slice(&idx),
+            usage: wgpu::BufferUsages::INDEX,
+        });
+        let group = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("sward terrain bind group layout"),
+            entries: &[common::frame_entry(wgpu::ShaderStages::VERTEX_FRAGMENT)],
+        });
+        let layout = common::single_group_layout(device, "sward terrain pipeline layout", &group);
+        let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32];
+        let buffers = [Some(wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<TerrainVertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &attributes,
+        })];
+        let state = TargetState {
+            samples,
+            alpha_to_coverage: false,
+            depth: true,
+        };
+        let pipeline = common::render_pipeline(device, "sward terrain pipeline", &crate::shaders::TERRAIN, &layout, &buffers, state);
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("sward terrain bind group"),
+            layout: &group,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: frame.as_entire_binding(),
+            }],
+        });
+        Self {
+            pipeline,
+            bind_group,
+            vertices,
+            indices,
+            index_count: idx.len() as u32,
+        }
+    }
+
+    /// Draws the terrain.
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.set_vertex_buffer(0, self.vertices.slice(..));
+        pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..self.index_count, 0, 0..1);
+    }
+}

@@ -1,0 +1,117 @@
+//! PNG reading and writing for maps, heightfields, textures and frames.
+
+use crate::{Error, Result};
+use std::path::Path;
+
+/// A decoded image with channels normalised to [0, 1].
+#[derive(Clone, Debug)]
+pub struct Image {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Channels per pixel (1 gray, 2 gray+alpha, 3 RGB, 4 RGBA).
+    pub channels: u32,
+    /// Row-major samples, `channels` per pixel.
+    pub data: Vec<f32>,
+}
+
+impl Image {
+    /// Sample `c` of pixel (x, y), replicating gray into RGB and reading
+    /// a missing alpha as 1.
+    pub fn channel(&self, x: u32, y: u32, c: u32) -> f32 {
+        let base = ((y * self.width + x) * self.channels) as usize;
+        match (self.channels, c) {
+            (1 | 2, 0..=2) => self.data[base],
+            (2, 3) => self.data[base + 1],
+            (1 | 3, 3) => 1.0,
+            (_, c) => self.data[base + c as usize],
+        }
+    }
+
+    /// Luminance of pixel (x, y) (Rec. 709 weights for colour images).
+    pub fn gray(&self, x: u32, y: u32) -> f32 {
+        if self.channels <= 2 {
+            return self.channel(x, y, 0);
+        }
+        0.2126 * self.channel(x, y, 0) + 0.7152 * self.channel(x, y, 1) + 0.0722 * self.channel(x, y, 2)
+    }
+
+    /// Nearest-neighbour lookup at normalised coordinates `u, v` in [0, 1].
+    pub fn nearest(&self, u: f32, v: f32) -> (u32, u32) {
+        let x = ((u * self.width as f32) as u32).min(self.width - 1);
+        let y = ((v * self.height as f32) as u32).min(self.height - 1);
+        (x, y)
+    }
+}
+
+/// Reads an 8- or 16-bit PNG (gray, gray+alpha, RGB, RGBA or palette).
+pub fn read_png(path: &Path) -> Result<Image> {
+    let file = std::fs::File::open(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let bad = |reason: String| Error::Image {
+        path: path.to_path_buf(),
+        reason,
+    };
+    let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
+    decoder.set_transformations(png::Transformations::EXPAND);
+    let mut reader = decoder
+        .read_info()
+        .map_err(|e| bad(format!("not a readable PNG: {e}")))?;
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader
+        .next_frame(&mut buf)
+        .map_err(|e| bad(format!("corrupt PNG data: {e}")))?;
+    let channels = info.color_type.samples() as u32;
+    let (width, height) = (info.width, info.height);
+    if width == 0 || height == 0 {
+        return Err(bad("image has zero size".into()));
+    }
+    let bytes = &buf[..info.buffer_size()];
+    let data = match info.bit_depth {
+        png::BitDepth::Eight => bytes.iter().map(|&b| b as f32 / 255.0).collect(),
+        png::BitDepth::Sixteen => bytes
+            .chunks_exact(2)
+            .map(|c| u16::from_be_bytes([c[0], c[1]]) as f32 / 65535.0)
+            .collect(),
+        d => return Err(bad(format!("unsupported bit depth {d:?} (use 8 or 16 bits)"))),
+    };
+    Ok(Image {
+        width,
+        height,
+        channels,
+        data,
+    })
+}
+
+/// Writes tightly packed RGBA8 pixels as a PNG.
+pub fn write_png_rgba(path: &Path, width: u32, height: u32, rgba: &[u8]) -> Result<()> {
+    let io = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    if let Some(dir) = path.parent() {
+        if !dir.as_os_str().is_empty() {
+            std::fs::create_dir_all(dir).map_err(io)?;
+        }
+    }
+    let file = std::fs::File::create(path).map_err(io)?;
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), width, height);
+    enc.set_color(png::ColorType::Rgba);
+    enc.set_depth(png::BitDepth::Eight);
+    let to_err = |e: png::EncodingError| Error::Image {
+        path: path.to_path_buf(),
+        reason: format!("cannot write PNG: {e}"),
+    };
+    let mut w = enc.write_header().map_err(to_err)?;
+    w.write_image_data(rgba).map_err(to_err)?;
+    w.finish().map_err(to_err)
+}
+
+/// Writes 8-bit grayscale samples as a PNG (maps, for docs and tests).
+pub fn write_png_gray(path: &Path, width: u32, height: u32, gray: &[u8]) -> Result<()> {
+    let rgba: Vec<u8> = gray.iter().flat_map(|&g| [g, g, g, 255]).collect();
+    write_png_rgba(path, width, height, &rgba)
+}

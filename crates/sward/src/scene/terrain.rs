@@ -1,0 +1,195 @@
+//! The terrain: a heightfield over a rectangle of the ground plane (x, z), y up.
+
+use crate::scene::{image_io, noise};
+use crate::{Error, Result};
+use glam::{Vec2, Vec3};
+use std::path::Path;
+
+/// A regular grid of heights. Sample (0, 0) lies at `origin`, sample
+/// (res.0 - 1, res.1 - 1) at `origin + size`.
+#[derive(Clone, Debug)]
+pub struct Terrain {
+    /// World position (x, z) of the first sample.
+    pub origin: Vec2,
+    /// Extent (x, z) in metres.
+    pub size: Vec2,
+    /// Samples along x and z (each at least 2).
+    pub resolution: (u32, u32),
+    /// Heights in metres, row-major (z rows of x samples).
+    pub heights: Vec<f32>,
+}
+
+/// One vertex of the terrain mesh. Mirrors `VsIn` in `shaders/terrain.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct TerrainVertex {
+    /// World position.
+    pub position: [f32; 3],
+    /// Unit normal.
+    pub normal: [f32; 3],
+    /// Extent-map value here (ground is greener under grass).
+    pub extent: f32,
+}
+
+fn check_size(size: Vec2) -> Result<()> {
+    if !size.is_finite() || size.min_element() <= 0.0 {
+        return Err(Error::invalid(
+            "terrain size",
+            format!("{size:?} must be finite and > 0"),
+        ));
+    }
+    Ok(())
+}
+
+impl Terrain {
+    /// Builds a terrain from heights, checking sizes and values.
+    pub fn from_heights(origin: Vec2, size: Vec2, resolution: (u32, u32), heights: Vec<f32>) -> Result<Self> {
+        check_size(size)?;
+        if !origin.is_finite() {
+            return Err(Error::invalid("terrain origin", format!("{origin:?} is not finite")));
+        }
+        if resolution.0 < 2 || resolution.1 < 2 {
+            return Err(Error::invalid(
+                "terrain resolution",
+                format!("{resolution:?}: needs at least 2 x 2 samples"),
+            ));
+        }
+        if heights.len() != (resolution.0 * resolution.1) as usize {
+            return Err(Error::invalid(
+                "terrain heights",
+                format!("{} values for a {resolution:?} grid", heights.len()),
+            ));
+        }
+        if let Some(i) = heights.iter().position(|h| !h.is_finite()) {
+            return Err(Error::invalid("terrain heights", format!("value {i} is not finite")));
+        }
+        Ok(Self {
+            origin,
+            size,
+            resolution,
+            heights,
+        })
+    }
+
+    /// Flat ground at height 0 (tests).
+    pub fn flat(size: Vec2) -> Result<Self> {
+        Self::from_heights(-size / 2.0, size, (2, 2), vec![0.0; 4])
+    }
+
+    /// The default procedural terrain: rolling hills of amplitude `height`.
+    pub fn rolling_hills(size: Vec2, height: f32, resolution: u32, seed: u32) -> Result<Self> {
+        check_size(size)?;
+        let res = resolution.max(2);
+        let mut heights = Vec::with_capacity((res * res) as usize);
+        for j in 0..res {
+            for i in 0..res {
+                let u = Vec2::new(i as f32, j as f32) / (res - 1) as f32;
+                let p = u * size / 24.0;
+                let n = noise::fbm(p, 4, seed) - 0.5;
+                let swell = (u.x * 3.1 + 0.4).sin() * (u.y * 2.3 + 1.1).cos() * 0.35;
+                heights.push(height * (n * 1.6 + swell));
+            }
+        }
+        Self::from_heights(-size / 2.0, size, (res, res), heights)
+    }
+
+    /// Loads a grayscale PNG (8 or 16 bit) as a heightfield: black is height
+    /// 0, white is `height_scale` metres, over a rectangle of `size` metres
+    /// centred on the origin.
+    pub fn from_png(path: &Path, size: Vec2, height_scale: f32) -> Result<Self> {
+        if !height_scale.is_finite() {
+            return Err(Error::invalid("terrain height scale", format!("{height_scale} is not finite")));
+        }
+        let img = image_io::read_png(path)?;
+        if img.width < 2 || img.height < 2 {
+            return Err(Error::Image {
+                path: path.to_path_buf(),
+                reason: format!("{}x{} is too small for a heightfield (at least 2x2)", img.width, img.height),
+            });
+        }
+        let heights = (0..img.height)
+            .flat_map(|y| (0..img.width).map(move |x| (x, y)))
+            .map(|(x, y)| img.gray(x, y) * height_scale)
+            .collect();
+        Self::from_heights(-size / 2.0, size, (img.width, img.height), heights)
+    }
+
+    fn sample(&self, i: u32, j: u32) -> f32 {
+        self.heights[(j * self.resolution.0 + i) as usize]
+    }
+
+    /// Bilinear height at ground position `p`, clamped to the terrain.
+    /// Same arithmetic as `terrain_height` in `shaders/generate.wgsl`.
+    pub fn height(&self, p: Vec2) -> f32 {
+        let res = Vec2::new(self.resolution.0 as f32, self.resolution.1 as f32);
+        let uv = ((p - self.origin) / self.size).clamp(Vec2::ZERO, Vec2::ONE) * (res - 1.0);
+        let i = (uv.x.floor() as u32).min(self.resolution.0 - 2);
+        let j = (uv.y.floor() as u32).min(self.resolution.1 - 2);
+        let f = uv - Vec2::new(i as f32, j as f32);
+        let h0 = lerp(self.sample(i, j), self.sample(i + 1, j), f.x);
+        let h1 = lerp(self.sample(i, j + 1), self.sample(i + 1, j + 1), f.x);
+        lerp(h0, h1, f.y)
+    }
+
+    /// Unit normal at ground position `p` (central differences).
+    pub fn normal(&self, p: Vec2) -> Vec3 {
+        let e = self.cell_size() * 0.5;
+        let dx = self.height(p + Vec2::new(e.x, 0.0)) - self.height(p - Vec2::new(e.x, 0.0));
+        let dz = self.height(p + Vec2::new(0.0, e.y)) - self.height(p - Vec2::new(0.0, e.y));
+        Vec3::new(-dx / (2.0 * e.x), 1.0, -dz / (2.0 * e.y)).normalize()
+    }
+
+    /// Distance between samples (x, z).
+    pub fn cell_size(&self) -> Vec2 {
+        self.size / Vec2::new((self.resolution.0 - 1) as f32, (self.resolution.1 - 1) as f32)
+    }
+
+    /// Lowest and highest height over the rectangle `[lo, hi]` (exact for the
+    /// bilinear surface: its extremes lie on samples or the rectangle's edges).
+    pub fn height_range(&self, lo: Vec2, hi: Vec2) -> (f32, f32) {
+        let cell = self.cell_size();
+        let steps = ((hi - lo) / cell).ceil().max(Vec2::ONE);
+        let (nx, nz) = (steps.x as u32 * 2 + 1, steps.y as u32 * 2 + 1);
+        let (mut min, mut max) = (f32::INFINITY, f32::NEG_INFINITY);
+        for j in 0..=nz {
+            for i in 0..=nx {
+                let t = Vec2::new(i as f32 / nx as f32, j as f32 / nz as f32);
+                let h = self.height(lo + (hi - lo) * t);
+                min = min.min(h);
+                max = max.max(h);
+            }
+        }
+        (min, max)
+    }
+
+    /// A triangle mesh of the heightfield with at most `max_quads` quads per
+    /// side; `extent` gives the extent-map value at a ground position.
+    pub fn mesh(&self, max_quads: u32, extent: impl Fn(Vec2) -> f32) -> (Vec<TerrainVertex>, Vec<u32>) {
+        let nx = (self.resolution.0 - 1).min(max_quads).max(1);
+        let nz = (self.resolution.1 - 1).min(max_quads).max(1);
+        let mut vertices = Vec::with_capacity(((nx + 1) * (nz + 1)) as usize);
+        for j in 0..=nz {
+            for i in 0..=nx {
+                let p = self.origin + self.size * Vec2::new(i as f32 / nx as f32, j as f32 / nz as f32);
+                vertices.push(TerrainVertex {
+                    position: [p.x, self.height(p), p.y],
+                    normal: self.normal(p).to_array(),
+                    extent: extent(p),
+                });
+            }
+        }
+        let mut indices = Vec::with_capacity((nx * nz * 6) as usize);
+        for j in 0..nz {
+            for i in 0..nx {
+                let a = j * (nx + 1) + i;
+                let b = a + nx + 1;
+                indices.extend_from_slice(&[a, b, a + 1, a + 1, b, b + 1]);
+            }
+        }
+        (vertices, indices)
+    }
+}
+
+fn lerp(a: f32, b: f32, t: f32) -> f32 {
+    a + (b - a) * t
+}

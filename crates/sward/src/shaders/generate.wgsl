@@ -1,0 +1,136 @@
+// Paper §4: procedural generation of the clumps of one tile per workgroup.
+// Candidates lie on a jittered grid; the extent map decides which survive,
+// the direction map sets the lean, the messiness map scales the randomness.
+// mode 0 counts the clumps of each tile; mode 1 writes them, in candidate
+// order, at the tile's offset (from the counts), so the output is identical
+// to the CPU reference sward::field::generate::cpu.
+// Includes: layout.wgsl.
+
+// Rust: sward::field::generate::GenParams.
+struct GenParams {
+    world_min: vec2<f32>,
+    world_size: vec2<f32>,
+    tiles: vec2<u32>,
+    height_res: vec2<u32>,
+    layout_res: vec2<u32>,
+    cells_per_tile: u32,
+    seed: u32,
+    clump_size: vec2<f32>,
+    max_lean: f32,
+    texture_count: u32,
+    mode: u32,
+    slot_base: u32,
+    _pad: vec2<u32>,
+}
+
+@group(0) @binding(0) var<uniform> params: GenParams;
+@group(0) @binding(1) var<storage, read> heights: array<f32>;
+// x: extent | messiness << 8; y: direction r | g << 8 | b << 16.
+@group(0) @binding(2) var<storage, read> layout_maps: array<vec2<u32>>;
+// Tile index (z * tiles.x + x) of each octree-ordered tile slot.
+@group(0) @binding(3) var<storage, read> tile_order: array<u32>;
+@group(0) @binding(4) var<storage, read> tile_offsets: array<u32>;
+@group(0) @binding(5) var<storage, read_write> tile_counts: array<u32>;
+@group(0) @binding(6) var<storage, read_write> clumps: array<Clump>;
+
+const GROUP: u32 = 64u;
+var<workgroup> scan: array<u32, GROUP>;
+
+fn terrain_height(p: vec2<f32>) -> f32 {
+    let res = params.height_res;
+    let uv = clamp((p - params.world_min) / params.world_size, vec2<f32>(0.0), vec2<f32>(1.0))
+        * vec2<f32>(res - 1u);
+    let i = min(vec2<u32>(floor(uv)), res - 2u);
+    let f = uv - vec2<f32>(i);
+    let k = i.y * res.x + i.x;
+    let h00 = heights[k];
+    let h10 = heights[k + 1u];
+    let h01 = heights[k + res.x];
+    let h11 = heights[k + res.x + 1u];
+    return mix(mix(h00, h10, f.x), mix(h01, h11, f.x), f.y);
+}
+
+fn unorm8(v: u32, shift: u32) -> f32 {
+    return f32((v >> shift) & 0xffu) / 255.0;
+}
+
+struct Candidate {
+    accepted: bool,
+    clump: Clump,
+}
+
+fn candidate(tile: vec2<u32>, cell: u32) -> Candidate {
+    let c = params.cells_per_tile;
+    let cells = params.tiles * c;
+    let g = tile * c + vec2<u32>(cell % c, cell / c);
+    // Integer texel lookup: the accept decision never depends on float rounding.
+    let texel = g * params.layout_res / cells;
+    let lay = layout_maps[texel.y * params.layout_res.x + texel.x];
+    let extent = unorm8(lay.x, 0u);
+    let messiness = unorm8(lay.x, 8u);
+    let dir = vec3<f32>(unorm8(lay.y, 0u), unorm8(lay.y, 8u), unorm8(lay.y, 16u)) * 2.0 - 1.0;
+
+    let h = pcg(params.seed ^ pcg(g.y * cells.x + g.x));
+    var out: Candidate;
+    out.accepted = rand01(pcg(h)) < extent;
+
+    let cell_size = params.world_size / vec2<f32>(cells);
+    let jitter = (vec2<f32>(rand01(pcg(h + 1u)), rand01(pcg(h + 2u))) - 0.5) * (0.15 + 0.85 * messiness);
+    let xz = params.world_min + (vec2<f32>(g) + 0.5 + jitter) * cell_size;
+    out.clump.position = vec3<f32>(xz.x, terrain_height(xz), xz.y);
+    out.clump.yaw = (rand01(pcg(h + 3u)) - 0.5) * TAU * (0.25 + 0.75 * messiness);
+    let w = params.clump_size.x * (1.0 + (rand01(pcg(h + 4u)) - 0.5) * (0.1 + 0.5 * messiness));
+    let ht = params.clump_size.y * (0.55 + 0.45 * extent)
+        * (1.0 + (rand01(pcg(h + 5u)) - 0.5) * (0.1 + 0.6 * messiness));
+    out.clump.size = pack2x16float(vec2<f32>(w, ht));
+    var lean = dir.xz / max(dir.y, 0.25)
+        + (vec2<f32>(rand01(pcg(h + 6u)), rand01(pcg(h + 7u))) - 0.5) * (0.8 * messiness);
+    let len = length(lean);
+    if len > params.max_lean {
+        lean = lean * (params.max_lean / len);
+    }
+    out.clump.lean = pack2x16float(lean);
+    let layer = pcg(h + 8u) % params.texture_count;
+    let phase = pcg(h + 9u) >> 24u;
+    out.clump.info = layer | (phase << 8u);
+    out.clump.slot = NO_SLOT;
+    return out;
+}
+
+@compute @workgroup_size(64)
+fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
+    let slot = params.slot_base + wg.x;
+    let tile_index = tile_order[slot];
+    let tile = vec2<u32>(tile_index % params.tiles.x, tile_index / params.tiles.x);
+    let n = params.cells_per_tile * params.cells_per_tile;
+    var written = 0u;
+    for (var base = 0u; base < n; base += GROUP) {
+        let cell = base + lid;
+        var cand: Candidate;
+        var flag = 0u;
+        if cell < n {
+            cand = candidate(tile, cell);
+            flag = select(0u, 1u, cand.accepted);
+        }
+        // Inclusive Hillis-Steele scan of the accept flags.
+        scan[lid] = flag;
+        workgroupBarrier();
+        for (var step = 1u; step < GROUP; step <<= 1u) {
+            var add = 0u;
+            if lid >= step {
+                add = scan[lid - step];
+            }
+            workgroupBarrier();
+            scan[lid] += add;
+            workgroupBarrier();
+        }
+        if params.mode == 1u && flag == 1u {
+            clumps[tile_offsets[slot] + written + scan[lid] - 1u] = cand.clump;
+        }
+        written += scan[GROUP - 1u];
+        workgroupBarrier();
+    }
+    if params.mode == 0u && lid == 0u {
+        tile_counts[slot] = written;
+    }
+}

@@ -1,0 +1,67 @@
+// Shared data layouts and helpers, included by every pass.
+// Rust mirrors: field::clump::Clump, sim::wind::Wind, render::frame::FrameUniform.
+
+const TAU: f32 = 6.28318530718;
+const NO_SLOT: u32 = 0xffffffffu;
+
+// One grass clump (32 bytes). Rust: sward::field::Clump.
+struct Clump {
+    // Root on the terrain, metres.
+    position: vec3<f32>,
+    // Rotation of the billboard about the up axis, radians.
+    yaw: f32,
+    // pack2x16float(width, height), metres.
+    size: u32,
+    // pack2x16float(lean x, lean z): horizontal offset of the top per metre of height.
+    lean: u32,
+    // bits 0..7 texture layer, 8..15 wind phase (unorm8 of a turn),
+    // 16..31 recover time left (unorm16, paper §5.5).
+    info: u32,
+    // Refined-mesh slot of a deformed clump, NO_SLOT while undeformed (§5.2).
+    slot: u32,
+}
+
+// Wind state of one frame (§5). Rust: sward::sim::wind::WindUniform.
+struct Wind {
+    direction: vec2<f32>,
+    strength: f32,
+    time: f32,
+}
+
+// Per-frame constants of the render passes. Rust: sward::render::frame::FrameUniform.
+struct Frame {
+    view_proj: mat4x4<f32>,
+    inv_view_proj: mat4x4<f32>,
+    camera_pos: vec4<f32>,
+    // xyz: unit vector toward the sun; w unused.
+    sun_dir: vec4<f32>,
+    sun_color: vec4<f32>,
+    ambient: vec4<f32>,
+    sky_zenith: vec4<f32>,
+    sky_horizon: vec4<f32>,
+    // x: fog density per metre.
+    fog: vec4<f32>,
+    wind: Wind,
+    // x: 1 when alpha-to-coverage is on, y: grass texture layer count.
+    flags: vec4<u32>,
+}
+
+// PCG hash (Jarzynski & Olano 2020). Rust: field::generate::pcg.
+fn pcg(v: u32) -> u32 {
+    let state = v * 747796405u + 2891336453u;
+    let word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+    return (word >> 22u) ^ word;
+}
+
+// Uniform float in [0, 1) from the top 24 bits of a hash.
+fn rand01(h: u32) -> f32 {
+    return f32(h >> 8u) * (1.0 / 16777216.0);
+}
+
+fn clump_texture(c: Clump) -> u32 {
+    return c.info & 0xffu;
+}
+
+fn clump_phase(c: Clump) -> f32 {
+    return f32((c.info >> 8u) & 0xffu) * (TAU / 256.0);
+}

@@ -1,0 +1,76 @@
+//! WGSL sources. Each kernel lives in its own file; the shared modules
+//! (data layouts, wind, clump pose) are prepended so that every pass uses the
+//! same wind function and the same structs.
+
+/// Shared structs and hashes.
+pub const LAYOUT: &str = include_str!("layout.wgsl");
+/// Paper §5 wind, shared by every pass that poses a clump.
+pub const WIND: &str = include_str!("wind.wgsl");
+/// The clump's quad and its wind pose.
+pub const POSE: &str = include_str!("pose.wgsl");
+
+/// A WGSL entry file and the shared modules it includes.
+#[derive(Clone, Copy, Debug)]
+pub struct Kernel {
+    /// File name, for labels and error messages.
+    pub name: &'static str,
+    /// Shared modules prepended, in order.
+    pub includes: &'static [&'static str],
+    /// The file's own text.
+    pub body: &'static str,
+}
+
+impl Kernel {
+    /// The complete WGSL: includes, then the body.
+    pub fn source(&self) -> String {
+        let mut s = String::new();
+        for inc in self.includes {
+            s.push_str(inc);
+            s.push('\n');
+        }
+        s.push_str(self.body);
+        s
+    }
+
+    /// Compiles the kernel on `device`.
+    pub fn module(&self, device: &wgpu::Device) -> wgpu::ShaderModule {
+        device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(self.name),
+            source: wgpu::ShaderSource::Wgsl(self.source().into()),
+        })
+    }
+}
+
+/// §4 generation of the clumps of each tile.
+pub const GENERATE: Kernel = Kernel {
+    name: "generate.wgsl",
+    includes: &[LAYOUT],
+    body: include_str!("generate.wgsl"),
+};
+/// §6 instanced quads of the undeformed clumps.
+pub const GRASS: Kernel = Kernel {
+    name: "grass.wgsl",
+    includes: &[LAYOUT, WIND, POSE],
+    body: include_str!("grass.wgsl"),
+};
+/// Terrain mesh.
+pub const TERRAIN: Kernel = Kernel {
+    name: "terrain.wgsl",
+    includes: &[LAYOUT],
+    body: include_str!("terrain.wgsl"),
+};
+/// Sky background.
+pub const SKY: Kernel = Kernel {
+    name: "sky.wgsl",
+    includes: &[LAYOUT],
+    body: include_str!("sky.wgsl"),
+};
+/// Test kernel: wind pose of clumps.
+pub const POSE_PROBE: Kernel = Kernel {
+    name: "pose_probe.wgsl",
+    includes: &[LAYOUT, WIND, POSE],
+    body: include_str!("pose_probe.wgsl"),
+};
+
+/// Every kernel, for validation tests.
+pub const ALL: &[Kernel] = &[GENERATE, GRASS, TERRAIN, SKY, POSE_PROBE];
