@@ -61,7 +61,9 @@ struct RenderArgs {
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("{s:?} is not WIDTHxHEIGHT, e.g. 1280x720"))?;
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("{s:?} is not WIDTHxHEIGHT, e.g. 1280x720"))?;
     let p = |v: &str| v.trim().parse::<u32>().map_err(|e| format!("{v:?} in {s:?}: {e}"));
     let (w, h) = (p(w)?, p(h)?);
     if w == 0 || h == 0 {
@@ -84,7 +86,10 @@ fn info() -> Result<()> {
         bail!("no GPU adapter found; on a machine without a GPU install Mesa's lavapipe (Debian: mesa-vulkan-drivers)");
     }
     for a in adapters {
-        println!("{} | {:?} | {:?} | driver {} {}", a.name, a.backend, a.device_type, a.driver, a.driver_info);
+        println!(
+            "{} | {:?} | {:?} | driver {} {}",
+            a.name, a.backend, a.device_type, a.driver, a.driver_info
+        );
     }
     Ok(())
 }
@@ -133,7 +138,9 @@ fn render(args: RenderArgs) -> Result<()> {
 
     let bar = (args.frames > 1).then(|| {
         let b = ProgressBar::new(args.frames as u64);
-        b.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {elapsed} elapsed, eta {eta} {msg}").unwrap());
+        b.set_style(
+            ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {elapsed} elapsed, eta {eta} {msg}").unwrap(),
+        );
         b
     });
     for n in 0..args.frames {
@@ -141,7 +148,11 @@ fn render(args: RenderArgs) -> Result<()> {
         let stats = renderer.render(&ctx, &scene, &field, &camera, time)?;
         let path = args.out.join(format!("frame_{n:04}.png"));
         renderer.save_png(&ctx, &path)?;
-        let passes: Vec<String> = stats.passes.iter().map(|p| format!("{} {:.3} ms", p.pass, p.ms)).collect();
+        let passes: Vec<String> = stats
+            .passes
+            .iter()
+            .map(|p| format!("{} {:.3} ms", p.pass, p.ms))
+            .collect();
         let line = format!(
             "frame {n}: t={time:.3}s clumps {}/{} drawn in {} draws, tiles {}/{} visible{}{} -> {}",
             stats.drawn_clumps,

@@ -220,7 +220,13 @@ impl GeneratePass {
 
         let dummy = storage("sward clumps (count pass)", &[0u8; 32]);
         let offsets0 = storage("sward tile offsets (count pass)", bytemuck::cast_slice(&zeros));
-        self.dispatch(ctx, params, 0, [&heights, &layout, &order, &offsets0, &counts_buf, &dummy], slots)?;
+        self.dispatch(
+            ctx,
+            params,
+            0,
+            [&heights, &layout, &order, &offsets0, &counts_buf, &dummy],
+            slots,
+        )?;
         let counts: Vec<u32> = readback::read_pod(ctx, &counts_buf, slots)?;
 
         let mut offsets = Vec::with_capacity(slots);
@@ -238,7 +244,13 @@ impl GeneratePass {
             mapped_at_creation: false,
         });
         let offsets_buf = storage("sward tile offsets", bytemuck::cast_slice(&offsets));
-        self.dispatch(ctx, params, 1, [&heights, &layout, &order, &offsets_buf, &counts_buf, &clumps], slots)?;
+        self.dispatch(
+            ctx,
+            params,
+            1,
+            [&heights, &layout, &order, &offsets_buf, &counts_buf, &clumps],
+            slots,
+        )?;
         Ok((counts, clumps))
     }
 
@@ -282,7 +294,11 @@ impl GeneratePass {
                     entries: &entries,
                 });
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some(if mode == 0 { "sward generate: count" } else { "sward generate: emit" }),
+                    label: Some(if mode == 0 {
+                        "sward generate: count"
+                    } else {
+                        "sward generate: emit"
+                    }),
                     timestamp_writes: None,
                 });
                 pass.set_pipeline(&self.pipeline);
@@ -297,7 +313,10 @@ impl GeneratePass {
 
 /// Validates the generation inputs that could overflow the kernel's integer math.
 pub fn check_params(p: &GenParams) -> Result<()> {
-    let cells = [p.tiles[0] as u64 * p.cells_per_tile as u64, p.tiles[1] as u64 * p.cells_per_tile as u64];
+    let cells = [
+        p.tiles[0] as u64 * p.cells_per_tile as u64,
+        p.tiles[1] as u64 * p.cells_per_tile as u64,
+    ];
     for (axis, (&c, &r)) in cells.iter().zip(&p.layout_res).enumerate() {
         if c * r as u64 >= 1 << 32 || c * c >= 1 << 32 {
             return Err(Error::invalid(

@@ -31,9 +31,9 @@ pub struct FieldConfig {
 impl Default for FieldConfig {
     fn default() -> Self {
         Self {
-            density: 14.0,
+            density: 16.0,
             tile_size: 4.0,
-            clump_size: Vec2::new(0.55, 0.42),
+            clump_size: Vec2::new(0.6, 0.45),
             max_lean: 0.6,
             seed: 1,
         }
@@ -55,10 +55,16 @@ impl FieldConfig {
         pos("clump width", self.clump_size.x)?;
         pos("clump height", self.clump_size.y)?;
         if !(self.max_lean.is_finite() && self.max_lean >= 0.0) {
-            return Err(Error::invalid("max lean", format!("{} must be finite and >= 0", self.max_lean)));
+            return Err(Error::invalid(
+                "max lean",
+                format!("{} must be finite and >= 0", self.max_lean),
+            ));
         }
         if self.density > 10_000.0 {
-            return Err(Error::invalid("density", format!("{} clumps per m² is beyond any meadow (max 10000)", self.density)));
+            return Err(Error::invalid(
+                "density",
+                format!("{} clumps per m² is beyond any meadow (max 10000)", self.density),
+            ));
         }
         Ok(())
     }
@@ -100,7 +106,11 @@ pub struct Field {
 
 impl Field {
     /// Generation parameters, tile grid, tile bounds and octree for a scene.
-    pub fn plan(scene: &Scene, config: &FieldConfig, texture_count: u32) -> Result<(GenParams, TileGrid, Vec<Aabb>, Octree)> {
+    pub fn plan(
+        scene: &Scene,
+        config: &FieldConfig,
+        texture_count: u32,
+    ) -> Result<(GenParams, TileGrid, Vec<Aabb>, Octree)> {
         config.validate()?;
         if texture_count == 0 || texture_count > 255 {
             return Err(Error::invalid("texture count", format!("{texture_count} (1..=255)")));
@@ -108,7 +118,9 @@ impl Field {
         let terrain = &scene.terrain;
         let tiles = TileGrid::new(terrain, config.tile_size);
         let reach = config.reach();
-        let tile_bounds: Vec<Aabb> = (0..tiles.len() as u32).map(|i| tiles.bounds(terrain, i, reach)).collect();
+        let tile_bounds: Vec<Aabb> = (0..tiles.len() as u32)
+            .map(|i| tiles.bounds(terrain, i, reach))
+            .collect();
         let octree = Octree::build(&tile_bounds, 1);
         let params = GenParams {
             world_min: terrain.origin.to_array(),

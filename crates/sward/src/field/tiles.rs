@@ -50,10 +50,11 @@ impl TileGrid {
     pub fn bounds(&self, terrain: &Terrain, index: u32, reach: ClumpReach) -> Aabb {
         let (lo, hi) = self.rect(index);
         let (hmin, hmax) = terrain.height_range(lo, hi);
-        let side = reach.half_width + reach.length;
+        // A millimetre of slack covers float rounding in the GPU pose.
+        let side = reach.half_width + reach.length + 1e-3;
         Aabb {
-            min: Vec3::new(lo.x - side, hmin, lo.y - side),
-            max: Vec3::new(hi.x + side, hmax + reach.length, hi.y + side),
+            min: Vec3::new(lo.x - side, hmin - 1e-3, lo.y - side),
+            max: Vec3::new(hi.x + side, hmax + reach.length + 1e-3, hi.y + side),
         }
     }
 }

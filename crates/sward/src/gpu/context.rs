@@ -17,8 +17,10 @@ pub struct GpuContext {
     pub adapter: Option<wgpu::Adapter>,
 }
 
+/// `WGPU_BACKEND` if set, else the primary backends (Vulkan, Metal, DX12);
+/// GL is tried only when none of those has an adapter.
 fn backends_from_env() -> wgpu::Backends {
-    wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all())
+    wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY)
 }
 
 fn forced_fallback() -> bool {
@@ -27,23 +29,24 @@ fn forced_fallback() -> bool {
         .unwrap_or(false)
 }
 
-fn new_instance() -> wgpu::Instance {
+fn new_instance(backends: wgpu::Backends) -> wgpu::Instance {
     let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
-    desc.backends = backends_from_env();
+    desc.backends = backends;
     wgpu::Instance::new(desc)
 }
 
 /// Every adapter the instance sees on the backends of `WGPU_BACKEND`.
 pub fn list_adapters() -> Vec<wgpu::AdapterInfo> {
-    let instance = new_instance();
-    pollster::block_on(instance.enumerate_adapters(backends_from_env()))
+    let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all());
+    let instance = new_instance(backends);
+    pollster::block_on(instance.enumerate_adapters(backends))
         .iter()
         .map(|a| a.get_info())
         .collect()
 }
 
-async fn choose_adapter(instance: &wgpu::Instance) -> Result<wgpu::Adapter> {
-    let backends = backends_from_env();
+async fn choose_adapter(backends: wgpu::Backends) -> Result<wgpu::Adapter> {
+    let instance = new_instance(backends);
     if let Ok(name) = std::env::var("WGPU_ADAPTER_NAME") {
         let wanted = name.to_lowercase();
         let adapters = instance.enumerate_adapters(backends).await;
@@ -56,8 +59,7 @@ async fn choose_adapter(instance: &wgpu::Instance) -> Result<wgpu::Adapter> {
     let forced = forced_fallback();
     instance
         .request_adapter(&wgpu::RequestAdapterOptions {
-            power_preference: wgpu::PowerPreference::from_env()
-                .unwrap_or(wgpu::PowerPreference::HighPerformance),
+            power_preference: wgpu::PowerPreference::from_env().unwrap_or(wgpu::PowerPreference::HighPerformance),
             force_fallback_adapter: forced,
             compatible_surface: None,
             ..Default::default()
@@ -80,8 +82,11 @@ impl GpuContext {
 
     /// Async form of [`GpuContext::new_headless`].
     pub async fn new_headless_async() -> Result<Self> {
-        let instance = new_instance();
-        let adapter = choose_adapter(&instance).await?;
+        let mut adapter = choose_adapter(backends_from_env()).await;
+        if matches!(adapter, Err(Error::NoAdapter { .. })) && wgpu::Backends::from_env().is_none() {
+            adapter = choose_adapter(wgpu::Backends::all()).await;
+        }
+        let adapter = adapter?;
         let info = adapter.get_info();
         log::info!(
             "adapter: {} ({:?}, {:?}, driver {} {})",
@@ -114,11 +119,7 @@ impl GpuContext {
 
     /// Wraps a device an engine already owns. sward uses only the features the
     /// device has; GPU timers are off unless it has `TIMESTAMP_QUERY`.
-    pub fn from_device(
-        device: wgpu::Device,
-        queue: wgpu::Queue,
-        adapter_info: wgpu::AdapterInfo,
-    ) -> Self {
+    pub fn from_device(device: wgpu::Device, queue: wgpu::Queue, adapter_info: wgpu::AdapterInfo) -> Self {
         Self {
             device,
             queue,
@@ -161,9 +162,7 @@ impl GpuContext {
     /// Checks that a storage buffer of `bytes` fits the device's limits.
     pub fn check_buffer_size(&self, what: &str, bytes: u64) -> Result<()> {
         let limits = self.device.limits();
-        let limit = limits
-            .max_storage_buffer_binding_size
-            .min(limits.max_buffer_size);
+        let limit = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
         if bytes > limit {
             return Err(Error::TooLarge {
                 what: what.to_string(),

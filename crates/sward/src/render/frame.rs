@@ -34,7 +34,14 @@ pub struct FrameUniform {
 
 impl FrameUniform {
     /// The uniform for a camera, lighting and wind.
-    pub fn new(camera: &Camera, aspect: f32, lighting: &Lighting, wind: WindUniform, alpha_to_coverage: bool, layers: u32) -> Self {
+    pub fn new(
+        camera: &Camera,
+        aspect: f32,
+        lighting: &Lighting,
+        wind: WindUniform,
+        alpha_to_coverage: bool,
+        layers: u32,
+    ) -> Self {
         let vp = camera.view_proj(aspect);
         let v4 = |v: glam::Vec3| v.extend(0.0).to_array();
         Self {

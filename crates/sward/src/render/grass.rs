@@ -62,7 +62,14 @@ impl GrassPass {
             alpha_to_coverage,
             depth: true,
         };
-        let pipeline = common::render_pipeline(device, "sward grass pipeline", &crate::shaders::GRASS, &layout, &[], state);
+        let pipeline = common::render_pipeline(
+            device,
+            "sward grass pipeline",
+            &crate::shaders::GRASS,
+            &layout,
+            &[],
+            state,
+        );
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("sward grass sampler"),
             address_mode_u: wgpu::AddressMode::ClampToEdge,

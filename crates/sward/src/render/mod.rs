@@ -28,7 +28,16 @@ pub struct RendererConfig {
     /// MSAA samples: 1, 2, 4 (default) or 8.
     pub msaa: u32,
     /// Alpha-to-coverage for the grass (§6.2); off = alpha test at 0.5.
+    /// With one sample per pixel there is no coverage to share, so it
+    /// falls back to the alpha test.
     pub alpha_to_coverage: bool,
+}
+
+impl RendererConfig {
+    /// Whether alpha-to-coverage is really in effect (it needs MSAA).
+    pub fn uses_alpha_to_coverage(&self) -> bool {
+        self.alpha_to_coverage && self.msaa > 1
+    }
 }
 
 impl Default for RendererConfig {
@@ -81,7 +90,13 @@ pub struct Renderer {
 
 impl Renderer {
     /// Creates targets and pipelines for `field` of `scene`.
-    pub fn new(ctx: &GpuContext, scene: &Scene, field: &Field, textures: &GrassTextures, config: RendererConfig) -> Result<Self> {
+    pub fn new(
+        ctx: &GpuContext,
+        scene: &Scene,
+        field: &Field,
+        textures: &GrassTextures,
+        config: RendererConfig,
+    ) -> Result<Self> {
         let targets = FrameTargets::new(ctx, config.width, config.height, config.msaa)?;
         ctx.checked("creating the render pipelines", || {
             let device = &ctx.device;
@@ -95,7 +110,14 @@ impl Renderer {
             Self {
                 sky: sky::SkyPass::new(device, &frame, samples),
                 terrain: terrain::TerrainPass::new(device, &frame, scene, samples),
-                grass: grass::GrassPass::new(device, &frame, &field.clumps, textures, samples, config.alpha_to_coverage),
+                grass: grass::GrassPass::new(
+                    device,
+                    &frame,
+                    &field.clumps,
+                    textures,
+                    samples,
+                    config.uses_alpha_to_coverage(),
+                ),
                 timer: GpuTimer::new(ctx, 4),
                 frame,
                 targets,
@@ -111,13 +133,27 @@ impl Renderer {
     }
 
     /// Renders one frame at `time` seconds and waits for it.
-    pub fn render(&mut self, ctx: &GpuContext, scene: &Scene, field: &Field, camera: &Camera, time: f32) -> Result<FrameStats> {
+    pub fn render(
+        &mut self,
+        ctx: &GpuContext,
+        scene: &Scene,
+        field: &Field,
+        camera: &Camera,
+        time: f32,
+    ) -> Result<FrameStats> {
         camera.validate()?;
         if !time.is_finite() {
             return Err(crate::Error::invalid("time", format!("{time} is not finite")));
         }
         let aspect = self.config.width as f32 / self.config.height as f32;
-        let uniform = FrameUniform::new(camera, aspect, &scene.lighting, scene.wind.uniform(time), self.config.alpha_to_coverage, self.layers);
+        let uniform = FrameUniform::new(
+            camera,
+            aspect,
+            &scene.lighting,
+            scene.wind.uniform(time),
+            self.config.uses_alpha_to_coverage(),
+            self.layers,
+        );
         ctx.queue.write_buffer(&self.frame, 0, bytemuck::bytes_of(&uniform));
 
         let frustum = Frustum::from_view_proj(uniform.view_proj());
@@ -130,7 +166,10 @@ impl Renderer {
         {
             let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("sward sky + terrain pass"),
-                color_attachments: &[Some(self.targets.color_attachment(wgpu::LoadOp::Clear(wgpu::Color::BLACK), false))],
+                color_attachments: &[Some(
+                    self.targets
+                        .color_attachment(wgpu::LoadOp::Clear(wgpu::Color::BLACK), false),
+                )],
                 depth_stencil_attachment: Some(self.targets.depth_attachment(wgpu::LoadOp::Clear(1.0))),
                 timestamp_writes: self.timer.render_pass("terrain"),
                 occlusion_query_set: None,
@@ -163,9 +202,14 @@ impl Renderer {
         })
     }
 
-    /// The last frame as tightly packed RGBA8 (sRGB) rows.
+    /// The last frame as tightly packed RGBA8 (sRGB) rows, opaque.
     pub fn read_rgba(&self, ctx: &GpuContext) -> Result<Vec<u8>> {
-        readback::read_rgba8(ctx, &self.targets.resolved)
+        let mut rgba = readback::read_rgba8(ctx, &self.targets.resolved)?;
+        // The alpha channel holds the grass coverage alpha, not opacity: the frame is opaque.
+        for px in rgba.chunks_exact_mut(4) {
+            px[3] = 255;
+        }
+        Ok(rgba)
     }
 
     /// Writes the last frame as a PNG.

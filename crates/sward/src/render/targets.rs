@@ -82,8 +82,14 @@ impl FrameTargets {
             })
         };
         let attach = wgpu::TextureUsages::RENDER_ATTACHMENT;
-        let resolved = make("sward frame colour", COLOR_FORMAT, 1, attach | wgpu::TextureUsages::COPY_SRC);
-        let msaa_color = (samples > 1).then(|| make("sward frame colour (MSAA)", COLOR_FORMAT, samples, attach).create_view(&Default::default()));
+        let resolved = make(
+            "sward frame colour",
+            COLOR_FORMAT,
+            1,
+            attach | wgpu::TextureUsages::COPY_SRC,
+        );
+        let msaa_color = (samples > 1)
+            .then(|| make("sward frame colour (MSAA)", COLOR_FORMAT, samples, attach).create_view(&Default::default()));
         let depth = make("sward frame depth", DEPTH_FORMAT, samples, attach).create_view(&Default::default());
         Ok(Self {
             msaa_color,
@@ -96,7 +102,11 @@ impl FrameTargets {
 
     /// Colour attachment: the MSAA target (resolved into `resolved` when
     /// `resolve` is set), or `resolved` itself without MSAA.
-    pub fn color_attachment(&self, load: wgpu::LoadOp<wgpu::Color>, resolve: bool) -> wgpu::RenderPassColorAttachment<'_> {
+    pub fn color_attachment(
+        &self,
+        load: wgpu::LoadOp<wgpu::Color>,
+        resolve: bool,
+    ) -> wgpu::RenderPassColorAttachment<'_> {
         let (view, resolve_target) = match &self.msaa_color {
             Some(msaa) => (msaa, resolve.then_some(&self.resolved_view)),
             None => (&self.resolved_view, None),

@@ -47,7 +47,14 @@ impl TerrainPass {
             alpha_to_coverage: false,
             depth: true,
         };
-        let pipeline = common::render_pipeline(device, "sward terrain pipeline", &crate::shaders::TERRAIN, &layout, &buffers, state);
+        let pipeline = common::render_pipeline(
+            device,
+            "sward terrain pipeline",
+            &crate::shaders::TERRAIN,
+            &layout,
+            &buffers,
+            state,
+        );
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("sward terrain bind group"),
             layout: &group,

@@ -34,7 +34,12 @@ struct Blade {
 }
 
 /// Looks of the four default images: (blades, width px at 256, hue shift, dryness).
-const STYLES: [(u32, f32, f32, f32); 4] = [(14, 9.0, 0.0, 0.0), (24, 6.0, 0.04, 0.15), (8, 14.0, -0.03, 0.05), (18, 7.5, 0.02, 0.55)];
+const STYLES: [(u32, f32, f32, f32); 4] = [
+    (14, 9.0, 0.0, 0.0),
+    (24, 6.0, 0.04, 0.15),
+    (8, 14.0, -0.03, 0.05),
+    (18, 7.5, 0.02, 0.55),
+];
 
 fn draw_layer(size: u32, style: (u32, f32, f32, f32), seed: u32) -> Vec<u8> {
     let (count, width, hue, dry) = style;
@@ -49,7 +54,11 @@ fn draw_layer(size: u32, style: (u32, f32, f32, f32), seed: u32) -> Vec<u8> {
         let bx = 0.2 + 0.6 * next();
         let tip_x = bx + (next() - 0.5) * 0.55;
         let tip_y = 0.02 + 0.35 * next();
-        let g = Vec3::new(0.20 + hue + dry * 0.35, 0.42 + 0.12 * next() + dry * 0.1, 0.08 + dry * 0.05);
+        let g = Vec3::new(
+            0.20 + hue + dry * 0.35,
+            0.42 + 0.12 * next() + dry * 0.1,
+            0.08 + dry * 0.05,
+        );
         blades.push(Blade {
             base: Vec2::new(bx, 1.0),
             tip: Vec2::new(tip_x, tip_y),
@@ -71,7 +80,10 @@ fn draw_layer(size: u32, style: (u32, f32, f32, f32), seed: u32) -> Vec<u8> {
             splat(&mut rgba, size, p * s, r, color);
         }
     }
-    let mut out: Vec<u8> = rgba.iter().map(|&v| (v.clamp(0.0, 1.0) * 255.0).round() as u8).collect();
+    let mut out: Vec<u8> = rgba
+        .iter()
+        .map(|&v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
+        .collect();
     bleed_color(&mut out);
     out
 }
@@ -144,7 +156,11 @@ fn downsample(src: &[u8], size: u32) -> Vec<u8> {
                     .map(|(dx, dy)| src[(((2 * y + dy) * size + 2 * x + dx) * 4) as usize + c] as f32)
                     .sum::<f32>()
                     / 4.0;
-                out[k + c] = if acc[3] > 0.0 { (acc[c] / acc[3]).round() as u8 } else { plain.round() as u8 };
+                out[k + c] = if acc[3] > 0.0 {
+                    (acc[c] / acc[3]).round() as u8
+                } else {
+                    plain.round() as u8
+                };
             }
             out[k + 3] = (acc[3] / 4.0).round() as u8;
         }
@@ -176,7 +192,10 @@ impl GrassImages {
     /// The default procedural clump images: `count` layers of `size` px.
     pub fn procedural(size: u32, count: u32, seed: u32) -> Result<Self> {
         if !size.is_power_of_two() || size < 8 {
-            return Err(Error::invalid("grass texture size", format!("{size} (a power of two, at least 8)")));
+            return Err(Error::invalid(
+                "grass texture size",
+                format!("{size} (a power of two, at least 8)"),
+            ));
         }
         let layers = (0..count)
             .map(|i| draw_layer(size, STYLES[(i % 4) as usize], seed.wrapping_add(i * 7919)))
@@ -188,7 +207,10 @@ impl GrassImages {
     /// power of two; images without alpha are rejected (grass needs it).
     pub fn from_pngs(paths: &[&Path]) -> Result<Self> {
         if paths.is_empty() || paths.len() > 255 {
-            return Err(Error::invalid("grass textures", format!("{} files (1..=255)", paths.len())));
+            return Err(Error::invalid(
+                "grass textures",
+                format!("{} files (1..=255)", paths.len()),
+            ));
         }
         let mut size = 0;
         let mut layers = Vec::new();
@@ -199,7 +221,10 @@ impl GrassImages {
                 reason,
             };
             if img.width != img.height || !img.width.is_power_of_two() {
-                return Err(bad(format!("{}x{}: clump images must be square with a power-of-two size", img.width, img.height)));
+                return Err(bad(format!(
+                    "{}x{}: clump images must be square with a power-of-two size",
+                    img.width, img.height
+                )));
             }
             if size != 0 && img.width != size {
                 return Err(bad(format!("{} px, but the first image has {size} px", img.width)));

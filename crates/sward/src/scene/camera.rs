@@ -69,8 +69,8 @@ impl Frustum {
     /// Planes of the clip volume of `view_proj` (Gribb & Hartmann), depth 0..1.
     pub fn from_view_proj(m: Mat4) -> Self {
         let r = [m.row(0), m.row(1), m.row(2), m.row(3)];
-        let planes = [r[3] + r[0], r[3] - r[0], r[3] + r[1], r[3] - r[1], r[2], r[3] - r[2]]
-            .map(|p| p / p.truncate().length());
+        let planes =
+            [r[3] + r[0], r[3] - r[0], r[3] + r[1], r[3] - r[1], r[2], r[3] - r[2]].map(|p| p / p.truncate().length());
         Self { planes }
     }
 

@@ -109,7 +109,10 @@ impl LayoutMaps {
             res = (res.0.max(img.width), res.1.max(img.height));
         }
         if res.0 > 8192 || res.1 > 8192 {
-            return Err(Error::invalid("layout maps", format!("resolution {res:?} exceeds 8192 x 8192")));
+            return Err(Error::invalid(
+                "layout maps",
+                format!("resolution {res:?} exceeds 8192 x 8192"),
+            ));
         }
         let fb = fallback.resampled(res);
         Ok(Self::from_fn(res, |uv| {

@@ -34,8 +34,8 @@ impl Default for Lighting {
     fn default() -> Self {
         Self {
             sun_direction: Vec3::new(-0.45, 0.55, 0.35).normalize(),
-            sun_color: Vec3::new(1.05, 0.95, 0.8),
-            ambient: Vec3::new(0.32, 0.38, 0.48),
+            sun_color: Vec3::new(0.95, 0.86, 0.68),
+            ambient: Vec3::new(0.2, 0.24, 0.3),
             sky_zenith: Vec3::new(0.16, 0.32, 0.62),
             sky_horizon: Vec3::new(0.62, 0.72, 0.82),
             fog_density: 0.004,

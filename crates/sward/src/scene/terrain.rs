@@ -98,13 +98,19 @@ impl Terrain {
     /// centred on the origin.
     pub fn from_png(path: &Path, size: Vec2, height_scale: f32) -> Result<Self> {
         if !height_scale.is_finite() {
-            return Err(Error::invalid("terrain height scale", format!("{height_scale} is not finite")));
+            return Err(Error::invalid(
+                "terrain height scale",
+                format!("{height_scale} is not finite"),
+            ));
         }
         let img = image_io::read_png(path)?;
         if img.width < 2 || img.height < 2 {
             return Err(Error::Image {
                 path: path.to_path_buf(),
-                reason: format!("{}x{} is too small for a heightfield (at least 2x2)", img.width, img.height),
+                reason: format!(
+                    "{}x{} is too small for a heightfield (at least 2x2)",
+                    img.width, img.height
+                ),
             });
         }
         let heights = (0..img.height)
@@ -144,17 +150,26 @@ impl Terrain {
         self.size / Vec2::new((self.resolution.0 - 1) as f32, (self.resolution.1 - 1) as f32)
     }
 
-    /// Lowest and highest height over the rectangle `[lo, hi]` (exact for the
-    /// bilinear surface: its extremes lie on samples or the rectangle's edges).
+    /// Lowest and highest height over the rectangle `[lo, hi]`. Exact for
+    /// the bilinear surface: on each piece of the rectangle cut by the sample
+    /// grid the surface is one bilinear patch, whose extremes are its corners.
     pub fn height_range(&self, lo: Vec2, hi: Vec2) -> (f32, f32) {
         let cell = self.cell_size();
-        let steps = ((hi - lo) / cell).ceil().max(Vec2::ONE);
-        let (nx, nz) = (steps.x as u32 * 2 + 1, steps.y as u32 * 2 + 1);
+        let cuts = |lo: f32, hi: f32, origin: f32, step: f32| -> Vec<f32> {
+            let mut v = vec![lo, hi];
+            let mut k = ((lo - origin) / step).ceil();
+            while origin + k * step < hi {
+                v.push(origin + k * step);
+                k += 1.0;
+            }
+            v
+        };
+        let xs = cuts(lo.x, hi.x, self.origin.x, cell.x);
+        let zs = cuts(lo.y, hi.y, self.origin.y, cell.y);
         let (mut min, mut max) = (f32::INFINITY, f32::NEG_INFINITY);
-        for j in 0..=nz {
-            for i in 0..=nx {
-                let t = Vec2::new(i as f32 / nx as f32, j as f32 / nz as f32);
-                let h = self.height(lo + (hi - lo) * t);
+        for &z in &zs {
+            for &x in &xs {
+                let h = self.height(Vec2::new(x, z));
                 min = min.min(h);
                 max = max.max(h);
             }

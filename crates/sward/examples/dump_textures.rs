@@ -1,0 +1,13 @@
+//! Writes the procedural clump images (every mip level of layer 0 too) as PNGs.
+fn main() -> sward::Result<()> {
+    let out = std::path::Path::new("out/textures");
+    let images = sward::render::GrassImages::procedural(256, 4, 1)?;
+    for (i, layer) in images.layers.iter().enumerate() {
+        sward::scene::image_io::write_png_rgba(&out.join(format!("layer{i}.png")), images.size, images.size, layer)?;
+    }
+    for (m, level) in images.mip_chain(0).iter().enumerate() {
+        let s = images.size >> m;
+        sward::scene::image_io::write_png_rgba(&out.join(format!("layer0_mip{m}.png")), s, s, level)?;
+    }
+    Ok(())
+}

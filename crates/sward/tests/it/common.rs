@@ -1,0 +1,60 @@
+//! Shared test helpers.
+
+use glam::{Vec2, Vec3};
+use sward::{GpuContext, LayoutMaps, Scene, Terrain};
+
+/// A GPU context, or `None` (test skipped) when no adapter exists and
+/// `SWARD_REQUIRE_GPU` is not `1`.
+pub fn gpu() -> Option<GpuContext> {
+    let _ = env_logger::builder().is_test(true).try_init();
+    match GpuContext::new_headless() {
+        Ok(ctx) => Some(ctx),
+        Err(e) => {
+            if std::env::var("SWARD_REQUIRE_GPU").as_deref() == Ok("1") {
+                panic!("SWARD_REQUIRE_GPU=1 but no GPU context: {e}");
+            }
+            eprintln!("skipping GPU test: {e}");
+            None
+        }
+    }
+}
+
+/// A fresh seed per run (printed, so a failure can be reproduced with
+/// `SWARD_TEST_SEED`).
+pub fn fresh_seed(test: &str) -> u32 {
+    let seed = std::env::var("SWARD_TEST_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| {
+            let t = std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .unwrap();
+            (t.as_nanos() as u32) ^ sward::field::generate::pcg(test.len() as u32)
+        });
+    eprintln!("{test}: seed {seed} (rerun with SWARD_TEST_SEED={seed})");
+    seed
+}
+
+/// A scene over flat or hilly ground with the given maps.
+pub fn scene_with(terrain: Terrain, maps: LayoutMaps) -> Scene {
+    let mut scene = Scene::default_scene(1);
+    scene.terrain = terrain;
+    scene.maps = maps;
+    scene
+}
+
+/// Random but smooth maps from a seed.
+pub fn random_maps(seed: u32, res: u32) -> LayoutMaps {
+    use sward::scene::noise::fbm;
+    LayoutMaps::from_fn((res, res), |uv| {
+        let e = fbm(uv * 6.0, 3, seed);
+        let a = fbm(uv * 3.0, 2, seed ^ 9) * 6.3;
+        let m = fbm(uv * 4.0 + 1.0, 2, seed ^ 17);
+        (e * 1.4 - 0.2, Vec3::new(a.cos() * 0.4, 1.0, a.sin() * 0.4), m)
+    })
+}
+
+/// Random hills from a seed, 24 m square.
+pub fn random_terrain(seed: u32) -> Terrain {
+    Terrain::rolling_hills(Vec2::splat(24.0), 2.0, 33, seed).unwrap()
+}

@@ -1,0 +1,68 @@
+//! GPU generation (§4) against its CPU port, on random terrain, maps and seeds.
+
+use crate::common;
+use sward::field::generate::cpu;
+use sward::{Field, FieldConfig};
+
+#[test]
+fn gpu_generation_matches_cpu_reference() {
+    let Some(ctx) = common::gpu() else { return };
+    for round in 0..3 {
+        let seed = common::fresh_seed("gpu_generation_matches_cpu_reference").wrapping_add(round);
+        let scene = common::scene_with(
+            common::random_terrain(seed),
+            common::random_maps(seed ^ 0xabc, 64 + round * 37),
+        );
+        let config = FieldConfig {
+            density: 6.0 + (seed % 7) as f32,
+            tile_size: 3.0 + round as f32,
+            seed,
+            ..Default::default()
+        };
+        let field = Field::generate(&ctx, &scene, &config, 4).unwrap();
+        let gpu = field.read_clumps(&ctx).unwrap();
+        let (counts, cpu) = cpu::generate(&field.params, &scene.terrain, &scene.maps, &field.octree.tile_order);
+        assert!(gpu.len() > 100, "seed {seed}: only {} clumps", gpu.len());
+        assert_eq!(gpu.len(), cpu.len(), "seed {seed}: clump count");
+        assert_eq!(counts.iter().sum::<u32>(), field.clump_count);
+        for (i, (g, c)) in gpu.iter().zip(&cpu).enumerate() {
+            let ctx_msg = format!("seed {seed}, clump {i}: gpu {g:?} cpu {c:?}");
+            assert!(g.root().distance(c.root()) < 1e-3, "{ctx_msg}");
+            assert!((g.yaw - c.yaw).abs() < 1e-4, "{ctx_msg}");
+            assert!((g.size() - c.size()).abs().max_element() < 2e-3, "{ctx_msg}");
+            assert!((g.lean() - c.lean()).abs().max_element() < 2e-3, "{ctx_msg}");
+            assert_eq!(g.info, c.info, "{ctx_msg}");
+            assert_eq!(g.slot, c.slot, "{ctx_msg}");
+        }
+    }
+}
+
+#[test]
+fn generation_is_deterministic_for_a_seed_and_differs_across_seeds() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("generation_is_deterministic");
+    let scene = common::scene_with(common::random_terrain(seed), common::random_maps(seed, 64));
+    let config = FieldConfig {
+        density: 8.0,
+        seed,
+        ..Default::default()
+    };
+    let a = Field::generate(&ctx, &scene, &config, 4)
+        .unwrap()
+        .read_clumps(&ctx)
+        .unwrap();
+    let b = Field::generate(&ctx, &scene, &config, 4)
+        .unwrap()
+        .read_clumps(&ctx)
+        .unwrap();
+    assert_eq!(a, b);
+    let other = FieldConfig {
+        seed: seed.wrapping_add(1),
+        ..config
+    };
+    let c = Field::generate(&ctx, &scene, &other, 4)
+        .unwrap()
+        .read_clumps(&ctx)
+        .unwrap();
+    assert_ne!(a, c);
+}

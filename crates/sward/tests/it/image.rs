@@ -1,0 +1,127 @@
+//! Image test: a small render of the default scene against a committed
+//! reference PNG.
+//!
+//! Tolerance (set on lavapipe, Mesa 22.3.6 / LLVM 15, the CI adapter): mean
+//! absolute difference below 1.5 levels of 255 per channel and at most 0.5 %
+//! of pixels differing by more than 32 levels in some channel. Other
+//! adapters rasterise and resolve alpha-to-coverage differently and may need
+//! `SWARD_UPDATE_REFERENCE=1` to make their own reference. On failure the
+//! test writes `<name>-actual.png` and `<name>-diff.png` beside the reference.
+
+use crate::common;
+use std::path::PathBuf;
+use sward::render::GrassImages;
+use sward::scene::image_io::{read_png, write_png_rgba};
+use sward::{Field, FieldConfig, Renderer, RendererConfig, Scene};
+
+const MEAN_TOLERANCE: f64 = 1.5;
+const OUTLIER_LEVELS: i32 = 32;
+const OUTLIER_FRACTION: f64 = 0.005;
+
+fn reference_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/reference")
+}
+
+fn render_default(ctx: &sward::GpuContext, w: u32, h: u32) -> Vec<u8> {
+    let scene = Scene::default_scene(1);
+    let images = GrassImages::procedural(64, 4, 1).unwrap();
+    let textures = images.upload(ctx);
+    let config = FieldConfig {
+        density: 6.0,
+        ..Default::default()
+    };
+    let field = Field::generate(ctx, &scene, &config, textures.layers).unwrap();
+    let rc = RendererConfig {
+        width: w,
+        height: h,
+        msaa: 4,
+        alpha_to_coverage: true,
+    };
+    let mut r = Renderer::new(ctx, &scene, &field, &textures, rc).unwrap();
+    let camera = scene.camera("meadow").unwrap();
+    r.render(ctx, &scene, &field, &camera, 1.5).unwrap();
+    r.read_rgba(ctx).unwrap()
+}
+
+#[test]
+fn default_scene_matches_reference() {
+    let Some(ctx) = common::gpu() else { return };
+    let (w, h) = (192, 108);
+    let name = "default_meadow_192x108";
+    let actual = render_default(&ctx, w, h);
+    let dir = reference_dir();
+    let reference = dir.join(format!("{name}.png"));
+    if std::env::var("SWARD_UPDATE_REFERENCE").as_deref() == Ok("1") {
+        write_png_rgba(&reference, w, h, &actual).unwrap();
+        eprintln!("wrote {}", reference.display());
+        return;
+    }
+    let expected =
+        read_png(&reference).unwrap_or_else(|e| panic!("{e}; run with SWARD_UPDATE_REFERENCE=1 to create it"));
+    assert_eq!((expected.width, expected.height), (w, h));
+    let mut diff = vec![0u8; actual.len()];
+    let (mut sum, mut outliers) = (0f64, 0usize);
+    for (i, px) in actual.chunks_exact(4).enumerate() {
+        let mut worst = 0;
+        for (c, &v) in px.iter().take(3).enumerate() {
+            let e = (expected.channel(i as u32 % w, i as u32 / w, c as u32) * 255.0).round() as i32;
+            let d = (v as i32 - e).abs();
+            sum += d as f64;
+            worst = worst.max(d);
+        }
+        if worst > OUTLIER_LEVELS {
+            outliers += 1;
+        }
+        let v = (worst * 4).min(255) as u8;
+        diff[i * 4..i * 4 + 4].copy_from_slice(&[v, v, v, 255]);
+    }
+    let pixels = (w * h) as f64;
+    let mean = sum / (pixels * 3.0);
+    let frac = outliers as f64 / pixels;
+    if mean > MEAN_TOLERANCE || frac > OUTLIER_FRACTION {
+        write_png_rgba(&dir.join(format!("{name}-actual.png")), w, h, &actual).unwrap();
+        write_png_rgba(&dir.join(format!("{name}-diff.png")), w, h, &diff).unwrap();
+        panic!(
+            "image differs from {}: mean {mean:.2} levels, {:.2}% outliers (see -actual.png, -diff.png)",
+            reference.display(),
+            frac * 100.0
+        );
+    }
+}
+
+#[test]
+fn wind_changes_the_picture_over_time() {
+    let Some(ctx) = common::gpu() else { return };
+    let scene = Scene::default_scene(2);
+    let images = GrassImages::procedural(32, 4, 2).unwrap();
+    let textures = images.upload(&ctx);
+    let field = Field::generate(
+        &ctx,
+        &scene,
+        &FieldConfig {
+            density: 4.0,
+            ..Default::default()
+        },
+        4,
+    )
+    .unwrap();
+    let rc = RendererConfig {
+        width: 96,
+        height: 64,
+        msaa: 4,
+        alpha_to_coverage: true,
+    };
+    let mut r = Renderer::new(&ctx, &scene, &field, &textures, rc).unwrap();
+    let cam = scene.camera("closeup").unwrap();
+    let mut frames = Vec::new();
+    for t in [0.0, 0.0, 1.0] {
+        r.render(&ctx, &scene, &field, &cam, t).unwrap();
+        frames.push(r.read_rgba(&ctx).unwrap());
+    }
+    assert_eq!(frames[0], frames[1], "the same time must give the same frame");
+    let changed = frames[0].iter().zip(&frames[2]).filter(|(a, b)| a != b).count();
+    assert!(
+        changed > frames[0].len() / 50,
+        "wind should move the grass: {changed} bytes changed"
+    );
+}

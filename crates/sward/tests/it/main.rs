@@ -1,0 +1,13 @@
+//! sward's integration tests, one binary (one link of wgpu) for all of them.
+//! GPU tests need an adapter; with `SWARD_REQUIRE_GPU=1` (CI) a missing
+//! adapter fails them instead of skipping.
+
+mod bad_input;
+mod common;
+mod coverage;
+mod generate;
+mod image;
+mod maps;
+mod octree;
+mod shaders;
+mod wind;

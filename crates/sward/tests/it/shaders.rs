@@ -1,0 +1,132 @@
+//! Every WGSL kernel validates with naga, and the Rust mirrors of the GPU
+//! structs have the sizes and member offsets that naga computes for WGSL.
+
+use std::mem::{offset_of, size_of};
+use sward::field::generate::GenParams;
+use sward::render::FrameUniform;
+use sward::shaders;
+use sward::sim::wind::WindUniform;
+use sward::Clump;
+
+fn parse(kernel: &shaders::Kernel) -> naga::Module {
+    let src = kernel.source();
+    naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{}: {}", kernel.name, e.emit_to_string(&src)))
+}
+
+/// Clumps pack sizes with `pack2x16float`, which needs f16 conversion in
+/// f32 shaders (wgpu's downlevel flag `SHADER_F16_IN_F32`: every Vulkan,
+/// Metal and DX12 device). Nothing else beyond core WGSL is allowed.
+#[test]
+fn every_kernel_validates() {
+    for k in shaders::ALL {
+        let module = parse(k);
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::SHADER_FLOAT16_IN_FLOAT32,
+        )
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("{}: {}", k.name, e.emit_to_string(&k.source())));
+    }
+}
+
+/// (size, member offsets) of WGSL struct `name`.
+fn wgsl_layout(module: &naga::Module, name: &str) -> (u32, Vec<(String, u32)>) {
+    let ty = module
+        .types
+        .iter()
+        .find(|(_, t)| t.name.as_deref() == Some(name))
+        .unwrap_or_else(|| panic!("no struct {name}"))
+        .1;
+    match &ty.inner {
+        naga::TypeInner::Struct { members, span } => (
+            *span,
+            members
+                .iter()
+                .map(|m| (m.name.clone().unwrap_or_default(), m.offset))
+                .collect(),
+        ),
+        other => panic!("{name} is not a struct: {other:?}"),
+    }
+}
+
+fn check(module: &naga::Module, name: &str, size: usize, offsets: &[(&str, usize)]) {
+    let (span, members) = wgsl_layout(module, name);
+    assert_eq!(span as usize, size, "size of {name}");
+    assert_eq!(members.len(), offsets.len(), "member count of {name}");
+    for ((wname, woff), (rname, roff)) in members.iter().zip(offsets) {
+        assert_eq!(wname, rname, "member order of {name}");
+        assert_eq!(*woff as usize, *roff, "offset of {name}.{wname}");
+    }
+}
+
+#[test]
+fn rust_mirrors_match_wgsl_layouts() {
+    let grass = parse(&shaders::GRASS);
+    check(
+        &grass,
+        "Clump",
+        size_of::<Clump>(),
+        &[
+            ("position", offset_of!(Clump, position)),
+            ("yaw", offset_of!(Clump, yaw)),
+            ("size", offset_of!(Clump, size)),
+            ("lean", offset_of!(Clump, lean)),
+            ("info", offset_of!(Clump, info)),
+            ("slot", offset_of!(Clump, slot)),
+        ],
+    );
+    check(
+        &grass,
+        "Wind",
+        size_of::<WindUniform>(),
+        &[
+            ("direction", offset_of!(WindUniform, direction)),
+            ("strength", offset_of!(WindUniform, strength)),
+            ("time", offset_of!(WindUniform, time)),
+        ],
+    );
+    check(
+        &grass,
+        "Frame",
+        size_of::<FrameUniform>(),
+        &[
+            ("view_proj", offset_of!(FrameUniform, view_proj)),
+            ("inv_view_proj", offset_of!(FrameUniform, inv_view_proj)),
+            ("camera_pos", offset_of!(FrameUniform, camera_pos)),
+            ("sun_dir", offset_of!(FrameUniform, sun_dir)),
+            ("sun_color", offset_of!(FrameUniform, sun_color)),
+            ("ambient", offset_of!(FrameUniform, ambient)),
+            ("sky_zenith", offset_of!(FrameUniform, sky_zenith)),
+            ("sky_horizon", offset_of!(FrameUniform, sky_horizon)),
+            ("fog", offset_of!(FrameUniform, fog)),
+            ("wind", offset_of!(FrameUniform, wind)),
+            ("flags", offset_of!(FrameUniform, flags)),
+        ],
+    );
+    let generate = parse(&shaders::GENERATE);
+    check(
+        &generate,
+        "GenParams",
+        size_of::<GenParams>(),
+        &[
+            ("world_min", offset_of!(GenParams, world_min)),
+            ("world_size", offset_of!(GenParams, world_size)),
+            ("tiles", offset_of!(GenParams, tiles)),
+            ("height_res", offset_of!(GenParams, height_res)),
+            ("layout_res", offset_of!(GenParams, layout_res)),
+            ("cells_per_tile", offset_of!(GenParams, cells_per_tile)),
+            ("seed", offset_of!(GenParams, seed)),
+            ("clump_size", offset_of!(GenParams, clump_size)),
+            ("max_lean", offset_of!(GenParams, max_lean)),
+            ("texture_count", offset_of!(GenParams, texture_count)),
+            ("mode", offset_of!(GenParams, mode)),
+            ("slot_base", offset_of!(GenParams, slot_base)),
+            ("_pad", offset_of!(GenParams, _pad)),
+        ],
+    );
+}
+
+#[test]
+fn clump_is_at_most_32_bytes() {
+    assert_eq!(size_of::<Clump>(), 32);
+}

@@ -1,0 +1,130 @@
+//! The shared WGSL wind and clump pose against their Rust mirrors.
+
+use crate::common;
+use glam::Vec2;
+use sward::field::clump::pack2x16float;
+use sward::field::generate::{pcg, rand01};
+use sward::{Clump, GpuContext, Wind};
+use wgpu::util::DeviceExt;
+
+fn gpu_corners(ctx: &GpuContext, clumps: &[Clump], wind: sward::sim::wind::WindUniform) -> Vec<[f32; 4]> {
+    let device = &ctx.device;
+    let module = sward::shaders::POSE_PROBE.module(device);
+    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some("pose probe"),
+        layout: None,
+        module: &module,
+        entry_point: Some("main"),
+        compilation_options: Default::default(),
+        cache: None,
+    });
+    let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("pose probe wind"),
+        contents: bytemuck::bytes_of(&wind),
+        usage: wgpu::BufferUsages::UNIFORM,
+    });
+    let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("pose probe clumps"),
+        contents: bytemuck::cast_slice(clumps),
+        usage: wgpu::BufferUsages::STORAGE,
+    });
+    let out = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("pose probe corners"),
+        size: (clumps.len() * 64) as u64,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("pose probe bind group"),
+        layout: &pipeline.get_bind_group_layout(0),
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: uniform.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: input.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: out.as_entire_binding(),
+            },
+        ],
+    });
+    let mut enc = device.create_command_encoder(&Default::default());
+    {
+        let mut pass = enc.begin_compute_pass(&Default::default());
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &bind, &[]);
+        pass.dispatch_workgroups((clumps.len() as u32).div_ceil(64), 1, 1);
+    }
+    ctx.queue.submit([enc.finish()]);
+    sward::gpu::readback::read_pod(ctx, &out, clumps.len() * 4).unwrap()
+}
+
+#[test]
+fn wind_pose_gpu_matches_cpu() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("wind_pose_gpu_matches_cpu");
+    let mut h = seed;
+    let mut r = || {
+        h = pcg(h);
+        rand01(h)
+    };
+    let clumps: Vec<Clump> = (0..2000)
+        .map(|_| Clump {
+            position: [r() * 200.0 - 100.0, r() * 10.0, r() * 200.0 - 100.0],
+            yaw: r() * std::f32::consts::TAU,
+            size: pack2x16float(Vec2::new(0.2 + r(), 0.2 + r())),
+            lean: pack2x16float(Vec2::new(r() - 0.5, r() - 0.5)),
+            info: (r() * 4.0) as u32 | (((r() * 256.0) as u32) << 8),
+            slot: u32::MAX,
+        })
+        .collect();
+    for _ in 0..4 {
+        let wind = Wind {
+            direction: Vec2::new(r() - 0.5, r() - 0.5),
+            strength: r() * 1.5,
+        }
+        .uniform(r() * 300.0);
+        let gpu = gpu_corners(&ctx, &clumps, wind);
+        for (i, c) in clumps.iter().enumerate() {
+            let cpu = c.wind_corners(&wind);
+            for k in 0..4 {
+                let g = glam::Vec3::from_slice(&gpu[4 * i + k][..3]);
+                assert!(
+                    g.distance(cpu[k]) < 2e-3,
+                    "clump {i} corner {k}: gpu {g} cpu {} (wind {wind:?})",
+                    cpu[k]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn wind_moves_only_the_upper_vertices_and_keeps_length() {
+    let seed = common::fresh_seed("wind_moves_only_the_upper_vertices");
+    let c = Clump {
+        position: [1.0, 0.5, -2.0],
+        yaw: 0.3,
+        size: pack2x16float(Vec2::new(0.6, 0.5)),
+        lean: pack2x16float(Vec2::new(0.1, 0.0)),
+        info: (seed & 0xff) << 8,
+        slot: u32::MAX,
+    };
+    let rest = c.rest_corners();
+    let mut moved = 0.0f32;
+    for t in 0..50 {
+        let q = c.wind_corners(&Wind::default().uniform(t as f32 * 0.1));
+        assert_eq!(q[0], rest[0]);
+        assert_eq!(q[1], rest[1]);
+        assert!(((q[2] - q[0]).length() - (rest[2] - rest[0]).length()).abs() < 1e-5);
+        moved = moved.max(q[2].distance(rest[2]));
+    }
+    assert!(
+        moved > 0.05,
+        "the default wind should visibly move the tops, moved {moved} m"
+    );
+}
