@@ -8,6 +8,10 @@ pub const LAYOUT: &str = include_str!("layout.wgsl");
 pub const WIND: &str = include_str!("wind.wgsl");
 /// The clump's quad and its wind pose.
 pub const POSE: &str = include_str!("pose.wgsl");
+/// Collision records, cube-map faces and refined-mesh helpers (§5).
+pub const COLLISION: &str = include_str!("collision.wgsl");
+/// Two-sided vertex light and clump-texture shading (§6).
+pub const GRASS_SHADING: &str = include_str!("grass_shading.wgsl");
 
 /// A WGSL entry file and the shared modules it includes.
 #[derive(Clone, Copy, Debug)]
@@ -50,7 +54,7 @@ pub const GENERATE: Kernel = Kernel {
 /// §6 instanced quads of the undeformed clumps.
 pub const GRASS: Kernel = Kernel {
     name: "grass.wgsl",
-    includes: &[LAYOUT, WIND, POSE],
+    includes: &[LAYOUT, WIND, POSE, GRASS_SHADING],
     body: include_str!("grass.wgsl"),
 };
 /// Terrain mesh.
@@ -72,5 +76,36 @@ pub const POSE_PROBE: Kernel = Kernel {
     body: include_str!("pose_probe.wgsl"),
 };
 
+/// §5.2 one face of a distance cube map.
+pub const CUBEMAP: Kernel = Kernel {
+    name: "cubemap.wgsl",
+    includes: &[LAYOUT, COLLISION],
+    body: include_str!("cubemap.wgsl"),
+};
+/// §5.2-5.4 collision pass.
+pub const COLLIDE: Kernel = Kernel {
+    name: "collide.wgsl",
+    includes: &[LAYOUT, WIND, POSE, COLLISION],
+    body: include_str!("collide.wgsl"),
+};
+/// §5.5 recover pass.
+pub const RECOVER: Kernel = Kernel {
+    name: "recover.wgsl",
+    includes: &[LAYOUT, WIND, POSE, COLLISION],
+    body: include_str!("recover.wgsl"),
+};
+/// §6 refined meshes of deformed clumps.
+pub const REFINED: Kernel = Kernel {
+    name: "refined.wgsl",
+    includes: &[LAYOUT, WIND, COLLISION, GRASS_SHADING],
+    body: include_str!("refined.wgsl"),
+};
+/// Collider meshes.
+pub const COLLIDER: Kernel = Kernel {
+    name: "collider.wgsl",
+    includes: &[LAYOUT, COLLISION],
+    body: include_str!("collider.wgsl"),
+};
+
 /// Every kernel, for validation tests.
-pub const ALL: &[Kernel] = &[GENERATE, GRASS, TERRAIN, SKY, POSE_PROBE];
+pub const ALL: &[Kernel] = &[GENERATE, GRASS, TERRAIN, SKY, POSE_PROBE, CUBEMAP, COLLIDE, RECOVER, REFINED, COLLIDER];

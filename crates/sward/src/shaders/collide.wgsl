@@ -1,0 +1,198 @@
+// Paper §5.2-5.4: the collision pass over the clumps of possibly colliding
+// octree nodes. Bounding sphere of the wind-posed billboard against the
+// colliders' spheres; on a hit, the refined mesh (from the slot pool, or
+// initialised from the wind pose) is tested vertex by vertex against each
+// overlapping collider's distance cube map, eq. (1)-(3), pushed out along
+// the stored normal, eq. (4)-(5), then shaped by the spring network,
+// eq. (6)-(7). Contact resets the recover time.
+// CPU port: sward::sim::cpu::collide_clump.
+// Includes: layout.wgsl, wind.wgsl, pose.wgsl, collision.wgsl.
+
+@group(0) @binding(0) var<uniform> params: SimParams;
+@group(0) @binding(1) var<storage, read_write> clumps: array<Clump>;
+@group(0) @binding(2) var<storage, read> colliders: array<Collider>;
+@group(0) @binding(3) var cube_maps: texture_2d_array<f32>;
+// (first clump, count <= 64) per workgroup.
+@group(0) @binding(4) var<storage, read> chunks: array<vec2<u32>>;
+@group(0) @binding(5) var<storage, read_write> slot_info: array<SlotInfo>;
+@group(0) @binding(6) var<storage, read_write> slot_vertices: array<vec4<f32>>;
+@group(0) @binding(7) var<storage, read_write> slot_contact: array<vec4<f32>>;
+@group(0) @binding(8) var<storage, read_write> free_slots: array<u32>;
+@group(0) @binding(9) var<storage, read_write> counters: PoolCounters;
+
+const MAX_VERTS: u32 = 64u;
+
+// Eq. (1)-(5) for one vertex and one collider: returns the pushed-out
+// position and whether the vertex was inside.
+fn push_out(p: vec3<f32>, j: u32) -> vec4<f32> {
+    let col = colliders[j];
+    let o = (col.object_from_world * vec4<f32>(p, 1.0)).xyz;
+    let res = params.cube_resolution;
+    var best = -1e30;
+    var normal = vec3<f32>(0.0, 1.0, 0.0);
+    for (var i = 0u; i < 6u; i++) {
+        let f = to_face(i, o, col.cube);
+        if abs(f.x) >= 1.0 || abs(f.y) >= 1.0 {
+            return vec4<f32>(p, 0.0);
+        }
+        let texel = min(vec2<u32>(vec2<f32>(f.x * 0.5 + 0.5, 0.5 - f.y * 0.5) * f32(res)), vec2<u32>(res - 1u));
+        let t = textureLoad(cube_maps, texel, j * 6u + i, 0);
+        // Eq. (2): inside along this face's axis when d_i < 0.
+        let d = t.x - f.z;
+        if d >= 0.0 {
+            return vec4<f32>(p, 0.0);
+        }
+        // Eq. (3): inside, the distance is the largest (least negative) d_i.
+        if d > best {
+            best = d;
+            normal = t.yzw;
+        }
+    }
+    // Eq. (4)-(5): move out along the face's stored normal by |d(v)|.
+    let n = normalize((col.world_from_object * vec4<f32>(normalize(normal), 0.0)).xyz);
+    return vec4<f32>(p - best * n, 1.0);
+}
+
+fn push_out_all(mesh: ptr<function, array<vec3<f32>, MAX_VERTS>>, touching: u32) -> bool {
+    var hit = false;
+    let n = params.rows * params.cols;
+    // Ground vertices (row 0) are fixed.
+    for (var k = params.cols; k < n; k++) {
+        for (var j = 0u; j < params.collider_count; j++) {
+            if (touching & (1u << j)) != 0u {
+                let r = push_out((*mesh)[k], j);
+                (*mesh)[k] = r.xyz;
+                hit = hit || r.w > 0.0;
+            }
+        }
+    }
+    return hit;
+}
+
+// Eq. (6)-(7): one spring between vertices a and b of rest length l0.
+fn relax(mesh: ptr<function, array<vec3<f32>, MAX_VERTS>>, a: u32, b: u32, l0: f32) {
+    let fixed_a = a < params.cols;
+    let fixed_b = b < params.cols;
+    if fixed_a && fixed_b {
+        return;
+    }
+    let l = (*mesh)[a] - (*mesh)[b];
+    let len = length(l);
+    if len < 1e-8 {
+        return;
+    }
+    let f = params.stiffness * (len - l0) * l / len;
+    var r1 = 0.5;
+    if fixed_a {
+        r1 = 0.0;
+    } else if fixed_b {
+        r1 = 1.0;
+    }
+    (*mesh)[a] -= r1 * f;
+    (*mesh)[b] += (1.0 - r1) * f;
+}
+
+// §5.4: structural and shear springs, `spring_iterations` Gauss-Seidel sweeps.
+fn preserve_shape(mesh: ptr<function, array<vec3<f32>, MAX_VERTS>>, rest: array<vec3<f32>, 4>) {
+    let rows = params.rows;
+    let cols = params.cols;
+    let across = (rest[1] - rest[0]) / f32(cols - 1u);
+    let up = (rest[2] - rest[0]) / f32(rows - 1u);
+    let lh = length(across);
+    let lv = length(up);
+    let ld = length(across + up);
+    let la = length(up - across);
+    for (var it = 0u; it < params.spring_iterations; it++) {
+        for (var r = 0u; r < rows; r++) {
+            for (var c = 0u; c < cols; c++) {
+                let k = r * cols + c;
+                if c + 1u < cols {
+                    relax(mesh, k, k + 1u, lh);
+                }
+                if r + 1u < rows {
+                    relax(mesh, k, k + cols, lv);
+                    if c + 1u < cols {
+                        relax(mesh, k, k + cols + 1u, ld);
+                        relax(mesh, k + 1u, k + cols, la);
+                    }
+                }
+            }
+        }
+    }
+}
+
+@compute @workgroup_size(64)
+fn main(
+    @builtin(workgroup_id) wg: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+    @builtin(local_invocation_index) lid: u32,
+) {
+    let chunk_id = wg.y * groups.x + wg.x;
+    if chunk_id >= params.chunk_count {
+        return;
+    }
+    let chunk = chunks[chunk_id];
+    if lid >= chunk.y {
+        return;
+    }
+    let ci = chunk.x + lid;
+    var c = clumps[ci];
+    let q = clump_wind_corners(c, params.wind);
+
+    // §5.2: bounding sphere of the animated billboard vs the colliders' spheres.
+    let centre = (q[0] + q[1] + q[2] + q[3]) * 0.25;
+    var radius = 0.0;
+    for (var k = 0u; k < 4u; k++) {
+        radius = max(radius, distance(q[k], centre));
+    }
+    var touching = 0u;
+    for (var j = 0u; j < params.collider_count; j++) {
+        let s = colliders[j].sphere;
+        if distance(centre, s.xyz) < radius + s.w {
+            touching |= 1u << j;
+        }
+    }
+    if touching == 0u {
+        return;
+    }
+
+    let rows = params.rows;
+    let cols = params.cols;
+    let n = rows * cols;
+    var mesh: array<vec3<f32>, MAX_VERTS>;
+    for (var r = 0u; r < rows; r++) {
+        for (var k = 0u; k < cols; k++) {
+            if c.slot == NO_SLOT {
+                mesh[r * cols + k] = refined_wind_vertex(q, r, k, rows, cols);
+            } else {
+                mesh[r * cols + k] = slot_vertices[refined_index(c.slot, r, k, rows, cols)].xyz;
+            }
+        }
+    }
+    if !push_out_all(&mesh, touching) {
+        return;
+    }
+    preserve_shape(&mesh, clump_rest_corners(c));
+    // Springs may pull a vertex back in: project once more.
+    push_out_all(&mesh, touching);
+
+    if c.slot == NO_SLOT {
+        let top = atomicSub(&counters.free_count, 1) - 1;
+        if top < 0 {
+            atomicAdd(&counters.free_count, 1);
+            atomicAdd(&counters.overflow, 1u);
+            return;
+        }
+        c.slot = free_slots[u32(top)];
+        atomicMax(&counters.high_water, c.slot + 1u);
+    }
+    atomicAdd(&counters.contacts, 1u);
+    slot_info[c.slot] = SlotInfo(ci, params.frame, 1.0, 0u);
+    for (var k = 0u; k < n; k++) {
+        let v = vec4<f32>(mesh[k], 1.0);
+        slot_vertices[c.slot * n + k] = v;
+        slot_contact[c.slot * n + k] = v;
+    }
+    set_recover_time(&c, 1.0);
+    clumps[ci] = c;
+}
