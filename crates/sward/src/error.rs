@@ -72,6 +72,14 @@ pub enum Error {
         /// Adapter name.
         adapter: String,
     },
+    /// A collider mesh cannot be used (no triangles, NaN vertices, degenerate, open, OBJ syntax).
+    #[error("collider mesh {mesh}: {reason}")]
+    InvalidMesh {
+        /// The mesh (file path or built-in name).
+        mesh: String,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// A buffer or texture would exceed what the device can hold.
     #[error("{what} needs {requested} but the device allows at most {limit}")]
     TooLarge {

@@ -1,3 +1,568 @@
-//! Simulation: the wind (§5). Collision, springs and recovery follow.
+//! Simulation (§5): wind, the coarse phase, distance cube maps, the
+//! collision and recover passes and the slot pool of refined meshes.
 
+pub mod coarse;
+pub mod collider;
+pub mod cpu;
+pub mod cubemap;
+pub mod gpu_types;
+pub mod passes;
+pub mod pool;
 pub mod wind;
+
+use crate::gpu::{readback, GpuTimer, PassTime};
+use crate::{Error, Field, GpuContext, Result};
+use coarse::{BoundingSphere, CoarsePhase, CoarseResult, NodeState};
+use collider::{ColliderMesh, RigidTransform};
+use glam::{Mat4, Vec3};
+use gpu_types::{ColliderGpu, PoolCounters, SimParams};
+use wgpu::util::DeviceExt;
+
+/// How deformed clumps recover (§5.5).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum RecoverMode {
+    /// Eq. (8) blends from the pose at the last contact: the trajectory
+    /// depends on the time since contact only, not on the frame rate.
+    #[default]
+    FrameRateIndependent,
+    /// Eq. (8) as published, applied to last frame's vertices each frame:
+    /// faster recovery at higher frame rates.
+    Paper,
+}
+
+/// Parameters of the collision system.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimConfig {
+    /// Refined mesh rows along the clump's height (>= 2).
+    pub rows: u32,
+    /// Refined mesh columns along its width (>= 2); rows * cols <= 64.
+    pub cols: u32,
+    /// Spring sweeps per frame (§5.4; the paper uses 2).
+    pub spring_iterations: u32,
+    /// Spring stiffness k in [0, 1], eq. (6).
+    pub stiffness: f32,
+    /// Seconds from the last contact until a clump is a quad again.
+    pub recover_duration: f32,
+    /// Recovery formula.
+    pub recover_mode: RecoverMode,
+    /// Refined meshes that can exist at once.
+    pub pool_capacity: u32,
+    /// Texels per cube-map face side.
+    pub cube_resolution: u32,
+    /// Colliders that can exist at once (<= 32).
+    pub max_colliders: u32,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        Self {
+            rows: 5,
+            cols: 3,
+            spring_iterations: 2,
+            stiffness: 0.5,
+            recover_duration: 4.0,
+            recover_mode: RecoverMode::FrameRateIndependent,
+            pool_capacity: 32768,
+            cube_resolution: 64,
+            max_colliders: 32,
+        }
+    }
+}
+
+impl SimConfig {
+    /// Checks every parameter's range.
+    pub fn validate(&self) -> Result<()> {
+        let fail = |name, reason: String| Err(Error::invalid(name, reason));
+        if self.rows < 2 || self.cols < 2 || self.rows * self.cols > 64 {
+            return fail("refined mesh", format!("{} x {}: rows and columns >= 2, at most 64 vertices", self.rows, self.cols));
+        }
+        if !(0.0..=1.0).contains(&self.stiffness) {
+            return fail("stiffness", format!("{} (0..=1)", self.stiffness));
+        }
+        if !(self.recover_duration.is_finite() && self.recover_duration > 0.0) {
+            return fail("recover duration", format!("{} s must be finite and > 0", self.recover_duration));
+        }
+        if self.pool_capacity == 0 || self.pool_capacity > (1 << 24) {
+            return fail("pool capacity", format!("{} (1..=16777216)", self.pool_capacity));
+        }
+        if !(4..=1024).contains(&self.cube_resolution) {
+            return fail("cube map resolution", format!("{} (4..=1024)", self.cube_resolution));
+        }
+        if self.max_colliders == 0 || self.max_colliders > 32 {
+            return fail("max colliders", format!("{} (1..=32)", self.max_colliders));
+        }
+        Ok(())
+    }
+}
+
+/// Handle of a collider.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct ColliderId(pub u32);
+
+struct Collider {
+    mesh: ColliderMesh,
+    transform: RigidTransform,
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    /// Cube map must be rendered (new, or vertices replaced).
+    dirty: bool,
+}
+
+/// What one simulation step did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SimStats {
+    /// Tiles possibly colliding (red in the debug overlay).
+    pub colliding_tiles: u32,
+    /// Tiles recovering (green).
+    pub recovering_tiles: u32,
+    /// Clumps the collision pass tested.
+    pub clumps_tested: u32,
+    /// Clumps the recover pass visited.
+    pub clumps_recovering: u32,
+    /// Clumps in contact this step.
+    pub contacts: u32,
+    /// Clumps with a refined mesh (pool occupancy).
+    pub deformed: u32,
+    /// Pool capacity.
+    pub pool_capacity: u32,
+    /// Contacts that found the pool full, this step.
+    pub pool_overflow: u32,
+    /// Cube maps rendered this step.
+    pub cube_maps_rendered: u32,
+    /// GPU milliseconds per pass.
+    pub passes: Vec<PassTime>,
+}
+
+/// The responsive part of the grass layer, bound to one field.
+pub struct Simulation {
+    config: SimConfig,
+    colliders: Vec<Collider>,
+    coarse: CoarsePhase,
+    last: CoarseResult,
+    pipelines: passes::SimPipelines,
+    cube_pass: cubemap::CubeMapPass,
+    cube_maps: wgpu::Texture,
+    cube_view: wgpu::TextureView,
+    /// The pool of refined meshes.
+    pub pool: pool::SlotPool,
+    collider_buf: wgpu::Buffer,
+    params: [wgpu::Buffer; 2],
+    chunks: [wgpu::Buffer; 2],
+    bind_groups: Option<[wgpu::BindGroup; 2]>,
+    /// Indirect draw arguments of the refined meshes (instance count = high-water mark).
+    pub draw_args: wgpu::Buffer,
+    timer: GpuTimer,
+    frame: u32,
+    time: f64,
+}
+
+impl Simulation {
+    /// Creates the collision system for `field`.
+    pub fn new(ctx: &GpuContext, field: &Field, config: SimConfig) -> Result<Self> {
+        config.validate()?;
+        let pool = pool::SlotPool::new(ctx, config.pool_capacity, config.rows * config.cols)?;
+        ctx.checked("creating the collision system", || {
+            let device = &ctx.device;
+            let res = config.cube_resolution;
+            let cube_maps = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("sward distance cube maps"),
+                size: wgpu::Extent3d {
+                    width: res,
+                    height: res,
+                    depth_or_array_layers: 6 * config.max_colliders,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: cubemap::FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            });
+            let cube_view = cube_maps.create_view(&wgpu::TextureViewDescriptor {
+                label: Some("sward distance cube maps view"),
+                dimension: Some(wgpu::TextureViewDimension::D2Array),
+                ..Default::default()
+            });
+            let buffer = |label, size: u64, usage| {
+                device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(label),
+                    size,
+                    usage: usage | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                })
+            };
+            let uniform = wgpu::BufferUsages::UNIFORM;
+            let storage = wgpu::BufferUsages::STORAGE;
+            let psize = std::mem::size_of::<SimParams>() as u64;
+            let verts = (config.rows - 1) * (config.cols - 1) * 6;
+            Self {
+                collider_buf: buffer("sward colliders", std::mem::size_of::<ColliderGpu>() as u64 * config.max_colliders as u64, storage),
+                params: [buffer("sward collision params", psize, uniform), buffer("sward recover params", psize, uniform)],
+                chunks: [buffer("sward collision chunks", 8 * 1024, storage), buffer("sward recover chunks", 8 * 1024, storage)],
+                bind_groups: None,
+                draw_args: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("sward refined draw args"),
+                    contents: bytemuck::cast_slice(&[verts, 0u32, 0, 0]),
+                    usage: wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::COPY_SRC,
+                }),
+                pipelines: passes::SimPipelines::new(device),
+                cube_pass: cubemap::CubeMapPass::new(device, res),
+                cube_maps,
+                cube_view,
+                pool,
+                coarse: CoarsePhase::new(&field.octree),
+                last: CoarseResult::default(),
+                colliders: Vec::new(),
+                timer: GpuTimer::new(ctx, 4),
+                config,
+                frame: 0,
+                time: 0.0,
+            }
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SimConfig {
+        &self.config
+    }
+
+    /// Adds a collider at the identity transform.
+    pub fn add_collider(&mut self, ctx: &GpuContext, mesh: ColliderMesh) -> Result<ColliderId> {
+        if self.colliders.len() as u32 >= self.config.max_colliders {
+            return Err(Error::invalid("collider", format!("at most {} colliders (SimConfig::max_colliders)", self.config.max_colliders)));
+        }
+        let (vertices, indices) = upload_mesh(ctx, &mesh);
+        self.colliders.push(Collider {
+            mesh,
+            transform: RigidTransform::default(),
+            vertices,
+            indices,
+            dirty: true,
+        });
+        Ok(ColliderId(self.colliders.len() as u32 - 1))
+    }
+
+    fn collider_mut(&mut self, id: ColliderId) -> Result<&mut Collider> {
+        self.colliders
+            .get_mut(id.0 as usize)
+            .ok_or_else(|| Error::invalid("collider", format!("no collider {}", id.0)))
+    }
+
+    /// Sets a collider's transform for the next step. NaN, infinite or
+    /// non-rigid transforms are rejected and the old one is kept.
+    pub fn set_transform(&mut self, id: ColliderId, t: RigidTransform) -> Result<()> {
+        t.validate()?;
+        self.collider_mut(id)?.transform = t;
+        Ok(())
+    }
+
+    /// Replaces an animated collider's vertices (same triangles); its cube
+    /// map is rendered again at the next step.
+    pub fn set_vertices(&mut self, ctx: &GpuContext, id: ColliderId, positions: Vec<Vec3>) -> Result<()> {
+        let c = self.collider_mut(id)?;
+        if positions.len() != c.mesh.positions.len() {
+            return Err(Error::InvalidMesh {
+                mesh: format!("collider {}", id.0),
+                reason: format!("{} vertices replace {}", positions.len(), c.mesh.positions.len()),
+            });
+        }
+        let mesh = ColliderMesh::new(&format!("collider {}", id.0), positions, c.mesh.indices.clone())?;
+        let (vertices, indices) = upload_mesh(ctx, &mesh);
+        let c = self.collider_mut(id)?;
+        *c = Collider {
+            mesh,
+            transform: c.transform,
+            vertices,
+            indices,
+            dirty: true,
+        };
+        Ok(())
+    }
+
+    /// GPU records of the colliders at their current transforms.
+    pub fn collider_records(&self) -> Vec<ColliderGpu> {
+        self.colliders
+            .iter()
+            .map(|c| {
+                let m = c.transform.matrix();
+                let (cube_c, half) = c.mesh.bounding_cube();
+                let (sc, r) = c.mesh.bounding_sphere();
+                ColliderGpu {
+                    world_from_object: m.to_cols_array_2d(),
+                    object_from_world: m.inverse().to_cols_array_2d(),
+                    sphere: m.transform_point3(sc).extend(r * c.transform.scale).to_array(),
+                    cube: cube_c.extend(half).to_array(),
+                }
+            })
+            .collect()
+    }
+
+    /// Colliders: meshes, transforms and GPU buffers, for drawing.
+    pub fn collider_meshes(&self) -> impl Iterator<Item = (&ColliderMesh, Mat4, &wgpu::Buffer, &wgpu::Buffer)> {
+        self.colliders.iter().map(|c| (&c.mesh, c.transform.matrix(), &c.vertices, &c.indices))
+    }
+
+    /// Leaf states of the last step (node index, state), for the debug overlay.
+    pub fn leaf_states(&self) -> impl Iterator<Item = (u32, NodeState)> + '_ {
+        self.coarse.leaves().iter().copied().zip(self.coarse.states.iter().copied())
+    }
+
+    /// The distance cube maps (6 layers per collider).
+    pub fn cube_maps(&self) -> &wgpu::Texture {
+        &self.cube_maps
+    }
+
+    /// The GPU collider records buffer.
+    pub fn collider_buffer(&self) -> &wgpu::Buffer {
+        &self.collider_buf
+    }
+
+    /// The recover-pass parameters (rows, cols for drawing).
+    pub fn params_buffer(&self) -> &wgpu::Buffer {
+        &self.params[1]
+    }
+
+    /// Bytes of GPU memory held (pool, cube maps, collider buffers).
+    pub fn gpu_bytes(&self) -> u64 {
+        let r = self.config.cube_resolution as u64;
+        self.pool.bytes() + r * r * 16 * 6 * self.config.max_colliders as u64 + self.collider_buf.size() + self.chunks.iter().map(|b| b.size()).sum::<u64>()
+    }
+
+    fn sim_params(&self, wind: crate::sim::wind::WindUniform, dt: f32, chunk_count: u32) -> SimParams {
+        SimParams {
+            wind,
+            rows: self.config.rows,
+            cols: self.config.cols,
+            spring_iterations: self.config.spring_iterations,
+            frame: self.frame,
+            stiffness: self.config.stiffness,
+            dt,
+            recover_duration: self.config.recover_duration,
+            recover_mode: (self.config.recover_mode == RecoverMode::Paper) as u32,
+            collider_count: self.colliders.len() as u32,
+            cube_resolution: self.config.cube_resolution,
+            capacity: self.config.pool_capacity,
+            chunk_count,
+        }
+    }
+
+    fn ensure_chunk_capacity(&mut self, ctx: &GpuContext, which: usize, bytes: u64) -> Result<()> {
+        if self.chunks[which].size() < bytes {
+            ctx.check_buffer_size("the collision work list", bytes)?;
+            self.chunks[which] = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(if which == 0 { "sward collision chunks" } else { "sward recover chunks" }),
+                size: bytes.next_power_of_two(),
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            self.bind_groups = None;
+        }
+        Ok(())
+    }
+
+    fn bind_groups(&mut self, ctx: &GpuContext, field: &Field) -> &[wgpu::BindGroup; 2] {
+        if self.bind_groups.is_none() {
+            let make = |k: usize| {
+                fn b(i: u32, buf: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
+                    wgpu::BindGroupEntry {
+                        binding: i,
+                        resource: buf.as_entire_binding(),
+                    }
+                }
+                ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some(if k == 0 { "sward collision bind group" } else { "sward recover bind group" }),
+                    layout: &self.pipelines.layout,
+                    entries: &[
+                        b(0, &self.params[k]),
+                        b(1, &field.clumps),
+                        b(2, &self.collider_buf),
+                        wgpu::BindGroupEntry {
+                            binding: 3,
+                            resource: wgpu::BindingResource::TextureView(&self.cube_view),
+                        },
+                        b(4, &self.chunks[k]),
+                        b(5, &self.pool.info),
+                        b(6, &self.pool.vertices),
+                        b(7, &self.pool.contact),
+                        b(8, &self.pool.free),
+                        b(9, &self.pool.counters),
+                    ],
+                })
+            };
+            self.bind_groups = Some([make(0), make(1)]);
+        }
+        self.bind_groups.as_ref().unwrap()
+    }
+
+    /// Advances the simulation by `dt` seconds: coarse phase on the CPU,
+    /// then cube maps (where needed), the collision and the recover pass on
+    /// the GPU. Waits for the GPU and returns the step's statistics.
+    pub fn step(&mut self, ctx: &GpuContext, field: &Field, wind: &crate::Wind, dt: f32) -> Result<SimStats> {
+        if !(dt.is_finite() && dt > 0.0 && dt < 10.0) {
+            return Err(Error::invalid("time step", format!("{dt} s (must be in (0, 10))")));
+        }
+        self.frame += 1;
+        self.time += dt as f64;
+        let records = self.collider_records();
+        let spheres: Vec<BoundingSphere> = records
+            .iter()
+            .map(|r| BoundingSphere {
+                center: Vec3::from_slice(&r.sphere[..3]),
+                radius: r.sphere[3],
+            })
+            .collect();
+        let window = self.config.recover_duration as f64 * 1.05 + 0.1;
+        self.last = self.coarse.update(&field.octree, &spheres, self.time, window);
+        let collide_chunks = passes::chunks(&self.last.colliding);
+        let mut recover_ranges = self.last.colliding.clone();
+        for r in &self.last.recovering {
+            coarse::push_merged(&mut recover_ranges, r.clone());
+        }
+        recover_ranges.sort_by_key(|r| r.start);
+        let recover_chunks = passes::chunks(&recover_ranges);
+
+        self.ensure_chunk_capacity(ctx, 0, (collide_chunks.len().max(1) * 8) as u64)?;
+        self.ensure_chunk_capacity(ctx, 1, (recover_chunks.len().max(1) * 8) as u64)?;
+        let windu = wind.uniform(self.time as f32);
+        let q = &ctx.queue;
+        q.write_buffer(&self.params[0], 0, bytemuck::bytes_of(&self.sim_params(windu, dt, collide_chunks.len() as u32)));
+        q.write_buffer(&self.params[1], 0, bytemuck::bytes_of(&self.sim_params(windu, dt, recover_chunks.len() as u32)));
+        if !collide_chunks.is_empty() {
+            q.write_buffer(&self.chunks[0], 0, bytemuck::cast_slice(&collide_chunks));
+        }
+        if !recover_chunks.is_empty() {
+            q.write_buffer(&self.chunks[1], 0, bytemuck::cast_slice(&recover_chunks));
+        }
+        if !records.is_empty() {
+            q.write_buffer(&self.collider_buf, 0, bytemuck::cast_slice(&records));
+        }
+        // Reset the per-step counters (overflow, contacts), keep the rest.
+        q.write_buffer(&self.pool.counters, 4, bytemuck::bytes_of(&0u32));
+        q.write_buffer(&self.pool.counters, 12, bytemuck::bytes_of(&0u32));
+
+        self.timer.begin_frame();
+        let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("sward simulation step"),
+        });
+        let mut rendered = 0;
+        for (i, c) in self.colliders.iter_mut().enumerate() {
+            if c.dirty {
+                self.cube_pass.record(&ctx.device, &mut enc, &self.cube_maps, i as u32, &c.mesh, &c.vertices, &c.indices);
+                c.dirty = false;
+                rendered += 1;
+            }
+        }
+        let groups = self.bind_groups(ctx, field).clone();
+        for (k, n, name) in [(0usize, collide_chunks.len(), "collision"), (1, recover_chunks.len(), "recover")] {
+            if n == 0 {
+                continue;
+            }
+            let tw = self.timer.compute_pass(name);
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some(if k == 0 { "sward collision pass" } else { "sward recover pass" }),
+                timestamp_writes: tw,
+            });
+            pass.set_pipeline(if k == 0 { &self.pipelines.collide } else { &self.pipelines.recover });
+            pass.set_bind_group(0, &groups[k], &[]);
+            let (x, y) = passes::dispatch_size(n as u32);
+            pass.dispatch_workgroups(x, y, 1);
+        }
+        // Instance count of the refined-mesh draw = high-water mark of the pool.
+        enc.copy_buffer_to_buffer(&self.pool.counters, 8, &self.draw_args, 4, 4);
+        self.timer.resolve(&mut enc);
+        ctx.queue.submit([enc.finish()]);
+        let counters: Vec<PoolCounters> = readback::read_pod(ctx, &self.pool.counters, 1)?;
+        let c = counters[0];
+        Ok(SimStats {
+            colliding_tiles: self.last.colliding_tiles,
+            recovering_tiles: self.last.recovering_tiles,
+            clumps_tested: self.last.colliding.iter().map(|r| r.len() as u32).sum(),
+            clumps_recovering: recover_ranges.iter().map(|r| r.len() as u32).sum(),
+            contacts: c.contacts,
+            deformed: (self.config.pool_capacity as i64 - c.free_count as i64).max(0) as u32,
+            pool_capacity: self.config.pool_capacity,
+            pool_overflow: c.overflow,
+            cube_maps_rendered: rendered,
+            passes: self.timer.read(ctx)?,
+        })
+    }
+
+    /// Reads the pool's slot records and current vertices (tests, tools).
+    pub fn read_pool(&self, ctx: &GpuContext) -> Result<(Vec<gpu_types::SlotInfo>, Vec<[f32; 4]>)> {
+        let cap = self.config.pool_capacity as usize;
+        let info = readback::read_pod(ctx, &self.pool.info, cap)?;
+        let verts = readback::read_pod(ctx, &self.pool.vertices, cap * (self.config.rows * self.config.cols) as usize)?;
+        Ok((info, verts))
+    }
+
+    /// Reads one collider's cube map faces (tests, tools).
+    pub fn read_cube_map(&self, ctx: &GpuContext, id: ColliderId) -> Result<cubemap::cpu::CubeMap> {
+        let c = self
+            .colliders
+            .get(id.0 as usize)
+            .ok_or_else(|| Error::invalid("collider", format!("no collider {}", id.0)))?;
+        let res = self.config.cube_resolution;
+        let row = readback::padded_row_bytes(res, 16);
+        let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("sward cube map readback"),
+            size: row as u64 * res as u64 * 6,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut enc = ctx.device.create_command_encoder(&Default::default());
+        enc.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &self.cube_maps,
+                mip_level: 0,
+                origin: wgpu::Origin3d { x: 0, y: 0, z: id.0 * 6 },
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &staging,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(row),
+                    rows_per_image: Some(res),
+                },
+            },
+            wgpu::Extent3d {
+                width: res,
+                height: res,
+                depth_or_array_layers: 6,
+            },
+        );
+        ctx.queue.submit([enc.finish()]);
+        let bytes = readback::map_read(ctx, &staging)?;
+        let mut faces = Vec::new();
+        for f in 0..6usize {
+            let mut face = Vec::with_capacity((res * res) as usize);
+            for y in 0..res as usize {
+                let start = (f * res as usize + y) * row as usize;
+                let texels: &[[f32; 4]] = bytemuck::cast_slice(&bytes[start..start + res as usize * 16]);
+                face.extend_from_slice(texels);
+            }
+            faces.push(face);
+        }
+        let (center, half) = c.mesh.bounding_cube();
+        Ok(cubemap::cpu::CubeMap {
+            center,
+            half,
+            resolution: res,
+            faces,
+        })
+    }
+}
+
+fn upload_mesh(ctx: &GpuContext, mesh: &ColliderMesh) -> (wgpu::Buffer, wgpu::Buffer) {
+    let v = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("sward collider vertices"),
+        contents: bytemuck::cast_slice(&mesh.vertices()),
+        usage: wgpu::BufferUsages::VERTEX,
+    });
+    let i = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("sward collider indices"),
+        contents: bytemuck::cast_slice(&mesh.indices),
+        usage: wgpu::BufferUsages::INDEX,
+    });
+    (v, i)
+}

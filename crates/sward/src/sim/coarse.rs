@@ -1,0 +1,130 @@
+//! Paper §5.1: the coarse phase on the CPU. Each frame the colliders'
+//! bounding spheres are tested against the octree's node boxes; each leaf is
+//! *possibly colliding*, *recovering* (for the recover duration after its
+//! last contact) or *non-colliding*. The result are the clump ranges of the
+//! two GPU passes; non-colliding leaves cost no GPU work.
+
+use crate::field::octree::{Aabb, Octree};
+use glam::Vec3;
+use std::ops::Range;
+
+/// State of an octree leaf (Figure 8: red = colliding, green = recovering).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NodeState {
+    /// A collider's bounds overlap the leaf this frame.
+    PossiblyColliding,
+    /// No overlap now, but one within the recover duration.
+    Recovering,
+    /// Nothing to do.
+    NonColliding,
+}
+
+/// A collider's bounds for the coarse phase: a world-space sphere.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoundingSphere {
+    /// Centre.
+    pub center: Vec3,
+    /// Radius.
+    pub radius: f32,
+}
+
+fn sphere_meets_box(s: &BoundingSphere, b: &Aabb) -> bool {
+    s.center.clamp(b.min, b.max).distance_squared(s.center) <= s.radius * s.radius
+}
+
+/// Per-leaf contact times and the ranges of one frame.
+#[derive(Clone, Debug)]
+pub struct CoarsePhase {
+    /// Node index of each leaf.
+    leaves: Vec<u32>,
+    /// Time of the last contact of each leaf (−∞ = never).
+    last_contact: Vec<f64>,
+    /// State of each leaf after the last update.
+    pub states: Vec<NodeState>,
+}
+
+/// What the coarse phase hands to the GPU passes.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CoarseResult {
+    /// Clump ranges of possibly colliding leaves (collision + recover pass).
+    pub colliding: Vec<Range<u32>>,
+    /// Clump ranges of recovering leaves (recover pass).
+    pub recovering: Vec<Range<u32>>,
+    /// Tiles possibly colliding.
+    pub colliding_tiles: u32,
+    /// Tiles recovering.
+    pub recovering_tiles: u32,
+}
+
+impl CoarsePhase {
+    /// Tracks the leaves of `octree`.
+    pub fn new(octree: &Octree) -> Self {
+        let leaves: Vec<u32> = (0..octree.nodes.len() as u32).filter(|&i| octree.nodes[i as usize].is_leaf()).collect();
+        Self {
+            last_contact: vec![f64::NEG_INFINITY; leaves.len()],
+            states: vec![NodeState::NonColliding; leaves.len()],
+            leaves,
+        }
+    }
+
+    /// Node indices of the leaves, in the order of [`CoarsePhase::states`].
+    pub fn leaves(&self) -> &[u32] {
+        &self.leaves
+    }
+
+    /// Classifies the leaves at `time` seconds; a leaf stays recovering for
+    /// `recover_window` seconds after its last contact.
+    pub fn update(&mut self, octree: &Octree, colliders: &[BoundingSphere], time: f64, recover_window: f64) -> CoarseResult {
+        let mut hit = vec![false; octree.nodes.len()];
+        // Hierarchical: descend only into nodes some collider overlaps.
+        let mut stack = vec![0u32];
+        while let Some(i) = stack.pop() {
+            let node = &octree.nodes[i as usize];
+            if !colliders.iter().any(|s| sphere_meets_box(s, &node.bounds)) {
+                continue;
+            }
+            if node.is_leaf() {
+                hit[i as usize] = true;
+            } else {
+                stack.extend(&node.children);
+            }
+        }
+        let mut out = CoarseResult::default();
+        for (k, &leaf) in self.leaves.iter().enumerate() {
+            let node = &octree.nodes[leaf as usize];
+            self.states[k] = if hit[leaf as usize] {
+                self.last_contact[k] = time;
+                NodeState::PossiblyColliding
+            } else if time - self.last_contact[k] <= recover_window {
+                NodeState::Recovering
+            } else {
+                NodeState::NonColliding
+            };
+            let tiles = node.tiles.len() as u32;
+            match self.states[k] {
+                NodeState::PossiblyColliding => {
+                    out.colliding_tiles += tiles;
+                    push_merged(&mut out.colliding, node.clumps.clone());
+                }
+                NodeState::Recovering => {
+                    out.recovering_tiles += tiles;
+                    push_merged(&mut out.recovering, node.clumps.clone());
+                }
+                NodeState::NonColliding => {}
+            }
+        }
+        out
+    }
+}
+
+/// Appends `r`, merging with the last range when adjacent (leaves come in
+/// buffer order, so this yields few, long ranges).
+pub fn push_merged(ranges: &mut Vec<Range<u32>>, r: Range<u32>) {
+    if r.is_empty() {
+        return;
+    }
+    match ranges.last_mut() {
+        Some(last) if last.end == r.start => last.end = r.end,
+        _ => ranges.push(r),
+    }
+}

@@ -1,0 +1,332 @@
+//! Colliders (§5): triangle meshes with a rigid transform, built-in shapes
+//! and OBJ loading.
+
+use crate::{Error, Result};
+use glam::{Mat4, Quat, Vec3};
+use std::collections::HashMap;
+use std::path::Path;
+
+/// A closed triangle mesh in object space, with smooth vertex normals.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ColliderMesh {
+    /// Vertex positions.
+    pub positions: Vec<Vec3>,
+    /// Unit vertex normals (area-weighted).
+    pub normals: Vec<Vec3>,
+    /// Triangles, counter-clockwise seen from outside.
+    pub indices: Vec<u32>,
+}
+
+/// One vertex of a collider mesh on the GPU. Mirrors `VsIn` in
+/// `shaders/cubemap.wgsl` and `shaders/collider.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct ColliderVertex {
+    /// Object-space position.
+    pub position: [f32; 3],
+    /// Object-space unit normal.
+    pub normal: [f32; 3],
+}
+
+impl ColliderMesh {
+    /// Builds a mesh from positions and triangles, computing normals and
+    /// checking it: `name` appears in errors.
+    pub fn new(name: &str, positions: Vec<Vec3>, indices: Vec<u32>) -> Result<Self> {
+        let bad = |reason: String| Error::InvalidMesh {
+            mesh: name.to_string(),
+            reason,
+        };
+        if indices.is_empty() || indices.len() % 3 != 0 {
+            return Err(bad(format!("{} indices: needs at least one triangle (a multiple of 3)", indices.len())));
+        }
+        if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
+            return Err(bad(format!("vertex {i} is not finite")));
+        }
+        if let Some(&i) = indices.iter().find(|&&i| i as usize >= positions.len()) {
+            return Err(bad(format!("index {i} but only {} vertices", positions.len())));
+        }
+        let mut normals = vec![Vec3::ZERO; positions.len()];
+        let mut area = 0.0;
+        for t in indices.chunks_exact(3) {
+            let [a, b, c] = [t[0], t[1], t[2]].map(|i| positions[i as usize]);
+            let n = (b - a).cross(c - a);
+            area += n.length() * 0.5;
+            for &i in t {
+                normals[i as usize] += n;
+            }
+        }
+        if area <= 1e-12 {
+            return Err(bad("every triangle is degenerate (zero area)".into()));
+        }
+        // Orient outward: a closed mesh wound inside-out has negative volume.
+        let volume: f32 = indices
+            .chunks_exact(3)
+            .map(|t| positions[t[0] as usize].dot(positions[t[1] as usize].cross(positions[t[2] as usize])) / 6.0)
+            .sum();
+        let mut indices = indices;
+        if volume < 0.0 {
+            for t in indices.chunks_exact_mut(3) {
+                t.swap(1, 2);
+            }
+            normals.iter_mut().for_each(|n| *n = -*n);
+        }
+        let mesh = Self {
+            normals: normals.iter().map(|n| n.normalize_or(Vec3::Y)).collect(),
+            positions,
+            indices,
+        };
+        mesh.check_closed(name)?;
+        Ok(mesh)
+    }
+
+    /// The inside test of the distance cube maps needs a closed surface:
+    /// every edge must be shared by exactly two triangles (after welding
+    /// vertices at equal positions).
+    fn check_closed(&self, name: &str) -> Result<()> {
+        let key = |p: Vec3| (p.x.to_bits(), p.y.to_bits(), p.z.to_bits());
+        let mut weld: HashMap<(u32, u32, u32), u32> = HashMap::new();
+        let ids: Vec<u32> = self
+            .positions
+            .iter()
+            .map(|&p| {
+                let n = weld.len() as u32;
+                *weld.entry(key(p)).or_insert(n)
+            })
+            .collect();
+        let mut edges: HashMap<(u32, u32), i32> = HashMap::new();
+        for t in self.indices.chunks_exact(3) {
+            for k in 0..3 {
+                let (a, b) = (ids[t[k] as usize], ids[t[(k + 1) % 3] as usize]);
+                if a != b {
+                    *edges.entry((a.min(b), a.max(b))).or_default() += 1;
+                }
+            }
+        }
+        let open = edges.values().filter(|&&c| c != 2).count();
+        if open > 0 {
+            return Err(Error::InvalidMesh {
+                mesh: name.to_string(),
+                reason: format!("the mesh is open: {open} edges are not shared by exactly two triangles; colliders must be closed"),
+            });
+        }
+        Ok(())
+    }
+
+    /// GPU vertices.
+    pub fn vertices(&self) -> Vec<ColliderVertex> {
+        self.positions
+            .iter()
+            .zip(&self.normals)
+            .map(|(p, n)| ColliderVertex {
+                position: p.to_array(),
+                normal: n.to_array(),
+            })
+            .collect()
+    }
+
+    /// Object-space bounding cube: centre and half edge (5 % margin so the
+    /// surface never touches the cube's faces).
+    pub fn bounding_cube(&self) -> (Vec3, f32) {
+        let (lo, hi) = self.positions.iter().fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), &p| (lo.min(p), hi.max(p)));
+        ((lo + hi) * 0.5, ((hi - lo) * 0.5).max_element().max(1e-3) * 1.05)
+    }
+
+    /// Object-space bounding sphere around the cube centre: centre, radius.
+    pub fn bounding_sphere(&self) -> (Vec3, f32) {
+        let (c, _) = self.bounding_cube();
+        let r = self.positions.iter().map(|p| p.distance(c)).fold(0.0, f32::max);
+        (c, r)
+    }
+
+    /// A UV sphere of `radius`.
+    pub fn sphere(radius: f32, segments: u32) -> Result<Self> {
+        check_dims("sphere", &[radius])?;
+        let (rings, seg) = (segments.max(3), segments.max(3) * 2);
+        let mut p = vec![Vec3::Y * radius];
+        for i in 1..rings {
+            let th = std::f32::consts::PI * i as f32 / rings as f32;
+            for j in 0..seg {
+                let ph = std::f32::consts::TAU * j as f32 / seg as f32;
+                p.push(Vec3::new(th.sin() * ph.cos(), th.cos(), th.sin() * ph.sin()) * radius);
+            }
+        }
+        p.push(-Vec3::Y * radius);
+        let mut idx = Vec::new();
+        let ring = |i: u32, j: u32| 1 + (i - 1) * seg + j % seg;
+        let bottom = p.len() as u32 - 1;
+        for j in 0..seg {
+            idx.extend([0, ring(1, j + 1), ring(1, j)]);
+            idx.extend([bottom, ring(rings - 1, j), ring(rings - 1, j + 1)]);
+        }
+        for i in 1..rings - 1 {
+            for j in 0..seg {
+                let (a, b, c, d) = (ring(i, j), ring(i, j + 1), ring(i + 1, j), ring(i + 1, j + 1));
+                idx.extend([a, b, c, b, d, c]);
+            }
+        }
+        Self::new("sphere", p, idx)
+    }
+
+    /// A box with half extents `half`.
+    pub fn cuboid(half: Vec3) -> Result<Self> {
+        check_dims("box", &half.to_array())?;
+        let mut p = Vec::new();
+        let mut idx = Vec::new();
+        for axis in 0..3 {
+            for sign in [-1.0f32, 1.0] {
+                let n = Vec3::AXES[axis] * sign;
+                let u = Vec3::AXES[(axis + 1) % 3];
+                let v = Vec3::AXES[(axis + 2) % 3];
+                let (u, v) = if sign > 0.0 { (u, v) } else { (v, u) };
+                let base = p.len() as u32;
+                for (a, b) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+                    p.push((n + u * a + v * b) * half);
+                }
+                idx.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
+            }
+        }
+        Self::new("box", p, idx)
+    }
+
+    /// A capsule along y: cylinder of `half_length` either side of the
+    /// centre, capped by hemispheres of `radius`.
+    pub fn capsule(radius: f32, half_length: f32, segments: u32) -> Result<Self> {
+        check_dims("capsule", &[radius, half_length + radius])?;
+        let mut m = Self::sphere(radius, segments.max(3) * 2 / 2 * 2)?;
+        for p in &mut m.positions {
+            p.y += half_length.max(0.0) * p.y.signum();
+        }
+        Self::new("capsule", m.positions, m.indices)
+    }
+
+    /// A torus around y: ring radius `major`, tube radius `minor` (non-convex).
+    pub fn torus(major: f32, minor: f32, segments: u32) -> Result<Self> {
+        check_dims("torus", &[major, minor])?;
+        if minor >= major {
+            return Err(Error::invalid("torus", format!("tube radius {minor} must be below ring radius {major}")));
+        }
+        let (n, m) = (segments.max(3) * 2, segments.max(3));
+        let mut p = Vec::new();
+        for i in 0..n {
+            let a = std::f32::consts::TAU * i as f32 / n as f32;
+            for j in 0..m {
+                let b = std::f32::consts::TAU * j as f32 / m as f32;
+                let r = major + minor * b.cos();
+                p.push(Vec3::new(r * a.cos(), minor * b.sin(), r * a.sin()));
+            }
+        }
+        let id = |i: u32, j: u32| (i % n) * m + j % m;
+        let mut idx = Vec::new();
+        for i in 0..n {
+            for j in 0..m {
+                idx.extend([id(i, j), id(i, j + 1), id(i + 1, j), id(i, j + 1), id(i + 1, j + 1), id(i + 1, j)]);
+            }
+        }
+        Self::new("torus", p, idx)
+    }
+
+    /// Loads a Wavefront OBJ (`v` and `f` lines; polygons are fanned,
+    /// negative indices allowed, texture and normal indices ignored).
+    pub fn from_obj(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let name = path.display().to_string();
+        let mut positions = Vec::new();
+        let mut indices = Vec::new();
+        for (n, line) in text.lines().enumerate() {
+            let bad = |what: String| Error::InvalidMesh {
+                mesh: name.clone(),
+                reason: format!("line {}: {what}", n + 1),
+            };
+            let mut it = line.split_whitespace();
+            match it.next() {
+                Some("v") => {
+                    let v: Vec<f32> = it.take(3).map(|s| s.parse::<f32>()).collect::<Result<_, _>>().map_err(|e| bad(format!("bad vertex: {e}")))?;
+                    if v.len() != 3 {
+                        return Err(bad("a vertex needs x y z".into()));
+                    }
+                    positions.push(Vec3::new(v[0], v[1], v[2]));
+                }
+                Some("f") => {
+                    let mut face = Vec::new();
+                    for tok in it {
+                        let i: i64 = tok.split('/').next().unwrap_or("").parse().map_err(|e| bad(format!("bad face index {tok:?}: {e}")))?;
+                        let k = if i < 0 { positions.len() as i64 + i } else { i - 1 };
+                        if k < 0 || k >= positions.len() as i64 {
+                            return Err(bad(format!("face index {i} out of range ({} vertices so far)", positions.len())));
+                        }
+                        face.push(k as u32);
+                    }
+                    if face.len() < 3 {
+                        return Err(bad("a face needs at least 3 vertices".into()));
+                    }
+                    for k in 1..face.len() - 1 {
+                        indices.extend([face[0], face[k], face[k + 1]]);
+                    }
+                }
+                _ => {}
+            }
+        }
+        Self::new(&name, positions, indices)
+    }
+}
+
+fn check_dims(shape: &'static str, dims: &[f32]) -> Result<()> {
+    if dims.iter().all(|d| d.is_finite() && *d > 0.0) {
+        Ok(())
+    } else {
+        Err(Error::invalid(shape, format!("dimensions {dims:?} must be finite and > 0")))
+    }
+}
+
+/// A rigid transform with uniform scale: world = translation + rotation * (scale * object).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RigidTransform {
+    /// Rotation (unit quaternion).
+    pub rotation: Quat,
+    /// Translation.
+    pub translation: Vec3,
+    /// Uniform scale (> 0).
+    pub scale: f32,
+}
+
+impl Default for RigidTransform {
+    fn default() -> Self {
+        Self {
+            rotation: Quat::IDENTITY,
+            translation: Vec3::ZERO,
+            scale: 1.0,
+        }
+    }
+}
+
+impl RigidTransform {
+    /// A pure translation.
+    pub fn at(translation: Vec3) -> Self {
+        Self {
+            translation,
+            ..Default::default()
+        }
+    }
+
+    /// Rejects NaN or infinite parts, a non-unit rotation and a scale <= 0.
+    pub fn validate(&self) -> Result<()> {
+        let ok = self.rotation.is_finite()
+            && (self.rotation.length() - 1.0).abs() < 1e-3
+            && self.translation.is_finite()
+            && self.scale.is_finite()
+            && self.scale > 0.0;
+        if ok {
+            Ok(())
+        } else {
+            Err(Error::invalid("collider transform", format!("{self:?} (needs finite values, a unit rotation and scale > 0)")))
+        }
+    }
+
+    /// World from object.
+    pub fn matrix(&self) -> Mat4 {
+        Mat4::from_scale_rotation_translation(Vec3::splat(self.scale), self.rotation, self.translation)
+    }
+}

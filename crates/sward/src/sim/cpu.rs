@@ -1,0 +1,168 @@
+//! CPU ports of the collision kernels (`shaders/collide.wgsl`,
+//! `shaders/recover.wgsl`): the same equations on the same data, the
+//! reference for the GPU-versus-CPU tests.
+
+use crate::field::clump::{Clump, NO_SLOT};
+use crate::sim::cubemap::cpu::CubeMap;
+use crate::sim::gpu_types::{ColliderGpu, SimParams};
+use glam::{Mat4, Vec3};
+
+/// A collider as the kernels see it: its record and its cube map.
+#[derive(Clone, Debug)]
+pub struct CpuCollider {
+    /// The GPU record (transforms, sphere, cube).
+    pub record: ColliderGpu,
+    /// The distance cube map.
+    pub map: CubeMap,
+}
+
+/// The refined mesh of a deformed clump: current vertices and the pose at
+/// the last contact, `rows * cols` each, row 0 on the ground.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RefinedMesh {
+    /// Current vertices.
+    pub vertices: Vec<Vec3>,
+    /// Vertices at the last contact (the frame-rate independent recovery blends from these).
+    pub contact: Vec<Vec3>,
+    /// Frame of the last contact.
+    pub last_hit: u32,
+    /// Recover time left in [0, 1].
+    pub recover: f32,
+}
+
+/// The wind pose of the refined grid (bilinear in the posed quad).
+pub fn wind_grid(q: &[Vec3; 4], rows: u32, cols: u32) -> Vec<Vec3> {
+    let mut out = Vec::with_capacity((rows * cols) as usize);
+    for r in 0..rows {
+        for c in 0..cols {
+            let u = c as f32 / (cols - 1) as f32;
+            let v = r as f32 / (rows - 1) as f32;
+            out.push(q[0].lerp(q[1], u).lerp(q[2].lerp(q[3], u), v));
+        }
+    }
+    out
+}
+
+/// Eq. (1)-(5) for one vertex and one collider: pushed-out position, or `None` outside.
+pub fn push_out(p: Vec3, col: &CpuCollider) -> Option<Vec3> {
+    let o = Mat4::from_cols_array_2d(&col.record.object_from_world).transform_point3(p);
+    let (d, n) = col.map.inside(o)?;
+    let n = Mat4::from_cols_array_2d(&col.record.world_from_object)
+        .transform_vector3(n.normalize())
+        .normalize();
+    Some(p - d * n)
+}
+
+fn push_out_all(mesh: &mut [Vec3], cols: u32, colliders: &[&CpuCollider]) -> bool {
+    let mut hit = false;
+    for v in mesh.iter_mut().skip(cols as usize) {
+        for c in colliders {
+            if let Some(p) = push_out(*v, c) {
+                *v = p;
+                hit = true;
+            }
+        }
+    }
+    hit
+}
+
+/// Eq. (6)-(7) for one spring; ground vertices (index < `cols`) are fixed.
+fn relax(mesh: &mut [Vec3], a: usize, b: usize, l0: f32, k: f32, cols: usize) {
+    let (fixed_a, fixed_b) = (a < cols, b < cols);
+    if fixed_a && fixed_b {
+        return;
+    }
+    let l = mesh[a] - mesh[b];
+    let len = l.length();
+    if len < 1e-8 {
+        return;
+    }
+    let f = k * (len - l0) * l / len;
+    let r1 = if fixed_a {
+        0.0
+    } else if fixed_b {
+        1.0
+    } else {
+        0.5
+    };
+    mesh[a] -= r1 * f;
+    mesh[b] += (1.0 - r1) * f;
+}
+
+/// §5.4: structural and shear springs with rest lengths from the rest quad.
+pub fn preserve_shape(mesh: &mut [Vec3], rest: &[Vec3; 4], p: &SimParams) {
+    let (rows, cols) = (p.rows as usize, p.cols as usize);
+    let across = (rest[1] - rest[0]) / (cols - 1) as f32;
+    let up = (rest[2] - rest[0]) / (rows - 1) as f32;
+    let (lh, lv, ld, la) = (across.length(), up.length(), (across + up).length(), (up - across).length());
+    for _ in 0..p.spring_iterations {
+        for r in 0..rows {
+            for c in 0..cols {
+                let k = r * cols + c;
+                if c + 1 < cols {
+                    relax(mesh, k, k + 1, lh, p.stiffness, cols);
+                }
+                if r + 1 < rows {
+                    relax(mesh, k, k + cols, lv, p.stiffness, cols);
+                    if c + 1 < cols {
+                        relax(mesh, k, k + cols + 1, ld, p.stiffness, cols);
+                        relax(mesh, k + 1, k + cols, la, p.stiffness, cols);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The collision pass for one clump. `mesh` is its refined mesh if it has
+/// one. Returns the new mesh on contact (the caller allocates a slot if
+/// there was none), or `None` when nothing touched it.
+pub fn collide_clump(p: &SimParams, clump: &Clump, mesh: Option<&RefinedMesh>, colliders: &[CpuCollider]) -> Option<RefinedMesh> {
+    let q = clump.wind_corners(&p.wind);
+    let centre = (q[0] + q[1] + q[2] + q[3]) * 0.25;
+    let radius = q.iter().map(|v| v.distance(centre)).fold(0.0, f32::max);
+    let touching: Vec<&CpuCollider> = colliders
+        .iter()
+        .filter(|c| centre.distance(Vec3::from_slice(&c.record.sphere[..3])) < radius + c.record.sphere[3])
+        .collect();
+    if touching.is_empty() {
+        return None;
+    }
+    let mut v = match mesh {
+        Some(m) => m.vertices.clone(),
+        None => wind_grid(&q, p.rows, p.cols),
+    };
+    if !push_out_all(&mut v, p.cols, &touching) {
+        return None;
+    }
+    preserve_shape(&mut v, &clump.rest_corners(), p);
+    push_out_all(&mut v, p.cols, &touching);
+    Some(RefinedMesh {
+        contact: v.clone(),
+        vertices: v,
+        last_hit: p.frame,
+        recover: 1.0,
+    })
+}
+
+/// The recover pass for one deformed clump, eq. (8). Returns `false` when
+/// the recover time is spent (the slot is freed; the clump is a quad again).
+pub fn recover_clump(p: &SimParams, clump: &Clump, mesh: &mut RefinedMesh) -> bool {
+    if mesh.last_hit == p.frame {
+        return true;
+    }
+    let t = (mesh.recover - p.dt / p.recover_duration).max(0.0);
+    mesh.recover = t;
+    let t3 = t * t * t;
+    let w = wind_grid(&clump.wind_corners(&p.wind), p.rows, p.cols);
+    for (k, wk) in w.iter().enumerate() {
+        let from = if p.recover_mode == 1 { mesh.vertices[k] } else { mesh.contact[k] };
+        mesh.vertices[k] = wk.lerp(from, t3);
+    }
+    t > 0.0
+}
+
+/// Whether a clump has a refined mesh.
+pub fn is_deformed(c: &Clump) -> bool {
+    c.slot != NO_SLOT
+}

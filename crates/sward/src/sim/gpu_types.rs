@@ -1,0 +1,77 @@
+//! Rust mirrors of the collision system's GPU structs (`shaders/collision.wgsl`).
+
+use crate::sim::wind::WindUniform;
+
+/// Mirrors `struct Collider` in `shaders/collision.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct ColliderGpu {
+    /// World from object (rigid, optionally uniformly scaled).
+    pub world_from_object: [[f32; 4]; 4],
+    /// Object from world.
+    pub object_from_world: [[f32; 4]; 4],
+    /// World bounding sphere: centre, radius.
+    pub sphere: [f32; 4],
+    /// Object-space cube of the distance cube map: centre, half edge.
+    pub cube: [f32; 4],
+}
+
+/// Mirrors `struct SimParams` in `shaders/collision.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct SimParams {
+    /// Wind of this frame.
+    pub wind: WindUniform,
+    /// Refined mesh rows (along the height).
+    pub rows: u32,
+    /// Refined mesh columns (along the width).
+    pub cols: u32,
+    /// Spring sweeps per frame (§5.4).
+    pub spring_iterations: u32,
+    /// Frame number.
+    pub frame: u32,
+    /// Spring stiffness k in [0, 1], eq. (6).
+    pub stiffness: f32,
+    /// Time step of this frame, seconds.
+    pub dt: f32,
+    /// Seconds from the last contact to full recovery.
+    pub recover_duration: f32,
+    /// 0 = frame-rate independent, 1 = eq. (8) as published.
+    pub recover_mode: u32,
+    /// Colliders in the collider buffer.
+    pub collider_count: u32,
+    /// Texels per cube-map face side.
+    pub cube_resolution: u32,
+    /// Slots in the pool.
+    pub capacity: u32,
+    /// Work chunks of this dispatch.
+    pub chunk_count: u32,
+}
+
+/// Mirrors `struct SlotInfo` in `shaders/collision.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct SlotInfo {
+    /// Owning clump, or `NO_SLOT` when the slot is free.
+    pub clump: u32,
+    /// Frame of the last contact.
+    pub last_hit: u32,
+    /// Recover time left in [0, 1].
+    pub recover: f32,
+    /// Padding.
+    pub _pad: u32,
+}
+
+/// Mirrors `struct PoolCounters` in `shaders/collision.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct PoolCounters {
+    /// Free slots on the free stack.
+    pub free_count: i32,
+    /// Contacts that found the pool full, since the last reset.
+    pub overflow: u32,
+    /// One past the highest slot ever handed out.
+    pub high_water: u32,
+    /// Clumps in contact this frame.
+    pub contacts: u32,
+}

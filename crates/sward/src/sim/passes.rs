@@ -1,0 +1,108 @@
+//! Pipelines of the two GPU passes of the collision system: collision
+//! (§5.2-5.4) and recovery (§5.5). Both run over chunks of at most 64
+//! clumps taken from the coarse phase's ranges.
+
+use crate::sim::gpu_types::SimParams;
+use std::ops::Range;
+
+/// Clumps per workgroup.
+pub const CHUNK: u32 = 64;
+
+/// Splits clump ranges into (first, count <= 64) chunks, one per workgroup.
+pub fn chunks(ranges: &[Range<u32>]) -> Vec<[u32; 2]> {
+    let mut out = Vec::new();
+    for r in ranges {
+        let mut s = r.start;
+        while s < r.end {
+            let n = (r.end - s).min(CHUNK);
+            out.push([s, n]);
+            s += n;
+        }
+    }
+    out
+}
+
+/// Workgroup grid for `n` chunks (x at most 65535).
+pub fn dispatch_size(n: u32) -> (u32, u32) {
+    let x = n.clamp(1, 65535);
+    (x, n.div_ceil(x).max(1))
+}
+
+/// The two compute pipelines and their shared bind group layout.
+pub struct SimPipelines {
+    /// Collision pass.
+    pub collide: wgpu::ComputePipeline,
+    /// Recover pass.
+    pub recover: wgpu::ComputePipeline,
+    /// Layout of both (bindings 0-9 of `collide.wgsl`).
+    pub layout: wgpu::BindGroupLayout,
+}
+
+fn entry(binding: u32, ty: wgpu::BindingType) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty,
+        count: None,
+    }
+}
+
+fn storage(read_only: bool) -> wgpu::BindingType {
+    wgpu::BindingType::Buffer {
+        ty: wgpu::BufferBindingType::Storage { read_only },
+        has_dynamic_offset: false,
+        min_binding_size: None,
+    }
+}
+
+impl SimPipelines {
+    /// Compiles both kernels.
+    pub fn new(device: &wgpu::Device) -> Self {
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("sward collision bind group layout"),
+            entries: &[
+                entry(
+                    0,
+                    wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<SimParams>() as u64),
+                    },
+                ),
+                entry(1, storage(false)),
+                entry(2, storage(true)),
+                entry(
+                    3,
+                    wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        view_dimension: wgpu::TextureViewDimension::D2Array,
+                        multisampled: false,
+                    },
+                ),
+                entry(4, storage(true)),
+                entry(5, storage(false)),
+                entry(6, storage(false)),
+                entry(7, storage(false)),
+                entry(8, storage(false)),
+                entry(9, storage(false)),
+            ],
+        });
+        let pl = crate::render::common::single_group_layout(device, "sward collision pipeline layout", &layout);
+        let make = |label, kernel: &crate::shaders::Kernel| {
+            let module = kernel.module(device);
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(label),
+                layout: Some(&pl),
+                module: &module,
+                entry_point: Some("main"),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        };
+        Self {
+            collide: make("sward collision pipeline", &crate::shaders::COLLIDE),
+            recover: make("sward recover pipeline", &crate::shaders::RECOVER),
+            layout,
+        }
+    }
+}
