@@ -4,8 +4,10 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
+use sward::render::FrameOptions;
 use sward::render::GrassImages;
-use sward::{Field, FieldConfig, GpuContext, Renderer, RendererConfig, Scene};
+use sward::sim::RecoverMode;
+use sward::{Field, FieldConfig, GpuContext, Renderer, RendererConfig, Scene, SimConfig, Simulation};
 
 #[derive(Parser)]
 #[command(
@@ -52,12 +54,39 @@ struct RenderArgs {
     /// Grass density in clumps per m² where the extent map is full.
     #[arg(long, default_value_t = FieldConfig::default().density)]
     density: f32,
-    /// Camera preset: meadow, overview, closeup or top.
+    /// Camera preset: meadow, overview, closeup, tracks or top.
     #[arg(long, default_value = "meadow")]
     camera: String,
     /// Directory the PNG frames are written to (frame_0000.png, …).
     #[arg(long, default_value = "out")]
     out: PathBuf,
+    /// Also write the frames as an animated PNG to this file.
+    #[arg(long)]
+    apng: Option<PathBuf>,
+    /// Use every Nth frame in the animation, at 1/N of the size (keeps previews small).
+    #[arg(long, default_value_t = 1)]
+    apng_step: u32,
+    /// Leave the scene's colliders out (no collision system).
+    #[arg(long)]
+    no_collisions: bool,
+    /// Draw the octree leaves: red = possibly colliding, green = recovering (paper Fig. 8).
+    #[arg(long)]
+    debug_tiles: bool,
+    /// Recovery: "independent" (default, same trajectory at any frame rate) or "paper" (eq. (8) per frame).
+    #[arg(long, default_value = "independent", value_parser = ["independent", "paper"])]
+    recover: String,
+    /// Seconds from the last contact until a clump is a quad again.
+    #[arg(long, default_value_t = SimConfig::default().recover_duration)]
+    recover_time: f32,
+    /// Refined meshes that can exist at once (the slot pool).
+    #[arg(long, default_value_t = SimConfig::default().pool_capacity)]
+    pool: u32,
+    /// Refined mesh ROWSxCOLUMNS (rows along the height).
+    #[arg(long, default_value = "5x3", value_parser = parse_size)]
+    refine: (u32, u32),
+    /// Texels per side of each distance cube-map face.
+    #[arg(long, default_value_t = SimConfig::default().cube_resolution)]
+    cube_resolution: u32,
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -134,6 +163,38 @@ fn render(args: RenderArgs) -> Result<()> {
         alpha_to_coverage: !args.no_alpha_to_coverage,
     };
     let mut renderer = Renderer::new(&ctx, &scene, &field, &textures, rc)?;
+    let mut sim = if args.no_collisions || scene.colliders.is_empty() {
+        None
+    } else {
+        let sc = SimConfig {
+            rows: args.refine.0,
+            cols: args.refine.1,
+            recover_duration: args.recover_time,
+            recover_mode: if args.recover == "paper" {
+                RecoverMode::Paper
+            } else {
+                RecoverMode::FrameRateIndependent
+            },
+            pool_capacity: args.pool,
+            cube_resolution: args.cube_resolution,
+            ..Default::default()
+        };
+        let mut sim = Simulation::new(&ctx, &field, sc)?;
+        for c in &scene.colliders {
+            sim.add_collider(&ctx, c.shape.mesh()?)?;
+        }
+        renderer.attach_simulation(&ctx, &field, &textures, &sim)?;
+        println!(
+            "collisions: {} colliders, {}x{} refined meshes, pool of {} ({:.1} MB GPU), {} texel cube maps",
+            scene.colliders.len(),
+            sc.rows,
+            sc.cols,
+            sc.pool_capacity,
+            sim.gpu_bytes() as f64 / 1e6,
+            sc.cube_resolution
+        );
+        Some(sim)
+    };
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating output directory {}", args.out.display()))?;
 
     let bar = (args.frames > 1).then(|| {
@@ -143,18 +204,51 @@ fn render(args: RenderArgs) -> Result<()> {
         );
         b
     });
+    let options = FrameOptions {
+        debug_tiles: args.debug_tiles,
+    };
+    let mut animation = Vec::new();
+    let mut peak_pool = 0;
+    let dt = 1.0 / args.fps;
     for n in 0..args.frames {
-        let time = n as f32 / args.fps;
-        let stats = renderer.render(&ctx, &scene, &field, &camera, time)?;
+        let time = n as f32 * dt;
+        let mut sim_line = String::new();
+        if let Some(sim) = sim.as_mut() {
+            for (i, c) in scene.colliders.iter().enumerate() {
+                sim.set_transform(sward::sim::ColliderId(i as u32), c.transform(&scene.terrain, time))?;
+            }
+            let s = sim.step(&ctx, &field, &scene.wind, time, dt)?;
+            peak_pool = peak_pool.max(s.deformed);
+            let passes: Vec<String> = s.passes.iter().map(|p| format!("{} {:.3} ms", p.pass, p.ms)).collect();
+            sim_line = format!(
+                "\n  collisions: tiles {} colliding / {} recovering, {} clumps tested, {} in contact, {} deformed (pool {}/{}, overflow {}){}{}",
+                s.colliding_tiles,
+                s.recovering_tiles,
+                s.clumps_tested,
+                s.contacts,
+                s.deformed,
+                s.deformed,
+                s.pool_capacity,
+                s.pool_overflow,
+                if passes.is_empty() { "" } else { ", GPU " },
+                passes.join(", ")
+            );
+        }
+        let stats = renderer.render_frame(&ctx, &scene, &field, sim.as_ref(), &camera, time, options)?;
         let path = args.out.join(format!("frame_{n:04}.png"));
         renderer.save_png(&ctx, &path)?;
+        if args.apng.is_some() && n % args.apng_step.max(1) == 0 {
+            let rgba = renderer.read_rgba(&ctx)?;
+            animation
+                .push(sward::scene::image_io::downsample_rgba(&rgba, rc.width, rc.height, args.apng_step.max(1)).0);
+        }
         let passes: Vec<String> = stats
             .passes
             .iter()
             .map(|p| format!("{} {:.3} ms", p.pass, p.ms))
             .collect();
         let line = format!(
-            "frame {n}: t={time:.3}s clumps {}/{} drawn in {} draws, tiles {}/{} visible{}{} -> {}",
+            "frame {n}: t={time:.3}s clumps {}/{} drawn in {} draws, tiles {}/{} visible{}{} -> {}{sim_line}",
             stats.drawn_clumps,
             stats.clumps,
             stats.grass_draws,
@@ -165,15 +259,28 @@ fn render(args: RenderArgs) -> Result<()> {
             path.display()
         );
         match &bar {
-            Some(b) => {
+            Some(b) if !b.is_hidden() => {
                 b.println(line);
                 b.inc(1);
             }
-            None => println!("{line}"),
+            _ => println!("{line}"),
         }
     }
     if let Some(b) = bar {
         b.finish();
+    }
+    if sim.is_some() {
+        println!("peak pool occupancy: {peak_pool}");
+    }
+    if let Some(path) = &args.apng {
+        let step = args.apng_step.max(1);
+        let fps = (args.fps / step as f32).round().max(1.0) as u16;
+        sward::scene::image_io::write_apng(path, rc.width / step, rc.height / step, &animation, fps)?;
+        println!(
+            "animation: {} frames at {fps} fps -> {}",
+            animation.len(),
+            path.display()
+        );
     }
     Ok(())
 }

@@ -9,6 +9,11 @@
 //! | §4 procedural generation from extent / direction / messiness maps | [`scene::maps`], [`field::generate`] |
 //! | §4 octree over the tiles, leaf = index range | [`field::octree`] |
 //! | §5 wind animation (weighted sum of trigonometric terms) | [`sim::wind`] |
+//! | §5.1 coarse phase on the CPU | [`sim::coarse`] |
+//! | §5.2 distance cube maps, eq. (1)-(3) | [`sim::cubemap`] |
+//! | §5.2-5.4 collision pass: bounding spheres, refined mesh, eq. (4)-(7) | [`sim::passes`], `shaders/collide.wgsl`, [`sim::cpu`] |
+//! | §5.5 recovery, eq. (8) | `shaders/recover.wgsl`, [`sim::cpu::recover_clump`] |
+//! | §5.2 slot pool of refined meshes | [`sim::pool`] |
 //! | §6 rendering, §6.2 alpha-to-coverage | [`render`] |
 //!
 //! Every compute kernel has a CPU port next to it (`cpu` functions in the same
@@ -28,3 +33,4 @@ pub use gpu::GpuContext;
 pub use render::{Camera, FrameStats, Renderer, RendererConfig};
 pub use scene::{LayoutMaps, Scene, Terrain};
 pub use sim::wind::Wind;
+pub use sim::{SimConfig, SimStats, Simulation};

@@ -153,7 +153,7 @@ impl GpuContext {
         match v.or(o) {
             Some(e) => Err(Error::Gpu {
                 during: during.to_string(),
-                message: e.to_string(),
+                message: error_chain(&e),
             }),
             None => Ok(value),
         }
@@ -183,6 +183,21 @@ impl GpuContext {
                 message: e.to_string(),
             })
     }
+}
+
+/// An error and its sources on one line ("a: b: c").
+fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut cur = e.source();
+    while let Some(c) = cur {
+        let t = c.to_string();
+        if !t.is_empty() && !s.contains(&t) {
+            s.push_str(": ");
+            s.push_str(&t);
+        }
+        cur = c.source();
+    }
+    s
 }
 
 #[cfg(test)]

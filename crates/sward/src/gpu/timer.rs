@@ -70,6 +70,12 @@ impl GpuTimer {
         Some((set, i * 2))
     }
 
+    /// A begin/end pair for work spread over several passes (e.g. the six
+    /// faces of every cube map): the first pass writes index `i`, the last `i + 1`.
+    pub fn span(&mut self, pass: &'static str) -> Option<(wgpu::QuerySet, u32)> {
+        self.next_pair(pass).map(|(set, i)| (set.clone(), i))
+    }
+
     /// Timestamp writes for a render pass named `pass`.
     pub fn render_pass(&mut self, pass: &'static str) -> Option<wgpu::RenderPassTimestampWrites<'_>> {
         self.next_pair(pass)

@@ -1,9 +1,12 @@
 //! Paper §6: rendering. Sky, terrain and the undeformed clumps as instanced
 //! quads with alpha-to-coverage (§6.2) into MSAA targets, resolved.
 
+pub mod colliders;
 pub mod common;
+pub mod debug;
 pub mod frame;
 pub mod grass;
+pub mod refined;
 pub mod sky;
 pub mod targets;
 pub mod terrain;
@@ -15,7 +18,7 @@ pub use textures::{GrassImages, GrassTextures};
 
 use crate::gpu::{readback, GpuTimer, PassTime};
 use crate::scene::Frustum;
-use crate::{Field, GpuContext, Result, Scene};
+use crate::{Field, GpuContext, Result, Scene, Simulation};
 use targets::FrameTargets;
 
 /// How frames are rendered.
@@ -68,6 +71,13 @@ pub struct FrameStats {
     pub passes: Vec<PassTime>,
 }
 
+/// Per-frame switches.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrameOptions {
+    /// Draw the coarse phase's tile states (red colliding, green recovering).
+    pub debug_tiles: bool,
+}
+
 impl FrameStats {
     /// GPU milliseconds of pass `name`, if timed.
     pub fn pass_ms(&self, name: &str) -> Option<f64> {
@@ -84,6 +94,8 @@ pub struct Renderer {
     sky: sky::SkyPass,
     terrain: terrain::TerrainPass,
     grass: grass::GrassPass,
+    sim_passes: Option<(refined::RefinedPass, colliders::ColliderPass)>,
+    overlay: debug::TileOverlay,
     timer: GpuTimer,
     layers: u32,
 }
@@ -118,7 +130,9 @@ impl Renderer {
                     samples,
                     config.uses_alpha_to_coverage(),
                 ),
-                timer: GpuTimer::new(ctx, 4),
+                sim_passes: None,
+                overlay: debug::TileOverlay::new(device, &frame, samples),
+                timer: GpuTimer::new(ctx, 6),
                 frame,
                 targets,
                 config,
@@ -132,7 +146,30 @@ impl Renderer {
         self.config
     }
 
-    /// Renders one frame at `time` seconds and waits for it.
+    /// Prepares the passes that draw `sim`'s refined meshes and colliders.
+    pub fn attach_simulation(
+        &mut self,
+        ctx: &GpuContext,
+        field: &Field,
+        textures: &GrassTextures,
+        sim: &Simulation,
+    ) -> Result<()> {
+        let state = common::TargetState {
+            samples: self.config.msaa,
+            alpha_to_coverage: self.config.uses_alpha_to_coverage(),
+            depth: true,
+        };
+        let passes = ctx.checked("creating the refined-mesh and collider pipelines", || {
+            (
+                refined::RefinedPass::new(&ctx.device, &self.frame, &field.clumps, textures, sim, state),
+                colliders::ColliderPass::new(&ctx.device, &self.frame, sim, self.config.msaa),
+            )
+        })?;
+        self.sim_passes = Some(passes);
+        Ok(())
+    }
+
+    /// Renders one frame at `time` seconds without collisions and waits for it.
     pub fn render(
         &mut self,
         ctx: &GpuContext,
@@ -140,6 +177,23 @@ impl Renderer {
         field: &Field,
         camera: &Camera,
         time: f32,
+    ) -> Result<FrameStats> {
+        self.render_frame(ctx, scene, field, None, camera, time, FrameOptions::default())
+    }
+
+    /// Renders one frame at `time` seconds: sky and terrain, colliders,
+    /// undeformed quads, refined meshes of deformed clumps (when `sim` is
+    /// given, after [`Renderer::attach_simulation`]), the debug overlay.
+    #[allow(clippy::too_many_arguments)]
+    pub fn render_frame(
+        &mut self,
+        ctx: &GpuContext,
+        scene: &Scene,
+        field: &Field,
+        sim: Option<&Simulation>,
+        camera: &Camera,
+        time: f32,
+        options: FrameOptions,
     ) -> Result<FrameStats> {
         camera.validate()?;
         if !time.is_finite() {
@@ -178,16 +232,47 @@ impl Renderer {
             self.sky.draw(&mut pass);
             self.terrain.draw(&mut pass);
         }
+        let sim = sim.filter(|_| self.sim_passes.is_some());
+        let lines = match (options.debug_tiles, sim) {
+            (true, Some(sim)) => debug::TileOverlay::lines(field, sim),
+            _ => Vec::new(),
+        };
+        if let (Some(sim), Some((_, colliders))) = (sim, &self.sim_passes) {
+            let mut pass = load_pass(
+                &self.targets,
+                &mut self.timer,
+                &mut enc,
+                "sward collider pass",
+                "colliders",
+                false,
+            );
+            colliders.draw(&mut pass, sim);
+        }
         {
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("sward grass pass"),
-                color_attachments: &[Some(self.targets.color_attachment(wgpu::LoadOp::Load, true))],
-                depth_stencil_attachment: Some(self.targets.depth_attachment(wgpu::LoadOp::Load)),
-                timestamp_writes: self.timer.render_pass("grass"),
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
+            let last = sim.is_none() && lines.is_empty();
+            let mut pass = load_pass(
+                &self.targets,
+                &mut self.timer,
+                &mut enc,
+                "sward grass pass",
+                "grass quads",
+                last,
+            );
             self.grass.draw(&mut pass, &ranges);
+        }
+        if sim.is_some() || !lines.is_empty() {
+            let mut pass = load_pass(
+                &self.targets,
+                &mut self.timer,
+                &mut enc,
+                "sward refined mesh pass",
+                "refined meshes",
+                true,
+            );
+            if let (Some(sim), Some((refined, _))) = (sim, &self.sim_passes) {
+                refined.draw(&mut pass, sim);
+            }
+            self.overlay.draw(&ctx.device, &mut pass, &lines);
         }
         self.timer.resolve(&mut enc);
         ctx.queue.submit([enc.finish()]);
@@ -217,4 +302,24 @@ impl Renderer {
         let rgba = self.read_rgba(ctx)?;
         crate::scene::image_io::write_png_rgba(path, self.config.width, self.config.height, &rgba)
     }
+}
+
+/// A render pass that keeps colour and depth, timed as `timer_name`;
+/// `resolve` on the frame's last pass.
+fn load_pass<'a>(
+    targets: &'a FrameTargets,
+    timer: &'a mut GpuTimer,
+    enc: &'a mut wgpu::CommandEncoder,
+    label: &'static str,
+    timer_name: &'static str,
+    resolve: bool,
+) -> wgpu::RenderPass<'a> {
+    enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(targets.color_attachment(wgpu::LoadOp::Load, resolve))],
+        depth_stencil_attachment: Some(targets.depth_attachment(wgpu::LoadOp::Load)),
+        timestamp_writes: timer.render_pass(timer_name),
+        occlusion_query_set: None,
+        multiview_mask: None,
+    })
 }

@@ -115,3 +115,53 @@ pub fn write_png_gray(path: &Path, width: u32, height: u32, gray: &[u8]) -> Resu
     let rgba: Vec<u8> = gray.iter().flat_map(|&g| [g, g, g, 255]).collect();
     write_png_rgba(path, width, height, &rgba)
 }
+
+/// Writes RGBA8 frames as an animated PNG (APNG) at `fps`, looping forever.
+pub fn write_apng(path: &Path, width: u32, height: u32, frames: &[Vec<u8>], fps: u16) -> Result<()> {
+    let io = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let to_err = |e: png::EncodingError| Error::Image {
+        path: path.to_path_buf(),
+        reason: format!("cannot write APNG: {e}"),
+    };
+    if frames.is_empty() {
+        return Err(Error::invalid("animation", "no frames to write"));
+    }
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(io)?;
+    }
+    let file = std::fs::File::create(path).map_err(io)?;
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), width, height);
+    enc.set_color(png::ColorType::Rgba);
+    enc.set_depth(png::BitDepth::Eight);
+    enc.set_animated(frames.len() as u32, 0).map_err(to_err)?;
+    enc.set_frame_delay(1, fps.max(1)).map_err(to_err)?;
+    let mut w = enc.write_header().map_err(to_err)?;
+    for f in frames {
+        w.write_image_data(f).map_err(to_err)?;
+    }
+    w.finish().map_err(to_err)
+}
+
+/// Halves an RGBA8 image `factor` times (box filter), for small previews.
+pub fn downsample_rgba(rgba: &[u8], width: u32, height: u32, factor: u32) -> (Vec<u8>, u32, u32) {
+    let f = factor.max(1);
+    let (w, h) = (width / f, height / f);
+    let mut out = vec![0u8; (w * h * 4) as usize];
+    for y in 0..h {
+        for x in 0..w {
+            for c in 0..4 {
+                let mut sum = 0u32;
+                for dy in 0..f {
+                    for dx in 0..f {
+                        sum += rgba[(((y * f + dy) * width + x * f + dx) * 4 + c) as usize] as u32;
+                    }
+                }
+                out[((y * w + x) * 4 + c) as usize] = (sum / (f * f)) as u8;
+            }
+        }
+    }
+    (out, w, h)
+}

@@ -3,6 +3,7 @@
 pub mod camera;
 pub mod image_io;
 pub mod maps;
+pub mod motion;
 pub mod noise;
 pub mod terrain;
 
@@ -67,6 +68,8 @@ pub struct Scene {
     pub lighting: Lighting,
     /// Camera presets, the first is the default.
     pub cameras: Vec<CameraPreset>,
+    /// Colliders moving on scripted paths.
+    pub colliders: Vec<motion::ScriptedCollider>,
 }
 
 impl Scene {
@@ -94,6 +97,11 @@ impl Scene {
                 camera: Camera::look_at(at(-8.0, 2.0, 0.7), at(-4.0, -0.5, 0.25)),
             },
             CameraPreset {
+                name: "tracks",
+                description: "above the colliders' paths, to see the imprint and the recovery",
+                camera: Camera::look_at(at(-22.0, 14.0, 9.0), at(-9.0, 4.0, 0.0)),
+            },
+            CameraPreset {
                 name: "top",
                 description: "straight down on the centre, for the tiles and the layout maps",
                 camera: Camera::look_at(Vec3::new(0.0, 70.0, 0.01), Vec3::ZERO),
@@ -105,6 +113,7 @@ impl Scene {
             wind: Wind::default(),
             lighting: Lighting::default(),
             cameras,
+            colliders: default_colliders(),
         }
     }
 
@@ -124,4 +133,34 @@ impl Scene {
     pub fn extent_at(&self, p: Vec2) -> f32 {
         self.maps.extent_at((p - self.terrain.origin) / self.terrain.size)
     }
+}
+
+/// The default scene's colliders: a ball rolling across the meadow in front
+/// of the `meadow` camera and a torus dragged through it on a curve.
+fn default_colliders() -> Vec<motion::ScriptedCollider> {
+    use motion::{Motion, ScriptedCollider, Shape};
+    vec![
+        ScriptedCollider {
+            name: "ball",
+            shape: Shape::Sphere { radius: 0.55 },
+            motion: Motion::Roll,
+            keys: vec![(0.0, Vec2::new(-14.5, 4.0)), (8.0, Vec2::new(-8.0, 13.5))],
+            lift: -0.05,
+        },
+        ScriptedCollider {
+            name: "torus",
+            shape: Shape::Torus {
+                major: 0.8,
+                minor: 0.28,
+            },
+            motion: Motion::Slide,
+            keys: vec![
+                (0.0, Vec2::new(-10.5, 2.5)),
+                (3.0, Vec2::new(-7.5, 5.0)),
+                (6.0, Vec2::new(-8.0, 8.5)),
+                (8.0, Vec2::new(-5.5, 10.5)),
+            ],
+            lift: 0.0,
+        },
+    ]
 }

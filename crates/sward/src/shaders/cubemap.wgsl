@@ -9,7 +9,9 @@
 struct FaceUniform {
     cube: vec4<f32>,
     face: u32,
-    _pad: vec3<u32>,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 @group(0) @binding(0) var<uniform> face: FaceUniform;

@@ -107,5 +107,24 @@ pub const COLLIDER: Kernel = Kernel {
     body: include_str!("collider.wgsl"),
 };
 
+/// Debug lines (tile states).
+pub const DEBUG_LINES: Kernel = Kernel {
+    name: "debug_lines.wgsl",
+    includes: &[LAYOUT],
+    body: include_str!("debug_lines.wgsl"),
+};
+
 /// Every kernel, for validation tests.
-pub const ALL: &[Kernel] = &[GENERATE, GRASS, TERRAIN, SKY, POSE_PROBE, CUBEMAP, COLLIDE, RECOVER, REFINED, COLLIDER];
+pub const ALL: &[Kernel] = &[
+    GENERATE,
+    GRASS,
+    TERRAIN,
+    SKY,
+    POSE_PROBE,
+    CUBEMAP,
+    COLLIDE,
+    RECOVER,
+    REFINED,
+    COLLIDER,
+    DEBUG_LINES,
+];

@@ -59,7 +59,9 @@ pub struct CoarseResult {
 impl CoarsePhase {
     /// Tracks the leaves of `octree`.
     pub fn new(octree: &Octree) -> Self {
-        let leaves: Vec<u32> = (0..octree.nodes.len() as u32).filter(|&i| octree.nodes[i as usize].is_leaf()).collect();
+        let leaves: Vec<u32> = (0..octree.nodes.len() as u32)
+            .filter(|&i| octree.nodes[i as usize].is_leaf())
+            .collect();
         Self {
             last_contact: vec![f64::NEG_INFINITY; leaves.len()],
             states: vec![NodeState::NonColliding; leaves.len()],
@@ -74,7 +76,13 @@ impl CoarsePhase {
 
     /// Classifies the leaves at `time` seconds; a leaf stays recovering for
     /// `recover_window` seconds after its last contact.
-    pub fn update(&mut self, octree: &Octree, colliders: &[BoundingSphere], time: f64, recover_window: f64) -> CoarseResult {
+    pub fn update(
+        &mut self,
+        octree: &Octree,
+        colliders: &[BoundingSphere],
+        time: f64,
+        recover_window: f64,
+    ) -> CoarseResult {
         let mut hit = vec![false; octree.nodes.len()];
         // Hierarchical: descend only into nodes some collider overlaps.
         let mut stack = vec![0u32];

@@ -36,8 +36,11 @@ impl ColliderMesh {
             mesh: name.to_string(),
             reason,
         };
-        if indices.is_empty() || indices.len() % 3 != 0 {
-            return Err(bad(format!("{} indices: needs at least one triangle (a multiple of 3)", indices.len())));
+        if indices.is_empty() || !indices.len().is_multiple_of(3) {
+            return Err(bad(format!(
+                "{} indices: needs at least one triangle (a multiple of 3)",
+                indices.len()
+            )));
         }
         if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
             return Err(bad(format!("vertex {i} is not finite")));
@@ -106,7 +109,9 @@ impl ColliderMesh {
         if open > 0 {
             return Err(Error::InvalidMesh {
                 mesh: name.to_string(),
-                reason: format!("the mesh is open: {open} edges are not shared by exactly two triangles; colliders must be closed"),
+                reason: format!(
+                    "the mesh is open: {open} edges are not shared by exactly two triangles; colliders must be closed"
+                ),
             });
         }
         Ok(())
@@ -127,7 +132,12 @@ impl ColliderMesh {
     /// Object-space bounding cube: centre and half edge (5 % margin so the
     /// surface never touches the cube's faces).
     pub fn bounding_cube(&self) -> (Vec3, f32) {
-        let (lo, hi) = self.positions.iter().fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), &p| (lo.min(p), hi.max(p)));
+        let (lo, hi) = self
+            .positions
+            .iter()
+            .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), &p| {
+                (lo.min(p), hi.max(p))
+            });
         ((lo + hi) * 0.5, ((hi - lo) * 0.5).max_element().max(1e-3) * 1.05)
     }
 
@@ -203,7 +213,10 @@ impl ColliderMesh {
     pub fn torus(major: f32, minor: f32, segments: u32) -> Result<Self> {
         check_dims("torus", &[major, minor])?;
         if minor >= major {
-            return Err(Error::invalid("torus", format!("tube radius {minor} must be below ring radius {major}")));
+            return Err(Error::invalid(
+                "torus",
+                format!("tube radius {minor} must be below ring radius {major}"),
+            ));
         }
         let (n, m) = (segments.max(3) * 2, segments.max(3));
         let mut p = Vec::new();
@@ -219,7 +232,14 @@ impl ColliderMesh {
         let mut idx = Vec::new();
         for i in 0..n {
             for j in 0..m {
-                idx.extend([id(i, j), id(i, j + 1), id(i + 1, j), id(i, j + 1), id(i + 1, j + 1), id(i + 1, j)]);
+                idx.extend([
+                    id(i, j),
+                    id(i, j + 1),
+                    id(i + 1, j),
+                    id(i, j + 1),
+                    id(i + 1, j + 1),
+                    id(i + 1, j),
+                ]);
             }
         }
         Self::new("torus", p, idx)
@@ -243,7 +263,11 @@ impl ColliderMesh {
             let mut it = line.split_whitespace();
             match it.next() {
                 Some("v") => {
-                    let v: Vec<f32> = it.take(3).map(|s| s.parse::<f32>()).collect::<Result<_, _>>().map_err(|e| bad(format!("bad vertex: {e}")))?;
+                    let v: Vec<f32> = it
+                        .take(3)
+                        .map(|s| s.parse::<f32>())
+                        .collect::<Result<_, _>>()
+                        .map_err(|e| bad(format!("bad vertex: {e}")))?;
                     if v.len() != 3 {
                         return Err(bad("a vertex needs x y z".into()));
                     }
@@ -252,10 +276,18 @@ impl ColliderMesh {
                 Some("f") => {
                     let mut face = Vec::new();
                     for tok in it {
-                        let i: i64 = tok.split('/').next().unwrap_or("").parse().map_err(|e| bad(format!("bad face index {tok:?}: {e}")))?;
+                        let i: i64 = tok
+                            .split('/')
+                            .next()
+                            .unwrap_or("")
+                            .parse()
+                            .map_err(|e| bad(format!("bad face index {tok:?}: {e}")))?;
                         let k = if i < 0 { positions.len() as i64 + i } else { i - 1 };
                         if k < 0 || k >= positions.len() as i64 {
-                            return Err(bad(format!("face index {i} out of range ({} vertices so far)", positions.len())));
+                            return Err(bad(format!(
+                                "face index {i} out of range ({} vertices so far)",
+                                positions.len()
+                            )));
                         }
                         face.push(k as u32);
                     }
@@ -277,7 +309,10 @@ fn check_dims(shape: &'static str, dims: &[f32]) -> Result<()> {
     if dims.iter().all(|d| d.is_finite() && *d > 0.0) {
         Ok(())
     } else {
-        Err(Error::invalid(shape, format!("dimensions {dims:?} must be finite and > 0")))
+        Err(Error::invalid(
+            shape,
+            format!("dimensions {dims:?} must be finite and > 0"),
+        ))
     }
 }
 
@@ -321,7 +356,10 @@ impl RigidTransform {
         if ok {
             Ok(())
         } else {
-            Err(Error::invalid("collider transform", format!("{self:?} (needs finite values, a unit rotation and scale > 0)")))
+            Err(Error::invalid(
+                "collider transform",
+                format!("{self:?} (needs finite values, a unit rotation and scale > 0)"),
+            ))
         }
     }
 

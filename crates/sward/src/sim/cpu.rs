@@ -94,7 +94,12 @@ pub fn preserve_shape(mesh: &mut [Vec3], rest: &[Vec3; 4], p: &SimParams) {
     let (rows, cols) = (p.rows as usize, p.cols as usize);
     let across = (rest[1] - rest[0]) / (cols - 1) as f32;
     let up = (rest[2] - rest[0]) / (rows - 1) as f32;
-    let (lh, lv, ld, la) = (across.length(), up.length(), (across + up).length(), (up - across).length());
+    let (lh, lv, ld, la) = (
+        across.length(),
+        up.length(),
+        (across + up).length(),
+        (up - across).length(),
+    );
     for _ in 0..p.spring_iterations {
         for r in 0..rows {
             for c in 0..cols {
@@ -117,7 +122,12 @@ pub fn preserve_shape(mesh: &mut [Vec3], rest: &[Vec3; 4], p: &SimParams) {
 /// The collision pass for one clump. `mesh` is its refined mesh if it has
 /// one. Returns the new mesh on contact (the caller allocates a slot if
 /// there was none), or `None` when nothing touched it.
-pub fn collide_clump(p: &SimParams, clump: &Clump, mesh: Option<&RefinedMesh>, colliders: &[CpuCollider]) -> Option<RefinedMesh> {
+pub fn collide_clump(
+    p: &SimParams,
+    clump: &Clump,
+    mesh: Option<&RefinedMesh>,
+    colliders: &[CpuCollider],
+) -> Option<RefinedMesh> {
     let q = clump.wind_corners(&p.wind);
     let centre = (q[0] + q[1] + q[2] + q[3]) * 0.25;
     let radius = q.iter().map(|v| v.distance(centre)).fold(0.0, f32::max);
@@ -156,7 +166,11 @@ pub fn recover_clump(p: &SimParams, clump: &Clump, mesh: &mut RefinedMesh) -> bo
     let t3 = t * t * t;
     let w = wind_grid(&clump.wind_corners(&p.wind), p.rows, p.cols);
     for (k, wk) in w.iter().enumerate() {
-        let from = if p.recover_mode == 1 { mesh.vertices[k] } else { mesh.contact[k] };
+        let from = if p.recover_mode == 1 {
+            mesh.vertices[k]
+        } else {
+            mesh.contact[k]
+        };
         mesh.vertices[k] = wk.lerp(from, t3);
     }
     t > 0.0

@@ -52,7 +52,11 @@ pub struct FaceUniform {
     /// Face index.
     pub face: u32,
     /// Padding.
-    pub _pad: [u32; 3],
+    pub _pad0: u32,
+    /// Padding.
+    pub _pad1: u32,
+    /// Padding.
+    pub _pad2: u32,
 }
 
 /// Offset between face uniforms (dynamic offsets must be 256-aligned).
@@ -144,6 +148,9 @@ impl CubeMapPass {
     }
 
     /// Records the six faces of `mesh` into layers `6 * index ..` of `maps`.
+    /// `stamps` (query set, index) writes timestamp `index` at the start of
+    /// the first face when `first`, `index + 1` at the end of the last when `last`.
+    #[allow(clippy::too_many_arguments)]
     pub fn record(
         &self,
         device: &wgpu::Device,
@@ -153,6 +160,7 @@ impl CubeMapPass {
         mesh: &ColliderMesh,
         vertices: &wgpu::Buffer,
         indices: &wgpu::Buffer,
+        stamps: Option<(&wgpu::QuerySet, u32, bool, bool)>,
     ) {
         let (center, half) = mesh.bounding_cube();
         let mut bytes = vec![0u8; (FACE_STRIDE * 6) as usize];
@@ -160,7 +168,7 @@ impl CubeMapPass {
             let u = FaceUniform {
                 cube: center.extend(half).to_array(),
                 face,
-                _pad: [0; 3],
+                ..Default::default()
             };
             let o = (face as u64 * FACE_STRIDE) as usize;
             bytes[o..o + std::mem::size_of::<FaceUniform>()].copy_from_slice(bytemuck::bytes_of(&u));
@@ -214,7 +222,15 @@ impl CubeMapPass {
                     }),
                     stencil_ops: None,
                 }),
-                timestamp_writes: None,
+                timestamp_writes: stamps.and_then(|(query_set, i, first, last)| {
+                    let begin = (first && face == 0).then_some(i);
+                    let end = (last && face == 5).then_some(i + 1);
+                    (begin.is_some() || end.is_some()).then_some(wgpu::RenderPassTimestampWrites {
+                        query_set,
+                        beginning_of_pass_write_index: begin,
+                        end_of_pass_write_index: end,
+                    })
+                }),
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
@@ -251,7 +267,9 @@ pub mod cpu {
                 let mut best = (f32::INFINITY, Vec3::Z);
                 for t in mesh.indices.chunks_exact(3) {
                     let [a, b, c] = [t[0], t[1], t[2]].map(|i| i as usize);
-                    if let Some((d, w1, w2)) = ray_triangle(origin, axis, mesh.positions[a], mesh.positions[b], mesh.positions[c]) {
+                    if let Some((d, w1, w2)) =
+                        ray_triangle(origin, axis, mesh.positions[a], mesh.positions[b], mesh.positions[c])
+                    {
                         if d < best.0 {
                             let n = mesh.normals[a] * (1.0 - w1 - w2) + mesh.normals[b] * w1 + mesh.normals[c] * w2;
                             best = (d, n.normalize_or(Vec3::Y));

@@ -74,13 +74,22 @@ impl SimConfig {
     pub fn validate(&self) -> Result<()> {
         let fail = |name, reason: String| Err(Error::invalid(name, reason));
         if self.rows < 2 || self.cols < 2 || self.rows * self.cols > 64 {
-            return fail("refined mesh", format!("{} x {}: rows and columns >= 2, at most 64 vertices", self.rows, self.cols));
+            return fail(
+                "refined mesh",
+                format!(
+                    "{} x {}: rows and columns >= 2, at most 64 vertices",
+                    self.rows, self.cols
+                ),
+            );
         }
         if !(0.0..=1.0).contains(&self.stiffness) {
             return fail("stiffness", format!("{} (0..=1)", self.stiffness));
         }
         if !(self.recover_duration.is_finite() && self.recover_duration > 0.0) {
-            return fail("recover duration", format!("{} s must be finite and > 0", self.recover_duration));
+            return fail(
+                "recover duration",
+                format!("{} s must be finite and > 0", self.recover_duration),
+            );
         }
         if self.pool_capacity == 0 || self.pool_capacity > (1 << 24) {
             return fail("pool capacity", format!("{} (1..=16777216)", self.pool_capacity));
@@ -133,12 +142,27 @@ pub struct SimStats {
     pub passes: Vec<PassTime>,
 }
 
+/// The pool's contents, read back.
+#[derive(Clone, Debug)]
+pub struct PoolSnapshot {
+    /// Slot records.
+    pub info: Vec<gpu_types::SlotInfo>,
+    /// Current vertices, `rows * cols` per slot.
+    pub vertices: Vec<[f32; 4]>,
+    /// Vertices at the last contact.
+    pub contact: Vec<[f32; 4]>,
+    /// Counters.
+    pub counters: PoolCounters,
+}
+
 /// The responsive part of the grass layer, bound to one field.
 pub struct Simulation {
     config: SimConfig,
     colliders: Vec<Collider>,
     coarse: CoarsePhase,
     last: CoarseResult,
+    last_recover: Vec<std::ops::Range<u32>>,
+    last_params: SimParams,
     pipelines: passes::SimPipelines,
     cube_pass: cubemap::CubeMapPass,
     cube_maps: wgpu::Texture,
@@ -157,7 +181,8 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// Creates the collision system for `field`.
+    /// Creates the collision system for `field`. The field's clumps carry
+    /// the simulation state (slot, recover time): use one simulation per field.
     pub fn new(ctx: &GpuContext, field: &Field, config: SimConfig) -> Result<Self> {
         config.validate()?;
         let pool = pool::SlotPool::new(ctx, config.pool_capacity, config.rows * config.cols)?;
@@ -175,7 +200,9 @@ impl Simulation {
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
                 format: cubemap::FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::TEXTURE_BINDING
+                    | wgpu::TextureUsages::COPY_SRC,
                 view_formats: &[],
             });
             let cube_view = cube_maps.create_view(&wgpu::TextureViewDescriptor {
@@ -196,9 +223,19 @@ impl Simulation {
             let psize = std::mem::size_of::<SimParams>() as u64;
             let verts = (config.rows - 1) * (config.cols - 1) * 6;
             Self {
-                collider_buf: buffer("sward colliders", std::mem::size_of::<ColliderGpu>() as u64 * config.max_colliders as u64, storage),
-                params: [buffer("sward collision params", psize, uniform), buffer("sward recover params", psize, uniform)],
-                chunks: [buffer("sward collision chunks", 8 * 1024, storage), buffer("sward recover chunks", 8 * 1024, storage)],
+                collider_buf: buffer(
+                    "sward colliders",
+                    std::mem::size_of::<ColliderGpu>() as u64 * config.max_colliders as u64,
+                    storage,
+                ),
+                params: [
+                    buffer("sward collision params", psize, uniform),
+                    buffer("sward recover params", psize, uniform),
+                ],
+                chunks: [
+                    buffer("sward collision chunks", 8 * 1024, storage),
+                    buffer("sward recover chunks", 8 * 1024, storage),
+                ],
                 bind_groups: None,
                 draw_args: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("sward refined draw args"),
@@ -212,6 +249,8 @@ impl Simulation {
                 pool,
                 coarse: CoarsePhase::new(&field.octree),
                 last: CoarseResult::default(),
+                last_recover: Vec::new(),
+                last_params: SimParams::default(),
                 colliders: Vec::new(),
                 timer: GpuTimer::new(ctx, 4),
                 config,
@@ -229,7 +268,13 @@ impl Simulation {
     /// Adds a collider at the identity transform.
     pub fn add_collider(&mut self, ctx: &GpuContext, mesh: ColliderMesh) -> Result<ColliderId> {
         if self.colliders.len() as u32 >= self.config.max_colliders {
-            return Err(Error::invalid("collider", format!("at most {} colliders (SimConfig::max_colliders)", self.config.max_colliders)));
+            return Err(Error::invalid(
+                "collider",
+                format!(
+                    "at most {} colliders (SimConfig::max_colliders)",
+                    self.config.max_colliders
+                ),
+            ));
         }
         let (vertices, indices) = upload_mesh(ctx, &mesh);
         self.colliders.push(Collider {
@@ -299,12 +344,18 @@ impl Simulation {
 
     /// Colliders: meshes, transforms and GPU buffers, for drawing.
     pub fn collider_meshes(&self) -> impl Iterator<Item = (&ColliderMesh, Mat4, &wgpu::Buffer, &wgpu::Buffer)> {
-        self.colliders.iter().map(|c| (&c.mesh, c.transform.matrix(), &c.vertices, &c.indices))
+        self.colliders
+            .iter()
+            .map(|c| (&c.mesh, c.transform.matrix(), &c.vertices, &c.indices))
     }
 
     /// Leaf states of the last step (node index, state), for the debug overlay.
     pub fn leaf_states(&self) -> impl Iterator<Item = (u32, NodeState)> + '_ {
-        self.coarse.leaves().iter().copied().zip(self.coarse.states.iter().copied())
+        self.coarse
+            .leaves()
+            .iter()
+            .copied()
+            .zip(self.coarse.states.iter().copied())
     }
 
     /// The distance cube maps (6 layers per collider).
@@ -325,7 +376,10 @@ impl Simulation {
     /// Bytes of GPU memory held (pool, cube maps, collider buffers).
     pub fn gpu_bytes(&self) -> u64 {
         let r = self.config.cube_resolution as u64;
-        self.pool.bytes() + r * r * 16 * 6 * self.config.max_colliders as u64 + self.collider_buf.size() + self.chunks.iter().map(|b| b.size()).sum::<u64>()
+        self.pool.bytes()
+            + r * r * 16 * 6 * self.config.max_colliders as u64
+            + self.collider_buf.size()
+            + self.chunks.iter().map(|b| b.size()).sum::<u64>()
     }
 
     fn sim_params(&self, wind: crate::sim::wind::WindUniform, dt: f32, chunk_count: u32) -> SimParams {
@@ -350,7 +404,11 @@ impl Simulation {
         if self.chunks[which].size() < bytes {
             ctx.check_buffer_size("the collision work list", bytes)?;
             self.chunks[which] = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(if which == 0 { "sward collision chunks" } else { "sward recover chunks" }),
+                label: Some(if which == 0 {
+                    "sward collision chunks"
+                } else {
+                    "sward recover chunks"
+                }),
                 size: bytes.next_power_of_two(),
                 usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
@@ -370,7 +428,11 @@ impl Simulation {
                     }
                 }
                 ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some(if k == 0 { "sward collision bind group" } else { "sward recover bind group" }),
+                    label: Some(if k == 0 {
+                        "sward collision bind group"
+                    } else {
+                        "sward recover bind group"
+                    }),
                     layout: &self.pipelines.layout,
                     entries: &[
                         b(0, &self.params[k]),
@@ -394,15 +456,27 @@ impl Simulation {
         self.bind_groups.as_ref().unwrap()
     }
 
-    /// Advances the simulation by `dt` seconds: coarse phase on the CPU,
-    /// then cube maps (where needed), the collision and the recover pass on
-    /// the GPU. Waits for the GPU and returns the step's statistics.
-    pub fn step(&mut self, ctx: &GpuContext, field: &Field, wind: &crate::Wind, dt: f32) -> Result<SimStats> {
+    /// Simulates the frame at `time` seconds, `dt` seconds after the last
+    /// one: coarse phase on the CPU, then cube maps (where needed), the
+    /// collision and the recover pass on the GPU, all with the wind at
+    /// `time` (render the frame with the same time). Waits for the GPU and
+    /// returns the step's statistics.
+    pub fn step(
+        &mut self,
+        ctx: &GpuContext,
+        field: &Field,
+        wind: &crate::Wind,
+        time: f32,
+        dt: f32,
+    ) -> Result<SimStats> {
         if !(dt.is_finite() && dt > 0.0 && dt < 10.0) {
             return Err(Error::invalid("time step", format!("{dt} s (must be in (0, 10))")));
         }
+        if !time.is_finite() {
+            return Err(Error::invalid("time", format!("{time} is not finite")));
+        }
         self.frame += 1;
-        self.time += dt as f64;
+        self.time = time as f64;
         let records = self.collider_records();
         let spheres: Vec<BoundingSphere> = records
             .iter()
@@ -424,9 +498,18 @@ impl Simulation {
         self.ensure_chunk_capacity(ctx, 0, (collide_chunks.len().max(1) * 8) as u64)?;
         self.ensure_chunk_capacity(ctx, 1, (recover_chunks.len().max(1) * 8) as u64)?;
         let windu = wind.uniform(self.time as f32);
+        self.last_params = self.sim_params(windu, dt, 0);
         let q = &ctx.queue;
-        q.write_buffer(&self.params[0], 0, bytemuck::bytes_of(&self.sim_params(windu, dt, collide_chunks.len() as u32)));
-        q.write_buffer(&self.params[1], 0, bytemuck::bytes_of(&self.sim_params(windu, dt, recover_chunks.len() as u32)));
+        q.write_buffer(
+            &self.params[0],
+            0,
+            bytemuck::bytes_of(&self.sim_params(windu, dt, collide_chunks.len() as u32)),
+        );
+        q.write_buffer(
+            &self.params[1],
+            0,
+            bytemuck::bytes_of(&self.sim_params(windu, dt, recover_chunks.len() as u32)),
+        );
         if !collide_chunks.is_empty() {
             q.write_buffer(&self.chunks[0], 0, bytemuck::cast_slice(&collide_chunks));
         }
@@ -444,25 +527,50 @@ impl Simulation {
         let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("sward simulation step"),
         });
+        let dirty = self.colliders.iter().filter(|c| c.dirty).count();
+        let span = if dirty > 0 { self.timer.span("cube maps") } else { None };
         let mut rendered = 0;
         for (i, c) in self.colliders.iter_mut().enumerate() {
             if c.dirty {
-                self.cube_pass.record(&ctx.device, &mut enc, &self.cube_maps, i as u32, &c.mesh, &c.vertices, &c.indices);
+                let stamps = span
+                    .as_ref()
+                    .map(|(set, q)| (set, *q, rendered == 0, rendered + 1 == dirty));
+                self.cube_pass.record(
+                    &ctx.device,
+                    &mut enc,
+                    &self.cube_maps,
+                    i as u32,
+                    &c.mesh,
+                    &c.vertices,
+                    &c.indices,
+                    stamps,
+                );
                 c.dirty = false;
                 rendered += 1;
             }
         }
         let groups = self.bind_groups(ctx, field).clone();
-        for (k, n, name) in [(0usize, collide_chunks.len(), "collision"), (1, recover_chunks.len(), "recover")] {
+        for (k, n, name) in [
+            (0usize, collide_chunks.len(), "collision"),
+            (1, recover_chunks.len(), "recover"),
+        ] {
             if n == 0 {
                 continue;
             }
             let tw = self.timer.compute_pass(name);
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some(if k == 0 { "sward collision pass" } else { "sward recover pass" }),
+                label: Some(if k == 0 {
+                    "sward collision pass"
+                } else {
+                    "sward recover pass"
+                }),
                 timestamp_writes: tw,
             });
-            pass.set_pipeline(if k == 0 { &self.pipelines.collide } else { &self.pipelines.recover });
+            pass.set_pipeline(if k == 0 {
+                &self.pipelines.collide
+            } else {
+                &self.pipelines.recover
+            });
             pass.set_bind_group(0, &groups[k], &[]);
             let (x, y) = passes::dispatch_size(n as u32);
             pass.dispatch_workgroups(x, y, 1);
@@ -473,26 +581,40 @@ impl Simulation {
         ctx.queue.submit([enc.finish()]);
         let counters: Vec<PoolCounters> = readback::read_pod(ctx, &self.pool.counters, 1)?;
         let c = counters[0];
+        let clumps_recovering = recover_ranges.iter().map(|r| r.len() as u32).sum();
+        self.last_recover = recover_ranges;
         Ok(SimStats {
             colliding_tiles: self.last.colliding_tiles,
             recovering_tiles: self.last.recovering_tiles,
             clumps_tested: self.last.colliding.iter().map(|r| r.len() as u32).sum(),
-            clumps_recovering: recover_ranges.iter().map(|r| r.len() as u32).sum(),
+            clumps_recovering,
             contacts: c.contacts,
             deformed: (self.config.pool_capacity as i64 - c.free_count as i64).max(0) as u32,
             pool_capacity: self.config.pool_capacity,
             pool_overflow: c.overflow,
-            cube_maps_rendered: rendered,
+            cube_maps_rendered: rendered as u32,
             passes: self.timer.read(ctx)?,
         })
     }
 
-    /// Reads the pool's slot records and current vertices (tests, tools).
-    pub fn read_pool(&self, ctx: &GpuContext) -> Result<(Vec<gpu_types::SlotInfo>, Vec<[f32; 4]>)> {
+    /// The work of the last step: the collision pass's clump ranges, the
+    /// recover pass's ranges, and the parameters both ran with (chunk count
+    /// zeroed). The CPU reference replays a step from these.
+    pub fn last_work(&self) -> (&[std::ops::Range<u32>], &[std::ops::Range<u32>], SimParams) {
+        (&self.last.colliding, &self.last_recover, self.last_params)
+    }
+
+    /// Reads the pool: slot records, current vertices and contact vertices (tests, tools).
+    pub fn read_pool(&self, ctx: &GpuContext) -> Result<PoolSnapshot> {
         let cap = self.config.pool_capacity as usize;
-        let info = readback::read_pod(ctx, &self.pool.info, cap)?;
-        let verts = readback::read_pod(ctx, &self.pool.vertices, cap * (self.config.rows * self.config.cols) as usize)?;
-        Ok((info, verts))
+        let n = cap * (self.config.rows * self.config.cols) as usize;
+        let counters: Vec<PoolCounters> = readback::read_pod(ctx, &self.pool.counters, 1)?;
+        Ok(PoolSnapshot {
+            info: readback::read_pod(ctx, &self.pool.info, cap)?,
+            vertices: readback::read_pod(ctx, &self.pool.vertices, n)?,
+            contact: readback::read_pod(ctx, &self.pool.contact, n)?,
+            counters: counters[0],
+        })
     }
 
     /// Reads one collider's cube map faces (tests, tools).
@@ -514,7 +636,11 @@ impl Simulation {
             wgpu::TexelCopyTextureInfo {
                 texture: &self.cube_maps,
                 mip_level: 0,
-                origin: wgpu::Origin3d { x: 0, y: 0, z: id.0 * 6 },
+                origin: wgpu::Origin3d {
+                    x: 0,
+                    y: 0,
+                    z: id.0 * 6,
+                },
                 aspect: wgpu::TextureAspect::All,
             },
             wgpu::TexelCopyBufferInfo {

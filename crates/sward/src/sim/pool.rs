@@ -28,7 +28,10 @@ impl SlotPool {
     /// A pool of `capacity` slots of `verts` vertices each.
     pub fn new(ctx: &GpuContext, capacity: u32, verts: u32) -> Result<Self> {
         let bytes = capacity as u64 * verts as u64 * 16;
-        ctx.check_buffer_size("the refined-mesh pool (pool capacity x rows x columns x 16 bytes)", bytes)?;
+        ctx.check_buffer_size(
+            "the refined-mesh pool (pool capacity x rows x columns x 16 bytes)",
+            bytes,
+        )?;
         let device = &ctx.device;
         let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
         let empty = |label| {

@@ -1,0 +1,90 @@
+//! Paper §6: deformed clumps drawn with their refined meshes, one instance
+//! per pool slot up to the pool's high-water mark (an indirect draw whose
+//! instance count the collision pass maintains on the GPU).
+
+use crate::render::common::{self, TargetState};
+use crate::render::grass::{grass_bindings, grass_entries, grass_sampler};
+use crate::render::textures::GrassTextures;
+use crate::sim::Simulation;
+
+/// Pipeline and bind group of the refined-mesh pass.
+pub struct RefinedPass {
+    pipeline: wgpu::RenderPipeline,
+    bind_group: wgpu::BindGroup,
+}
+
+fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::VERTEX,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only: true },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+impl RefinedPass {
+    /// Builds the pass over `sim`'s pool; state as for the quad pass.
+    pub fn new(
+        device: &wgpu::Device,
+        frame: &wgpu::Buffer,
+        clumps: &wgpu::Buffer,
+        textures: &GrassTextures,
+        sim: &Simulation,
+        state: TargetState,
+    ) -> Self {
+        let mut entries = grass_entries().to_vec();
+        entries.push(wgpu::BindGroupLayoutEntry {
+            binding: 4,
+            visibility: wgpu::ShaderStages::VERTEX,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        });
+        entries.push(storage_entry(5));
+        entries.push(storage_entry(6));
+        let group = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("sward refined mesh bind group layout"),
+            entries: &entries,
+        });
+        let layout = common::single_group_layout(device, "sward refined mesh pipeline layout", &group);
+        let pipeline = common::render_pipeline(
+            device,
+            "sward refined mesh pipeline",
+            &crate::shaders::REFINED,
+            &layout,
+            &[],
+            state,
+        );
+        let sampler = grass_sampler(device);
+        let mut bindings = grass_bindings(frame, clumps, textures, &sampler).to_vec();
+        for (i, b) in [sim.params_buffer(), &sim.pool.info, &sim.pool.vertices]
+            .into_iter()
+            .enumerate()
+        {
+            bindings.push(wgpu::BindGroupEntry {
+                binding: 4 + i as u32,
+                resource: b.as_entire_binding(),
+            });
+        }
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("sward refined mesh bind group"),
+            layout: &group,
+            entries: &bindings,
+        });
+        Self { pipeline, bind_group }
+    }
+
+    /// Draws every used slot's refined mesh.
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, sim: &Simulation) {
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.draw_indirect(&sim.draw_args, 0);
+    }
+}

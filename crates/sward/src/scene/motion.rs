@@ -1,0 +1,114 @@
+//! Scripted colliders of a scene: a built-in mesh moved along a keyframed
+//! ground path, rolling or sliding.
+
+use crate::scene::Terrain;
+use crate::sim::collider::{ColliderMesh, RigidTransform};
+use crate::Result;
+use glam::{Quat, Vec2, Vec3};
+
+/// A built-in collider shape.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shape {
+    /// Sphere of a radius.
+    Sphere { radius: f32 },
+    /// Box of half extents.
+    Box { half: Vec3 },
+    /// Capsule along y.
+    Capsule { radius: f32, half_length: f32 },
+    /// Torus lying flat: ring and tube radius.
+    Torus { major: f32, minor: f32 },
+}
+
+impl Shape {
+    /// The triangle mesh.
+    pub fn mesh(&self) -> Result<ColliderMesh> {
+        match *self {
+            Shape::Sphere { radius } => ColliderMesh::sphere(radius, 16),
+            Shape::Box { half } => ColliderMesh::cuboid(half),
+            Shape::Capsule { radius, half_length } => ColliderMesh::capsule(radius, half_length, 12),
+            Shape::Torus { major, minor } => ColliderMesh::torus(major, minor, 16),
+        }
+    }
+
+    /// Height of the centre above the ground when resting on it.
+    pub fn rest_height(&self) -> f32 {
+        match *self {
+            Shape::Sphere { radius } => radius,
+            Shape::Box { half } => half.y,
+            Shape::Capsule { radius, half_length } => radius + half_length,
+            Shape::Torus { minor, .. } => minor,
+        }
+    }
+}
+
+/// How a collider moves along its path.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Motion {
+    /// Rolls without slipping (a ball): rotation follows the distance travelled.
+    Roll,
+    /// Slides, turned to face along the path (dragged).
+    Slide,
+}
+
+/// A collider that follows ground keyframes `(time s, x, z)`, resting on the terrain.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScriptedCollider {
+    /// Name, for logs.
+    pub name: &'static str,
+    /// The shape.
+    pub shape: Shape,
+    /// Rolling or sliding.
+    pub motion: Motion,
+    /// Keyframes, increasing in time.
+    pub keys: Vec<(f32, Vec2)>,
+    /// Extra height of the centre over its resting height (negative sinks it into the ground).
+    pub lift: f32,
+}
+
+impl ScriptedCollider {
+    fn ground(&self, t: f32) -> Vec2 {
+        let k = &self.keys;
+        if t <= k[0].0 {
+            return k[0].1;
+        }
+        for w in k.windows(2) {
+            if t <= w[1].0 {
+                let f = (t - w[0].0) / (w[1].0 - w[0].0).max(1e-6);
+                return w[0].1.lerp(w[1].1, f);
+            }
+        }
+        k[k.len() - 1].1
+    }
+
+    /// Ground distance travelled by time `t` (numerically, 1 ms steps between keys).
+    fn travelled(&self, t: f32) -> f32 {
+        let steps = ((t - self.keys[0].0).max(0.0) * 100.0).ceil() as u32;
+        (0..steps)
+            .map(|i| {
+                let a = self.keys[0].0 + i as f32 * 0.01;
+                self.ground(a).distance(self.ground((a + 0.01).min(t)))
+            })
+            .sum()
+    }
+
+    /// The transform at time `t` on `terrain`.
+    pub fn transform(&self, terrain: &Terrain, t: f32) -> RigidTransform {
+        let p = self.ground(t);
+        let ahead = self.ground(t + 0.05) - self.ground((t - 0.05).max(0.0));
+        let dir = ahead.try_normalize().unwrap_or(Vec2::X);
+        let y = terrain.height(p) + self.shape.rest_height() + self.lift;
+        let rotation = match self.motion {
+            Motion::Roll => {
+                let r = self.shape.rest_height().max(1e-3);
+                let axis = Vec3::Y.cross(Vec3::new(dir.x, 0.0, dir.y)).normalize_or(Vec3::Z);
+                Quat::from_axis_angle(axis, self.travelled(t) / r)
+            }
+            Motion::Slide => Quat::from_rotation_y(-dir.y.atan2(dir.x)),
+        };
+        RigidTransform {
+            rotation,
+            translation: Vec3::new(p.x, y, p.y),
+            scale: 1.0,
+        }
+    }
+}

@@ -1,0 +1,531 @@
+//! The collision system (§5): cube maps, the collision and recover passes
+//! against their CPU ports, and correctness beyond agreement.
+
+use crate::common;
+use glam::{Quat, Vec2, Vec3};
+use std::collections::HashMap;
+use sward::field::clump::NO_SLOT;
+use sward::field::generate::{pcg, rand01};
+use sward::sim::collider::{ColliderMesh, RigidTransform};
+use sward::sim::cpu::{self, CpuCollider, RefinedMesh};
+use sward::sim::cubemap::{self, EMPTY_TEXEL};
+use sward::sim::{ColliderId, RecoverMode};
+use sward::{Clump, Field, FieldConfig, GpuContext, LayoutMaps, Scene, SimConfig, Simulation, Terrain, Wind};
+
+/// Flat 12 m meadow, dense, with the given wind strength.
+fn meadow(ctx: &GpuContext, seed: u32, wind: f32) -> (Scene, Field) {
+    let mut scene = common::scene_with(
+        Terrain::flat(Vec2::splat(12.0)).unwrap(),
+        LayoutMaps::uniform((16, 16), 1.0, Vec3::Y, 0.5),
+    );
+    scene.wind.strength = wind;
+    let config = FieldConfig {
+        density: 24.0,
+        tile_size: 2.0,
+        seed,
+        ..Default::default()
+    };
+    let field = Field::generate(ctx, &scene, &config, 4).unwrap();
+    (scene, field)
+}
+
+fn sim_with(
+    ctx: &GpuContext,
+    field: &Field,
+    config: SimConfig,
+    shapes: Vec<(ColliderMesh, RigidTransform)>,
+) -> (Simulation, Vec<ColliderId>) {
+    let mut sim = Simulation::new(ctx, field, config).unwrap();
+    let ids = shapes
+        .into_iter()
+        .map(|(m, t)| {
+            let id = sim.add_collider(ctx, m).unwrap();
+            sim.set_transform(id, t).unwrap();
+            id
+        })
+        .collect();
+    (sim, ids)
+}
+
+#[test]
+fn cube_maps_match_ray_casting() {
+    let Some(ctx) = common::gpu() else { return };
+    let (_, field) = meadow(&ctx, 1, 0.0);
+    let meshes = [
+        ColliderMesh::sphere(0.5, 12).unwrap(),
+        ColliderMesh::cuboid(Vec3::new(0.4, 0.3, 0.6)).unwrap(),
+        ColliderMesh::torus(0.7, 0.25, 12).unwrap(),
+    ];
+    let res = 32;
+    let config = SimConfig {
+        cube_resolution: res,
+        ..Default::default()
+    };
+    let shapes = meshes
+        .iter()
+        .map(|m| (m.clone(), RigidTransform::at(Vec3::new(0.0, 50.0, 0.0))))
+        .collect();
+    let (mut sim, ids) = sim_with(&ctx, &field, config, shapes);
+    sim.step(&ctx, &field, &Wind::default(), 0.0, 1.0 / 60.0).unwrap();
+    for (mesh, id) in meshes.iter().zip(ids) {
+        let gpu = sim.read_cube_map(&ctx, id).unwrap();
+        let (mut both, mut disagree_hit, mut far) = (0, 0, 0);
+        for face in 0..6 {
+            let cpu = cubemap::cpu::render_face(mesh, face, res);
+            for (g, c) in gpu.faces[face].iter().zip(&cpu) {
+                let (gh, ch) = (g[0] < EMPTY_TEXEL, c[0] < EMPTY_TEXEL);
+                if gh != ch {
+                    disagree_hit += 1;
+                } else if gh {
+                    both += 1;
+                    if (g[0] - c[0]).abs() > 1e-3
+                        || Vec3::from_slice(&g[1..]).distance(Vec3::from_slice(&c[1..])) > 0.02
+                    {
+                        far += 1;
+                    }
+                }
+            }
+        }
+        let texels = 6 * res * res;
+        assert!(both > texels as usize / 4, "{both} hit texels");
+        // Only silhouette texels may differ in coverage (rasterisation rules vs ray through the centre).
+        assert!(
+            disagree_hit as f32 <= 0.03 * texels as f32,
+            "{disagree_hit} coverage mismatches"
+        );
+        assert!(
+            far as f32 <= 0.01 * both as f32,
+            "{far} of {both} texels differ in distance or normal"
+        );
+    }
+}
+
+fn cpu_colliders(ctx: &GpuContext, sim: &Simulation, ids: &[ColliderId]) -> Vec<CpuCollider> {
+    sim.collider_records()
+        .into_iter()
+        .zip(ids)
+        .map(|(record, &id)| CpuCollider {
+            record,
+            map: sim.read_cube_map(ctx, id).unwrap(),
+        })
+        .collect()
+}
+
+/// Refined meshes by clump index, from a pool snapshot.
+fn meshes_by_clump(clumps: &[Clump], pool: &sward::sim::PoolSnapshot, verts: usize) -> HashMap<u32, RefinedMesh> {
+    let mut out = HashMap::new();
+    for (i, c) in clumps.iter().enumerate() {
+        if c.slot == NO_SLOT {
+            continue;
+        }
+        let s = c.slot as usize;
+        let v = |b: &[[f32; 4]]| {
+            b[s * verts..(s + 1) * verts]
+                .iter()
+                .map(|p| Vec3::from_slice(&p[..3]))
+                .collect()
+        };
+        let info = pool.info[s];
+        assert_eq!(info.clump, i as u32, "slot {s} owner");
+        out.insert(
+            i as u32,
+            RefinedMesh {
+                vertices: v(&pool.vertices),
+                contact: v(&pool.contact),
+                last_hit: info.last_hit,
+                recover: info.recover,
+            },
+        );
+    }
+    out
+}
+
+#[test]
+fn collision_and_recover_passes_match_cpu() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("collision_and_recover_passes_match_cpu");
+    let mut h = seed;
+    let mut r = || {
+        h = pcg(h);
+        rand01(h)
+    };
+    for mode in [RecoverMode::FrameRateIndependent, RecoverMode::Paper] {
+        // The clumps carry the simulation's state: a fresh field for each simulation.
+        let (scene, field) = meadow(&ctx, seed, 0.4);
+        let config = SimConfig {
+            recover_duration: 0.3,
+            recover_mode: mode,
+            stiffness: 0.3 + 0.6 * r(),
+            ..Default::default()
+        };
+        let shapes = vec![
+            (
+                ColliderMesh::sphere(0.4 + 0.3 * r(), 12).unwrap(),
+                RigidTransform::default(),
+            ),
+            (
+                ColliderMesh::cuboid(Vec3::new(0.3 + 0.3 * r(), 0.25, 0.3 + 0.3 * r())).unwrap(),
+                RigidTransform::default(),
+            ),
+            (ColliderMesh::torus(0.6, 0.2, 12).unwrap(), RigidTransform::default()),
+        ];
+        let (mut sim, ids) = sim_with(&ctx, &field, config, shapes);
+        let start: Vec<Vec2> = (0..3).map(|_| Vec2::new(r() * 8.0 - 4.0, r() * 8.0 - 4.0)).collect();
+        let vel: Vec<Vec2> = (0..3).map(|_| Vec2::new(r() - 0.5, r() - 0.5) * 3.0).collect();
+        let verts = (config.rows * config.cols) as usize;
+        let (mut compared, mut mismatched, mut contacts) = (0usize, 0usize, 0u32);
+        let dt = 1.0 / 30.0;
+        for frame in 0..24 {
+            let t = frame as f32 * dt;
+            for (k, &id) in ids.iter().enumerate() {
+                // Colliders leave the field for the last frames, so recovery is compared too.
+                let p = if frame < 16 {
+                    start[k] + vel[k] * t
+                } else {
+                    Vec2::splat(100.0)
+                };
+                let tr = RigidTransform {
+                    rotation: Quat::from_rotation_y(t * (k as f32 + 1.0)),
+                    translation: Vec3::new(p.x, 0.2 + 0.1 * k as f32, p.y),
+                    scale: 1.0,
+                };
+                sim.set_transform(id, tr).unwrap();
+            }
+            let clumps_before = field.read_clumps(&ctx).unwrap();
+            let pool_before = sim.read_pool(&ctx).unwrap();
+            let mut cpu_meshes = meshes_by_clump(&clumps_before, &pool_before, verts);
+            let stats = sim.step(&ctx, &field, &scene.wind, t, dt).unwrap();
+            contacts += stats.contacts;
+            let colliders = cpu_colliders(&ctx, &sim, &ids);
+            let (colliding, recovering, params) = sim.last_work();
+            for range in colliding {
+                for i in range.clone() {
+                    let c = &clumps_before[i as usize];
+                    if let Some(m) = cpu::collide_clump(&params, c, cpu_meshes.get(&i), &colliders) {
+                        cpu_meshes.insert(i, m);
+                    }
+                }
+            }
+            for range in recovering {
+                for i in range.clone() {
+                    if let Some(m) = cpu_meshes.get_mut(&i) {
+                        if !cpu::recover_clump(&params, &clumps_before[i as usize], m) {
+                            cpu_meshes.remove(&i);
+                        }
+                    }
+                }
+            }
+            let clumps_after = field.read_clumps(&ctx).unwrap();
+            let gpu_meshes = meshes_by_clump(&clumps_after, &sim.read_pool(&ctx).unwrap(), verts);
+            let keys: std::collections::HashSet<u32> = cpu_meshes.keys().chain(gpu_meshes.keys()).copied().collect();
+            for k in keys {
+                compared += 1;
+                let same = match (cpu_meshes.get(&k), gpu_meshes.get(&k)) {
+                    (Some(a), Some(b)) => a.vertices.iter().zip(&b.vertices).all(|(x, y)| x.distance(*y) < 1e-3),
+                    _ => false,
+                };
+                mismatched += !same as usize;
+            }
+        }
+        eprintln!("{mode:?}: {contacts} contacts, {mismatched} of {compared} refined meshes differ");
+        assert!(
+            contacts > 100,
+            "{mode:?}: only {contacts} contacts; the test needs collisions"
+        );
+        assert!(compared > 100, "{mode:?}: compared {compared} meshes");
+        // A vertex within float rounding of a texel border may go either way on either side.
+        assert!(
+            mismatched as f32 <= 0.005 * compared as f32,
+            "{mode:?}: {mismatched} of {compared} refined meshes differ"
+        );
+    }
+}
+
+/// Signed distance to the analytic shapes used below.
+fn sphere_sd(p: Vec3, c: Vec3, r: f32) -> f32 {
+    p.distance(c) - r
+}
+
+fn box_sd(p: Vec3, c: Vec3, half: Vec3) -> f32 {
+    let q = (p - c).abs() - half;
+    q.max(Vec3::ZERO).length() + q.max_element().min(0.0)
+}
+
+#[test]
+fn resting_shapes_leave_no_vertex_inside_and_far_clumps_alone() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("resting_shapes_leave_no_vertex_inside");
+    let (scene, field) = meadow(&ctx, seed, 0.3);
+    let res = 64;
+    let (sc, sr) = (Vec3::new(-2.0, 0.3, -1.0), 0.6);
+    let (bc, bh) = (Vec3::new(2.0, 0.2, 1.5), Vec3::new(0.5, 0.3, 0.7));
+    let config = SimConfig {
+        cube_resolution: res,
+        ..Default::default()
+    };
+    let shapes = vec![
+        (ColliderMesh::sphere(sr, 24).unwrap(), RigidTransform::at(sc)),
+        (ColliderMesh::cuboid(bh).unwrap(), RigidTransform::at(bc)),
+    ];
+    let (mut sim, _) = sim_with(&ctx, &field, config, shapes);
+    let dt = 1.0 / 60.0;
+    for f in 0..20 {
+        sim.step(&ctx, &field, &scene.wind, f as f32 * dt, dt).unwrap();
+    }
+    let wind = scene.wind.uniform(19.0 * dt);
+    let clumps = field.read_clumps(&ctx).unwrap();
+    let pool = sim.read_pool(&ctx).unwrap();
+    let verts = (config.rows * config.cols) as usize;
+    let meshes = meshes_by_clump(&clumps, &pool, verts);
+    assert!(meshes.len() > 50, "only {} clumps deformed", meshes.len());
+    // One texel of each shape's cube map.
+    let sphere_texel = 2.0 * sr * 1.05 / res as f32;
+    let box_texel = 2.0 * bh.max_element() * 1.05 / res as f32;
+    let records = sim.collider_records();
+    for (&i, m) in &meshes {
+        let c = &clumps[i as usize];
+        let q = c.wind_corners(&wind);
+        let rest = cpu::wind_grid(&q, config.rows, config.cols);
+        for (k, v) in m.vertices.iter().enumerate() {
+            if k < config.cols as usize {
+                assert!(
+                    v.distance(rest[k]) < 1e-5,
+                    "clump {i}: ground vertex {k} moved from {} to {v}",
+                    rest[k]
+                );
+                continue;
+            }
+            let ds = sphere_sd(*v, sc, sr);
+            let db = box_sd(*v, bc, bh);
+            assert!(
+                ds > -1.5 * sphere_texel,
+                "clump {i} vertex {k} is {:.4} m inside the sphere (texel {sphere_texel:.4})",
+                -ds
+            );
+            assert!(
+                db > -1.5 * box_texel,
+                "clump {i} vertex {k} is {:.4} m inside the box (texel {box_texel:.4})",
+                -db
+            );
+        }
+        // Only clumps whose bounding sphere meets a collider's may deform.
+        let centre = (q[0] + q[1] + q[2] + q[3]) * 0.25;
+        let radius = q.iter().map(|p| p.distance(centre)).fold(0.0, f32::max);
+        let near = records
+            .iter()
+            .any(|r| centre.distance(Vec3::from_slice(&r.sphere[..3])) < radius + r.sphere[3]);
+        assert!(near, "clump {i} deformed away from every collider");
+    }
+}
+
+#[test]
+fn pool_overflow_is_counted_and_everything_recovers() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("pool_overflow_is_counted");
+    let (scene, field) = meadow(&ctx, seed, 0.3);
+    let config = SimConfig {
+        pool_capacity: 16,
+        recover_duration: 0.5,
+        ..Default::default()
+    };
+    let shapes = vec![(
+        ColliderMesh::sphere(1.0, 16).unwrap(),
+        RigidTransform::at(Vec3::new(0.0, 0.6, 0.0)),
+    )];
+    let (mut sim, ids) = sim_with(&ctx, &field, config, shapes);
+    let dt = 1.0 / 30.0;
+    let s = sim.step(&ctx, &field, &scene.wind, 0.0, dt).unwrap();
+    assert_eq!(s.deformed, 16, "the pool fills");
+    assert!(s.pool_overflow > 0, "further contacts are counted");
+    let clumps = field.read_clumps(&ctx).unwrap();
+    let with_slot: Vec<u32> = clumps.iter().filter(|c| c.slot != NO_SLOT).map(|c| c.slot).collect();
+    assert_eq!(with_slot.len(), 16);
+    let mut sorted = with_slot.clone();
+    sorted.sort();
+    sorted.dedup();
+    assert_eq!(sorted.len(), 16, "every slot has one owner");
+    assert!(sorted.iter().all(|&s| s < 16));
+
+    // A NaN transform is rejected before it reaches the GPU; the old one stays.
+    let bad = RigidTransform::at(Vec3::new(f32::NAN, 0.0, 0.0));
+    assert!(sim.set_transform(ids[0], bad).is_err());
+    assert!(sim.collider_records()[0].sphere.iter().all(|v| v.is_finite()));
+
+    sim.set_transform(ids[0], RigidTransform::at(Vec3::new(100.0, 0.0, 0.0)))
+        .unwrap();
+    let mut t = dt;
+    let mut last = s;
+    while t < 2.0 {
+        last = sim.step(&ctx, &field, &scene.wind, t, dt).unwrap();
+        t += dt;
+    }
+    assert_eq!(last.deformed, 0, "occupancy returns to zero after the recover time");
+    assert_eq!((last.colliding_tiles, last.recovering_tiles), (0, 0));
+    assert!(field.read_clumps(&ctx).unwrap().iter().all(|c| c.slot == NO_SLOT));
+    let pool = sim.read_pool(&ctx).unwrap();
+    assert_eq!(pool.counters.free_count, 16);
+    assert!(pool.info.iter().all(|i| i.clump == NO_SLOT));
+}
+
+fn displaced_mesh(c: &Clump, p: &sward::sim::gpu_types::SimParams) -> RefinedMesh {
+    let mut v = cpu::wind_grid(&c.wind_corners(&p.wind), p.rows, p.cols);
+    for (k, x) in v.iter_mut().enumerate().skip(p.cols as usize) {
+        *x += Vec3::new(0.3, -0.2, 0.1) * (k as f32 / 15.0);
+    }
+    RefinedMesh {
+        contact: v.clone(),
+        vertices: v,
+        last_hit: 0,
+        recover: 1.0,
+    }
+}
+
+/// Runs recovery at `fps` and samples the vertices at the given times.
+fn recover_at(fps: u32, mode: u32, samples: &[f32]) -> Vec<Vec<Vec3>> {
+    let clump = Clump {
+        position: [0.3, 0.0, -0.2],
+        yaw: 0.4,
+        size: sward::field::clump::pack2x16float(Vec2::new(0.6, 0.5)),
+        lean: 0,
+        info: 77 << 8,
+        slot: 0,
+    };
+    let wind = Wind::default();
+    let dt = 1.0 / fps as f32;
+    let mut p = sward::sim::gpu_types::SimParams {
+        wind: wind.uniform(0.0),
+        rows: 5,
+        cols: 3,
+        spring_iterations: 2,
+        frame: 0,
+        stiffness: 0.5,
+        dt,
+        recover_duration: 2.5,
+        recover_mode: mode,
+        ..Default::default()
+    };
+    let mut mesh = displaced_mesh(&clump, &p);
+    let mut out = Vec::new();
+    for n in 1..=(samples.last().unwrap() * fps as f32).round() as u32 {
+        p.frame = n;
+        p.wind = wind.uniform(n as f32 * dt);
+        cpu::recover_clump(&p, &clump, &mut mesh);
+        if samples.iter().any(|&s| (s * fps as f32).round() as u32 == n) {
+            out.push(mesh.vertices.clone());
+        }
+    }
+    out
+}
+
+#[test]
+fn default_recovery_is_frame_rate_independent_paper_recovery_is_not() {
+    // Times on the frame grid of 30, 60 and 144 fps alike (multiples of 1/6 s).
+    let samples = [1.0 / 6.0, 1.0 / 3.0, 0.5, 1.0, 2.0];
+    let max_diff = |a: &[Vec<Vec3>], b: &[Vec<Vec3>]| {
+        a.iter()
+            .zip(b)
+            .flat_map(|(x, y)| x.iter().zip(y).map(|(p, q)| p.distance(*q)))
+            .fold(0.0f32, f32::max)
+    };
+    let [r30, r60, r144] = [30, 60, 144].map(|f| recover_at(f, 0, &samples));
+    assert!(
+        max_diff(&r30, &r60) < 1e-4 && max_diff(&r30, &r144) < 1e-4,
+        "independent mode: {} / {}",
+        max_diff(&r30, &r60),
+        max_diff(&r30, &r144)
+    );
+    let [p30, p144] = [30, 144].map(|f| recover_at(f, 1, &samples[..1]));
+    assert!(
+        max_diff(&p30, &p144) > 1e-2,
+        "paper mode should depend on the frame rate: {}",
+        max_diff(&p30, &p144)
+    );
+}
+
+#[test]
+fn recovered_vertices_reach_the_wind_pose() {
+    let samples = [2.5];
+    let v = recover_at(60, 0, &samples).pop().unwrap();
+    let clump = Clump {
+        position: [0.3, 0.0, -0.2],
+        yaw: 0.4,
+        size: sward::field::clump::pack2x16float(Vec2::new(0.6, 0.5)),
+        lean: 0,
+        info: 77 << 8,
+        slot: 0,
+    };
+    let w = cpu::wind_grid(&clump.wind_corners(&Wind::default().uniform(2.5)), 5, 3);
+    let err = v.iter().zip(&w).map(|(a, b)| a.distance(*b)).fold(0.0f32, f32::max);
+    assert!(
+        err < 1e-3,
+        "after the recover time the mesh is {err} m from the wind pose"
+    );
+}
+
+#[test]
+fn bad_colliders_are_clear_errors() {
+    let e = ColliderMesh::new("empty", vec![Vec3::ZERO; 3], vec![]).unwrap_err();
+    assert!(
+        e.to_string().contains("empty") && e.to_string().contains("triangle"),
+        "{e}"
+    );
+    let e = ColliderMesh::new("nan", vec![Vec3::ZERO, Vec3::X, Vec3::NAN], vec![0, 1, 2]).unwrap_err();
+    assert!(e.to_string().contains("not finite"), "{e}");
+    let e = ColliderMesh::new("flat", vec![Vec3::ZERO, Vec3::X, Vec3::X * 2.0], vec![0, 1, 2]).unwrap_err();
+    assert!(e.to_string().contains("degenerate"), "{e}");
+    let e = ColliderMesh::new("open", vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![0, 1, 2]).unwrap_err();
+    assert!(e.to_string().contains("open"), "{e}");
+    let dir = std::env::temp_dir().join("sward-tests");
+    std::fs::create_dir_all(&dir).unwrap();
+    let obj = dir.join("broken.obj");
+    std::fs::write(&obj, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n").unwrap();
+    let e = ColliderMesh::from_obj(&obj).unwrap_err();
+    assert!(
+        e.to_string().contains("broken.obj") && e.to_string().contains("line 4"),
+        "{e}"
+    );
+    let tet = dir.join("tet.obj");
+    std::fs::write(
+        &tet,
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
+    )
+    .unwrap();
+    assert_eq!(ColliderMesh::from_obj(&tet).unwrap().indices.len(), 12);
+    for t in [
+        RigidTransform::at(Vec3::new(0.0, f32::INFINITY, 0.0)),
+        RigidTransform {
+            rotation: Quat::from_xyzw(0.0, 0.0, 0.0, 2.0),
+            ..Default::default()
+        },
+        RigidTransform {
+            scale: 0.0,
+            ..Default::default()
+        },
+    ] {
+        assert!(t.validate().is_err(), "{t:?}");
+    }
+}
+
+#[test]
+fn builtin_meshes_are_closed_and_outward() {
+    for m in [
+        ColliderMesh::sphere(0.5, 8).unwrap(),
+        ColliderMesh::cuboid(Vec3::ONE).unwrap(),
+        ColliderMesh::capsule(0.3, 0.5, 8).unwrap(),
+        ColliderMesh::torus(1.0, 0.3, 8).unwrap(),
+    ] {
+        let (c, _) = m.bounding_cube();
+        let outward = m
+            .positions
+            .iter()
+            .zip(&m.normals)
+            .filter(|(p, n)| (**p - c).dot(**n) > 0.0)
+            .count();
+        // The torus's inner ring faces the centre; everything else faces away.
+        assert!(
+            outward * 10 >= m.positions.len() * 6,
+            "{outward} of {} normals point outward",
+            m.positions.len()
+        );
+    }
+}
