@@ -57,6 +57,21 @@ struct RenderArgs {
     /// Camera preset: meadow, overview, closeup, tracks or top.
     #[arg(long, default_value = "meadow")]
     camera: String,
+    /// Edge of the square terrain in metres (the default scene stretched).
+    #[arg(long, default_value_t = 64.0)]
+    terrain_size: f32,
+    /// Extra balls rolling on seeded paths, besides the scene's own colliders.
+    #[arg(long, default_value_t = 0)]
+    extra_colliders: u32,
+    /// Spring sweeps per frame (§5.4).
+    #[arg(long, default_value_t = SimConfig::default().spring_iterations)]
+    springs: u32,
+    /// Spring stiffness k in [0, 1], eq. (6).
+    #[arg(long, default_value_t = SimConfig::default().stiffness)]
+    stiffness: f32,
+    /// Do not write PNG frames (for timing runs).
+    #[arg(long)]
+    no_save: bool,
     /// Directory the PNG frames are written to (frame_0000.png, …).
     #[arg(long, default_value = "out")]
     out: PathBuf,
@@ -135,7 +150,8 @@ fn render(args: RenderArgs) -> Result<()> {
     if !ctx.has_timestamps() {
         println!("note: adapter has no timestamp queries; GPU ms per pass are not shown");
     }
-    let scene = Scene::default_scene(args.seed);
+    let mut scene = Scene::default_scene_sized(args.seed, args.terrain_size)?;
+    scene.add_rolling_balls(args.extra_colliders, args.seed, args.frames as f32 / args.fps);
     let camera = scene.camera(&args.camera)?;
     let images = GrassImages::procedural(256, 4, args.seed)?;
     let textures = images.upload(&ctx);
@@ -177,6 +193,8 @@ fn render(args: RenderArgs) -> Result<()> {
             },
             pool_capacity: args.pool,
             cube_resolution: args.cube_resolution,
+            spring_iterations: args.springs,
+            stiffness: args.stiffness,
             ..Default::default()
         };
         let mut sim = Simulation::new(&ctx, &field, sc)?;
@@ -236,7 +254,9 @@ fn render(args: RenderArgs) -> Result<()> {
         }
         let stats = renderer.render_frame(&ctx, &scene, &field, sim.as_ref(), &camera, time, options)?;
         let path = args.out.join(format!("frame_{n:04}.png"));
-        renderer.save_png(&ctx, &path)?;
+        if !args.no_save {
+            renderer.save_png(&ctx, &path)?;
+        }
         if args.apng.is_some() && n % args.apng_step.max(1) == 0 {
             let rgba = renderer.read_rgba(&ctx)?;
             animation
@@ -248,7 +268,7 @@ fn render(args: RenderArgs) -> Result<()> {
             .map(|p| format!("{} {:.3} ms", p.pass, p.ms))
             .collect();
         let line = format!(
-            "frame {n}: t={time:.3}s clumps {}/{} drawn in {} draws, tiles {}/{} visible{}{} -> {}{sim_line}",
+            "frame {n}: t={time:.3}s clumps {}/{} drawn in {} draws, tiles {}/{} visible{}{}{}{sim_line}",
             stats.drawn_clumps,
             stats.clumps,
             stats.grass_draws,
@@ -256,7 +276,11 @@ fn render(args: RenderArgs) -> Result<()> {
             stats.total_tiles,
             if passes.is_empty() { "" } else { ", GPU " },
             passes.join(", "),
-            path.display()
+            if args.no_save {
+                String::new()
+            } else {
+                format!(" -> {}", path.display())
+            }
         );
         match &bar {
             Some(b) if !b.is_hidden() => {

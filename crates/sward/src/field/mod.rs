@@ -31,7 +31,7 @@ pub struct FieldConfig {
 impl Default for FieldConfig {
     fn default() -> Self {
         Self {
-            density: 16.0,
+            density: 24.0,
             tile_size: 4.0,
             clump_size: Vec2::new(0.6, 0.45),
             max_lean: 0.6,

@@ -28,7 +28,7 @@ pub struct FrameUniform {
     pub fog: [f32; 4],
     /// Wind of this frame.
     pub wind: WindUniform,
-    /// x: alpha-to-coverage on, y: texture layers.
+    /// x: alpha-to-coverage on, y: texture layers, z: refined meshes drawn.
     pub flags: [u32; 4],
 }
 

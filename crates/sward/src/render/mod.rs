@@ -200,7 +200,8 @@ impl Renderer {
             return Err(crate::Error::invalid("time", format!("{time} is not finite")));
         }
         let aspect = self.config.width as f32 / self.config.height as f32;
-        let uniform = FrameUniform::new(
+        let sim = sim.filter(|_| self.sim_passes.is_some());
+        let mut uniform = FrameUniform::new(
             camera,
             aspect,
             &scene.lighting,
@@ -208,6 +209,7 @@ impl Renderer {
             self.config.uses_alpha_to_coverage(),
             self.layers,
         );
+        uniform.flags[2] = sim.is_some() as u32;
         ctx.queue.write_buffer(&self.frame, 0, bytemuck::bytes_of(&uniform));
 
         let frustum = Frustum::from_view_proj(uniform.view_proj());
@@ -232,7 +234,6 @@ impl Renderer {
             self.sky.draw(&mut pass);
             self.terrain.draw(&mut pass);
         }
-        let sim = sim.filter(|_| self.sim_passes.is_some());
         let lines = match (options.debug_tiles, sim) {
             (true, Some(sim)) => debug::TileOverlay::lines(field, sim),
             _ => Vec::new(),

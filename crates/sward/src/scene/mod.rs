@@ -76,9 +76,18 @@ impl Scene {
     /// The embedded default scene: 64 m x 64 m of rolling hills with a
     /// meadow crossed by a winding path and two clearings.
     pub fn default_scene(seed: u32) -> Self {
-        let size = Vec2::splat(64.0);
-        let terrain = Terrain::rolling_hills(size, 3.0, 129, seed).expect("default terrain is valid");
-        let maps = LayoutMaps::procedural_default(256, seed);
+        Self::default_scene_sized(seed, 64.0).expect("the default scene is valid")
+    }
+
+    /// The default scene stretched to `size` metres square (the layout maps
+    /// stretch with it; terrain and maps keep their sample spacing).
+    pub fn default_scene_sized(seed: u32, size: f32) -> crate::Result<Self> {
+        if !(size.is_finite() && (8.0..=8192.0).contains(&size)) {
+            return Err(crate::Error::invalid("terrain size", format!("{size} m (8..=8192)")));
+        }
+        let res = ((size * 2.0) as u32 + 1).min(4097);
+        let terrain = Terrain::rolling_hills(Vec2::splat(size), 3.0, res, seed)?;
+        let maps = LayoutMaps::procedural_default((size * 4.0).min(4096.0) as u32, seed);
         let at = |x: f32, z: f32, lift: f32| Vec3::new(x, terrain.height(Vec2::new(x, z)) + lift, z);
         let cameras = vec![
             CameraPreset {
@@ -99,7 +108,12 @@ impl Scene {
             CameraPreset {
                 name: "tracks",
                 description: "above the colliders' paths, to see the imprint and the recovery",
-                camera: Camera::look_at(at(-22.0, 14.0, 9.0), at(-9.0, 4.0, 0.0)),
+                camera: Camera::look_at(at(-18.0, 16.0, 4.5), at(-11.0, 8.0, 0.0)),
+            },
+            CameraPreset {
+                name: "trail",
+                description: "close behind the ball's path, to see clumps pushed aside and stamped down",
+                camera: Camera::look_at(at(-14.5, 12.0, 1.8), at(-11.5, 8.0, 0.0)),
             },
             CameraPreset {
                 name: "top",
@@ -107,13 +121,39 @@ impl Scene {
                 camera: Camera::look_at(Vec3::new(0.0, 70.0, 0.01), Vec3::ZERO),
             },
         ];
-        Self {
+        Ok(Self {
             terrain,
             maps,
             wind: Wind::default(),
             lighting: Lighting::default(),
             cameras,
             colliders: default_colliders(),
+        })
+    }
+
+    /// Adds `n` balls rolling on seeded straight paths across the middle of
+    /// the terrain (for crowds and benchmarks).
+    pub fn add_rolling_balls(&mut self, n: u32, seed: u32, duration: f32) {
+        use crate::field::generate::{pcg, rand01};
+        let mut h = pcg(seed ^ 0xba11);
+        let mut r = move || {
+            h = pcg(h);
+            rand01(h)
+        };
+        let half = self.terrain.size * 0.4;
+        for _ in 0..n {
+            let a = Vec2::new(r() * 2.0 - 1.0, r() * 2.0 - 1.0) * half;
+            let dir = Vec2::from_angle(r() * std::f32::consts::TAU);
+            let speed = 0.8 + 2.0 * r();
+            self.colliders.push(motion::ScriptedCollider {
+                name: "extra ball",
+                shape: motion::Shape::Sphere {
+                    radius: 0.35 + 0.45 * r(),
+                },
+                motion: motion::Motion::Roll,
+                keys: vec![(0.0, a), (duration, a + dir * speed * duration)],
+                lift: 0.0,
+            });
         }
     }
 
@@ -142,10 +182,10 @@ fn default_colliders() -> Vec<motion::ScriptedCollider> {
     vec![
         ScriptedCollider {
             name: "ball",
-            shape: Shape::Sphere { radius: 0.55 },
+            shape: Shape::Sphere { radius: 0.7 },
             motion: Motion::Roll,
-            keys: vec![(0.0, Vec2::new(-14.5, 4.0)), (8.0, Vec2::new(-8.0, 13.5))],
-            lift: -0.05,
+            keys: vec![(0.0, Vec2::new(-17.0, 9.6)), (8.0, Vec2::new(-7.3, 8.0))],
+            lift: 0.0,
         },
         ScriptedCollider {
             name: "torus",
@@ -155,10 +195,9 @@ fn default_colliders() -> Vec<motion::ScriptedCollider> {
             },
             motion: Motion::Slide,
             keys: vec![
-                (0.0, Vec2::new(-10.5, 2.5)),
-                (3.0, Vec2::new(-7.5, 5.0)),
-                (6.0, Vec2::new(-8.0, 8.5)),
-                (8.0, Vec2::new(-5.5, 10.5)),
+                (0.0, Vec2::new(-13.6, 12.8)),
+                (4.0, Vec2::new(-11.0, 9.5)),
+                (8.0, Vec2::new(-9.7, 6.0)),
             ],
             lift: 0.0,
         },

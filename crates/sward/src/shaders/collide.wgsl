@@ -21,6 +21,7 @@
 @group(0) @binding(9) var<storage, read_write> counters: PoolCounters;
 
 const MAX_VERTS: u32 = 64u;
+const GROUND_CLEARANCE: f32 = 0.01;
 
 // Eq. (1)-(5) for one vertex and one collider: returns the pushed-out
 // position and whether the vertex was inside.
@@ -53,7 +54,10 @@ fn push_out(p: vec3<f32>, j: u32) -> vec4<f32> {
     return vec4<f32>(p - best * n, 1.0);
 }
 
-fn push_out_all(mesh: ptr<function, array<vec3<f32>, MAX_VERTS>>, touching: u32) -> bool {
+// Pushes every free vertex out of every touching collider; a collider
+// reaching below the ground cannot push blades under it, so vertices stay
+// GROUND_CLEARANCE above the clump's root.
+fn push_out_all(mesh: ptr<function, array<vec3<f32>, MAX_VERTS>>, touching: u32, ground: f32) -> bool {
     var hit = false;
     let n = params.rows * params.cols;
     // Ground vertices (row 0) are fixed.
@@ -61,7 +65,7 @@ fn push_out_all(mesh: ptr<function, array<vec3<f32>, MAX_VERTS>>, touching: u32)
         for (var j = 0u; j < params.collider_count; j++) {
             if (touching & (1u << j)) != 0u {
                 let r = push_out((*mesh)[k], j);
-                (*mesh)[k] = r.xyz;
+                (*mesh)[k] = vec3<f32>(r.x, max(r.y, ground + GROUND_CLEARANCE), r.z);
                 hit = hit || r.w > 0.0;
             }
         }
@@ -169,12 +173,12 @@ fn main(
             }
         }
     }
-    if !push_out_all(&mesh, touching) {
+    if !push_out_all(&mesh, touching, c.position.y) {
         return;
     }
     preserve_shape(&mesh, clump_rest_corners(c));
     // Springs may pull a vertex back in: project once more.
-    push_out_all(&mesh, touching);
+    push_out_all(&mesh, touching, c.position.y);
 
     if c.slot == NO_SLOT {
         let top = atomicSub(&counters.free_count, 1) - 1;

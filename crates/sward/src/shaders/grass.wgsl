@@ -13,7 +13,7 @@
 fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> VsOut {
     let c = clumps[ii];
     var out: VsOut;
-    if c.slot != NO_SLOT {
+    if c.slot != NO_SLOT && frame.flags.z == 1u {
         // Deformed: drawn by the refined-mesh pass instead.
         out.clip = vec4<f32>(0.0, 0.0, -1.0, 1.0);
         return out;

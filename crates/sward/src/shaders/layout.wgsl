@@ -42,7 +42,8 @@ struct Frame {
     // x: fog density per metre.
     fog: vec4<f32>,
     wind: Wind,
-    // x: 1 when alpha-to-coverage is on, y: grass texture layer count.
+    // x: 1 when alpha-to-coverage is on, y: grass texture layer count,
+    // z: 1 when the refined-mesh pass draws the deformed clumps.
     flags: vec4<u32>,
 }
 

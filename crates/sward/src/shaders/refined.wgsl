@@ -33,10 +33,13 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) slot: u32) -
     let du = vertex_at(slot, r, min(c + 1u, cols - 1u)) - vertex_at(slot, r, max(c, 1u) - 1u);
     let dv = vertex_at(slot, min(r + 1u, rows - 1u), c) - vertex_at(slot, max(r, 1u) - 1u, c);
     let n = normalize(cross(du, dv) + vec3<f32>(0.0, 1e-6, 0.0));
-    let height01 = f32(r) / f32(rows - 1u);
+    let clump = clumps[info.clump];
     out.clip = frame.view_proj * vec4<f32>(p, 1.0);
-    out.uv = vec2<f32>(f32(c) / f32(cols - 1u), 1.0 - height01);
-    out.layer = clump_texture(clumps[info.clump]);
+    out.uv = vec2<f32>(f32(c) / f32(cols - 1u), 1.0 - f32(r) / f32(rows - 1u));
+    out.layer = clump_texture(clump);
+    // Self-occlusion follows the vertex's height in the grass layer, so
+    // stamped-down blades darken like the base of a clump.
+    let height01 = clamp((p.y - clump.position.y) / unpack2x16float(clump.size).y, 0.0, 1.0);
     out.light = light_vertex(p, n, height01);
     out.fog = exp(-frame.fog.x * length(frame.camera_pos.xyz - p));
     return out;

@@ -53,12 +53,15 @@ pub fn push_out(p: Vec3, col: &CpuCollider) -> Option<Vec3> {
     Some(p - d * n)
 }
 
-fn push_out_all(mesh: &mut [Vec3], cols: u32, colliders: &[&CpuCollider]) -> bool {
+/// Vertices stay this far above the clump's root when pushed down.
+pub const GROUND_CLEARANCE: f32 = 0.01;
+
+fn push_out_all(mesh: &mut [Vec3], cols: u32, colliders: &[&CpuCollider], ground: f32) -> bool {
     let mut hit = false;
     for v in mesh.iter_mut().skip(cols as usize) {
         for c in colliders {
             if let Some(p) = push_out(*v, c) {
-                *v = p;
+                *v = Vec3::new(p.x, p.y.max(ground + GROUND_CLEARANCE), p.z);
                 hit = true;
             }
         }
@@ -142,11 +145,11 @@ pub fn collide_clump(
         Some(m) => m.vertices.clone(),
         None => wind_grid(&q, p.rows, p.cols),
     };
-    if !push_out_all(&mut v, p.cols, &touching) {
+    if !push_out_all(&mut v, p.cols, &touching, clump.position[1]) {
         return None;
     }
     preserve_shape(&mut v, &clump.rest_corners(), p);
-    push_out_all(&mut v, p.cols, &touching);
+    push_out_all(&mut v, p.cols, &touching, clump.position[1]);
     Some(RefinedMesh {
         contact: v.clone(),
         vertices: v,

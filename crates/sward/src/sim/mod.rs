@@ -60,7 +60,7 @@ impl Default for SimConfig {
             cols: 3,
             spring_iterations: 2,
             stiffness: 0.5,
-            recover_duration: 4.0,
+            recover_duration: 10.0,
             recover_mode: RecoverMode::FrameRateIndependent,
             pool_capacity: 32768,
             cube_resolution: 64,

@@ -257,8 +257,10 @@ fn resting_shapes_leave_no_vertex_inside_and_far_clumps_alone() {
     let seed = common::fresh_seed("resting_shapes_leave_no_vertex_inside");
     let (scene, field) = meadow(&ctx, seed, 0.3);
     let res = 64;
-    let (sc, sr) = (Vec3::new(-2.0, 0.3, -1.0), 0.6);
-    let (bc, bh) = (Vec3::new(2.0, 0.2, 1.5), Vec3::new(0.5, 0.3, 0.7));
+    // Both rest on the ground (a collider reaching below it would meet
+    // blades that the ground clamp holds up).
+    let (sc, sr) = (Vec3::new(-2.0, 0.6, -1.0), 0.6);
+    let (bc, bh) = (Vec3::new(2.0, 0.3, 1.5), Vec3::new(0.5, 0.3, 0.7));
     let config = SimConfig {
         cube_resolution: res,
         ..Default::default()
@@ -528,4 +530,59 @@ fn builtin_meshes_are_closed_and_outward() {
             m.positions.len()
         );
     }
+}
+
+#[test]
+fn animated_collider_rebuilds_its_cube_map_rigid_one_does_not() {
+    let Some(ctx) = common::gpu() else { return };
+    let (scene, field) = meadow(&ctx, 5, 0.0);
+    let shapes = vec![
+        (
+            ColliderMesh::sphere(0.5, 8).unwrap(),
+            RigidTransform::at(Vec3::new(0.0, 20.0, 0.0)),
+        ),
+        (
+            ColliderMesh::cuboid(Vec3::splat(0.5)).unwrap(),
+            RigidTransform::at(Vec3::new(3.0, 20.0, 0.0)),
+        ),
+    ];
+    let (mut sim, ids) = sim_with(&ctx, &field, SimConfig::default(), shapes);
+    let dt = 1.0 / 30.0;
+    assert_eq!(
+        sim.step(&ctx, &field, &scene.wind, 0.0, dt).unwrap().cube_maps_rendered,
+        2
+    );
+    sim.set_transform(ids[1], RigidTransform::at(Vec3::new(1.0, 0.3, 0.0)))
+        .unwrap();
+    assert_eq!(
+        sim.step(&ctx, &field, &scene.wind, dt, dt).unwrap().cube_maps_rendered,
+        0,
+        "a rigid collider keeps its map"
+    );
+    let before = sim.read_cube_map(&ctx, ids[0]).unwrap();
+    // Squash the sphere to half its height: the top face sees the surface further away.
+    let squashed: Vec<Vec3> = ColliderMesh::sphere(0.5, 8)
+        .unwrap()
+        .positions
+        .iter()
+        .map(|p| *p * Vec3::new(1.0, 0.5, 1.0))
+        .collect();
+    sim.set_vertices(&ctx, ids[0], squashed).unwrap();
+    assert_eq!(
+        sim.step(&ctx, &field, &scene.wind, 2.0 * dt, dt)
+            .unwrap()
+            .cube_maps_rendered,
+        1
+    );
+    let after = sim.read_cube_map(&ctx, ids[0]).unwrap();
+    let res = before.resolution as usize;
+    let centre = (res / 2) * res + res / 2;
+    // Face 3 looks up from below (-y axis): its centre texel is the sphere's bottom.
+    assert!(
+        after.faces[3][centre][0] > before.faces[3][centre][0] + 0.1,
+        "{:?} vs {:?}",
+        after.faces[3][centre],
+        before.faces[3][centre]
+    );
+    assert!(sim.set_vertices(&ctx, ids[0], vec![Vec3::ZERO; 3]).is_err());
 }

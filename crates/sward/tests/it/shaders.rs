@@ -127,6 +127,78 @@ fn rust_mirrors_match_wgsl_layouts() {
 }
 
 #[test]
+fn collision_mirrors_match_wgsl_layouts() {
+    use sward::sim::cubemap::FaceUniform;
+    use sward::sim::gpu_types::{ColliderGpu, PoolCounters, SimParams, SlotInfo};
+    let collide = parse(&shaders::COLLIDE);
+    check(
+        &collide,
+        "Collider",
+        size_of::<ColliderGpu>(),
+        &[
+            ("world_from_object", offset_of!(ColliderGpu, world_from_object)),
+            ("object_from_world", offset_of!(ColliderGpu, object_from_world)),
+            ("sphere", offset_of!(ColliderGpu, sphere)),
+            ("cube", offset_of!(ColliderGpu, cube)),
+        ],
+    );
+    check(
+        &collide,
+        "SimParams",
+        size_of::<SimParams>(),
+        &[
+            ("wind", offset_of!(SimParams, wind)),
+            ("rows", offset_of!(SimParams, rows)),
+            ("cols", offset_of!(SimParams, cols)),
+            ("spring_iterations", offset_of!(SimParams, spring_iterations)),
+            ("frame", offset_of!(SimParams, frame)),
+            ("stiffness", offset_of!(SimParams, stiffness)),
+            ("dt", offset_of!(SimParams, dt)),
+            ("recover_duration", offset_of!(SimParams, recover_duration)),
+            ("recover_mode", offset_of!(SimParams, recover_mode)),
+            ("collider_count", offset_of!(SimParams, collider_count)),
+            ("cube_resolution", offset_of!(SimParams, cube_resolution)),
+            ("capacity", offset_of!(SimParams, capacity)),
+            ("chunk_count", offset_of!(SimParams, chunk_count)),
+        ],
+    );
+    check(
+        &collide,
+        "SlotInfo",
+        size_of::<SlotInfo>(),
+        &[
+            ("clump", offset_of!(SlotInfo, clump)),
+            ("last_hit", offset_of!(SlotInfo, last_hit)),
+            ("recover", offset_of!(SlotInfo, recover)),
+            ("_pad", offset_of!(SlotInfo, _pad)),
+        ],
+    );
+    check(
+        &collide,
+        "PoolCounters",
+        size_of::<PoolCounters>(),
+        &[
+            ("free_count", offset_of!(PoolCounters, free_count)),
+            ("overflow", offset_of!(PoolCounters, overflow)),
+            ("high_water", offset_of!(PoolCounters, high_water)),
+            ("contacts", offset_of!(PoolCounters, contacts)),
+        ],
+    );
+    check(
+        &parse(&shaders::CUBEMAP),
+        "FaceUniform",
+        size_of::<FaceUniform>(),
+        &[
+            ("cube", offset_of!(FaceUniform, cube)),
+            ("face", offset_of!(FaceUniform, face)),
+            ("_pad0", offset_of!(FaceUniform, _pad0)),
+            ("_pad1", offset_of!(FaceUniform, _pad1)),
+            ("_pad2", offset_of!(FaceUniform, _pad2)),
+        ],
+    );
+}
+
+#[test]
 fn clump_is_at_most_32_bytes() {
     assert_eq!(size_of::<Clump>(), 32);
 }
