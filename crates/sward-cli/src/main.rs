@@ -226,11 +226,14 @@ fn render(args: RenderArgs) -> Result<()> {
         debug_tiles: args.debug_tiles,
     };
     let mut animation = Vec::new();
+    let mut timings: std::collections::BTreeMap<&'static str, Vec<f64>> = Default::default();
+    let warmup = (args.frames / 10).min(10);
     let mut peak_pool = 0;
     let dt = 1.0 / args.fps;
     for n in 0..args.frames {
         let time = n as f32 * dt;
         let mut sim_line = String::new();
+        let mut sim_passes = Vec::new();
         if let Some(sim) = sim.as_mut() {
             for (i, c) in scene.colliders.iter().enumerate() {
                 sim.set_transform(sward::sim::ColliderId(i as u32), c.transform(&scene.terrain, time))?;
@@ -238,6 +241,7 @@ fn render(args: RenderArgs) -> Result<()> {
             let s = sim.step(&ctx, &field, &scene.wind, time, dt)?;
             peak_pool = peak_pool.max(s.deformed);
             let passes: Vec<String> = s.passes.iter().map(|p| format!("{} {:.3} ms", p.pass, p.ms)).collect();
+            sim_passes = s.passes.clone();
             sim_line = format!(
                 "\n  collisions: tiles {} colliding / {} recovering, {} clumps tested, {} in contact, {} deformed (pool {}/{}, overflow {}){}{}",
                 s.colliding_tiles,
@@ -253,6 +257,12 @@ fn render(args: RenderArgs) -> Result<()> {
             );
         }
         let stats = renderer.render_frame(&ctx, &scene, &field, sim.as_ref(), &camera, time, options)?;
+        for p in stats.passes.iter().chain(&sim_passes) {
+            // Cube maps of rigid colliders are rendered once, in frame 0.
+            if n >= warmup || p.pass == "cube maps" {
+                timings.entry(p.pass).or_default().push(p.ms);
+            }
+        }
         let path = args.out.join(format!("frame_{n:04}.png"));
         if !args.no_save {
             renderer.save_png(&ctx, &path)?;
@@ -296,6 +306,7 @@ fn render(args: RenderArgs) -> Result<()> {
     if sim.is_some() {
         println!("peak pool occupancy: {peak_pool}");
     }
+    print_summary(&timings, warmup);
     if let Some(path) = &args.apng {
         let step = args.apng_step.max(1);
         let fps = (args.fps / step as f32).round().max(1.0) as u16;
@@ -307,4 +318,22 @@ fn render(args: RenderArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// Median and 95th percentile of each pass's GPU time over the frames after warm-up.
+fn print_summary(timings: &std::collections::BTreeMap<&'static str, Vec<f64>>, warmup: u32) {
+    if timings.is_empty() {
+        return;
+    }
+    println!("GPU ms per pass (frames after {warmup} warm-up frames): median / p95");
+    let mut total = 0.0;
+    for (pass, v) in timings {
+        let mut v = v.clone();
+        v.sort_by(f64::total_cmp);
+        let median = v[v.len() / 2];
+        let p95 = v[((v.len() as f64 * 0.95) as usize).min(v.len() - 1)];
+        total += median;
+        println!("  {pass:<16} {median:8.3} / {p95:8.3}  ({} frames)", v.len());
+    }
+    println!("  {:<16} {total:8.3}  (sum of medians)", "all passes");
 }

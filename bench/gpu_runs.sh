@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Timing runs of `sward render` on a real GPU (used for the issue notes and
+# docs/PERFORMANCE.md). Usage: bench/gpu_runs.sh PATH/TO/sward OUTDIR
+set -u
+bin=$1
+out=$2
+mkdir -p "$out"
+run() {
+  local name=$1
+  shift
+  echo "=== $name: sward render $*" | tee -a "$out/log.txt"
+  "$bin" render --no-save "$@" 2>&1 | grep -v '^frame\|^  collisions' | tee -a "$out/log.txt"
+}
+"$bin" info 2>&1 | tee -a "$out/log.txt"
+nvidia-smi --query-gpu=name,driver_version --format=csv 2>&1 | tee -a "$out/log.txt"
+run default-collisions --size 1920x1080 --msaa 4 --frames 240
+run default-no-collisions --size 1920x1080 --msaa 4 --frames 240 --no-collisions
+run default-msaa1 --size 1920x1080 --msaa 1 --frames 120
+run default-msaa8 --size 1920x1080 --msaa 8 --frames 120
+run big-1M-18-colliders --size 1920x1080 --msaa 4 --frames 240 --terrain-size 224 --extra-colliders 16
+run big-1M-32-colliders-overview --size 1920x1080 --msaa 4 --frames 240 --terrain-size 224 --extra-colliders 30 --camera overview
+run huge-4M-32-colliders --size 1920x1080 --msaa 4 --frames 120 --terrain-size 448 --extra-colliders 30 --camera overview --pool 131072
+"$bin" render --size 1280x720 --frames 240 --out /tmp/sward-frames --apng "$out/preview.png" --apng-step 4 > "$out/preview-log.txt" 2>&1
+cp /tmp/sward-frames/frame_0200.png "$out/frame_0200.png"
+ls -la "$out"
