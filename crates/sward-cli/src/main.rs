@@ -4,6 +4,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
+use sward::lighting::{env::EnvMap, LightingConfig};
 use sward::render::FrameOptions;
 use sward::render::GrassImages;
 use sward::sim::RecoverMode;
@@ -69,6 +70,21 @@ struct RenderArgs {
     /// Spring stiffness k in [0, 1], eq. (6).
     #[arg(long, default_value_t = SimConfig::default().stiffness)]
     stiffness: f32,
+    /// Lighting: "volumes" (baked AO and irradiance, paper §6.1) or "flat" (constant sky ambient).
+    #[arg(long, default_value = "volumes", value_parser = ["volumes", "flat"])]
+    lighting: String,
+    /// Environment map for the irradiance: equirectangular .hdr (Radiance RGBE) or .png; default: the procedural sky.
+    #[arg(long)]
+    env: Option<PathBuf>,
+    /// Cache file of the lighting bake (reused when it matches the scene, rebaked otherwise).
+    #[arg(long)]
+    lighting_cache: Option<PathBuf>,
+    /// Lighting volume voxels XxYxZ (default: about 1 m across, 0.5 m up).
+    #[arg(long, value_parser = parse_dims)]
+    volume_res: Option<(u32, u32, u32)>,
+    /// Ray directions per voxel of the lighting bake.
+    #[arg(long, default_value_t = LightingConfig::default().directions)]
+    bake_directions: u32,
     /// Do not write PNG frames (for timing runs).
     #[arg(long)]
     no_save: bool,
@@ -102,6 +118,17 @@ struct RenderArgs {
     /// Texels per side of each distance cube-map face.
     #[arg(long, default_value_t = SimConfig::default().cube_resolution)]
     cube_resolution: u32,
+}
+
+fn parse_dims(s: &str) -> Result<(u32, u32, u32), String> {
+    let v: Vec<u32> = s
+        .split(['x', 'X'])
+        .map(|p| p.trim().parse::<u32>().map_err(|e| format!("{p:?} in {s:?}: {e}")))
+        .collect::<Result<_, _>>()?;
+    match v[..] {
+        [x, y, z] => Ok((x, y, z)),
+        _ => Err(format!("{s:?} is not XxYxZ, e.g. 64x16x64")),
+    }
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -179,6 +206,30 @@ fn render(args: RenderArgs) -> Result<()> {
         alpha_to_coverage: !args.no_alpha_to_coverage,
     };
     let mut renderer = Renderer::new(&ctx, &scene, &field, &textures, rc)?;
+    if args.lighting == "volumes" {
+        let lc = LightingConfig {
+            resolution: args.volume_res.map(|(x, y, z)| glam::UVec3::new(x, y, z)),
+            directions: args.bake_directions,
+            environment: args.env.as_deref().map(EnvMap::load).transpose()?,
+            cache: args.lighting_cache.clone(),
+            ..Default::default()
+        };
+        let volumes = sward::lighting::bake(&ctx, &scene, &lc)?;
+        println!(
+            "lighting: {}x{}x{} voxels, {} directions, {:.2} MB of volumes, {}",
+            volumes.resolution.x,
+            volumes.resolution.y,
+            volumes.resolution.z,
+            lc.directions,
+            volumes.bytes() as f64 / 1e6,
+            if volumes.from_cache {
+                "loaded from the cache".to_string()
+            } else {
+                format!("baked in {:.0} ms", volumes.bake_ms)
+            }
+        );
+        renderer.set_lighting(&ctx, &volumes);
+    }
     let mut sim = if args.no_collisions || scene.colliders.is_empty() {
         None
     } else {

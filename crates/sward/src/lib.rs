@@ -22,6 +22,7 @@
 pub mod error;
 pub mod field;
 pub mod gpu;
+pub mod lighting;
 pub mod render;
 pub mod scene;
 pub mod shaders;

@@ -78,11 +78,21 @@ impl EnvMap {
             read_hdr(path)?
         } else {
             let img = image_io::read_png(path)?;
-            let to_linear = |c: f32| if c <= 0.04045 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) };
+            let to_linear = |c: f32| {
+                if c <= 0.04045 {
+                    c / 12.92
+                } else {
+                    ((c + 0.055) / 1.055).powf(2.4)
+                }
+            };
             let mut rgb = Vec::with_capacity((img.width * img.height) as usize);
             for y in 0..img.height {
                 for x in 0..img.width {
-                    rgb.push(Vec3::new(to_linear(img.channel(x, y, 0)), to_linear(img.channel(x, y, 1)), to_linear(img.channel(x, y, 2))));
+                    rgb.push(Vec3::new(
+                        to_linear(img.channel(x, y, 0)),
+                        to_linear(img.channel(x, y, 1)),
+                        to_linear(img.channel(x, y, 2)),
+                    ));
                 }
             }
             (img.width, img.height, rgb)
@@ -104,8 +114,16 @@ impl EnvMap {
                 n[k] += 1;
             }
         }
-        let texels = sum.iter().zip(&n).map(|(s, &c)| if c > 0 { *s / c as f32 } else { Vec3::ZERO }).collect();
-        Ok(Self { width: tw, height: th, texels })
+        let texels = sum
+            .iter()
+            .zip(&n)
+            .map(|(s, &c)| if c > 0 { *s / c as f32 } else { Vec3::ZERO })
+            .collect();
+        Ok(Self {
+            width: tw,
+            height: th,
+            texels,
+        })
     }
 }
 
@@ -160,7 +178,11 @@ fn read_hdr(path: &Path) -> Result<(u32, u32, Vec<Vec3>)> {
     let mut out = Vec::with_capacity((w * h) as usize);
     let mut scan = vec![[0u8; 4]; w as usize];
     for _ in 0..h {
-        let rle = data.len() >= i + 4 && data[i] == 2 && data[i + 1] == 2 && ((data[i + 2] as u32) << 8 | data[i + 3] as u32) == w && (8..32768).contains(&w);
+        let rle = data.len() >= i + 4
+            && data[i] == 2
+            && data[i + 1] == 2
+            && ((data[i + 2] as u32) << 8 | data[i + 3] as u32) == w
+            && (8..32768).contains(&w);
         if rle {
             i += 4;
             for c in 0..4 {
@@ -172,7 +194,11 @@ fn read_hdr(path: &Path) -> Result<(u32, u32, Vec<Vec3>)> {
                         let v = *data.get(i).ok_or_else(|| bad("truncated"))?;
                         i += 1;
                         for _ in 0..n - 128 {
-                            *scan.get_mut(x).ok_or_else(|| bad("run overflows the scanline"))?.get_mut(c).unwrap() = v;
+                            *scan
+                                .get_mut(x)
+                                .ok_or_else(|| bad("run overflows the scanline"))?
+                                .get_mut(c)
+                                .unwrap() = v;
                             x += 1;
                         }
                     } else {

@@ -1,20 +1,58 @@
-//! Colliders drawn as lit meshes.
+//! Colliders and static meshes drawn as lit meshes.
 
 use crate::render::common::{self, TargetState};
 use crate::sim::collider::ColliderVertex;
-use crate::sim::Simulation;
+use glam::{Mat4, Vec3};
 
-/// Pipeline and bind group of the collider meshes.
-pub struct ColliderPass {
-    pipeline: wgpu::RenderPipeline,
-    bind_group: wgpu::BindGroup,
+/// One drawn mesh instance. Mirrors `struct MeshInstance` in `shaders/collider.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct MeshInstance {
+    /// World from object.
+    pub world_from_object: [[f32; 4]; 4],
+    /// Albedo (linear RGB, w unused).
+    pub color: [f32; 4],
 }
 
-impl ColliderPass {
-    /// Builds the pass reading `sim`'s collider records.
-    pub fn new(device: &wgpu::Device, frame: &wgpu::Buffer, sim: &Simulation, samples: u32) -> Self {
+impl MeshInstance {
+    /// An instance at `m` with albedo `color`.
+    pub fn new(m: Mat4, color: Vec3) -> Self {
+        Self {
+            world_from_object: m.to_cols_array_2d(),
+            color: color.extend(1.0).to_array(),
+        }
+    }
+}
+
+/// A mesh to draw: vertices, indices, index count.
+pub struct MeshDraw<'a> {
+    /// Vertex buffer ([`ColliderVertex`]).
+    pub vertices: &'a wgpu::Buffer,
+    /// Index buffer (u32).
+    pub indices: &'a wgpu::Buffer,
+    /// Indices to draw.
+    pub index_count: u32,
+}
+
+/// Pipeline, instance buffer and bind group of the mesh pass.
+pub struct MeshPass {
+    pipeline: wgpu::RenderPipeline,
+    bind_group: wgpu::BindGroup,
+    instances: wgpu::Buffer,
+    capacity: u32,
+}
+
+impl MeshPass {
+    /// A pass for up to `capacity` instances; group 1 is the lighting layout.
+    pub fn new(
+        device: &wgpu::Device,
+        frame: &wgpu::Buffer,
+        lighting: &wgpu::BindGroupLayout,
+        samples: u32,
+        capacity: u32,
+    ) -> Self {
         let group = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("sward collider bind group layout"),
+            label: Some("sward mesh bind group layout"),
             entries: &[
                 common::frame_entry(wgpu::ShaderStages::VERTEX_FRAGMENT),
                 wgpu::BindGroupLayoutEntry {
@@ -29,7 +67,7 @@ impl ColliderPass {
                 },
             ],
         });
-        let layout = common::single_group_layout(device, "sward collider pipeline layout", &group);
+        let layout = common::lit_layout(device, "sward mesh pipeline layout", &group, lighting);
         let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
         let buffers = [Some(wgpu::VertexBufferLayout {
             array_stride: std::mem::size_of::<ColliderVertex>() as u64,
@@ -43,14 +81,21 @@ impl ColliderPass {
         };
         let pipeline = common::render_pipeline(
             device,
-            "sward collider pipeline",
+            "sward mesh pipeline",
             &crate::shaders::COLLIDER,
             &layout,
             &buffers,
             state,
         );
+        let capacity = capacity.max(1);
+        let instances = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("sward mesh instances"),
+            size: capacity as u64 * std::mem::size_of::<MeshInstance>() as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("sward collider bind group"),
+            label: Some("sward mesh bind group"),
             layout: &group,
             entries: &[
                 wgpu::BindGroupEntry {
@@ -59,21 +104,35 @@ impl ColliderPass {
                 },
                 wgpu::BindGroupEntry {
                     binding: 1,
-                    resource: sim.collider_buffer().as_entire_binding(),
+                    resource: instances.as_entire_binding(),
                 },
             ],
         });
-        Self { pipeline, bind_group }
+        Self {
+            pipeline,
+            bind_group,
+            instances,
+            capacity,
+        }
     }
 
-    /// Draws every collider (instance index = collider index).
-    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, sim: &Simulation) {
+    /// Uploads this frame's instances (at most the capacity).
+    pub fn update(&self, queue: &wgpu::Queue, instances: &[MeshInstance]) {
+        let n = instances.len().min(self.capacity as usize);
+        if n > 0 {
+            queue.write_buffer(&self.instances, 0, bytemuck::cast_slice(&instances[..n]));
+        }
+    }
+
+    /// Draws mesh `k` with instance `k`.
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, lighting: &wgpu::BindGroup, meshes: &[MeshDraw<'_>]) {
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.bind_group, &[]);
-        for (j, (mesh, _, v, i)) in sim.collider_meshes().enumerate() {
-            pass.set_vertex_buffer(0, v.slice(..));
-            pass.set_index_buffer(i.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..mesh.indices.len() as u32, 0, j as u32..j as u32 + 1);
+        pass.set_bind_group(1, lighting, &[]);
+        for (j, m) in meshes.iter().enumerate().take(self.capacity as usize) {
+            pass.set_vertex_buffer(0, m.vertices.slice(..));
+            pass.set_index_buffer(m.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..m.index_count, 0, j as u32..j as u32 + 1);
         }
     }
 }

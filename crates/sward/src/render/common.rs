@@ -108,3 +108,17 @@ pub fn single_group_layout(device: &wgpu::Device, label: &str, group: &wgpu::Bin
         immediate_size: 0,
     })
 }
+
+/// A pipeline layout with the pass's group 0 and the lighting group 1.
+pub fn lit_layout(
+    device: &wgpu::Device,
+    label: &str,
+    group: &wgpu::BindGroupLayout,
+    lighting: &wgpu::BindGroupLayout,
+) -> wgpu::PipelineLayout {
+    device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(label),
+        bind_group_layouts: &[Some(group), Some(lighting)],
+        immediate_size: 0,
+    })
+}

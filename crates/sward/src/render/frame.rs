@@ -28,6 +28,12 @@ pub struct FrameUniform {
     pub fog: [f32; 4],
     /// Wind of this frame.
     pub wind: WindUniform,
+    /// World corner of the lighting volumes.
+    pub volume_min: [f32; 4],
+    /// 1 / size of the lighting volumes.
+    pub volume_inv_size: [f32; 4],
+    /// x: volumes on, y: self-occlusion strength, z: translucency.
+    pub light: [f32; 4],
     /// x: alpha-to-coverage on, y: texture layers, z: refined meshes drawn.
     pub flags: [u32; 4],
 }
@@ -55,6 +61,9 @@ impl FrameUniform {
             sky_horizon: v4(lighting.sky_horizon),
             fog: [lighting.fog_density, 0.0, 0.0, 0.0],
             wind,
+            volume_min: [0.0; 4],
+            volume_inv_size: [0.0; 4],
+            light: [0.0, 0.6, 0.45, 0.0],
             flags: [alpha_to_coverage as u32, layers, 0, 0],
         }
     }

@@ -95,6 +95,7 @@ impl GrassPass {
         frame: &wgpu::Buffer,
         clumps: &wgpu::Buffer,
         textures: &GrassTextures,
+        lighting: &wgpu::BindGroupLayout,
         samples: u32,
         alpha_to_coverage: bool,
     ) -> Self {
@@ -102,7 +103,7 @@ impl GrassPass {
             label: Some("sward grass bind group layout"),
             entries: &grass_entries(),
         });
-        let layout = common::single_group_layout(device, "sward grass pipeline layout", &group);
+        let layout = common::lit_layout(device, "sward grass pipeline layout", &group, lighting);
         let state = TargetState {
             samples,
             alpha_to_coverage,
@@ -127,9 +128,10 @@ impl GrassPass {
 
     /// Draws the clumps of `ranges` (clump index ranges) as quads: six
     /// vertices per instance, the instance index being the clump index.
-    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, ranges: &[Range<u32>]) {
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, lighting: &wgpu::BindGroup, ranges: &[Range<u32>]) {
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.set_bind_group(1, lighting, &[]);
         for r in ranges {
             pass.draw(0..6, r.clone());
         }

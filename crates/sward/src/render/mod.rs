@@ -6,6 +6,7 @@ pub mod common;
 pub mod debug;
 pub mod frame;
 pub mod grass;
+pub mod light_bindings;
 pub mod refined;
 pub mod sky;
 pub mod targets;
@@ -94,11 +95,30 @@ pub struct Renderer {
     sky: sky::SkyPass,
     terrain: terrain::TerrainPass,
     grass: grass::GrassPass,
-    sim_passes: Option<(refined::RefinedPass, colliders::ColliderPass)>,
+    refined: Option<refined::RefinedPass>,
+    meshes: colliders::MeshPass,
+    statics: Vec<(wgpu::Buffer, wgpu::Buffer, u32, glam::Mat4)>,
+    lighting: light_bindings::LightBindings,
+    light: Option<LightState>,
     overlay: debug::TileOverlay,
     timer: GpuTimer,
     layers: u32,
 }
+
+/// Frame-uniform lighting fields of baked volumes.
+#[derive(Clone, Copy, Debug)]
+struct LightState {
+    min: glam::Vec3,
+    size: glam::Vec3,
+    self_occlusion: f32,
+    translucency: f32,
+}
+
+/// Albedo of static meshes (rock grey) and colliders (clay).
+const STATIC_COLOR: glam::Vec3 = glam::Vec3::new(0.42, 0.40, 0.37);
+const COLLIDER_COLOR: glam::Vec3 = glam::Vec3::new(0.60, 0.36, 0.24);
+/// Instances the mesh pass holds: statics plus the largest collider count.
+const MESH_CAPACITY: u32 = 256;
 
 impl Renderer {
     /// Creates targets and pipelines for `field` of `scene`.
@@ -119,18 +139,32 @@ impl Renderer {
                 mapped_at_creation: false,
             });
             let samples = config.msaa;
+            let lighting = light_bindings::LightBindings::new(device);
+            let statics = scene
+                .statics
+                .iter()
+                .map(|s| {
+                    let (v, i) = crate::sim::upload_mesh_buffers(device, &s.mesh);
+                    (v, i, s.mesh.indices.len() as u32, s.transform.matrix())
+                })
+                .collect();
             Self {
                 sky: sky::SkyPass::new(device, &frame, samples),
-                terrain: terrain::TerrainPass::new(device, &frame, scene, samples),
+                terrain: terrain::TerrainPass::new(device, &frame, &lighting.layout, scene, samples),
                 grass: grass::GrassPass::new(
                     device,
                     &frame,
                     &field.clumps,
                     textures,
+                    &lighting.layout,
                     samples,
                     config.uses_alpha_to_coverage(),
                 ),
-                sim_passes: None,
+                refined: None,
+                meshes: colliders::MeshPass::new(device, &frame, &lighting.layout, samples, MESH_CAPACITY),
+                statics,
+                lighting,
+                light: None,
                 overlay: debug::TileOverlay::new(device, &frame, samples),
                 timer: GpuTimer::new(ctx, 6),
                 frame,
@@ -146,7 +180,18 @@ impl Renderer {
         self.config
     }
 
-    /// Prepares the passes that draw `sim`'s refined meshes and colliders.
+    /// Lights every pass from baked volumes (§6.1) instead of the constant ambient.
+    pub fn set_lighting(&mut self, ctx: &GpuContext, volumes: &crate::lighting::LightingVolumes) {
+        self.lighting.set(&ctx.device, volumes);
+        self.light = Some(LightState {
+            min: volumes.min,
+            size: volumes.size,
+            self_occlusion: volumes.self_occlusion,
+            translucency: volumes.translucency,
+        });
+    }
+
+    /// Prepares the pass that draws `sim`'s refined meshes.
     pub fn attach_simulation(
         &mut self,
         ctx: &GpuContext,
@@ -159,13 +204,18 @@ impl Renderer {
             alpha_to_coverage: self.config.uses_alpha_to_coverage(),
             depth: true,
         };
-        let passes = ctx.checked("creating the refined-mesh and collider pipelines", || {
-            (
-                refined::RefinedPass::new(&ctx.device, &self.frame, &field.clumps, textures, sim, state),
-                colliders::ColliderPass::new(&ctx.device, &self.frame, sim, self.config.msaa),
+        let pass = ctx.checked("creating the refined-mesh pipeline", || {
+            refined::RefinedPass::new(
+                &ctx.device,
+                &self.frame,
+                &field.clumps,
+                textures,
+                sim,
+                &self.lighting.layout,
+                state,
             )
         })?;
-        self.sim_passes = Some(passes);
+        self.refined = Some(pass);
         Ok(())
     }
 
@@ -200,7 +250,7 @@ impl Renderer {
             return Err(crate::Error::invalid("time", format!("{time} is not finite")));
         }
         let aspect = self.config.width as f32 / self.config.height as f32;
-        let sim = sim.filter(|_| self.sim_passes.is_some());
+        let sim = sim.filter(|_| self.refined.is_some());
         let mut uniform = FrameUniform::new(
             camera,
             aspect,
@@ -210,6 +260,11 @@ impl Renderer {
             self.layers,
         );
         uniform.flags[2] = sim.is_some() as u32;
+        if let Some(l) = self.light {
+            uniform.volume_min = l.min.extend(0.0).to_array();
+            uniform.volume_inv_size = l.size.recip().extend(0.0).to_array();
+            uniform.light = [1.0, l.self_occlusion, l.translucency, 0.0];
+        }
         ctx.queue.write_buffer(&self.frame, 0, bytemuck::bytes_of(&uniform));
 
         let frustum = Frustum::from_view_proj(uniform.view_proj());
@@ -232,22 +287,47 @@ impl Renderer {
                 multiview_mask: None,
             });
             self.sky.draw(&mut pass);
-            self.terrain.draw(&mut pass);
+            self.terrain.draw(&mut pass, &self.lighting.group);
         }
         let lines = match (options.debug_tiles, sim) {
             (true, Some(sim)) => debug::TileOverlay::lines(field, sim),
             _ => Vec::new(),
         };
-        if let (Some(sim), Some((_, colliders))) = (sim, &self.sim_passes) {
+        let mut instances: Vec<colliders::MeshInstance> = self
+            .statics
+            .iter()
+            .map(|s| colliders::MeshInstance::new(s.3, STATIC_COLOR))
+            .collect();
+        let mut draws: Vec<colliders::MeshDraw> = self
+            .statics
+            .iter()
+            .map(|s| colliders::MeshDraw {
+                vertices: &s.0,
+                indices: &s.1,
+                index_count: s.2,
+            })
+            .collect();
+        if let Some(sim) = sim {
+            for (mesh, m, v, i) in sim.collider_meshes() {
+                instances.push(colliders::MeshInstance::new(m, COLLIDER_COLOR));
+                draws.push(colliders::MeshDraw {
+                    vertices: v,
+                    indices: i,
+                    index_count: mesh.indices.len() as u32,
+                });
+            }
+        }
+        if !draws.is_empty() {
+            self.meshes.update(&ctx.queue, &instances);
             let mut pass = load_pass(
                 &self.targets,
                 &mut self.timer,
                 &mut enc,
-                "sward collider pass",
-                "colliders",
+                "sward mesh pass",
+                "meshes",
                 false,
             );
-            colliders.draw(&mut pass, sim);
+            self.meshes.draw(&mut pass, &self.lighting.group, &draws);
         }
         {
             let last = sim.is_none() && lines.is_empty();
@@ -259,7 +339,7 @@ impl Renderer {
                 "grass quads",
                 last,
             );
-            self.grass.draw(&mut pass, &ranges);
+            self.grass.draw(&mut pass, &self.lighting.group, &ranges);
         }
         if sim.is_some() || !lines.is_empty() {
             let mut pass = load_pass(
@@ -270,8 +350,8 @@ impl Renderer {
                 "refined meshes",
                 true,
             );
-            if let (Some(sim), Some((refined, _))) = (sim, &self.sim_passes) {
-                refined.draw(&mut pass, sim);
+            if let (Some(sim), Some(refined)) = (sim, &self.refined) {
+                refined.draw(&mut pass, &self.lighting.group, sim);
             }
             self.overlay.draw(&ctx.device, &mut pass, &lines);
         }

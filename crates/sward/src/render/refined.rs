@@ -34,6 +34,7 @@ impl RefinedPass {
         clumps: &wgpu::Buffer,
         textures: &GrassTextures,
         sim: &Simulation,
+        lighting: &wgpu::BindGroupLayout,
         state: TargetState,
     ) -> Self {
         let mut entries = grass_entries().to_vec();
@@ -53,7 +54,7 @@ impl RefinedPass {
             label: Some("sward refined mesh bind group layout"),
             entries: &entries,
         });
-        let layout = common::single_group_layout(device, "sward refined mesh pipeline layout", &group);
+        let layout = common::lit_layout(device, "sward refined mesh pipeline layout", &group, lighting);
         let pipeline = common::render_pipeline(
             device,
             "sward refined mesh pipeline",
@@ -82,9 +83,10 @@ impl RefinedPass {
     }
 
     /// Draws every used slot's refined mesh.
-    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, sim: &Simulation) {
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, lighting: &wgpu::BindGroup, sim: &Simulation) {
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.set_bind_group(1, lighting, &[]);
         pass.draw_indirect(&sim.draw_args, 0);
     }
 }

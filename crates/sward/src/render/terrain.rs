@@ -19,7 +19,13 @@ pub struct TerrainPass {
 
 impl TerrainPass {
     /// Builds the mesh of the scene's terrain and its pipeline.
-    pub fn new(device: &wgpu::Device, frame: &wgpu::Buffer, scene: &Scene, samples: u32) -> Self {
+    pub fn new(
+        device: &wgpu::Device,
+        frame: &wgpu::Buffer,
+        lighting: &wgpu::BindGroupLayout,
+        scene: &Scene,
+        samples: u32,
+    ) -> Self {
         let (verts, idx) = scene.terrain.mesh(MAX_QUADS, |p| scene.extent_at(p));
         let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("sward terrain vertices"),
@@ -35,7 +41,7 @@ impl TerrainPass {
             label: Some("sward terrain bind group layout"),
             entries: &[common::frame_entry(wgpu::ShaderStages::VERTEX_FRAGMENT)],
         });
-        let layout = common::single_group_layout(device, "sward terrain pipeline layout", &group);
+        let layout = common::lit_layout(device, "sward terrain pipeline layout", &group, lighting);
         let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32];
         let buffers = [Some(wgpu::VertexBufferLayout {
             array_stride: std::mem::size_of::<TerrainVertex>() as u64,
@@ -73,9 +79,10 @@ impl TerrainPass {
     }
 
     /// Draws the terrain.
-    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, lighting: &wgpu::BindGroup) {
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.set_bind_group(1, lighting, &[]);
         pass.set_vertex_buffer(0, self.vertices.slice(..));
         pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
         pass.draw_indexed(0..self.index_count, 0, 0..1);

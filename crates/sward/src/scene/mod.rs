@@ -70,6 +70,20 @@ pub struct Scene {
     pub cameras: Vec<CameraPreset>,
     /// Colliders moving on scripted paths.
     pub colliders: Vec<motion::ScriptedCollider>,
+    /// Static meshes (rocks, walls): drawn, and occluders of the lighting bake.
+    pub statics: Vec<StaticMesh>,
+}
+
+/// A mesh that never moves: drawn, and an occluder of the lighting volumes.
+/// Grass does not grow inside it (see [`Scene::clear_extent_under_statics`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct StaticMesh {
+    /// Name, for logs.
+    pub name: &'static str,
+    /// Closed triangle mesh in object space.
+    pub mesh: crate::sim::collider::ColliderMesh,
+    /// Placement.
+    pub transform: crate::sim::collider::RigidTransform,
 }
 
 impl Scene {
@@ -121,14 +135,43 @@ impl Scene {
                 camera: Camera::look_at(Vec3::new(0.0, 70.0, 0.01), Vec3::ZERO),
             },
         ];
-        Ok(Self {
+        let statics = default_statics(&terrain)?;
+        let mut scene = Self {
             terrain,
             maps,
             wind: Wind::default(),
             lighting: Lighting::default(),
             cameras,
             colliders: default_colliders(),
-        })
+            statics,
+        };
+        scene.clear_extent_under_statics();
+        Ok(scene)
+    }
+
+    /// Sets the extent map to 0 wherever a point 15 cm above the terrain
+    /// lies inside a static mesh, so no clump grows through a rock.
+    pub fn clear_extent_under_statics(&mut self) {
+        use crate::lighting::cpu::hits_meshes;
+        let occ = crate::lighting::occluders(self);
+        if occ.ranges.is_empty() {
+            return;
+        }
+        let (w, h) = self.maps.resolution;
+        for j in 0..h {
+            for i in 0..w {
+                let uv = (Vec2::new(i as f32, j as f32) + 0.5) / Vec2::new(w as f32, h as f32);
+                let p = self.terrain.origin + uv * self.terrain.size;
+                let q = Vec3::new(p.x, self.terrain.height(p) + 0.15, p.y);
+                // Inside a closed mesh every direction hits it; test a few.
+                let inside = [Vec3::X, Vec3::NEG_X, Vec3::Z, Vec3::NEG_Z, Vec3::Y]
+                    .iter()
+                    .all(|&d| hits_meshes(&occ, q, d));
+                if inside {
+                    self.maps.extent[(j * w + i) as usize] = 0;
+                }
+            }
+        }
     }
 
     /// Adds `n` balls rolling on seeded straight paths across the middle of
@@ -202,4 +245,49 @@ fn default_colliders() -> Vec<motion::ScriptedCollider> {
             lift: 0.0,
         },
     ]
+}
+
+/// The default scene's static meshes: three rocks and a low wall, so the
+/// lighting volumes have something to occlude.
+fn default_statics(terrain: &Terrain) -> crate::Result<Vec<StaticMesh>> {
+    use crate::sim::collider::{ColliderMesh, RigidTransform};
+    let rock = |seed: u32, radius: f32, squash: Vec3| -> crate::Result<ColliderMesh> {
+        let base = ColliderMesh::sphere(radius, 10)?;
+        let positions = base
+            .positions
+            .iter()
+            .map(|p| {
+                let n = noise::fbm(Vec2::new(p.x + p.y * 0.7, p.z - p.y * 0.3) * 2.2 / radius, 3, seed);
+                *p * squash * (0.8 + 0.4 * n)
+            })
+            .collect();
+        ColliderMesh::new("rock", positions, base.indices)
+    };
+    let place = |x: f32, z: f32, sink: f32, yaw: f32| RigidTransform {
+        rotation: glam::Quat::from_rotation_y(yaw),
+        translation: Vec3::new(x, terrain.height(Vec2::new(x, z)) - sink, z),
+        scale: 1.0,
+    };
+    Ok(vec![
+        StaticMesh {
+            name: "rock",
+            mesh: rock(11, 1.3, Vec3::new(1.2, 0.75, 1.0))?,
+            transform: place(-12.5, 14.0, 0.3, 0.4),
+        },
+        StaticMesh {
+            name: "rock",
+            mesh: rock(23, 0.9, Vec3::new(1.0, 0.8, 1.3))?,
+            transform: place(-8.0, 4.0, 0.2, 1.3),
+        },
+        StaticMesh {
+            name: "rock",
+            mesh: rock(37, 1.1, Vec3::new(1.3, 0.9, 0.9))?,
+            transform: place(-4.5, 12.0, 0.3, 2.1),
+        },
+        StaticMesh {
+            name: "wall",
+            mesh: ColliderMesh::cuboid(Vec3::new(3.0, 0.9, 0.25))?,
+            transform: place(-15.0, 4.5, 0.3, 0.5),
+        },
+    ])
 }

@@ -4,7 +4,7 @@
 // mode 0 counts the clumps of each tile; mode 1 writes them, in candidate
 // order, at the tile's offset (from the counts), so the output is identical
 // to the CPU reference sward::field::generate::cpu.
-// Includes: layout.wgsl.
+// Includes: layout.wgsl, heightfield.wgsl.
 
 // Rust: sward::field::generate::GenParams.
 struct GenParams {
@@ -37,17 +37,7 @@ const GROUP: u32 = 64u;
 var<workgroup> scan: array<u32, GROUP>;
 
 fn terrain_height(p: vec2<f32>) -> f32 {
-    let res = params.height_res;
-    let uv = clamp((p - params.world_min) / params.world_size, vec2<f32>(0.0), vec2<f32>(1.0))
-        * vec2<f32>(res - 1u);
-    let i = min(vec2<u32>(floor(uv)), res - 2u);
-    let f = uv - vec2<f32>(i);
-    let k = i.y * res.x + i.x;
-    let h00 = heights[k];
-    let h10 = heights[k + 1u];
-    let h01 = heights[k + res.x];
-    let h11 = heights[k + res.x + 1u];
-    return mix(mix(h00, h10, f.x), mix(h01, h11, f.x), f.y);
+    return heightfield_at(p, params.world_min, params.world_size, params.height_res);
 }
 
 fn unorm8(v: u32, shift: u32) -> f32 {

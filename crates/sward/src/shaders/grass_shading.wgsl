@@ -10,17 +10,9 @@ struct VsOut {
     @location(3) fog: f32,
 }
 
-// Placeholder lighting until the AO / irradiance volumes arrive: sun and sky
-// ambient, two-sided, with a little light through the blades from behind, and
-// darker toward the base of the clump where the blades shade each other.
+// Per-vertex light of a grass vertex (two-sided, see lighting.wgsl).
 fn light_vertex(p: vec3<f32>, n_front: vec3<f32>, height01: f32) -> vec3<f32> {
-    let to_eye = frame.camera_pos.xyz - p;
-    let n = select(-n_front, n_front, dot(n_front, to_eye) >= 0.0);
-    let l = frame.sun_dir.xyz;
-    let front = max(dot(n, l), 0.0);
-    let back = max(-dot(n, l), 0.0) * 0.45;
-    let occlusion = mix(0.35, 1.0, height01);
-    return (frame.ambient.rgb + frame.sun_color.rgb * (front + back)) * occlusion;
+    return light_grass(p, n_front, height01);
 }
 
 fn shade_grass(in: VsOut) -> vec4<f32> {

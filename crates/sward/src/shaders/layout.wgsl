@@ -42,6 +42,12 @@ struct Frame {
     // x: fog density per metre.
     fog: vec4<f32>,
     wind: Wind,
+    // Lighting volumes: world corner, 1 / size.
+    volume_min: vec4<f32>,
+    volume_inv_size: vec4<f32>,
+    // x: 1 with volumes (else constant ambient), y: self-occlusion strength,
+    // z: blade translucency.
+    light: vec4<f32>,
     // x: 1 when alpha-to-coverage is on, y: grass texture layer count,
     // z: 1 when the refined-mesh pass draws the deformed clumps.
     flags: vec4<u32>,

@@ -8,8 +8,12 @@ pub const LAYOUT: &str = include_str!("layout.wgsl");
 pub const WIND: &str = include_str!("wind.wgsl");
 /// The clump's quad and its wind pose.
 pub const POSE: &str = include_str!("pose.wgsl");
+/// Bilinear heightfield lookup.
+pub const HEIGHTFIELD: &str = include_str!("heightfield.wgsl");
 /// Collision records, cube-map faces and refined-mesh helpers (§5).
 pub const COLLISION: &str = include_str!("collision.wgsl");
+/// §6.1 volume lighting: AO, irradiance SH, two-sided grass light.
+pub const LIGHTING: &str = include_str!("lighting.wgsl");
 /// Two-sided vertex light and clump-texture shading (§6).
 pub const GRASS_SHADING: &str = include_str!("grass_shading.wgsl");
 
@@ -48,19 +52,19 @@ impl Kernel {
 /// §4 generation of the clumps of each tile.
 pub const GENERATE: Kernel = Kernel {
     name: "generate.wgsl",
-    includes: &[LAYOUT],
+    includes: &[LAYOUT, HEIGHTFIELD],
     body: include_str!("generate.wgsl"),
 };
 /// §6 instanced quads of the undeformed clumps.
 pub const GRASS: Kernel = Kernel {
     name: "grass.wgsl",
-    includes: &[LAYOUT, WIND, POSE, GRASS_SHADING],
+    includes: &[LAYOUT, WIND, POSE, LIGHTING, GRASS_SHADING],
     body: include_str!("grass.wgsl"),
 };
 /// Terrain mesh.
 pub const TERRAIN: Kernel = Kernel {
     name: "terrain.wgsl",
-    includes: &[LAYOUT],
+    includes: &[LAYOUT, LIGHTING],
     body: include_str!("terrain.wgsl"),
 };
 /// Sky background.
@@ -97,13 +101,13 @@ pub const RECOVER: Kernel = Kernel {
 /// §6 refined meshes of deformed clumps.
 pub const REFINED: Kernel = Kernel {
     name: "refined.wgsl",
-    includes: &[LAYOUT, WIND, COLLISION, GRASS_SHADING],
+    includes: &[LAYOUT, WIND, COLLISION, LIGHTING, GRASS_SHADING],
     body: include_str!("refined.wgsl"),
 };
-/// Collider meshes.
+/// Collider and static meshes.
 pub const COLLIDER: Kernel = Kernel {
     name: "collider.wgsl",
-    includes: &[LAYOUT, COLLISION],
+    includes: &[LAYOUT, LIGHTING],
     body: include_str!("collider.wgsl"),
 };
 
@@ -112,6 +116,20 @@ pub const DEBUG_LINES: Kernel = Kernel {
     name: "debug_lines.wgsl",
     includes: &[LAYOUT],
     body: include_str!("debug_lines.wgsl"),
+};
+
+/// §6.1 bake of the AO and irradiance volumes.
+pub const BAKE: Kernel = Kernel {
+    name: "bake.wgsl",
+    includes: &[HEIGHTFIELD],
+    body: include_str!("bake.wgsl"),
+};
+
+/// Test kernel: SH irradiance evaluation.
+pub const SH_PROBE: Kernel = Kernel {
+    name: "sh_probe.wgsl",
+    includes: &[LAYOUT, LIGHTING],
+    body: include_str!("sh_probe.wgsl"),
 };
 
 /// Every kernel, for validation tests.

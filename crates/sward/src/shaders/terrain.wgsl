@@ -1,6 +1,7 @@
 // Terrain: the heightfield mesh, lit by the same sun and sky as the grass.
 // Ground under the grass is greener; clearings (extent 0) show soil.
-// Includes: layout.wgsl.
+// Lit per vertex from the same volumes as the grass.
+// Includes: layout.wgsl, lighting.wgsl.
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 
@@ -15,6 +16,7 @@ struct VsOut {
     @location(0) normal: vec3<f32>,
     @location(1) extent: f32,
     @location(2) world: vec3<f32>,
+    @location(3) light: vec3<f32>,
 }
 
 @vertex
@@ -24,6 +26,7 @@ fn vs_main(v: VsIn) -> VsOut {
     out.normal = v.normal;
     out.extent = v.extent;
     out.world = v.position;
+    out.light = light_surface(v.position + v.normal * 0.05, normalize(v.normal));
     return out;
 }
 
@@ -32,8 +35,7 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     let soil = vec3<f32>(0.23, 0.17, 0.11);
     let turf = vec3<f32>(0.10, 0.17, 0.05);
     let base = mix(soil, turf, smoothstep(0.05, 0.6, in.extent));
-    let n = normalize(in.normal);
-    let light = frame.ambient.rgb * (0.6 + 0.4 * n.y) + frame.sun_color.rgb * max(dot(n, frame.sun_dir.xyz), 0.0);
+    let light = in.light;
     let fog = exp(-frame.fog.x * length(frame.camera_pos.xyz - in.world));
     return vec4<f32>(mix(frame.sky_horizon.rgb, base * light, fog), 1.0);
 }

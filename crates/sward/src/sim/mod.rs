@@ -680,12 +680,17 @@ impl Simulation {
 }
 
 fn upload_mesh(ctx: &GpuContext, mesh: &ColliderMesh) -> (wgpu::Buffer, wgpu::Buffer) {
-    let v = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+    upload_mesh_buffers(&ctx.device, mesh)
+}
+
+/// Vertex and index buffers of a mesh (for the cube maps and for drawing).
+pub fn upload_mesh_buffers(device: &wgpu::Device, mesh: &ColliderMesh) -> (wgpu::Buffer, wgpu::Buffer) {
+    let v = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("sward collider vertices"),
         contents: bytemuck::cast_slice(&mesh.vertices()),
         usage: wgpu::BufferUsages::VERTEX,
     });
-    let i = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+    let i = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("sward collider indices"),
         contents: bytemuck::cast_slice(&mesh.indices),
         usage: wgpu::BufferUsages::INDEX,

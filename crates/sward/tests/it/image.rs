@@ -22,7 +22,7 @@ fn reference_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/reference")
 }
 
-fn render_default(ctx: &sward::GpuContext, w: u32, h: u32) -> Vec<u8> {
+fn render_default(ctx: &sward::GpuContext, w: u32, h: u32, lit: bool) -> Vec<u8> {
     let scene = Scene::default_scene(1);
     let images = GrassImages::procedural(64, 4, 1).unwrap();
     let textures = images.upload(ctx);
@@ -38,6 +38,14 @@ fn render_default(ctx: &sward::GpuContext, w: u32, h: u32) -> Vec<u8> {
         alpha_to_coverage: true,
     };
     let mut r = Renderer::new(ctx, &scene, &field, &textures, rc).unwrap();
+    if lit {
+        let lc = sward::lighting::LightingConfig {
+            resolution: Some(glam::UVec3::new(32, 8, 32)),
+            directions: 32,
+            ..Default::default()
+        };
+        r.set_lighting(ctx, &sward::lighting::bake(ctx, &scene, &lc).unwrap());
+    }
     let camera = scene.camera("meadow").unwrap();
     r.render(ctx, &scene, &field, &camera, 1.5).unwrap();
     r.read_rgba(ctx).unwrap()
@@ -46,13 +54,30 @@ fn render_default(ctx: &sward::GpuContext, w: u32, h: u32) -> Vec<u8> {
 #[test]
 fn default_scene_matches_reference() {
     let Some(ctx) = common::gpu() else { return };
-    let (w, h) = (192, 108);
-    let name = "default_meadow_192x108";
-    let actual = render_default(&ctx, w, h);
+    compare_with_reference(
+        &render_default(&ctx, 192, 108, false),
+        192,
+        108,
+        "default_meadow_192x108",
+    );
+}
+
+#[test]
+fn lit_default_scene_matches_reference() {
+    let Some(ctx) = common::gpu() else { return };
+    compare_with_reference(
+        &render_default(&ctx, 192, 108, true),
+        192,
+        108,
+        "default_meadow_lit_192x108",
+    );
+}
+
+fn compare_with_reference(actual: &[u8], w: u32, h: u32, name: &str) {
     let dir = reference_dir();
     let reference = dir.join(format!("{name}.png"));
     if std::env::var("SWARD_UPDATE_REFERENCE").as_deref() == Ok("1") {
-        write_png_rgba(&reference, w, h, &actual).unwrap();
+        write_png_rgba(&reference, w, h, actual).unwrap();
         eprintln!("wrote {}", reference.display());
         return;
     }
@@ -79,7 +104,7 @@ fn default_scene_matches_reference() {
     let mean = sum / (pixels * 3.0);
     let frac = outliers as f64 / pixels;
     if mean > MEAN_TOLERANCE || frac > OUTLIER_FRACTION {
-        write_png_rgba(&dir.join(format!("{name}-actual.png")), w, h, &actual).unwrap();
+        write_png_rgba(&dir.join(format!("{name}-actual.png")), w, h, actual).unwrap();
         write_png_rgba(&dir.join(format!("{name}-diff.png")), w, h, &diff).unwrap();
         panic!(
             "image differs from {}: mean {mean:.2} levels, {:.2}% outliers (see -actual.png, -diff.png)",

@@ -8,6 +8,7 @@ mod common;
 mod coverage;
 mod generate;
 mod image;
+mod lighting;
 mod maps;
 mod octree;
 mod shaders;

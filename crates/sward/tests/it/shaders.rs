@@ -100,6 +100,9 @@ fn rust_mirrors_match_wgsl_layouts() {
             ("sky_horizon", offset_of!(FrameUniform, sky_horizon)),
             ("fog", offset_of!(FrameUniform, fog)),
             ("wind", offset_of!(FrameUniform, wind)),
+            ("volume_min", offset_of!(FrameUniform, volume_min)),
+            ("volume_inv_size", offset_of!(FrameUniform, volume_inv_size)),
+            ("light", offset_of!(FrameUniform, light)),
             ("flags", offset_of!(FrameUniform, flags)),
         ],
     );
@@ -194,6 +197,39 @@ fn collision_mirrors_match_wgsl_layouts() {
             ("_pad0", offset_of!(FaceUniform, _pad0)),
             ("_pad1", offset_of!(FaceUniform, _pad1)),
             ("_pad2", offset_of!(FaceUniform, _pad2)),
+        ],
+    );
+}
+
+#[test]
+fn lighting_mirrors_match_wgsl_layouts() {
+    use sward::lighting::BakeParams;
+    use sward::render::colliders::MeshInstance;
+    check(
+        &parse(&shaders::BAKE),
+        "BakeParams",
+        size_of::<BakeParams>(),
+        &[
+            ("volume_min", offset_of!(BakeParams, volume_min)),
+            ("volume_size", offset_of!(BakeParams, volume_size)),
+            ("res", offset_of!(BakeParams, res)),
+            ("terrain_origin", offset_of!(BakeParams, terrain_origin)),
+            ("terrain_size", offset_of!(BakeParams, terrain_size)),
+            ("height_res", offset_of!(BakeParams, height_res)),
+            ("env_res", offset_of!(BakeParams, env_res)),
+            ("mesh_count", offset_of!(BakeParams, mesh_count)),
+            ("row_texels", offset_of!(BakeParams, row_texels)),
+            ("max_distance", offset_of!(BakeParams, max_distance)),
+            ("surface_offset", offset_of!(BakeParams, surface_offset)),
+        ],
+    );
+    check(
+        &parse(&shaders::COLLIDER),
+        "MeshInstance",
+        size_of::<MeshInstance>(),
+        &[
+            ("world_from_object", offset_of!(MeshInstance, world_from_object)),
+            ("color", offset_of!(MeshInstance, color)),
         ],
     );
 }

@@ -1,0 +1,103 @@
+//! Group 1 of every lit pass: the lighting volumes and their sampler.
+
+use crate::lighting::LightingVolumes;
+
+/// Bind group layout and group of the lighting volumes.
+pub struct LightBindings {
+    /// Layout (4 x 3D texture, 1 filtering sampler).
+    pub layout: wgpu::BindGroupLayout,
+    /// The current group (1^3 placeholders until volumes are set).
+    pub group: wgpu::BindGroup,
+    sampler: wgpu::Sampler,
+}
+
+fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: true },
+            view_dimension: wgpu::TextureViewDimension::D3,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+impl LightBindings {
+    /// Layout and a placeholder group.
+    pub fn new(device: &wgpu::Device) -> Self {
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("sward lighting bind group layout"),
+            entries: &[
+                texture_entry(0),
+                texture_entry(1),
+                texture_entry(2),
+                texture_entry(3),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 4,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("sward lighting volume sampler"),
+            address_mode_u: wgpu::AddressMode::ClampToEdge,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            address_mode_w: wgpu::AddressMode::ClampToEdge,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        let placeholder = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("sward lighting placeholder volume"),
+            size: wgpu::Extent3d {
+                width: 1,
+                height: 1,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D3,
+            format: wgpu::TextureFormat::Rgba16Float,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        let view = placeholder.create_view(&Default::default());
+        let group = Self::make(device, &layout, &sampler, [&view, &view, &view, &view]);
+        Self { layout, group, sampler }
+    }
+
+    fn make(
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        sampler: &wgpu::Sampler,
+        views: [&wgpu::TextureView; 4],
+    ) -> wgpu::BindGroup {
+        let mut entries: Vec<wgpu::BindGroupEntry> = views
+            .iter()
+            .enumerate()
+            .map(|(i, v)| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource: wgpu::BindingResource::TextureView(v),
+            })
+            .collect();
+        entries.push(wgpu::BindGroupEntry {
+            binding: 4,
+            resource: wgpu::BindingResource::Sampler(sampler),
+        });
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("sward lighting bind group"),
+            layout,
+            entries: &entries,
+        })
+    }
+
+    /// Binds baked volumes.
+    pub fn set(&mut self, device: &wgpu::Device, volumes: &LightingVolumes) {
+        let v = &volumes.views;
+        self.group = Self::make(device, &self.layout, &self.sampler, [&v[0], &v[1], &v[2], &v[3]]);
+    }
+}

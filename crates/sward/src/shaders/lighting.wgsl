@@ -1,0 +1,72 @@
+// Paper §6.1 lighting, shared by every lit pass: the AO and irradiance
+// volumes (group 1) sampled per vertex, two-sided for the grass (front,
+// back and light through the blade, after Kharlamov et al.), plus the
+// direct sun. Without volumes (frame.light.x == 0) a constant sky ambient
+// stands in. Expects `frame` at group 0, binding 0.
+// Rust mirror: sward::lighting::sh::ShRgb::irradiance.
+
+@group(1) @binding(0) var light_sh_r: texture_3d<f32>;
+@group(1) @binding(1) var light_sh_g: texture_3d<f32>;
+@group(1) @binding(2) var light_sh_b: texture_3d<f32>;
+@group(1) @binding(3) var light_ao: texture_3d<f32>;
+@group(1) @binding(4) var light_sampler: sampler;
+
+struct VolumeSample {
+    sh_r: vec4<f32>,
+    sh_g: vec4<f32>,
+    sh_b: vec4<f32>,
+    ao: f32,
+}
+
+fn sample_volumes(p: vec3<f32>) -> VolumeSample {
+    let uvw = (p - frame.volume_min.xyz) * frame.volume_inv_size.xyz;
+    var s: VolumeSample;
+    s.sh_r = textureSampleLevel(light_sh_r, light_sampler, uvw, 0.0);
+    s.sh_g = textureSampleLevel(light_sh_g, light_sampler, uvw, 0.0);
+    s.sh_b = textureSampleLevel(light_sh_b, light_sampler, uvw, 0.0);
+    s.ao = textureSampleLevel(light_ao, light_sampler, uvw, 0.0).r;
+    return s;
+}
+
+// Irradiance of the L1 SH for unit normal n: E = pi c0 Y00 + 2pi/3 c1 . Y1(n).
+fn sh_irradiance(s: VolumeSample, n: vec3<f32>) -> vec3<f32> {
+    let b = vec4<f32>(0.2820948 * 3.14159265, 0.4886025 * 2.0943951 * n);
+    return max(vec3<f32>(dot(s.sh_r, b), dot(s.sh_g, b), dot(s.sh_b, b)), vec3<f32>(0.0));
+}
+
+// Light reaching a surface with normal n, divided by pi (so albedo * light
+// is the outgoing radiance of a Lambertian surface): sky from the volumes
+// (or the constant ambient) plus the sun.
+fn light_surface(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+    let sun = frame.sun_color.rgb * max(dot(n, frame.sun_dir.xyz), 0.0);
+    if frame.light.x == 0.0 {
+        return frame.ambient.rgb * (0.6 + 0.4 * n.y) + sun;
+    }
+    let s = sample_volumes(p);
+    return sh_irradiance(s, n) / 3.14159265 + sun;
+}
+
+// Self-occlusion of the grass layer: 1 - s (1 - h)^2 for the height h in the
+// clump (0 at the root, 1 at the top) and strength s = frame.light.y.
+fn self_occlusion(height01: f32) -> f32 {
+    let d = 1.0 - clamp(height01, 0.0, 1.0);
+    return 1.0 - frame.light.y * d * d;
+}
+
+// Two-sided light of a grass vertex: the side facing the eye gets its
+// irradiance and sun; light from behind passes through with the
+// translucency frame.light.z.
+fn light_grass(p: vec3<f32>, n_any: vec3<f32>, height01: f32) -> vec3<f32> {
+    let n = select(-n_any, n_any, dot(n_any, frame.camera_pos.xyz - p) >= 0.0);
+    let l = frame.sun_dir.xyz;
+    let t = frame.light.z;
+    let sun = frame.sun_color.rgb * (max(dot(n, l), 0.0) + t * max(-dot(n, l), 0.0));
+    var sky: vec3<f32>;
+    if frame.light.x == 0.0 {
+        sky = frame.ambient.rgb;
+    } else {
+        let s = sample_volumes(p);
+        sky = (sh_irradiance(s, n) + t * sh_irradiance(s, -n)) / 3.14159265;
+    }
+    return (sky + sun) * self_occlusion(height01);
+}

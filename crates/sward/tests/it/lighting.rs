@@ -1,0 +1,301 @@
+//! Lighting volumes (§6.1): analytic checks, GPU bake against its CPU port,
+//! SH evaluation, the cache.
+
+use crate::common;
+use glam::{UVec3, Vec2, Vec3};
+use sward::field::generate::{pcg, rand01};
+use sward::lighting::env::EnvMap;
+use sward::lighting::sh::{fibonacci_dir, ShRgb};
+use sward::lighting::{self, cpu, LightingConfig};
+use sward::scene::StaticMesh;
+use sward::sim::collider::{ColliderMesh, RigidTransform};
+use sward::{LayoutMaps, Scene, Terrain};
+use wgpu::util::DeviceExt;
+
+fn flat_scene() -> Scene {
+    let mut s = common::scene_with(
+        Terrain::flat(Vec2::splat(16.0)).unwrap(),
+        LayoutMaps::uniform((4, 4), 1.0, Vec3::Y, 0.0),
+    );
+    s.statics.clear();
+    s
+}
+
+fn config(res: UVec3, directions: u32, env: EnvMap) -> LightingConfig {
+    LightingConfig {
+        resolution: Some(res),
+        directions,
+        environment: Some(env),
+        ..Default::default()
+    }
+}
+
+/// Bakes on the GPU; returns params and planes.
+fn bake(ctx: &sward::GpuContext, scene: &Scene, c: &LightingConfig) -> (lighting::BakeParams, Vec<[u32; 2]>) {
+    let p = lighting::bake_params(scene, c).unwrap();
+    let env = c.environment.clone().unwrap();
+    let planes = lighting::bake_gpu(ctx, &p, scene, &env, &lighting::occluders(scene)).unwrap();
+    (p, planes)
+}
+
+#[test]
+fn open_voxel_under_uniform_sky_gets_full_ao_and_pi_l() {
+    let Some(ctx) = common::gpu() else { return };
+    let l = Vec3::new(0.8, 1.0, 1.3);
+    let scene = flat_scene();
+    let c = config(UVec3::new(4, 8, 4), 512, EnvMap::uniform(l));
+    let (p, planes) = bake(&ctx, &scene, &c);
+    // A voxel in the upper half: the ground blocks the lower hemisphere only.
+    let (ao, sh) = lighting::decode_voxel(&p, &planes, [1, 6, 2]);
+    assert!((ao - 1.0).abs() < 0.02, "AO {ao}");
+    let e = sh.irradiance(Vec3::Y);
+    let expected = l * std::f32::consts::PI;
+    assert!(
+        ((e - expected) / expected).abs().max_element() < 0.02,
+        "E(up) {e} vs pi L {expected}"
+    );
+    // The CPU port says the same.
+    let (cao, csh) = cpu::bake_voxel(
+        &p,
+        &scene.terrain,
+        &c.environment.clone().unwrap(),
+        &lighting::occluders(&scene),
+        [1, 6, 2],
+    );
+    assert!((cao - 1.0).abs() < 0.02);
+    assert!(((csh.irradiance(Vec3::Y) - expected) / expected).abs().max_element() < 0.02);
+}
+
+#[test]
+fn valley_and_overhang_lower_the_ao() {
+    let Some(ctx) = common::gpu() else { return };
+    // A V-shaped valley along z: 6 m deep, plateaus either side.
+    let res = 33;
+    let heights: Vec<f32> = (0..res * res)
+        .map(|k| {
+            let x = (k % res) as f32 / (res - 1) as f32 * 32.0 - 16.0;
+            (x.abs() * 1.5).min(6.0)
+        })
+        .collect();
+    let mut scene = flat_scene();
+    scene.terrain = Terrain::from_heights(Vec2::splat(-16.0), Vec2::splat(32.0), (res, res), heights).unwrap();
+    // A slab 2 m above the plateau at x = 12.
+    scene.statics.push(StaticMesh {
+        name: "slab",
+        mesh: ColliderMesh::cuboid(Vec3::new(2.0, 0.2, 2.0)).unwrap(),
+        transform: RigidTransform::at(Vec3::new(12.0, 8.0, 0.0)),
+    });
+    let c = config(UVec3::new(16, 8, 5), 128, EnvMap::uniform(Vec3::ONE));
+    let (p, planes) = bake(&ctx, &scene, &c);
+    let x_of = |x: f32| ((x + 16.0) / 32.0 * 16.0) as u32;
+    let ao = |x: f32| lighting::decode_voxel(&p, &planes, [x_of(x), 0, 2]).0;
+    let (valley, open, covered) = (ao(0.5), ao(-12.0), ao(12.0));
+    assert!(
+        valley < open - 0.2,
+        "valley AO {valley} should be well below the open plateau's {open}"
+    );
+    assert!(
+        covered < open - 0.2,
+        "AO under the slab {covered} should be well below the open plateau's {open}"
+    );
+    assert!(open > 0.9, "open plateau AO {open}");
+}
+
+#[test]
+fn gpu_bake_matches_cpu_reference() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("gpu_bake_matches_cpu_reference");
+    let mut scene = common::scene_with(
+        common::random_terrain(seed),
+        LayoutMaps::uniform((4, 4), 1.0, Vec3::Y, 0.0),
+    );
+    scene.statics = vec![StaticMesh {
+        name: "box",
+        mesh: ColliderMesh::cuboid(Vec3::new(1.5, 1.0, 2.0)).unwrap(),
+        transform: RigidTransform::at(Vec3::new(1.0, scene.terrain.height(Vec2::new(1.0, 0.0)) + 0.5, 0.0)),
+    }];
+    let env = EnvMap::from_fn(64, |d| {
+        let h = pcg(seed ^ (d.x.to_bits() ^ d.y.to_bits().rotate_left(11)));
+        Vec3::new(0.5 + d.y.max(0.0), 0.6, 0.9 - 0.3 * d.x) * (0.8 + 0.4 * rand01(h))
+    });
+    let c = config(UVec3::new(8, 4, 8), 64, env.clone());
+    let (p, planes) = bake(&ctx, &scene, &c);
+    let occ = lighting::occluders(&scene);
+    let (mut worst_ao, mut bad) = (0.0f32, 0);
+    for z in 0..8 {
+        for y in 0..4 {
+            for x in 0..8 {
+                let (gao, gsh) = lighting::decode_voxel(&p, &planes, [x, y, z]);
+                let (cao, csh) = cpu::bake_voxel(&p, &scene.terrain, &env, &occ, [x, y, z]);
+                worst_ao = worst_ao.max((gao - cao).abs());
+                // f16 storage; a ray grazing an edge may go either way.
+                let close = (gao - cao).abs() < 0.03
+                    && gsh
+                        .coeffs
+                        .iter()
+                        .zip(&csh.coeffs)
+                        .all(|(a, b)| (*a - *b).abs().max_element() < 0.02 + 0.01 * b.abs().max_element());
+                bad += !close as u32;
+            }
+        }
+    }
+    assert!(bad <= 4, "{bad} of 256 voxels differ (worst AO difference {worst_ao})");
+}
+
+#[test]
+fn sh_projection_and_gpu_evaluation_match_reference() {
+    // Projection: a linear radiance L(w) = a + b.w is exact in L1; its
+    // irradiance is pi a + (2 pi / 3) b.n.
+    let (a, b) = (Vec3::new(0.7, 0.5, 0.2), Vec3::new(0.1, 0.3, -0.2));
+    let n = 4096;
+    let mut sh = ShRgb::default();
+    for i in 0..n {
+        let d = fibonacci_dir(i, n);
+        sh.add(d, a + Vec3::splat(b.dot(d)), 4.0 * std::f32::consts::PI / n as f32);
+    }
+    for nrm in [Vec3::Y, Vec3::X, Vec3::new(0.3, -0.8, 0.5).normalize()] {
+        let e = sh.irradiance(nrm);
+        let expected = a * std::f32::consts::PI + Vec3::splat(2.0 * std::f32::consts::PI / 3.0 * b.dot(nrm));
+        assert!(
+            (e - expected).abs().max_element() < 1e-2,
+            "E({nrm}) = {e}, expected {expected}"
+        );
+    }
+    // Evaluation in WGSL against the Rust mirror on random coefficients.
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("sh_projection_and_gpu_evaluation");
+    let mut h = seed;
+    let mut r = || {
+        h = pcg(h);
+        rand01(h) * 2.0 - 1.0
+    };
+    let cases: Vec<(ShRgb, Vec3)> = (0..256)
+        .map(|_| {
+            let mut s = ShRgb::default();
+            for c in &mut s.coeffs {
+                *c = Vec3::new(r(), r(), r()) + Vec3::splat(2.0);
+            }
+            (s, Vec3::new(r(), r(), r()).normalize_or(Vec3::Y))
+        })
+        .collect();
+    let data: Vec<[f32; 4]> = cases
+        .iter()
+        .flat_map(|(s, n)| {
+            let ch = |k: usize| [s.coeffs[0][k], s.coeffs[1][k], s.coeffs[2][k], s.coeffs[3][k]];
+            [ch(0), ch(1), ch(2), n.extend(0.0).to_array()]
+        })
+        .collect();
+    let device = &ctx.device;
+    let module = sward::shaders::SH_PROBE.module(device);
+    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some("sh probe"),
+        layout: None,
+        module: &module,
+        entry_point: Some("main"),
+        compilation_options: Default::default(),
+        cache: None,
+    });
+    let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("sh probe cases"),
+        contents: bytemuck::cast_slice(&data),
+        usage: wgpu::BufferUsages::STORAGE,
+    });
+    let out = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("sh probe result"),
+        size: cases.len() as u64 * 16,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("sh probe bind group"),
+        layout: &pipeline.get_bind_group_layout(0),
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: input.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: out.as_entire_binding(),
+            },
+        ],
+    });
+    let mut enc = device.create_command_encoder(&Default::default());
+    {
+        let mut pass = enc.begin_compute_pass(&Default::default());
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &bind, &[]);
+        pass.dispatch_workgroups(4, 1, 1);
+    }
+    ctx.queue.submit([enc.finish()]);
+    let gpu: Vec<[f32; 4]> = sward::gpu::readback::read_pod(&ctx, &out, cases.len()).unwrap();
+    for ((s, n), g) in cases.iter().zip(&gpu) {
+        let e = s.irradiance(*n).max(Vec3::ZERO);
+        assert!(
+            (Vec3::from_slice(&g[..3]) - e).abs().max_element() < 1e-4,
+            "gpu {g:?} cpu {e}"
+        );
+    }
+}
+
+#[test]
+fn cache_is_reused_and_a_bad_one_is_rebaked() {
+    let Some(ctx) = common::gpu() else { return };
+    let dir = std::env::temp_dir().join("sward-tests");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(format!("lighting-{}.cache", std::process::id()));
+    let _ = std::fs::remove_file(&path);
+    let scene = flat_scene();
+    let mut c = config(UVec3::new(4, 4, 4), 16, EnvMap::uniform(Vec3::ONE));
+    c.cache = Some(path.clone());
+    assert!(!lighting::bake(&ctx, &scene, &c).unwrap().from_cache, "first bake");
+    assert!(
+        lighting::bake(&ctx, &scene, &c).unwrap().from_cache,
+        "second run uses the cache"
+    );
+    // Other inputs: rebaked, not trusted.
+    let mut other = c.clone();
+    other.directions = 17;
+    assert!(!lighting::bake(&ctx, &scene, &other).unwrap().from_cache);
+    // Corrupt data: rebaked.
+    let mut bytes = std::fs::read(&path).unwrap();
+    let last = bytes.len() - 1;
+    bytes[last] ^= 0xff;
+    std::fs::write(&path, &bytes).unwrap();
+    assert!(lighting::sh::Y0 > 0.0);
+    let e = lighting::cache::load(&path, 0, &lighting::bake_params(&scene, &other).unwrap()).unwrap_err();
+    assert!(e.to_string().contains("lighting cache"), "{e}");
+    std::fs::write(&path, b"garbage").unwrap();
+    assert!(
+        !lighting::bake(&ctx, &scene, &c).unwrap().from_cache,
+        "garbage is rebaked"
+    );
+    let _ = std::fs::remove_file(&path);
+}
+
+#[test]
+fn hdr_environment_loads_and_bad_one_is_a_clear_error() {
+    let dir = std::env::temp_dir().join("sward-tests");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("sky.hdr");
+    let (w, h) = (16u32, 8u32);
+    let mut f = b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n".to_vec();
+    f.extend_from_slice(format!("-Y {h} +X {w}\n").as_bytes());
+    for y in 0..h {
+        for _ in 0..w {
+            // Upper half 1.0 (mantissa 128, exponent 129), lower half 0.
+            f.extend_from_slice(if y < h / 2 {
+                &[128, 128, 128, 129]
+            } else {
+                &[0, 0, 0, 0]
+            });
+        }
+    }
+    std::fs::write(&path, &f).unwrap();
+    let env = EnvMap::load(&path).unwrap();
+    assert!((env.radiance(Vec3::Y) - Vec3::ONE).abs().max_element() < 1e-6);
+    assert_eq!(env.radiance(-Vec3::Y), Vec3::ZERO);
+    std::fs::write(&path, b"#?RADIANCE\nFORMAT=bogus\n\n").unwrap();
+    let e = EnvMap::load(&path).unwrap_err();
+    assert!(e.to_string().contains("sky.hdr"), "{e}");
+}
