@@ -27,7 +27,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Render the embedded default scene to PNG frames.
-    Render(RenderArgs),
+    Render(Box<RenderArgs>),
     /// List the GPU adapters wgpu can see.
     Info,
 }
@@ -147,7 +147,7 @@ fn main() -> Result<()> {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     match Cli::parse().command {
         Command::Info => info(),
-        Command::Render(args) => render(args),
+        Command::Render(args) => render(*args),
     }
 }
 

@@ -262,7 +262,6 @@ fn cache_is_reused_and_a_bad_one_is_rebaked() {
     let last = bytes.len() - 1;
     bytes[last] ^= 0xff;
     std::fs::write(&path, &bytes).unwrap();
-    assert!(lighting::sh::Y0 > 0.0);
     let e = lighting::cache::load(&path, 0, &lighting::bake_params(&scene, &other).unwrap()).unwrap_err();
     assert!(e.to_string().contains("lighting cache"), "{e}");
     std::fs::write(&path, b"garbage").unwrap();
