@@ -14,6 +14,7 @@ run() {
 "$bin" info 2>&1 | tee -a "$out/log.txt"
 nvidia-smi --query-gpu=name,driver_version --format=csv 2>&1 | tee -a "$out/log.txt"
 run default-collisions --size 1920x1080 --msaa 4 --frames 240
+run default-collisions-flat-lighting --size 1920x1080 --msaa 4 --frames 240 --lighting flat
 run default-no-collisions --size 1920x1080 --msaa 4 --frames 240 --no-collisions
 run default-msaa1 --size 1920x1080 --msaa 1 --frames 120
 run default-msaa8 --size 1920x1080 --msaa 8 --frames 120

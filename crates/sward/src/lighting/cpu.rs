@@ -102,3 +102,19 @@ pub fn bake_voxel(p: &BakeParams, terrain: &Terrain, env: &EnvMap, occ: &Occlude
     }
     (open_w / all_w.max(1e-6), sh)
 }
+
+/// Sun rays per voxel (a narrow cone), as `SUN_RAYS` in `shaders/bake.wgsl`.
+pub const SUN_RAYS: u32 = 8;
+
+/// Fraction of the sun cone's rays from voxel `v` that reach the sky.
+pub fn sun_visibility(p: &BakeParams, terrain: &Terrain, occ: &Occluders, v: [u32; 3]) -> f32 {
+    let pos = voxel_position(p, terrain, v);
+    let sun = Vec3::from_slice(&p.sun_dir[..3]);
+    (0..SUN_RAYS)
+        .filter(|&k| {
+            let d = (sun + 0.06 * fibonacci_dir(k, SUN_RAYS)).normalize();
+            !hits_terrain(terrain, pos, d, p.max_distance) && !hits_meshes(occ, pos, d)
+        })
+        .count() as f32
+        / SUN_RAYS as f32
+}

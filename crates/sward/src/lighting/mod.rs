@@ -42,6 +42,8 @@ pub struct BakeParams {
     pub max_distance: f32,
     /// Voxels below the ground sample this far above it.
     pub surface_offset: f32,
+    /// Unit vector toward the sun (w unused).
+    pub sun_dir: [f32; 4],
 }
 
 /// How the volumes are baked and used.
@@ -78,7 +80,7 @@ impl Default for LightingConfig {
 /// The baked volumes on the GPU.
 pub struct LightingVolumes {
     /// SH red, green, blue (Rgba16Float 3D textures, coefficients
-    /// [Y00, Y1x, Y1y, Y1z]) and AO (r of the fourth).
+    /// [Y00, Y1x, Y1y, Y1z]); AO (r) and sun visibility (g) in the fourth.
     pub textures: [wgpu::Texture; 4],
     /// Views of `textures`.
     pub views: [wgpu::TextureView; 4],
@@ -163,6 +165,7 @@ pub fn bake_params(scene: &Scene, config: &LightingConfig) -> Result<BakeParams>
         row_texels: readback::padded_row_bytes(res.x, 8) / 8,
         max_distance: t.size.length() * 1.5,
         surface_offset: 0.1,
+        sun_dir: scene.lighting.sun_direction.normalize().extend(0.0).to_array(),
     })
 }
 
@@ -336,6 +339,13 @@ fn upload(
         self_occlusion: config.self_occlusion.clamp(0.0, 1.0),
         translucency: config.translucency.clamp(0.0, 1.0),
     })
+}
+
+/// Sun visibility of voxel `v` from bake planes.
+pub fn decode_sun(p: &BakeParams, planes: &[[u32; 2]], v: [u32; 3]) -> f32 {
+    let plane = (p.row_texels * p.res[1] * p.res[2]) as usize;
+    let k = ((v[2] * p.res[1] + v[1]) * p.row_texels + v[0]) as usize;
+    crate::field::clump::unpack2x16float(planes[3 * plane + k][0]).y
 }
 
 /// Decodes voxel `v` from bake planes: (AO, SH).

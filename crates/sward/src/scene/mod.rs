@@ -271,8 +271,8 @@ fn default_statics(terrain: &Terrain) -> crate::Result<Vec<StaticMesh>> {
     Ok(vec![
         StaticMesh {
             name: "rock",
-            mesh: rock(11, 1.3, Vec3::new(1.2, 0.75, 1.0))?,
-            transform: place(-12.5, 14.0, 0.3, 0.4),
+            mesh: rock(11, 2.0, Vec3::new(1.2, 0.75, 1.0))?,
+            transform: place(-12.5, 15.0, 0.4, 0.4),
         },
         StaticMesh {
             name: "rock",
@@ -281,13 +281,13 @@ fn default_statics(terrain: &Terrain) -> crate::Result<Vec<StaticMesh>> {
         },
         StaticMesh {
             name: "rock",
-            mesh: rock(37, 1.1, Vec3::new(1.3, 0.9, 0.9))?,
-            transform: place(-4.5, 12.0, 0.3, 2.1),
+            mesh: rock(37, 1.8, Vec3::new(1.3, 0.9, 0.9))?,
+            transform: place(-4.0, 12.5, 0.4, 2.1),
         },
         StaticMesh {
             name: "wall",
-            mesh: ColliderMesh::cuboid(Vec3::new(3.0, 0.9, 0.25))?,
-            transform: place(-15.0, 4.5, 0.3, 0.5),
+            mesh: ColliderMesh::cuboid(Vec3::new(4.0, 1.4, 0.3))?,
+            transform: place(-15.0, 4.0, 0.3, 0.5),
         },
     ])
 }

@@ -4,7 +4,10 @@
 // AO is the cosine-weighted unoccluded fraction of the upper hemisphere;
 // irradiance is the visible environment radiance projected into L1
 // spherical harmonics, so it can be evaluated for a normal and its negation.
-// Output: four planes of Rgba16Float texels (SH red, green, blue; AO).
+// It also stores the sun's visibility (8 rays in a narrow cone), so the
+// direct sun is shadowed by terrain and static meshes at voxel resolution.
+// Output: four planes of Rgba16Float texels (SH red, green, blue; AO and
+// sun visibility).
 // CPU port: sward::lighting::cpu::bake_voxel.
 // Includes: heightfield.wgsl.
 
@@ -22,6 +25,8 @@ struct BakeParams {
     row_texels: u32,
     max_distance: f32,
     surface_offset: f32,
+    // xyz: unit vector toward the sun.
+    sun_dir: vec4<f32>,
 }
 
 @group(0) @binding(0) var<uniform> bake: BakeParams;
@@ -35,6 +40,7 @@ struct BakeParams {
 @group(0) @binding(6) var<storage, read_write> planes: array<vec2<u32>>;
 
 const PI: f32 = 3.14159265359;
+const SUN_RAYS: u32 = 8u;
 
 fn fibonacci_dir(i: u32, n: u32) -> vec3<f32> {
     let y = 1.0 - (2.0 * f32(i) + 1.0) / f32(n);
@@ -151,10 +157,17 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
         }
     }
     let ao = ao_open / max(ao_all, 1e-6);
+    var sun = 0.0;
+    for (var k = 0u; k < SUN_RAYS; k++) {
+        let d = normalize(bake.sun_dir.xyz + 0.06 * fibonacci_dir(k, SUN_RAYS));
+        if !hits_terrain(p, d) && !hits_meshes(p, d) {
+            sun += 1.0 / f32(SUN_RAYS);
+        }
+    }
     let plane = res.z * res.y * bake.row_texels;
     let k = (v.z * res.y + v.y) * bake.row_texels + v.x;
     planes[k] = vec2<u32>(pack2x16float(sh_r.xy), pack2x16float(sh_r.zw));
     planes[plane + k] = vec2<u32>(pack2x16float(sh_g.xy), pack2x16float(sh_g.zw));
     planes[2u * plane + k] = vec2<u32>(pack2x16float(sh_b.xy), pack2x16float(sh_b.zw));
-    planes[3u * plane + k] = vec2<u32>(pack2x16float(vec2<f32>(ao, 0.0)), 0u);
+    planes[3u * plane + k] = vec2<u32>(pack2x16float(vec2<f32>(ao, sun)), 0u);
 }

@@ -1,7 +1,7 @@
 // Paper §6.1 lighting, shared by every lit pass: the AO and irradiance
 // volumes (group 1) sampled per vertex, two-sided for the grass (front,
 // back and light through the blade, after Kharlamov et al.), plus the
-// direct sun. Without volumes (frame.light.x == 0) a constant sky ambient
+// direct sun, shadowed by the baked sun visibility. Without volumes (frame.light.x == 0) a constant sky ambient
 // stands in. Expects `frame` at group 0, binding 0.
 // Rust mirror: sward::lighting::sh::ShRgb::irradiance.
 
@@ -16,6 +16,8 @@ struct VolumeSample {
     sh_g: vec4<f32>,
     sh_b: vec4<f32>,
     ao: f32,
+    // Fraction of the sun visible (soft shadow at voxel resolution).
+    sun: f32,
 }
 
 fn sample_volumes(p: vec3<f32>) -> VolumeSample {
@@ -24,7 +26,9 @@ fn sample_volumes(p: vec3<f32>) -> VolumeSample {
     s.sh_r = textureSampleLevel(light_sh_r, light_sampler, uvw, 0.0);
     s.sh_g = textureSampleLevel(light_sh_g, light_sampler, uvw, 0.0);
     s.sh_b = textureSampleLevel(light_sh_b, light_sampler, uvw, 0.0);
-    s.ao = textureSampleLevel(light_ao, light_sampler, uvw, 0.0).r;
+    let ao_sun = textureSampleLevel(light_ao, light_sampler, uvw, 0.0);
+    s.ao = ao_sun.r;
+    s.sun = ao_sun.g;
     return s;
 }
 
@@ -43,7 +47,7 @@ fn light_surface(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
         return frame.ambient.rgb * (0.6 + 0.4 * n.y) + sun;
     }
     let s = sample_volumes(p);
-    return sh_irradiance(s, n) / 3.14159265 + sun;
+    return sh_irradiance(s, n) / 3.14159265 + sun * s.sun;
 }
 
 // Self-occlusion of the grass layer: 1 - s (1 - h)^2 for the height h in the
@@ -60,13 +64,14 @@ fn light_grass(p: vec3<f32>, n_any: vec3<f32>, height01: f32) -> vec3<f32> {
     let n = select(-n_any, n_any, dot(n_any, frame.camera_pos.xyz - p) >= 0.0);
     let l = frame.sun_dir.xyz;
     let t = frame.light.z;
-    let sun = frame.sun_color.rgb * (max(dot(n, l), 0.0) + t * max(-dot(n, l), 0.0));
+    var sun = frame.sun_color.rgb * (max(dot(n, l), 0.0) + t * max(-dot(n, l), 0.0));
     var sky: vec3<f32>;
     if frame.light.x == 0.0 {
         sky = frame.ambient.rgb;
     } else {
         let s = sample_volumes(p);
         sky = (sh_irradiance(s, n) + t * sh_irradiance(s, -n)) / 3.14159265;
+        sun *= s.sun;
     }
     return (sky + sun) * self_occlusion(height01);
 }

@@ -18,5 +18,6 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     s.sh_g = cases[4u * i + 1u];
     s.sh_b = cases[4u * i + 2u];
     s.ao = 1.0;
+    s.sun = 1.0;
     result[i] = vec4<f32>(sh_irradiance(s, cases[4u * i + 3u].xyz), 0.0);
 }

@@ -121,13 +121,15 @@ fn gpu_bake_matches_cpu_reference() {
     let c = config(UVec3::new(8, 4, 8), 64, env.clone());
     let (p, planes) = bake(&ctx, &scene, &c);
     let occ = lighting::occluders(&scene);
-    let (mut worst_ao, mut bad) = (0.0f32, 0);
+    let (mut worst_ao, mut bad, mut sun_bad) = (0.0f32, 0, 0);
     for z in 0..8 {
         for y in 0..4 {
             for x in 0..8 {
                 let (gao, gsh) = lighting::decode_voxel(&p, &planes, [x, y, z]);
                 let (cao, csh) = cpu::bake_voxel(&p, &scene.terrain, &env, &occ, [x, y, z]);
+                let (gsun, csun) = (lighting::decode_sun(&p, &planes, [x, y, z]), cpu::sun_visibility(&p, &scene.terrain, &occ, [x, y, z]));
                 worst_ao = worst_ao.max((gao - cao).abs());
+                sun_bad += ((gsun - csun).abs() > 0.13) as u32;
                 // f16 storage; a ray grazing an edge may go either way.
                 let close = (gao - cao).abs() < 0.03
                     && gsh
@@ -140,6 +142,7 @@ fn gpu_bake_matches_cpu_reference() {
         }
     }
     assert!(bad <= 4, "{bad} of 256 voxels differ (worst AO difference {worst_ao})");
+    assert!(sun_bad <= 4, "{sun_bad} of 256 voxels differ in sun visibility by more than one ray");
 }
 
 #[test]

@@ -221,6 +221,7 @@ fn lighting_mirrors_match_wgsl_layouts() {
             ("row_texels", offset_of!(BakeParams, row_texels)),
             ("max_distance", offset_of!(BakeParams, max_distance)),
             ("surface_offset", offset_of!(BakeParams, surface_offset)),
+            ("sun_dir", offset_of!(BakeParams, sun_dir)),
         ],
     );
     check(
