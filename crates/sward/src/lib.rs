@@ -21,6 +21,7 @@
 
 pub mod error;
 pub mod field;
+pub mod geom;
 pub mod gpu;
 pub mod lighting;
 pub mod render;

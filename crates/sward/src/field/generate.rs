@@ -134,16 +134,7 @@ pub struct GeneratePass {
 }
 
 fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
+    crate::gpu::layout::storage(binding, wgpu::ShaderStages::COMPUTE, read_only)
 }
 
 /// Largest dispatch along one dimension that every backend accepts.

@@ -1,6 +1,7 @@
 //! Adapter and device, readback, GPU timers.
 
 mod context;
+pub mod layout;
 pub mod readback;
 pub mod timer;
 

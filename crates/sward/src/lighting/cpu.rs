@@ -37,21 +37,6 @@ fn hits_terrain(t_: &Terrain, p: Vec3, d: Vec3, max_distance: f32) -> bool {
     false
 }
 
-fn hits_triangle(o: Vec3, d: Vec3, a: Vec3, b: Vec3, c: Vec3) -> bool {
-    let (e1, e2) = (b - a, c - a);
-    let pv = d.cross(e2);
-    let det = e1.dot(pv);
-    if det.abs() < 1e-10 {
-        return false;
-    }
-    let s = o - a;
-    let u = s.dot(pv) / det;
-    let qv = s.cross(e1);
-    let v = d.dot(qv) / det;
-    let t = e2.dot(qv) / det;
-    u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > 1e-4
-}
-
 /// Whether the ray from `o` along `d` hits a static mesh.
 pub fn hits_meshes(occ: &Occluders, o: Vec3, d: Vec3) -> bool {
     for (&(c, r), &(first, count)) in occ.spheres.iter().zip(&occ.ranges) {
@@ -63,7 +48,7 @@ pub fn hits_meshes(occ: &Occluders, o: Vec3, d: Vec3) -> bool {
         }
         for k in first..first + count {
             let t = &occ.triangles[3 * k as usize..3 * k as usize + 3];
-            if hits_triangle(o, d, t[0], t[1], t[2]) {
+            if crate::geom::ray_triangle(o, d, t[0], t[1], t[2]).is_some_and(|(t, _, _)| t > 1e-4) {
                 return true;
             }
         }

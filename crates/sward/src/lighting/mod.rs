@@ -252,14 +252,7 @@ pub fn bake_gpu(
         let trib = storage("sward bake triangles", bytemuck::cast_slice(&tris));
         let sphb = storage("sward bake mesh spheres", bytemuck::cast_slice(&spheres));
         let ranb = storage("sward bake mesh ranges", bytemuck::cast_slice(&ranges));
-        let entries: Vec<wgpu::BindGroupEntry> = [&uniform, &heights, &envb, &trib, &sphb, &ranb, &out]
-            .iter()
-            .enumerate()
-            .map(|(i, b)| wgpu::BindGroupEntry {
-                binding: i as u32,
-                resource: b.as_entire_binding(),
-            })
-            .collect();
+        let entries = crate::gpu::layout::buffer_entries(0, &[&uniform, &heights, &envb, &trib, &sphb, &ranb, &out]);
         let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("sward lighting bake bind group"),
             layout: &pipeline.get_bind_group_layout(0),

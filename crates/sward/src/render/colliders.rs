@@ -55,16 +55,7 @@ impl MeshPass {
             label: Some("sward mesh bind group layout"),
             entries: &[
                 common::frame_entry(wgpu::ShaderStages::VERTEX_FRAGMENT),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::VERTEX,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Storage { read_only: true },
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
+                crate::gpu::layout::storage(1, wgpu::ShaderStages::VERTEX, true),
             ],
         });
         let layout = common::lit_layout(device, "sward mesh pipeline layout", &group, lighting);
@@ -97,16 +88,7 @@ impl MeshPass {
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("sward mesh bind group"),
             layout: &group,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: frame.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: instances.as_entire_binding(),
-                },
-            ],
+            entries: &crate::gpu::layout::buffer_entries(0, &[frame, &instances]),
         });
         Self {
             pipeline,

@@ -4,16 +4,7 @@ use crate::render::targets::{COLOR_FORMAT, DEPTH_FORMAT};
 
 /// Layout entry of the frame uniform at binding 0.
 pub fn frame_entry(visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding: 0,
-        visibility,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
+    crate::gpu::layout::uniform(0, visibility)
 }
 
 /// Pipeline state shared by the passes: target format, depth and MSAA.

@@ -24,16 +24,7 @@ pub fn grass_entries() -> [wgpu::BindGroupLayoutEntry; 4] {
     let stage = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
     [
         common::frame_entry(stage),
-        wgpu::BindGroupLayoutEntry {
-            binding: 1,
-            visibility: wgpu::ShaderStages::VERTEX,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Storage { read_only: true },
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        },
+        crate::gpu::layout::storage(1, wgpu::ShaderStages::VERTEX, true),
         wgpu::BindGroupLayoutEntry {
             binding: 2,
             visibility: wgpu::ShaderStages::FRAGMENT,

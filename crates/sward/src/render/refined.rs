@@ -2,6 +2,7 @@
 //! per pool slot up to the pool's high-water mark (an indirect draw whose
 //! instance count the collision pass maintains on the GPU).
 
+use crate::gpu::layout;
 use crate::render::common::{self, TargetState};
 use crate::render::grass::{grass_bindings, grass_entries, grass_sampler};
 use crate::render::textures::GrassTextures;
@@ -11,19 +12,6 @@ use crate::sim::Simulation;
 pub struct RefinedPass {
     pipeline: wgpu::RenderPipeline,
     bind_group: wgpu::BindGroup,
-}
-
-fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::VERTEX,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only: true },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
 }
 
 impl RefinedPass {
@@ -38,18 +26,10 @@ impl RefinedPass {
         state: TargetState,
     ) -> Self {
         let mut entries = grass_entries().to_vec();
-        entries.push(wgpu::BindGroupLayoutEntry {
-            binding: 4,
-            visibility: wgpu::ShaderStages::VERTEX,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        });
-        entries.push(storage_entry(5));
-        entries.push(storage_entry(6));
+        let v = wgpu::ShaderStages::VERTEX;
+        entries.push(layout::uniform(4, v));
+        entries.push(layout::storage(5, v, true));
+        entries.push(layout::storage(6, v, true));
         let group = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("sward refined mesh bind group layout"),
             entries: &entries,
@@ -65,15 +45,10 @@ impl RefinedPass {
         );
         let sampler = grass_sampler(device);
         let mut bindings = grass_bindings(frame, clumps, textures, &sampler).to_vec();
-        for (i, b) in [sim.params_buffer(), &sim.pool.info, &sim.pool.vertices]
-            .into_iter()
-            .enumerate()
-        {
-            bindings.push(wgpu::BindGroupEntry {
-                binding: 4 + i as u32,
-                resource: b.as_entire_binding(),
-            });
-        }
+        bindings.extend(layout::buffer_entries(
+            4,
+            &[sim.params_buffer(), &sim.pool.info, &sim.pool.vertices],
+        ));
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("sward refined mesh bind group"),
             layout: &group,

@@ -6,7 +6,7 @@
 // the stored normal, eq. (4)-(5), then shaped by the spring network,
 // eq. (6)-(7). Contact resets the recover time.
 // CPU port: sward::sim::cpu::collide_clump.
-// Includes: layout.wgsl, wind.wgsl, pose.wgsl, collision.wgsl.
+// Includes: layout.wgsl, wind.wgsl, pose.wgsl, collision.wgsl, chunks.wgsl.
 
 @group(0) @binding(0) var<uniform> params: SimParams;
 @group(0) @binding(1) var<storage, read_write> clumps: array<Clump>;
@@ -131,15 +131,10 @@ fn main(
     @builtin(num_workgroups) groups: vec3<u32>,
     @builtin(local_invocation_index) lid: u32,
 ) {
-    let chunk_id = wg.y * groups.x + wg.x;
-    if chunk_id >= params.chunk_count {
+    let ci = chunk_clump(wg, groups, lid);
+    if ci == NO_SLOT {
         return;
     }
-    let chunk = chunks[chunk_id];
-    if lid >= chunk.y {
-        return;
-    }
-    let ci = chunk.x + lid;
     var c = clumps[ci];
     let q = clump_wind_corners(c, params.wind);
 

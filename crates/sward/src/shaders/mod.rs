@@ -8,6 +8,8 @@ pub const LAYOUT: &str = include_str!("layout.wgsl");
 pub const WIND: &str = include_str!("wind.wgsl");
 /// The clump's quad and its wind pose.
 pub const POSE: &str = include_str!("pose.wgsl");
+/// Work chunks of the collision and recover passes.
+pub const CHUNKS: &str = include_str!("chunks.wgsl");
 /// Bilinear heightfield lookup.
 pub const HEIGHTFIELD: &str = include_str!("heightfield.wgsl");
 /// Collision records, cube-map faces and refined-mesh helpers (§5).
@@ -89,13 +91,13 @@ pub const CUBEMAP: Kernel = Kernel {
 /// §5.2-5.4 collision pass.
 pub const COLLIDE: Kernel = Kernel {
     name: "collide.wgsl",
-    includes: &[LAYOUT, WIND, POSE, COLLISION],
+    includes: &[LAYOUT, WIND, POSE, COLLISION, CHUNKS],
     body: include_str!("collide.wgsl"),
 };
 /// §5.5 recover pass.
 pub const RECOVER: Kernel = Kernel {
     name: "recover.wgsl",
-    includes: &[LAYOUT, WIND, POSE, COLLISION],
+    includes: &[LAYOUT, WIND, POSE, COLLISION, CHUNKS],
     body: include_str!("recover.wgsl"),
 };
 /// §6 refined meshes of deformed clumps.

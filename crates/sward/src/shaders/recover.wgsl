@@ -6,7 +6,7 @@
 // function of the time since contact alone. Spent clumps return their slot
 // and are drawn as quads again.
 // CPU port: sward::sim::cpu::recover_clump.
-// Includes: layout.wgsl, wind.wgsl, pose.wgsl, collision.wgsl.
+// Includes: layout.wgsl, wind.wgsl, pose.wgsl, collision.wgsl, chunks.wgsl.
 
 @group(0) @binding(0) var<uniform> params: SimParams;
 @group(0) @binding(1) var<storage, read_write> clumps: array<Clump>;
@@ -23,15 +23,10 @@ fn main(
     @builtin(num_workgroups) groups: vec3<u32>,
     @builtin(local_invocation_index) lid: u32,
 ) {
-    let chunk_id = wg.y * groups.x + wg.x;
-    if chunk_id >= params.chunk_count {
+    let ci = chunk_clump(wg, groups, lid);
+    if ci == NO_SLOT {
         return;
     }
-    let chunk = chunks[chunk_id];
-    if lid >= chunk.y {
-        return;
-    }
-    let ci = chunk.x + lid;
     var c = clumps[ci];
     if c.slot == NO_SLOT || slot_info[c.slot].last_hit == params.frame {
         return;

@@ -268,7 +268,7 @@ pub mod cpu {
                 for t in mesh.indices.chunks_exact(3) {
                     let [a, b, c] = [t[0], t[1], t[2]].map(|i| i as usize);
                     if let Some((d, w1, w2)) =
-                        ray_triangle(origin, axis, mesh.positions[a], mesh.positions[b], mesh.positions[c])
+                        crate::geom::ray_triangle(origin, axis, mesh.positions[a], mesh.positions[b], mesh.positions[c])
                     {
                         if d < best.0 {
                             let n = mesh.normals[a] * (1.0 - w1 - w2) + mesh.normals[b] * w1 + mesh.normals[c] * w2;
@@ -282,22 +282,6 @@ pub mod cpu {
             }
         }
         out
-    }
-
-    /// Möller–Trumbore, both sides: (distance, barycentric w1, w2).
-    fn ray_triangle(o: Vec3, d: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Option<(f32, f32, f32)> {
-        let (e1, e2) = (b - a, c - a);
-        let p = d.cross(e2);
-        let det = e1.dot(p);
-        if det.abs() < 1e-12 {
-            return None;
-        }
-        let s = o - a;
-        let w1 = s.dot(p) / det;
-        let q = s.cross(e1);
-        let w2 = d.dot(q) / det;
-        let t = e2.dot(q) / det;
-        (w1 >= 0.0 && w2 >= 0.0 && w1 + w2 <= 1.0 && t >= 0.0).then_some((t, w1, w2))
     }
 
     /// A collider's six faces on the CPU (from the GPU's texels, or ray cast).

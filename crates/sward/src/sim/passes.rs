@@ -2,7 +2,6 @@
 //! (§5.2-5.4) and recovery (§5.5). Both run over chunks of at most 64
 //! clumps taken from the coarse phase's ranges.
 
-use crate::sim::gpu_types::SimParams;
 use std::ops::Range;
 
 /// Clumps per workgroup.
@@ -38,21 +37,8 @@ pub struct SimPipelines {
     pub layout: wgpu::BindGroupLayout,
 }
 
-fn entry(binding: u32, ty: wgpu::BindingType) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty,
-        count: None,
-    }
-}
-
-fn storage(read_only: bool) -> wgpu::BindingType {
-    wgpu::BindingType::Buffer {
-        ty: wgpu::BufferBindingType::Storage { read_only },
-        has_dynamic_offset: false,
-        min_binding_size: None,
-    }
+fn storage(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+    crate::gpu::layout::storage(binding, wgpu::ShaderStages::COMPUTE, read_only)
 }
 
 impl SimPipelines {
@@ -61,30 +47,25 @@ impl SimPipelines {
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("sward collision bind group layout"),
             entries: &[
-                entry(
-                    0,
-                    wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<SimParams>() as u64),
-                    },
-                ),
-                entry(1, storage(false)),
-                entry(2, storage(true)),
-                entry(
-                    3,
-                    wgpu::BindingType::Texture {
+                crate::gpu::layout::uniform(0, wgpu::ShaderStages::COMPUTE),
+                storage(1, false),
+                storage(2, true),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 3,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Texture {
                         sample_type: wgpu::TextureSampleType::Float { filterable: false },
                         view_dimension: wgpu::TextureViewDimension::D2Array,
                         multisampled: false,
                     },
-                ),
-                entry(4, storage(true)),
-                entry(5, storage(false)),
-                entry(6, storage(false)),
-                entry(7, storage(false)),
-                entry(8, storage(false)),
-                entry(9, storage(false)),
+                    count: None,
+                },
+                storage(4, true),
+                storage(5, false),
+                storage(6, false),
+                storage(7, false),
+                storage(8, false),
+                storage(9, false),
             ],
         });
         let pl = crate::render::common::single_group_layout(device, "sward collision pipeline layout", &layout);

@@ -58,3 +58,39 @@ pub fn random_maps(seed: u32, res: u32) -> LayoutMaps {
 pub fn random_terrain(seed: u32) -> Terrain {
     Terrain::rolling_hills(Vec2::splat(24.0), 2.0, 33, seed).unwrap()
 }
+
+/// Runs a test kernel (`main`, auto layout) with `buffers` at their
+/// bindings of group 0, over `groups` workgroups, and waits.
+pub fn run_probe(ctx: &GpuContext, kernel: &sward::shaders::Kernel, buffers: &[(u32, &wgpu::Buffer)], groups: u32) {
+    let device = &ctx.device;
+    let module = kernel.module(device);
+    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(kernel.name),
+        layout: None,
+        module: &module,
+        entry_point: Some("main"),
+        compilation_options: Default::default(),
+        cache: None,
+    });
+    let entries: Vec<wgpu::BindGroupEntry> = buffers
+        .iter()
+        .map(|(binding, b)| wgpu::BindGroupEntry {
+            binding: *binding,
+            resource: b.as_entire_binding(),
+        })
+        .collect();
+    let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some(kernel.name),
+        layout: &pipeline.get_bind_group_layout(0),
+        entries: &entries,
+    });
+    let mut enc = device.create_command_encoder(&Default::default());
+    {
+        let mut pass = enc.begin_compute_pass(&Default::default());
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &bind, &[]);
+        pass.dispatch_workgroups(groups, 1, 1);
+    }
+    ctx.queue.submit([enc.finish()]);
+    ctx.wait_idle().unwrap();
+}

@@ -127,7 +127,10 @@ fn gpu_bake_matches_cpu_reference() {
             for x in 0..8 {
                 let (gao, gsh) = lighting::decode_voxel(&p, &planes, [x, y, z]);
                 let (cao, csh) = cpu::bake_voxel(&p, &scene.terrain, &env, &occ, [x, y, z]);
-                let (gsun, csun) = (lighting::decode_sun(&p, &planes, [x, y, z]), cpu::sun_visibility(&p, &scene.terrain, &occ, [x, y, z]));
+                let (gsun, csun) = (
+                    lighting::decode_sun(&p, &planes, [x, y, z]),
+                    cpu::sun_visibility(&p, &scene.terrain, &occ, [x, y, z]),
+                );
                 worst_ao = worst_ao.max((gao - cao).abs());
                 sun_bad += ((gsun - csun).abs() > 0.13) as u32;
                 // f16 storage; a ray grazing an edge may go either way.
@@ -142,7 +145,10 @@ fn gpu_bake_matches_cpu_reference() {
         }
     }
     assert!(bad <= 4, "{bad} of 256 voxels differ (worst AO difference {worst_ao})");
-    assert!(sun_bad <= 4, "{sun_bad} of 256 voxels differ in sun visibility by more than one ray");
+    assert!(
+        sun_bad <= 4,
+        "{sun_bad} of 256 voxels differ in sun visibility by more than one ray"
+    );
 }
 
 #[test]
@@ -189,15 +195,6 @@ fn sh_projection_and_gpu_evaluation_match_reference() {
         })
         .collect();
     let device = &ctx.device;
-    let module = sward::shaders::SH_PROBE.module(device);
-    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some("sh probe"),
-        layout: None,
-        module: &module,
-        entry_point: Some("main"),
-        compilation_options: Default::default(),
-        cache: None,
-    });
     let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("sh probe cases"),
         contents: bytemuck::cast_slice(&data),
@@ -209,28 +206,7 @@ fn sh_projection_and_gpu_evaluation_match_reference() {
         usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
         mapped_at_creation: false,
     });
-    let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("sh probe bind group"),
-        layout: &pipeline.get_bind_group_layout(0),
-        entries: &[
-            wgpu::BindGroupEntry {
-                binding: 1,
-                resource: input.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 2,
-                resource: out.as_entire_binding(),
-            },
-        ],
-    });
-    let mut enc = device.create_command_encoder(&Default::default());
-    {
-        let mut pass = enc.begin_compute_pass(&Default::default());
-        pass.set_pipeline(&pipeline);
-        pass.set_bind_group(0, &bind, &[]);
-        pass.dispatch_workgroups(4, 1, 1);
-    }
-    ctx.queue.submit([enc.finish()]);
+    common::run_probe(&ctx, &sward::shaders::SH_PROBE, &[(1, &input), (2, &out)], 4);
     let gpu: Vec<[f32; 4]> = sward::gpu::readback::read_pod(&ctx, &out, cases.len()).unwrap();
     for ((s, n), g) in cases.iter().zip(&gpu) {
         let e = s.irradiance(*n).max(Vec3::ZERO);

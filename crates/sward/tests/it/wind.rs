@@ -9,15 +9,6 @@ use wgpu::util::DeviceExt;
 
 fn gpu_corners(ctx: &GpuContext, clumps: &[Clump], wind: sward::sim::wind::WindUniform) -> Vec<[f32; 4]> {
     let device = &ctx.device;
-    let module = sward::shaders::POSE_PROBE.module(device);
-    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some("pose probe"),
-        layout: None,
-        module: &module,
-        entry_point: Some("main"),
-        compilation_options: Default::default(),
-        cache: None,
-    });
     let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("pose probe wind"),
         contents: bytemuck::bytes_of(&wind),
@@ -34,32 +25,12 @@ fn gpu_corners(ctx: &GpuContext, clumps: &[Clump], wind: sward::sim::wind::WindU
         usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
         mapped_at_creation: false,
     });
-    let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("pose probe bind group"),
-        layout: &pipeline.get_bind_group_layout(0),
-        entries: &[
-            wgpu::BindGroupEntry {
-                binding: 0,
-                resource: uniform.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 1,
-                resource: input.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 2,
-                resource: out.as_entire_binding(),
-            },
-        ],
-    });
-    let mut enc = device.create_command_encoder(&Default::default());
-    {
-        let mut pass = enc.begin_compute_pass(&Default::default());
-        pass.set_pipeline(&pipeline);
-        pass.set_bind_group(0, &bind, &[]);
-        pass.dispatch_workgroups((clumps.len() as u32).div_ceil(64), 1, 1);
-    }
-    ctx.queue.submit([enc.finish()]);
+    common::run_probe(
+        ctx,
+        &sward::shaders::POSE_PROBE,
+        &[(0, &uniform), (1, &input), (2, &out)],
+        (clumps.len() as u32).div_ceil(64),
+    );
     sward::gpu::readback::read_pod(ctx, &out, clumps.len() * 4).unwrap()
 }
 
