@@ -70,6 +70,30 @@ struct RenderArgs {
     /// Spring stiffness k in [0, 1], eq. (6).
     #[arg(long, default_value_t = SimConfig::default().stiffness)]
     stiffness: f32,
+    /// Heightfield PNG (8- or 16-bit grayscale) replacing the procedural hills; spans --terrain-size.
+    #[arg(long)]
+    heightfield: Option<PathBuf>,
+    /// Height in metres of a white heightfield pixel.
+    #[arg(long, default_value_t = 6.0)]
+    height_scale: f32,
+    /// Extent map PNG (grayscale: where and how densely grass grows).
+    #[arg(long)]
+    extent: Option<PathBuf>,
+    /// Direction map PNG (RGB: growth direction, (128, 255, 128) is straight up).
+    #[arg(long)]
+    direction: Option<PathBuf>,
+    /// Messiness map PNG (grayscale: amount of randomness).
+    #[arg(long)]
+    messiness: Option<PathBuf>,
+    /// Clump images (comma-separated RGBA PNGs, square, same power-of-two size) replacing the procedural ones.
+    #[arg(long, value_delimiter = ',')]
+    grass_textures: Vec<PathBuf>,
+    /// Darkening toward the clump base, 0 (none) to 1.
+    #[arg(long, default_value_t = LightingConfig::default().self_occlusion)]
+    self_occlusion: f32,
+    /// Share of light passing through a blade from behind, 0 to 1.
+    #[arg(long, default_value_t = LightingConfig::default().translucency)]
+    translucency: f32,
     /// Lighting: "volumes" (baked AO and irradiance, paper §6.1) or "flat" (constant sky ambient).
     #[arg(long, default_value = "volumes", value_parser = ["volumes", "flat"])]
     lighting: String,
@@ -178,9 +202,26 @@ fn render(args: RenderArgs) -> Result<()> {
         println!("note: adapter has no timestamp queries; GPU ms per pass are not shown");
     }
     let mut scene = Scene::default_scene_sized(args.seed, args.terrain_size)?;
+    if let Some(path) = &args.heightfield {
+        scene.terrain = sward::Terrain::from_png(path, glam::Vec2::splat(args.terrain_size), args.height_scale)?;
+    }
+    if args.extent.is_some() || args.direction.is_some() || args.messiness.is_some() {
+        scene.maps = sward::LayoutMaps::from_pngs(
+            args.extent.as_deref(),
+            args.direction.as_deref(),
+            args.messiness.as_deref(),
+            &scene.maps,
+        )?;
+        scene.clear_extent_under_statics();
+    }
     scene.add_rolling_balls(args.extra_colliders, args.seed, args.frames as f32 / args.fps);
     let camera = scene.camera(&args.camera)?;
-    let images = GrassImages::procedural(256, 4, args.seed)?;
+    let images = if args.grass_textures.is_empty() {
+        GrassImages::procedural(256, 4, args.seed)?
+    } else {
+        let paths: Vec<&std::path::Path> = args.grass_textures.iter().map(|p| p.as_path()).collect();
+        GrassImages::from_pngs(&paths)?
+    };
     let textures = images.upload(&ctx);
     let config = FieldConfig {
         density: args.density,
@@ -212,7 +253,8 @@ fn render(args: RenderArgs) -> Result<()> {
             directions: args.bake_directions,
             environment: args.env.as_deref().map(EnvMap::load).transpose()?,
             cache: args.lighting_cache.clone(),
-            ..Default::default()
+            self_occlusion: args.self_occlusion,
+            translucency: args.translucency,
         };
         let volumes = sward::lighting::bake(&ctx, &scene, &lc)?;
         println!(
