@@ -14,4 +14,4 @@ run() {
 "$bin" info 2>&1 | grep -v XDG_RUNTIME_DIR | tee -a "$out/log.txt"
 run default-collisions --size 320x180 --msaa 4 --frames 60
 run default-collisions-flat-lighting --size 320x180 --msaa 4 --frames 60 --lighting flat
-run big-1M-18-colliders --size 320x180 --msaa 4 --frames 20 --terrain-size 224 --extra-colliders 16
+run big-1M-18-colliders --size 320x180 --msaa 4 --frames 20 --terrain-size 240 --extra-colliders 16
