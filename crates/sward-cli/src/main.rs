@@ -8,7 +8,7 @@ use sward::lighting::{env::EnvMap, LightingConfig};
 use sward::render::FrameOptions;
 use sward::render::GrassImages;
 use sward::sim::RecoverMode;
-use sward::{Field, FieldConfig, GpuContext, Renderer, RendererConfig, Scene, SimConfig, Simulation};
+use sward::{Field, FieldConfig, GpuContext, Renderer, RendererConfig, SimConfig, Simulation};
 
 #[derive(Parser)]
 #[command(
@@ -49,18 +49,21 @@ struct RenderArgs {
     /// Frames per second of the fixed time step (frame N is at time N / fps).
     #[arg(long, default_value_t = 30.0)]
     fps: f32,
-    /// Seed of the terrain, the maps and the clumps.
-    #[arg(long, default_value_t = 1)]
-    seed: u32,
-    /// Grass density in clumps per m² where the extent map is full.
-    #[arg(long, default_value_t = FieldConfig::default().density)]
-    density: f32,
-    /// Camera preset: meadow, overview, closeup, tracks or top.
-    #[arg(long, default_value = "meadow")]
-    camera: String,
-    /// Edge of the square terrain in metres (the default scene stretched).
-    #[arg(long, default_value_t = 64.0)]
-    terrain_size: f32,
+    /// Seed of the terrain, the maps and the clumps, replacing the scene's.
+    #[arg(long)]
+    seed: Option<u32>,
+    /// Grass density in clumps per m² where the extent map is full, replacing the scene's.
+    #[arg(long)]
+    density: Option<f32>,
+    /// Camera preset of the scene (default scene: meadow, overview, closeup, tracks, trail, top); default: the scene's first.
+    #[arg(long)]
+    camera: Option<String>,
+    /// Scene file (TOML, see scenes/); default: the embedded default scene.
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// Edge of the square terrain in metres, replacing the scene's (the scene stretched).
+    #[arg(long)]
+    terrain_size: Option<f32>,
     /// Extra balls rolling on seeded paths, besides the scene's own colliders.
     #[arg(long, default_value_t = 0)]
     extra_colliders: u32,
@@ -130,12 +133,12 @@ struct RenderArgs {
     /// Recovery: "independent" (default, same trajectory at any frame rate) or "paper" (eq. (8) per frame).
     #[arg(long, default_value = "independent", value_parser = ["independent", "paper"])]
     recover: String,
-    /// Seconds from the last contact until a clump is a quad again.
-    #[arg(long, default_value_t = SimConfig::default().recover_duration)]
-    recover_time: f32,
-    /// Refined meshes that can exist at once (the slot pool).
-    #[arg(long, default_value_t = SimConfig::default().pool_capacity)]
-    pool: u32,
+    /// Seconds from the last contact until a clump is a quad again, replacing the scene's.
+    #[arg(long)]
+    recover_time: Option<f32>,
+    /// Refined meshes that can exist at once (the slot pool), replacing the scene's.
+    #[arg(long)]
+    pool: Option<u32>,
     /// Refined mesh ROWSxCOLUMNS (rows along the height).
     #[arg(long, default_value = "5x3", value_parser = parse_size)]
     refine: (u32, u32),
@@ -201,9 +204,23 @@ fn render(args: RenderArgs) -> Result<()> {
     if !ctx.has_timestamps() {
         println!("note: adapter has no timestamp queries; GPU ms per pass are not shown");
     }
-    let mut scene = Scene::default_scene_sized(args.seed, args.terrain_size)?;
+    let overrides = sward::scene::file::Overrides {
+        terrain_size: args.terrain_size,
+        seed: args.seed,
+    };
+    let loaded = match &args.scene {
+        Some(path) => sward::scene::file::load_with(path, &overrides)?,
+        None => sward::scene::file::parse(
+            sward::scene::file::DEFAULT_SCENE,
+            "<embedded default scene>",
+            std::path::Path::new("."),
+            &overrides,
+        )?,
+    };
+    let mut scene = loaded.scene;
+    let seed = args.seed.unwrap_or(loaded.field.seed);
     if let Some(path) = &args.heightfield {
-        scene.terrain = sward::Terrain::from_png(path, glam::Vec2::splat(args.terrain_size), args.height_scale)?;
+        scene.terrain = sward::Terrain::from_png(path, scene.terrain.size, args.height_scale)?;
     }
     if args.extent.is_some() || args.direction.is_some() || args.messiness.is_some() {
         scene.maps = sward::LayoutMaps::from_pngs(
@@ -214,19 +231,27 @@ fn render(args: RenderArgs) -> Result<()> {
         )?;
         scene.clear_extent_under_statics();
     }
-    scene.add_rolling_balls(args.extra_colliders, args.seed, args.frames as f32 / args.fps);
-    let camera = scene.camera(&args.camera)?;
-    let images = if args.grass_textures.is_empty() {
-        GrassImages::procedural(256, 4, args.seed)?
+    scene.add_rolling_balls(args.extra_colliders, seed, args.frames as f32 / args.fps);
+    let camera = match &args.camera {
+        Some(name) => scene.camera(name)?,
+        None => scene.cameras[0].camera,
+    };
+    let texture_paths = if args.grass_textures.is_empty() {
+        &loaded.textures
     } else {
-        let paths: Vec<&std::path::Path> = args.grass_textures.iter().map(|p| p.as_path()).collect();
+        &args.grass_textures
+    };
+    let images = if texture_paths.is_empty() {
+        GrassImages::procedural(256, 4, seed)?
+    } else {
+        let paths: Vec<&std::path::Path> = texture_paths.iter().map(|p| p.as_path()).collect();
         GrassImages::from_pngs(&paths)?
     };
     let textures = images.upload(&ctx);
     let config = FieldConfig {
-        density: args.density,
-        seed: args.seed,
-        ..Default::default()
+        density: args.density.unwrap_or(loaded.field.density),
+        seed,
+        ..loaded.field
     };
     let t0 = std::time::Instant::now();
     let field = Field::generate(&ctx, &scene, &config, textures.layers)?;
@@ -251,7 +276,12 @@ fn render(args: RenderArgs) -> Result<()> {
         let lc = LightingConfig {
             resolution: args.volume_res.map(|(x, y, z)| glam::UVec3::new(x, y, z)),
             directions: args.bake_directions,
-            environment: args.env.as_deref().map(EnvMap::load).transpose()?,
+            environment: args
+                .env
+                .as_ref()
+                .or(loaded.environment.as_ref())
+                .map(|p| EnvMap::load(p))
+                .transpose()?,
             cache: args.lighting_cache.clone(),
             self_occlusion: args.self_occlusion,
             translucency: args.translucency,
@@ -278,13 +308,13 @@ fn render(args: RenderArgs) -> Result<()> {
         let sc = SimConfig {
             rows: args.refine.0,
             cols: args.refine.1,
-            recover_duration: args.recover_time,
+            recover_duration: args.recover_time.unwrap_or(loaded.sim.recover_duration),
             recover_mode: if args.recover == "paper" {
                 RecoverMode::Paper
             } else {
                 RecoverMode::FrameRateIndependent
             },
-            pool_capacity: args.pool,
+            pool_capacity: args.pool.unwrap_or(loaded.sim.pool_capacity),
             cube_resolution: args.cube_resolution,
             spring_iterations: args.springs,
             stiffness: args.stiffness,

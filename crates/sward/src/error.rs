@@ -80,6 +80,14 @@ pub enum Error {
         /// What is wrong with it.
         reason: String,
     },
+    /// A scene file is malformed: syntax, an unknown field or a bad value.
+    #[error("scene file {path}: {message}")]
+    SceneFile {
+        /// The file (or `<embedded>` for the built-in default).
+        path: String,
+        /// What is wrong, with line, column and field where known.
+        message: String,
+    },
     /// A buffer or texture would exceed what the device can hold.
     #[error("{what} needs {requested} but the device allows at most {limit}")]
     TooLarge {

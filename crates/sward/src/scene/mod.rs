@@ -1,6 +1,7 @@
 //! Scene data: terrain, layout maps, wind, sun and sky, cameras.
 
 pub mod camera;
+pub mod file;
 pub mod image_io;
 pub mod maps;
 pub mod motion;
@@ -87,66 +88,27 @@ pub struct StaticMesh {
 }
 
 impl Scene {
-    /// The embedded default scene: 64 m x 64 m of rolling hills with a
-    /// meadow crossed by a winding path and two clearings.
+    /// The embedded default scene (`scenes/default.toml`): 64 m x 64 m of
+    /// rolling hills with a meadow crossed by a winding path and two
+    /// clearings, rocks and a wall, a rolling ball and a dragged torus.
     pub fn default_scene(seed: u32) -> Self {
-        Self::default_scene_sized(seed, 64.0).expect("the default scene is valid")
+        Self::default_scene_sized(seed, 64.0).expect("the embedded default scene is valid")
     }
 
-    /// The default scene stretched to `size` metres square (the layout maps
-    /// stretch with it; terrain and maps keep their sample spacing).
+    /// The default scene with another terrain edge (the layout maps stretch
+    /// with it; terrain and maps keep their sample spacing) and seed.
     pub fn default_scene_sized(seed: u32, size: f32) -> crate::Result<Self> {
-        if !(size.is_finite() && (8.0..=8192.0).contains(&size)) {
-            return Err(crate::Error::invalid("terrain size", format!("{size} m (8..=8192)")));
-        }
-        let res = ((size * 2.0) as u32 + 1).min(4097);
-        let terrain = Terrain::rolling_hills(Vec2::splat(size), 3.0, res, seed)?;
-        let maps = LayoutMaps::procedural_default((size * 4.0).min(4096.0) as u32, seed);
-        let at = |x: f32, z: f32, lift: f32| Vec3::new(x, terrain.height(Vec2::new(x, z)) + lift, z);
-        let cameras = vec![
-            CameraPreset {
-                name: "meadow",
-                description: "eye height over the path, looking across the meadow",
-                camera: Camera::look_at(at(-20.0, 14.0, 2.2), at(4.0, -2.0, 0.0)),
-            },
-            CameraPreset {
-                name: "overview",
-                description: "high above a corner, the whole field with its path and clearings",
-                camera: Camera::look_at(at(-38.0, 38.0, 26.0), at(0.0, 0.0, 0.0)),
-            },
-            CameraPreset {
-                name: "closeup",
-                description: "low among the clumps at the edge of the path",
-                camera: Camera::look_at(at(-8.0, 2.0, 0.7), at(-4.0, -0.5, 0.25)),
-            },
-            CameraPreset {
-                name: "tracks",
-                description: "above the colliders' paths, to see the imprint and the recovery",
-                camera: Camera::look_at(at(-18.0, 16.0, 4.5), at(-11.0, 8.0, 0.0)),
-            },
-            CameraPreset {
-                name: "trail",
-                description: "close behind the ball's path, to see clumps pushed aside and stamped down",
-                camera: Camera::look_at(at(-14.5, 12.0, 1.8), at(-11.5, 8.0, 0.0)),
-            },
-            CameraPreset {
-                name: "top",
-                description: "straight down on the centre, for the tiles and the layout maps",
-                camera: Camera::look_at(Vec3::new(0.0, 70.0, 0.01), Vec3::ZERO),
-            },
-        ];
-        let statics = default_statics(&terrain)?;
-        let mut scene = Self {
-            terrain,
-            maps,
-            wind: Wind::default(),
-            lighting: Lighting::default(),
-            cameras,
-            colliders: default_colliders(),
-            statics,
+        let o = file::Overrides {
+            terrain_size: Some(size),
+            seed: Some(seed),
         };
-        scene.clear_extent_under_statics();
-        Ok(scene)
+        Ok(file::parse(
+            file::DEFAULT_SCENE,
+            "<embedded default scene>",
+            std::path::Path::new("."),
+            &o,
+        )?
+        .scene)
     }
 
     /// Sets the extent map to 0 wherever a point 15 cm above the terrain
@@ -218,76 +180,17 @@ impl Scene {
     }
 }
 
-/// The default scene's colliders: a ball rolling across the meadow in front
-/// of the `meadow` camera and a torus dragged through it on a curve.
-fn default_colliders() -> Vec<motion::ScriptedCollider> {
-    use motion::{Motion, ScriptedCollider, Shape};
-    vec![
-        ScriptedCollider {
-            name: "ball",
-            shape: Shape::Sphere { radius: 0.7 },
-            motion: Motion::Roll,
-            keys: vec![(0.0, Vec2::new(-17.0, 9.6)), (8.0, Vec2::new(-7.3, 8.0))],
-            lift: 0.0,
-        },
-        ScriptedCollider {
-            name: "torus",
-            shape: Shape::Torus {
-                major: 0.8,
-                minor: 0.28,
-            },
-            motion: Motion::Slide,
-            keys: vec![
-                (0.0, Vec2::new(-13.6, 12.8)),
-                (4.0, Vec2::new(-11.0, 9.5)),
-                (8.0, Vec2::new(-9.7, 6.0)),
-            ],
-            lift: 0.0,
-        },
-    ]
-}
-
-/// The default scene's static meshes: three rocks and a low wall, so the
-/// lighting volumes have something to occlude.
-fn default_statics(terrain: &Terrain) -> crate::Result<Vec<StaticMesh>> {
-    use crate::sim::collider::{ColliderMesh, RigidTransform};
-    let rock = |seed: u32, radius: f32, squash: Vec3| -> crate::Result<ColliderMesh> {
-        let base = ColliderMesh::sphere(radius, 10)?;
-        let positions = base
-            .positions
-            .iter()
-            .map(|p| {
-                let n = noise::fbm(Vec2::new(p.x + p.y * 0.7, p.z - p.y * 0.3) * 2.2 / radius, 3, seed);
-                *p * squash * (0.8 + 0.4 * n)
-            })
-            .collect();
-        ColliderMesh::new("rock", positions, base.indices)
-    };
-    let place = |x: f32, z: f32, sink: f32, yaw: f32| RigidTransform {
-        rotation: glam::Quat::from_rotation_y(yaw),
-        translation: Vec3::new(x, terrain.height(Vec2::new(x, z)) - sink, z),
-        scale: 1.0,
-    };
-    Ok(vec![
-        StaticMesh {
-            name: "rock",
-            mesh: rock(11, 2.0, Vec3::new(1.2, 0.75, 1.0))?,
-            transform: place(-12.5, 15.0, 0.4, 0.4),
-        },
-        StaticMesh {
-            name: "rock",
-            mesh: rock(23, 0.9, Vec3::new(1.0, 0.8, 1.3))?,
-            transform: place(-8.0, 4.0, 0.2, 1.3),
-        },
-        StaticMesh {
-            name: "rock",
-            mesh: rock(37, 1.8, Vec3::new(1.3, 0.9, 0.9))?,
-            transform: place(-4.0, 12.5, 0.4, 2.1),
-        },
-        StaticMesh {
-            name: "wall",
-            mesh: ColliderMesh::cuboid(Vec3::new(4.0, 1.4, 0.3))?,
-            transform: place(-15.0, 4.0, 0.3, 0.5),
-        },
-    ])
+/// A rock: a sphere of `radius` scaled per axis by `squash` and roughened by noise.
+pub fn rock_mesh(seed: u32, radius: f32, squash: Vec3) -> crate::Result<crate::sim::collider::ColliderMesh> {
+    use crate::sim::collider::ColliderMesh;
+    let base = ColliderMesh::sphere(radius, 10)?;
+    let positions = base
+        .positions
+        .iter()
+        .map(|p| {
+            let n = noise::fbm(Vec2::new(p.x + p.y * 0.7, p.z - p.y * 0.3) * 2.2 / radius, 3, seed);
+            *p * squash * (0.8 + 0.4 * n)
+        })
+        .collect();
+    ColliderMesh::new("rock", positions, base.indices)
 }

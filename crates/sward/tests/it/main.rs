@@ -11,5 +11,6 @@ mod image;
 mod lighting;
 mod maps;
 mod octree;
+mod scene_files;
 mod shaders;
 mod wind;
