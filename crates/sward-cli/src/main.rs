@@ -118,8 +118,8 @@ struct RenderArgs {
     /// Directory the PNG frames are written to (frame_0000.png, …).
     #[arg(long, default_value = "out")]
     out: PathBuf,
-    /// Also write the frames as an animated PNG to this file.
-    #[arg(long)]
+    /// Also write the frames as an animated PNG (APNG) to this file (alias: --video).
+    #[arg(long, alias = "video")]
     apng: Option<PathBuf>,
     /// Use every Nth frame in the animation, at 1/N of the size (keeps previews small).
     #[arg(long, default_value_t = 1)]

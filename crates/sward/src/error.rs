@@ -80,6 +80,14 @@ pub enum Error {
         /// What is wrong with it.
         reason: String,
     },
+    /// The lighting cache file cannot be used (corrupt, other version or other inputs).
+    #[error("lighting cache {path}: {reason}")]
+    Cache {
+        /// The cache file.
+        path: PathBuf,
+        /// Why it is not used.
+        reason: String,
+    },
     /// A scene file is malformed: syntax, an unknown field or a bad value.
     #[error("scene file {path}: {message}")]
     SceneFile {

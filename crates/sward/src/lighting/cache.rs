@@ -34,9 +34,9 @@ pub fn key(p: &BakeParams, scene: &Scene, env: &EnvMap, occ: &Occluders) -> u64 
 }
 
 fn bad(path: &Path, reason: String) -> Error {
-    Error::Image {
+    Error::Cache {
         path: path.to_path_buf(),
-        reason: format!("lighting cache: {reason}"),
+        reason,
     }
 }
 
