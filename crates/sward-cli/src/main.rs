@@ -1,5 +1,7 @@
 //! `sward`: render the responsive grass layer headless, list adapters.
 
+mod bench;
+
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -30,6 +32,8 @@ enum Command {
     Render(Box<RenderArgs>),
     /// List the GPU adapters wgpu can see.
     Info,
+    /// Sweep clump and collider counts; per-pass GPU times (median, p95) to JSON and Markdown.
+    Bench(Box<bench::BenchArgs>),
 }
 
 #[derive(clap::Args)]
@@ -158,7 +162,7 @@ fn parse_dims(s: &str) -> Result<(u32, u32, u32), String> {
     }
 }
 
-fn parse_size(s: &str) -> Result<(u32, u32), String> {
+pub(crate) fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let (w, h) = s
         .split_once(['x', 'X'])
         .ok_or_else(|| format!("{s:?} is not WIDTHxHEIGHT, e.g. 1280x720"))?;
@@ -174,6 +178,7 @@ fn main() -> Result<()> {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     match Cli::parse().command {
         Command::Info => info(),
+        Command::Bench(args) => bench::bench(*args),
         Command::Render(args) => render(*args),
     }
 }

@@ -138,6 +138,8 @@ pub struct SimStats {
     pub pool_overflow: u32,
     /// Cube maps rendered this step.
     pub cube_maps_rendered: u32,
+    /// CPU milliseconds of the coarse phase (§5.1) this step.
+    pub coarse_ms: f64,
     /// GPU milliseconds per pass.
     pub passes: Vec<PassTime>,
 }
@@ -486,7 +488,9 @@ impl Simulation {
             })
             .collect();
         let window = self.config.recover_duration as f64 * 1.05 + 0.1;
+        let coarse_start = std::time::Instant::now();
         self.last = self.coarse.update(&field.octree, &spheres, self.time, window);
+        let coarse_ms = coarse_start.elapsed().as_secs_f64() * 1e3;
         let collide_chunks = passes::chunks(&self.last.colliding);
         let mut recover_ranges = self.last.colliding.clone();
         for r in &self.last.recovering {
@@ -593,6 +597,7 @@ impl Simulation {
             pool_capacity: self.config.pool_capacity,
             pool_overflow: c.overflow,
             cube_maps_rendered: rendered as u32,
+            coarse_ms,
             passes: self.timer.read(ctx)?,
         })
     }
