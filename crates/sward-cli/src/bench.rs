@@ -248,9 +248,9 @@ fn json(ctx: &GpuContext, a: &BenchArgs, rows: &[Row]) -> String {
             .iter()
             .map(|(p, m, q)| format!("\"{p}\": {{\"median_ms\": {m}, \"p95_ms\": {q}}}"))
             .collect();
-        let _ = write!(
+        let _ = writeln!(
             s,
-            "    {{\"name\": \"{}\", \"clumps\": {}, \"colliders\": {}, \"frame_gpu_ms\": {}, \"coarse_cpu_ms\": {}, \"peak_deformed\": {}, \"gpu_bytes\": {}, \"passes\": {{{}}}}}{}\n",
+            "    {{\"name\": \"{}\", \"clumps\": {}, \"colliders\": {}, \"frame_gpu_ms\": {}, \"coarse_cpu_ms\": {}, \"peak_deformed\": {}, \"gpu_bytes\": {}, \"passes\": {{{}}}}}{}",
             esc(&r.name),
             r.clumps,
             r.colliders,
