@@ -23,4 +23,5 @@ run big-1M-32-colliders-overview --size 1920x1080 --msaa 4 --frames 240 --terrai
 run huge-4M-32-colliders --size 1920x1080 --msaa 4 --frames 120 --terrain-size 480 --extra-colliders 30 --camera overview --pool 131072
 "$bin" render --size 1280x720 --frames 240 --out /tmp/sward-frames --apng "$out/preview.png" --apng-step 4 > "$out/preview-log.txt" 2>&1
 cp /tmp/sward-frames/frame_0200.png "$out/frame_0200.png"
-ls -la "$out"
+"$bin" bench --size 1920x1080 --msaa 4 --frames 60 --warmup 10 --out "$out/bench" 2>&1 | tee -a "$out/log.txt"
+ls -la "$out" "$out/bench"
