@@ -17,10 +17,8 @@ run default-collisions --size 1920x1080 --msaa 4 --frames 240
 run default-collisions-flat-lighting --size 1920x1080 --msaa 4 --frames 240 --lighting flat
 run default-no-collisions --size 1920x1080 --msaa 4 --frames 240 --no-collisions
 run default-msaa1 --size 1920x1080 --msaa 1 --frames 120
-run default-msaa8 --size 1920x1080 --msaa 8 --frames 120
 run big-1M-18-colliders --size 1920x1080 --msaa 4 --frames 240 --terrain-size 240 --extra-colliders 16
-run big-1M-32-colliders-overview --size 1920x1080 --msaa 4 --frames 240 --terrain-size 240 --extra-colliders 30 --camera overview
-run huge-4M-32-colliders --size 1920x1080 --msaa 4 --frames 120 --terrain-size 480 --extra-colliders 30 --camera overview --pool 131072
+run huge-4M-64-colliders --size 1920x1080 --msaa 4 --frames 120 --terrain-size 480 --extra-colliders 62 --pool 131072
 "$bin" render --size 1280x720 --frames 240 --out /tmp/sward-frames --apng "$out/preview.png" --apng-step 4 > "$out/preview-log.txt" 2>&1
 cp /tmp/sward-frames/frame_0200.png "$out/frame_0200.png"
 "$bin" bench --size 1920x1080 --msaa 4 --frames 60 --warmup 10 --out "$out/bench" 2>&1 | tee -a "$out/log.txt"

@@ -16,7 +16,7 @@ pub struct BenchArgs {
     #[arg(long, value_delimiter = ',', default_value = "60000,250000,1000000,4000000")]
     clumps: Vec<u64>,
     /// Collider counts to sweep at the first clump count of --collider-sweep-clumps.
-    #[arg(long, value_delimiter = ',', default_value = "1,4,16,32")]
+    #[arg(long, value_delimiter = ',', default_value = "1,4,16,64,256")]
     colliders: Vec<u32>,
     /// Clump count of the collider sweep.
     #[arg(long, default_value_t = 1_000_000)]
@@ -89,7 +89,11 @@ fn run_config(ctx: &GpuContext, a: &BenchArgs, name: String, clumps: u64, collid
     };
     let volumes = sward::lighting::bake(ctx, &scene, &lighting)?;
     renderer.set_lighting(ctx, &volumes);
-    let mut sim = Simulation::new(ctx, &field, SimConfig::default())?;
+    let sc = SimConfig {
+        max_colliders: (scene.colliders.len() as u32).clamp(1, 256),
+        ..Default::default()
+    };
+    let mut sim = Simulation::new(ctx, &field, sc)?;
     for c in &scene.colliders {
         sim.add_collider(ctx, c.shape.mesh()?)?;
     }

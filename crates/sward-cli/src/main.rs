@@ -322,8 +322,8 @@ fn render(args: RenderArgs) -> Result<()> {
             pool_capacity: args.pool.unwrap_or(loaded.sim.pool_capacity),
             cube_resolution: args.cube_resolution,
             spring_iterations: args.springs,
+            max_colliders: (scene.colliders.len() as u32).clamp(1, 256),
             stiffness: args.stiffness,
-            ..Default::default()
         };
         let mut sim = Simulation::new(&ctx, &field, sc)?;
         for c in &scene.colliders {

@@ -118,7 +118,7 @@ struct LightState {
 const STATIC_COLOR: glam::Vec3 = glam::Vec3::new(0.42, 0.40, 0.37);
 const COLLIDER_COLOR: glam::Vec3 = glam::Vec3::new(0.60, 0.36, 0.24);
 /// Instances the mesh pass holds: statics plus the largest collider count.
-const MESH_CAPACITY: u32 = 256;
+const MESH_CAPACITY: u32 = 512;
 
 impl Renderer {
     /// Creates targets and pipelines for `field` of `scene`.

@@ -21,6 +21,14 @@
 @group(0) @binding(9) var<storage, read_write> counters: PoolCounters;
 
 const MAX_VERTS: u32 = 64u;
+// Colliders tested against one clump: the first MAX_TOUCHING (by index)
+// whose bounding sphere meets the clump's. Rust: sim::cpu::MAX_TOUCHING.
+const MAX_TOUCHING: u32 = 8u;
+
+struct Touching {
+    count: u32,
+    ids: array<u32, MAX_TOUCHING>,
+}
 const GROUND_CLEARANCE: f32 = 0.01;
 
 // Eq. (1)-(5) for one vertex and one collider: returns the pushed-out
@@ -57,17 +65,15 @@ fn push_out(p: vec3<f32>, j: u32) -> vec4<f32> {
 // Pushes every free vertex out of every touching collider; a collider
 // reaching below the ground cannot push blades under it, so vertices stay
 // GROUND_CLEARANCE above the clump's root.
-fn push_out_all(mesh: ptr<function, array<vec3<f32>, MAX_VERTS>>, touching: u32, ground: f32) -> bool {
+fn push_out_all(mesh: ptr<function, array<vec3<f32>, MAX_VERTS>>, touching: Touching, ground: f32) -> bool {
     var hit = false;
     let n = params.rows * params.cols;
     // Ground vertices (row 0) are fixed.
     for (var k = params.cols; k < n; k++) {
-        for (var j = 0u; j < params.collider_count; j++) {
-            if (touching & (1u << j)) != 0u {
-                let r = push_out((*mesh)[k], j);
-                (*mesh)[k] = vec3<f32>(r.x, max(r.y, ground + GROUND_CLEARANCE), r.z);
-                hit = hit || r.w > 0.0;
-            }
+        for (var t = 0u; t < touching.count; t++) {
+            let r = push_out((*mesh)[k], touching.ids[t]);
+            (*mesh)[k] = vec3<f32>(r.x, max(r.y, ground + GROUND_CLEARANCE), r.z);
+            hit = hit || r.w > 0.0;
         }
     }
     return hit;
@@ -144,14 +150,16 @@ fn main(
     for (var k = 0u; k < 4u; k++) {
         radius = max(radius, distance(q[k], centre));
     }
-    var touching = 0u;
-    for (var j = 0u; j < params.collider_count; j++) {
+    var touching: Touching;
+    touching.count = 0u;
+    for (var j = 0u; j < params.collider_count && touching.count < MAX_TOUCHING; j++) {
         let s = colliders[j].sphere;
         if distance(centre, s.xyz) < radius + s.w {
-            touching |= 1u << j;
+            touching.ids[touching.count] = j;
+            touching.count += 1u;
         }
     }
-    if touching == 0u {
+    if touching.count == 0u {
         return;
     }
 

@@ -7,6 +7,10 @@ use crate::sim::cubemap::cpu::CubeMap;
 use crate::sim::gpu_types::{ColliderGpu, SimParams};
 use glam::{Mat4, Vec3};
 
+/// Colliders tested against one clump (the first ones by index whose sphere
+/// meets the clump's). Mirrors `MAX_TOUCHING` in `shaders/collide.wgsl`.
+pub const MAX_TOUCHING: usize = 8;
+
 /// A collider as the kernels see it: its record and its cube map.
 #[derive(Clone, Debug)]
 pub struct CpuCollider {
@@ -137,6 +141,7 @@ pub fn collide_clump(
     let touching: Vec<&CpuCollider> = colliders
         .iter()
         .filter(|c| centre.distance(Vec3::from_slice(&c.record.sphere[..3])) < radius + c.record.sphere[3])
+        .take(MAX_TOUCHING)
         .collect();
     if touching.is_empty() {
         return None;

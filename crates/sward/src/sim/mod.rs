@@ -49,7 +49,7 @@ pub struct SimConfig {
     pub pool_capacity: u32,
     /// Texels per cube-map face side.
     pub cube_resolution: u32,
-    /// Colliders that can exist at once (<= 32).
+    /// Colliders that can exist at once (1..=256; each takes 6 cube-map layers).
     pub max_colliders: u32,
 }
 
@@ -64,7 +64,7 @@ impl Default for SimConfig {
             recover_mode: RecoverMode::FrameRateIndependent,
             pool_capacity: 32768,
             cube_resolution: 64,
-            max_colliders: 32,
+            max_colliders: 64,
         }
     }
 }
@@ -97,8 +97,8 @@ impl SimConfig {
         if !(4..=1024).contains(&self.cube_resolution) {
             return fail("cube map resolution", format!("{} (4..=1024)", self.cube_resolution));
         }
-        if self.max_colliders == 0 || self.max_colliders > 32 {
-            return fail("max colliders", format!("{} (1..=32)", self.max_colliders));
+        if self.max_colliders == 0 || self.max_colliders > 256 {
+            return fail("max colliders", format!("{} (1..=256)", self.max_colliders));
         }
         Ok(())
     }
@@ -188,6 +188,15 @@ impl Simulation {
     pub fn new(ctx: &GpuContext, field: &Field, config: SimConfig) -> Result<Self> {
         config.validate()?;
         let pool = pool::SlotPool::new(ctx, config.pool_capacity, config.rows * config.cols)?;
+        let layers = 6 * config.max_colliders;
+        let max_layers = ctx.device.limits().max_texture_array_layers;
+        if layers > max_layers {
+            return Err(Error::TooLarge {
+                what: format!("distance cube maps of {} colliders", config.max_colliders),
+                requested: format!("{layers} texture layers"),
+                limit: format!("{max_layers} layers (lower SimConfig::max_colliders)"),
+            });
+        }
         ctx.checked("creating the collision system", || {
             let device = &ctx.device;
             let res = config.cube_resolution;
