@@ -81,6 +81,7 @@ fn run_config(ctx: &GpuContext, a: &BenchArgs, name: String, clumps: u64, collid
         height: a.size.1,
         msaa: a.msaa,
         alpha_to_coverage: true,
+        ..Default::default()
     };
     let mut renderer = Renderer::new(ctx, &scene, &field, &textures, rc)?;
     let lighting = LightingConfig {

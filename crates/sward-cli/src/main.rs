@@ -47,6 +47,9 @@ struct RenderArgs {
     /// Turn alpha-to-coverage off (alpha test at 0.5 instead).
     #[arg(long)]
     no_alpha_to_coverage: bool,
+    /// Samples per cell side of the smooth patch drawn through deformed clumps (1 = faceted, as the paper).
+    #[arg(long, default_value_t = RendererConfig::default().refined_tessellation)]
+    smooth: u32,
     /// Number of frames to render.
     #[arg(long, default_value_t = 1)]
     frames: u32,
@@ -275,6 +278,7 @@ fn render(args: RenderArgs) -> Result<()> {
         height: args.size.1,
         msaa: args.msaa,
         alpha_to_coverage: !args.no_alpha_to_coverage,
+        refined_tessellation: args.smooth,
     };
     let mut renderer = Renderer::new(&ctx, &scene, &field, &textures, rc)?;
     if args.lighting == "volumes" {

@@ -34,7 +34,8 @@ pub struct FrameUniform {
     pub volume_inv_size: [f32; 4],
     /// x: volumes on, y: self-occlusion strength, z: translucency.
     pub light: [f32; 4],
-    /// x: alpha-to-coverage on, y: texture layers, z: refined meshes drawn.
+    /// x: alpha-to-coverage on, y: texture layers, z: refined meshes drawn,
+    /// w: refined-mesh patch samples per cell side.
     pub flags: [u32; 4],
 }
 

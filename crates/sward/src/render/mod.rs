@@ -35,6 +35,9 @@ pub struct RendererConfig {
     /// With one sample per pixel there is no coverage to share, so it
     /// falls back to the alpha test.
     pub alpha_to_coverage: bool,
+    /// Samples per cell side of the smooth (Catmull-Rom) patch through a
+    /// deformed clump's refined grid; 1 draws the grid faceted, as the paper.
+    pub refined_tessellation: u32,
 }
 
 impl RendererConfig {
@@ -51,6 +54,7 @@ impl Default for RendererConfig {
             height: 720,
             msaa: 4,
             alpha_to_coverage: true,
+            refined_tessellation: 3,
         }
     }
 }
@@ -260,6 +264,13 @@ impl Renderer {
             self.layers,
         );
         uniform.flags[2] = sim.is_some() as u32;
+        uniform.flags[3] = self.config.refined_tessellation.clamp(1, 8);
+        if let Some(sim) = sim {
+            let c = sim.config();
+            let s = uniform.flags[3];
+            let vertices = (c.rows - 1) * (c.cols - 1) * 6 * s * s;
+            ctx.queue.write_buffer(&sim.draw_args, 0, bytemuck::bytes_of(&vertices));
+        }
         if let Some(l) = self.light {
             uniform.volume_min = l.min.extend(0.0).to_array();
             uniform.volume_inv_size = l.size.recip().extend(0.0).to_array();

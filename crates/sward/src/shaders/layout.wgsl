@@ -49,7 +49,8 @@ struct Frame {
     // z: blade translucency.
     light: vec4<f32>,
     // x: 1 when alpha-to-coverage is on, y: grass texture layer count,
-    // z: 1 when the refined-mesh pass draws the deformed clumps.
+    // z: 1 when the refined-mesh pass draws the deformed clumps,
+    // w: refined-mesh patch samples per grid cell side.
     flags: vec4<u32>,
 }
 

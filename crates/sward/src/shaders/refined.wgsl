@@ -10,8 +10,51 @@
 @group(0) @binding(5) var<storage, read> slot_info: array<SlotInfo>;
 @group(0) @binding(6) var<storage, read> slot_vertices: array<vec4<f32>>;
 
-fn vertex_at(slot: u32, r: u32, c: u32) -> vec3<f32> {
-    return slot_vertices[refined_index(slot, r, c, params.rows, params.cols)].xyz;
+fn vertex_at(slot: u32, r: i32, c: i32) -> vec3<f32> {
+    let rr = u32(clamp(r, 0, i32(params.rows) - 1));
+    let cc = u32(clamp(c, 0, i32(params.cols) - 1));
+    return slot_vertices[refined_index(slot, rr, cc, params.rows, params.cols)].xyz;
+}
+
+// Catmull-Rom weights and their derivatives at t in [0, 1].
+fn cr_weights(t: f32) -> array<vec2<f32>, 4> {
+    let t2 = t * t;
+    let t3 = t2 * t;
+    return array<vec2<f32>, 4>(
+        vec2<f32>(-t3 + 2.0 * t2 - t, -3.0 * t2 + 4.0 * t - 1.0) * 0.5,
+        vec2<f32>(3.0 * t3 - 5.0 * t2 + 2.0, 9.0 * t2 - 10.0 * t) * 0.5,
+        vec2<f32>(-3.0 * t3 + 4.0 * t2 + t, -9.0 * t2 + 8.0 * t + 1.0) * 0.5,
+        vec2<f32>(t3 - t2, 3.0 * t2 - 2.0 * t) * 0.5,
+    );
+}
+
+struct PatchPoint {
+    p: vec3<f32>,
+    du: vec3<f32>,
+    dv: vec3<f32>,
+}
+
+// Paper §8 (future work): the refined grid drawn as a Catmull-Rom patch
+// through its vertices, at grid coordinates (v along the rows, u along the
+// columns), so bent clumps look curved rather than faceted.
+fn patch_point(slot: u32, v: f32, u: f32) -> PatchPoint {
+    let i = min(i32(floor(v)), i32(params.rows) - 2);
+    let j = min(i32(floor(u)), i32(params.cols) - 2);
+    let wv = cr_weights(v - f32(i));
+    let wu = cr_weights(u - f32(j));
+    var out: PatchPoint;
+    out.p = vec3<f32>(0.0);
+    out.du = vec3<f32>(0.0);
+    out.dv = vec3<f32>(0.0);
+    for (var a = 0; a < 4; a++) {
+        for (var b = 0; b < 4; b++) {
+            let x = vertex_at(slot, i - 1 + a, j - 1 + b);
+            out.p += x * (wv[a].x * wu[b].x);
+            out.du += x * (wv[a].x * wu[b].y);
+            out.dv += x * (wv[a].y * wu[b].x);
+        }
+    }
+    return out;
 }
 
 @vertex
@@ -22,26 +65,24 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) slot: u32) -
         out.clip = vec4<f32>(0.0, 0.0, -1.0, 1.0);
         return out;
     }
-    let rows = params.rows;
-    let cols = params.cols;
+    // flags.w: patch samples per grid cell side (1 = the faceted grid of the paper).
+    let s = max(frame.flags.w, 1u);
+    let fine_cols = (params.cols - 1u) * s;
     let cell = vi / 6u;
     let corner = array<u32, 6>(0u, 1u, 2u, 2u, 1u, 3u)[vi % 6u];
-    let r = cell / (cols - 1u) + (corner >> 1u);
-    let c = cell % (cols - 1u) + (corner & 1u);
-    let p = vertex_at(slot, r, c);
-    // Normal from the neighbouring grid vertices.
-    let du = vertex_at(slot, r, min(c + 1u, cols - 1u)) - vertex_at(slot, r, max(c, 1u) - 1u);
-    let dv = vertex_at(slot, min(r + 1u, rows - 1u), c) - vertex_at(slot, max(r, 1u) - 1u, c);
-    let n = normalize(cross(du, dv) + vec3<f32>(0.0, 1e-6, 0.0));
+    let v = f32(cell / fine_cols + (corner >> 1u)) / f32(s);
+    let u = f32(cell % fine_cols + (corner & 1u)) / f32(s);
+    let pp = patch_point(slot, v, u);
+    let n = normalize(cross(pp.du, pp.dv) + vec3<f32>(0.0, 1e-6, 0.0));
     let clump = clumps[info.clump];
-    out.clip = frame.view_proj * vec4<f32>(p, 1.0);
-    out.uv = vec2<f32>(f32(c) / f32(cols - 1u), 1.0 - f32(r) / f32(rows - 1u));
+    out.clip = frame.view_proj * vec4<f32>(pp.p, 1.0);
+    out.uv = vec2<f32>(u / f32(params.cols - 1u), 1.0 - v / f32(params.rows - 1u));
     out.layer = clump_texture(clump);
     // Self-occlusion follows the vertex's height in the grass layer, so
     // stamped-down blades darken like the base of a clump.
-    let height01 = clamp((p.y - clump.position.y) / unpack2x16float(clump.size).y, 0.0, 1.0);
-    out.light = light_vertex(p, n, height01);
-    out.fog = exp(-frame.fog.x * length(frame.camera_pos.xyz - p));
+    let height01 = clamp((pp.p.y - clump.position.y) / unpack2x16float(clump.size).y, 0.0, 1.0);
+    out.light = light_vertex(pp.p, n, height01);
+    out.fog = exp(-frame.fog.x * length(frame.camera_pos.xyz - pp.p));
     return out;
 }
 

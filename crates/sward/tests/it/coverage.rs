@@ -53,6 +53,7 @@ fn render_ramp(ctx: &sward::GpuContext, alpha_to_coverage: bool) -> (Vec<u8>, u3
         height: h,
         msaa: 4,
         alpha_to_coverage,
+        ..Default::default()
     };
     let mut r = Renderer::new(ctx, &scene, &field, &textures, rc).unwrap();
     r.render(ctx, &scene, &field, &camera, 0.0).unwrap();

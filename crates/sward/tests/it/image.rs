@@ -36,6 +36,7 @@ fn render_default(ctx: &sward::GpuContext, w: u32, h: u32, lit: bool) -> Vec<u8>
         height: h,
         msaa: 4,
         alpha_to_coverage: true,
+        ..Default::default()
     };
     let mut r = Renderer::new(ctx, &scene, &field, &textures, rc).unwrap();
     if lit {
@@ -135,6 +136,7 @@ fn wind_changes_the_picture_over_time() {
         height: 64,
         msaa: 4,
         alpha_to_coverage: true,
+        ..Default::default()
     };
     let mut r = Renderer::new(&ctx, &scene, &field, &textures, rc).unwrap();
     let cam = scene.camera("closeup").unwrap();
