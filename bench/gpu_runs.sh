@@ -19,7 +19,6 @@ run default-no-collisions --size 1920x1080 --msaa 4 --frames 120 --no-collisions
 run default-msaa1 --size 1920x1080 --msaa 1 --frames 120
 run big-1M-18-colliders --size 1920x1080 --msaa 4 --frames 120 --terrain-size 240 --extra-colliders 16
 run huge-4M-64-colliders --size 1920x1080 --msaa 4 --frames 120 --terrain-size 480 --extra-colliders 62 --pool 131072
-"$bin" render --size 1280x720 --frames 120 --out /tmp/sward-frames --apng "$out/preview.png" --apng-step 4 > "$out/preview-log.txt" 2>&1
-cp /tmp/sward-frames/frame_0200.png "$out/frame_0200.png"
+"$bin" render --size 1280x720 --frames 1 --out "$out" > "$out/frame-log.txt" 2>&1
 "$bin" bench --size 1920x1080 --msaa 4 --frames 30 --warmup 5 --out "$out/bench" 2>&1 | tee -a "$out/log.txt"
 ls -la "$out" "$out/bench"
