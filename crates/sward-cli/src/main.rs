@@ -28,7 +28,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Render the embedded default scene to PNG frames.
+    /// Render a scene (default: the embedded one) to PNG frames, with collisions and lighting.
     Render(Box<RenderArgs>),
     /// List the GPU adapters wgpu can see.
     Info,
@@ -80,7 +80,7 @@ struct RenderArgs {
     /// Spring stiffness k in [0, 1], eq. (6).
     #[arg(long, default_value_t = SimConfig::default().stiffness)]
     stiffness: f32,
-    /// Heightfield PNG (8- or 16-bit grayscale) replacing the procedural hills; spans --terrain-size.
+    /// Heightfield PNG (8- or 16-bit grayscale) replacing the procedural hills; spans the scene's terrain size.
     #[arg(long)]
     heightfield: Option<PathBuf>,
     /// Height in metres of a white heightfield pixel.
