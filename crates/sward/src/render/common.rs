@@ -53,7 +53,7 @@ impl TargetState {
     }
 }
 
-/// Builds a render pipeline from a kernel's `vs_main` / `fs_main`.
+/// Builds a triangle-list render pipeline from a kernel's `vs_main` / `fs_main`.
 pub fn render_pipeline(
     device: &wgpu::Device,
     label: &str,
@@ -61,6 +61,27 @@ pub fn render_pipeline(
     layout: &wgpu::PipelineLayout,
     buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
     state: TargetState,
+) -> wgpu::RenderPipeline {
+    render_pipeline_with(
+        device,
+        label,
+        kernel,
+        layout,
+        buffers,
+        state,
+        wgpu::PrimitiveTopology::TriangleList,
+    )
+}
+
+/// [`render_pipeline`] with another primitive topology.
+pub fn render_pipeline_with(
+    device: &wgpu::Device,
+    label: &str,
+    kernel: &crate::shaders::Kernel,
+    layout: &wgpu::PipelineLayout,
+    buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+    state: TargetState,
+    topology: wgpu::PrimitiveTopology,
 ) -> wgpu::RenderPipeline {
     let module = kernel.module(device);
     let targets = state.color_targets();
@@ -74,7 +95,7 @@ pub fn render_pipeline(
             buffers,
         },
         primitive: wgpu::PrimitiveState {
-            topology: wgpu::PrimitiveTopology::TriangleList,
+            topology,
             cull_mode: None,
             ..Default::default()
         },

@@ -73,42 +73,26 @@ impl TileOverlay {
             entries: &[common::frame_entry(wgpu::ShaderStages::VERTEX)],
         });
         let layout = common::single_group_layout(device, "sward debug lines pipeline layout", &group);
-        let module = crate::shaders::DEBUG_LINES.module(device);
         let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
+        let buffers = [Some(wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<LineVertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &attributes,
+        })];
         let state = TargetState {
             samples,
             alpha_to_coverage: false,
             depth: true,
         };
-        let targets = state.color_targets();
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("sward debug lines pipeline"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: std::mem::size_of::<LineVertex>() as u64,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &attributes,
-                })],
-            },
-            primitive: wgpu::PrimitiveState {
-                topology: wgpu::PrimitiveTopology::LineList,
-                ..Default::default()
-            },
-            depth_stencil: state.depth_stencil(),
-            multisample: state.multisample(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &targets,
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let pipeline = common::render_pipeline_with(
+            device,
+            "sward debug lines pipeline",
+            &crate::shaders::DEBUG_LINES,
+            &layout,
+            &buffers,
+            state,
+            wgpu::PrimitiveTopology::LineList,
+        );
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("sward debug lines bind group"),
             layout: &group,
