@@ -60,16 +60,8 @@ impl MeshPass {
         });
         let layout = common::lit_layout(device, "sward mesh pipeline layout", &group, lighting);
         let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
-        let buffers = [Some(wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<ColliderVertex>() as u64,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &attributes,
-        })];
-        let state = TargetState {
-            samples,
-            alpha_to_coverage: false,
-            depth: true,
-        };
+        let buffers = [Some(common::vertex_layout::<ColliderVertex>(&attributes))];
+        let state = TargetState::opaque(samples);
         let pipeline = common::render_pipeline(
             device,
             "sward mesh pipeline",

@@ -19,6 +19,15 @@ pub struct TargetState {
 }
 
 impl TargetState {
+    /// An opaque, depth-tested pass with `samples` per pixel.
+    pub fn opaque(samples: u32) -> Self {
+        Self {
+            samples,
+            alpha_to_coverage: false,
+            depth: true,
+        }
+    }
+
     /// Depth-stencil state: less-test and write when `depth`, else always pass.
     pub fn depth_stencil(&self) -> Option<wgpu::DepthStencilState> {
         Some(wgpu::DepthStencilState {
@@ -133,4 +142,13 @@ pub fn lit_layout(
         bind_group_layouts: &[Some(group), Some(lighting)],
         immediate_size: 0,
     })
+}
+
+/// A per-vertex buffer layout of `T` with `attributes`.
+pub fn vertex_layout<T>(attributes: &[wgpu::VertexAttribute]) -> wgpu::VertexBufferLayout<'_> {
+    wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<T>() as u64,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes,
+    }
 }

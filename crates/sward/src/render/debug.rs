@@ -74,16 +74,8 @@ impl TileOverlay {
         });
         let layout = common::single_group_layout(device, "sward debug lines pipeline layout", &group);
         let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
-        let buffers = [Some(wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<LineVertex>() as u64,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &attributes,
-        })];
-        let state = TargetState {
-            samples,
-            alpha_to_coverage: false,
-            depth: true,
-        };
+        let buffers = [Some(common::vertex_layout::<LineVertex>(&attributes))];
+        let state = TargetState::opaque(samples);
         let pipeline = common::render_pipeline_with(
             device,
             "sward debug lines pipeline",

@@ -274,16 +274,7 @@ pub struct LoadedScene {
 
 /// Loads a scene file.
 pub fn load(path: &Path) -> Result<LoadedScene> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    parse(
-        &text,
-        &path.display().to_string(),
-        path.parent().unwrap_or(Path::new(".")),
-        &Overrides::default(),
-    )
+    load_with(path, &Overrides::default())
 }
 
 /// Loads a scene file with overrides.
