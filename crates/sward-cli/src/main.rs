@@ -1,6 +1,7 @@
 //! `sward`: render the responsive grass layer headless, list adapters.
 
 mod bench;
+mod cull_args;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
@@ -152,6 +153,8 @@ struct RenderArgs {
     /// Texels per side of each distance cube-map face.
     #[arg(long, default_value_t = SimConfig::default().cube_resolution)]
     cube_resolution: u32,
+    #[command(flatten)]
+    cull: cull_args::CullArgs,
 }
 
 fn parse_dims(s: &str) -> Result<(u32, u32, u32), String> {
@@ -279,6 +282,7 @@ fn render(args: RenderArgs) -> Result<()> {
         msaa: args.msaa,
         alpha_to_coverage: !args.no_alpha_to_coverage,
         refined_tessellation: args.smooth,
+        culling: args.cull.config()?,
     };
     let mut renderer = Renderer::new(&ctx, &scene, &field, &textures, rc)?;
     if args.lighting == "volumes" {

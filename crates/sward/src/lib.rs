@@ -15,6 +15,7 @@
 //! | §5.5 recovery, eq. (8) | `shaders/recover.wgsl`, [`sim::cpu::recover_clump`] |
 //! | §5.2 slot pool of refined meshes | [`sim::pool`] |
 //! | §6 rendering, §6.2 alpha-to-coverage | [`render`] |
+//! | §6 view + occlusion culling (GPU-driven), distance LOD | [`visibility`] |
 //!
 //! Every compute kernel has a CPU port next to it (`cpu` functions in the same
 //! module) that is the reference for the GPU-versus-CPU tests.
@@ -28,6 +29,7 @@ pub mod render;
 pub mod scene;
 pub mod shaders;
 pub mod sim;
+pub mod visibility;
 
 pub use error::{Error, Result};
 pub use field::{Clump, Field, FieldConfig};

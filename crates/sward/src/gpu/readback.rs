@@ -53,8 +53,32 @@ pub fn padded_row_bytes(width: u32, bytes_per_pixel: u32) -> u32 {
 
 /// Reads an RGBA8 2D texture (single sample, `COPY_SRC`) into tightly packed rows.
 pub fn read_rgba8(ctx: &GpuContext, texture: &wgpu::Texture) -> Result<Vec<u8>> {
-    let (w, h) = (texture.width(), texture.height());
-    let row = padded_row_bytes(w, 4);
+    read_texture_level(ctx, texture, 0, wgpu::TextureAspect::All, 4)
+}
+
+/// Reads a 32-bit float texture's mip `level` (`R32Float`, or the depth
+/// aspect of `Depth32Float`) into tightly packed rows.
+pub fn read_f32_level(ctx: &GpuContext, texture: &wgpu::Texture, level: u32) -> Result<Vec<f32>> {
+    let aspect = if texture.format().has_depth_aspect() {
+        wgpu::TextureAspect::DepthOnly
+    } else {
+        wgpu::TextureAspect::All
+    };
+    let bytes = read_texture_level(ctx, texture, level, aspect, 4)?;
+    Ok(bytemuck::pod_collect_to_vec(&bytes))
+}
+
+/// Copies mip `level` of a single-sample 2D texture (`COPY_SRC`) to the CPU
+/// through a staging buffer with 256-byte row padding; returns tight rows.
+pub fn read_texture_level(
+    ctx: &GpuContext,
+    texture: &wgpu::Texture,
+    level: u32,
+    aspect: wgpu::TextureAspect,
+    bytes_per_pixel: u32,
+) -> Result<Vec<u8>> {
+    let (w, h) = ((texture.width() >> level).max(1), (texture.height() >> level).max(1));
+    let row = padded_row_bytes(w, bytes_per_pixel);
     let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("sward texture readback staging"),
         size: row as u64 * h as u64,
@@ -65,7 +89,12 @@ pub fn read_rgba8(ctx: &GpuContext, texture: &wgpu::Texture) -> Result<Vec<u8>> 
         label: Some("sward texture readback"),
     });
     enc.copy_texture_to_buffer(
-        texture.as_image_copy(),
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: level,
+            origin: wgpu::Origin3d::ZERO,
+            aspect,
+        },
         wgpu::TexelCopyBufferInfo {
             buffer: &staging,
             layout: wgpu::TexelCopyBufferLayout {
@@ -74,14 +103,19 @@ pub fn read_rgba8(ctx: &GpuContext, texture: &wgpu::Texture) -> Result<Vec<u8>> 
                 rows_per_image: Some(h),
             },
         },
-        texture.size(),
+        wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
     );
     ctx.queue.submit([enc.finish()]);
     let padded = map_read(ctx, &staging)?;
-    let mut out = Vec::with_capacity((w * h * 4) as usize);
+    let tight = (w * bytes_per_pixel) as usize;
+    let mut out = Vec::with_capacity(tight * h as usize);
     for y in 0..h as usize {
         let start = y * row as usize;
-        out.extend_from_slice(&padded[start..start + (w * 4) as usize]);
+        out.extend_from_slice(&padded[start..start + tight]);
     }
     Ok(out)
 }

@@ -37,6 +37,10 @@ pub struct FrameUniform {
     /// x: alpha-to-coverage on, y: texture layers, z: refined meshes drawn,
     /// w: refined-mesh patch samples per cell side.
     pub flags: [u32; 4],
+    /// Distance LOD: fade start, fade end, density beyond, cut-off (metres).
+    pub lod: [f32; 4],
+    /// x: quads drawn through the GPU-culled list, y: distance LOD on.
+    pub cull: [u32; 4],
 }
 
 impl FrameUniform {
@@ -66,6 +70,8 @@ impl FrameUniform {
             volume_inv_size: [0.0; 4],
             light: [0.0, 0.6, 0.45, 0.0],
             flags: [alpha_to_coverage as u32, layers, 0, 0],
+            lod: [0.0; 4],
+            cull: [0; 4],
         }
     }
 

@@ -1,5 +1,6 @@
 //! Paper §6: the undeformed clumps as instanced quads, pulled from the clump
-//! buffer, one draw per contiguous range of visible tiles.
+//! buffer: one draw per contiguous range of visible tiles (the paper's
+//! culling), or one indirect draw of the GPU-culled instance list.
 
 use crate::render::common::{self, TargetState};
 use crate::render::textures::GrassTextures;
@@ -78,28 +79,26 @@ pub struct GrassPass {
 }
 
 impl GrassPass {
-    /// Builds the pass. `alpha_to_coverage` selects §6.2's alpha-to-coverage;
-    /// without it the fragment stage alpha-tests at one half. It must match
-    /// the `flags.x` of the frame uniform.
+    /// Builds the pass. `state.alpha_to_coverage` selects §6.2's
+    /// alpha-to-coverage; without it the fragment stage alpha-tests at one
+    /// half. It must match the `flags.x` of the frame uniform. `visible` is
+    /// the GPU-culled instance list (read when `cull.x` of the frame is 1).
     pub fn new(
         device: &wgpu::Device,
         frame: &wgpu::Buffer,
         clumps: &wgpu::Buffer,
         textures: &GrassTextures,
+        visible: &wgpu::Buffer,
         lighting: &wgpu::BindGroupLayout,
-        samples: u32,
-        alpha_to_coverage: bool,
+        state: TargetState,
     ) -> Self {
+        let mut entries = grass_entries().to_vec();
+        entries.push(crate::gpu::layout::storage(4, wgpu::ShaderStages::VERTEX, true));
         let group = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("sward grass bind group layout"),
-            entries: &grass_entries(),
+            entries: &entries,
         });
         let layout = common::lit_layout(device, "sward grass pipeline layout", &group, lighting);
-        let state = TargetState {
-            samples,
-            alpha_to_coverage,
-            depth: true,
-        };
         let pipeline = common::render_pipeline(
             device,
             "sward grass pipeline",
@@ -109,10 +108,12 @@ impl GrassPass {
             state,
         );
         let sampler = grass_sampler(device);
+        let mut bindings = grass_bindings(frame, clumps, textures, &sampler).to_vec();
+        bindings.extend(crate::gpu::layout::buffer_entries(4, &[visible]));
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("sward grass bind group"),
             layout: &group,
-            entries: &grass_bindings(frame, clumps, textures, &sampler),
+            entries: &bindings,
         });
         Self { pipeline, bind_group }
     }
@@ -126,5 +127,13 @@ impl GrassPass {
         for r in ranges {
             pass.draw(0..6, r.clone());
         }
+    }
+
+    /// Draws the GPU-culled instance list: `args` from the cull kernel.
+    pub fn draw_indirect(&self, pass: &mut wgpu::RenderPass<'_>, lighting: &wgpu::BindGroup, args: &wgpu::Buffer) {
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.set_bind_group(1, lighting, &[]);
+        pass.draw_indirect(args, 0);
     }
 }

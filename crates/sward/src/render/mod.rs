@@ -19,6 +19,7 @@ pub use textures::{GrassImages, GrassTextures};
 
 use crate::gpu::{readback, GpuTimer, PassTime};
 use crate::scene::Frustum;
+use crate::visibility::{CullConfig, CullStats, VisibilityPass};
 use crate::{Field, GpuContext, Result, Scene, Simulation};
 use targets::FrameTargets;
 
@@ -38,6 +39,8 @@ pub struct RendererConfig {
     /// Samples per cell side of the smooth (Catmull-Rom) patch through a
     /// deformed clump's refined grid; 1 draws the grid faceted, as the paper.
     pub refined_tessellation: u32,
+    /// Visibility: GPU-driven culling and distance LOD, or the paper's tiles.
+    pub culling: CullConfig,
 }
 
 impl RendererConfig {
@@ -55,6 +58,7 @@ impl Default for RendererConfig {
             msaa: 4,
             alpha_to_coverage: true,
             refined_tessellation: 3,
+            culling: CullConfig::default(),
         }
     }
 }
@@ -74,6 +78,8 @@ pub struct FrameStats {
     pub grass_draws: u32,
     /// GPU milliseconds per pass (empty without timestamp queries).
     pub passes: Vec<PassTime>,
+    /// What the GPU culling did (`None` with the paper's CPU tile culling).
+    pub cull: Option<CullStats>,
 }
 
 /// Per-frame switches.
@@ -107,6 +113,10 @@ pub struct Renderer {
     overlay: debug::TileOverlay,
     timer: GpuTimer,
     layers: u32,
+    visibility: Option<VisibilityPass>,
+    last_uniform: FrameUniform,
+    /// Stands in for the culled lists when GPU culling is off.
+    empty_list: wgpu::Buffer,
 }
 
 /// Frame-uniform lighting fields of baked volumes.
@@ -134,15 +144,33 @@ impl Renderer {
         config: RendererConfig,
     ) -> Result<Self> {
         let targets = FrameTargets::new(ctx, config.width, config.height, config.msaa)?;
+        config.culling.validate()?;
+        let frame = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("sward frame uniform"),
+            size: std::mem::size_of::<FrameUniform>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let visibility = match config.culling.gpu {
+            true => Some(VisibilityPass::new(
+                ctx,
+                field,
+                &frame,
+                &targets.depth,
+                (config.width, config.height),
+                config.msaa,
+            )?),
+            false => None,
+        };
         ctx.checked("creating the render pipelines", || {
             let device = &ctx.device;
-            let frame = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("sward frame uniform"),
-                size: std::mem::size_of::<FrameUniform>() as u64,
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            let samples = config.msaa;
+            let empty_list = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("sward empty instance list"),
+                size: 16,
+                usage: wgpu::BufferUsages::STORAGE,
                 mapped_at_creation: false,
             });
-            let samples = config.msaa;
             let lighting = light_bindings::LightBindings::new(device);
             let statics = scene
                 .statics
@@ -160,9 +188,13 @@ impl Renderer {
                     &frame,
                     &field.clumps,
                     textures,
+                    visibility.as_ref().map_or(&empty_list, |v| &v.visible),
                     &lighting.layout,
-                    samples,
-                    config.uses_alpha_to_coverage(),
+                    common::TargetState {
+                        samples,
+                        alpha_to_coverage: config.uses_alpha_to_coverage(),
+                        depth: true,
+                    },
                 ),
                 refined: None,
                 meshes: colliders::MeshPass::new(device, &frame, &lighting.layout, samples, MESH_CAPACITY),
@@ -170,7 +202,10 @@ impl Renderer {
                 lighting,
                 light: None,
                 overlay: debug::TileOverlay::new(device, &frame, samples),
-                timer: GpuTimer::new(ctx, 6),
+                timer: GpuTimer::new(ctx, 8),
+                visibility,
+                last_uniform: FrameUniform::default(),
+                empty_list,
                 frame,
                 targets,
                 config,
@@ -182,6 +217,21 @@ impl Renderer {
     /// The configuration.
     pub fn config(&self) -> RendererConfig {
         self.config
+    }
+
+    /// The GPU visibility passes (`None` with the paper's CPU tile culling).
+    pub fn visibility(&self) -> Option<&VisibilityPass> {
+        self.visibility.as_ref()
+    }
+
+    /// The frame uniform of the last frame (the CPU ports take it).
+    pub fn last_frame_uniform(&self) -> &FrameUniform {
+        &self.last_uniform
+    }
+
+    /// The frame targets (colour, depth).
+    pub fn targets(&self) -> &FrameTargets {
+        &self.targets
     }
 
     /// Lights every pass from baked volumes (§6.1) instead of the constant ambient.
@@ -209,12 +259,17 @@ impl Renderer {
             depth: true,
         };
         let pass = ctx.checked("creating the refined-mesh pipeline", || {
+            if let Some(v) = &mut self.visibility {
+                v.attach_simulation(&ctx.device, &self.frame, field, sim);
+            }
+            let slots = self.visibility.as_ref().map_or(&self.empty_list, |v| &v.visible_slots);
             refined::RefinedPass::new(
                 &ctx.device,
                 &self.frame,
                 &field.clumps,
                 textures,
                 sim,
+                slots,
                 &self.lighting.layout,
                 state,
             )
@@ -265,11 +320,16 @@ impl Renderer {
         );
         uniform.flags[2] = sim.is_some() as u32;
         uniform.flags[3] = self.config.refined_tessellation.clamp(1, 8);
+        let culling = self.config.culling;
+        uniform.cull = [self.visibility.is_some() as u32, culling.lod.is_some() as u32, 0, 0];
+        uniform.lod = culling.lod.map_or([0.0; 4], |l| l.uniform());
+        let mut refined_vertices = 0;
         if let Some(sim) = sim {
             let c = sim.config();
             let s = uniform.flags[3];
-            let vertices = (c.rows - 1) * (c.cols - 1) * 6 * s * s;
-            ctx.queue.write_buffer(&sim.draw_args, 0, bytemuck::bytes_of(&vertices));
+            refined_vertices = (c.rows - 1) * (c.cols - 1) * 6 * s * s;
+            ctx.queue
+                .write_buffer(&sim.draw_args, 0, bytemuck::bytes_of(&refined_vertices));
         }
         if let Some(l) = self.light {
             uniform.volume_min = l.min.extend(0.0).to_array();
@@ -277,9 +337,17 @@ impl Renderer {
             uniform.light = [1.0, l.self_occlusion, l.translucency, 0.0];
         }
         ctx.queue.write_buffer(&self.frame, 0, bytemuck::bytes_of(&uniform));
+        self.last_uniform = uniform;
 
-        let frustum = Frustum::from_view_proj(uniform.view_proj());
-        let (ranges, visible_tiles) = field.octree.visible_ranges(&frustum);
+        let (ranges, visible_tiles) = match &self.visibility {
+            Some(v) => {
+                v.prepare(&ctx.queue, &v.params(&culling, uniform.view_proj()), refined_vertices);
+                (Vec::new(), 0)
+            }
+            None => field
+                .octree
+                .visible_ranges(&Frustum::from_view_proj(uniform.view_proj())),
+        };
 
         self.timer.begin_frame();
         let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -340,6 +408,9 @@ impl Renderer {
             );
             self.meshes.draw(&mut pass, &self.lighting.group, &draws);
         }
+        if let Some(v) = &self.visibility {
+            v.record(&mut enc, &mut self.timer, sim.is_some());
+        }
         {
             let last = sim.is_none() && lines.is_empty();
             let mut pass = load_pass(
@@ -350,7 +421,10 @@ impl Renderer {
                 "grass quads",
                 last,
             );
-            self.grass.draw(&mut pass, &self.lighting.group, &ranges);
+            match &self.visibility {
+                Some(v) => self.grass.draw_indirect(&mut pass, &self.lighting.group, &v.quad_args),
+                None => self.grass.draw(&mut pass, &self.lighting.group, &ranges),
+            }
         }
         if sim.is_some() || !lines.is_empty() {
             let mut pass = load_pass(
@@ -362,20 +436,26 @@ impl Renderer {
                 true,
             );
             if let (Some(sim), Some(refined)) = (sim, &self.refined) {
-                refined.draw(&mut pass, &self.lighting.group, sim);
+                let args = self.visibility.as_ref().map_or(&sim.draw_args, |v| &v.refined_args);
+                refined.draw(&mut pass, &self.lighting.group, args);
             }
             self.overlay.draw(&ctx.device, &mut pass, &lines);
         }
         self.timer.resolve(&mut enc);
         ctx.queue.submit([enc.finish()]);
         ctx.wait_idle()?;
+        let cull = match &self.visibility {
+            Some(v) => Some(v.read_stats(ctx)?),
+            None => None,
+        };
         Ok(FrameStats {
             clumps: field.clump_count,
-            drawn_clumps: ranges.iter().map(|r| r.len() as u32).sum(),
-            visible_tiles,
+            drawn_clumps: cull.map_or(ranges.iter().map(|r| r.len() as u32).sum(), |c| c.counters.clumps_drawn),
+            visible_tiles: cull.map_or(visible_tiles, |c| c.counters.tiles_visible),
             total_tiles: field.tiles.len() as u32,
-            grass_draws: ranges.len() as u32,
+            grass_draws: cull.map_or(ranges.len() as u32, |_| 1),
             passes: self.timer.read(ctx)?,
+            cull,
         })
     }
 

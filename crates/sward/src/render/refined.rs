@@ -16,12 +16,15 @@ pub struct RefinedPass {
 
 impl RefinedPass {
     /// Builds the pass over `sim`'s pool; state as for the quad pass.
+    /// `visible_slots` is the GPU-culled slot list (read when `cull.x` is 1).
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         device: &wgpu::Device,
         frame: &wgpu::Buffer,
         clumps: &wgpu::Buffer,
         textures: &GrassTextures,
         sim: &Simulation,
+        visible_slots: &wgpu::Buffer,
         lighting: &wgpu::BindGroupLayout,
         state: TargetState,
     ) -> Self {
@@ -30,6 +33,7 @@ impl RefinedPass {
         entries.push(layout::uniform(4, v));
         entries.push(layout::storage(5, v, true));
         entries.push(layout::storage(6, v, true));
+        entries.push(layout::storage(7, v, true));
         let group = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("sward refined mesh bind group layout"),
             entries: &entries,
@@ -47,7 +51,7 @@ impl RefinedPass {
         let mut bindings = grass_bindings(frame, clumps, textures, &sampler).to_vec();
         bindings.extend(layout::buffer_entries(
             4,
-            &[sim.params_buffer(), &sim.pool.info, &sim.pool.vertices],
+            &[sim.params_buffer(), &sim.pool.info, &sim.pool.vertices, visible_slots],
         ));
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("sward refined mesh bind group"),
@@ -57,11 +61,12 @@ impl RefinedPass {
         Self { pipeline, bind_group }
     }
 
-    /// Draws every used slot's refined mesh.
-    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, lighting: &wgpu::BindGroup, sim: &Simulation) {
+    /// Draws the refined meshes of `args`: the simulation's draw over every
+    /// slot up to the high-water mark, or the GPU-culled slot list's.
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, lighting: &wgpu::BindGroup, args: &wgpu::Buffer) {
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.bind_group, &[]);
         pass.set_bind_group(1, lighting, &[]);
-        pass.draw_indirect(&sim.draw_args, 0);
+        pass.draw_indirect(args, 0);
     }
 }

@@ -15,8 +15,10 @@ pub struct FrameTargets {
     pub resolved: wgpu::Texture,
     /// View of `resolved`.
     pub resolved_view: wgpu::TextureView,
-    /// Depth, with the MSAA sample count.
+    /// Depth, with the MSAA sample count (also read by the depth pyramid).
     pub depth: wgpu::TextureView,
+    /// The depth texture.
+    pub depth_texture: wgpu::Texture,
     /// Samples per pixel.
     pub samples: u32,
 }
@@ -90,12 +92,19 @@ impl FrameTargets {
         );
         let msaa_color = (samples > 1)
             .then(|| make("sward frame colour (MSAA)", COLOR_FORMAT, samples, attach).create_view(&Default::default()));
-        let depth = make("sward frame depth", DEPTH_FORMAT, samples, attach).create_view(&Default::default());
+        // Sampled by the depth pyramid; copied out by tests (single sample).
+        let mut depth_usage = attach | wgpu::TextureUsages::TEXTURE_BINDING;
+        if samples == 1 {
+            depth_usage |= wgpu::TextureUsages::COPY_SRC;
+        }
+        let depth_texture = make("sward frame depth", DEPTH_FORMAT, samples, depth_usage);
+        let depth = depth_texture.create_view(&Default::default());
         Ok(Self {
             msaa_color,
             resolved_view: resolved.create_view(&Default::default()),
             resolved,
             depth,
+            depth_texture,
             samples,
         })
     }

@@ -74,6 +74,18 @@ impl Frustum {
         Self { planes }
     }
 
+    /// The planes: inward unit normal (xyz) and offset (w).
+    pub fn planes(&self) -> [Vec4; 6] {
+        self.planes
+    }
+
+    /// The frustum grown by `margin` metres on every side.
+    pub fn expanded(&self, margin: f32) -> Self {
+        Self {
+            planes: self.planes.map(|p| p + Vec4::new(0.0, 0.0, 0.0, margin)),
+        }
+    }
+
     /// Whether the box is at least partly inside (conservative).
     pub fn intersects(&self, b: &Aabb) -> bool {
         self.planes.iter().all(|p| {

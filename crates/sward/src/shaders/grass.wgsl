@@ -2,23 +2,35 @@
 // clump from the clump buffer, applies the wind to the upper vertices and lights
 // the vertex (two-sided); the fragment stage multiplies with the clump texture,
 // whose alpha drives alpha-to-coverage (§6.2).
-// Includes: layout.wgsl, wind.wgsl, pose.wgsl, grass_shading.wgsl.
+// With GPU culling the instance index goes through the list the cull kernel
+// compacted; the distance LOD scales the quad about its root (lod.wgsl).
+// Includes: layout.wgsl, wind.wgsl, pose.wgsl, lod.wgsl, lighting.wgsl, grass_shading.wgsl.
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var<storage, read> clumps: array<Clump>;
 @group(0) @binding(2) var grass_textures: texture_2d_array<f32>;
 @group(0) @binding(3) var grass_sampler: sampler;
+@group(0) @binding(4) var<storage, read> visible: array<u32>;
 
 @vertex
 fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> VsOut {
-    let c = clumps[ii];
+    let ci = select(ii, visible[ii], frame.cull.x == 1u);
+    let c = clumps[ci];
     var out: VsOut;
     if c.slot != NO_SLOT && frame.flags.z == 1u {
         // Deformed: drawn by the refined-mesh pass instead.
         out.clip = vec4<f32>(0.0, 0.0, -1.0, 1.0);
         return out;
     }
-    let q = clump_wind_corners(c, frame.wind);
+    var q = clump_wind_corners(c, frame.wind);
+    if frame.cull.y == 1u {
+        let s = lod_scale(ci, distance(frame.camera_pos.xyz, c.position), frame.lod);
+        if s <= 0.0 {
+            out.clip = vec4<f32>(0.0, 0.0, -1.0, 1.0);
+            return out;
+        }
+        q = scale_corners(q, c.position, s);
+    }
     let corner = array<u32, 6>(0u, 1u, 2u, 2u, 1u, 3u)[vi];
     let p = q[corner];
     let n = normalize(cross(q[1] - q[0], q[2] - q[0]));

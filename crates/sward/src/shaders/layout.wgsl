@@ -52,6 +52,11 @@ struct Frame {
     // z: 1 when the refined-mesh pass draws the deformed clumps,
     // w: refined-mesh patch samples per grid cell side.
     flags: vec4<u32>,
+    // Distance LOD (lod.wgsl): x fade start, y fade end, z density beyond, w cut-off (metres).
+    lod: vec4<f32>,
+    // x: 1 when the quads' instances go through the GPU-culled list,
+    // y: 1 when the distance LOD is on.
+    cull: vec4<u32>,
 }
 
 // PCG hash (Jarzynski & Olano 2020). Rust: field::generate::pcg.

@@ -18,6 +18,10 @@ pub const COLLISION: &str = include_str!("collision.wgsl");
 pub const LIGHTING: &str = include_str!("lighting.wgsl");
 /// Two-sided vertex light and clump-texture shading (§6).
 pub const GRASS_SHADING: &str = include_str!("grass_shading.wgsl");
+/// Distance LOD shared by the cull kernel and the quad vertex stage.
+pub const LOD: &str = include_str!("lod.wgsl");
+/// Structs of the GPU visibility passes.
+pub const CULL: &str = include_str!("cull.wgsl");
 
 /// A WGSL entry file and the shared modules it includes.
 #[derive(Clone, Copy, Debug)]
@@ -60,7 +64,7 @@ pub const GENERATE: Kernel = Kernel {
 /// §6 instanced quads of the undeformed clumps.
 pub const GRASS: Kernel = Kernel {
     name: "grass.wgsl",
-    includes: &[LAYOUT, WIND, POSE, LIGHTING, GRASS_SHADING],
+    includes: &[LAYOUT, WIND, POSE, LOD, LIGHTING, GRASS_SHADING],
     body: include_str!("grass.wgsl"),
 };
 /// Terrain mesh.
@@ -134,6 +138,31 @@ pub const SH_PROBE: Kernel = Kernel {
     body: include_str!("sh_probe.wgsl"),
 };
 
+/// Level 0 of the hierarchical depth pyramid (occlusion culling).
+pub const HIZ_SEED: Kernel = Kernel {
+    name: "hiz_seed.wgsl",
+    includes: &[],
+    body: include_str!("hiz_seed.wgsl"),
+};
+/// One reduction level of the hierarchical depth pyramid.
+pub const HIZ_REDUCE: Kernel = Kernel {
+    name: "hiz_reduce.wgsl",
+    includes: &[],
+    body: include_str!("hiz_reduce.wgsl"),
+};
+/// Per-tile and per-clump GPU culling into the quads' indirect draw.
+pub const CULL_CLUMPS: Kernel = Kernel {
+    name: "cull_clumps.wgsl",
+    includes: &[LAYOUT, WIND, POSE, LOD, CULL],
+    body: include_str!("cull_clumps.wgsl"),
+};
+/// GPU culling of the refined meshes into their indirect draw.
+pub const CULL_REFINED: Kernel = Kernel {
+    name: "cull_refined.wgsl",
+    includes: &[LAYOUT, COLLISION, CULL],
+    body: include_str!("cull_refined.wgsl"),
+};
+
 /// Every kernel, for validation tests.
 pub const ALL: &[Kernel] = &[
     GENERATE,
@@ -147,4 +176,8 @@ pub const ALL: &[Kernel] = &[
     REFINED,
     COLLIDER,
     DEBUG_LINES,
+    HIZ_SEED,
+    HIZ_REDUCE,
+    CULL_CLUMPS,
+    CULL_REFINED,
 ];

@@ -9,6 +9,8 @@
 @group(0) @binding(4) var<uniform> params: SimParams;
 @group(0) @binding(5) var<storage, read> slot_info: array<SlotInfo>;
 @group(0) @binding(6) var<storage, read> slot_vertices: array<vec4<f32>>;
+// Slots that passed GPU culling (used when frame.cull.x is 1).
+@group(0) @binding(7) var<storage, read> visible_slots: array<u32>;
 
 fn vertex_at(slot: u32, r: i32, c: i32) -> vec3<f32> {
     let rr = u32(clamp(r, 0, i32(params.rows) - 1));
@@ -58,8 +60,9 @@ fn patch_point(slot: u32, v: f32, u: f32) -> PatchPoint {
 }
 
 @vertex
-fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) slot: u32) -> VsOut {
+fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> VsOut {
     var out: VsOut;
+    let slot = select(ii, visible_slots[ii], frame.cull.x == 1u);
     let info = slot_info[slot];
     if info.clump == NO_SLOT {
         out.clip = vec4<f32>(0.0, 0.0, -1.0, 1.0);

@@ -13,4 +13,5 @@ mod maps;
 mod octree;
 mod scene_files;
 mod shaders;
+mod visibility;
 mod wind;

@@ -104,6 +104,8 @@ fn rust_mirrors_match_wgsl_layouts() {
             ("volume_inv_size", offset_of!(FrameUniform, volume_inv_size)),
             ("light", offset_of!(FrameUniform, light)),
             ("flags", offset_of!(FrameUniform, flags)),
+            ("lod", offset_of!(FrameUniform, lod)),
+            ("cull", offset_of!(FrameUniform, cull)),
         ],
     );
     let generate = parse(&shaders::GENERATE);
@@ -233,6 +235,70 @@ fn lighting_mirrors_match_wgsl_layouts() {
             ("color", offset_of!(MeshInstance, color)),
         ],
     );
+}
+
+#[test]
+fn visibility_mirrors_match_wgsl_layouts() {
+    use sward::visibility::gpu_types::{CullCounters, CullParams, DrawArgs, TileRecord};
+    let cull = parse(&shaders::CULL_CLUMPS);
+    check(
+        &cull,
+        "TileRecord",
+        size_of::<TileRecord>(),
+        &[
+            ("bounds_min", offset_of!(TileRecord, bounds_min)),
+            ("first", offset_of!(TileRecord, first)),
+            ("bounds_max", offset_of!(TileRecord, bounds_max)),
+            ("count", offset_of!(TileRecord, count)),
+        ],
+    );
+    check(
+        &cull,
+        "CullParams",
+        size_of::<CullParams>(),
+        &[
+            ("planes", offset_of!(CullParams, planes)),
+            ("hiz_size", offset_of!(CullParams, hiz_size)),
+            ("hiz_levels", offset_of!(CullParams, hiz_levels)),
+            ("tile_count", offset_of!(CullParams, tile_count)),
+            ("stages", offset_of!(CullParams, stages)),
+            ("edge_cos", offset_of!(CullParams, edge_cos)),
+            ("margin", offset_of!(CullParams, margin)),
+            ("capacity", offset_of!(CullParams, capacity)),
+        ],
+    );
+    check(
+        &cull,
+        "CullCounters",
+        size_of::<CullCounters>(),
+        &[
+            ("tiles_visible", offset_of!(CullCounters, tiles_visible)),
+            ("tiles_frustum", offset_of!(CullCounters, tiles_frustum)),
+            ("tiles_occluded", offset_of!(CullCounters, tiles_occluded)),
+            ("clumps_tested", offset_of!(CullCounters, clumps_tested)),
+            ("clumps_deformed", offset_of!(CullCounters, clumps_deformed)),
+            ("clumps_distance", offset_of!(CullCounters, clumps_distance)),
+            ("clumps_frustum", offset_of!(CullCounters, clumps_frustum)),
+            ("clumps_edge_on", offset_of!(CullCounters, clumps_edge_on)),
+            ("clumps_drawn", offset_of!(CullCounters, clumps_drawn)),
+            ("refined_tested", offset_of!(CullCounters, refined_tested)),
+            ("refined_culled", offset_of!(CullCounters, refined_culled)),
+            ("refined_drawn", offset_of!(CullCounters, refined_drawn)),
+        ],
+    );
+    check(
+        &cull,
+        "DrawArgs",
+        size_of::<DrawArgs>(),
+        &[
+            ("vertex_count", offset_of!(DrawArgs, vertex_count)),
+            ("instance_count", offset_of!(DrawArgs, instance_count)),
+            ("first_vertex", offset_of!(DrawArgs, first_vertex)),
+            ("first_instance", offset_of!(DrawArgs, first_instance)),
+        ],
+    );
+    // wgpu reads the indirect buffer as its own DrawIndirectArgs.
+    assert_eq!(size_of::<DrawArgs>(), size_of::<wgpu::util::DrawIndirectArgs>());
 }
 
 #[test]

@@ -1,0 +1,82 @@
+// Shared structs of the GPU visibility passes (issue 7): tile records,
+// cull parameters and counters, indirect draw arguments.
+// Rust mirrors: sward::visibility::gpu_types.
+
+// One tile (an octree leaf): its bounds and its clump range.
+struct TileRecord {
+    bounds_min: vec3<f32>,
+    first: u32,
+    bounds_max: vec3<f32>,
+    count: u32,
+}
+
+const CULL_TILE_FRUSTUM: u32 = 1u;
+const CULL_OCCLUSION: u32 = 2u;
+const CULL_CLUMP_FRUSTUM: u32 = 4u;
+const CULL_EDGE_ON: u32 = 8u;
+const CULL_LOD: u32 = 16u;
+
+struct CullParams {
+    // Frustum planes, inward normals (xyz) and offsets (w).
+    planes: array<vec4<f32>, 6>,
+    // Level-0 size of the hierarchical depth pyramid, in pixels.
+    hiz_size: vec2<u32>,
+    hiz_levels: u32,
+    tile_count: u32,
+    // CULL_* bits of the stages that run.
+    stages: u32,
+    // |cos| between a quad's normal and the view ray below which it is edge-on.
+    edge_cos: f32,
+    // Metres added to every bounding sphere (float slack, refined-mesh deformation).
+    margin: f32,
+    // Slots of the refined-mesh pool.
+    capacity: u32,
+}
+
+// What the visibility passes culled, for the statistics.
+struct CullCounters {
+    tiles_visible: atomic<u32>,
+    tiles_frustum: atomic<u32>,
+    tiles_occluded: atomic<u32>,
+    clumps_tested: atomic<u32>,
+    clumps_deformed: atomic<u32>,
+    clumps_distance: atomic<u32>,
+    clumps_frustum: atomic<u32>,
+    clumps_edge_on: atomic<u32>,
+    clumps_drawn: atomic<u32>,
+    refined_tested: atomic<u32>,
+    refined_culled: atomic<u32>,
+    refined_drawn: atomic<u32>,
+}
+
+// wgpu's DrawIndirectArgs; the instance count is appended to atomically.
+struct DrawArgs {
+    vertex_count: u32,
+    instance_count: atomic<u32>,
+    first_vertex: u32,
+    first_instance: u32,
+}
+
+const TILE_CULLED_FRUSTUM: u32 = 0u;
+const TILE_OCCLUDED: u32 = 1u;
+const TILE_VISIBLE: u32 = 2u;
+
+fn sphere_in_planes(planes: array<vec4<f32>, 6>, c: vec3<f32>, r: f32) -> bool {
+    for (var i = 0u; i < 6u; i++) {
+        if dot(planes[i].xyz, c) + planes[i].w < -r {
+            return false;
+        }
+    }
+    return true;
+}
+
+fn box_in_planes(planes: array<vec4<f32>, 6>, lo: vec3<f32>, hi: vec3<f32>) -> bool {
+    for (var i = 0u; i < 6u; i++) {
+        let n = planes[i].xyz;
+        let p = select(lo, hi, n >= vec3<f32>(0.0));
+        if dot(n, p) + planes[i].w < 0.0 {
+            return false;
+        }
+    }
+    return true;
+}

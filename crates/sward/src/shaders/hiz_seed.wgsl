@@ -1,0 +1,23 @@
+// Level 0 of the hierarchical depth pyramid (issue 7, occlusion culling):
+// the farthest depth of each pixel's samples after the occluders (terrain,
+// static meshes, colliders) are drawn. For one sample per pixel the loader
+// swaps the texture type for texture_depth_2d (then the third argument of
+// textureLoad is the mip level, 0). Rust mirror: visibility::hiz::cpu.
+
+override SAMPLES: u32 = 4u;
+
+@group(0) @binding(0) var depth: texture_depth_multisampled_2d;
+@group(0) @binding(1) var level0: texture_storage_2d<r32float, write>;
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    let size = textureDimensions(level0);
+    if id.x >= size.x || id.y >= size.y {
+        return;
+    }
+    var z = 0.0;
+    for (var s = 0u; s < SAMPLES; s++) {
+        z = max(z, textureLoad(depth, vec2<i32>(id.xy), i32(s)));
+    }
+    textureStore(level0, vec2<i32>(id.xy), vec4<f32>(z, 0.0, 0.0, 0.0));
+}

@@ -1,0 +1,490 @@
+//! GPU-driven visibility (issue 7; paper §6 culls per tile with occlusion
+//! queries). Each frame, after the occluders are drawn:
+//!
+//! 1. [`hiz`]: the hierarchical depth pyramid of terrain, static meshes and colliders;
+//! 2. `cull_clumps.wgsl`: one workgroup per tile tests the tile against the
+//!    frustum and the pyramid, then each clump of a visible tile against its
+//!    deformation, the distance LOD ([`lod`]), the frustum (with its wind
+//!    pose) and an edge-on view; survivors are compacted into the instance
+//!    list of one indirect draw;
+//! 3. `cull_refined.wgsl`: the used slots of the refined-mesh pool that can
+//!    reach into the frustum, into the refined meshes' indirect draw.
+//!
+//! Nothing is read back within the frame; the counters are read after it.
+
+pub mod cpu;
+pub mod gpu_types;
+pub mod hiz;
+pub mod lod;
+
+pub use lod::Lod;
+
+use crate::gpu::layout;
+use crate::scene::Frustum;
+use crate::{Error, Field, GpuContext, Result, Simulation};
+use gpu_types::{stage, CullCounters, CullParams, DrawArgs, TileRecord};
+use hiz::{HiZ, HiZPipelines};
+
+/// Which culling runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CullConfig {
+    /// GPU-driven culling into indirect draws. Off: the paper's per-tile
+    /// frustum culling on the CPU, one draw per run of visible tiles (the
+    /// stages below, but for the LOD, then do nothing).
+    pub gpu: bool,
+    /// Tiles hidden behind terrain, static meshes or colliders are not drawn.
+    pub occlusion: bool,
+    /// Per-clump frustum test (tiles are always frustum-culled).
+    pub clump_frustum: bool,
+    /// Quads whose |cos(normal, view ray)| is below this are not drawn; 0 = off.
+    pub edge_on: f32,
+    /// Distance LOD; `None` draws every clump at full size.
+    pub lod: Option<Lod>,
+}
+
+impl Default for CullConfig {
+    fn default() -> Self {
+        Self {
+            gpu: true,
+            occlusion: true,
+            clump_frustum: true,
+            edge_on: 0.05,
+            lod: Some(Lod::default()),
+        }
+    }
+}
+
+impl CullConfig {
+    /// The paper's culling: visible tiles from the CPU, every clump of them drawn.
+    pub fn paper() -> Self {
+        Self {
+            gpu: false,
+            occlusion: false,
+            clump_frustum: false,
+            edge_on: 0.0,
+            lod: None,
+        }
+    }
+
+    /// Checks the thresholds.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.edge_on.is_finite() && (0.0..1.0).contains(&self.edge_on)) {
+            return Err(Error::invalid(
+                "edge-on threshold",
+                format!("{} (need 0 <= cos < 1)", self.edge_on),
+            ));
+        }
+        if let Some(l) = self.lod {
+            l.validate()?;
+        }
+        Ok(())
+    }
+
+    /// [`stage`] bits of the cull kernel.
+    pub fn stages(&self) -> u32 {
+        let mut s = stage::TILE_FRUSTUM;
+        if self.occlusion {
+            s |= stage::OCCLUSION;
+        }
+        if self.clump_frustum {
+            s |= stage::CLUMP_FRUSTUM;
+        }
+        if self.edge_on > 0.0 {
+            s |= stage::EDGE_ON;
+        }
+        if self.lod.is_some() {
+            s |= stage::LOD;
+        }
+        s
+    }
+}
+
+/// What the GPU culling did in one frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CullStats {
+    /// Tiles in the field.
+    pub tiles: u32,
+    /// The raw counters.
+    pub counters: CullCounters,
+}
+
+impl CullStats {
+    /// Fraction of the frustum-visible tiles hidden by occluders.
+    pub fn occluded_fraction(&self) -> f64 {
+        let c = &self.counters;
+        let seen = c.tiles_visible + c.tiles_occluded;
+        if seen == 0 {
+            0.0
+        } else {
+            c.tiles_occluded as f64 / seen as f64
+        }
+    }
+}
+
+/// Metres added to the culling spheres: float slack.
+const MARGIN: f32 = 0.05;
+
+fn read_list(ctx: &GpuContext, list: &wgpu::Buffer, count: u32) -> Result<Vec<u32>> {
+    if count == 0 {
+        return Ok(Vec::new());
+    }
+    crate::gpu::readback::read_pod(ctx, list, count as usize)
+}
+
+fn zeroed_args(vertex_count: u32) -> DrawArgs {
+    DrawArgs {
+        vertex_count,
+        ..Default::default()
+    }
+}
+
+/// Buffers, pipelines and bind groups of the visibility passes.
+pub struct VisibilityPass {
+    tile_count: u32,
+    tiles: wgpu::Buffer,
+    params: wgpu::Buffer,
+    /// Instance list of the quads: clump indices.
+    pub visible: wgpu::Buffer,
+    /// Indirect args of the quad draw.
+    pub quad_args: wgpu::Buffer,
+    /// [`CullCounters`] of the last frame.
+    pub counters: wgpu::Buffer,
+    /// `tile_state` per tile of the last frame.
+    pub tile_state: wgpu::Buffer,
+    /// Instance list of the refined meshes: pool slots.
+    pub visible_slots: wgpu::Buffer,
+    /// Indirect args of the refined-mesh draw.
+    pub refined_args: wgpu::Buffer,
+    hiz_pipes: HiZPipelines,
+    /// Depth pyramid of the occluders.
+    pub hiz: HiZ,
+    cull_layout: wgpu::BindGroupLayout,
+    cull_pipeline: wgpu::ComputePipeline,
+    cull_group: wgpu::BindGroup,
+    refined_layout: wgpu::BindGroupLayout,
+    refined_pipeline: wgpu::ComputePipeline,
+    refined_group: Option<wgpu::BindGroup>,
+    capacity: u32,
+}
+
+fn storage_buffer(device: &wgpu::Device, label: &str, size: u64, extra: wgpu::BufferUsages) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: size.max(16),
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::COPY_SRC | extra,
+        mapped_at_creation: false,
+    })
+}
+
+fn compute_pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    group: &wgpu::BindGroupLayout,
+    kernel: &crate::shaders::Kernel,
+) -> wgpu::ComputePipeline {
+    let pl = crate::render::common::single_group_layout(device, label, group);
+    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(label),
+        layout: Some(&pl),
+        module: &kernel.module(device),
+        entry_point: Some("main"),
+        compilation_options: Default::default(),
+        cache: None,
+    })
+}
+
+/// The cull kernel's bind group: uniforms and inputs at 0-3, the pyramid at
+/// 4, the outputs at 5-8.
+fn cull_group(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    inputs: [&wgpu::Buffer; 4],
+    hiz: &wgpu::TextureView,
+    outputs: [&wgpu::Buffer; 4],
+) -> wgpu::BindGroup {
+    let mut entries = layout::buffer_entries(0, &inputs);
+    entries.push(wgpu::BindGroupEntry {
+        binding: 4,
+        resource: wgpu::BindingResource::TextureView(hiz),
+    });
+    entries.extend(layout::buffer_entries(5, &outputs));
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("sward cull bind group"),
+        layout,
+        entries: &entries,
+    })
+}
+
+/// The tile records of `field`: its octree leaves in buffer order.
+pub fn tile_records(field: &Field) -> Vec<TileRecord> {
+    field
+        .octree
+        .leaves()
+        .map(|n| TileRecord {
+            bounds_min: n.bounds.min.to_array(),
+            first: n.clumps.start,
+            bounds_max: n.bounds.max.to_array(),
+            count: n.clumps.len() as u32,
+        })
+        .collect()
+}
+
+impl VisibilityPass {
+    /// The passes for `field`, reading the frame uniform `frame` and the
+    /// depth target `depth` (`width` x `height`, `samples` per pixel).
+    pub fn new(
+        ctx: &GpuContext,
+        field: &Field,
+        frame: &wgpu::Buffer,
+        depth: &wgpu::TextureView,
+        (width, height): (u32, u32),
+        samples: u32,
+    ) -> Result<Self> {
+        use wgpu::util::DeviceExt;
+        let list_bytes = field.clump_count as u64 * 4;
+        ctx.check_buffer_size("the GPU-culled instance list", list_bytes)?;
+        let records = tile_records(field);
+        ctx.checked("creating the visibility passes", || {
+            let device = &ctx.device;
+            let c = wgpu::ShaderStages::COMPUTE;
+            let mut entries = vec![
+                layout::uniform(0, c),
+                layout::uniform(1, c),
+                layout::storage(2, c, true),
+                layout::storage(3, c, true),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 4,
+                    visibility: c,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+            ];
+            entries.extend((5..9).map(|b| layout::storage(b, c, false)));
+            let cull_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("sward cull bind group layout"),
+                entries: &entries,
+            });
+            let mut entries = vec![
+                layout::uniform(0, c),
+                layout::uniform(1, c),
+                layout::storage(2, c, true),
+                layout::storage(3, c, true),
+            ];
+            entries.extend((4..7).map(|b| layout::storage(b, c, false)));
+            let refined_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("sward refined cull bind group layout"),
+                entries: &entries,
+            });
+            let hiz_pipes = HiZPipelines::new(device, samples);
+            let hiz = HiZ::new(device, &hiz_pipes, depth, width, height);
+            let tiles = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("sward cull tile records"),
+                contents: if records.is_empty() {
+                    &[0u8; 32]
+                } else {
+                    bytemuck::cast_slice(&records)
+                },
+                usage: wgpu::BufferUsages::STORAGE,
+            });
+            let indirect = wgpu::BufferUsages::INDIRECT;
+            let none = wgpu::BufferUsages::empty();
+            let params = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("sward cull params"),
+                size: std::mem::size_of::<CullParams>() as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let visible = storage_buffer(device, "sward culled clump list", list_bytes, none);
+            let quad_args = storage_buffer(device, "sward quad draw args", 16, indirect);
+            let counters = storage_buffer(device, "sward cull counters", 48, none);
+            let tile_state = storage_buffer(device, "sward tile states", records.len() as u64 * 4, none);
+            let cull_group = cull_group(
+                device,
+                &cull_layout,
+                [frame, &params, &tiles, &field.clumps],
+                &hiz.view,
+                [&visible, &quad_args, &counters, &tile_state],
+            );
+            Self {
+                tile_count: records.len() as u32,
+                cull_pipeline: compute_pipeline(
+                    device,
+                    "sward cull pipeline",
+                    &cull_layout,
+                    &crate::shaders::CULL_CLUMPS,
+                ),
+                refined_pipeline: compute_pipeline(
+                    device,
+                    "sward refined cull pipeline",
+                    &refined_layout,
+                    &crate::shaders::CULL_REFINED,
+                ),
+                cull_group,
+                cull_layout,
+                refined_layout,
+                refined_group: None,
+                visible_slots: storage_buffer(device, "sward culled slot list", 16, none),
+                refined_args: storage_buffer(device, "sward refined draw args", 16, indirect),
+                tiles,
+                params,
+                visible,
+                quad_args,
+                counters,
+                tile_state,
+                hiz_pipes,
+                hiz,
+                capacity: 0,
+            }
+        })
+    }
+
+    /// Rebuilds the depth pyramid for a new depth target (after a resize).
+    pub fn set_depth(
+        &mut self,
+        device: &wgpu::Device,
+        frame: &wgpu::Buffer,
+        field: &Field,
+        depth: &wgpu::TextureView,
+        (width, height): (u32, u32),
+    ) {
+        self.hiz = HiZ::new(device, &self.hiz_pipes, depth, width, height);
+        self.cull_group = cull_group(
+            device,
+            &self.cull_layout,
+            [frame, &self.params, &self.tiles, &field.clumps],
+            &self.hiz.view,
+            [&self.visible, &self.quad_args, &self.counters, &self.tile_state],
+        );
+    }
+
+    /// Prepares the refined-mesh culling over `sim`'s pool.
+    pub fn attach_simulation(&mut self, device: &wgpu::Device, frame: &wgpu::Buffer, field: &Field, sim: &Simulation) {
+        self.capacity = sim.config().pool_capacity;
+        self.visible_slots = storage_buffer(
+            device,
+            "sward culled slot list",
+            self.capacity as u64 * 4,
+            wgpu::BufferUsages::empty(),
+        );
+        let entries = layout::buffer_entries(
+            0,
+            &[
+                frame,
+                &self.params,
+                &field.clumps,
+                &sim.pool.info,
+                &self.visible_slots,
+                &self.refined_args,
+                &self.counters,
+            ],
+        );
+        self.refined_group = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("sward refined cull bind group"),
+            layout: &self.refined_layout,
+            entries: &entries,
+        }));
+    }
+
+    /// The cull parameters of a frame seen through `view_proj`.
+    pub fn params(&self, config: &CullConfig, view_proj: glam::Mat4) -> CullParams {
+        let (w, h) = self.hiz.size();
+        CullParams {
+            planes: Frustum::from_view_proj(view_proj).planes().map(|p| p.to_array()),
+            hiz_size: [w, h],
+            hiz_levels: self.hiz.levels(),
+            tile_count: self.tile_count,
+            stages: config.stages(),
+            edge_cos: config.edge_on,
+            margin: MARGIN,
+            capacity: self.capacity,
+        }
+    }
+
+    /// Writes this frame's parameters and resets the draw args and counters.
+    pub fn prepare(&self, queue: &wgpu::Queue, params: &CullParams, refined_vertices: u32) {
+        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(params));
+        queue.write_buffer(&self.quad_args, 0, bytemuck::bytes_of(&zeroed_args(6)));
+        queue.write_buffer(
+            &self.refined_args,
+            0,
+            bytemuck::bytes_of(&zeroed_args(refined_vertices)),
+        );
+        queue.write_buffer(&self.counters, 0, bytemuck::bytes_of(&CullCounters::default()));
+    }
+
+    /// Records the depth pyramid and the cull kernels (`refined` with a simulation).
+    pub fn record(&self, enc: &mut wgpu::CommandEncoder, timer: &mut crate::gpu::GpuTimer, refined: bool) {
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("sward hi-z pass"),
+                timestamp_writes: timer.compute_pass("hi-z"),
+            });
+            self.hiz.record(&mut pass, &self.hiz_pipes);
+        }
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("sward cull pass"),
+            timestamp_writes: timer.compute_pass("cull"),
+        });
+        if self.tile_count > 0 {
+            pass.set_pipeline(&self.cull_pipeline);
+            pass.set_bind_group(0, &self.cull_group, &[]);
+            let (x, y) = crate::sim::passes::dispatch_size(self.tile_count);
+            pass.dispatch_workgroups(x, y, 1);
+        }
+        if let (true, Some(group)) = (refined, &self.refined_group) {
+            pass.set_pipeline(&self.refined_pipeline);
+            pass.set_bind_group(0, group, &[]);
+            pass.dispatch_workgroups(self.capacity.div_ceil(256).max(1), 1, 1);
+        }
+    }
+
+    /// The last frame's counters (waits for the GPU).
+    pub fn read_stats(&self, ctx: &GpuContext) -> Result<CullStats> {
+        let c: Vec<CullCounters> = crate::gpu::readback::read_pod(ctx, &self.counters, 1)?;
+        Ok(CullStats {
+            tiles: self.tile_count,
+            counters: c[0],
+        })
+    }
+
+    /// The last frame's state per tile (`gpu_types::tile_state`).
+    pub fn read_tile_states(&self, ctx: &GpuContext) -> Result<Vec<u32>> {
+        crate::gpu::readback::read_pod(ctx, &self.tile_state, self.tile_count as usize)
+    }
+
+    /// The last frame's instance list of the quads, sorted.
+    pub fn read_visible(&self, ctx: &GpuContext) -> Result<Vec<u32>> {
+        let args: Vec<DrawArgs> = crate::gpu::readback::read_pod(ctx, &self.quad_args, 1)?;
+        let mut v = read_list(ctx, &self.visible, args[0].instance_count)?;
+        v.sort_unstable();
+        Ok(v)
+    }
+
+    /// The last frame's instance list of the refined meshes, sorted.
+    pub fn read_visible_slots(&self, ctx: &GpuContext) -> Result<Vec<u32>> {
+        let args: Vec<DrawArgs> = crate::gpu::readback::read_pod(ctx, &self.refined_args, 1)?;
+        let mut v = read_list(ctx, &self.visible_slots, args[0].instance_count)?;
+        v.sort_unstable();
+        Ok(v)
+    }
+
+    /// The tile records.
+    pub fn tile_count(&self) -> u32 {
+        self.tile_count
+    }
+
+    /// Bytes of GPU memory held (lists, args, counters, pyramid).
+    pub fn gpu_bytes(&self) -> u64 {
+        let (w, h) = self.hiz.size();
+        self.visible.size()
+            + self.visible_slots.size()
+            + self.tiles.size()
+            + self.tile_state.size()
+            + 96
+            + (w as u64 * h as u64 * 4 * 4) / 3
+    }
+}
