@@ -337,6 +337,10 @@ fn render(args: RenderArgs) -> Result<()> {
         for c in &scene.colliders {
             sim.add_collider(&ctx, c.shape.mesh()?)?;
         }
+        if rc.culling.gpu {
+            let aspect = rc.width as f32 / rc.height as f32;
+            sim.set_view(Some(sward::sim::coarse::SimView::new(&camera, aspect)));
+        }
         renderer.attach_simulation(&ctx, &field, &textures, &sim)?;
         println!(
             "collisions: {} colliders, {}x{} refined meshes, pool of {} ({:.1} MB GPU), {} texel cube maps",
@@ -379,9 +383,10 @@ fn render(args: RenderArgs) -> Result<()> {
             let passes: Vec<String> = s.passes.iter().map(|p| format!("{} {:.3} ms", p.pass, p.ms)).collect();
             sim_passes = s.passes.clone();
             sim_line = format!(
-                "\n  collisions: tiles {} colliding / {} recovering, {} clumps tested, {} in contact, {} deformed (pool {}/{}, overflow {}){}{}",
+                "\n  collisions: tiles {} colliding / {} recovering / {} skipped out of view, {} clumps tested, {} in contact, {} deformed (pool {}/{}, overflow {}){}{}",
                 s.colliding_tiles,
                 s.recovering_tiles,
+                s.skipped_tiles,
                 s.clumps_tested,
                 s.contacts,
                 s.deformed,
@@ -413,8 +418,23 @@ fn render(args: RenderArgs) -> Result<()> {
             .iter()
             .map(|p| format!("{} {:.3} ms", p.pass, p.ms))
             .collect();
+        let cull_line = stats.cull.map_or(String::new(), |c| {
+            let k = c.counters;
+            format!(
+                "\n  culling: tiles {} outside the view, {} occluded ({:.0} % of those in it); clumps of visible tiles: {} deformed, {} LOD, {} outside the view, {} edge-on; refined meshes {}/{} drawn",
+                k.tiles_frustum,
+                k.tiles_occluded,
+                c.occluded_fraction() * 100.0,
+                k.clumps_deformed,
+                k.clumps_distance,
+                k.clumps_frustum,
+                k.clumps_edge_on,
+                k.refined_drawn,
+                k.refined_tested
+            )
+        });
         let line = format!(
-            "frame {n}: t={time:.3}s clumps {}/{} drawn in {} draws, tiles {}/{} visible{}{}{}{sim_line}",
+            "frame {n}: t={time:.3}s clumps {}/{} drawn in {} draws, tiles {}/{} visible{}{}{}{cull_line}{sim_line}",
             stats.drawn_clumps,
             stats.clumps,
             stats.grass_draws,

@@ -5,6 +5,7 @@
 //! two GPU passes; non-colliding leaves cost no GPU work.
 
 use crate::field::octree::{Aabb, Octree};
+use crate::scene::{Camera, Frustum};
 use glam::Vec3;
 use std::ops::Range;
 
@@ -26,6 +27,43 @@ pub struct BoundingSphere {
     pub center: Vec3,
     /// Radius.
     pub radius: f32,
+}
+
+/// Simulation culling (issue 7): a leaf a collider overlaps is simulated
+/// only when it is within `keep_radius` of the eye or meets the view frustum
+/// grown by `margin` metres, so nothing in view or about to come into view
+/// skips a step, while far grass behind the camera costs nothing. Recovery
+/// is never culled: trampled grass keeps recovering out of view.
+#[derive(Clone, Copy, Debug)]
+pub struct SimView {
+    /// The loose frustum (the view frustum grown by the margin).
+    pub frustum: Frustum,
+    /// Eye position.
+    pub eye: Vec3,
+    /// Leaves this close to the eye are always simulated, in metres.
+    pub keep_radius: f32,
+}
+
+impl SimView {
+    /// Margin (m) of the simulated frustum beyond the visible one.
+    pub const DEFAULT_MARGIN: f32 = 8.0;
+    /// Radius (m) around the eye that is always simulated.
+    pub const DEFAULT_KEEP_RADIUS: f32 = 16.0;
+
+    /// The view of `camera` at `aspect` with the default margins.
+    pub fn new(camera: &Camera, aspect: f32) -> Self {
+        Self {
+            frustum: Frustum::from_view_proj(camera.view_proj(aspect)).expanded(Self::DEFAULT_MARGIN),
+            eye: camera.eye,
+            keep_radius: Self::DEFAULT_KEEP_RADIUS,
+        }
+    }
+
+    /// Whether a leaf of these bounds is simulated.
+    pub fn simulates(&self, b: &Aabb) -> bool {
+        let near = self.eye.clamp(b.min, b.max).distance(self.eye) <= self.keep_radius;
+        near || self.frustum.intersects(b)
+    }
 }
 
 fn sphere_meets_box(s: &BoundingSphere, b: &Aabb) -> bool {
@@ -54,6 +92,8 @@ pub struct CoarseResult {
     pub colliding_tiles: u32,
     /// Tiles recovering.
     pub recovering_tiles: u32,
+    /// Tiles a collider overlaps that were not simulated (out of the view).
+    pub skipped_tiles: u32,
 }
 
 impl CoarsePhase {
@@ -75,13 +115,15 @@ impl CoarsePhase {
     }
 
     /// Classifies the leaves at `time` seconds; a leaf stays recovering for
-    /// `recover_window` seconds after its last contact.
+    /// `recover_window` seconds after its last contact. With a `view`,
+    /// overlapped leaves it does not simulate count as not overlapped.
     pub fn update(
         &mut self,
         octree: &Octree,
         colliders: &[BoundingSphere],
         time: f64,
         recover_window: f64,
+        view: Option<&SimView>,
     ) -> CoarseResult {
         let mut hit = vec![false; octree.nodes.len()];
         // Hierarchical: descend only into nodes some collider overlaps.
@@ -100,6 +142,10 @@ impl CoarsePhase {
         let mut out = CoarseResult::default();
         for (k, &leaf) in self.leaves.iter().enumerate() {
             let node = &octree.nodes[leaf as usize];
+            if hit[leaf as usize] && view.is_some_and(|v| !v.simulates(&node.bounds)) {
+                hit[leaf as usize] = false;
+                out.skipped_tiles += node.tiles.len() as u32;
+            }
             self.states[k] = if hit[leaf as usize] {
                 self.last_contact[k] = time;
                 NodeState::PossiblyColliding

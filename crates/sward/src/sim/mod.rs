@@ -12,7 +12,7 @@ pub mod wind;
 
 use crate::gpu::{readback, GpuTimer, PassTime};
 use crate::{Error, Field, GpuContext, Result};
-use coarse::{BoundingSphere, CoarsePhase, CoarseResult, NodeState};
+use coarse::{BoundingSphere, CoarsePhase, CoarseResult, NodeState, SimView};
 use collider::{ColliderMesh, RigidTransform};
 use glam::{Mat4, Vec3};
 use gpu_types::{ColliderGpu, PoolCounters, SimParams};
@@ -124,6 +124,9 @@ pub struct SimStats {
     pub colliding_tiles: u32,
     /// Tiles recovering (green).
     pub recovering_tiles: u32,
+    /// Tiles a collider overlaps that were not simulated: far outside the view
+    /// (see [`Simulation::set_view`]).
+    pub skipped_tiles: u32,
     /// Clumps the collision pass tested.
     pub clumps_tested: u32,
     /// Clumps the recover pass visited.
@@ -180,6 +183,7 @@ pub struct Simulation {
     timer: GpuTimer,
     frame: u32,
     time: f64,
+    view: Option<SimView>,
 }
 
 impl Simulation {
@@ -267,6 +271,7 @@ impl Simulation {
                 config,
                 frame: 0,
                 time: 0.0,
+                view: None,
             }
         })
     }
@@ -498,7 +503,9 @@ impl Simulation {
             .collect();
         let window = self.config.recover_duration as f64 * 1.05 + 0.1;
         let coarse_start = std::time::Instant::now();
-        self.last = self.coarse.update(&field.octree, &spheres, self.time, window);
+        self.last = self
+            .coarse
+            .update(&field.octree, &spheres, self.time, window, self.view.as_ref());
         let coarse_ms = coarse_start.elapsed().as_secs_f64() * 1e3;
         let collide_chunks = passes::chunks(&self.last.colliding);
         let mut recover_ranges = self.last.colliding.clone();
@@ -599,6 +606,7 @@ impl Simulation {
         Ok(SimStats {
             colliding_tiles: self.last.colliding_tiles,
             recovering_tiles: self.last.recovering_tiles,
+            skipped_tiles: self.last.skipped_tiles,
             clumps_tested: self.last.colliding.iter().map(|r| r.len() as u32).sum(),
             clumps_recovering,
             contacts: c.contacts,
@@ -609,6 +617,13 @@ impl Simulation {
             coarse_ms,
             passes: self.timer.read(ctx)?,
         })
+    }
+
+    /// Simulation culling (issue 7): from now on, collisions are computed only
+    /// in leaves near `view`'s camera or its loosened frustum; recovery
+    /// runs everywhere. `None` (the default) simulates every overlapped leaf.
+    pub fn set_view(&mut self, view: Option<SimView>) {
+        self.view = view;
     }
 
     /// The work of the last step: the collision pass's clump ranges, the

@@ -448,3 +448,78 @@ fn lod_boundaries_give_bounded_frame_to_frame_change() {
         change[1]
     );
 }
+
+/// A flat 48 m meadow with one ball, and a simulation of it.
+fn ball_meadow(ctx: &GpuContext) -> (Scene, Field, Simulation, sward::sim::ColliderId) {
+    let scene = common::scene_with(
+        sward::Terrain::flat(Vec2::splat(48.0)).unwrap(),
+        LayoutMaps::uniform((16, 16), 1.0, Vec3::Y, 0.5),
+    );
+    let config = FieldConfig {
+        density: 4.0,
+        tile_size: 2.0,
+        seed: 11,
+        ..Default::default()
+    };
+    let field = Field::generate(ctx, &scene, &config, 4).unwrap();
+    let mut sim = Simulation::new(ctx, &field, SimConfig::default()).unwrap();
+    let ball = sim.add_collider(ctx, ColliderMesh::sphere(0.6, 12).unwrap()).unwrap();
+    (scene, field, sim, ball)
+}
+
+#[test]
+fn simulation_culling_skips_far_collisions_out_of_view_but_never_recovery() {
+    use sward::sim::coarse::SimView;
+    let Some(ctx) = common::gpu() else { return };
+    let (scene, field, mut sim, ball) = ball_meadow(&ctx);
+    let c = scene.terrain.origin + scene.terrain.size * 0.5;
+    let eye = Vec3::new(c.x, 1.7, c.y);
+    let forward = Camera::look_at(eye, eye + Vec3::new(10.0, -1.0, 0.0));
+    let backward = Camera::look_at(eye, eye - Vec3::new(10.0, 1.0, 0.0));
+    let dt = 1.0 / 30.0;
+    // A ball 20 m behind the camera: beyond the kept radius and the margin.
+    sim.set_transform(ball, RigidTransform::at(eye + Vec3::new(-20.0, -1.2, 0.0)))
+        .unwrap();
+    sim.set_view(Some(SimView::new(&forward, 16.0 / 9.0)));
+    let s = sim.step(&ctx, &field, &scene.wind, 0.0, dt).unwrap();
+    assert_eq!((s.colliding_tiles, s.contacts), (0, 0));
+    assert!(s.skipped_tiles > 0);
+    // 6 m behind it is within the kept radius: simulated.
+    sim.set_transform(ball, RigidTransform::at(eye + Vec3::new(-6.0, -1.2, 0.0)))
+        .unwrap();
+    let s = sim.step(&ctx, &field, &scene.wind, dt, dt).unwrap();
+    assert!(s.colliding_tiles > 0 && s.contacts > 0 && s.skipped_tiles == 0);
+
+    // Trampled in view, then the camera turns away: recovery goes on exactly
+    // as without simulation culling.
+    let (_, field_b, mut plain, ball_b) = ball_meadow(&ctx);
+    let (_, field_a, mut culled, ball_a) = ball_meadow(&ctx);
+    culled.set_view(Some(SimView::new(&forward, 16.0 / 9.0)));
+    let mut recovering = 0;
+    for f in 0..16 {
+        let t = f as f32 * dt;
+        let at = if f < 6 {
+            eye + Vec3::new(6.0 + 0.2 * f as f32, -1.2, 0.0)
+        } else {
+            eye + Vec3::new(6.0, 30.0, 0.0)
+        };
+        if f == 6 {
+            culled.set_view(Some(SimView::new(&backward, 16.0 / 9.0)));
+        }
+        for (sim, field, id) in [(&mut plain, &field_b, ball_b), (&mut culled, &field_a, ball_a)] {
+            sim.set_transform(id, RigidTransform::at(at)).unwrap();
+            let s = sim.step(&ctx, field, &scene.wind, t, dt).unwrap();
+            if f >= 6 && std::ptr::eq(field, &field_a) {
+                recovering = recovering.max(s.recovering_tiles);
+            }
+        }
+    }
+    assert!(recovering > 0, "nothing recovered out of view");
+    let (a, b) = (culled.read_pool(&ctx).unwrap(), plain.read_pool(&ctx).unwrap());
+    assert!(
+        b.info.iter().any(|i| i.clump != u32::MAX),
+        "no clump is deformed any more"
+    );
+    assert_eq!(a.info, b.info, "slots differ with simulation culling");
+    assert_eq!(a.vertices, b.vertices, "refined meshes differ with simulation culling");
+}
