@@ -332,6 +332,7 @@ fn render(args: RenderArgs) -> Result<()> {
             spring_iterations: args.springs,
             max_colliders: (scene.colliders.len() as u32).clamp(1, 256),
             stiffness: args.stiffness,
+            ..loaded.sim
         };
         let mut sim = Simulation::new(&ctx, &field, sc)?;
         for c in &scene.colliders {

@@ -31,10 +31,25 @@ struct Touching {
 }
 const GROUND_CLEARANCE: f32 = 0.01;
 
+// Baseline: the collider is its bounding sphere. Vertices land a skin
+// outside it, so a pushed vertex is not found inside again by rounding.
+const SPHERE_SKIN: f32 = 1e-3;
+fn push_out_of_sphere(p: vec3<f32>, s: vec4<f32>) -> vec4<f32> {
+    let l = p - s.xyz;
+    let d = length(l);
+    if d >= s.w || d < 1e-6 {
+        return vec4<f32>(p, 0.0);
+    }
+    return vec4<f32>(s.xyz + l * ((s.w + SPHERE_SKIN) / d), 1.0);
+}
+
 // Eq. (1)-(5) for one vertex and one collider: returns the pushed-out
 // position and whether the vertex was inside.
 fn push_out(p: vec3<f32>, j: u32) -> vec4<f32> {
     let col = colliders[j];
+    if params.collider_model == 1u {
+        return push_out_of_sphere(p, col.sphere);
+    }
     let o = (col.object_from_world * vec4<f32>(p, 1.0)).xyz;
     let res = params.cube_resolution;
     var best = -1e30;

@@ -30,6 +30,9 @@ struct SimParams {
     cube_resolution: u32,
     capacity: u32,
     chunk_count: u32,
+    // 0: distance cube maps (the paper), 1: bounding spheres (a baseline).
+    collider_model: u32,
+    _pad: u32,
 }
 
 // Rust: sward::sim::gpu_types::SlotInfo.

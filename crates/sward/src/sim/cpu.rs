@@ -18,6 +18,8 @@ pub struct CpuCollider {
     pub record: ColliderGpu,
     /// The distance cube map.
     pub map: CubeMap,
+    /// The baseline model: push out of the bounding sphere, ignore the map.
+    pub bounding_sphere_only: bool,
 }
 
 /// The refined mesh of a deformed clump: current vertices and the pose at
@@ -49,6 +51,11 @@ pub fn wind_grid(q: &[Vec3; 4], rows: u32, cols: u32) -> Vec<Vec3> {
 
 /// Eq. (1)-(5) for one vertex and one collider: pushed-out position, or `None` outside.
 pub fn push_out(p: Vec3, col: &CpuCollider) -> Option<Vec3> {
+    if col.bounding_sphere_only {
+        let (c, r) = (Vec3::from_slice(&col.record.sphere[..3]), col.record.sphere[3]);
+        let d = p.distance(c);
+        return (d < r && d >= 1e-6).then(|| c + (p - c) * ((r + SPHERE_SKIN) / d));
+    }
     let o = Mat4::from_cols_array_2d(&col.record.object_from_world).transform_point3(p);
     let (d, n) = col.map.inside(o)?;
     let n = Mat4::from_cols_array_2d(&col.record.world_from_object)
@@ -56,6 +63,9 @@ pub fn push_out(p: Vec3, col: &CpuCollider) -> Option<Vec3> {
         .normalize();
     Some(p - d * n)
 }
+
+/// Metres outside the bounding sphere a vertex lands (`SPHERE_SKIN`).
+pub const SPHERE_SKIN: f32 = 1e-3;
 
 /// Vertices stay this far above the clump's root when pushed down.
 pub const GROUND_CLEARANCE: f32 = 0.01;

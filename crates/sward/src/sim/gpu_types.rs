@@ -46,6 +46,10 @@ pub struct SimParams {
     pub capacity: u32,
     /// Work chunks of this dispatch.
     pub chunk_count: u32,
+    /// 0 = distance cube maps, 1 = bounding spheres (baseline).
+    pub collider_model: u32,
+    /// Padding.
+    pub _pad: u32,
 }
 
 /// Mirrors `struct SlotInfo` in `shaders/collision.wgsl`.

@@ -30,6 +30,17 @@ pub enum RecoverMode {
     Paper,
 }
 
+/// What the collision pass tests blades against.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ColliderModel {
+    /// The collider's distance cube map, eq. (1)-(3) (the paper).
+    #[default]
+    DistanceCubeMap,
+    /// Its bounding sphere only: the analytic-sphere approach of most engines
+    /// (and Jahrmann & Wimmer 2017), kept as a baseline.
+    BoundingSphere,
+}
+
 /// Parameters of the collision system.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimConfig {
@@ -51,6 +62,11 @@ pub struct SimConfig {
     pub cube_resolution: u32,
     /// Colliders that can exist at once (1..=256; each takes 6 cube-map layers).
     pub max_colliders: u32,
+    /// Shape the blades are pushed out of.
+    pub collider_model: ColliderModel,
+    /// The coarse phase of §5.1. Off (a baseline): the collision and the
+    /// recover pass run over every clump every step.
+    pub coarse_phase: bool,
 }
 
 impl Default for SimConfig {
@@ -65,6 +81,8 @@ impl Default for SimConfig {
             pool_capacity: 32768,
             cube_resolution: 64,
             max_colliders: 64,
+            collider_model: ColliderModel::DistanceCubeMap,
+            coarse_phase: true,
         }
     }
 }
@@ -413,6 +431,8 @@ impl Simulation {
             cube_resolution: self.config.cube_resolution,
             capacity: self.config.pool_capacity,
             chunk_count,
+            collider_model: (self.config.collider_model == ColliderModel::BoundingSphere) as u32,
+            _pad: 0,
         }
     }
 
@@ -503,9 +523,16 @@ impl Simulation {
             .collect();
         let window = self.config.recover_duration as f64 * 1.05 + 0.1;
         let coarse_start = std::time::Instant::now();
-        self.last = self
-            .coarse
-            .update(&field.octree, &spheres, self.time, window, self.view.as_ref());
+        self.last = if self.config.coarse_phase {
+            self.coarse
+                .update(&field.octree, &spheres, self.time, window, self.view.as_ref())
+        } else {
+            CoarseResult {
+                colliding: vec![0..field.clump_count],
+                colliding_tiles: field.tiles.len() as u32,
+                ..Default::default()
+            }
+        };
         let coarse_ms = coarse_start.elapsed().as_secs_f64() * 1e3;
         let collide_chunks = passes::chunks(&self.last.colliding);
         let mut recover_ranges = self.last.colliding.clone();

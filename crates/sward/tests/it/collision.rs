@@ -9,7 +9,7 @@ use sward::field::generate::{pcg, rand01};
 use sward::sim::collider::{ColliderMesh, RigidTransform};
 use sward::sim::cpu::{self, CpuCollider, RefinedMesh};
 use sward::sim::cubemap::{self, EMPTY_TEXEL};
-use sward::sim::{ColliderId, RecoverMode};
+use sward::sim::{ColliderId, ColliderModel, RecoverMode};
 use sward::{Clump, Field, FieldConfig, GpuContext, LayoutMaps, Scene, SimConfig, Simulation, Terrain, Wind};
 
 /// Flat 12 m meadow, dense, with the given wind strength.
@@ -101,12 +101,14 @@ fn cube_maps_match_ray_casting() {
 }
 
 fn cpu_colliders(ctx: &GpuContext, sim: &Simulation, ids: &[ColliderId]) -> Vec<CpuCollider> {
+    let sphere_only = sim.config().collider_model == ColliderModel::BoundingSphere;
     sim.collider_records()
         .into_iter()
         .zip(ids)
         .map(|(record, &id)| CpuCollider {
             record,
             map: sim.read_cube_map(ctx, id).unwrap(),
+            bounding_sphere_only: sphere_only,
         })
         .collect()
 }
@@ -149,12 +151,18 @@ fn collision_and_recover_passes_match_cpu() {
         h = pcg(h);
         rand01(h)
     };
-    for mode in [RecoverMode::FrameRateIndependent, RecoverMode::Paper] {
+    // The bounding-sphere model is the baseline of the benchmarks: checked too.
+    for (mode, model) in [
+        (RecoverMode::FrameRateIndependent, ColliderModel::DistanceCubeMap),
+        (RecoverMode::Paper, ColliderModel::DistanceCubeMap),
+        (RecoverMode::FrameRateIndependent, ColliderModel::BoundingSphere),
+    ] {
         // The clumps carry the simulation's state: a fresh field for each simulation.
         let (scene, field) = meadow(&ctx, seed, 0.4);
         let config = SimConfig {
             recover_duration: 0.3,
             recover_mode: mode,
+            collider_model: model,
             stiffness: 0.3 + 0.6 * r(),
             ..Default::default()
         };
@@ -227,16 +235,24 @@ fn collision_and_recover_passes_match_cpu() {
                 mismatched += !same as usize;
             }
         }
-        eprintln!("{mode:?}: {contacts} contacts, {mismatched} of {compared} refined meshes differ");
+        eprintln!("{mode:?} {model:?}: {contacts} contacts, {mismatched} of {compared} refined meshes differ");
         assert!(
             contacts > 100,
             "{mode:?}: only {contacts} contacts; the test needs collisions"
         );
         assert!(compared > 100, "{mode:?}: compared {compared} meshes");
-        // A vertex within float rounding of a texel border may go either way on either side.
+        // A vertex within float rounding of a texel border may go either way
+        // on either side. On the smooth bounding sphere the springs leave
+        // many vertices within rounding of its surface (a chord between two
+        // surface vertices dips inside), so more meshes can go either way
+        // (seen on lavapipe: up to ~1 %).
+        let allowed = match model {
+            ColliderModel::DistanceCubeMap => 0.005,
+            ColliderModel::BoundingSphere => 0.02,
+        };
         assert!(
-            mismatched as f32 <= 0.005 * compared as f32,
-            "{mode:?}: {mismatched} of {compared} refined meshes differ"
+            mismatched as f32 <= allowed * compared as f32,
+            "{mode:?} {model:?}: {mismatched} of {compared} refined meshes differ"
         );
     }
 }

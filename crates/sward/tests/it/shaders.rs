@@ -165,6 +165,8 @@ fn collision_mirrors_match_wgsl_layouts() {
             ("cube_resolution", offset_of!(SimParams, cube_resolution)),
             ("capacity", offset_of!(SimParams, capacity)),
             ("chunk_count", offset_of!(SimParams, chunk_count)),
+            ("collider_model", offset_of!(SimParams, collider_model)),
+            ("_pad", offset_of!(SimParams, _pad)),
         ],
     );
     check(
