@@ -528,7 +528,7 @@ impl Simulation {
                 .update(&field.octree, &spheres, self.time, window, self.view.as_ref())
         } else {
             CoarseResult {
-                colliding: vec![0..field.clump_count],
+                colliding: std::iter::once(0..field.clump_count).collect(),
                 colliding_tiles: field.tiles.len() as u32,
                 ..Default::default()
             }
