@@ -1,5 +1,6 @@
 //! Adapter and device, readback, GPU timers.
 
+pub mod ceilings;
 mod context;
 pub mod layout;
 pub mod readback;

@@ -30,6 +30,26 @@ impl Shape {
         }
     }
 
+    /// Signed distance (m) of object-space point `p` to the exact shape,
+    /// negative inside; the benchmarks measure penetration with it.
+    pub fn signed_distance(&self, p: Vec3) -> f32 {
+        match *self {
+            Shape::Sphere { radius } => p.length() - radius,
+            Shape::Box { half } => {
+                let q = p.abs() - half;
+                q.max(Vec3::ZERO).length() + q.max_element().min(0.0)
+            }
+            Shape::Capsule { radius, half_length } => {
+                let y = p.y.clamp(-half_length, half_length);
+                (p - Vec3::new(0.0, y, 0.0)).length() - radius
+            }
+            Shape::Torus { major, minor } => {
+                let ring = Vec2::new(p.x, p.z).length() - major;
+                Vec2::new(ring, p.y).length() - minor
+            }
+        }
+    }
+
     /// Height of the centre above the ground when resting on it.
     pub fn rest_height(&self) -> f32 {
         match *self {

@@ -602,3 +602,31 @@ fn animated_collider_rebuilds_its_cube_map_rigid_one_does_not() {
     );
     assert!(sim.set_vertices(&ctx, ids[0], vec![Vec3::ZERO; 3]).is_err());
 }
+
+#[test]
+fn shape_distance_is_zero_on_the_builtin_meshes() {
+    use sward::scene::motion::Shape;
+    let shapes = [
+        Shape::Sphere { radius: 0.7 },
+        Shape::Box {
+            half: Vec3::new(0.3, 0.5, 0.9),
+        },
+        Shape::Capsule {
+            radius: 0.3,
+            half_length: 0.6,
+        },
+        Shape::Torus {
+            major: 0.8,
+            minor: 0.25,
+        },
+    ];
+    for s in shapes {
+        let mesh = s.mesh().unwrap();
+        for v in mesh.vertices() {
+            let d = s.signed_distance(Vec3::from(v.position));
+            assert!(d.abs() < 1e-4, "{s:?}: vertex {:?} at distance {d}", v.position);
+        }
+        assert!(s.signed_distance(Vec3::new(0.0, 3.0, 0.0)) > 1.0, "{s:?}: far point");
+    }
+    assert!(Shape::Sphere { radius: 1.0 }.signed_distance(Vec3::ZERO) < -0.99);
+}

@@ -3,6 +3,7 @@
 //! adapter fails them instead of skipping.
 
 mod bad_input;
+mod ceilings;
 mod collision;
 mod common;
 mod coverage;

@@ -1,0 +1,266 @@
+//! The card's ceilings (issue 6), measured once so each kernel's time can be
+//! stated against its floor: the bandwidth of a buffer-copy kernel and the
+//! fill rate of the raster path at the frame's format and sample count.
+
+use crate::gpu::{layout, GpuTimer};
+use crate::render::targets::COLOR_FORMAT;
+use crate::{Error, GpuContext, Result};
+use wgpu::util::DeviceExt;
+
+/// A copy kernel's bandwidth.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bandwidth {
+    /// Bytes read plus bytes written per dispatch.
+    pub bytes_moved: u64,
+    /// Median GPU milliseconds per dispatch.
+    pub ms: f64,
+}
+
+impl Bandwidth {
+    /// Gigabytes per second.
+    pub fn gb_per_s(&self) -> f64 {
+        self.bytes_moved as f64 / (self.ms * 1e6)
+    }
+}
+
+/// A fill-rate measurement.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FillRate {
+    /// Pixels shaded (width x height x layers) per pass.
+    pub pixels: u64,
+    /// Samples per pixel.
+    pub samples: u32,
+    /// Median GPU milliseconds per pass.
+    pub ms: f64,
+}
+
+impl FillRate {
+    /// Shaded pixels per second, in billions.
+    pub fn gpixels_per_s(&self) -> f64 {
+        self.pixels as f64 / (self.ms * 1e6)
+    }
+
+    /// Written samples per second, in billions.
+    pub fn gsamples_per_s(&self) -> f64 {
+        self.gpixels_per_s() * self.samples as f64
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn no_timestamps(ctx: &GpuContext) -> Error {
+    Error::invalid(
+        "ceiling measurement",
+        format!("{} has no timestamp queries", ctx.adapter_info.name),
+    )
+}
+
+/// CPU reference of `ceiling_copy.wgsl`: the copy is the input.
+pub fn cpu_copy(src: &[[u32; 4]]) -> Vec<[u32; 4]> {
+    src.to_vec()
+}
+
+/// Runs `ceiling_copy.wgsl` over `src` once and returns the destination (tests).
+pub fn copy_once(ctx: &GpuContext, src: &[[u32; 4]]) -> Result<Vec<[u32; 4]>> {
+    let (pipeline, group, dst) = copy_setup(ctx, bytemuck::cast_slice(src))?;
+    let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("sward ceiling copy"),
+    });
+    {
+        let mut pass = enc.begin_compute_pass(&Default::default());
+        record_copy(&mut pass, &pipeline, &group, src.len() as u32);
+    }
+    ctx.queue.submit([enc.finish()]);
+    crate::gpu::readback::read_pod(ctx, &dst, src.len())
+}
+
+fn copy_setup(ctx: &GpuContext, bytes: &[u8]) -> Result<(wgpu::ComputePipeline, wgpu::BindGroup, wgpu::Buffer)> {
+    ctx.check_buffer_size("the bandwidth test buffer", bytes.len() as u64)?;
+    ctx.checked("creating the bandwidth test", || {
+        let device = &ctx.device;
+        let c = wgpu::ShaderStages::COMPUTE;
+        let group_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("sward ceiling copy bind group layout"),
+            entries: &[layout::storage(0, c, true), layout::storage(1, c, false)],
+        });
+        let pl = crate::render::common::single_group_layout(device, "sward ceiling copy layout", &group_layout);
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("sward ceiling copy pipeline"),
+            layout: Some(&pl),
+            module: &crate::shaders::CEILING_COPY.module(device),
+            entry_point: Some("main"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        let src = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("sward ceiling copy source"),
+            contents: bytes,
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        let dst = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("sward ceiling copy destination"),
+            size: bytes.len() as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("sward ceiling copy bind group"),
+            layout: &group_layout,
+            entries: &layout::buffer_entries(0, &[&src, &dst]),
+        });
+        (pipeline, group, dst)
+    })
+}
+
+fn record_copy(pass: &mut wgpu::ComputePass<'_>, pipeline: &wgpu::ComputePipeline, group: &wgpu::BindGroup, n: u32) {
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, group, &[]);
+    let groups = n.div_ceil(256);
+    let (x, y) = crate::sim::passes::dispatch_size(groups);
+    pass.dispatch_workgroups(x, y, 1);
+}
+
+/// Bandwidth of copying `bytes` (rounded to 16) per dispatch: median of
+/// `runs` timed passes after one untimed.
+pub fn copy_bandwidth(ctx: &GpuContext, bytes: u64, runs: u32) -> Result<Bandwidth> {
+    if !ctx.has_timestamps() {
+        return Err(no_timestamps(ctx));
+    }
+    let n = (bytes / 16).max(1) as usize;
+    let (pipeline, group, _dst) = copy_setup(ctx, &vec![0u8; n * 16])?;
+    let mut timer = GpuTimer::new(ctx, 1);
+    let mut times = Vec::new();
+    for run in 0..=runs {
+        timer.begin_frame();
+        let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("sward ceiling copy"),
+        });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("sward ceiling copy pass"),
+                timestamp_writes: timer.compute_pass("copy"),
+            });
+            record_copy(&mut pass, &pipeline, &group, n as u32);
+        }
+        timer.resolve(&mut enc);
+        ctx.queue.submit([enc.finish()]);
+        let t = timer.read(ctx)?;
+        if run > 0 {
+            times.push(t[0].ms);
+        }
+    }
+    Ok(Bandwidth {
+        bytes_moved: 2 * 16 * n as u64,
+        ms: median(times),
+    })
+}
+
+/// Fill rate of `layers` full-screen triangles into a `width` x `height`
+/// target of the frame's colour format with `samples` per pixel.
+pub fn fill_rate(
+    ctx: &GpuContext,
+    (width, height): (u32, u32),
+    samples: u32,
+    layers: u32,
+    runs: u32,
+) -> Result<FillRate> {
+    if !ctx.has_timestamps() {
+        return Err(no_timestamps(ctx));
+    }
+    let targets = crate::render::targets::FrameTargets::new(ctx, width, height, samples)?;
+    let pipeline = ctx.checked("creating the fill-rate test", || fill_pipeline(&ctx.device, samples))?;
+    let mut timer = GpuTimer::new(ctx, 1);
+    let mut times = Vec::new();
+    for run in 0..=runs {
+        timer.begin_frame();
+        let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("sward ceiling fill"),
+        });
+        {
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("sward ceiling fill pass"),
+                color_attachments: &[Some(
+                    targets.color_attachment(wgpu::LoadOp::Clear(wgpu::Color::BLACK), false),
+                )],
+                depth_stencil_attachment: None,
+                timestamp_writes: timer.render_pass("fill"),
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&pipeline);
+            pass.draw(0..3, 0..layers);
+        }
+        timer.resolve(&mut enc);
+        ctx.queue.submit([enc.finish()]);
+        let t = timer.read(ctx)?;
+        if run > 0 {
+            times.push(t[0].ms);
+        }
+    }
+    Ok(FillRate {
+        pixels: width as u64 * height as u64 * layers as u64,
+        samples,
+        ms: median(times),
+    })
+}
+
+fn fill_pipeline(device: &wgpu::Device, samples: u32) -> wgpu::RenderPipeline {
+    let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("sward ceiling fill layout"),
+        bind_group_layouts: &[],
+        immediate_size: 0,
+    });
+    let module = crate::shaders::CEILING_FILL.module(device);
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("sward ceiling fill pipeline"),
+        layout: Some(&layout),
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some("vs_main"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: Default::default(),
+        depth_stencil: None,
+        multisample: wgpu::MultisampleState {
+            count: samples,
+            ..Default::default()
+        },
+        fragment: Some(wgpu::FragmentState {
+            module: &module,
+            entry_point: Some("fs_main"),
+            compilation_options: Default::default(),
+            targets: &[Some(COLOR_FORMAT.into())],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+/// Renders the fill test once into a 1-sample target and returns its pixels (tests).
+pub fn fill_once(ctx: &GpuContext, (width, height): (u32, u32)) -> Result<Vec<u8>> {
+    let targets = crate::render::targets::FrameTargets::new(ctx, width, height, 1)?;
+    let pipeline = ctx.checked("creating the fill-rate test", || fill_pipeline(&ctx.device, 1))?;
+    let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("sward ceiling fill"),
+    });
+    {
+        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("sward ceiling fill pass"),
+            color_attachments: &[Some(
+                targets.color_attachment(wgpu::LoadOp::Clear(wgpu::Color::BLACK), false),
+            )],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&pipeline);
+        pass.draw(0..3, 0..1);
+    }
+    ctx.queue.submit([enc.finish()]);
+    crate::gpu::readback::read_rgba8(ctx, &targets.resolved)
+}
