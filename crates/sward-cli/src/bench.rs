@@ -1,30 +1,61 @@
-//! `sward bench`: sweeps of the default scene over clump count and collider
-//! count with a fixed time step; per-pass GPU time (median, p95 after
-//! warm-up) from timestamp queries, CPU coarse-phase time, GPU memory.
-//! Writes JSON and a Markdown table.
+//! `sward bench`: sweeps over clump count, collider count, resolution and
+//! MSAA, the baselines side by side (no coarse phase, bounding-sphere
+//! colliders, the paper's recovery, the paper's configuration), the culling
+//! stages, and the card's ceilings. Scripted scenes with a fixed time step;
+//! per-pass GPU time from timestamp queries (median, p95 after warm-up), the
+//! coarse phase's CPU time, GPU memory. Writes bench.json, bench.md and PNG
+//! plots.
 
+use crate::bench_report as report;
 use anyhow::{Context, Result};
-use std::fmt::Write as _;
 use std::path::PathBuf;
+use sward::gpu::ceilings;
 use sward::lighting::LightingConfig;
 use sward::render::{FrameOptions, GrassImages};
+use sward::sim::coarse::SimView;
+use sward::sim::{ColliderId, ColliderModel, RecoverMode};
+use sward::visibility::CullConfig;
 use sward::{Field, FieldConfig, GpuContext, Renderer, RendererConfig, Scene, SimConfig, Simulation};
+
+/// The sweeps `--only` can pick.
+pub const SWEEPS: &[&str] = &[
+    "clumps",
+    "colliders",
+    "resolution",
+    "msaa",
+    "baselines",
+    "culling",
+    "ceilings",
+];
 
 #[derive(clap::Args)]
 pub struct BenchArgs {
     /// Clump counts to sweep (approximate: the default scene's terrain is sized to give them).
-    #[arg(long, value_delimiter = ',', default_value = "60000,250000,1000000,4000000")]
+    #[arg(long, value_delimiter = ',', default_value = "60000,250000,1000000,4000000,16000000")]
     clumps: Vec<u64>,
-    /// Collider counts to sweep at the first clump count of --collider-sweep-clumps.
+    /// Collider counts to sweep at --collider-sweep-clumps.
     #[arg(long, value_delimiter = ',', default_value = "1,4,16,64,256")]
     colliders: Vec<u32>,
     /// Clump count of the collider sweep.
     #[arg(long, default_value_t = 1_000_000)]
     collider_sweep_clumps: u64,
-    /// Frame size WIDTHxHEIGHT.
+    /// Frame sizes of the resolution sweep (paper scene).
+    #[arg(long, value_delimiter = ',', value_parser = crate::parse_size,
+          default_value = "1280x720,1920x1080,2560x1440,3840x2160")]
+    resolutions: Vec<(u32, u32)>,
+    /// Sample counts of the MSAA sweep (paper scene).
+    #[arg(long, value_delimiter = ',', default_value = "1,2,4,8")]
+    msaa_sweep: Vec<u32>,
+    /// Clump counts of the culling-stage comparison (ground-level camera).
+    #[arg(long, value_delimiter = ',', default_value = "4000000,16000000")]
+    culling_clumps: Vec<u64>,
+    /// Sweeps to run (default: all): clumps, colliders, resolution, msaa, baselines, culling, ceilings.
+    #[arg(long, value_delimiter = ',')]
+    only: Vec<String>,
+    /// Frame size WIDTHxHEIGHT of every sweep but the resolution sweep.
     #[arg(long, default_value = "1920x1080", value_parser = crate::parse_size)]
     size: (u32, u32),
-    /// MSAA samples.
+    /// MSAA samples of every sweep but the MSAA sweep.
     #[arg(long, default_value_t = 4)]
     msaa: u32,
     /// Timed frames per configuration.
@@ -33,7 +64,7 @@ pub struct BenchArgs {
     /// Untimed warm-up frames per configuration.
     #[arg(long, default_value_t = 10)]
     warmup: u32,
-    /// Output folder (bench.json, bench.md).
+    /// Output folder (bench.json, bench.md, *.png).
     #[arg(long, default_value = "out/bench")]
     out: PathBuf,
     /// A tiny sweep (seconds on a software adapter), for CI.
@@ -41,23 +72,72 @@ pub struct BenchArgs {
     quick: bool,
 }
 
+/// Where the camera looks from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum View {
+    /// High above a corner: the whole field in view (draw cost follows the clump count).
+    Overview,
+    /// 2 m above the ground, across the field: what a player sees.
+    Ground,
+}
+
+/// One benchmarked configuration.
+#[derive(Clone, Debug)]
+pub struct Variant {
+    pub group: &'static str,
+    pub name: String,
+    pub clumps: u64,
+    pub colliders: u32,
+    pub size: (u32, u32),
+    pub msaa: u32,
+    pub culling: CullConfig,
+    pub sim: SimConfig,
+    pub view: View,
+    /// Measure how far blades end up inside the true collider shapes.
+    pub penetration: bool,
+}
+
 /// One configuration's results.
-struct Row {
-    name: String,
-    clumps: u32,
-    colliders: u32,
-    passes: Vec<(&'static str, f64, f64)>,
-    frame_ms: f64,
-    coarse_ms: f64,
-    peak_deformed: u32,
-    gpu_bytes: u64,
+pub struct Row {
+    pub variant: Variant,
+    pub clumps: u32,
+    pub colliders: u32,
+    pub passes: Vec<(&'static str, f64, f64)>,
+    pub frame_ms: f64,
+    pub sim_ms: f64,
+    pub coarse_ms: f64,
+    pub peak_deformed: u32,
+    pub gpu_bytes: u64,
+    pub clump_bytes: u64,
+    pub cull_list_bytes: u64,
+    /// Medians of the work counts: clumps tested by collision, visited by recover, drawn as quads.
+    pub tested: u32,
+    pub recovering: u32,
+    pub drawn: u32,
+    /// Median clumps the cull kernel tested (those of frustum-visible, unoccluded tiles).
+    pub cull_tested: u32,
+    pub penetration: Option<report::Penetration>,
+}
+
+impl Row {
+    pub fn pass(&self, name: &str) -> Option<f64> {
+        self.passes.iter().find(|p| p.0 == name).map(|p| p.1)
+    }
 }
 
 fn median_p95(v: &mut [f64]) -> (f64, f64) {
+    if v.is_empty() {
+        return (0.0, 0.0);
+    }
     v.sort_by(f64::total_cmp);
     let m = v[v.len() / 2];
     let p = v[((v.len() as f64 * 0.95) as usize).min(v.len() - 1)];
     (m, p)
+}
+
+fn median_u32(mut v: Vec<u32>) -> u32 {
+    v.sort_unstable();
+    v.get(v.len() / 2).copied().unwrap_or(0)
 }
 
 /// Edge of the default scene's terrain that gives about `clumps` clumps at density 24.
@@ -66,68 +146,102 @@ fn terrain_for(clumps: u64) -> f32 {
     (64.0 * (clumps as f64 / 74_800.0).sqrt()).clamp(8.0, 8192.0) as f32
 }
 
-fn run_config(ctx: &GpuContext, a: &BenchArgs, name: String, clumps: u64, colliders: u32) -> Result<Row> {
-    let size = terrain_for(clumps);
+fn camera_for(scene: &Scene, size: f32, view: View) -> sward::Camera {
+    let h = |x: f32, z: f32| scene.terrain.height(glam::Vec2::new(x, z));
+    match view {
+        View::Overview => sward::Camera {
+            far: size * 4.0,
+            ..sward::Camera::look_at(
+                glam::Vec3::new(-0.6 * size, h(0.0, 0.0) + 0.4 * size, 0.6 * size),
+                glam::Vec3::new(0.0, h(0.0, 0.0), 0.0),
+            )
+        },
+        View::Ground => {
+            let (x, z) = (-0.3 * size, 0.3 * size);
+            sward::Camera {
+                far: size * 1.5,
+                ..sward::Camera::look_at(
+                    glam::Vec3::new(x, h(x, z) + 2.0, z),
+                    glam::Vec3::new(0.3 * size, h(0.0, 0.0), -0.3 * size),
+                )
+            }
+        }
+    }
+}
+
+fn run_variant(ctx: &GpuContext, a: &BenchArgs, v: &Variant) -> Result<Row> {
+    let size = terrain_for(v.clumps);
     let mut scene = Scene::default_scene_sized(1, size)?;
-    let extra = colliders.saturating_sub(scene.colliders.len() as u32);
-    scene.colliders.truncate(colliders as usize);
+    let extra = v.colliders.saturating_sub(scene.colliders.len() as u32);
+    scene.colliders.truncate(v.colliders as usize);
     let frames = a.frames + a.warmup;
     let fps = 60.0;
     scene.add_rolling_balls(extra, 7, frames as f32 / fps);
     let textures = GrassImages::procedural(256, 4, 1)?.upload(ctx);
     let field = Field::generate(ctx, &scene, &FieldConfig::default(), textures.layers)?;
     let rc = RendererConfig {
-        width: a.size.0,
-        height: a.size.1,
-        msaa: a.msaa,
+        width: v.size.0,
+        height: v.size.1,
+        msaa: v.msaa,
         alpha_to_coverage: true,
+        culling: v.culling,
         ..Default::default()
     };
     let mut renderer = Renderer::new(ctx, &scene, &field, &textures, rc)?;
+    // About 1 m voxels up to 256 a side: the bake is not what is measured.
+    let side = (size.round() as u32).clamp(8, 256);
     let lighting = LightingConfig {
         directions: 32,
+        resolution: Some(glam::UVec3::new(side, 17, side)),
         ..Default::default()
     };
     let volumes = sward::lighting::bake(ctx, &scene, &lighting)?;
     renderer.set_lighting(ctx, &volumes);
     let sc = SimConfig {
         max_colliders: (scene.colliders.len() as u32).clamp(1, 256),
-        ..Default::default()
+        ..v.sim
     };
     let mut sim = Simulation::new(ctx, &field, sc)?;
     for c in &scene.colliders {
         sim.add_collider(ctx, c.shape.mesh()?)?;
     }
     renderer.attach_simulation(ctx, &field, &textures, &sim)?;
-    // The whole field in view, so the draw cost follows the clump count.
-    let h = |x: f32, z: f32| scene.terrain.height(glam::Vec2::new(x, z));
-    let camera = sward::Camera {
-        far: size * 4.0,
-        ..sward::Camera::look_at(
-            glam::Vec3::new(-0.6 * size, h(0.0, 0.0) + 0.4 * size, 0.6 * size),
-            glam::Vec3::new(0.0, h(0.0, 0.0), 0.0),
-        )
-    };
+    let camera = camera_for(&scene, size, v.view);
+    if v.culling.gpu {
+        sim.set_view(Some(SimView::new(&camera, v.size.0 as f32 / v.size.1 as f32)));
+    }
     let mut timings: std::collections::BTreeMap<&'static str, Vec<f64>> = Default::default();
-    let (mut frame, mut coarse, mut peak) = (Vec::new(), Vec::new(), 0);
+    let (mut frame, mut sim_ms, mut coarse, mut peak) = (Vec::new(), Vec::new(), Vec::new(), 0);
+    let (mut tested, mut recovering, mut drawn, mut cull_tested) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut t = 0.0;
     for n in 0..frames {
-        let t = n as f32 / fps;
+        t = n as f32 / fps;
         for (i, c) in scene.colliders.iter().enumerate() {
-            sim.set_transform(sward::sim::ColliderId(i as u32), c.transform(&scene.terrain, t))?;
+            sim.set_transform(ColliderId(i as u32), c.transform(&scene.terrain, t))?;
         }
         let s = sim.step(ctx, &field, &scene.wind, t, 1.0 / fps)?;
         let r = renderer.render_frame(ctx, &scene, &field, Some(&sim), &camera, t, FrameOptions::default())?;
         peak = peak.max(s.deformed);
         if n >= a.warmup {
-            let mut total = 0.0;
             for p in s.passes.iter().chain(&r.passes) {
                 timings.entry(p.pass).or_default().push(p.ms);
-                total += p.ms;
             }
-            frame.push(total);
+            // Cube maps of rigid colliders are rendered once, before the timed frames.
+            let sim_total: f64 = s.passes.iter().map(|p| p.ms).sum();
+            frame.push(sim_total + r.passes.iter().map(|p| p.ms).sum::<f64>());
+            sim_ms.push(sim_total);
             coarse.push(s.coarse_ms);
+            tested.push(s.clumps_tested);
+            recovering.push(s.clumps_recovering);
+            drawn.push(r.drawn_clumps);
+            cull_tested.push(r.cull.map_or(0, |c| c.counters.clumps_tested));
         }
     }
+    let penetration = if v.penetration {
+        Some(report::penetration(ctx, &scene, &field, &sim, t)?)
+    } else {
+        None
+    };
     let passes = timings
         .iter_mut()
         .map(|(k, v)| {
@@ -135,32 +249,224 @@ fn run_config(ctx: &GpuContext, a: &BenchArgs, name: String, clumps: u64, collid
             (*k, m, p)
         })
         .collect();
-    let gpu_bytes = field.clump_bytes() + sim.gpu_bytes() + volumes.bytes();
+    let cull_bytes = renderer.visibility().map_or(0, |vis| vis.gpu_bytes());
+    let cull_list_bytes = renderer.visibility().map_or(0, |vis| vis.visible.size());
     Ok(Row {
-        name,
+        variant: v.clone(),
         clumps: field.clump_count,
         colliders: scene.colliders.len() as u32,
         passes,
-        frame_ms: if frame.is_empty() {
-            0.0
-        } else {
-            median_p95(&mut frame).0
-        },
-        coarse_ms: if coarse.is_empty() {
-            0.0
-        } else {
-            median_p95(&mut coarse).0
-        },
+        frame_ms: median_p95(&mut frame).0,
+        sim_ms: median_p95(&mut sim_ms).0,
+        coarse_ms: median_p95(&mut coarse).0,
         peak_deformed: peak,
-        gpu_bytes,
+        gpu_bytes: field.clump_bytes() + sim.gpu_bytes() + volumes.bytes() + cull_bytes,
+        clump_bytes: field.clump_bytes(),
+        cull_list_bytes,
+        tested: median_u32(tested),
+        recovering: median_u32(recovering),
+        drawn: median_u32(drawn),
+        cull_tested: median_u32(cull_tested),
+        penetration,
+    })
+}
+
+/// Every variant of the chosen sweeps.
+fn variants(a: &BenchArgs) -> Vec<Variant> {
+    let picked = |s: &str| a.only.is_empty() || a.only.iter().any(|o| o == s);
+    let base = Variant {
+        group: "",
+        name: String::new(),
+        clumps: 60_000,
+        colliders: 2,
+        size: a.size,
+        msaa: a.msaa,
+        culling: CullConfig::default(),
+        sim: SimConfig::default(),
+        view: View::Overview,
+        penetration: false,
+    };
+    let mut out = Vec::new();
+    let mut add = |group, name: String, f: &dyn Fn(&mut Variant)| {
+        let mut v = Variant {
+            group,
+            name,
+            ..base.clone()
+        };
+        f(&mut v);
+        out.push(v);
+    };
+    if picked("clumps") {
+        for &c in &a.clumps {
+            add("clumps", format!("{c} clumps"), &|v| v.clumps = c);
+        }
+    }
+    if picked("colliders") {
+        for &n in &a.colliders {
+            add("colliders", format!("{n} colliders"), &|v| {
+                v.clumps = a.collider_sweep_clumps;
+                v.colliders = n;
+            });
+        }
+    }
+    if picked("resolution") {
+        for &s in &a.resolutions {
+            add("resolution", format!("{}x{}", s.0, s.1), &|v| {
+                v.size = s;
+                v.view = View::Ground;
+            });
+        }
+    }
+    if picked("msaa") {
+        for &m in &a.msaa_sweep {
+            add("msaa", format!("{m}x MSAA"), &|v| {
+                v.msaa = m;
+                v.view = View::Ground;
+            });
+        }
+    }
+    if picked("baselines") {
+        baselines(a, &mut add);
+    }
+    if picked("culling") {
+        for &c in &a.culling_clumps {
+            for (stage, culling) in culling_stages() {
+                add("culling", format!("{c} clumps, {stage}"), &|v| {
+                    v.clumps = c;
+                    v.view = View::Ground;
+                    v.culling = culling;
+                });
+            }
+        }
+    }
+    out
+}
+
+type Add<'a> = dyn FnMut(&'static str, String, &dyn Fn(&mut Variant)) + 'a;
+
+fn baselines(a: &BenchArgs, add: &mut Add<'_>) {
+    let big = a.collider_sweep_clumps;
+    add("baselines", "(a) coarse phase, 16 colliders".into(), &|v| {
+        v.clumps = big;
+        v.colliders = 16;
+    });
+    add("baselines", "(a) no coarse phase, 16 colliders".into(), &|v| {
+        v.clumps = big;
+        v.colliders = 16;
+        v.sim.coarse_phase = false;
+    });
+    for (name, model) in [
+        ("(b) distance cube maps", ColliderModel::DistanceCubeMap),
+        ("(b) bounding spheres", ColliderModel::BoundingSphere),
+    ] {
+        add("baselines", name.into(), &|v| {
+            v.clumps = 250_000;
+            v.sim.collider_model = model;
+            v.penetration = true;
+        });
+    }
+    for (name, mode) in [
+        ("(c) frame-rate independent recovery", RecoverMode::FrameRateIndependent),
+        ("(c) paper recovery, eq. (8)", RecoverMode::Paper),
+    ] {
+        add("baselines", name.into(), &|v| {
+            v.clumps = big;
+            v.colliders = 16;
+            v.sim.recover_mode = mode;
+        });
+    }
+    for (name, culling) in [
+        ("(d) paper config, paper culling", CullConfig::paper()),
+        ("(d) paper config, GPU culling", CullConfig::default()),
+    ] {
+        add("baselines", name.into(), &|v| {
+            v.colliders = 1;
+            v.msaa = 4;
+            v.view = View::Ground;
+            v.culling = culling;
+        });
+    }
+    // Targets (ii) and (iii): 4M clumps with 64 colliders, and the field doubled.
+    for c in [2_000_000u64, 4_000_000] {
+        add("baselines", format!("target: {c} clumps, 64 colliders"), &|v| {
+            v.clumps = c;
+            v.colliders = 64;
+            v.view = View::Ground;
+        });
+    }
+}
+
+/// The culling comparison: each stage added in turn.
+fn culling_stages() -> Vec<(&'static str, CullConfig)> {
+    let none = CullConfig {
+        gpu: true,
+        occlusion: false,
+        clump_frustum: false,
+        edge_on: 0.0,
+        lod: None,
+    };
+    let occlusion = CullConfig {
+        occlusion: true,
+        ..none
+    };
+    let frustum = CullConfig {
+        clump_frustum: true,
+        ..occlusion
+    };
+    let edge = CullConfig {
+        edge_on: CullConfig::default().edge_on,
+        ..frustum
+    };
+    vec![
+        ("paper (CPU tile frustum)", CullConfig::paper()),
+        ("GPU tile frustum", none),
+        ("+ occlusion", occlusion),
+        ("+ clump frustum", frustum),
+        ("+ edge-on", edge),
+        ("+ distance LOD (default)", CullConfig::default()),
+    ]
+}
+
+/// The card's ceilings.
+pub struct Ceilings {
+    pub bandwidth: Option<ceilings::Bandwidth>,
+    pub fill: Option<ceilings::FillRate>,
+}
+
+fn measure_ceilings(ctx: &GpuContext, a: &BenchArgs) -> Result<Ceilings> {
+    if !ctx.has_timestamps() {
+        return Ok(Ceilings {
+            bandwidth: None,
+            fill: None,
+        });
+    }
+    let max = ctx.device.limits().max_storage_buffer_binding_size.min(1 << 30);
+    let bytes = if a.quick { 1 << 20 } else { max };
+    let bandwidth = ceilings::copy_bandwidth(ctx, bytes, if a.quick { 2 } else { 10 })?;
+    let fill = ceilings::fill_rate(
+        ctx,
+        a.size,
+        a.msaa,
+        if a.quick { 2 } else { 32 },
+        if a.quick { 2 } else { 10 },
+    )?;
+    Ok(Ceilings {
+        bandwidth: Some(bandwidth),
+        fill: Some(fill),
     })
 }
 
 pub fn bench(mut a: BenchArgs) -> Result<()> {
+    if let Some(bad) = a.only.iter().find(|o| !SWEEPS.contains(&o.as_str())) {
+        anyhow::bail!("--only {bad:?}: no such sweep (choose from {})", SWEEPS.join(", "));
+    }
     if a.quick {
         a.clumps = vec![5_000, 20_000];
         a.colliders = vec![1, 4];
         a.collider_sweep_clumps = 5_000;
+        a.resolutions = vec![(96, 54), (160, 90)];
+        a.msaa_sweep = vec![1, 4];
+        a.culling_clumps = vec![20_000];
         a.size = (160, 90);
         a.frames = 3;
         a.warmup = 1;
@@ -170,103 +476,51 @@ pub fn bench(mut a: BenchArgs) -> Result<()> {
     if !ctx.has_timestamps() {
         println!("note: no timestamp queries on this adapter: GPU times are not measured");
     }
-    let mut configs: Vec<(String, u64, u32)> = a.clumps.iter().map(|&c| (format!("clumps {c}"), c, 2)).collect();
-    configs.extend(
-        a.colliders
-            .iter()
-            .map(|&n| (format!("colliders {n}"), a.collider_sweep_clumps, n)),
+    let mut list = variants(&a);
+    if a.quick {
+        // The baselines at their full sizes would not be quick.
+        for v in list.iter_mut() {
+            v.clumps = v.clumps.min(20_000);
+            v.colliders = v.colliders.min(16);
+        }
+    }
+    let ceilings = if a.only.is_empty() || a.only.iter().any(|o| o == "ceilings") {
+        measure_ceilings(&ctx, &a)?
+    } else {
+        Ceilings {
+            bandwidth: None,
+            fill: None,
+        }
+    };
+    let bar = indicatif::ProgressBar::new(list.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} configs, {elapsed} elapsed, eta {eta} {msg}")
+            .unwrap(),
     );
-    let bar = indicatif::ProgressBar::new(configs.len() as u64);
     let mut rows = Vec::new();
-    for (name, clumps, colliders) in configs {
-        bar.set_message(name.clone());
-        let row = run_config(&ctx, &a, name.clone(), clumps, colliders).with_context(|| format!("benchmark {name}"))?;
+    for v in &list {
+        bar.set_message(format!("{}: {}", v.group, v.name));
+        let row = run_variant(&ctx, &a, v).with_context(|| format!("benchmark {}: {}", v.group, v.name))?;
         bar.inc(1);
         rows.push(row);
     }
     bar.finish_and_clear();
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
-    let md = markdown(&ctx, &a, &rows);
+    let header = report::Header {
+        adapter: ctx.describe(),
+        size: a.size,
+        msaa: a.msaa,
+        frames: a.frames,
+        warmup: a.warmup,
+    };
+    let md = report::markdown(&header, &rows, &ceilings);
     std::fs::write(a.out.join("bench.md"), &md)?;
-    std::fs::write(a.out.join("bench.json"), json(&ctx, &a, &rows))?;
+    std::fs::write(a.out.join("bench.json"), report::json(&header, &rows, &ceilings))?;
+    for (file, plot) in report::plots(&rows) {
+        let path = a.out.join(file);
+        plot.save(&path)?;
+    }
     print!("{md}");
     println!("-> {}", a.out.display());
     Ok(())
-}
-
-fn markdown(ctx: &GpuContext, a: &BenchArgs, rows: &[Row]) -> String {
-    let mut passes: Vec<&str> = rows.iter().flat_map(|r| r.passes.iter().map(|p| p.0)).collect();
-    passes.sort();
-    passes.dedup();
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "Adapter: {}; {}x{}, {}x MSAA, {} frames after {} warm-up; GPU ms median (p95).\n",
-        ctx.describe(),
-        a.size.0,
-        a.size.1,
-        a.msaa,
-        a.frames,
-        a.warmup
-    );
-    let _ = write!(s, "| config | clumps | colliders | frame GPU ms |");
-    for p in &passes {
-        let _ = write!(s, " {p} |");
-    }
-    let _ = writeln!(s, " coarse CPU ms | peak deformed | GPU MB |");
-    let _ = writeln!(s, "|{}", "---|".repeat(passes.len() + 7));
-    for r in rows {
-        let _ = write!(s, "| {} | {} | {} | {:.3} |", r.name, r.clumps, r.colliders, r.frame_ms);
-        for p in &passes {
-            match r.passes.iter().find(|x| x.0 == *p) {
-                Some((_, m, q)) => {
-                    let _ = write!(s, " {m:.3} ({q:.3}) |");
-                }
-                None => s.push_str(" – |"),
-            }
-        }
-        let _ = writeln!(
-            s,
-            " {:.3} | {} | {:.1} |",
-            r.coarse_ms,
-            r.peak_deformed,
-            r.gpu_bytes as f64 / 1e6
-        );
-    }
-    s
-}
-
-fn json(ctx: &GpuContext, a: &BenchArgs, rows: &[Row]) -> String {
-    let esc = |t: &str| t.replace('\\', "\\\\").replace('"', "\\\"");
-    let mut s = format!(
-        "{{\n  \"adapter\": \"{}\",\n  \"size\": [{}, {}],\n  \"msaa\": {},\n  \"frames\": {},\n  \"warmup\": {},\n  \"configs\": [\n",
-        esc(&ctx.describe()),
-        a.size.0,
-        a.size.1,
-        a.msaa,
-        a.frames,
-        a.warmup
-    );
-    for (i, r) in rows.iter().enumerate() {
-        let passes: Vec<String> = r
-            .passes
-            .iter()
-            .map(|(p, m, q)| format!("\"{p}\": {{\"median_ms\": {m}, \"p95_ms\": {q}}}"))
-            .collect();
-        let _ = writeln!(
-            s,
-            "    {{\"name\": \"{}\", \"clumps\": {}, \"colliders\": {}, \"frame_gpu_ms\": {}, \"coarse_cpu_ms\": {}, \"peak_deformed\": {}, \"gpu_bytes\": {}, \"passes\": {{{}}}}}{}",
-            esc(&r.name),
-            r.clumps,
-            r.colliders,
-            r.frame_ms,
-            r.coarse_ms,
-            r.peak_deformed,
-            r.gpu_bytes,
-            passes.join(", "),
-            if i + 1 < rows.len() { "," } else { "" }
-        );
-    }
-    s.push_str("  ]\n}\n");
-    s
 }

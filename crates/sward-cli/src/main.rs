@@ -1,7 +1,9 @@
 //! `sward`: render the responsive grass layer headless, list adapters.
 
 mod bench;
+mod bench_report;
 mod cull_args;
+mod plot;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};

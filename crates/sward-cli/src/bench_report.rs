@@ -1,0 +1,345 @@
+//! The benchmark's outputs: Markdown tables, JSON, PNG plots, and the
+//! penetration measurement of the collider-model baseline.
+
+use crate::bench::{Ceilings, Row};
+use crate::plot::{Plot, Series};
+use anyhow::Result;
+use std::fmt::Write as _;
+use sward::{Field, GpuContext, Scene, Simulation};
+
+/// The run's setting, for every output.
+pub struct Header {
+    pub adapter: String,
+    pub size: (u32, u32),
+    pub msaa: u32,
+    pub frames: u32,
+    pub warmup: u32,
+}
+
+/// How the refined meshes of the clumps in contact sit against the true
+/// (analytic) shapes of the colliders after the last step.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Penetration {
+    /// Clumps in contact in the last step.
+    pub clumps: u32,
+    /// Their refined vertices.
+    pub vertices: u32,
+    /// Of those, more than 1 mm inside a collider.
+    pub inside: u32,
+    /// Deepest of those, millimetres.
+    pub max_depth_mm: f64,
+    /// Mean over the clumps of the gap between the true surface and the
+    /// clump's nearest vertex, millimetres: grass pushed away from nothing.
+    pub mean_gap_mm: f64,
+}
+
+/// Measures [`Penetration`] with the colliders where they were at time `t`.
+pub fn penetration(ctx: &GpuContext, scene: &Scene, field: &Field, sim: &Simulation, t: f32) -> Result<Penetration> {
+    let pool = sim.read_pool(ctx)?;
+    let frame = sim.last_work().2.frame;
+    let verts = (sim.config().rows * sim.config().cols) as usize;
+    let cols = sim.config().cols as usize;
+    let inverse: Vec<_> = scene
+        .colliders
+        .iter()
+        .map(|c| (c.shape, c.transform(&scene.terrain, t)))
+        .map(|(s, tr)| (s, tr.matrix().inverse(), tr.scale))
+        .collect();
+    let distance = |p: glam::Vec3| {
+        inverse
+            .iter()
+            .map(|(s, m, scale)| s.signed_distance(m.transform_point3(p)) * scale)
+            .fold(f32::INFINITY, f32::min)
+    };
+    let mut out = Penetration::default();
+    let (mut gap_sum, mut depth_max) = (0.0f64, 0.0f64);
+    let _ = field;
+    for (slot, info) in pool.info.iter().enumerate() {
+        if info.clump == u32::MAX || info.last_hit != frame {
+            continue;
+        }
+        out.clumps += 1;
+        let mut nearest = f32::INFINITY;
+        // Row 0 is the root on the ground; it never moves.
+        for v in &pool.vertices[slot * verts + cols..(slot + 1) * verts] {
+            let d = distance(glam::Vec3::from_slice(&v[..3]));
+            out.vertices += 1;
+            if d < -1e-3 {
+                out.inside += 1;
+                depth_max = depth_max.max(-d as f64 * 1e3);
+            }
+            nearest = nearest.min(d);
+        }
+        gap_sum += nearest.max(0.0) as f64 * 1e3;
+    }
+    out.max_depth_mm = depth_max;
+    out.mean_gap_mm = if out.clumps > 0 {
+        gap_sum / out.clumps as f64
+    } else {
+        0.0
+    };
+    Ok(out)
+}
+
+fn all_passes(rows: &[&Row]) -> Vec<&'static str> {
+    let mut passes: Vec<&str> = rows.iter().flat_map(|r| r.passes.iter().map(|p| p.0)).collect();
+    passes.sort();
+    passes.dedup();
+    passes
+}
+
+fn table(s: &mut String, rows: &[&Row]) {
+    let passes = all_passes(rows);
+    let _ = write!(
+        s,
+        "| config | clumps | colliders | size | MSAA | frame GPU ms | sim GPU ms |"
+    );
+    for p in &passes {
+        let _ = write!(s, " {p} |");
+    }
+    let _ = writeln!(s, " coarse CPU ms | drawn quads | peak deformed | GPU MB |");
+    let _ = writeln!(s, "|{}", "---|".repeat(passes.len() + 11));
+    for r in rows {
+        let v = &r.variant;
+        let _ = write!(
+            s,
+            "| {} | {} | {} | {}x{} | {} | {:.3} | {:.3} |",
+            v.name, r.clumps, r.colliders, v.size.0, v.size.1, v.msaa, r.frame_ms, r.sim_ms
+        );
+        for p in &passes {
+            match r.passes.iter().find(|x| x.0 == *p) {
+                Some((_, m, q)) => {
+                    let _ = write!(s, " {m:.3} ({q:.3}) |");
+                }
+                None => s.push_str(" – |"),
+            }
+        }
+        let _ = writeln!(
+            s,
+            " {:.3} | {} | {} | {:.1} |",
+            r.coarse_ms,
+            r.drawn,
+            r.peak_deformed,
+            r.gpu_bytes as f64 / 1e6
+        );
+    }
+}
+
+/// Lower bounds of a row's passes from the ceilings: bytes each compute
+/// pass must move at the copy bandwidth; one layer of samples at the fill rate.
+fn floors(r: &Row, c: &Ceilings) -> Vec<(&'static str, f64)> {
+    let mut out = Vec::new();
+    if let Some(b) = c.bandwidth {
+        let gbs = b.gb_per_s();
+        let ms = |bytes: f64| bytes / (gbs * 1e6);
+        out.push(("collision", ms(r.tested as f64 * 32.0)));
+        out.push(("recover", ms(r.recovering as f64 * 32.0)));
+        if r.variant.culling.gpu {
+            // Tested clumps are read, drawn ones appended to the list.
+            out.push(("cull", ms(r.cull_tested as f64 * 32.0 + r.drawn as f64 * 4.0)));
+        }
+    }
+    if let Some(f) = c.fill {
+        let px = (r.variant.size.0 * r.variant.size.1) as f64;
+        let per_ms = f.gpixels_per_s() * 1e6 * (f.samples as f64 / r.variant.msaa as f64).max(1.0);
+        out.push(("terrain", px / per_ms));
+    }
+    out
+}
+
+pub fn markdown(h: &Header, rows: &[Row], c: &Ceilings) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Adapter: {}; {} frames after {} warm-up per configuration, fixed 1/60 s step; GPU ms median (p95). \
+'frame GPU ms' is the sum of the pass medians of one frame (simulation + rendering); 'sim' is cube maps + collision + recover.\n",
+        h.adapter, h.frames, h.warmup
+    );
+    if let (Some(b), Some(f)) = (c.bandwidth, c.fill) {
+        let _ = writeln!(
+            s,
+            "Ceilings: copy kernel {:.0} GB/s ({:.1} MB moved in {:.3} ms); fill rate {:.1} Gpixel/s = {:.1} Gsample/s \
+({}x{}, {}x MSAA, {} full-screen layers in {:.3} ms).\n",
+            b.gb_per_s(),
+            b.bytes_moved as f64 / 1e6,
+            b.ms,
+            f.gpixels_per_s(),
+            f.gsamples_per_s(),
+            h.size.0,
+            h.size.1,
+            f.samples,
+            f.pixels / (h.size.0 as u64 * h.size.1 as u64),
+            f.ms
+        );
+    }
+    let mut groups: Vec<&str> = rows.iter().map(|r| r.variant.group).collect();
+    groups.dedup();
+    for g in groups {
+        let rs: Vec<&Row> = rows.iter().filter(|r| r.variant.group == g).collect();
+        let _ = writeln!(s, "### {g}\n");
+        table(&mut s, &rs);
+        s.push('\n');
+        if g == "baselines" {
+            for r in rs.iter().filter(|r| r.penetration.is_some()) {
+                let p = r.penetration.unwrap();
+                let _ = writeln!(
+                    s,
+                    "- {}: {} clumps in contact, {} of {} refined vertices > 1 mm inside a true shape (deepest {:.1} mm), \
+mean gap between a contact clump and the true surface {:.1} mm",
+                    r.variant.name, p.clumps, p.inside, p.vertices, p.max_depth_mm, p.mean_gap_mm
+                );
+            }
+            s.push('\n');
+        }
+    }
+    if c.bandwidth.is_some() {
+        let _ = writeln!(s, "### passes against their floors\n");
+        let _ = writeln!(
+            s,
+            "| config | pass | measured ms | floor ms | ratio |\n|---|---|---|---|---|"
+        );
+        for r in rows
+            .iter()
+            .filter(|r| r.variant.group == "baselines" || r.variant.group == "clumps")
+        {
+            for (pass, floor) in floors(r, c) {
+                if let Some(m) = r.pass(pass) {
+                    let _ = writeln!(
+                        s,
+                        "| {} | {pass} | {m:.3} | {floor:.4} | {:.1} |",
+                        r.variant.name,
+                        m / floor.max(1e-9)
+                    );
+                }
+            }
+        }
+        s.push('\n');
+    }
+    let _ = writeln!(s, "### memory per clump\n");
+    for r in rows.iter().filter(|r| r.variant.group == "clumps") {
+        let n = r.clumps.max(1) as f64;
+        let _ = writeln!(
+            s,
+            "- {}: clump buffer {:.1} B/clump; with the GPU culling's instance list {:.1} B/clump",
+            r.variant.name,
+            r.clump_bytes as f64 / n,
+            (r.clump_bytes + r.cull_list_bytes) as f64 / n
+        );
+    }
+    s
+}
+
+fn esc(t: &str) -> String {
+    t.replace('\\', "\\\\").replace('"', "\\\"")
+}
+
+pub fn json(h: &Header, rows: &[Row], c: &Ceilings) -> String {
+    let mut s = format!(
+        "{{\n  \"adapter\": \"{}\",\n  \"size\": [{}, {}],\n  \"msaa\": {},\n  \"frames\": {},\n  \"warmup\": {},\n",
+        esc(&h.adapter),
+        h.size.0,
+        h.size.1,
+        h.msaa,
+        h.frames,
+        h.warmup
+    );
+    if let Some(b) = c.bandwidth {
+        let _ = writeln!(s, "  \"copy_gb_per_s\": {},", b.gb_per_s());
+    }
+    if let Some(f) = c.fill {
+        let _ = writeln!(s, "  \"fill_gsamples_per_s\": {},", f.gsamples_per_s());
+    }
+    s.push_str("  \"configs\": [\n");
+    for (i, r) in rows.iter().enumerate() {
+        let passes: Vec<String> = r
+            .passes
+            .iter()
+            .map(|(p, m, q)| format!("\"{p}\": {{\"median_ms\": {m}, \"p95_ms\": {q}}}"))
+            .collect();
+        let pen = r.penetration.map_or(String::new(), |p| {
+            format!(
+                ", \"penetration\": {{\"clumps\": {}, \"vertices\": {}, \"inside\": {}, \"max_depth_mm\": {}, \"mean_gap_mm\": {}}}",
+                p.clumps, p.vertices, p.inside, p.max_depth_mm, p.mean_gap_mm
+            )
+        });
+        let v = &r.variant;
+        let _ = writeln!(
+            s,
+            "    {{\"group\": \"{}\", \"name\": \"{}\", \"clumps\": {}, \"colliders\": {}, \"size\": [{}, {}], \"msaa\": {}, \
+\"frame_gpu_ms\": {}, \"sim_gpu_ms\": {}, \"coarse_cpu_ms\": {}, \"drawn\": {}, \"tested\": {}, \"peak_deformed\": {}, \
+\"gpu_bytes\": {}, \"passes\": {{{}}}{}}}{}",
+            v.group,
+            esc(&v.name),
+            r.clumps,
+            r.colliders,
+            v.size.0,
+            v.size.1,
+            v.msaa,
+            r.frame_ms,
+            r.sim_ms,
+            r.coarse_ms,
+            r.drawn,
+            r.tested,
+            r.peak_deformed,
+            r.gpu_bytes,
+            passes.join(", "),
+            pen,
+            if i + 1 < rows.len() { "," } else { "" }
+        );
+    }
+    s.push_str("  ]\n}\n");
+    s
+}
+
+/// The plots: cost against clumps and against colliders.
+pub fn plots(rows: &[Row]) -> Vec<(&'static str, Plot)> {
+    let group = |g: &str| rows.iter().filter(|r| r.variant.group == g).collect::<Vec<_>>();
+    let series = |rs: &[&Row], label: &'static str, x: &dyn Fn(&Row) -> f64, y: &dyn Fn(&Row) -> f64| Series {
+        label,
+        points: rs.iter().map(|r| (x(r), y(r))).collect(),
+    };
+    let mut out = Vec::new();
+    let clumps = group("clumps");
+    if clumps.len() >= 2 {
+        let x = |r: &Row| r.clumps as f64;
+        out.push((
+            "clumps.png",
+            Plot {
+                title: "GPU ms per frame against clumps",
+                x_label: "clumps",
+                y_label: "ms",
+                log_x: true,
+                series: vec![
+                    series(&clumps, "frame", &x, &|r| r.frame_ms),
+                    series(&clumps, "grass quads", &x, &|r| r.pass("grass quads").unwrap_or(0.0)),
+                    series(&clumps, "cull", &x, &|r| r.pass("cull").unwrap_or(0.0)),
+                    series(&clumps, "simulation", &x, &|r| r.sim_ms),
+                ],
+            },
+        ));
+    }
+    let colliders = group("colliders");
+    if colliders.len() >= 2 {
+        let x = |r: &Row| r.colliders as f64;
+        out.push((
+            "colliders.png",
+            Plot {
+                title: "ms against colliders",
+                x_label: "colliders",
+                y_label: "ms",
+                log_x: true,
+                series: vec![
+                    series(&colliders, "collision (GPU)", &x, &|r| {
+                        r.pass("collision").unwrap_or(0.0)
+                    }),
+                    series(&colliders, "recover (GPU)", &x, &|r| r.pass("recover").unwrap_or(0.0)),
+                    series(&colliders, "coarse phase (CPU)", &x, &|r| r.coarse_ms),
+                    series(&colliders, "refined meshes (GPU)", &x, &|r| {
+                        r.pass("refined meshes").unwrap_or(0.0)
+                    }),
+                ],
+            },
+        ));
+    }
+    out
+}
