@@ -296,9 +296,18 @@ fn variants(a: &BenchArgs) -> Vec<Variant> {
         f(&mut v);
         out.push(v);
     };
+    // The scaling sweeps draw every clump in view (no distance LOD), so the
+    // draw cost follows the clump count; the culling sweep adds the LOD.
+    let every_clump = CullConfig {
+        lod: None,
+        ..CullConfig::default()
+    };
     if picked("clumps") {
         for &c in &a.clumps {
-            add("clumps", format!("{c} clumps"), &|v| v.clumps = c);
+            add("clumps", format!("{c} clumps"), &|v| {
+                v.clumps = c;
+                v.culling = every_clump;
+            });
         }
     }
     if picked("colliders") {
@@ -306,6 +315,7 @@ fn variants(a: &BenchArgs) -> Vec<Variant> {
             add("colliders", format!("{n} colliders"), &|v| {
                 v.clumps = a.collider_sweep_clumps;
                 v.colliders = n;
+                v.culling = every_clump;
             });
         }
     }
