@@ -22,7 +22,7 @@ pub struct CullArgs {
     pub edge_on: f32,
     /// Distance LOD START,END,DENSITY[,MAX]: density falls from 1 at START m to DENSITY at END m,
     /// nothing beyond MAX m (default 30,90,0.3,400).
-    #[arg(long, value_delimiter = ',', num_args = 3..=4)]
+    #[arg(long, value_delimiter = ',')]
     pub lod: Option<Vec<f32>>,
     /// Turn the distance LOD off (every clump at full size).
     #[arg(long)]
@@ -36,6 +36,9 @@ impl CullArgs {
             (Some(_), true) => bail!("--lod and --no-lod contradict each other"),
             (_, true) => None,
             (None, false) => Some(Lod::default()),
+            (Some(v), false) if !(3..=4).contains(&v.len()) => {
+                bail!("--lod takes START,END,DENSITY[,MAX] (3 or 4 numbers), got {}", v.len())
+            }
             (Some(v), false) => Some(Lod {
                 start: v[0],
                 end: v[1],
