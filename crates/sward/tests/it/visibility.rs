@@ -373,6 +373,54 @@ fn culled_and_unculled_renders_agree() {
     );
 }
 
+#[test]
+fn refined_mesh_culling_matches_cpu_port() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("refined_mesh_culling_matches_cpu_port");
+    let scene = Scene::default_scene_sized(seed, 32.0).unwrap();
+    let (field, textures) = field_for(&ctx, &scene, 8.0, seed);
+    let mut sim = Simulation::new(&ctx, &field, SimConfig::default()).unwrap();
+    let ids: Vec<_> = scene
+        .colliders
+        .iter()
+        .map(|c| sim.add_collider(&ctx, c.shape.mesh().unwrap()).unwrap())
+        .collect();
+    for f in 0..6 {
+        let t = f as f32 / 30.0;
+        for (id, c) in ids.iter().zip(&scene.colliders) {
+            sim.set_transform(*id, c.transform(&scene.terrain, t)).unwrap();
+        }
+        sim.step(&ctx, &field, &scene.wind, t, 1.0 / 30.0).unwrap();
+    }
+    let mut r = renderer(&ctx, &scene, &field, &textures, CullConfig::default(), (128, 72), 1);
+    r.attach_simulation(&ctx, &field, &textures, &sim).unwrap();
+    let mut seen = (0, 0);
+    for k in 0..3 {
+        // Random views, and one at the colliders so some refined meshes are drawn.
+        let camera = match k {
+            0 => scene.camera("trail").unwrap(),
+            _ => random_camera(&scene, seed ^ k),
+        };
+        let stats = r
+            .render_frame(&ctx, &scene, &field, Some(&sim), &camera, 0.2, Default::default())
+            .unwrap();
+        let v = r.visibility().unwrap();
+        let u = *r.last_frame_uniform();
+        let pool = sim.read_pool(&ctx).unwrap();
+        let clumps = field.read_clumps(&ctx).unwrap();
+        let (expected, counters) =
+            cpu::cull_refined(&v.params(&CullConfig::default(), u.view_proj()), &clumps, &pool.info);
+        assert_eq!(v.read_visible_slots(&ctx).unwrap(), expected, "view {k}");
+        let c = stats.cull.unwrap().counters;
+        assert_eq!(
+            (c.refined_tested, c.refined_culled, c.refined_drawn),
+            (counters.refined_tested, counters.refined_culled, counters.refined_drawn)
+        );
+        seen = (seen.0 + c.refined_drawn, seen.1 + c.refined_culled);
+    }
+    assert!(seen.0 > 0, "no refined mesh was drawn in any view");
+}
+
 const TEST_LOD: [f32; 4] = [4.0, 12.0, 0.25, 40.0];
 
 #[test]
