@@ -414,6 +414,7 @@ fn culling_stages() -> Vec<(&'static str, CullConfig)> {
         clump_frustum: false,
         edge_on: 0.0,
         lod: None,
+        front_to_back: false,
     };
     let occlusion = CullConfig {
         occlusion: true,
@@ -427,13 +428,18 @@ fn culling_stages() -> Vec<(&'static str, CullConfig)> {
         edge_on: CullConfig::default().edge_on,
         ..frustum
     };
+    let lod = CullConfig {
+        lod: CullConfig::default().lod,
+        ..edge
+    };
     vec![
         ("paper (CPU tile frustum)", CullConfig::paper()),
         ("GPU tile frustum", none),
         ("+ occlusion", occlusion),
         ("+ clump frustum", frustum),
         ("+ edge-on", edge),
-        ("+ distance LOD (default)", CullConfig::default()),
+        ("+ distance LOD", lod),
+        ("+ front-to-back tiles (default)", CullConfig::default()),
     ]
 }
 

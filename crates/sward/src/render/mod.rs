@@ -341,7 +341,13 @@ impl Renderer {
 
         let (ranges, visible_tiles) = match &self.visibility {
             Some(v) => {
-                v.prepare(&ctx.queue, &v.params(&culling, uniform.view_proj()), refined_vertices);
+                let order = culling.front_to_back.then_some(camera.eye);
+                v.prepare(
+                    &ctx.queue,
+                    &v.params(&culling, uniform.view_proj()),
+                    refined_vertices,
+                    order,
+                );
                 (Vec::new(), 0)
             }
             None => field

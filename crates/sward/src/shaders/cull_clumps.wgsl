@@ -15,6 +15,10 @@
 @group(0) @binding(6) var<storage, read_write> args: DrawArgs;
 @group(0) @binding(7) var<storage, read_write> counters: CullCounters;
 @group(0) @binding(8) var<storage, read_write> tile_state: array<u32>;
+// Tiles nearest first (or in buffer order): workgroups start roughly in
+// order, so the instance list comes out roughly front to back and the depth
+// test rejects more hidden grass before it is shaded.
+@group(0) @binding(9) var<storage, read> tile_order: array<u32>;
 
 const WG: u32 = 256u;
 // Cull reasons; REASON_KEEP = drawn.
@@ -122,10 +126,14 @@ fn main(
     @builtin(num_workgroups) groups: vec3<u32>,
     @builtin(local_invocation_index) lid: u32,
 ) {
-    let ti = wid.x + wid.y * groups.x;
+    let wi = wid.x + wid.y * groups.x;
+    var ti = 0u;
+    if wi < cull.tile_count {
+        ti = tile_order[wi];
+    }
     if lid == 0u {
         var n = 0u;
-        if ti < cull.tile_count {
+        if wi < cull.tile_count {
             let t = tiles[ti];
             let s = tile_visibility(t);
             tile_state[ti] = s;

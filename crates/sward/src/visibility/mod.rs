@@ -40,6 +40,9 @@ pub struct CullConfig {
     pub edge_on: f32,
     /// Distance LOD; `None` draws every clump at full size.
     pub lod: Option<Lod>,
+    /// Tiles handed to the cull kernel nearest first (sorted on the CPU each
+    /// frame), so the quads are drawn roughly front to back.
+    pub front_to_back: bool,
 }
 
 impl Default for CullConfig {
@@ -50,6 +53,7 @@ impl Default for CullConfig {
             clump_frustum: true,
             edge_on: 0.05,
             lod: Some(Lod::default()),
+            front_to_back: true,
         }
     }
 }
@@ -63,6 +67,7 @@ impl CullConfig {
             clump_frustum: false,
             edge_on: 0.0,
             lod: None,
+            front_to_back: false,
         }
     }
 
@@ -151,6 +156,10 @@ pub struct VisibilityPass {
     pub counters: wgpu::Buffer,
     /// `tile_state` per tile of the last frame.
     pub tile_state: wgpu::Buffer,
+    /// Order in which the kernel visits the tiles.
+    tile_order: wgpu::Buffer,
+    /// Centres of the tiles, for the order.
+    centers: Vec<glam::Vec3>,
     /// Instance list of the refined meshes: pool slots.
     pub visible_slots: wgpu::Buffer,
     /// Indirect args of the refined-mesh draw.
@@ -194,13 +203,13 @@ fn compute_pipeline(
 }
 
 /// The cull kernel's bind group: uniforms and inputs at 0-3, the pyramid at
-/// 4, the outputs at 5-8.
+/// 4, the outputs at 5-8, the tile order at 9.
 fn cull_group(
     device: &wgpu::Device,
     layout: &wgpu::BindGroupLayout,
     inputs: [&wgpu::Buffer; 4],
     hiz: &wgpu::TextureView,
-    outputs: [&wgpu::Buffer; 4],
+    outputs: [&wgpu::Buffer; 5],
 ) -> wgpu::BindGroup {
     let mut entries = layout::buffer_entries(0, &inputs);
     entries.push(wgpu::BindGroupEntry {
@@ -264,6 +273,7 @@ impl VisibilityPass {
                 },
             ];
             entries.extend((5..9).map(|b| layout::storage(b, c, false)));
+            entries.push(layout::storage(9, c, true));
             let cull_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("sward cull bind group layout"),
                 entries: &entries,
@@ -302,12 +312,18 @@ impl VisibilityPass {
             let quad_args = storage_buffer(device, "sward quad draw args", 16, indirect);
             let counters = storage_buffer(device, "sward cull counters", 48, none);
             let tile_state = storage_buffer(device, "sward tile states", records.len() as u64 * 4, none);
+            let identity: Vec<u32> = (0..records.len().max(1) as u32).collect();
+            let tile_order = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("sward tile order"),
+                contents: bytemuck::cast_slice(&identity),
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            });
             let cull_group = cull_group(
                 device,
                 &cull_layout,
                 [frame, &params, &tiles, &field.clumps],
                 &hiz.view,
-                [&visible, &quad_args, &counters, &tile_state],
+                [&visible, &quad_args, &counters, &tile_state, &tile_order],
             );
             Self {
                 tile_count: records.len() as u32,
@@ -335,6 +351,11 @@ impl VisibilityPass {
                 quad_args,
                 counters,
                 tile_state,
+                tile_order,
+                centers: records
+                    .iter()
+                    .map(|r| (glam::Vec3::from(r.bounds_min) + glam::Vec3::from(r.bounds_max)) * 0.5)
+                    .collect(),
                 hiz_pipes,
                 hiz,
                 capacity: 0,
@@ -357,7 +378,13 @@ impl VisibilityPass {
             &self.cull_layout,
             [frame, &self.params, &self.tiles, &field.clumps],
             &self.hiz.view,
-            [&self.visible, &self.quad_args, &self.counters, &self.tile_state],
+            [
+                &self.visible,
+                &self.quad_args,
+                &self.counters,
+                &self.tile_state,
+                &self.tile_order,
+            ],
         );
     }
 
@@ -389,6 +416,19 @@ impl VisibilityPass {
         }));
     }
 
+    /// Tile indices by distance of their centres from `eye`, nearest first.
+    pub fn order_from(&self, eye: glam::Vec3) -> Vec<u32> {
+        // Squared distances are positive floats: their bits sort like them.
+        let mut keys: Vec<u64> = self
+            .centers
+            .iter()
+            .enumerate()
+            .map(|(i, c)| ((c.distance_squared(eye).to_bits() as u64) << 32) | i as u64)
+            .collect();
+        keys.sort_unstable();
+        keys.into_iter().map(|k| k as u32).collect()
+    }
+
     /// The cull parameters of a frame seen through `view_proj`.
     pub fn params(&self, config: &CullConfig, view_proj: glam::Mat4) -> CullParams {
         let (w, h) = self.hiz.size();
@@ -404,8 +444,18 @@ impl VisibilityPass {
         }
     }
 
-    /// Writes this frame's parameters and resets the draw args and counters.
-    pub fn prepare(&self, queue: &wgpu::Queue, params: &CullParams, refined_vertices: u32) {
+    /// Writes this frame's parameters (and, `front_to_back`, the tiles
+    /// nearest `eye` first) and resets the draw args and counters.
+    pub fn prepare(
+        &self,
+        queue: &wgpu::Queue,
+        params: &CullParams,
+        refined_vertices: u32,
+        front_to_back: Option<glam::Vec3>,
+    ) {
+        if let Some(eye) = front_to_back {
+            queue.write_buffer(&self.tile_order, 0, bytemuck::cast_slice(&self.order_from(eye)));
+        }
         queue.write_buffer(&self.params, 0, bytemuck::bytes_of(params));
         queue.write_buffer(&self.quad_args, 0, bytemuck::bytes_of(&zeroed_args(6)));
         queue.write_buffer(
