@@ -46,13 +46,24 @@ pub fn list_adapters() -> Vec<wgpu::AdapterInfo> {
 }
 
 async fn choose_adapter(backends: wgpu::Backends) -> Result<wgpu::Adapter> {
-    let instance = new_instance(backends);
+    pick_adapter(&new_instance(backends), backends, None).await
+}
+
+/// The adapter of `instance` that `WGPU_ADAPTER_NAME`, `WGPU_POWER_PREF` and
+/// `WGPU_FORCE_FALLBACK_ADAPTER` ask for, and that can present to `surface`
+/// when one is given.
+async fn pick_adapter(
+    instance: &wgpu::Instance,
+    backends: wgpu::Backends,
+    surface: Option<&wgpu::Surface<'_>>,
+) -> Result<wgpu::Adapter> {
     if let Ok(name) = std::env::var("WGPU_ADAPTER_NAME") {
         let wanted = name.to_lowercase();
         let adapters = instance.enumerate_adapters(backends).await;
         let available: Vec<String> = adapters.iter().map(|a| a.get_info().name).collect();
         return adapters
             .into_iter()
+            .filter(|a| surface.is_none_or(|s| a.is_surface_supported(s)))
             .find(|a| a.get_info().name.to_lowercase().contains(&wanted))
             .ok_or(Error::AdapterNotFound { name, available });
     }
@@ -61,7 +72,7 @@ async fn choose_adapter(backends: wgpu::Backends) -> Result<wgpu::Adapter> {
         .request_adapter(&wgpu::RequestAdapterOptions {
             power_preference: wgpu::PowerPreference::from_env().unwrap_or(wgpu::PowerPreference::HighPerformance),
             force_fallback_adapter: forced,
-            compatible_surface: None,
+            compatible_surface: surface,
             ..Default::default()
         })
         .await
@@ -86,7 +97,25 @@ impl GpuContext {
         if matches!(adapter, Err(Error::NoAdapter { .. })) && wgpu::Backends::from_env().is_none() {
             adapter = choose_adapter(wgpu::Backends::all()).await;
         }
-        let adapter = adapter?;
+        Self::with_adapter(adapter?).await
+    }
+
+    /// A device on an adapter of `instance` that can present to `surface`
+    /// (a window's, made by the same instance): for a viewer. Honours
+    /// `WGPU_ADAPTER_NAME`, `WGPU_POWER_PREF` and
+    /// `WGPU_FORCE_FALLBACK_ADAPTER` like [`GpuContext::new_headless`];
+    /// the backends are the instance's.
+    pub fn for_surface(instance: &wgpu::Instance, surface: &wgpu::Surface<'_>) -> Result<Self> {
+        pollster::block_on(async {
+            let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all());
+            let adapter = pick_adapter(instance, backends, Some(surface)).await?;
+            Self::with_adapter(adapter).await
+        })
+    }
+
+    /// Logs the adapter and creates its device, with timestamp queries when
+    /// the adapter has them.
+    async fn with_adapter(adapter: wgpu::Adapter) -> Result<Self> {
         let info = adapter.get_info();
         log::info!(
             "adapter: {} ({:?}, {:?}, driver {} {})",

@@ -37,6 +37,9 @@ pub struct FrameUniform {
     /// x: alpha-to-coverage on, y: texture layers, z: refined meshes drawn,
     /// w: refined-mesh patch samples per cell side.
     pub flags: [u32; 4],
+    /// Debug views (see [`crate::render::FrameOptions`]): x: refined meshes
+    /// as wireframe, y: lighting view (0 shaded, 1 light only, 2 AO only).
+    pub debug: [u32; 4],
 }
 
 impl FrameUniform {
@@ -66,6 +69,7 @@ impl FrameUniform {
             volume_inv_size: [0.0; 4],
             light: [0.0, 0.6, 0.45, 0.0],
             flags: [alpha_to_coverage as u32, layers, 0, 0],
+            debug: [0; 4],
         }
     }
 

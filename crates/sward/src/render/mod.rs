@@ -81,6 +81,23 @@ pub struct FrameStats {
 pub struct FrameOptions {
     /// Draw the coarse phase's tile states (red colliding, green recovering).
     pub debug_tiles: bool,
+    /// Draw the refined meshes of deformed clumps as the edges of their
+    /// simulation grid (rows x columns), to see what the collision pass moved.
+    pub wireframe: bool,
+    /// Show the lighting alone instead of the shaded frame.
+    pub lighting_view: LightingView,
+}
+
+/// What the lit passes show; the debug views make the baked volumes (§6.1) visible.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum LightingView {
+    /// Albedo times light, as normally.
+    #[default]
+    Shaded,
+    /// The light alone (sky from the volumes or the ambient, sun, self-occlusion) on white surfaces.
+    Light,
+    /// The baked ambient occlusion alone (white without volumes).
+    Occlusion,
 }
 
 impl FrameStats {
@@ -184,6 +201,25 @@ impl Renderer {
         self.config
     }
 
+    /// The resolved colour of the last frame (`Rgba8UnormSrgb`, sampleable):
+    /// what a viewer draws to its window.
+    pub fn frame_view(&self) -> &wgpu::TextureView {
+        &self.targets.resolved_view
+    }
+
+    /// Recreates the frame targets at `width` x `height` (a resized window);
+    /// the pipelines do not depend on the size and are kept. On error (zero
+    /// or too large) the old targets stay.
+    pub fn resize(&mut self, ctx: &GpuContext, width: u32, height: u32) -> Result<()> {
+        if (width, height) == (self.config.width, self.config.height) {
+            return Ok(());
+        }
+        self.targets = FrameTargets::new(ctx, width, height, self.config.msaa)?;
+        self.config.width = width;
+        self.config.height = height;
+        Ok(())
+    }
+
     /// Lights every pass from baked volumes (§6.1) instead of the constant ambient.
     pub fn set_lighting(&mut self, ctx: &GpuContext, volumes: &crate::lighting::LightingVolumes) {
         self.lighting.set(&ctx.device, volumes);
@@ -265,6 +301,7 @@ impl Renderer {
         );
         uniform.flags[2] = sim.is_some() as u32;
         uniform.flags[3] = self.config.refined_tessellation.clamp(1, 8);
+        uniform.debug = [options.wireframe as u32, options.lighting_view as u32, 0, 0];
         if let Some(sim) = sim {
             let c = sim.config();
             let s = uniform.flags[3];

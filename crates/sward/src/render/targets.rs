@@ -11,7 +11,8 @@ pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 pub struct FrameTargets {
     /// Multisampled colour (`None` without MSAA: then `resolved` is drawn directly).
     pub msaa_color: Option<wgpu::TextureView>,
-    /// Single-sample colour, readable (`COPY_SRC`).
+    /// Single-sample colour, readable (`COPY_SRC`) and sampleable
+    /// (`TEXTURE_BINDING`, so a viewer can draw it to its window).
     pub resolved: wgpu::Texture,
     /// View of `resolved`.
     pub resolved_view: wgpu::TextureView,
@@ -86,7 +87,7 @@ impl FrameTargets {
             "sward frame colour",
             COLOR_FORMAT,
             1,
-            attach | wgpu::TextureUsages::COPY_SRC,
+            attach | wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::TEXTURE_BINDING,
         );
         let msaa_color = (samples > 1)
             .then(|| make("sward frame colour (MSAA)", COLOR_FORMAT, samples, attach).create_view(&Default::default()));

@@ -25,6 +25,6 @@ fn shade_grass(in: VsOut) -> vec4<f32> {
         }
         alpha = 1.0;
     }
-    let color = mix(frame.sky_horizon.rgb, texel.rgb * in.light, in.fog);
+    let color = mix(frame.sky_horizon.rgb, view_albedo(texel.rgb) * in.light, in.fog);
     return vec4<f32>(color, alpha);
 }

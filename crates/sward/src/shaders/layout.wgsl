@@ -52,6 +52,9 @@ struct Frame {
     // z: 1 when the refined-mesh pass draws the deformed clumps,
     // w: refined-mesh patch samples per grid cell side.
     flags: vec4<u32>,
+    // Debug views: x: 1 draws the refined meshes as wireframe,
+    // y: lighting view (0 shaded, 1 light only, 2 AO only).
+    debug: vec4<u32>,
 }
 
 // PCG hash (Jarzynski & Olano 2020). Rust: field::generate::pcg.

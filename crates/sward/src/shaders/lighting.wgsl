@@ -38,10 +38,26 @@ fn sh_irradiance(s: VolumeSample, n: vec3<f32>) -> vec3<f32> {
     return max(vec3<f32>(dot(s.sh_r, b), dot(s.sh_g, b), dot(s.sh_b, b)), vec3<f32>(0.0));
 }
 
+// Debug lighting views (frame.debug.y): 1 draws the light on white
+// surfaces, 2 the baked ambient occlusion alone (white without volumes).
+fn view_albedo(albedo: vec3<f32>) -> vec3<f32> {
+    return select(albedo, vec3<f32>(1.0), frame.debug.y != 0u);
+}
+
+fn view_occlusion(p: vec3<f32>) -> vec3<f32> {
+    if frame.light.x == 0.0 {
+        return vec3<f32>(1.0);
+    }
+    return vec3<f32>(sample_volumes(p).ao);
+}
+
 // Light reaching a surface with normal n, divided by pi (so albedo * light
 // is the outgoing radiance of a Lambertian surface): sky from the volumes
 // (or the constant ambient) plus the sun.
 fn light_surface(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+    if frame.debug.y == 2u {
+        return view_occlusion(p);
+    }
     let sun = frame.sun_color.rgb * max(dot(n, frame.sun_dir.xyz), 0.0);
     if frame.light.x == 0.0 {
         return frame.ambient.rgb * (0.6 + 0.4 * n.y) + sun;
@@ -61,6 +77,9 @@ fn self_occlusion(height01: f32) -> f32 {
 // irradiance and sun; light from behind passes through with the
 // translucency frame.light.z.
 fn light_grass(p: vec3<f32>, n_any: vec3<f32>, height01: f32) -> vec3<f32> {
+    if frame.debug.y == 2u {
+        return view_occlusion(p);
+    }
     let n = select(-n_any, n_any, dot(n_any, frame.camera_pos.xyz - p) >= 0.0);
     let l = frame.sun_dir.xyz;
     let t = frame.light.z;

@@ -57,9 +57,21 @@ fn patch_point(slot: u32, v: f32, u: f32) -> PatchPoint {
     return out;
 }
 
+// VsOut of grass_shading.wgsl plus the refined-grid coordinates, for the
+// wireframe view.
+struct RefinedOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) uv: vec2<f32>,
+    @location(1) @interpolate(flat) layer: u32,
+    @location(2) light: vec3<f32>,
+    @location(3) fog: f32,
+    // (column, row) in the refined grid: integers on its edges.
+    @location(4) grid: vec2<f32>,
+}
+
 @vertex
-fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) slot: u32) -> VsOut {
-    var out: VsOut;
+fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) slot: u32) -> RefinedOut {
+    var out: RefinedOut;
     let info = slot_info[slot];
     if info.clump == NO_SLOT {
         out.clip = vec4<f32>(0.0, 0.0, -1.0, 1.0);
@@ -77,6 +89,7 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) slot: u32) -
     let clump = clumps[info.clump];
     out.clip = frame.view_proj * vec4<f32>(pp.p, 1.0);
     out.uv = vec2<f32>(u / f32(params.cols - 1u), 1.0 - v / f32(params.rows - 1u));
+    out.grid = vec2<f32>(u, v);
     out.layer = clump_texture(clump);
     // Self-occlusion follows the vertex's height in the grass layer, so
     // stamped-down blades darken like the base of a clump.
@@ -87,6 +100,21 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) slot: u32) -
 }
 
 @fragment
-fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
-    return shade_grass(in);
+fn fs_main(in: RefinedOut) -> @location(0) vec4<f32> {
+    // Wireframe view (frame.debug.x): the grid's cell edges, about 1.5 px
+    // wide at any distance; the cells' insides are left out.
+    let edge = abs(fract(in.grid + 0.5) - 0.5) / max(fwidth(in.grid), vec2<f32>(1e-6));
+    if frame.debug.x == 1u {
+        if min(edge.x, edge.y) > 0.75 {
+            discard;
+        }
+        return vec4<f32>(1.0, 0.85, 0.1, 1.0);
+    }
+    var g: VsOut;
+    g.clip = in.clip;
+    g.uv = in.uv;
+    g.layer = in.layer;
+    g.light = in.light;
+    g.fog = in.fog;
+    return shade_grass(g);
 }

@@ -37,5 +37,5 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     let base = mix(soil, turf, smoothstep(0.05, 0.6, in.extent));
     let light = in.light;
     let fog = exp(-frame.fog.x * length(frame.camera_pos.xyz - in.world));
-    return vec4<f32>(mix(frame.sky_horizon.rgb, base * light, fog), 1.0);
+    return vec4<f32>(mix(frame.sky_horizon.rgb, view_albedo(base) * light, fog), 1.0);
 }

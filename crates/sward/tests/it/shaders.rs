@@ -104,6 +104,7 @@ fn rust_mirrors_match_wgsl_layouts() {
             ("volume_inv_size", offset_of!(FrameUniform, volume_inv_size)),
             ("light", offset_of!(FrameUniform, light)),
             ("flags", offset_of!(FrameUniform, flags)),
+            ("debug", offset_of!(FrameUniform, debug)),
         ],
     );
     let generate = parse(&shaders::GENERATE);
