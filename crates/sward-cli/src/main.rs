@@ -1,16 +1,14 @@
 //! `sward`: render the responsive grass layer headless, list adapters.
 
 mod bench;
+mod setup;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
-use sward::lighting::{env::EnvMap, LightingConfig};
 use sward::render::FrameOptions;
-use sward::render::GrassImages;
-use sward::sim::RecoverMode;
-use sward::{Field, FieldConfig, GpuContext, Renderer, RendererConfig, SimConfig, Simulation};
+use sward::GpuContext;
 
 #[derive(Parser)]
 #[command(
@@ -38,87 +36,14 @@ enum Command {
 
 #[derive(clap::Args)]
 struct RenderArgs {
-    /// Frame size in pixels, WIDTHxHEIGHT.
-    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
-    size: (u32, u32),
-    /// MSAA samples per pixel for alpha-to-coverage: 1, 2, 4 or 8.
-    #[arg(long, default_value_t = 4)]
-    msaa: u32,
-    /// Turn alpha-to-coverage off (alpha test at 0.5 instead).
-    #[arg(long)]
-    no_alpha_to_coverage: bool,
-    /// Samples per cell side of the smooth patch drawn through deformed clumps (1 = faceted, as the paper).
-    #[arg(long, default_value_t = RendererConfig::default().refined_tessellation)]
-    smooth: u32,
+    #[command(flatten)]
+    scene: setup::SceneArgs,
     /// Number of frames to render.
     #[arg(long, default_value_t = 1)]
     frames: u32,
     /// Frames per second of the fixed time step (frame N is at time N / fps).
     #[arg(long, default_value_t = 30.0)]
     fps: f32,
-    /// Seed of the terrain, the maps and the clumps, replacing the scene's.
-    #[arg(long)]
-    seed: Option<u32>,
-    /// Grass density in clumps per m² where the extent map is full, replacing the scene's.
-    #[arg(long)]
-    density: Option<f32>,
-    /// Camera preset of the scene (default scene: meadow, overview, closeup, tracks, trail, top); default: the scene's first.
-    #[arg(long)]
-    camera: Option<String>,
-    /// Scene file (TOML, see scenes/); default: the embedded default scene.
-    #[arg(long)]
-    scene: Option<PathBuf>,
-    /// Edge of the square terrain in metres, replacing the scene's (the scene stretched).
-    #[arg(long)]
-    terrain_size: Option<f32>,
-    /// Extra balls rolling on seeded paths, besides the scene's own colliders.
-    #[arg(long, default_value_t = 0)]
-    extra_colliders: u32,
-    /// Spring sweeps per frame (§5.4).
-    #[arg(long, default_value_t = SimConfig::default().spring_iterations)]
-    springs: u32,
-    /// Spring stiffness k in [0, 1], eq. (6).
-    #[arg(long, default_value_t = SimConfig::default().stiffness)]
-    stiffness: f32,
-    /// Heightfield PNG (8- or 16-bit grayscale) replacing the procedural hills; spans the scene's terrain size.
-    #[arg(long)]
-    heightfield: Option<PathBuf>,
-    /// Height in metres of a white heightfield pixel.
-    #[arg(long, default_value_t = 6.0)]
-    height_scale: f32,
-    /// Extent map PNG (grayscale: where and how densely grass grows).
-    #[arg(long)]
-    extent: Option<PathBuf>,
-    /// Direction map PNG (RGB: growth direction, (128, 255, 128) is straight up).
-    #[arg(long)]
-    direction: Option<PathBuf>,
-    /// Messiness map PNG (grayscale: amount of randomness).
-    #[arg(long)]
-    messiness: Option<PathBuf>,
-    /// Clump images (comma-separated RGBA PNGs, square, same power-of-two size) replacing the procedural ones.
-    #[arg(long, value_delimiter = ',')]
-    grass_textures: Vec<PathBuf>,
-    /// Darkening toward the clump base, 0 (none) to 1.
-    #[arg(long, default_value_t = LightingConfig::default().self_occlusion)]
-    self_occlusion: f32,
-    /// Share of light passing through a blade from behind, 0 to 1.
-    #[arg(long, default_value_t = LightingConfig::default().translucency)]
-    translucency: f32,
-    /// Lighting: "volumes" (baked AO and irradiance, paper §6.1) or "flat" (constant sky ambient).
-    #[arg(long, default_value = "volumes", value_parser = ["volumes", "flat"])]
-    lighting: String,
-    /// Environment map for the irradiance: equirectangular .hdr (Radiance RGBE) or .png; default: the procedural sky.
-    #[arg(long)]
-    env: Option<PathBuf>,
-    /// Cache file of the lighting bake (reused when it matches the scene, rebaked otherwise).
-    #[arg(long)]
-    lighting_cache: Option<PathBuf>,
-    /// Lighting volume voxels XxYxZ (default: about 1 m across, 0.5 m up).
-    #[arg(long, value_parser = parse_dims)]
-    volume_res: Option<(u32, u32, u32)>,
-    /// Ray directions per voxel of the lighting bake.
-    #[arg(long, default_value_t = LightingConfig::default().directions)]
-    bake_directions: u32,
     /// Do not write PNG frames (for timing runs).
     #[arg(long)]
     no_save: bool,
@@ -131,38 +56,9 @@ struct RenderArgs {
     /// Use every Nth frame in the animation, at 1/N of the size (keeps previews small).
     #[arg(long, default_value_t = 1)]
     apng_step: u32,
-    /// Leave the scene's colliders out (no collision system).
-    #[arg(long)]
-    no_collisions: bool,
     /// Draw the octree leaves: red = possibly colliding, green = recovering (paper Fig. 8).
     #[arg(long)]
     debug_tiles: bool,
-    /// Recovery: "independent" (default, same trajectory at any frame rate) or "paper" (eq. (8) per frame).
-    #[arg(long, default_value = "independent", value_parser = ["independent", "paper"])]
-    recover: String,
-    /// Seconds from the last contact until a clump is a quad again, replacing the scene's.
-    #[arg(long)]
-    recover_time: Option<f32>,
-    /// Refined meshes that can exist at once (the slot pool), replacing the scene's.
-    #[arg(long)]
-    pool: Option<u32>,
-    /// Refined mesh ROWSxCOLUMNS (rows along the height).
-    #[arg(long, default_value = "5x3", value_parser = parse_size)]
-    refine: (u32, u32),
-    /// Texels per side of each distance cube-map face.
-    #[arg(long, default_value_t = SimConfig::default().cube_resolution)]
-    cube_resolution: u32,
-}
-
-fn parse_dims(s: &str) -> Result<(u32, u32, u32), String> {
-    let v: Vec<u32> = s
-        .split(['x', 'X'])
-        .map(|p| p.trim().parse::<u32>().map_err(|e| format!("{p:?} in {s:?}: {e}")))
-        .collect::<Result<_, _>>()?;
-    match v[..] {
-        [x, y, z] => Ok((x, y, z)),
-        _ => Err(format!("{s:?} is not XxYxZ, e.g. 64x16x64")),
-    }
 }
 
 pub(crate) fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -212,139 +108,22 @@ fn render(args: RenderArgs) -> Result<()> {
     if !ctx.has_timestamps() {
         println!("note: adapter has no timestamp queries; GPU ms per pass are not shown");
     }
-    let overrides = sward::scene::file::Overrides {
-        terrain_size: args.terrain_size,
-        seed: args.seed,
+    let opts = setup::SetupOptions {
+        duration: args.frames as f32 / args.fps,
+        own_colliders: 0,
+        scene_colliders: true,
     };
-    let loaded = match &args.scene {
-        Some(path) => sward::scene::file::load_with(path, &overrides)?,
-        None => sward::scene::file::parse(
-            sward::scene::file::DEFAULT_SCENE,
-            "<embedded default scene>",
-            std::path::Path::new("."),
-            &overrides,
-        )?,
-    };
-    let mut scene = loaded.scene;
-    let seed = args.seed.unwrap_or(loaded.field.seed);
-    if let Some(path) = &args.heightfield {
-        scene.terrain = sward::Terrain::from_png(path, scene.terrain.size, args.height_scale)?;
-    }
-    if args.extent.is_some() || args.direction.is_some() || args.messiness.is_some() {
-        scene.maps = sward::LayoutMaps::from_pngs(
-            args.extent.as_deref(),
-            args.direction.as_deref(),
-            args.messiness.as_deref(),
-            &scene.maps,
-        )?;
-        scene.clear_extent_under_statics();
-    }
-    scene.add_rolling_balls(args.extra_colliders, seed, args.frames as f32 / args.fps);
-    let camera = match &args.camera {
-        Some(name) => scene.camera(name)?,
-        None => scene.cameras[0].camera,
-    };
-    let texture_paths = if args.grass_textures.is_empty() {
-        &loaded.textures
-    } else {
-        &args.grass_textures
-    };
-    let images = if texture_paths.is_empty() {
-        GrassImages::procedural(256, 4, seed)?
-    } else {
-        let paths: Vec<&std::path::Path> = texture_paths.iter().map(|p| p.as_path()).collect();
-        GrassImages::from_pngs(&paths)?
-    };
-    let textures = images.upload(&ctx);
-    let config = FieldConfig {
-        density: args.density.unwrap_or(loaded.field.density),
-        seed,
-        ..loaded.field
-    };
-    let t0 = std::time::Instant::now();
-    let field = Field::generate(&ctx, &scene, &config, textures.layers)?;
-    println!(
-        "field: {} clumps, {} tiles ({} x {}), {} octree nodes, {:.1} MB clump buffer, generated in {:.0} ms",
-        field.clump_count,
-        field.tiles.len(),
-        field.tiles.count.x,
-        field.tiles.count.y,
-        field.octree.nodes.len(),
-        field.clump_bytes() as f64 / 1e6,
-        t0.elapsed().as_secs_f64() * 1e3
-    );
-    let rc = RendererConfig {
-        width: args.size.0,
-        height: args.size.1,
-        msaa: args.msaa,
-        alpha_to_coverage: !args.no_alpha_to_coverage,
-        refined_tessellation: args.smooth,
-    };
-    let mut renderer = Renderer::new(&ctx, &scene, &field, &textures, rc)?;
-    if args.lighting == "volumes" {
-        let lc = LightingConfig {
-            resolution: args.volume_res.map(|(x, y, z)| glam::UVec3::new(x, y, z)),
-            directions: args.bake_directions,
-            environment: args
-                .env
-                .as_ref()
-                .or(loaded.environment.as_ref())
-                .map(|p| EnvMap::load(p))
-                .transpose()?,
-            cache: args.lighting_cache.clone(),
-            self_occlusion: args.self_occlusion,
-            translucency: args.translucency,
-        };
-        let volumes = sward::lighting::bake(&ctx, &scene, &lc)?;
-        println!(
-            "lighting: {}x{}x{} voxels, {} directions, {:.2} MB of volumes, {}",
-            volumes.resolution.x,
-            volumes.resolution.y,
-            volumes.resolution.z,
-            lc.directions,
-            volumes.bytes() as f64 / 1e6,
-            if volumes.from_cache {
-                "loaded from the cache".to_string()
-            } else {
-                format!("baked in {:.0} ms", volumes.bake_ms)
-            }
-        );
-        renderer.set_lighting(&ctx, &volumes);
-    }
-    let mut sim = if args.no_collisions || scene.colliders.is_empty() {
-        None
-    } else {
-        let sc = SimConfig {
-            rows: args.refine.0,
-            cols: args.refine.1,
-            recover_duration: args.recover_time.unwrap_or(loaded.sim.recover_duration),
-            recover_mode: if args.recover == "paper" {
-                RecoverMode::Paper
-            } else {
-                RecoverMode::FrameRateIndependent
-            },
-            pool_capacity: args.pool.unwrap_or(loaded.sim.pool_capacity),
-            cube_resolution: args.cube_resolution,
-            spring_iterations: args.springs,
-            max_colliders: (scene.colliders.len() as u32).clamp(1, 256),
-            stiffness: args.stiffness,
-        };
-        let mut sim = Simulation::new(&ctx, &field, sc)?;
-        for c in &scene.colliders {
-            sim.add_collider(&ctx, c.shape.mesh()?)?;
-        }
-        renderer.attach_simulation(&ctx, &field, &textures, &sim)?;
-        println!(
-            "collisions: {} colliders, {}x{} refined meshes, pool of {} ({:.1} MB GPU), {} texel cube maps",
-            scene.colliders.len(),
-            sc.rows,
-            sc.cols,
-            sc.pool_capacity,
-            sim.gpu_bytes() as f64 / 1e6,
-            sc.cube_resolution
-        );
-        Some(sim)
-    };
+    // Textures and volumes stay bound while the frames render.
+    let setup::World {
+        scene,
+        camera,
+        field,
+        mut renderer,
+        mut sim,
+        textures: _textures,
+        volumes: _volumes,
+    } = setup::build(&ctx, &args.scene, &opts)?;
+    let rc = renderer.config();
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating output directory {}", args.out.display()))?;
 
     let bar = (args.frames > 1).then(|| {
@@ -356,6 +135,7 @@ fn render(args: RenderArgs) -> Result<()> {
     });
     let options = FrameOptions {
         debug_tiles: args.debug_tiles,
+        ..Default::default()
     };
     let mut animation = Vec::new();
     let mut timings: std::collections::BTreeMap<&'static str, Vec<f64>> = Default::default();

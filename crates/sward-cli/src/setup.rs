@@ -1,0 +1,314 @@
+//! Scene, field, lighting, simulation and renderer set-up shared by
+//! `sward render` and `sward view`, so both commands read the same options
+//! the same way.
+
+use anyhow::Result;
+use std::path::PathBuf;
+use sward::lighting::{env::EnvMap, LightingConfig, LightingVolumes};
+use sward::render::{Camera, GrassImages, GrassTextures};
+use sward::sim::RecoverMode;
+use sward::{Field, FieldConfig, GpuContext, Renderer, RendererConfig, Scene, SimConfig, Simulation};
+
+/// The scene, grass, lighting and collision options of `render` and `view`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct SceneArgs {
+    /// Frame size in pixels, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720", value_parser = crate::parse_size)]
+    pub size: (u32, u32),
+    /// MSAA samples per pixel for alpha-to-coverage: 1, 2, 4 or 8.
+    #[arg(long, default_value_t = 4)]
+    pub msaa: u32,
+    /// Turn alpha-to-coverage off (alpha test at 0.5 instead).
+    #[arg(long)]
+    pub no_alpha_to_coverage: bool,
+    /// Samples per cell side of the smooth patch drawn through deformed clumps (1 = faceted, as the paper).
+    #[arg(long, default_value_t = RendererConfig::default().refined_tessellation)]
+    pub smooth: u32,
+    /// Seed of the terrain, the maps and the clumps, replacing the scene's.
+    #[arg(long)]
+    pub seed: Option<u32>,
+    /// Grass density in clumps per m² where the extent map is full, replacing the scene's.
+    #[arg(long)]
+    pub density: Option<f32>,
+    /// Camera preset of the scene (default scene: meadow, overview, closeup, tracks, trail, top); default: the scene's first.
+    #[arg(long)]
+    pub camera: Option<String>,
+    /// Scene file (TOML, see scenes/); default: the embedded default scene.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// Edge of the square terrain in metres, replacing the scene's (the scene stretched).
+    #[arg(long)]
+    pub terrain_size: Option<f32>,
+    /// Extra balls rolling on seeded paths, besides the scene's own colliders.
+    #[arg(long, default_value_t = 0)]
+    pub extra_colliders: u32,
+    /// Spring sweeps per frame (§5.4).
+    #[arg(long, default_value_t = SimConfig::default().spring_iterations)]
+    pub springs: u32,
+    /// Spring stiffness k in [0, 1], eq. (6).
+    #[arg(long, default_value_t = SimConfig::default().stiffness)]
+    pub stiffness: f32,
+    /// Heightfield PNG (8- or 16-bit grayscale) replacing the procedural hills; spans the scene's terrain size.
+    #[arg(long)]
+    pub heightfield: Option<PathBuf>,
+    /// Height in metres of a white heightfield pixel.
+    #[arg(long, default_value_t = 6.0)]
+    pub height_scale: f32,
+    /// Extent map PNG (grayscale: where and how densely grass grows).
+    #[arg(long)]
+    pub extent: Option<PathBuf>,
+    /// Direction map PNG (RGB: growth direction, (128, 255, 128) is straight up).
+    #[arg(long)]
+    pub direction: Option<PathBuf>,
+    /// Messiness map PNG (grayscale: amount of randomness).
+    #[arg(long)]
+    pub messiness: Option<PathBuf>,
+    /// Clump images (comma-separated RGBA PNGs, square, same power-of-two size) replacing the procedural ones.
+    #[arg(long, value_delimiter = ',')]
+    pub grass_textures: Vec<PathBuf>,
+    /// Darkening toward the clump base, 0 (none) to 1.
+    #[arg(long, default_value_t = LightingConfig::default().self_occlusion)]
+    pub self_occlusion: f32,
+    /// Share of light passing through a blade from behind, 0 to 1.
+    #[arg(long, default_value_t = LightingConfig::default().translucency)]
+    pub translucency: f32,
+    /// Lighting: "volumes" (baked AO and irradiance, paper §6.1) or "flat" (constant sky ambient).
+    #[arg(long, default_value = "volumes", value_parser = ["volumes", "flat"])]
+    pub lighting: String,
+    /// Environment map for the irradiance: equirectangular .hdr (Radiance RGBE) or .png; default: the procedural sky.
+    #[arg(long)]
+    pub env: Option<PathBuf>,
+    /// Cache file of the lighting bake (reused when it matches the scene, rebaked otherwise).
+    #[arg(long)]
+    pub lighting_cache: Option<PathBuf>,
+    /// Lighting volume voxels XxYxZ (default: about 1 m across, 0.5 m up).
+    #[arg(long, value_parser = parse_dims)]
+    pub volume_res: Option<(u32, u32, u32)>,
+    /// Ray directions per voxel of the lighting bake.
+    #[arg(long, default_value_t = LightingConfig::default().directions)]
+    pub bake_directions: u32,
+    /// Leave the scene's colliders out (no collision system).
+    #[arg(long)]
+    pub no_collisions: bool,
+    /// Recovery: "independent" (default, same trajectory at any frame rate) or "paper" (eq. (8) per frame).
+    #[arg(long, default_value = "independent", value_parser = ["independent", "paper"])]
+    pub recover: String,
+    /// Seconds from the last contact until a clump is a quad again, replacing the scene's.
+    #[arg(long)]
+    pub recover_time: Option<f32>,
+    /// Refined meshes that can exist at once (the slot pool), replacing the scene's.
+    #[arg(long)]
+    pub pool: Option<u32>,
+    /// Refined mesh ROWSxCOLUMNS (rows along the height).
+    #[arg(long, default_value = "5x3", value_parser = crate::parse_size)]
+    pub refine: (u32, u32),
+    /// Texels per side of each distance cube-map face.
+    #[arg(long, default_value_t = SimConfig::default().cube_resolution)]
+    pub cube_resolution: u32,
+}
+
+fn parse_dims(s: &str) -> Result<(u32, u32, u32), String> {
+    let v: Vec<u32> = s
+        .split(['x', 'X'])
+        .map(|p| p.trim().parse::<u32>().map_err(|e| format!("{p:?} in {s:?}: {e}")))
+        .collect::<Result<_, _>>()?;
+    match v[..] {
+        [x, y, z] => Ok((x, y, z)),
+        _ => Err(format!("{s:?} is not XxYxZ, e.g. 64x16x64")),
+    }
+}
+
+/// What the calling command adds to the scene options.
+#[derive(Clone, Copy, Debug)]
+pub struct SetupOptions {
+    /// Seconds the paths of `--extra-colliders` balls last.
+    pub duration: f32,
+    /// Colliders the caller adds to the simulation itself (the viewer's
+    /// ball): room is made for them, and with any the simulation exists
+    /// even when the scene has no colliders.
+    pub own_colliders: u32,
+    /// Whether the scene's scripted colliders take part.
+    pub scene_colliders: bool,
+}
+
+/// Everything a frame needs besides the GPU context.
+pub struct World {
+    /// The scene (terrain, maps, wind, lights, colliders, cameras).
+    pub scene: Scene,
+    /// The camera chosen with `--camera`.
+    pub camera: Camera,
+    /// Clump texture array.
+    pub textures: GrassTextures,
+    /// The generated field.
+    pub field: Field,
+    /// The renderer, lit and attached to `sim`.
+    pub renderer: Renderer,
+    /// Baked lighting, kept to light a rebuilt renderer.
+    pub volumes: Option<LightingVolumes>,
+    /// The collision system (`None` with `--no-collisions` or no collider).
+    pub sim: Option<Simulation>,
+}
+
+/// The renderer configuration the options ask for.
+pub fn renderer_config(a: &SceneArgs) -> RendererConfig {
+    RendererConfig {
+        width: a.size.0,
+        height: a.size.1,
+        msaa: a.msaa,
+        alpha_to_coverage: !a.no_alpha_to_coverage,
+        refined_tessellation: a.smooth,
+    }
+}
+
+/// Loads the scene, generates the field, bakes the lighting and creates the
+/// simulation and the renderer, printing a line about each.
+pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World> {
+    let overrides = sward::scene::file::Overrides {
+        terrain_size: a.terrain_size,
+        seed: a.seed,
+    };
+    let loaded = match &a.scene {
+        Some(path) => sward::scene::file::load_with(path, &overrides)?,
+        None => sward::scene::file::parse(
+            sward::scene::file::DEFAULT_SCENE,
+            "<embedded default scene>",
+            std::path::Path::new("."),
+            &overrides,
+        )?,
+    };
+    let mut scene = loaded.scene;
+    let seed = a.seed.unwrap_or(loaded.field.seed);
+    if let Some(path) = &a.heightfield {
+        scene.terrain = sward::Terrain::from_png(path, scene.terrain.size, a.height_scale)?;
+    }
+    if a.extent.is_some() || a.direction.is_some() || a.messiness.is_some() {
+        scene.maps = sward::LayoutMaps::from_pngs(
+            a.extent.as_deref(),
+            a.direction.as_deref(),
+            a.messiness.as_deref(),
+            &scene.maps,
+        )?;
+        scene.clear_extent_under_statics();
+    }
+    if !o.scene_colliders {
+        scene.colliders.clear();
+    }
+    scene.add_rolling_balls(a.extra_colliders, seed, o.duration);
+    let camera = match &a.camera {
+        Some(name) => scene.camera(name)?,
+        None => scene.cameras[0].camera,
+    };
+    let texture_paths = if a.grass_textures.is_empty() {
+        &loaded.textures
+    } else {
+        &a.grass_textures
+    };
+    let images = if texture_paths.is_empty() {
+        GrassImages::procedural(256, 4, seed)?
+    } else {
+        let paths: Vec<&std::path::Path> = texture_paths.iter().map(|p| p.as_path()).collect();
+        GrassImages::from_pngs(&paths)?
+    };
+    let textures = images.upload(ctx);
+    let config = FieldConfig {
+        density: a.density.unwrap_or(loaded.field.density),
+        seed,
+        ..loaded.field
+    };
+    let t0 = std::time::Instant::now();
+    let field = Field::generate(ctx, &scene, &config, textures.layers)?;
+    println!(
+        "field: {} clumps, {} tiles ({} x {}), {} octree nodes, {:.1} MB clump buffer, generated in {:.0} ms",
+        field.clump_count,
+        field.tiles.len(),
+        field.tiles.count.x,
+        field.tiles.count.y,
+        field.octree.nodes.len(),
+        field.clump_bytes() as f64 / 1e6,
+        t0.elapsed().as_secs_f64() * 1e3
+    );
+    let mut renderer = Renderer::new(ctx, &scene, &field, &textures, renderer_config(a))?;
+    let volumes = if a.lighting == "volumes" {
+        let volumes = bake_lighting(ctx, &scene, a, loaded.environment.as_ref())?;
+        renderer.set_lighting(ctx, &volumes);
+        Some(volumes)
+    } else {
+        None
+    };
+    let colliders = scene.colliders.len() as u32 + o.own_colliders;
+    let sim = if a.no_collisions || colliders == 0 {
+        None
+    } else {
+        let sc = SimConfig {
+            rows: a.refine.0,
+            cols: a.refine.1,
+            recover_duration: a.recover_time.unwrap_or(loaded.sim.recover_duration),
+            recover_mode: if a.recover == "paper" {
+                RecoverMode::Paper
+            } else {
+                RecoverMode::FrameRateIndependent
+            },
+            pool_capacity: a.pool.unwrap_or(loaded.sim.pool_capacity),
+            cube_resolution: a.cube_resolution,
+            spring_iterations: a.springs,
+            max_colliders: colliders.clamp(1, 256),
+            stiffness: a.stiffness,
+        };
+        let mut sim = Simulation::new(ctx, &field, sc)?;
+        for c in &scene.colliders {
+            sim.add_collider(ctx, c.shape.mesh()?)?;
+        }
+        renderer.attach_simulation(ctx, &field, &textures, &sim)?;
+        println!(
+            "collisions: {} colliders, {}x{} refined meshes, pool of {} ({:.1} MB GPU), {} texel cube maps",
+            scene.colliders.len(),
+            sc.rows,
+            sc.cols,
+            sc.pool_capacity,
+            sim.gpu_bytes() as f64 / 1e6,
+            sc.cube_resolution
+        );
+        Some(sim)
+    };
+    Ok(World {
+        scene,
+        camera,
+        textures,
+        field,
+        renderer,
+        volumes,
+        sim,
+    })
+}
+
+/// Bakes (or loads from the cache) the AO and irradiance volumes.
+fn bake_lighting(
+    ctx: &GpuContext,
+    scene: &Scene,
+    a: &SceneArgs,
+    scene_env: Option<&PathBuf>,
+) -> Result<LightingVolumes> {
+    let lc = LightingConfig {
+        resolution: a.volume_res.map(|(x, y, z)| glam::UVec3::new(x, y, z)),
+        directions: a.bake_directions,
+        environment: a.env.as_ref().or(scene_env).map(|p| EnvMap::load(p)).transpose()?,
+        cache: a.lighting_cache.clone(),
+        self_occlusion: a.self_occlusion,
+        translucency: a.translucency,
+    };
+    let volumes = sward::lighting::bake(ctx, scene, &lc)?;
+    println!(
+        "lighting: {}x{}x{} voxels, {} directions, {:.2} MB of volumes, {}",
+        volumes.resolution.x,
+        volumes.resolution.y,
+        volumes.resolution.z,
+        lc.directions,
+        volumes.bytes() as f64 / 1e6,
+        if volumes.from_cache {
+            "loaded from the cache".to_string()
+        } else {
+            format!("baked in {:.0} ms", volumes.bake_ms)
+        }
+    );
+    Ok(volumes)
+}
