@@ -2,6 +2,7 @@
 
 mod bench;
 mod setup;
+mod view;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
@@ -28,6 +29,9 @@ struct Cli {
 enum Command {
     /// Render a scene (default: the embedded one) to PNG frames, with collisions and lighting.
     Render(Box<RenderArgs>),
+    /// Open a window on a scene: fly around, roll a ball through the grass, debug views, HUD; or play an input script.
+    #[command(after_help = view::help())]
+    View(Box<view::ViewArgs>),
     /// List the GPU adapters wgpu can see.
     Info,
     /// Sweep clump and collider counts; per-pass GPU times (median, p95) to JSON and Markdown.
@@ -79,6 +83,7 @@ fn main() -> Result<()> {
         Command::Info => info(),
         Command::Bench(args) => bench::bench(*args),
         Command::Render(args) => render(*args),
+        Command::View(args) => view::view(*args),
     }
 }
 

@@ -149,6 +149,22 @@ pub struct World {
     pub sim: Option<Simulation>,
 }
 
+impl World {
+    /// Replaces the renderer with one of another configuration (MSAA,
+    /// alpha-to-coverage), lit and attached like the first.
+    pub fn rebuild_renderer(&mut self, ctx: &GpuContext, config: RendererConfig) -> Result<()> {
+        let mut renderer = Renderer::new(ctx, &self.scene, &self.field, &self.textures, config)?;
+        if let Some(v) = &self.volumes {
+            renderer.set_lighting(ctx, v);
+        }
+        if let Some(sim) = &self.sim {
+            renderer.attach_simulation(ctx, &self.field, &self.textures, sim)?;
+        }
+        self.renderer = renderer;
+        Ok(())
+    }
+}
+
 /// The renderer configuration the options ask for.
 pub fn renderer_config(a: &SceneArgs) -> RendererConfig {
     RendererConfig {

@@ -1,0 +1,323 @@
+//! Input scripts for `sward view --script FILE`: one command per line, `#`
+//! starts a comment. Commands run between frames; `wait N` renders N
+//! frames. With a script the simulation takes a fixed 1/60 s per frame, so
+//! a script gives the same frames on every run.
+//!
+//! ```text
+//! wait N              render N frames (N >= 1)
+//! hold KEY            press and keep KEY down (w, a, s, d, q, e, shift, up, down, left, right, ...)
+//! release KEY         let KEY go
+//! press KEY           press and release KEY once (p, n, [, ], t, f, l, m, c, v, h, 1..9)
+//! toggle NAME         tiles, wireframe, lighting, msaa, a2c, vsync, hud or pause (as its key)
+//! drag X Z            put the driven ball at terrain position X, Z (metres)
+//! look YAW PITCH      turn the camera by degrees (yaw to the right, pitch up)
+//! camera PRESET       jump to a camera preset of the scene, by name
+//! screenshot FILE.png write the last rendered frame (without the HUD)
+//! stats FILE.json     write the last frame's statistics
+//! quit                stop here (exit status 0)
+//! ```
+
+use super::input::{Key, TOGGLES};
+use anyhow::{bail, Context, Result};
+use std::path::{Path, PathBuf};
+
+/// One script command.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Command {
+    /// Render this many frames.
+    Wait(u32),
+    /// Key down (and kept down).
+    Hold(Key),
+    /// Key up.
+    Release(Key),
+    /// Key down and up: one action.
+    Press(Key),
+    /// Driven ball to a ground position.
+    Drag(f32, f32),
+    /// Camera turn, degrees.
+    Look(f32, f32),
+    /// Camera preset by name.
+    Camera(String),
+    /// Save the last frame as PNG.
+    Screenshot(PathBuf),
+    /// Save the last frame's statistics as JSON.
+    Stats(PathBuf),
+    /// End the run.
+    Quit,
+}
+
+/// A parsed script.
+#[derive(Clone, Debug)]
+pub struct Script {
+    /// The file, for messages.
+    pub path: PathBuf,
+    /// Commands with their 1-based line numbers.
+    pub commands: Vec<(usize, Command)>,
+}
+
+/// The commands, for `--help` and the README.
+pub const SUMMARY: &str = "  wait N               render N frames (1/60 s of simulation each)
+  hold KEY             keep a movement key down (w a s d q e shift up down left right)
+  release KEY          let it go
+  press KEY            press a key once (p n [ ] t f l m c v h esc 1..9)
+  toggle NAME          tiles, wireframe, lighting, msaa, a2c, vsync, hud or pause
+  drag X Z             put the driven ball at terrain position X, Z (metres)
+  look YAW PITCH       turn the camera by degrees (right, up)
+  camera PRESET        jump to a camera preset of the scene
+  screenshot FILE.png  write the last rendered frame (without the HUD)
+  stats FILE.json      write the last frame's statistics
+  quit                 stop (exit status 0; so does the end of the script)";
+
+const COMMANDS: &str = "wait, hold, release, press, toggle, drag, look, camera, screenshot, stats, quit";
+
+impl Script {
+    /// Reads and parses `path`.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).with_context(|| format!("reading script {}", path.display()))?;
+        Self::parse(&text, path)
+    }
+
+    /// Parses script text; errors name `path` and the line.
+    pub fn parse(text: &str, path: &Path) -> Result<Self> {
+        let mut commands = Vec::new();
+        let mut rendered = false;
+        for (i, raw) in text.lines().enumerate() {
+            let line = raw.split('#').next().unwrap_or("").trim();
+            if line.is_empty() {
+                continue;
+            }
+            let at = || format!("{}:{}", path.display(), i + 1);
+            let cmd = parse_line(line).with_context(|| format!("{}: {line:?}", at()))?;
+            match &cmd {
+                Command::Wait(_) => rendered = true,
+                Command::Screenshot(_) | Command::Stats(_) if !rendered => {
+                    bail!(
+                        "{}: {line:?}: no frame is rendered yet (put a `wait N` before it)",
+                        at()
+                    )
+                }
+                _ => {}
+            }
+            commands.push((i + 1, cmd));
+        }
+        Ok(Self {
+            path: path.to_path_buf(),
+            commands,
+        })
+    }
+}
+
+fn parse_line(line: &str) -> Result<Command> {
+    let words: Vec<&str> = line.split_whitespace().collect();
+    let (name, args) = words.split_first().context("empty line")?;
+    let want = |n: usize, usage: &str| -> Result<()> {
+        if args.len() != n {
+            bail!("`{name}` takes {usage}, got {} argument(s)", args.len());
+        }
+        Ok(())
+    };
+    let number = |s: &str| -> Result<f32> {
+        let v: f32 = s.parse().with_context(|| format!("{s:?} is not a number"))?;
+        if !v.is_finite() {
+            bail!("{s:?} is not finite");
+        }
+        Ok(v)
+    };
+    let key = |s: &str| Key::from_name(s).with_context(|| format!("unknown key {s:?} (keys: {})", Key::all_names()));
+    let path = |s: &str, ext: &str| -> Result<PathBuf> {
+        let p = PathBuf::from(s);
+        if !p.extension().is_some_and(|e| e.eq_ignore_ascii_case(ext)) {
+            bail!("{s:?} must end in .{ext}");
+        }
+        Ok(p)
+    };
+    Ok(match *name {
+        "wait" => {
+            want(1, "a frame count")?;
+            let n: u32 = args[0]
+                .parse()
+                .with_context(|| format!("{:?} is not a frame count", args[0]))?;
+            if n == 0 {
+                bail!("`wait` needs at least 1 frame");
+            }
+            Command::Wait(n)
+        }
+        "hold" | "release" => {
+            want(1, "a key")?;
+            let k = key(args[0])?;
+            if !k.is_held() {
+                bail!("{:?} acts once per press: use `press {}`", args[0], args[0]);
+            }
+            if *name == "hold" {
+                Command::Hold(k)
+            } else {
+                Command::Release(k)
+            }
+        }
+        "press" => {
+            want(1, "a key")?;
+            Command::Press(key(args[0])?)
+        }
+        "toggle" => {
+            want(1, "a name")?;
+            let names: Vec<&str> = TOGGLES.iter().map(|(n, _)| *n).collect();
+            let k = TOGGLES
+                .iter()
+                .find(|(n, _)| n.eq_ignore_ascii_case(args[0]))
+                .map(|(_, k)| *k)
+                .with_context(|| format!("unknown toggle {:?} (toggles: {})", args[0], names.join(", ")))?;
+            Command::Press(k)
+        }
+        "drag" => {
+            want(2, "X Z")?;
+            Command::Drag(number(args[0])?, number(args[1])?)
+        }
+        "look" => {
+            want(2, "YAW PITCH in degrees")?;
+            Command::Look(number(args[0])?, number(args[1])?)
+        }
+        "camera" => {
+            want(1, "a preset name")?;
+            Command::Camera(args[0].to_string())
+        }
+        "screenshot" => {
+            want(1, "a file name")?;
+            Command::Screenshot(path(args[0], "png")?)
+        }
+        "stats" => {
+            want(1, "a file name")?;
+            Command::Stats(path(args[0], "json")?)
+        }
+        "quit" => {
+            want(0, "no arguments")?;
+            Command::Quit
+        }
+        other => bail!("unknown command {other:?} (commands: {COMMANDS})"),
+    })
+}
+
+/// What the viewer does before the next frame.
+#[derive(Debug, PartialEq)]
+pub enum Next {
+    /// Run these commands (with their lines), then render a frame.
+    Frame(Vec<(usize, Command)>),
+    /// Run these commands, then stop: the script ended or said `quit`.
+    End(Vec<(usize, Command)>),
+}
+
+/// Plays a script frame by frame.
+#[derive(Debug)]
+pub struct Runner {
+    script: Script,
+    next: usize,
+    frames_left: u32,
+}
+
+impl Runner {
+    /// Starts at the first command.
+    pub fn new(script: Script) -> Self {
+        Self {
+            script,
+            next: 0,
+            frames_left: 0,
+        }
+    }
+
+    /// The script's file, for messages.
+    pub fn path(&self) -> &Path {
+        &self.script.path
+    }
+
+    /// The commands before the next frame, up to the next `wait`.
+    pub fn advance(&mut self) -> Next {
+        let mut run = Vec::new();
+        loop {
+            if self.frames_left > 0 {
+                self.frames_left -= 1;
+                return Next::Frame(run);
+            }
+            let Some((line, cmd)) = self.script.commands.get(self.next).cloned() else {
+                return Next::End(run);
+            };
+            self.next += 1;
+            match cmd {
+                Command::Wait(n) => self.frames_left = n,
+                Command::Quit => {
+                    run.push((line, cmd));
+                    return Next::End(run);
+                }
+                c => run.push((line, c)),
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Script> {
+        Script::parse(text, Path::new("test.script"))
+    }
+
+    #[test]
+    fn parses_every_command_and_skips_comments() {
+        let s = parse(
+            "# a comment\n\nwait 2\nhold shift # faster\nrelease shift\npress m\ntoggle a2c\n\
+             drag -3.5 4\nlook 10 -5\ncamera closeup\nscreenshot out/a.png\nstats s.json\nquit\n",
+        )
+        .unwrap();
+        let cmds: Vec<Command> = s.commands.iter().map(|(_, c)| c.clone()).collect();
+        assert_eq!(
+            cmds,
+            vec![
+                Command::Wait(2),
+                Command::Hold(Key::Shift),
+                Command::Release(Key::Shift),
+                Command::Press(Key::Msaa),
+                Command::Press(Key::Coverage),
+                Command::Drag(-3.5, 4.0),
+                Command::Look(10.0, -5.0),
+                Command::Camera("closeup".into()),
+                Command::Screenshot("out/a.png".into()),
+                Command::Stats("s.json".into()),
+                Command::Quit,
+            ]
+        );
+        assert_eq!(s.commands[0].0, 3, "line numbers count comments and blank lines");
+    }
+
+    #[test]
+    fn errors_name_the_file_and_line() {
+        for (text, line, what) in [
+            ("wait 1\njump 3\n", 2, "unknown command"),
+            ("wait 0\n", 1, "at least 1"),
+            ("wait x\n", 1, "frame count"),
+            ("\n\nhold space\n", 3, "unknown key"),
+            ("hold m\n", 1, "press m"),
+            ("drag 1\n", 1, "X Z"),
+            ("drag 1 nan\n", 1, "not finite"),
+            ("toggle sky\n", 1, "unknown toggle"),
+            ("wait 1\nscreenshot a.jpg\n", 2, ".png"),
+            ("screenshot a.png\n", 1, "no frame"),
+            ("wait 1\nquit now\n", 2, "no arguments"),
+        ] {
+            let e = format!("{:#}", parse(text).unwrap_err());
+            assert!(e.starts_with(&format!("test.script:{line}:")), "{text:?}: {e}");
+            assert!(e.contains(what), "{text:?}: {e}");
+        }
+    }
+
+    #[test]
+    fn runner_renders_wait_frames_between_commands() {
+        let s = parse("press t\nwait 2\nstats a.json\nwait 1\nquit\nwait 5\n").unwrap();
+        let mut r = Runner::new(s);
+        assert_eq!(r.advance(), Next::Frame(vec![(1, Command::Press(Key::Tiles))]));
+        assert_eq!(r.advance(), Next::Frame(vec![]));
+        assert_eq!(r.advance(), Next::Frame(vec![(3, Command::Stats("a.json".into()))]));
+        assert_eq!(r.advance(), Next::End(vec![(5, Command::Quit)]));
+        let mut r = Runner::new(parse("wait 1\nscreenshot a.png\n").unwrap());
+        assert_eq!(r.advance(), Next::Frame(vec![]));
+        assert!(matches!(r.advance(), Next::End(v) if v.len() == 1));
+    }
+}

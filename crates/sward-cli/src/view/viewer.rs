@@ -1,0 +1,263 @@
+//! The viewer's state and one frame of it: input to camera and ball, the
+//! simulation step, the render, the HUD and the presentation; the switches
+//! the keys flip; the script commands.
+
+use super::ball::{ray_terrain, Ball};
+use super::camera::FlyCamera;
+use super::hud::{self, Hud};
+use super::input::{Held, Key};
+use super::stats::History;
+use super::surface::{self, Overlay, Surface};
+use super::ViewArgs;
+
+mod controls;
+use crate::setup::{self, World};
+use anyhow::Result;
+use glam::{Vec2, Vec3};
+use std::time::Instant;
+use sward::render::{FrameOptions, RendererConfig};
+use sward::sim::{ColliderId, SimStats};
+use sward::GpuContext;
+use winit::event_loop::ActiveEventLoop;
+
+/// Simulation seconds per frame with a script.
+pub const SCRIPT_DT: f32 = 1.0 / 60.0;
+
+/// Everything the open viewer holds.
+pub struct Viewer {
+    pub ctx: GpuContext,
+    pub surface: Surface,
+    world: World,
+    config: RendererConfig,
+    msaa_choices: Vec<u32>,
+    pub fly: FlyCamera,
+    ball: Option<(ColliderId, Ball)>,
+    pub held: Held,
+    options: FrameOptions,
+    paused: bool,
+    step_once: bool,
+    time_scale: f32,
+    time: f32,
+    last_frame: Option<Instant>,
+    scripted: bool,
+    pub show_hud: bool,
+    pub egui: egui::Context,
+    pub egui_state: egui_winit::State,
+    history: History,
+    message: String,
+    /// Esc was pressed.
+    pub quit: bool,
+}
+
+impl Viewer {
+    /// Opens the window, sets the scene up and places the ball.
+    pub fn open(event_loop: &ActiveEventLoop, args: &ViewArgs, scripted: bool) -> Result<Self> {
+        let (ctx, surface) = surface::open(event_loop, args.scene.size, !args.no_vsync)?;
+        println!("adapter: {}", ctx.describe());
+        let own = u32::from(!args.no_driven_collider);
+        let opts = setup::SetupOptions {
+            duration: 600.0,
+            own_colliders: own,
+            scene_colliders: !args.no_colliders,
+        };
+        let mut world = setup::build(&ctx, &args.scene, &opts)?;
+        let fly = FlyCamera::from_camera(&world.camera);
+        let ball = match world.sim.as_mut() {
+            Some(sim) if own == 1 => {
+                let mesh = sward::sim::collider::ColliderMesh::sphere(args.ball_radius, 16)?;
+                let id = sim.add_collider(&ctx, mesh)?;
+                let (o, d) = fly.ray(Vec2::ZERO, 1.0);
+                let terrain = &world.scene.terrain;
+                let start = ray_terrain(terrain, o, d, 60.0)
+                    .map(|p| Vec2::new(p.x, p.z))
+                    .unwrap_or(Vec2::new(fly.eye.x, fly.eye.z) + fly.ground_forward() * 6.0);
+                Some((id, Ball::new(terrain, start, args.ball_radius)))
+            }
+            _ => None,
+        };
+        if let Some((_, b)) = &ball {
+            let c = b.centre(&world.scene.terrain);
+            println!(
+                "driven ball: radius {} m at {:.1}, {:.1} (arrow keys roll it, left drag places it)",
+                b.radius, c.x, c.z
+            );
+        }
+        let supported = sward::render::targets::supported_sample_counts(&ctx).unwrap_or(vec![1, 4]);
+        let msaa_choices = [1, 2, 4, 8].into_iter().filter(|n| supported.contains(n)).collect();
+        let egui = egui::Context::default();
+        hud::install_fonts(&egui);
+        let egui_state = egui_winit::State::new(
+            egui.clone(),
+            egui::ViewportId::ROOT,
+            &surface.window,
+            Some(surface.window.scale_factor() as f32),
+            None,
+            Some(ctx.device.limits().max_texture_dimension_2d as usize),
+        );
+        let config = world.renderer.config();
+        let mut v = Self {
+            ctx,
+            surface,
+            world,
+            config,
+            msaa_choices,
+            fly,
+            ball,
+            held: Held::default(),
+            options: FrameOptions::default(),
+            paused: false,
+            step_once: false,
+            time_scale: 1.0,
+            time: 0.0,
+            last_frame: None,
+            scripted,
+            show_hud: true,
+            egui,
+            egui_state,
+            history: History::default(),
+            message: String::new(),
+            quit: false,
+        };
+        if !scripted {
+            let (w, h) = v.surface.size();
+            v.resize(w, h)?;
+        }
+        Ok(v)
+    }
+
+    /// Follows a resized window. A script keeps the frame at `--size` (the
+    /// blit scales it) so its screenshots do not depend on the window manager.
+    pub fn resize(&mut self, w: u32, h: u32) -> Result<()> {
+        self.surface.resize(&self.ctx, w, h)?;
+        if !self.scripted && w > 0 && h > 0 {
+            self.world.renderer.resize(&self.ctx, w, h)?;
+            self.config = self.world.renderer.config();
+        }
+        Ok(())
+    }
+
+    /// Renders and presents one frame.
+    pub fn frame(&mut self) -> Result<()> {
+        let start = Instant::now();
+        let dt = if self.scripted {
+            SCRIPT_DT
+        } else {
+            self.last_frame
+                .map(|t| t.elapsed().as_secs_f32())
+                .unwrap_or(SCRIPT_DT)
+                .clamp(1e-4, 0.1)
+        };
+        self.last_frame = Some(start);
+        self.apply_held(dt);
+        let sim_stats = self.step(dt)?;
+        let camera = self.fly.camera();
+        let w = &mut self.world;
+        let stats = w.renderer.render_frame(
+            &self.ctx,
+            &w.scene,
+            &w.field,
+            w.sim.as_ref(),
+            &camera,
+            self.time,
+            self.options,
+        )?;
+        let overlay = self.hud_overlay();
+        self.surface
+            .present(&self.ctx, self.world.renderer.frame_view(), overlay)?;
+        let cpu_ms = start.elapsed().as_secs_f64() * 1e3;
+        self.history.push(cpu_ms, &stats, sim_stats.as_ref());
+        self.fill_record();
+        Ok(())
+    }
+
+    /// Camera flight and ball driving from the held keys.
+    fn apply_held(&mut self, dt: f32) {
+        let h = &self.held;
+        let axis = |pos: Key, neg: Key| h.axis(pos) - h.axis(neg);
+        let fly = Vec3::new(axis(Key::D, Key::A), axis(Key::E, Key::Q), axis(Key::W, Key::S));
+        let fast = h.has(Key::Shift);
+        let terrain = &self.world.scene.terrain;
+        self.fly.fly(fly, fast, dt, terrain);
+        let drive = Vec2::new(axis(Key::Right, Key::Left), axis(Key::Up, Key::Down));
+        if let Some((_, ball)) = self.ball.as_mut() {
+            if drive != Vec2::ZERO {
+                // Up rolls away from the camera, right to its right.
+                let f = self.fly.ground_forward();
+                let right = Vec2::new(-f.y, f.x);
+                ball.drive(terrain, f * drive.y + right * drive.x, fast, dt);
+            }
+        }
+    }
+
+    /// One simulation step unless paused (N steps once while paused).
+    fn step(&mut self, dt: f32) -> Result<Option<SimStats>> {
+        let Some(sim) = self.world.sim.as_mut() else {
+            return Ok(None);
+        };
+        if self.paused && !self.step_once {
+            return Ok(None);
+        }
+        self.step_once = false;
+        let dt = dt * self.time_scale;
+        self.time += dt;
+        let scene = &self.world.scene;
+        for (i, c) in scene.colliders.iter().enumerate() {
+            sim.set_transform(ColliderId(i as u32), c.transform(&scene.terrain, self.time))?;
+        }
+        if let Some((id, ball)) = &self.ball {
+            sim.set_transform(*id, ball.transform(&scene.terrain))?;
+        }
+        Ok(Some(sim.step(
+            &self.ctx,
+            &self.world.field,
+            &scene.wind,
+            self.time,
+            dt,
+        )?))
+    }
+
+    /// Runs egui for the HUD (nothing when hidden).
+    fn hud_overlay(&mut self) -> Overlay {
+        let raw = self.egui_state.take_egui_input(&self.surface.window);
+        let hud = Hud {
+            record: &self.history.last,
+            tiles: self.options.debug_tiles,
+            wireframe: self.options.wireframe,
+            lighting: self.options.lighting_view,
+            message: &self.message,
+            scripted: self.scripted,
+        };
+        let show = self.show_hud;
+        let out = self.egui.run_pass(raw, |ctx| {
+            if show {
+                hud::show(ctx, &hud);
+            }
+        });
+        self.egui_state
+            .handle_platform_output(&self.surface.window, out.platform_output);
+        Overlay {
+            jobs: self.egui.tessellate(out.shapes, out.pixels_per_point),
+            textures: out.textures_delta,
+            pixels_per_point: out.pixels_per_point,
+        }
+    }
+
+    /// Completes the latest record with the viewer's own state.
+    fn fill_record(&mut self) {
+        let r = &mut self.history.last;
+        r.time = self.time;
+        r.collisions = self.world.sim.is_some();
+        r.msaa = self.config.msaa;
+        r.alpha_to_coverage = self.config.uses_alpha_to_coverage();
+        r.present_mode = format!("{:?}", self.surface.present_mode());
+        r.paused = self.paused;
+        r.time_scale = self.time_scale;
+        let (w, h) = self.surface.size();
+        r.window = [w, h];
+        r.frame_size = [self.config.width, self.config.height];
+        r.ball = self
+            .ball
+            .as_ref()
+            .map(|(_, b)| b.centre(&self.world.scene.terrain).to_array());
+    }
+}
