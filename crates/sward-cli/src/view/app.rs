@@ -68,8 +68,7 @@ impl App {
                 Next::End(c) => (c, false),
             };
             for (line, cmd) in &commands {
-                v.command(cmd)
-                    .with_context(|| format!("{}:{line}: {cmd:?}", runner.path().display()))?;
+                v.command(cmd).with_context(|| runner.locate(*line))?;
                 if v.quit {
                     return Ok(false);
                 }

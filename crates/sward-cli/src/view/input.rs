@@ -243,6 +243,19 @@ mod tests {
     }
 
     #[test]
+    fn readme_has_the_key_list_and_script_commands() {
+        let readme = include_str!("../../../../README.md");
+        assert!(
+            readme.contains(KEY_LIST),
+            "README's key list differs from input::KEY_LIST"
+        );
+        assert!(
+            readme.contains(crate::view::script::SUMMARY),
+            "README's script commands differ from script::SUMMARY"
+        );
+    }
+
+    #[test]
     fn key_list_mentions_every_action_key() {
         for (name, key) in NAMES.iter().filter(|(_, k)| !k.is_held()) {
             let label = if *name == "esc" {

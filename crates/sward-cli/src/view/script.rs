@@ -53,6 +53,8 @@ pub struct Script {
     pub path: PathBuf,
     /// Commands with their 1-based line numbers.
     pub commands: Vec<(usize, Command)>,
+    /// The text of each line, comments removed, for messages.
+    lines: Vec<String>,
 }
 
 /// The commands, for `--help` and the README.
@@ -81,8 +83,11 @@ impl Script {
     pub fn parse(text: &str, path: &Path) -> Result<Self> {
         let mut commands = Vec::new();
         let mut rendered = false;
-        for (i, raw) in text.lines().enumerate() {
-            let line = raw.split('#').next().unwrap_or("").trim();
+        let lines: Vec<String> = text
+            .lines()
+            .map(|raw| raw.split('#').next().unwrap_or("").trim().to_string())
+            .collect();
+        for (i, line) in lines.iter().enumerate() {
             if line.is_empty() {
                 continue;
             }
@@ -103,6 +108,7 @@ impl Script {
         Ok(Self {
             path: path.to_path_buf(),
             commands,
+            lines,
         })
     }
 }
@@ -223,9 +229,10 @@ impl Runner {
         }
     }
 
-    /// The script's file, for messages.
-    pub fn path(&self) -> &Path {
-        &self.script.path
+    /// "FILE:LINE: TEXT" of a command's line, for messages.
+    pub fn locate(&self, line: usize) -> String {
+        let text = self.script.lines.get(line.wrapping_sub(1)).map_or("", |s| s.as_str());
+        format!("{}:{line}: {text}", self.script.path.display())
     }
 
     /// The commands before the next frame, up to the next `wait`.
@@ -306,6 +313,12 @@ mod tests {
             assert!(e.starts_with(&format!("test.script:{line}:")), "{text:?}: {e}");
             assert!(e.contains(what), "{text:?}: {e}");
         }
+    }
+
+    #[test]
+    fn runner_locates_lines_for_messages() {
+        let r = Runner::new(parse("wait 1\n\ndrag 100 0  # off the terrain\n").unwrap());
+        assert_eq!(r.locate(3), "test.script:3: drag 100 0");
     }
 
     #[test]
