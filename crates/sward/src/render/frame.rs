@@ -41,6 +41,9 @@ pub struct FrameUniform {
     pub lod: [f32; 4],
     /// x: quads drawn through the GPU-culled list, y: distance LOD on.
     pub cull: [u32; 4],
+    /// Debug views (see [`crate::render::FrameOptions`]): x: refined meshes
+    /// as wireframe, y: lighting view (0 shaded, 1 light only, 2 AO only).
+    pub debug: [u32; 4],
 }
 
 impl FrameUniform {
@@ -72,6 +75,7 @@ impl FrameUniform {
             flags: [alpha_to_coverage as u32, layers, 0, 0],
             lod: [0.0; 4],
             cull: [0; 4],
+            debug: [0; 4],
         }
     }
 

@@ -57,6 +57,9 @@ struct Frame {
     // x: 1 when the quads' instances go through the GPU-culled list,
     // y: 1 when the distance LOD is on.
     cull: vec4<u32>,
+    // Debug views: x: 1 draws the refined meshes as wireframe,
+    // y: lighting view (0 shaded, 1 light only, 2 AO only).
+    debug: vec4<u32>,
 }
 
 // PCG hash (Jarzynski & Olano 2020). Rust: field::generate::pcg.

@@ -148,6 +148,9 @@ pub struct VisibilityPass {
     tile_count: u32,
     tiles: wgpu::Buffer,
     params: wgpu::Buffer,
+    /// The frame uniform and the clump buffer (shared handles), for rebinding.
+    frame: wgpu::Buffer,
+    clumps: wgpu::Buffer,
     /// Instance list of the quads: clump indices.
     pub visible: wgpu::Buffer,
     /// Indirect args of the quad draw.
@@ -347,6 +350,8 @@ impl VisibilityPass {
                 refined_args: storage_buffer(device, "sward refined draw args", 16, indirect),
                 tiles,
                 params,
+                frame: frame.clone(),
+                clumps: field.clumps.clone(),
                 visible,
                 quad_args,
                 counters,
@@ -364,19 +369,12 @@ impl VisibilityPass {
     }
 
     /// Rebuilds the depth pyramid for a new depth target (after a resize).
-    pub fn set_depth(
-        &mut self,
-        device: &wgpu::Device,
-        frame: &wgpu::Buffer,
-        field: &Field,
-        depth: &wgpu::TextureView,
-        (width, height): (u32, u32),
-    ) {
+    pub fn set_depth(&mut self, device: &wgpu::Device, depth: &wgpu::TextureView, (width, height): (u32, u32)) {
         self.hiz = HiZ::new(device, &self.hiz_pipes, depth, width, height);
         self.cull_group = cull_group(
             device,
             &self.cull_layout,
-            [frame, &self.params, &self.tiles, &field.clumps],
+            [&self.frame, &self.params, &self.tiles, &self.clumps],
             &self.hiz.view,
             [
                 &self.visible,

@@ -106,6 +106,7 @@ fn rust_mirrors_match_wgsl_layouts() {
             ("flags", offset_of!(FrameUniform, flags)),
             ("lod", offset_of!(FrameUniform, lod)),
             ("cull", offset_of!(FrameUniform, cull)),
+            ("debug", offset_of!(FrameUniform, debug)),
         ],
     );
     let generate = parse(&shaders::GENERATE);
