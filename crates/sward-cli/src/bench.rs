@@ -492,6 +492,13 @@ pub fn bench(mut a: BenchArgs) -> Result<()> {
     if !ctx.has_timestamps() {
         println!("note: no timestamp queries on this adapter: GPU times are not measured");
     }
+    if let Some(ok) = sward::render::targets::supported_sample_counts(&ctx) {
+        let skipped: Vec<u32> = a.msaa_sweep.iter().copied().filter(|m| !ok.contains(m)).collect();
+        if !skipped.is_empty() {
+            println!("note: the MSAA sweep skips {skipped:?} samples (the device supports {ok:?})");
+        }
+        a.msaa_sweep.retain(|m| ok.contains(m));
+    }
     let mut list = variants(&a);
     if a.quick {
         // The baselines at their full sizes would not be quick.

@@ -125,7 +125,9 @@ impl GpuContext {
             info.driver,
             info.driver_info
         );
-        let optional = wgpu::Features::TIMESTAMP_QUERY;
+        // Adapter-specific format features unlock 2x and 8x MSAA where the
+        // hardware has them (WebGPU guarantees only 1x and 4x).
+        let optional = wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::TEXTURE_ADAPTER_SPECIFIC_FORMAT_FEATURES;
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
                 label: Some("sward device"),

@@ -28,7 +28,9 @@ impl TargetState {
         }
     }
 
-    /// Depth-stencil state: less-test and write when `depth`, else always pass.
+    /// Depth-stencil state: less-test and write when `depth`; else a
+    /// background: drawn at the far plane only where nothing was (less-equal
+    /// test, no write), so the depth test rejects it behind the terrain.
     pub fn depth_stencil(&self) -> Option<wgpu::DepthStencilState> {
         Some(wgpu::DepthStencilState {
             format: DEPTH_FORMAT,
@@ -36,7 +38,7 @@ impl TargetState {
             depth_compare: Some(if self.depth {
                 wgpu::CompareFunction::Less
             } else {
-                wgpu::CompareFunction::Always
+                wgpu::CompareFunction::LessEqual
             }),
             stencil: Default::default(),
             bias: Default::default(),

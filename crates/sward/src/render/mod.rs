@@ -411,8 +411,9 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            self.sky.draw(&mut pass);
             self.terrain.draw(&mut pass, &self.lighting.group);
+            // After the terrain: the depth test skips the sky behind it.
+            self.sky.draw(&mut pass);
         }
         let lines = match (options.debug_tiles, sim) {
             (true, Some(sim)) => debug::TileOverlay::lines(field, sim),

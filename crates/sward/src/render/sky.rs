@@ -33,7 +33,7 @@ impl SkyPass {
         Self { pipeline, bind_group }
     }
 
-    /// Draws the full-screen sky; depth is left untouched.
+    /// Draws the full-screen sky where depth is still clear; depth is not written.
     pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.bind_group, &[]);

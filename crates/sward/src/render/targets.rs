@@ -26,6 +26,14 @@ pub struct FrameTargets {
 
 /// Sample counts the adapter supports for both frame formats.
 pub fn supported_sample_counts(ctx: &GpuContext) -> Option<Vec<u32>> {
+    if !ctx
+        .device
+        .features()
+        .contains(wgpu::Features::TEXTURE_ADAPTER_SPECIFIC_FORMAT_FEATURES)
+    {
+        // Without the feature the device allows what WebGPU guarantees.
+        return Some(vec![1, 4]);
+    }
     let adapter = ctx.adapter.as_ref()?;
     let c = adapter.get_texture_format_features(COLOR_FORMAT).flags;
     let d = adapter.get_texture_format_features(DEPTH_FORMAT).flags;

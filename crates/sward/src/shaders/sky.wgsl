@@ -1,5 +1,5 @@
-// Sky background: a full-screen triangle shaded by the view ray, horizon to
-// zenith, with a sun disc.
+// Sky background: a full-screen triangle at the far plane shaded by the view
+// ray, horizon to zenith, with a sun disc; drawn after the terrain.
 // Includes: layout.wgsl.
 
 @group(0) @binding(0) var<uniform> frame: Frame;
@@ -13,7 +13,8 @@ struct VsOut {
 fn vs_main(@builtin(vertex_index) vi: u32) -> VsOut {
     let xy = vec2<f32>(f32((vi << 1u) & 2u), f32(vi & 2u)) * 2.0 - 1.0;
     var out: VsOut;
-    out.clip = vec4<f32>(xy, 0.0, 1.0);
+    // At the far plane: drawn after the terrain, only where it is not.
+    out.clip = vec4<f32>(xy, 1.0, 1.0);
     out.ndc = xy;
     return out;
 }
