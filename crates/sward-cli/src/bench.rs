@@ -438,8 +438,14 @@ fn culling_stages() -> Vec<(&'static str, CullConfig)> {
         ("+ occlusion", occlusion),
         ("+ clump frustum", frustum),
         ("+ edge-on", edge),
-        ("+ distance LOD", lod),
-        ("+ front-to-back tiles (default)", CullConfig::default()),
+        ("+ distance LOD (default)", lod),
+        (
+            "+ front-to-back tiles",
+            CullConfig {
+                front_to_back: true,
+                ..lod
+            },
+        ),
     ]
 }
 

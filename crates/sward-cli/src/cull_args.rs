@@ -27,9 +27,9 @@ pub struct CullArgs {
     /// Turn the distance LOD off (every clump at full size).
     #[arg(long)]
     pub no_lod: bool,
-    /// Hand the tiles to the cull kernel in buffer order instead of nearest first.
+    /// Hand the tiles to the cull kernel nearest first (sorted on the CPU each frame).
     #[arg(long)]
-    pub no_front_to_back: bool,
+    pub front_to_back: bool,
 }
 
 impl CullArgs {
@@ -61,7 +61,7 @@ impl CullArgs {
                 clump_frustum: !self.no_clump_frustum,
                 edge_on: self.edge_on,
                 lod,
-                front_to_back: !self.no_front_to_back,
+                front_to_back: self.front_to_back,
             }
         };
         c.validate()?;

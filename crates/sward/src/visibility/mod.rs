@@ -41,7 +41,9 @@ pub struct CullConfig {
     /// Distance LOD; `None` draws every clump at full size.
     pub lod: Option<Lod>,
     /// Tiles handed to the cull kernel nearest first (sorted on the CPU each
-    /// frame), so the quads are drawn roughly front to back.
+    /// frame), so the quads are drawn roughly front to back. Off by default:
+    /// on an H100 it gained nothing (alpha-to-coverage grass, 4M and 16M
+    /// clumps; docs/PERFORMANCE.md).
     pub front_to_back: bool,
 }
 
@@ -53,7 +55,7 @@ impl Default for CullConfig {
             clump_frustum: true,
             edge_on: 0.05,
             lod: Some(Lod::default()),
-            front_to_back: true,
+            front_to_back: false,
         }
     }
 }
