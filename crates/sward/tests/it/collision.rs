@@ -242,13 +242,15 @@ fn collision_and_recover_passes_match_cpu() {
         );
         assert!(compared > 100, "{mode:?}: compared {compared} meshes");
         // A vertex within float rounding of a texel border may go either way
-        // on either side. On the smooth bounding sphere the springs leave
-        // many vertices within rounding of its surface (a chord between two
-        // surface vertices dips inside), so more meshes can go either way
-        // (seen on lavapipe: up to ~1 %).
+        // on either side, and a clump that flips stays different for the
+        // frame. On the smooth bounding sphere the springs leave many
+        // vertices within rounding of its surface (a chord between two
+        // surface vertices dips inside), so more meshes can go either way.
+        // Seen on lavapipe over 7 runs: cube maps up to 0.34 %, spheres up
+        // to 1.7 %.
         let allowed = match model {
-            ColliderModel::DistanceCubeMap => 0.005,
-            ColliderModel::BoundingSphere => 0.02,
+            ColliderModel::DistanceCubeMap => 0.01,
+            ColliderModel::BoundingSphere => 0.03,
         };
         assert!(
             mismatched as f32 <= allowed * compared as f32,

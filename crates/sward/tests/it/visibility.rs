@@ -563,11 +563,36 @@ fn simulation_culling_skips_far_collisions_out_of_view_but_never_recovery() {
         }
     }
     assert!(recovering > 0, "nothing recovered out of view");
-    let (a, b) = (culled.read_pool(&ctx).unwrap(), plain.read_pool(&ctx).unwrap());
-    assert!(
-        b.info.iter().any(|i| i.clump != u32::MAX),
-        "no clump is deformed any more"
-    );
-    assert_eq!(a.info, b.info, "slots differ with simulation culling");
-    assert_eq!(a.vertices, b.vertices, "refined meshes differ with simulation culling");
+    // Slots are handed out by atomics in any order: compare clump by clump.
+    let by_clump = |sim: &Simulation| {
+        let pool = sim.read_pool(&ctx).unwrap();
+        let verts = (sim.config().rows * sim.config().cols) as usize;
+        let mut m: Vec<(u32, u32, f32, Vec<[f32; 4]>)> = pool
+            .info
+            .iter()
+            .enumerate()
+            .filter(|(_, i)| i.clump != u32::MAX)
+            .map(|(s, i)| {
+                (
+                    i.clump,
+                    i.last_hit,
+                    i.recover,
+                    pool.vertices[s * verts..(s + 1) * verts].to_vec(),
+                )
+            })
+            .collect();
+        m.sort_by_key(|e| e.0);
+        m
+    };
+    let (a, b) = (by_clump(&culled), by_clump(&plain));
+    assert!(!b.is_empty(), "no clump is deformed any more");
+    assert_eq!(a.len(), b.len(), "deformed clumps differ with simulation culling");
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!((x.0, x.1, x.2), (y.0, y.1, y.2), "slot state of clump {} differs", x.0);
+        assert!(
+            x.3 == y.3,
+            "refined mesh of clump {} differs with simulation culling",
+            x.0
+        );
+    }
 }
