@@ -86,15 +86,13 @@ fn copy_setup(ctx: &GpuContext, bytes: &[u8]) -> Result<(wgpu::ComputePipeline, 
             label: Some("sward ceiling copy bind group layout"),
             entries: &[layout::storage(0, c, true), layout::storage(1, c, false)],
         });
-        let pl = crate::render::common::single_group_layout(device, "sward ceiling copy layout", &group_layout);
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("sward ceiling copy pipeline"),
-            layout: Some(&pl),
-            module: &crate::shaders::CEILING_COPY.module(device),
-            entry_point: Some("main"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
+        let pipeline = crate::render::common::compute_pipeline(
+            device,
+            "sward ceiling copy pipeline",
+            &group_layout,
+            &crate::shaders::CEILING_COPY.module(device),
+            &[],
+        );
         let src = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("sward ceiling copy source"),
             contents: bytes,
@@ -123,6 +121,34 @@ fn record_copy(pass: &mut wgpu::ComputePass<'_>, pipeline: &wgpu::ComputePipelin
     pass.dispatch_workgroups(x, y, 1);
 }
 
+/// Median GPU milliseconds of the pass `record` encodes (given the
+/// timestamp writes of pass 0), over `runs` timed runs after one untimed.
+fn median_pass_ms(
+    ctx: &GpuContext,
+    runs: u32,
+    mut record: impl FnMut(&mut wgpu::CommandEncoder, &mut GpuTimer),
+) -> Result<f64> {
+    if !ctx.has_timestamps() {
+        return Err(no_timestamps(ctx));
+    }
+    let mut timer = GpuTimer::new(ctx, 1);
+    let mut times = Vec::new();
+    for run in 0..=runs {
+        timer.begin_frame();
+        let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("sward ceiling"),
+        });
+        record(&mut enc, &mut timer);
+        timer.resolve(&mut enc);
+        ctx.queue.submit([enc.finish()]);
+        let t = timer.read(ctx)?;
+        if run > 0 {
+            times.push(t[0].ms);
+        }
+    }
+    Ok(median(times))
+}
+
 /// Bandwidth of copying `bytes` (rounded to 16) per dispatch: median of
 /// `runs` timed passes after one untimed.
 pub fn copy_bandwidth(ctx: &GpuContext, bytes: u64, runs: u32) -> Result<Bandwidth> {
@@ -131,31 +157,39 @@ pub fn copy_bandwidth(ctx: &GpuContext, bytes: u64, runs: u32) -> Result<Bandwid
     }
     let n = (bytes / 16).max(1) as usize;
     let (pipeline, group, _dst) = copy_setup(ctx, &vec![0u8; n * 16])?;
-    let mut timer = GpuTimer::new(ctx, 1);
-    let mut times = Vec::new();
-    for run in 0..=runs {
-        timer.begin_frame();
-        let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("sward ceiling copy"),
+    let ms = median_pass_ms(ctx, runs, |enc, timer| {
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("sward ceiling copy pass"),
+            timestamp_writes: timer.compute_pass("copy"),
         });
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("sward ceiling copy pass"),
-                timestamp_writes: timer.compute_pass("copy"),
-            });
-            record_copy(&mut pass, &pipeline, &group, n as u32);
-        }
-        timer.resolve(&mut enc);
-        ctx.queue.submit([enc.finish()]);
-        let t = timer.read(ctx)?;
-        if run > 0 {
-            times.push(t[0].ms);
-        }
-    }
+        record_copy(&mut pass, &pipeline, &group, n as u32);
+    })?;
     Ok(Bandwidth {
         bytes_moved: 2 * 16 * n as u64,
-        ms: median(times),
+        ms,
     })
+}
+
+/// Records `layers` full-screen triangles into `targets` (cleared first).
+fn record_fill(
+    enc: &mut wgpu::CommandEncoder,
+    targets: &crate::render::targets::FrameTargets,
+    pipeline: &wgpu::RenderPipeline,
+    layers: u32,
+    timestamp_writes: Option<wgpu::RenderPassTimestampWrites<'_>>,
+) {
+    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("sward ceiling fill pass"),
+        color_attachments: &[Some(
+            targets.color_attachment(wgpu::LoadOp::Clear(wgpu::Color::BLACK), false),
+        )],
+        depth_stencil_attachment: None,
+        timestamp_writes,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_pipeline(pipeline);
+    pass.draw(0..3, 0..layers);
 }
 
 /// Fill rate of `layers` full-screen triangles into a `width` x `height`
@@ -172,38 +206,13 @@ pub fn fill_rate(
     }
     let targets = crate::render::targets::FrameTargets::new(ctx, width, height, samples)?;
     let pipeline = ctx.checked("creating the fill-rate test", || fill_pipeline(&ctx.device, samples))?;
-    let mut timer = GpuTimer::new(ctx, 1);
-    let mut times = Vec::new();
-    for run in 0..=runs {
-        timer.begin_frame();
-        let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("sward ceiling fill"),
-        });
-        {
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("sward ceiling fill pass"),
-                color_attachments: &[Some(
-                    targets.color_attachment(wgpu::LoadOp::Clear(wgpu::Color::BLACK), false),
-                )],
-                depth_stencil_attachment: None,
-                timestamp_writes: timer.render_pass("fill"),
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_pipeline(&pipeline);
-            pass.draw(0..3, 0..layers);
-        }
-        timer.resolve(&mut enc);
-        ctx.queue.submit([enc.finish()]);
-        let t = timer.read(ctx)?;
-        if run > 0 {
-            times.push(t[0].ms);
-        }
-    }
+    let ms = median_pass_ms(ctx, runs, |enc, timer| {
+        record_fill(enc, &targets, &pipeline, layers, timer.render_pass("fill"))
+    })?;
     Ok(FillRate {
         pixels: width as u64 * height as u64 * layers as u64,
         samples,
-        ms: median(times),
+        ms,
     })
 }
 
@@ -247,20 +256,7 @@ pub fn fill_once(ctx: &GpuContext, (width, height): (u32, u32)) -> Result<Vec<u8
     let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
         label: Some("sward ceiling fill"),
     });
-    {
-        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("sward ceiling fill pass"),
-            color_attachments: &[Some(
-                targets.color_attachment(wgpu::LoadOp::Clear(wgpu::Color::BLACK), false),
-            )],
-            depth_stencil_attachment: None,
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        pass.set_pipeline(&pipeline);
-        pass.draw(0..3, 0..1);
-    }
+    record_fill(&mut enc, &targets, &pipeline, 1, None);
     ctx.queue.submit([enc.finish()]);
     crate::gpu::readback::read_rgba8(ctx, &targets.resolved)
 }

@@ -68,17 +68,8 @@ impl SimPipelines {
                 storage(9, false),
             ],
         });
-        let pl = crate::render::common::single_group_layout(device, "sward collision pipeline layout", &layout);
         let make = |label, kernel: &crate::shaders::Kernel| {
-            let module = kernel.module(device);
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(label),
-                layout: Some(&pl),
-                module: &module,
-                entry_point: Some("main"),
-                compilation_options: Default::default(),
-                cache: None,
-            })
+            crate::render::common::compute_pipeline(device, label, &layout, &kernel.module(device), &[])
         };
         Self {
             collide: make("sward collision pipeline", &crate::shaders::COLLIDE),

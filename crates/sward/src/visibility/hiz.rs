@@ -4,6 +4,7 @@
 //! above keeps the farthest of its 2 x 2 parents.
 
 use crate::gpu::GpuContext;
+use crate::render::common::compute_pipeline;
 use crate::shaders;
 
 /// Format of the pyramid.
@@ -48,27 +49,6 @@ fn output_entry() -> wgpu::BindGroupLayoutEntry {
         },
         count: None,
     }
-}
-
-fn compute_pipeline(
-    device: &wgpu::Device,
-    label: &str,
-    group: &wgpu::BindGroupLayout,
-    module: &wgpu::ShaderModule,
-    constants: &[(&str, f64)],
-) -> wgpu::ComputePipeline {
-    let layout = crate::render::common::single_group_layout(device, label, group);
-    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some(label),
-        layout: Some(&layout),
-        module,
-        entry_point: Some("main"),
-        compilation_options: wgpu::PipelineCompilationOptions {
-            constants,
-            ..Default::default()
-        },
-        cache: None,
-    })
 }
 
 impl HiZPipelines {

@@ -20,6 +20,7 @@ pub mod lod;
 pub use lod::Lod;
 
 use crate::gpu::layout;
+use crate::render::common::compute_pipeline;
 use crate::scene::Frustum;
 use crate::{Error, Field, GpuContext, Result, Simulation};
 use gpu_types::{stage, CullCounters, CullParams, DrawArgs, TileRecord};
@@ -190,23 +191,6 @@ fn storage_buffer(device: &wgpu::Device, label: &str, size: u64, extra: wgpu::Bu
     })
 }
 
-fn compute_pipeline(
-    device: &wgpu::Device,
-    label: &str,
-    group: &wgpu::BindGroupLayout,
-    kernel: &crate::shaders::Kernel,
-) -> wgpu::ComputePipeline {
-    let pl = crate::render::common::single_group_layout(device, label, group);
-    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some(label),
-        layout: Some(&pl),
-        module: &kernel.module(device),
-        entry_point: Some("main"),
-        compilation_options: Default::default(),
-        cache: None,
-    })
-}
-
 /// The cull kernel's bind group: uniforms and inputs at 0-3, the pyramid at
 /// 4, the outputs at 5-8, the tile order at 9.
 fn cull_group(
@@ -336,13 +320,15 @@ impl VisibilityPass {
                     device,
                     "sward cull pipeline",
                     &cull_layout,
-                    &crate::shaders::CULL_CLUMPS,
+                    &crate::shaders::CULL_CLUMPS.module(device),
+                    &[],
                 ),
                 refined_pipeline: compute_pipeline(
                     device,
                     "sward refined cull pipeline",
                     &refined_layout,
-                    &crate::shaders::CULL_REFINED,
+                    &crate::shaders::CULL_REFINED.module(device),
+                    &[],
                 ),
                 cull_group,
                 cull_layout,
