@@ -111,6 +111,15 @@ fn render(args: RenderArgs) -> Result<()> {
     if args.frames == 0 {
         bail!("--frames must be at least 1");
     }
+    // Outputs first: a bad path fails now, not after every frame is rendered.
+    if !args.no_save {
+        std::fs::create_dir_all(&args.out)
+            .with_context(|| format!("cannot create the output folder {}", args.out.display()))?;
+        sward::scene::image_io::check_writable(&args.out.join("frame_0000.png"))?;
+    }
+    if let Some(path) = &args.apng {
+        sward::scene::image_io::check_writable(path).context("--apng")?;
+    }
     let ctx = GpuContext::new_headless()?;
     println!("adapter: {}", ctx.describe());
     if !ctx.has_timestamps() {
@@ -132,7 +141,6 @@ fn render(args: RenderArgs) -> Result<()> {
         volumes: _volumes,
     } = setup::build(&ctx, &args.scene, &opts)?;
     let rc = renderer.config();
-    std::fs::create_dir_all(&args.out).with_context(|| format!("creating output directory {}", args.out.display()))?;
 
     let bar = (args.frames > 1).then(|| {
         let b = ProgressBar::new(args.frames as u64);

@@ -180,15 +180,70 @@ pub fn renderer_config(a: &SceneArgs) -> Result<RendererConfig> {
     })
 }
 
+/// The collision settings the options ask for, over the scene's `base`.
+fn sim_config(a: &SceneArgs, base: &SimConfig, colliders: u32) -> Result<SimConfig> {
+    let sc = SimConfig {
+        rows: a.refine.0,
+        cols: a.refine.1,
+        recover_duration: a.recover_time.unwrap_or(base.recover_duration),
+        recover_mode: if a.recover == "paper" {
+            RecoverMode::Paper
+        } else {
+            RecoverMode::FrameRateIndependent
+        },
+        pool_capacity: a.pool.unwrap_or(base.pool_capacity),
+        cube_resolution: a.cube_resolution,
+        spring_iterations: a.springs,
+        max_colliders: colliders.clamp(1, sward::sim::MAX_COLLIDERS),
+        stiffness: a.stiffness,
+        ..*base
+    };
+    sc.validate()?;
+    Ok(sc)
+}
+
+/// The lighting settings the options ask for; `--env` is loaded here.
+fn lighting_config(a: &SceneArgs) -> Result<LightingConfig> {
+    let lc = LightingConfig {
+        resolution: a.volume_res.map(|(x, y, z)| glam::UVec3::new(x, y, z)),
+        directions: a.bake_directions,
+        environment: a.env.as_ref().map(|p| EnvMap::load(p)).transpose()?,
+        cache: a.lighting_cache.clone(),
+        self_occlusion: a.self_occlusion,
+        translucency: a.translucency,
+    };
+    lc.validate()?;
+    Ok(lc)
+}
+
 /// Loads the scene, generates the field, bakes the lighting and creates the
-/// simulation and the renderer, printing a line about each.
+/// simulation and the renderer, printing a line about each. Every option,
+/// input file and size the device must hold is checked before the long
+/// work (terrain, generation, bake) starts.
 pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World> {
-    // Option errors first, before minutes of generation and baking.
-    let rc = renderer_config(a)?;
+    let mut rc = renderer_config(a)?;
+    if ctx.adapter_info.backend == wgpu::Backend::Gl && rc.msaa > 1 {
+        log::warn!(
+            "wgpu's GL backend: multisampled frames come out black; rendering at 1 sample per pixel (alpha test instead of alpha-to-coverage)"
+        );
+        rc.msaa = 1;
+    }
     sward::render::targets::check_sample_count(ctx, rc.msaa)?;
+    sward::render::targets::check_frame_size(ctx, rc.width, rc.height)?;
+    sim_config(a, &SimConfig::default(), 1)?;
+    let mut lc = lighting_config(a)?;
+    let cli_textures = (!a.grass_textures.is_empty())
+        .then(|| {
+            let paths: Vec<&std::path::Path> = a.grass_textures.iter().map(|p| p.as_path()).collect();
+            GrassImages::from_pngs(&paths)
+        })
+        .transpose()?;
+    let limits = ctx.device.limits();
     let overrides = sward::scene::file::Overrides {
         terrain_size: a.terrain_size,
         seed: a.seed,
+        density: a.density,
+        max_clump_buffer_bytes: Some(limits.max_storage_buffer_binding_size.min(limits.max_buffer_size)),
     };
     let loaded = match &a.scene {
         Some(path) => sward::scene::file::load_with(path, &overrides)?,
@@ -199,6 +254,9 @@ pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World>
             &overrides,
         )?,
     };
+    if lc.environment.is_none() && a.lighting == "volumes" {
+        lc.environment = loaded.environment.as_ref().map(|p| EnvMap::load(p)).transpose()?;
+    }
     let mut scene = loaded.scene;
     let seed = a.seed.unwrap_or(loaded.field.seed);
     if let Some(path) = &a.heightfield {
@@ -221,23 +279,25 @@ pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World>
         Some(name) => scene.camera(name)?,
         None => scene.cameras[0].camera,
     };
-    let texture_paths = if a.grass_textures.is_empty() {
-        &loaded.textures
-    } else {
-        &a.grass_textures
-    };
-    let images = if texture_paths.is_empty() {
-        GrassImages::procedural(256, 4, seed)?
-    } else {
-        let paths: Vec<&std::path::Path> = texture_paths.iter().map(|p| p.as_path()).collect();
-        GrassImages::from_pngs(&paths)?
+    let colliders = scene.colliders.len() as u32 + o.own_colliders;
+    let with_sim = !a.no_collisions && colliders > 0;
+    let sc = sim_config(a, &loaded.sim, colliders)?;
+    if with_sim && colliders > sward::sim::MAX_COLLIDERS {
+        anyhow::bail!(
+            "{colliders} colliders (the scene's and --extra-colliders); at most {}",
+            sward::sim::MAX_COLLIDERS
+        );
+    }
+    let images = match cli_textures {
+        Some(images) => images,
+        None if loaded.textures.is_empty() => GrassImages::procedural(256, 4, seed)?,
+        None => {
+            let paths: Vec<&std::path::Path> = loaded.textures.iter().map(|p| p.as_path()).collect();
+            GrassImages::from_pngs(&paths)?
+        }
     };
     let textures = images.upload(ctx);
-    let config = FieldConfig {
-        density: a.density.unwrap_or(loaded.field.density),
-        seed,
-        ..loaded.field
-    };
+    let config = FieldConfig { seed, ..loaded.field };
     let t0 = std::time::Instant::now();
     let field = Field::generate(ctx, &scene, &config, textures.layers)?;
     println!(
@@ -252,32 +312,18 @@ pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World>
     );
     let mut renderer = Renderer::new(ctx, &scene, &field, &textures, rc)?;
     let volumes = if a.lighting == "volumes" {
-        let volumes = bake_lighting(ctx, &scene, a, loaded.environment.as_ref())?;
+        let volumes = bake_lighting(ctx, &scene, &lc)?;
         renderer.set_lighting(ctx, &volumes);
         Some(volumes)
     } else {
         None
     };
-    let colliders = scene.colliders.len() as u32 + o.own_colliders;
-    let sim = if a.no_collisions || colliders == 0 {
+    let sim = if with_sim && ctx.adapter_info.backend == wgpu::Backend::Gl {
+        log::warn!(
+            "wgpu's GL backend: the distance cube maps of the collision system do not match their reference there yet; collisions are off (use Vulkan, Metal or DX12 for them)"
+        );
         None
-    } else {
-        let sc = SimConfig {
-            rows: a.refine.0,
-            cols: a.refine.1,
-            recover_duration: a.recover_time.unwrap_or(loaded.sim.recover_duration),
-            recover_mode: if a.recover == "paper" {
-                RecoverMode::Paper
-            } else {
-                RecoverMode::FrameRateIndependent
-            },
-            pool_capacity: a.pool.unwrap_or(loaded.sim.pool_capacity),
-            cube_resolution: a.cube_resolution,
-            spring_iterations: a.springs,
-            max_colliders: colliders.clamp(1, 256),
-            stiffness: a.stiffness,
-            ..loaded.sim
-        };
+    } else if with_sim {
         let mut sim = Simulation::new(ctx, &field, sc)?;
         for c in &scene.colliders {
             sim.add_collider(ctx, c.shape.mesh()?)?;
@@ -297,6 +343,8 @@ pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World>
             sc.cube_resolution
         );
         Some(sim)
+    } else {
+        None
     };
     Ok(World {
         scene,
@@ -310,21 +358,8 @@ pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World>
 }
 
 /// Bakes (or loads from the cache) the AO and irradiance volumes.
-fn bake_lighting(
-    ctx: &GpuContext,
-    scene: &Scene,
-    a: &SceneArgs,
-    scene_env: Option<&PathBuf>,
-) -> Result<LightingVolumes> {
-    let lc = LightingConfig {
-        resolution: a.volume_res.map(|(x, y, z)| glam::UVec3::new(x, y, z)),
-        directions: a.bake_directions,
-        environment: a.env.as_ref().or(scene_env).map(|p| EnvMap::load(p)).transpose()?,
-        cache: a.lighting_cache.clone(),
-        self_occlusion: a.self_occlusion,
-        translucency: a.translucency,
-    };
-    let volumes = sward::lighting::bake(ctx, scene, &lc)?;
+fn bake_lighting(ctx: &GpuContext, scene: &Scene, lc: &LightingConfig) -> Result<LightingVolumes> {
+    let volumes = sward::lighting::bake(ctx, scene, lc)?;
     println!(
         "lighting: {}x{}x{} voxels, {} directions, {:.2} MB of volumes, {}",
         volumes.resolution.x,

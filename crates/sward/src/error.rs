@@ -44,6 +44,31 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    /// A file could not be written (an output PNG, APNG, cache or report).
+    #[error("cannot write {path}: {source}")]
+    Write {
+        /// The file or folder.
+        path: PathBuf,
+        /// The OS error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The GPU had no memory left for an allocation.
+    #[error("the GPU is out of memory for {what} ({requested})")]
+    OutOfMemory {
+        /// What was being allocated.
+        what: String,
+        /// The size asked for (with unit).
+        requested: String,
+    },
+    /// The backend lacks something a part of sward needs.
+    #[error("{feature} is not supported on the {backend} backend")]
+    Unsupported {
+        /// The wgpu backend (`GL`, ...).
+        backend: String,
+        /// What does not work there, and why.
+        feature: String,
+    },
     /// A PNG file could not be decoded or has a layout sward does not accept.
     #[error("{path}: {reason}")]
     Image {
@@ -89,11 +114,15 @@ pub enum Error {
         reason: String,
     },
     /// A scene file is malformed: syntax, an unknown field or a bad value.
-    #[error("scene file {path}: {message}")]
+    #[error("scene file {path}{}: {message}", line.map(|l| format!(":{l}")).unwrap_or_default())]
     SceneFile {
-        /// The file (or `<embedded>` for the built-in default).
+        /// The file (or `<embedded default scene>` for the built-in default).
         path: String,
-        /// What is wrong, with line, column and field where known.
+        /// The 1-based line of the value (or of its entry or section), where known.
+        line: Option<usize>,
+        /// The value, as `section.field` or `collider[2] "ball".radius`, for value errors.
+        field: Option<String>,
+        /// What is wrong (the field first, for value errors).
         message: String,
     },
     /// A buffer or texture would exceed what the device can hold.
@@ -123,4 +152,26 @@ impl Error {
             reason: reason.into(),
         }
     }
+}
+
+/// Checks that `value` is finite and inside `range`, naming the parameter
+/// and the bound (with `unit`) in the error.
+pub(crate) fn check_range(
+    name: &'static str,
+    value: f32,
+    range: std::ops::RangeInclusive<f32>,
+    unit: &str,
+) -> Result<()> {
+    if value.is_finite() && range.contains(&value) {
+        return Ok(());
+    }
+    let unit = if unit.is_empty() {
+        String::new()
+    } else {
+        format!(" {unit}")
+    };
+    Err(Error::invalid(
+        name,
+        format!("{value}{unit} is outside {}..={}{unit}", range.start(), range.end()),
+    ))
 }

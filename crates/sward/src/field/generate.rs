@@ -228,12 +228,14 @@ impl GeneratePass {
         }
         let bytes = total.max(1) * std::mem::size_of::<Clump>() as u64;
         ctx.check_buffer_size("the clump buffer", bytes)?;
-        let clumps = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("sward clumps"),
-            size: bytes,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let clumps = ctx.allocate("the clump buffer", bytes, || {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("sward clumps"),
+                size: bytes,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        })?;
         let offsets_buf = storage("sward tile offsets", bytemuck::cast_slice(&offsets));
         self.dispatch(
             ctx,

@@ -41,30 +41,70 @@ impl Default for FieldConfig {
 }
 
 impl FieldConfig {
+    /// Clumps per m² at full extent: up to a dense lawn.
+    pub const DENSITY: std::ops::RangeInclusive<f32> = 0.01..=10_000.0;
+    /// Tile edge in metres: below half a metre a tile holds too few clumps
+    /// to be worth a draw and a coarse-phase test.
+    pub const TILE_SIZE: std::ops::RangeInclusive<f32> = 0.5..=512.0;
+    /// Mean clump width and height in metres.
+    pub const CLUMP_SIZE: std::ops::RangeInclusive<f32> = 0.01..=100.0;
+    /// Largest lean (horizontal offset per metre of height).
+    pub const MAX_LEAN: std::ops::RangeInclusive<f32> = 0.0..=10.0;
+    /// The most tiles a field has (2048 x 2048: an 8 km terrain of 4 m tiles).
+    pub const MAX_TILES: u64 = 1 << 22;
+
     /// Checks the ranges of every parameter.
     pub fn validate(&self) -> Result<()> {
-        let pos = |name, v: f32| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(Error::invalid(name, format!("{v} must be finite and > 0")))
-            }
-        };
-        pos("density", self.density)?;
-        pos("tile size", self.tile_size)?;
-        pos("clump width", self.clump_size.x)?;
-        pos("clump height", self.clump_size.y)?;
-        if !(self.max_lean.is_finite() && self.max_lean >= 0.0) {
+        use crate::error::check_range;
+        check_range("density", self.density, Self::DENSITY, "clumps/m²")?;
+        check_range("tile size", self.tile_size, Self::TILE_SIZE, "m")?;
+        check_range("clump width", self.clump_size.x, Self::CLUMP_SIZE, "m")?;
+        check_range("clump height", self.clump_size.y, Self::CLUMP_SIZE, "m")?;
+        check_range("max lean", self.max_lean, Self::MAX_LEAN, "")
+    }
+
+    /// Tiles and the most clumps (every candidate cell kept) a terrain of
+    /// `terrain_size` metres gets; an error when the tiles are more than
+    /// [`FieldConfig::MAX_TILES`]. Cheap: callers check it before any long work.
+    pub fn capacity(&self, terrain_size: Vec2) -> Result<(u64, u64)> {
+        self.validate()?;
+        let count = (terrain_size / self.tile_size).round().max(Vec2::ONE);
+        let tiles = count.x as u64 * count.y as u64;
+        if tiles > Self::MAX_TILES {
             return Err(Error::invalid(
-                "max lean",
-                format!("{} must be finite and >= 0", self.max_lean),
+                "tile size",
+                format!(
+                    "{} m on a {} x {} m terrain gives {tiles} tiles, more than {}; use a tile size of at least {:.1} m",
+                    self.tile_size,
+                    terrain_size.x,
+                    terrain_size.y,
+                    Self::MAX_TILES,
+                    (terrain_size.x * terrain_size.y / Self::MAX_TILES as f32).sqrt()
+                ),
             ));
         }
-        if self.density > 10_000.0 {
-            return Err(Error::invalid(
-                "density",
-                format!("{} clumps per m² is beyond any meadow (max 10000)", self.density),
-            ));
+        let cells = self.cells_per_tile(terrain_size / count) as u64;
+        Ok((tiles, tiles * cells * cells))
+    }
+
+    /// Checks, before anything is generated, that the clump buffer of a
+    /// terrain of `terrain_size` metres fits the device: the error names the
+    /// density and the largest terrain that fits.
+    pub fn check_fits(&self, ctx: &GpuContext, terrain_size: Vec2) -> Result<()> {
+        let (_, clumps) = self.capacity(terrain_size)?;
+        let limits = ctx.device.limits();
+        let limit = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
+        let bytes = clumps.saturating_mul(std::mem::size_of::<Clump>() as u64);
+        if bytes > limit {
+            let fits = (limit as f64 / std::mem::size_of::<Clump>() as f64 / self.density as f64).sqrt();
+            return Err(Error::TooLarge {
+                what: format!(
+                    "the clump buffer of a {} x {} m terrain at {} clumps/m² (up to {clumps} clumps; a square terrain of at most {fits:.0} m fits)",
+                    terrain_size.x, terrain_size.y, self.density
+                ),
+                requested: format!("{bytes} bytes"),
+                limit: format!("{limit} bytes"),
+            });
         }
         Ok(())
     }
@@ -111,7 +151,7 @@ impl Field {
         config: &FieldConfig,
         texture_count: u32,
     ) -> Result<(GenParams, TileGrid, Vec<Aabb>, Octree)> {
-        config.validate()?;
+        config.capacity(scene.terrain.size)?;
         if texture_count == 0 || texture_count > 255 {
             return Err(Error::invalid("texture count", format!("{texture_count} (1..=255)")));
         }
@@ -141,6 +181,7 @@ impl Field {
 
     /// Generates the field on the GPU (§4).
     pub fn generate(ctx: &GpuContext, scene: &Scene, config: &FieldConfig, texture_count: u32) -> Result<Self> {
+        config.check_fits(ctx, scene.terrain.size)?;
         let (params, tiles, tile_bounds, mut octree) = Self::plan(scene, config, texture_count)?;
         let pass = GeneratePass::new(ctx)?;
         let (counts, clumps) = pass.run(ctx, params, &scene.terrain, &scene.maps, &octree.tile_order)?;

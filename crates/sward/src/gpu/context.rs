@@ -174,20 +174,53 @@ impl GpuContext {
     }
 
     /// Runs `f` inside a validation + out-of-memory error scope and turns a
-    /// captured error into [`Error::Gpu`] naming `during`.
+    /// captured error into [`Error::Gpu`] (or [`Error::OutOfMemory`]) naming `during`.
     pub fn checked<T>(&self, during: &str, f: impl FnOnce() -> T) -> Result<T> {
+        self.scoped(f).map_err(|(oom, message)| match oom {
+            true => Error::OutOfMemory {
+                what: during.to_string(),
+                requested: message,
+            },
+            false => Error::Gpu {
+                during: during.to_string(),
+                message,
+            },
+        })
+    }
+
+    /// `f` inside out-of-memory, validation and internal-error scopes (a
+    /// shader the backend cannot translate is an internal error): the error
+    /// as (out of memory?, message).
+    fn scoped<T>(&self, f: impl FnOnce() -> T) -> std::result::Result<T, (bool, String)> {
         let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let internal = self.device.push_error_scope(wgpu::ErrorFilter::Internal);
         let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let value = f();
         let v = pollster::block_on(validation.pop());
+        let i = pollster::block_on(internal.pop());
         let o = pollster::block_on(oom.pop());
-        match v.or(o) {
-            Some(e) => Err(Error::Gpu {
-                during: during.to_string(),
-                message: error_chain(&e),
-            }),
-            None => Ok(value),
+        match (o, v.or(i)) {
+            (Some(e), _) => Err((true, error_chain(&e))),
+            (None, Some(e)) => Err((false, error_chain(&e))),
+            (None, None) => Ok(value),
         }
+    }
+
+    /// Runs `f`, which creates GPU resources for `what` of `bytes` bytes in
+    /// all, inside error scopes: out of memory comes back as
+    /// [`Error::OutOfMemory`] with the size asked for, a validation error
+    /// (a size over a limit) as [`Error::Gpu`]. Never a panic.
+    pub fn allocate<T>(&self, what: &str, bytes: u64, f: impl FnOnce() -> T) -> Result<T> {
+        self.scoped(f).map_err(|(oom, message)| match oom {
+            true => Error::OutOfMemory {
+                what: what.to_string(),
+                requested: format!("{bytes} bytes"),
+            },
+            false => Error::Gpu {
+                during: format!("allocating {what} ({bytes} bytes)"),
+                message,
+            },
+        })
     }
 
     /// Checks that a storage buffer of `bytes` fits the device's limits.

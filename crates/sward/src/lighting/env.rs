@@ -74,10 +74,20 @@ impl EnvMap {
     /// Loads an equirectangular environment: a Radiance `.hdr` (RGBE) file,
     /// or a PNG (sRGB, decoded to linear). Resampled to the table size.
     pub fn load(path: &Path) -> Result<Self> {
+        let bytes = std::fs::read(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::decode(&bytes, path)
+    }
+
+    /// Decodes an environment map from the bytes of a `.hdr` file (when
+    /// `path` ends in `.hdr`) or a PNG; `path` names the input in errors.
+    pub fn decode(bytes: &[u8], path: &Path) -> Result<Self> {
         let (w, h, rgb) = if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("hdr")) {
-            read_hdr(path)?
+            decode_hdr(bytes, path)?
         } else {
-            let img = image_io::read_png(path)?;
+            let img = image_io::decode_png(bytes, path)?;
             let to_linear = |c: f32| {
                 if c <= 0.04045 {
                     c / 12.92
@@ -127,12 +137,8 @@ impl EnvMap {
     }
 }
 
-/// Reads a Radiance RGBE `.hdr` file (flat or new-style RLE scanlines, -Y +X).
-fn read_hdr(path: &Path) -> Result<(u32, u32, Vec<Vec3>)> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+/// Decodes a Radiance RGBE `.hdr` file (flat or new-style RLE scanlines, -Y +X).
+fn decode_hdr(bytes: &[u8], path: &Path) -> Result<(u32, u32, Vec<Vec3>)> {
     let bad = |reason: &str| Error::Image {
         path: path.to_path_buf(),
         reason: format!("not a readable Radiance HDR file: {reason}"),
@@ -170,9 +176,7 @@ fn read_hdr(path: &Path) -> Result<(u32, u32, Vec<Vec3>)> {
     }
     let h: u32 = parts[1].parse().map_err(|_| bad("bad height"))?;
     let w: u32 = parts[3].parse().map_err(|_| bad("bad width"))?;
-    if w == 0 || h == 0 || w > 16384 || h > 16384 {
-        return Err(bad("bad resolution"));
-    }
+    image_io::check_image_size(w, h).map_err(|r| bad(&r))?;
     let data = &bytes[pos..];
     let mut i = 0;
     let mut out = Vec::with_capacity((w * h) as usize);

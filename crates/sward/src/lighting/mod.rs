@@ -77,6 +77,28 @@ impl Default for LightingConfig {
     }
 }
 
+impl LightingConfig {
+    /// Checks every parameter's range (cheap: before any bake).
+    pub fn validate(&self) -> Result<()> {
+        if let Some(res) = self.resolution {
+            if res.min_element() < 2 || res.max_element() > 512 {
+                return Err(Error::invalid(
+                    "lighting volume resolution",
+                    format!("{res} (2..=512 per axis)"),
+                ));
+            }
+        }
+        if !(1..=4096).contains(&self.directions) {
+            return Err(Error::invalid(
+                "lighting directions",
+                format!("{} (1..=4096)", self.directions),
+            ));
+        }
+        crate::error::check_range("self-occlusion", self.self_occlusion, 0.0..=1.0, "")?;
+        crate::error::check_range("translucency", self.translucency, 0.0..=1.0, "")
+    }
+}
+
 /// The baked volumes on the GPU.
 pub struct LightingVolumes {
     /// SH red, green, blue (Rgba16Float 3D textures, coefficients
@@ -125,6 +147,7 @@ pub fn occluders(scene: &Scene) -> Occluders {
 
 /// The bake parameters for `scene`.
 pub fn bake_params(scene: &Scene, config: &LightingConfig) -> Result<BakeParams> {
+    config.validate()?;
     let t = &scene.terrain;
     let (hmin, hmax) = t.height_range(t.origin, t.origin + t.size);
     let top = scene
@@ -141,18 +164,6 @@ pub fn bake_params(scene: &Scene, config: &LightingConfig) -> Result<BakeParams>
         UVec3::new(size.x.ceil() as u32, (size.y * 2.0).ceil() as u32, size.z.ceil() as u32)
             .clamp(UVec3::splat(2), UVec3::splat(256))
     });
-    if res.min_element() < 2 || res.max_element() > 512 {
-        return Err(Error::invalid(
-            "lighting volume resolution",
-            format!("{res} (2..=512 per axis)"),
-        ));
-    }
-    if !(1..=4096).contains(&config.directions) {
-        return Err(Error::invalid(
-            "lighting directions",
-            format!("{} (1..=4096)", config.directions),
-        ));
-    }
     Ok(BakeParams {
         volume_min: min.extend(0.0).to_array(),
         volume_size: size.extend(0.0).to_array(),

@@ -26,6 +26,11 @@ pub struct FrameTargets {
 
 /// Sample counts the adapter supports for both frame formats.
 pub fn supported_sample_counts(ctx: &GpuContext) -> Option<Vec<u32>> {
+    if ctx.adapter_info.backend == wgpu::Backend::Gl {
+        // Multisampled frames come out black on wgpu's GL backend (seen on
+        // llvmpipe, Mesa 25): the frame is drawn at one sample there.
+        return Some(vec![1]);
+    }
     if !ctx
         .device
         .features()
@@ -63,18 +68,24 @@ pub fn check_sample_count(ctx: &GpuContext, samples: u32) -> Result<()> {
     Ok(())
 }
 
+/// Checks a frame size against the device's largest 2D texture.
+pub fn check_frame_size(ctx: &GpuContext, width: u32, height: u32) -> Result<()> {
+    let max = ctx.device.limits().max_texture_dimension_2d;
+    if width == 0 || height == 0 || width > max || height > max {
+        return Err(Error::TooLarge {
+            what: "the frame".into(),
+            requested: format!("{width} x {height} px"),
+            limit: format!("1..={max} px per side"),
+        });
+    }
+    Ok(())
+}
+
 impl FrameTargets {
     /// Targets of `width` x `height` with `samples` per pixel.
     pub fn new(ctx: &GpuContext, width: u32, height: u32, samples: u32) -> Result<Self> {
         check_sample_count(ctx, samples)?;
-        let max = ctx.device.limits().max_texture_dimension_2d;
-        if width == 0 || height == 0 || width > max || height > max {
-            return Err(Error::TooLarge {
-                what: "the frame".into(),
-                requested: format!("{width} x {height} px"),
-                limit: format!("1..={max} px per side"),
-            });
-        }
+        check_frame_size(ctx, width, height)?;
         let size = wgpu::Extent3d {
             width,
             height,
@@ -93,6 +104,16 @@ impl FrameTargets {
             })
         };
         let attach = wgpu::TextureUsages::RENDER_ATTACHMENT;
+        let bytes = width as u64 * height as u64 * 4 * (1 + 2 * samples as u64 - (samples == 1) as u64);
+        let what = format!("the {width} x {height} frame targets at {samples}x MSAA");
+        ctx.allocate(&what, bytes, || Self::create(make, attach, samples))
+    }
+
+    fn create(
+        make: impl Fn(&'static str, wgpu::TextureFormat, u32, wgpu::TextureUsages) -> wgpu::Texture,
+        attach: wgpu::TextureUsages,
+        samples: u32,
+    ) -> Self {
         let resolved = make(
             "sward frame colour",
             COLOR_FORMAT,
@@ -108,14 +129,14 @@ impl FrameTargets {
         }
         let depth_texture = make("sward frame depth", DEPTH_FORMAT, samples, depth_usage);
         let depth = depth_texture.create_view(&Default::default());
-        Ok(Self {
+        Self {
             msaa_color,
             resolved_view: resolved.create_view(&Default::default()),
             resolved,
             depth,
             depth_texture,
             samples,
-        })
+        }
     }
 
     /// Colour attachment: the MSAA target (resolved into `resolved` when

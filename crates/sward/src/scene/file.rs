@@ -308,147 +308,270 @@ pub struct Overrides {
     pub terrain_size: Option<f32>,
     /// Seed of the terrain, the maps and the clumps.
     pub seed: Option<u32>,
+    /// Clumps per m² (replaces `grass.density`).
+    pub density: Option<f32>,
+    /// The largest clump buffer the device holds, in bytes: when given, a
+    /// field that cannot fit is an error before the terrain is built.
+    pub max_clump_buffer_bytes: Option<u64>,
+}
+
+/// The terrain edges a scene may have, metres.
+pub const TERRAIN_SIZE: std::ops::RangeInclusive<f32> = 8.0..=8192.0;
+/// Amplitude of the procedural hills, metres.
+pub const HILLS: std::ops::RangeInclusive<f32> = 0.0..=1000.0;
+/// Height of a white heightfield pixel, metres.
+pub const HEIGHT_SCALE: std::ops::RangeInclusive<f32> = 0.0..=2000.0;
+/// Linear RGB radiance of the sun and the sky.
+pub const RADIANCE: std::ops::RangeInclusive<f32> = 0.0..=1000.0;
+/// Wind strength.
+pub const WIND_STRENGTH: std::ops::RangeInclusive<f32> = 0.0..=100.0;
+/// Collider and static-mesh dimensions (radius, half extent, length), metres.
+pub const OBJECT_SIZE: std::ops::RangeInclusive<f32> = 0.01..=100.0;
+/// Rock squash factors per axis.
+pub const SQUASH: std::ops::RangeInclusive<f32> = 0.05..=20.0;
+/// Lift of colliders and statics over the ground, metres.
+pub const LIFT: std::ops::RangeInclusive<f32> = -100.0..=100.0;
+/// Keyframe times, seconds.
+pub const KEY_TIME: std::ops::RangeInclusive<f32> = 0.0..=1.0e6;
+/// Static-mesh yaw, degrees.
+pub const YAW: std::ops::RangeInclusive<f32> = -3600.0..=3600.0;
+/// Camera field of view, degrees.
+pub const FOV: std::ops::RangeInclusive<f32> = 1.0..=179.0;
+/// How far outside the terrain positions of colliders and statics may lie,
+/// metres (at least; a terrain size when that is larger).
+const OUTSIDE: f32 = 1000.0;
+/// How far from the terrain's centre a camera may be, metres.
+const CAMERA_RANGE: f32 = 1.0e5;
+
+/// Where a value sits in a scene file: a section, or one entry of an
+/// array of tables (`collider[2] "ball"`), and a field of it.
+#[derive(Clone, Debug)]
+struct At {
+    section: &'static str,
+    entry: Option<(usize, String)>,
+    field: &'static str,
+}
+
+impl At {
+    fn new(section: &'static str, field: &'static str) -> Self {
+        Self {
+            section,
+            entry: None,
+            field,
+        }
+    }
+
+    /// `collider[2] "ball".radius`, `terrain.size`.
+    fn label(&self) -> String {
+        let mut s = self.section.to_string();
+        if let Some((i, name)) = &self.entry {
+            s.push_str(&format!("[{i}]"));
+            if !name.is_empty() {
+                s.push_str(&format!(" {name:?}"));
+            }
+        }
+        if !self.field.is_empty() {
+            s.push('.');
+            s.push_str(self.field);
+        }
+        s
+    }
+}
+
+/// One entry of an array of tables, to name its fields.
+#[derive(Clone, Debug)]
+struct Entry {
+    section: &'static str,
+    index: usize,
+    name: String,
+}
+
+impl Entry {
+    fn at(&self, field: &'static str) -> At {
+        At {
+            section: self.section,
+            entry: Some((self.index, self.name.clone())),
+            field,
+        }
+    }
+}
+
+/// An error and the place in the file it belongs to.
+struct Located {
+    at: At,
+    error: Error,
+}
+
+/// Boxed: a `Located` is as large as an `Error` plus its place.
+type Checked<T> = std::result::Result<T, Box<Located>>;
+
+/// Attaches a place in the file to a library error.
+trait AtExt<T> {
+    fn at(self, at: At) -> Checked<T>;
+}
+
+impl<T> AtExt<T> for Result<T> {
+    fn at(self, at: At) -> Checked<T> {
+        self.map_err(|error| Box::new(Located { at, error }))
+    }
+}
+
+fn fail<T>(at: At, reason: impl Into<String>) -> Checked<T> {
+    Err(Box::new(Located {
+        at,
+        error: Error::invalid("value", reason),
+    }))
+}
+
+/// A finite number inside `range` (the bound is in the error).
+fn ranged(at: At, v: f32, range: std::ops::RangeInclusive<f32>, unit: &str) -> Checked<f32> {
+    crate::error::check_range("value", v, range, unit).at(at)?;
+    Ok(v)
+}
+
+/// Every component finite and inside `range`.
+fn ranged_n<const N: usize>(
+    at: At,
+    v: [f32; N],
+    range: std::ops::RangeInclusive<f32>,
+    unit: &str,
+) -> Checked<[f32; N]> {
+    for x in v {
+        if !(x.is_finite() && range.contains(&x)) {
+            return fail(
+                at,
+                format!(
+                    "{v:?}: every component must be finite and in {}..={} {unit}",
+                    range.start(),
+                    range.end()
+                ),
+            );
+        }
+    }
+    Ok(v)
 }
 
 /// Parses scene text; `name` appears in errors, `base` resolves relative paths.
 pub fn parse(text: &str, name: &str, base: &Path, overrides: &Overrides) -> Result<LoadedScene> {
-    let bad = |message: String| Error::SceneFile {
+    let mut file: SceneFile = toml::from_str(text).map_err(|e| Error::SceneFile {
         path: name.to_string(),
-        message,
-    };
-    let mut file: SceneFile = toml::from_str(text).map_err(|e| bad(e.to_string()))?;
+        line: e.span().map(|s| line_at(text, s.start)),
+        field: None,
+        message: e.to_string().trim_end().to_string(),
+    })?;
     if let Some(size) = overrides.terrain_size {
-        if !(size.is_finite() && (8.0..=8192.0).contains(&size)) {
-            return Err(Error::invalid("terrain size", format!("{size} m (8..=8192)")));
-        }
+        crate::error::check_range("terrain size", size, TERRAIN_SIZE, "m")?;
         file.terrain.size = size;
     }
     if let Some(seed) = overrides.seed {
         file.terrain.seed = seed;
         file.grass.seed = seed;
     }
-    build(file, base).map_err(|e| match e {
-        Error::InvalidParameter { name: field, reason } => bad(format!("{field}: {reason}")),
-        other => other,
+    if let Some(density) = overrides.density {
+        crate::error::check_range("density", density, FieldConfig::DENSITY, "clumps/m²")?;
+        file.grass.density = density;
+    }
+    build(&file, base, overrides).map_err(|located| {
+        let Located { at, error } = *located;
+        let reason = match error {
+            Error::InvalidParameter { reason, .. } => reason,
+            other => other.to_string(),
+        };
+        Error::SceneFile {
+            path: name.to_string(),
+            line: locate(text, &at),
+            field: Some(at.label()),
+            message: format!("{}: {reason}", at.label()),
+        }
     })
 }
 
-fn finite(name: &'static str, v: &[f32]) -> Result<()> {
-    if v.iter().all(|x| x.is_finite()) {
-        Ok(())
-    } else {
-        Err(Error::invalid(name, format!("{v:?} must be finite")))
-    }
+/// 1-based line of byte `offset`.
+fn line_at(text: &str, offset: usize) -> usize {
+    text.as_bytes()[..offset.min(text.len())]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+        + 1
 }
 
-fn build(f: SceneFile, base: &Path) -> Result<LoadedScene> {
-    let rel = |p: &Path| if p.is_absolute() { p.to_path_buf() } else { base.join(p) };
-    let t = &f.terrain;
-    if !(t.size.is_finite() && (8.0..=8192.0).contains(&t.size)) {
-        return Err(Error::invalid("terrain.size", format!("{} m (8..=8192)", t.size)));
+/// The line of `at` in `text`: the field's key, else its entry's or
+/// section's header; `None` for a value the file does not give (a default).
+fn locate(text: &str, at: &At) -> Option<usize> {
+    use toml::de::{DeTable, DeValue};
+    let doc = DeTable::parse(text).ok()?;
+    fn find<'i>(t: &DeTable<'i>, key: &str) -> Option<(std::ops::Range<usize>, toml::Spanned<DeValue<'i>>)> {
+        t.iter()
+            .find(|(k, _)| k.get_ref() == key)
+            .map(|(k, v)| (k.span(), v.clone()))
     }
-    let size = Vec2::splat(t.size);
-    let terrain = match &t.heightfield {
-        Some(p) => Terrain::from_png(&rel(p), size, t.height_scale)?,
-        None => {
-            finite("terrain.hills", &[t.hills])?;
-            let res = ((t.size * 2.0) as u32 + 1).clamp(2, 4097);
-            Terrain::rolling_hills(size, t.hills, res, t.seed)?
-        }
-    };
-    let procedural = match f.maps.uniform {
-        Some([e, m]) => {
-            finite("maps.uniform", &[e, m])?;
-            LayoutMaps::uniform((64, 64), e, Vec3::Y, m)
-        }
-        None => LayoutMaps::procedural_default((t.size * 4.0).clamp(16.0, 4096.0) as u32, t.seed),
-    };
-    let m = &f.maps;
-    let maps = LayoutMaps::from_pngs(
-        m.extent.as_deref().map(rel).as_deref(),
-        m.direction.as_deref().map(rel).as_deref(),
-        m.messiness.as_deref().map(rel).as_deref(),
-        &procedural,
-    )?;
-
-    let mut lighting = Lighting::default();
-    let l = &f.lighting;
-    let v3 = |name: &'static str, v: Option<[f32; 3]>, dflt: Vec3| -> Result<Vec3> {
-        match v {
-            Some(a) => {
-                finite(name, &a)?;
-                Ok(Vec3::from(a))
+    let (mut span, section) = find(doc.get_ref(), at.section)?;
+    let table = match (section.into_inner(), &at.entry) {
+        (DeValue::Table(t), None) => t,
+        (DeValue::Array(a), Some((i, _))) => {
+            let entry = a.get(*i)?;
+            span = entry.span();
+            match entry.get_ref() {
+                DeValue::Table(t) => t.clone(),
+                _ => return Some(line_at(text, span.start)),
             }
-            None => Ok(dflt),
         }
+        _ => return Some(line_at(text, span.start)),
     };
-    lighting.sun_direction =
-        v3("lighting.sun_direction", l.sun_direction, lighting.sun_direction)?.normalize_or(Vec3::Y);
-    lighting.sun_color = v3("lighting.sun_color", l.sun_color, lighting.sun_color)?;
-    lighting.sky_zenith = v3("lighting.sky_zenith", l.sky_zenith, lighting.sky_zenith)?;
-    lighting.sky_horizon = v3("lighting.sky_horizon", l.sky_horizon, lighting.sky_horizon)?;
+    if let Some((key_span, _)) = find(&table, at.field) {
+        span = key_span;
+    }
+    Some(line_at(text, span.start))
+}
 
+fn build(f: &SceneFile, base: &Path, overrides: &Overrides) -> Checked<LoadedScene> {
+    let rel = |p: &Path| if p.is_absolute() { p.to_path_buf() } else { base.join(p) };
+    let (field, sim) = generation(f)?;
+    let t = &f.terrain;
+    let size = Vec2::splat(ranged(At::new("terrain", "size"), t.size, TERRAIN_SIZE, "m")?);
+    // Before the terrain and the maps are built (seconds at 8 km): the tile
+    // count and, given the device, the clump buffer.
+    let capacity_at = At::new("grass", "tile_size");
+    field.capacity(size).at(capacity_at.clone())?;
+    if let Some(limit) = overrides.max_clump_buffer_bytes {
+        check_clump_buffer(&field, size, limit).at(At::new("grass", "density"))?;
+    }
+    let terrain = terrain(t, size, &rel)?;
+    let maps = maps(&f.maps, t, &rel)?;
+    let lighting = lighting(&f.lighting)?;
     let wind = Wind {
-        direction: Vec2::from(f.wind.direction),
-        strength: f.wind.strength,
+        direction: Vec2::from(ranged_n(
+            At::new("wind", "direction"),
+            f.wind.direction,
+            -1e3..=1e3,
+            "",
+        )?),
+        strength: ranged(At::new("wind", "strength"), f.wind.strength, WIND_STRENGTH, "")?,
     };
-    wind.validate()?;
-
-    let at = |p: [f32; 3]| Vec3::new(p[0], terrain.height(Vec2::new(p[0], p[2])) + p[1], p[2]);
-    let mut cameras = Vec::new();
-    for c in &f.cameras {
-        finite("camera.eye", &c.eye)?;
-        finite("camera.target", &c.target)?;
-        let mut cam = Camera::look_at(at(c.eye), at(c.target));
-        cam.fov_y = c.fov.to_radians();
-        cam.far = (t.size * 3.0).max(400.0);
-        cam.validate().map_err(|_| {
-            Error::invalid(
-                "camera",
-                format!("{:?}: eye and target must differ, fov in (0, 180)", c.name),
-            )
-        })?;
-        cameras.push(CameraPreset {
-            name: Box::leak(c.name.clone().into_boxed_str()),
-            description: "from the scene file",
-            camera: cam,
-        });
-    }
-    if cameras.is_empty() {
-        let c = terrain.origin + terrain.size * 0.5;
-        cameras.push(CameraPreset {
-            name: "overview",
-            description: "high above a corner",
-            camera: Camera::look_at(
-                at([c.x - t.size * 0.6, t.size * 0.4, c.y + t.size * 0.6]),
-                at([c.x, 0.0, c.y]),
+    wind.validate().at(At::new("wind", "direction"))?;
+    let cameras = cameras(&f.cameras, &terrain, t.size)?;
+    if f.colliders.len() > crate::sim::MAX_COLLIDERS as usize {
+        return fail(
+            At::new("collider", ""),
+            format!(
+                "{} colliders; at most {} (each takes 6 cube-map layers)",
+                f.colliders.len(),
+                crate::sim::MAX_COLLIDERS
             ),
-        });
+        );
     }
-
-    let colliders = f.colliders.iter().map(collider).collect::<Result<Vec<_>>>()?;
+    let colliders = f
+        .colliders
+        .iter()
+        .enumerate()
+        .map(|(i, c)| collider(c, i, &terrain))
+        .collect::<Checked<Vec<_>>>()?;
     let statics = f
         .statics
         .iter()
-        .map(|s| static_mesh(s, &terrain, &rel))
-        .collect::<Result<Vec<_>>>()?;
-
-    let field = FieldConfig {
-        density: f.grass.density,
-        tile_size: f.grass.tile_size,
-        clump_size: Vec2::from(f.grass.clump_size),
-        seed: f.grass.seed,
-        ..Default::default()
-    };
-    field.validate()?;
-    let mut sim = SimConfig::default();
-    if let Some(r) = f.simulation.recover_time {
-        sim.recover_duration = r;
-    }
-    if let Some(p) = f.simulation.pool {
-        sim.pool_capacity = p;
-    }
-    sim.validate()?;
+        .enumerate()
+        .map(|(i, s)| static_mesh(s, i, &terrain, &rel))
+        .collect::<Checked<Vec<_>>>()?;
     let mut scene = Scene {
         terrain,
         maps,
@@ -468,111 +591,313 @@ fn build(f: SceneFile, base: &Path) -> Result<LoadedScene> {
     })
 }
 
-fn dim(name: &'static str, v: Option<f32>) -> Result<f32> {
-    match v {
-        Some(x) if x.is_finite() && x > 0.0 => Ok(x),
-        Some(x) => Err(Error::invalid(name, format!("{x} must be finite and > 0"))),
-        None => Err(Error::invalid(name, "missing".to_string())),
+/// The clump buffer of the densest field on `size` against `limit` bytes.
+fn check_clump_buffer(field: &FieldConfig, size: Vec2, limit: u64) -> Result<()> {
+    let (_, clumps) = field.capacity(size)?;
+    let per = std::mem::size_of::<crate::Clump>() as u64;
+    let bytes = clumps.saturating_mul(per);
+    if bytes <= limit {
+        return Ok(());
     }
-}
-
-fn collider(c: &ColliderSection) -> Result<ScriptedCollider> {
-    let shape = match c.shape.as_str() {
-        "sphere" => Shape::Sphere {
-            radius: dim("collider.radius", c.radius)?,
-        },
-        "box" => {
-            let h = c
-                .half
-                .ok_or_else(|| Error::invalid("collider.half", "missing for a box"))?;
-            finite("collider.half", &h)?;
-            Shape::Box { half: Vec3::from(h) }
-        }
-        "capsule" => Shape::Capsule {
-            radius: dim("collider.radius", c.radius)?,
-            half_length: dim("collider.length", c.length)?,
-        },
-        "torus" => Shape::Torus {
-            major: dim("collider.radius", c.radius)?,
-            minor: dim("collider.length", c.length)?,
-        },
-        other => {
-            return Err(Error::invalid(
-                "collider.shape",
-                format!("{other:?} (sphere, box, capsule or torus)"),
-            ))
-        }
-    };
-    shape.mesh()?;
-    let motion = match c.motion.as_str() {
-        "roll" => Motion::Roll,
-        "slide" => Motion::Slide,
-        other => return Err(Error::invalid("collider.motion", format!("{other:?} (roll or slide)"))),
-    };
-    if c.path.is_empty() {
-        return Err(Error::invalid(
-            "collider.path",
-            "needs at least one keyframe [time, x, z]",
-        ));
-    }
-    for k in &c.path {
-        finite("collider.path", k)?;
-    }
-    if c.path.windows(2).any(|w| w[1][0] <= w[0][0]) {
-        return Err(Error::invalid("collider.path", "keyframe times must increase"));
-    }
-    finite("collider.lift", &[c.lift])?;
-    Ok(ScriptedCollider {
-        name: Box::leak(
-            if c.name.is_empty() {
-                c.shape.clone()
-            } else {
-                c.name.clone()
-            }
-            .into_boxed_str(),
+    let fits = (limit as f64 / per as f64 / field.density as f64).sqrt();
+    Err(Error::TooLarge {
+        what: format!(
+            "the clump buffer of a {} m terrain at {} clumps/m² (up to {clumps} clumps; at this density a terrain of at most {fits:.0} m fits)",
+            size.x, field.density
         ),
-        shape,
-        motion,
-        keys: c.path.iter().map(|k| (k[0], Vec2::new(k[1], k[2]))).collect(),
-        lift: c.lift,
+        requested: format!("{bytes} bytes"),
+        limit: format!("{limit} bytes"),
     })
 }
 
-fn static_mesh(s: &StaticSection, terrain: &Terrain, rel: &dyn Fn(&Path) -> PathBuf) -> Result<StaticMesh> {
-    let mesh = match s.shape.as_str() {
-        "box" => {
-            let h = s
-                .half
-                .ok_or_else(|| Error::invalid("static.half", "missing for a box"))?;
-            finite("static.half", &h)?;
-            ColliderMesh::cuboid(Vec3::from(h))?
+/// `[grass]` and `[simulation]`, checked field by field.
+fn generation(f: &SceneFile) -> Checked<(FieldConfig, SimConfig)> {
+    let g = &f.grass;
+    let field = FieldConfig {
+        density: ranged(
+            At::new("grass", "density"),
+            g.density,
+            FieldConfig::DENSITY,
+            "clumps/m²",
+        )?,
+        tile_size: ranged(At::new("grass", "tile_size"), g.tile_size, FieldConfig::TILE_SIZE, "m")?,
+        clump_size: Vec2::from(ranged_n(
+            At::new("grass", "clump_size"),
+            g.clump_size,
+            FieldConfig::CLUMP_SIZE,
+            "m",
+        )?),
+        seed: g.seed,
+        ..Default::default()
+    };
+    field.validate().at(At::new("grass", ""))?;
+    let mut sim = SimConfig::default();
+    if let Some(r) = f.simulation.recover_time {
+        sim.recover_duration = ranged(
+            At::new("simulation", "recover_time"),
+            r,
+            SimConfig::RECOVER_DURATION,
+            "s",
+        )?;
+    }
+    if let Some(p) = f.simulation.pool {
+        sim.pool_capacity = p;
+    }
+    sim.validate().at(At::new("simulation", "pool"))?;
+    Ok((field, sim))
+}
+
+fn terrain(t: &TerrainSection, size: Vec2, rel: &dyn Fn(&Path) -> PathBuf) -> Checked<Terrain> {
+    match &t.heightfield {
+        Some(p) => {
+            let scale = ranged(At::new("terrain", "height_scale"), t.height_scale, HEIGHT_SCALE, "m")?;
+            Terrain::from_png(&rel(p), size, scale).at(At::new("terrain", "heightfield"))
         }
-        "sphere" => ColliderMesh::sphere(dim("static.radius", s.radius)?, 12)?,
-        "rock" => {
-            let q = s.squash.unwrap_or([1.0; 3]);
-            finite("static.squash", &q)?;
-            crate::scene::rock_mesh(s.seed, dim("static.radius", s.radius)?, Vec3::from(q))?
+        None => {
+            let hills = ranged(At::new("terrain", "hills"), t.hills, HILLS, "m")?;
+            let res = ((t.size * 2.0) as u32 + 1).clamp(2, 4097);
+            Terrain::rolling_hills(size, hills, res, t.seed).at(At::new("terrain", "hills"))
         }
-        "obj" => ColliderMesh::from_obj(&rel(s
-            .mesh
-            .as_deref()
-            .ok_or_else(|| Error::invalid("static.mesh", "missing for an obj"))?))?,
-        other => {
-            return Err(Error::invalid(
-                "static.shape",
-                format!("{other:?} (box, sphere, rock or obj)"),
-            ))
+    }
+}
+
+fn maps(m: &MapsSection, t: &TerrainSection, rel: &dyn Fn(&Path) -> PathBuf) -> Checked<LayoutMaps> {
+    let procedural = match m.uniform {
+        Some(u) => {
+            let [e, s] = ranged_n(At::new("maps", "uniform"), u, 0.0..=1.0, "")?;
+            LayoutMaps::uniform((64, 64), e, Vec3::Y, s)
+        }
+        None => LayoutMaps::procedural_default((t.size * 4.0).clamp(16.0, 4096.0) as u32, t.seed),
+    };
+    let load = |p: &Option<PathBuf>, field| -> Checked<Option<LayoutMaps>> {
+        let Some(p) = p else { return Ok(None) };
+        let one = |which| match which {
+            "extent" => LayoutMaps::from_pngs(Some(&rel(p)), None, None, &procedural),
+            "direction" => LayoutMaps::from_pngs(None, Some(&rel(p)), None, &procedural),
+            _ => LayoutMaps::from_pngs(None, None, Some(&rel(p)), &procedural),
+        };
+        one(field).map(Some).at(At::new("maps", field))
+    };
+    // Each map alone first, so an error names the field of the bad file.
+    load(&m.extent, "extent")?;
+    load(&m.direction, "direction")?;
+    load(&m.messiness, "messiness")?;
+    LayoutMaps::from_pngs(
+        m.extent.as_deref().map(rel).as_deref(),
+        m.direction.as_deref().map(rel).as_deref(),
+        m.messiness.as_deref().map(rel).as_deref(),
+        &procedural,
+    )
+    .at(At::new("maps", ""))
+}
+
+fn lighting(l: &LightingSection) -> Checked<Lighting> {
+    let mut lighting = Lighting::default();
+    let colour = |field, v: Option<[f32; 3]>, dflt: Vec3| -> Checked<Vec3> {
+        match v {
+            Some(a) => Ok(Vec3::from(ranged_n(At::new("lighting", field), a, RADIANCE, "")?)),
+            None => Ok(dflt),
         }
     };
-    finite("static.position", &s.position)?;
-    finite("static.lift", &[s.lift, s.yaw])?;
-    let p = Vec2::from(s.position);
+    if let Some(d) = l.sun_direction {
+        let at = At::new("lighting", "sun_direction");
+        let v = Vec3::from(ranged_n(at.clone(), d, -1e3..=1e3, "")?);
+        if v.length_squared() < 1e-12 {
+            return fail(at, format!("{d:?} must not be zero"));
+        }
+        lighting.sun_direction = v.normalize();
+    }
+    lighting.sun_color = colour("sun_color", l.sun_color, lighting.sun_color)?;
+    lighting.sky_zenith = colour("sky_zenith", l.sky_zenith, lighting.sky_zenith)?;
+    lighting.sky_horizon = colour("sky_horizon", l.sky_horizon, lighting.sky_horizon)?;
+    Ok(lighting)
+}
+
+/// A ground position `[x, z]` on the terrain or at most `margin` metres
+/// (a terrain size, if larger) outside it.
+fn ground_within(at: At, p: [f32; 2], terrain: &Terrain, margin: f32) -> Checked<Vec2> {
+    let m = terrain.size.max(Vec2::splat(margin));
+    let lo = terrain.origin - m;
+    let hi = terrain.origin + terrain.size + m;
+    let v = Vec2::from(p);
+    if !(v.is_finite() && v.cmpge(lo).all() && v.cmple(hi).all()) {
+        return fail(
+            at,
+            format!(
+                "{p:?} must be finite and within x {}..={}, z {}..={} (the terrain and {} m around it)",
+                lo.x, hi.x, lo.y, hi.y, m.x
+            ),
+        );
+    }
+    Ok(v)
+}
+
+/// A ground position of a collider or static mesh.
+fn ground(at: At, p: [f32; 2], terrain: &Terrain) -> Checked<Vec2> {
+    ground_within(at, p, terrain, OUTSIDE)
+}
+
+fn cameras(list: &[CameraSection], terrain: &Terrain, size: f32) -> Checked<Vec<CameraPreset>> {
+    let at = |p: Vec2, h: f32| Vec3::new(p.x, terrain.height(p) + h, p.y);
+    let mut cameras = Vec::new();
+    for (i, c) in list.iter().enumerate() {
+        let e = Entry {
+            section: "camera",
+            index: i,
+            name: c.name.clone(),
+        };
+        let place = |field, v: [f32; 3]| -> Checked<Vec3> {
+            let p = ground_within(e.at(field), [v[0], v[2]], terrain, CAMERA_RANGE)?;
+            let h = ranged(e.at(field), v[1], -1e4..=1e4, "m")?;
+            Ok(at(p, h))
+        };
+        let (eye, target) = (place("eye", c.eye)?, place("target", c.target)?);
+        let mut cam = Camera::look_at(eye, target);
+        cam.fov_y = ranged(e.at("fov"), c.fov, FOV, "degrees")?.to_radians();
+        cam.far = (size * 3.0).max(400.0);
+        if eye.distance_squared(target) < 1e-8 {
+            return fail(e.at("target"), "eye and target must differ");
+        }
+        cam.validate().at(e.at("eye"))?;
+        cameras.push(CameraPreset {
+            name: c.name.clone(),
+            description: "from the scene file".into(),
+            camera: cam,
+        });
+    }
+    if cameras.is_empty() {
+        let c = terrain.origin + terrain.size * 0.5;
+        let corner = Vec2::new(c.x - size * 0.6, c.y + size * 0.6);
+        cameras.push(CameraPreset {
+            name: "overview".into(),
+            description: "high above a corner".into(),
+            camera: Camera::look_at(at(corner, size * 0.4), at(c, 0.0)),
+        });
+    }
+    Ok(cameras)
+}
+
+fn entry_name(name: &str, shape: &str) -> String {
+    if name.is_empty() {
+        shape.to_string()
+    } else {
+        name.to_string()
+    }
+}
+
+fn dim(at: At, v: Option<f32>, what: &str) -> Checked<f32> {
+    match v {
+        Some(x) => ranged(at, x, OBJECT_SIZE, "m"),
+        None => fail(at, format!("missing for {what}")),
+    }
+}
+
+fn half_extents(at: At, v: Option<[f32; 3]>) -> Checked<Vec3> {
+    match v {
+        Some(h) => Ok(Vec3::from(ranged_n(at, h, OBJECT_SIZE, "m")?)),
+        None => fail(at, "missing for a box"),
+    }
+}
+
+fn collider(c: &ColliderSection, index: usize, terrain: &Terrain) -> Checked<ScriptedCollider> {
+    let e = Entry {
+        section: "collider",
+        index,
+        name: c.name.clone(),
+    };
+    let shape = match c.shape.as_str() {
+        "sphere" => Shape::Sphere {
+            radius: dim(e.at("radius"), c.radius, "a sphere")?,
+        },
+        "box" => Shape::Box {
+            half: half_extents(e.at("half"), c.half)?,
+        },
+        "capsule" => Shape::Capsule {
+            radius: dim(e.at("radius"), c.radius, "a capsule")?,
+            half_length: dim(e.at("length"), c.length, "a capsule")?,
+        },
+        "torus" => {
+            let major = dim(e.at("radius"), c.radius, "a torus")?;
+            let minor = dim(e.at("length"), c.length, "a torus")?;
+            if minor >= major {
+                return fail(
+                    e.at("length"),
+                    format!("tube radius {minor} m must be less than the ring radius {major} m"),
+                );
+            }
+            Shape::Torus { major, minor }
+        }
+        other => return fail(e.at("shape"), format!("{other:?} (sphere, box, capsule or torus)")),
+    };
+    shape.mesh().at(e.at("shape"))?;
+    let motion = match c.motion.as_str() {
+        "roll" => Motion::Roll,
+        "slide" => Motion::Slide,
+        other => return fail(e.at("motion"), format!("{other:?} (roll or slide)")),
+    };
+    if c.path.is_empty() {
+        return fail(e.at("path"), "needs at least one keyframe [time, x, z]");
+    }
+    let mut keys = Vec::with_capacity(c.path.len());
+    for (k, key) in c.path.iter().enumerate() {
+        let t = ranged(e.at("path"), key[0], KEY_TIME, "s").map_err(|mut l| {
+            l.error = Error::invalid("value", format!("keyframe {k}: time {} s (0..=1e6 s)", key[0]));
+            l
+        })?;
+        let p = ground(e.at("path"), [key[1], key[2]], terrain).map_err(|mut l| {
+            if let Error::InvalidParameter { reason, .. } = &l.error {
+                l.error = Error::invalid("value", format!("keyframe {k}: position {reason}"));
+            }
+            l
+        })?;
+        keys.push((t, p));
+    }
+    if keys.windows(2).any(|w| w[1].0 <= w[0].0) {
+        return fail(e.at("path"), "keyframe times must increase");
+    }
+    Ok(ScriptedCollider {
+        name: entry_name(&c.name, &c.shape),
+        shape,
+        motion,
+        keys,
+        lift: ranged(e.at("lift"), c.lift, LIFT, "m")?,
+    })
+}
+
+fn static_mesh(
+    s: &StaticSection,
+    index: usize,
+    terrain: &Terrain,
+    rel: &dyn Fn(&Path) -> PathBuf,
+) -> Checked<StaticMesh> {
+    let e = Entry {
+        section: "static",
+        index,
+        name: String::new(),
+    };
+    let mesh = match s.shape.as_str() {
+        "box" => ColliderMesh::cuboid(half_extents(e.at("half"), s.half)?).at(e.at("half"))?,
+        "sphere" => ColliderMesh::sphere(dim(e.at("radius"), s.radius, "a sphere")?, 12).at(e.at("radius"))?,
+        "rock" => {
+            let radius = dim(e.at("radius"), s.radius, "a rock")?;
+            let q = ranged_n(e.at("squash"), s.squash.unwrap_or([1.0; 3]), SQUASH, "")?;
+            crate::scene::rock_mesh(s.seed, radius, Vec3::from(q)).at(e.at("squash"))?
+        }
+        "obj" => match s.mesh.as_deref() {
+            Some(p) => ColliderMesh::from_obj(&rel(p)).at(e.at("mesh"))?,
+            None => return fail(e.at("mesh"), "missing for an obj"),
+        },
+        other => return fail(e.at("shape"), format!("{other:?} (box, sphere, rock or obj)")),
+    };
+    let p = ground(e.at("position"), s.position, terrain)?;
+    let lift = ranged(e.at("lift"), s.lift, LIFT, "m")?;
+    let yaw = ranged(e.at("yaw"), s.yaw, YAW, "degrees")?;
     Ok(StaticMesh {
-        name: "static",
+        name: format!("static[{index}] {}", s.shape),
         mesh,
         transform: RigidTransform {
-            rotation: Quat::from_rotation_y(s.yaw.to_radians()),
-            translation: Vec3::new(p.x, terrain.height(p) + s.lift, p.y),
+            rotation: Quat::from_rotation_y(yaw.to_radians()),
+            translation: Vec3::new(p.x, terrain.height(p) + lift, p.y),
             scale: 1.0,
         },
     })

@@ -45,18 +45,40 @@ impl Image {
     }
 }
 
+/// The largest image side sward decodes, in pixels.
+pub const MAX_IMAGE_SIDE: u32 = 16384;
+/// The most pixels sward decodes from one image (8192 x 4096): each sample
+/// becomes an `f32`, so an RGBA image this large takes 512 MiB.
+pub const MAX_IMAGE_PIXELS: u64 = 8192 * 4096;
+
 /// Reads an 8- or 16-bit PNG (gray, gray+alpha, RGB, RGBA or palette).
 pub fn read_png(path: &Path) -> Result<Image> {
-    let file = std::fs::File::open(path).map_err(|source| Error::Io {
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;
+    decode_png(&bytes, path)
+}
+
+/// Decodes PNG bytes; `path` names the input in errors. The header's size is
+/// checked against [`MAX_IMAGE_SIDE`] and [`MAX_IMAGE_PIXELS`] before any
+/// pixel buffer is allocated, so a tiny file that claims a huge image is an
+/// error, not an allocation failure.
+pub fn decode_png(bytes: &[u8], path: &Path) -> Result<Image> {
     let bad = |reason: String| Error::Image {
         path: path.to_path_buf(),
         reason,
     };
-    let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
+    let limits = png::Limits {
+        bytes: (MAX_IMAGE_PIXELS * 8) as usize,
+    };
+    let mut decoder = png::Decoder::new_with_limits(std::io::Cursor::new(bytes), limits);
     decoder.set_transformations(png::Transformations::EXPAND);
+    let header = decoder
+        .read_header_info()
+        .map_err(|e| bad(format!("not a readable PNG: {e}")))?;
+    let (width, height) = (header.width, header.height);
+    check_image_size(width, height).map_err(bad)?;
     let mut reader = decoder
         .read_info()
         .map_err(|e| bad(format!("not a readable PNG: {e}")))?;
@@ -65,10 +87,6 @@ pub fn read_png(path: &Path) -> Result<Image> {
         .next_frame(&mut buf)
         .map_err(|e| bad(format!("corrupt PNG data: {e}")))?;
     let channels = info.color_type.samples() as u32;
-    let (width, height) = (info.width, info.height);
-    if width == 0 || height == 0 {
-        return Err(bad("image has zero size".into()));
-    }
     let bytes = &buf[..info.buffer_size()];
     let data = match info.bit_depth {
         png::BitDepth::Eight => bytes.iter().map(|&b| b as f32 / 255.0).collect(),
@@ -86,9 +104,22 @@ pub fn read_png(path: &Path) -> Result<Image> {
     })
 }
 
+/// The size check every image decoder applies before it allocates.
+pub(crate) fn check_image_size(width: u32, height: u32) -> std::result::Result<(), String> {
+    if width == 0 || height == 0 {
+        return Err(format!("image has zero size ({width}x{height})"));
+    }
+    if width > MAX_IMAGE_SIDE || height > MAX_IMAGE_SIDE || width as u64 * height as u64 > MAX_IMAGE_PIXELS {
+        return Err(format!(
+            "{width}x{height} pixels is larger than sward reads (at most {MAX_IMAGE_SIDE} per side and {MAX_IMAGE_PIXELS} pixels)"
+        ));
+    }
+    Ok(())
+}
+
 /// Writes tightly packed RGBA8 pixels as a PNG.
 pub fn write_png_rgba(path: &Path, width: u32, height: u32, rgba: &[u8]) -> Result<()> {
-    let io = |source| Error::Io {
+    let io = |source| Error::Write {
         path: path.to_path_buf(),
         source,
     };
@@ -118,7 +149,7 @@ pub fn write_png_gray(path: &Path, width: u32, height: u32, gray: &[u8]) -> Resu
 
 /// Writes RGBA8 frames as an animated PNG (APNG) at `fps`, looping forever.
 pub fn write_apng(path: &Path, width: u32, height: u32, frames: &[Vec<u8>], fps: u16) -> Result<()> {
-    let io = |source| Error::Io {
+    let io = |source| Error::Write {
         path: path.to_path_buf(),
         source,
     };
@@ -143,6 +174,35 @@ pub fn write_apng(path: &Path, width: u32, height: u32, frames: &[Vec<u8>], fps:
         w.write_image_data(f).map_err(to_err)?;
     }
     w.finish().map_err(to_err)
+}
+
+/// Checks, before any long work, that a file can be written at `path`:
+/// not a folder, its folder exists or can be made, and the file can be
+/// created. Leaves no file behind that was not there.
+pub fn check_writable(path: &Path) -> Result<()> {
+    let err = |source| Error::Write {
+        path: path.to_path_buf(),
+        source,
+    };
+    if path.is_dir() {
+        return Err(err(std::io::Error::new(
+            std::io::ErrorKind::IsADirectory,
+            "is a folder, not a file name",
+        )));
+    }
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(err)?;
+    }
+    let existed = path.exists();
+    std::fs::OpenOptions::new()
+        .append(true)
+        .create(true)
+        .open(path)
+        .map_err(err)?;
+    if !existed {
+        let _ = std::fs::remove_file(path);
+    }
+    Ok(())
 }
 
 /// Halves an RGBA8 image `factor` times (box filter), for small previews.

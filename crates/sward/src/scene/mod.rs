@@ -49,9 +49,9 @@ impl Default for Lighting {
 #[derive(Clone, Debug)]
 pub struct CameraPreset {
     /// Name used by `--camera`.
-    pub name: &'static str,
+    pub name: String,
     /// What it shows.
-    pub description: &'static str,
+    pub description: String,
     /// The camera.
     pub camera: Camera,
 }
@@ -80,7 +80,7 @@ pub struct Scene {
 #[derive(Clone, Debug, PartialEq)]
 pub struct StaticMesh {
     /// Name, for logs.
-    pub name: &'static str,
+    pub name: String,
     /// Closed triangle mesh in object space.
     pub mesh: crate::sim::collider::ColliderMesh,
     /// Placement.
@@ -101,6 +101,7 @@ impl Scene {
         let o = file::Overrides {
             terrain_size: Some(size),
             seed: Some(seed),
+            ..Default::default()
         };
         Ok(file::parse(
             file::DEFAULT_SCENE,
@@ -151,7 +152,7 @@ impl Scene {
             let dir = Vec2::from_angle(r() * std::f32::consts::TAU);
             let speed = 0.8 + 2.0 * r();
             self.colliders.push(motion::ScriptedCollider {
-                name: "extra ball",
+                name: "extra ball".into(),
                 shape: motion::Shape::Sphere {
                     radius: 0.35 + 0.45 * r(),
                 },
@@ -169,7 +170,7 @@ impl Scene {
             .find(|c| c.name == name)
             .map(|c| c.camera)
             .ok_or_else(|| {
-                let names: Vec<_> = self.cameras.iter().map(|c| c.name).collect();
+                let names: Vec<_> = self.cameras.iter().map(|c| c.name.as_str()).collect();
                 crate::Error::invalid("camera", format!("no preset {name:?}; presets: {}", names.join(", ")))
             })
     }

@@ -74,7 +74,7 @@ pub enum Motion {
 #[derive(Clone, Debug, PartialEq)]
 pub struct ScriptedCollider {
     /// Name, for logs.
-    pub name: &'static str,
+    pub name: String,
     /// The shape.
     pub shape: Shape,
     /// Rolling or sliding.

@@ -11,7 +11,8 @@
 @group(0) @binding(0) var<uniform> params: SimParams;
 @group(0) @binding(1) var<storage, read_write> clumps: array<Clump>;
 @group(0) @binding(2) var<storage, read> colliders: array<Collider>;
-@group(0) @binding(3) var cube_maps: texture_2d_array<f32>;
+// The bits of (distance, normal xyz) as f32 (see sim::cubemap::FORMAT).
+@group(0) @binding(3) var cube_maps: texture_2d_array<u32>;
 // (first clump, count <= 64) per workgroup.
 @group(0) @binding(4) var<storage, read> chunks: array<vec2<u32>>;
 @group(0) @binding(5) var<storage, read_write> slot_info: array<SlotInfo>;
@@ -60,7 +61,7 @@ fn push_out(p: vec3<f32>, j: u32) -> vec4<f32> {
             return vec4<f32>(p, 0.0);
         }
         let texel = min(vec2<u32>(vec2<f32>(f.x * 0.5 + 0.5, 0.5 - f.y * 0.5) * f32(res)), vec2<u32>(res - 1u));
-        let t = textureLoad(cube_maps, texel, j * 6u + i, 0);
+        let t = bitcast<vec4<f32>>(textureLoad(cube_maps, texel, j * 6u + i, 0));
         // Eq. (2): inside along this face's axis when d_i < 0.
         let d = t.x - f.z;
         if d >= 0.0 {

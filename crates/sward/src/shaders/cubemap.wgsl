@@ -38,6 +38,7 @@ fn vs_main(v: VsIn) -> VsOut {
 }
 
 @fragment
-fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
-    return vec4<f32>(in.distance, normalize(in.normal));
+// The target is Rgba32Uint holding the floats' bits (GL cannot render Rgba32Float).
+fn fs_main(in: VsOut) -> @location(0) vec4<u32> {
+    return bitcast<vec4<u32>>(vec4<f32>(in.distance, normalize(in.normal)));
 }

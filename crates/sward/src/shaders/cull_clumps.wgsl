@@ -66,13 +66,15 @@ fn box_occluded(lo: vec3<f32>, hi: vec3<f32>) -> bool {
     let b = vec2<u32>(clamp(vec2<f32>(rmax.x * 0.5 + 0.5, 0.5 - rmin.y * 0.5) * size, vec2<f32>(0.0), size - 1.0));
     // The level where the rectangle spans at most 2 x 2 texels.
     let level = min(ceil_log2(max(b.x - a.x, b.y - a.y) + 1u), cull.hiz_levels - 1u);
-    let top = textureDimensions(hiz, level) - 1u;
+    // An i32 level: naga's GLSL output of a u32 one, textureSize(sampler2D,
+    // uint), does not compile on wgpu's GL backend.
+    let top = textureDimensions(hiz, i32(level)) - 1u;
     let la = min(a >> vec2<u32>(level), top);
     let lb = min(b >> vec2<u32>(level), top);
     var zmax = 0.0;
     for (var y = la.y; y <= lb.y; y++) {
         for (var x = la.x; x <= lb.x; x++) {
-            zmax = max(zmax, textureLoad(hiz, vec2<u32>(x, y), level).x);
+            zmax = max(zmax, textureLoad(hiz, vec2<u32>(x, y), i32(level)).x);
         }
     }
     return zmin > zmax;

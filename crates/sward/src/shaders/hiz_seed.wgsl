@@ -1,12 +1,15 @@
 // Level 0 of the hierarchical depth pyramid (issue 7, occlusion culling):
 // the farthest depth of each pixel's samples after the occluders (terrain,
 // static meshes, colliders) are drawn. For one sample per pixel the loader
-// swaps the texture type for texture_depth_2d (then the third argument of
+// swaps the texture type for texture_2d<f32> (then the third argument of
 // textureLoad is the mip level, 0). Rust mirror: visibility::hiz::cpu.
+// The depth target is bound as an unfilterable float texture, not a depth
+// texture: GLSL has no texelFetch of depth textures, so wgpu's GL backend
+// rejects textureLoad on texture_depth_*.
 
 override SAMPLES: u32 = 4u;
 
-@group(0) @binding(0) var depth: texture_depth_multisampled_2d;
+@group(0) @binding(0) var depth: texture_multisampled_2d<f32>;
 @group(0) @binding(1) var level0: texture_storage_2d<r32float, write>;
 
 @compute @workgroup_size(8, 8)
@@ -17,7 +20,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     var z = 0.0;
     for (var s = 0u; s < SAMPLES; s++) {
-        z = max(z, textureLoad(depth, vec2<i32>(id.xy), i32(s)));
+        z = max(z, textureLoad(depth, vec2<i32>(id.xy), i32(s)).x);
     }
     textureStore(level0, vec2<i32>(id.xy), vec4<f32>(z, 0.0, 0.0, 0.0));
 }

@@ -252,12 +252,17 @@ impl ColliderMesh {
             path: path.to_path_buf(),
             source,
         })?;
-        let name = path.display().to_string();
+        Self::parse_obj(&text, &path.display().to_string())
+    }
+
+    /// Parses Wavefront OBJ text like [`ColliderMesh::from_obj`]; `name`
+    /// names the mesh in errors.
+    pub fn parse_obj(text: &str, name: &str) -> Result<Self> {
         let mut positions = Vec::new();
         let mut indices = Vec::new();
         for (n, line) in text.lines().enumerate() {
             let bad = |what: String| Error::InvalidMesh {
-                mesh: name.clone(),
+                mesh: name.to_string(),
                 reason: format!("line {}: {what}", n + 1),
             };
             let mut it = line.split_whitespace();
@@ -301,7 +306,7 @@ impl ColliderMesh {
                 _ => {}
             }
         }
-        Self::new(&name, positions, indices)
+        Self::new(name, positions, indices)
     }
 }
 

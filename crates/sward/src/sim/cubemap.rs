@@ -3,7 +3,9 @@
 //! Each collider's mesh is projected onto the six faces of its object-space
 //! bounding cube. A texel holds, for the nearest surface along the face's
 //! axis, the distance from the cube plane and the object normal there
-//! (`Rgba32Float`: distance, normal xyz). Empty texels hold [`EMPTY_TEXEL`].
+//! (distance, normal xyz as the bits of four `f32` in an `Rgba32Uint` texel:
+//! wgpu's GL backend cannot render to `Rgba32Float`, every backend can to
+//! `Rgba32Uint`, and the bits are the same). Empty texels hold [`EMPTY_TEXEL`].
 //! Because eq. (1) transforms the tested vertex into object space, a rigid
 //! collider's map never changes: it is rendered once. An animated collider
 //! (vertices replaced through the API) is rendered again each frame it changes.
@@ -14,8 +16,8 @@ use wgpu::util::DeviceExt;
 
 /// Distance stored where a face sees no surface.
 pub const EMPTY_TEXEL: f32 = 1e9;
-/// Texel format: distance, normal xyz.
-pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+/// Texel format: the bits of distance, normal xyz (`f32` each).
+pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
 
 /// Projection frames (axis into the cube, u, v) of the six faces.
 /// Mirrors `face_axis`, `face_u`, `face_v` in `shaders/collision.wgsl`.
@@ -205,11 +207,12 @@ impl CubeMapPass {
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations {
+                        // A uint target clears to integers: the bits of the floats.
                         load: wgpu::LoadOp::Clear(wgpu::Color {
-                            r: EMPTY_TEXEL as f64,
-                            g: 0.0,
-                            b: 1.0,
-                            a: 0.0,
+                            r: EMPTY_TEXEL.to_bits() as f64,
+                            g: 0.0f32.to_bits() as f64,
+                            b: 1.0f32.to_bits() as f64,
+                            a: 0.0f32.to_bits() as f64,
                         }),
                         store: wgpu::StoreOp::Store,
                     },

@@ -41,6 +41,9 @@ pub enum ColliderModel {
     BoundingSphere,
 }
 
+/// The most colliders a simulation holds (each takes 6 cube-map layers).
+pub const MAX_COLLIDERS: u32 = 256;
+
 /// Parameters of the collision system.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimConfig {
@@ -88,10 +91,16 @@ impl Default for SimConfig {
 }
 
 impl SimConfig {
+    /// Seconds from the last contact to full recovery: a frame to an hour.
+    pub const RECOVER_DURATION: std::ops::RangeInclusive<f32> = 0.001..=3600.0;
+    /// Spring sweeps per step.
+    pub const MAX_SPRING_ITERATIONS: u32 = 64;
+
     /// Checks every parameter's range.
     pub fn validate(&self) -> Result<()> {
         let fail = |name, reason: String| Err(Error::invalid(name, reason));
-        if self.rows < 2 || self.cols < 2 || self.rows * self.cols > 64 {
+        // rows * cols in u64: 65536 x 65536 must not wrap to 0 and pass.
+        if self.rows < 2 || self.cols < 2 || self.rows as u64 * self.cols as u64 > 64 {
             return fail(
                 "refined mesh",
                 format!(
@@ -100,23 +109,24 @@ impl SimConfig {
                 ),
             );
         }
+        if self.spring_iterations > Self::MAX_SPRING_ITERATIONS {
+            return fail(
+                "spring iterations",
+                format!("{} (0..={})", self.spring_iterations, Self::MAX_SPRING_ITERATIONS),
+            );
+        }
         if !(0.0..=1.0).contains(&self.stiffness) {
             return fail("stiffness", format!("{} (0..=1)", self.stiffness));
         }
-        if !(self.recover_duration.is_finite() && self.recover_duration > 0.0) {
-            return fail(
-                "recover duration",
-                format!("{} s must be finite and > 0", self.recover_duration),
-            );
-        }
+        crate::error::check_range("recover duration", self.recover_duration, Self::RECOVER_DURATION, "s")?;
         if self.pool_capacity == 0 || self.pool_capacity > (1 << 24) {
             return fail("pool capacity", format!("{} (1..=16777216)", self.pool_capacity));
         }
         if !(4..=1024).contains(&self.cube_resolution) {
             return fail("cube map resolution", format!("{} (4..=1024)", self.cube_resolution));
         }
-        if self.max_colliders == 0 || self.max_colliders > 256 {
-            return fail("max colliders", format!("{} (1..=256)", self.max_colliders));
+        if self.max_colliders == 0 || self.max_colliders > MAX_COLLIDERS {
+            return fail("max colliders", format!("{} (1..={MAX_COLLIDERS})", self.max_colliders));
         }
         Ok(())
     }
@@ -174,6 +184,8 @@ pub struct PoolSnapshot {
     pub vertices: Vec<[f32; 4]>,
     /// Vertices at the last contact.
     pub contact: Vec<[f32; 4]>,
+    /// The free stack: its first `counters.free_count` entries are the free slots.
+    pub free: Vec<u32>,
     /// Counters.
     pub counters: PoolCounters,
 }
@@ -209,6 +221,12 @@ impl Simulation {
     /// the simulation state (slot, recover time): use one simulation per field.
     pub fn new(ctx: &GpuContext, field: &Field, config: SimConfig) -> Result<Self> {
         config.validate()?;
+        if ctx.adapter_info.backend == wgpu::Backend::Gl {
+            return Err(Error::Unsupported {
+                backend: "GL".into(),
+                feature: "the collision system (its distance cube maps, rendered layer by layer into an array texture, do not match the ray-cast reference on wgpu's GL backend)".into(),
+            });
+        }
         let pool = pool::SlotPool::new(ctx, config.pool_capacity, config.rows * config.cols)?;
         let layers = 6 * config.max_colliders;
         let max_layers = ctx.device.limits().max_texture_array_layers;
@@ -669,6 +687,7 @@ impl Simulation {
             info: readback::read_pod(ctx, &self.pool.info, cap)?,
             vertices: readback::read_pod(ctx, &self.pool.vertices, n)?,
             contact: readback::read_pod(ctx, &self.pool.contact, n)?,
+            free: readback::read_pod(ctx, &self.pool.free, cap)?,
             counters: counters[0],
         })
     }

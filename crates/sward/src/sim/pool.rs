@@ -63,7 +63,7 @@ impl SlotPool {
                 usage: storage,
             })
         };
-        Ok(Self {
+        ctx.allocate("the refined-mesh pool", bytes * 2, || Self {
             info: init("sward slot info", bytemuck::cast_slice(&info)),
             vertices: empty("sward refined vertices"),
             contact: empty("sward refined contact vertices"),

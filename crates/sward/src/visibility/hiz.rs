@@ -37,13 +37,13 @@ fn input_entry(sample_type: wgpu::TextureSampleType, multisampled: bool) -> wgpu
     }
 }
 
-/// Layout entry of the written level at binding 1.
-fn output_entry() -> wgpu::BindGroupLayoutEntry {
+/// Layout entry of a pyramid level as a storage texture at `binding`.
+fn level_entry(binding: u32, access: wgpu::StorageTextureAccess) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
-        binding: 1,
+        binding,
         visibility: wgpu::ShaderStages::COMPUTE,
         ty: wgpu::BindingType::StorageTexture {
-            access: wgpu::StorageTextureAccess::WriteOnly,
+            access,
             format: HIZ_FORMAT,
             view_dimension: wgpu::TextureViewDimension::D2,
         },
@@ -56,7 +56,7 @@ impl HiZPipelines {
     pub fn new(device: &wgpu::Device, samples: u32) -> Self {
         let mut src = shaders::HIZ_SEED.source();
         if samples == 1 {
-            src = src.replace("texture_depth_multisampled_2d", "texture_depth_2d");
+            src = src.replace("texture_multisampled_2d<f32>", "texture_2d<f32>");
         }
         let seed_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(shaders::HIZ_SEED.name),
@@ -64,13 +64,16 @@ impl HiZPipelines {
         });
         let seed_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("sward hi-z seed bind group layout"),
-            entries: &[input_entry(wgpu::TextureSampleType::Depth, samples > 1), output_entry()],
+            entries: &[
+                input_entry(wgpu::TextureSampleType::Float { filterable: false }, samples > 1),
+                level_entry(1, wgpu::StorageTextureAccess::WriteOnly),
+            ],
         });
         let reduce_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("sward hi-z reduce bind group layout"),
             entries: &[
-                input_entry(wgpu::TextureSampleType::Float { filterable: false }, false),
-                output_entry(),
+                level_entry(0, wgpu::StorageTextureAccess::ReadOnly),
+                level_entry(1, wgpu::StorageTextureAccess::WriteOnly),
             ],
         });
         let seed = compute_pipeline(

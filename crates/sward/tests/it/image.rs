@@ -1,7 +1,8 @@
 //! Image test: a small render of the default scene against a committed
 //! reference PNG.
 //!
-//! Tolerance (set on lavapipe, Mesa 22.3.6 / LLVM 15, the CI adapter): mean
+//! Tolerance (set on lavapipe, Mesa 25.0.7 / LLVM 15, the CI adapter; the
+//! references were rendered there, Debian 12 with bookworm-backports): mean
 //! absolute difference below 1.5 levels of 255 per channel and at most 0.5 %
 //! of pixels differing by more than 32 levels in some channel. Other
 //! adapters rasterise and resolve alpha-to-coverage differently and may need

@@ -81,7 +81,7 @@ fn valley_and_overhang_lower_the_ao() {
     scene.terrain = Terrain::from_heights(Vec2::splat(-16.0), Vec2::splat(32.0), (res, res), heights).unwrap();
     // A slab 2 m above the plateau at x = 12.
     scene.statics.push(StaticMesh {
-        name: "slab",
+        name: "slab".into(),
         mesh: ColliderMesh::cuboid(Vec3::new(2.0, 0.2, 2.0)).unwrap(),
         transform: RigidTransform::at(Vec3::new(12.0, 8.0, 0.0)),
     });
@@ -110,7 +110,7 @@ fn gpu_bake_matches_cpu_reference() {
         LayoutMaps::uniform((4, 4), 1.0, Vec3::Y, 0.0),
     );
     scene.statics = vec![StaticMesh {
-        name: "box",
+        name: "box".into(),
         mesh: ColliderMesh::cuboid(Vec3::new(1.5, 1.0, 2.0)).unwrap(),
         transform: RigidTransform::at(Vec3::new(1.0, scene.terrain.height(Vec2::new(1.0, 0.0)) + 0.5, 0.0)),
     }];

@@ -14,5 +14,6 @@ mod maps;
 mod octree;
 mod scene_files;
 mod shaders;
+mod soak;
 mod visibility;
 mod wind;

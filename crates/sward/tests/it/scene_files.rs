@@ -56,11 +56,165 @@ fn bad_values_name_the_field() {
     let e = error_of("[terrain]\nsize = 32.0\n[grass]\ndensity = -2.0\n");
     assert!(e.contains("test.toml") && e.contains("density"), "{e}");
     let e = error_of("[terrain]\nsize = 32.0\n[[collider]]\nshape = \"cone\"\npath = [[0.0, 0.0, 0.0]]\n");
-    assert!(e.contains("collider.shape") && e.contains("cone"), "{e}");
+    assert!(e.contains("collider[0].shape") && e.contains("cone"), "{e}");
     let e = error_of("[terrain]\nsize = 32.0\n[[collider]]\nshape = \"sphere\"\nradius = 0.5\npath = [[1.0, 0.0, 0.0], [0.5, 1.0, 1.0]]\n");
-    assert!(e.contains("collider.path") && e.contains("increase"), "{e}");
+    assert!(e.contains("collider[0].path") && e.contains("increase"), "{e}");
     let e = error_of("[terrain]\nsize = \"big\"\n");
     assert!(e.contains("test.toml") && e.contains("line 2"), "{e}");
     let e = error_of("[terrain]\nsize = 1.0e9\n");
     assert!(e.contains("terrain"), "{e}");
+}
+
+/// The error of `text` as (line, field, message).
+fn located(text: &str) -> (Option<usize>, Option<String>, String) {
+    match file::parse(text, "test.toml", std::path::Path::new("."), &Overrides::default()) {
+        Ok(_) => panic!("{text:?} should not load"),
+        Err(sward::Error::SceneFile {
+            line, field, message, ..
+        }) => (line, field, message),
+        Err(e) => panic!("{text:?}: not a scene-file error: {e:?}"),
+    }
+}
+
+const HEAD: &str = "[terrain]\nsize = 32.0\n";
+
+#[test]
+fn value_errors_name_line_entry_and_field() {
+    let statics = format!(
+        "{HEAD}[[static]]\nshape = \"box\"\nhalf = [1.0, 1.0, 1.0]\nposition = [1.0, 2.0]\n\n[[static]]\nshape = \"rock\"\nradius = 1.0\nposition = [3.0, 4.0]\nyaw = inf\n"
+    );
+    let (line, field, message) = located(&statics);
+    assert_eq!(line, Some(12), "{message}");
+    assert_eq!(field.as_deref(), Some("static[1].yaw"), "{message}");
+    assert!(message.contains("inf") && message.contains("3600"), "{message}");
+
+    let nan = format!("{HEAD}[[static]]\nshape = \"sphere\"\nradius = 1.0\nposition = [nan, 15.0]\n");
+    let (line, field, _) = located(&nan);
+    assert_eq!((line, field.as_deref()), (Some(6), Some("static[0].position")));
+
+    let colliders = format!(
+        "{HEAD}[[collider]]\nname = \"torus\"\nshape = \"torus\"\nradius = 1.0\nlength = 0.3\npath = [[0.0, 0.0, 0.0]]\n\n\
+         [[collider]]\nname = \"ball\"\nshape = \"sphere\"\npath = [[0.0, 0.0, 0.0]]\nradius = 1e30\n"
+    );
+    let (line, field, message) = located(&colliders);
+    assert_eq!(line, Some(14), "{message}");
+    assert_eq!(field.as_deref(), Some("collider[1] \"ball\".radius"), "{message}");
+    assert!(message.contains("0.01..=100"), "{message}");
+
+    // A value the file leaves out is named by its entry's line.
+    let missing = format!("{HEAD}\n[[collider]]\nshape = \"sphere\"\npath = [[0.0, 0.0, 0.0]]\n");
+    let (line, field, message) = located(&missing);
+    assert_eq!(field.as_deref(), Some("collider[0].radius"), "{message}");
+    assert!(line.is_some_and(|l| (4..=6).contains(&l)), "{line:?}: {message}");
+    assert!(message.contains("missing"), "{message}");
+
+    // The Display form: file:line: field: reason.
+    let e = file::parse(&nan, "test.toml", std::path::Path::new("."), &Overrides::default()).unwrap_err();
+    assert!(
+        e.to_string().starts_with("scene file test.toml:6: static[0].position"),
+        "{e}"
+    );
+}
+
+#[test]
+fn every_number_is_bounded_and_the_bound_is_said() {
+    let cases: &[(&str, &str, &str)] = &[
+        ("[maps]\nuniform = [-0.5, 0.5]\n", "maps.uniform", "0..=1"),
+        ("[terrain]\nsize = 32.0\nhills = 1e30\n", "terrain.hills", "0..=1000"),
+        ("[grass]\nclump_size = [1e6, 1e6]\n", "grass.clump_size", "0.01..=100"),
+        ("[grass]\ntile_size = 0.001\n", "grass.tile_size", "0.5..=512"),
+        ("[grass]\ndensity = 1e9\n", "grass.density", "10000"),
+        (
+            "[terrain]\nsize = 32.0\nheightfield = \"h.png\"\nheight_scale = -3.0\n",
+            "terrain.height_scale",
+            "0..=2000",
+        ),
+        (
+            "[lighting]\nsun_color = [1.0, -1.0, 1.0]\n",
+            "lighting.sun_color",
+            "0..=1000",
+        ),
+        (
+            "[lighting]\nsun_direction = [0.0, 0.0, 0.0]\n",
+            "lighting.sun_direction",
+            "zero",
+        ),
+        ("[wind]\nstrength = 1e20\n", "wind.strength", "0..=100"),
+        ("[simulation]\nrecover_time = 0.0\n", "simulation.recover_time", "3600"),
+        (
+            "[[static]]\nshape = \"rock\"\nradius = 1.0\nsquash = [1.0, -1.0, 1.0]\nposition = [0.0, 0.0]\n",
+            "static[0].squash",
+            "0.05..=20",
+        ),
+        (
+            "[[static]]\nshape = \"box\"\nhalf = [1.0, 1.0, 1.0]\nposition = [1e7, 0.0]\n",
+            "static[0].position",
+            "within",
+        ),
+        (
+            "[[collider]]\nshape = \"sphere\"\nradius = 1.0\nlift = 1e9\npath = [[0.0, 0.0, 0.0]]\n",
+            "collider[0].lift",
+            "-100..=100",
+        ),
+        (
+            "[[collider]]\nshape = \"torus\"\nradius = 0.5\nlength = 0.8\npath = [[0.0, 0.0, 0.0]]\n",
+            "collider[0].length",
+            "less than",
+        ),
+        (
+            "[[collider]]\nshape = \"sphere\"\nradius = 1.0\npath = [[0.0, 1e9, 0.0]]\n",
+            "collider[0].path",
+            "keyframe 0",
+        ),
+        (
+            "[[camera]]\nname = \"a\"\neye = [0.0, 2.0, 0.0]\ntarget = [1.0, 2.0, 0.0]\nfov = 0.0\n",
+            "camera[0] \"a\".fov",
+            "1..=179",
+        ),
+    ];
+    for (body, field, bound) in cases {
+        let text = if body.starts_with("[terrain]") {
+            body.to_string()
+        } else {
+            format!("{HEAD}{body}")
+        };
+        let (line, f, message) = located(&text);
+        assert_eq!(f.as_deref(), Some(*field), "{text}: {message}");
+        assert!(message.contains(bound), "{text}: {message} should state {bound:?}");
+        assert!(line.is_some(), "{text}: {message} names no line");
+    }
+}
+
+#[test]
+fn too_many_colliders_and_tiles_are_errors_before_any_work() {
+    let mut text = HEAD.to_string();
+    for i in 0..300 {
+        text.push_str(&format!(
+            "[[collider]]\nshape = \"sphere\"\nradius = 0.5\npath = [[0.0, {i}.0, 0.0]]\n"
+        ));
+    }
+    let (_, field, message) = located(&text);
+    assert_eq!(field.as_deref(), Some("collider"), "{message}");
+    assert!(message.contains("300") && message.contains("256"), "{message}");
+
+    // 8 km at 0.5 m tiles: 268M tiles, refused before the terrain is built.
+    let t0 = std::time::Instant::now();
+    let (_, field, message) = located("[terrain]\nsize = 8192.0\n[grass]\ntile_size = 0.5\n");
+    assert_eq!(field.as_deref(), Some("grass.tile_size"), "{message}");
+    assert!(message.contains("tiles") && message.contains("at least"), "{message}");
+    // And a clump buffer the device cannot hold, with the device's limit given.
+    let o = Overrides {
+        max_clump_buffer_bytes: Some(1 << 30),
+        ..Default::default()
+    };
+    let e = file::parse("[terrain]\nsize = 8192.0\n", "test.toml", std::path::Path::new("."), &o).unwrap_err();
+    let s = e.to_string();
+    assert!(
+        s.contains("grass.density") && s.contains("clump buffer") && s.contains("1073741824"),
+        "{s}"
+    );
+    assert!(
+        t0.elapsed().as_secs() < 5,
+        "the checks come before the terrain is built"
+    );
 }

@@ -147,7 +147,14 @@ fn depth_pyramid_matches_cpu_reduction() {
         let levels = r.visibility().unwrap().hiz.read(&ctx).unwrap();
         assert_eq!(levels.len() as u32, hiz::level_count(150, 90));
         assert_eq!((levels.last().unwrap().width, levels.last().unwrap().height), (1, 1));
-        if msaa == 1 {
+        // GL cannot copy depth textures to buffers: there the pyramid is
+        // checked against its own reduction and the sky/ground split only.
+        let depth_copies = ctx.adapter.as_ref().is_none_or(|a| {
+            a.get_downlevel_capabilities()
+                .flags
+                .contains(wgpu::DownlevelFlags::DEPTH_TEXTURE_AND_BUFFER_COPIES)
+        });
+        if msaa == 1 && depth_copies {
             let depth = readback::read_f32_level(&ctx, &r.targets().depth_texture, 0).unwrap();
             let differ = depth.iter().zip(&levels[0].depth).filter(|(a, b)| a != b).count();
             assert_eq!(differ, 0, "level 0 differs from the depth buffer in {differ} texels");
@@ -231,7 +238,7 @@ fn a_wall_hides_the_tiles_behind_it() {
     let center = scene.terrain.origin + scene.terrain.size * 0.5;
     let (half, at) = (Vec3::new(5.0, 2.5, 0.25), Vec3::new(center.x, 2.5, center.y - 8.0));
     scene.statics = vec![StaticMesh {
-        name: "wall",
+        name: "wall".into(),
         mesh: ColliderMesh::cuboid(half).unwrap(),
         transform: RigidTransform::at(at),
     }];
