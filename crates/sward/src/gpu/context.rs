@@ -100,6 +100,13 @@ impl GpuContext {
         Self::with_adapter(adapter?).await
     }
 
+    /// A device on one of `backends`, whatever `WGPU_BACKEND` says (tests
+    /// that compare backends); the other variables are honoured as in
+    /// [`GpuContext::new_headless`].
+    pub fn new_headless_on(backends: wgpu::Backends) -> Result<Self> {
+        pollster::block_on(async { Self::with_adapter(choose_adapter(backends).await?).await })
+    }
+
     /// A device on an adapter of `instance` that can present to `surface`
     /// (a window's, made by the same instance): for a viewer. Honours
     /// `WGPU_ADAPTER_NAME`, `WGPU_POWER_PREF` and

@@ -24,6 +24,10 @@ fn reference_dir() -> PathBuf {
 }
 
 fn render_default(ctx: &sward::GpuContext, w: u32, h: u32, lit: bool) -> Vec<u8> {
+    render_default_msaa(ctx, w, h, lit, 4)
+}
+
+fn render_default_msaa(ctx: &sward::GpuContext, w: u32, h: u32, lit: bool, msaa: u32) -> Vec<u8> {
     let scene = Scene::default_scene(1);
     let images = GrassImages::procedural(64, 4, 1).unwrap();
     let textures = images.upload(ctx);
@@ -35,8 +39,8 @@ fn render_default(ctx: &sward::GpuContext, w: u32, h: u32, lit: bool) -> Vec<u8>
     let rc = RendererConfig {
         width: w,
         height: h,
-        msaa: 4,
-        alpha_to_coverage: true,
+        msaa,
+        alpha_to_coverage: msaa > 1,
         ..Default::default()
     };
     let mut r = Renderer::new(ctx, &scene, &field, &textures, rc).unwrap();
@@ -75,10 +79,57 @@ fn lit_default_scene_matches_reference() {
     );
 }
 
+/// One-sample frames (alpha test): the frame wgpu's GL backend draws, so
+/// one reference serves Vulkan and GL.
+#[test]
+fn one_sample_default_scene_matches_reference() {
+    let Some(ctx) = common::gpu() else { return };
+    compare_with_reference(
+        &render_default_msaa(&ctx, 192, 108, true, 1),
+        192,
+        108,
+        "default_meadow_1x_192x108",
+    );
+}
+
+/// The same frame on wgpu's GL backend (llvmpipe in CI: Mesa's GL 4.5
+/// through EGL) against the Vulkan-made reference, with the Vulkan
+/// tolerance: on llvmpipe of Mesa 25.0.7 the GL frame measured 0.00 levels
+/// from the lavapipe one (both share Mesa's rasteriser); a GL driver of
+/// another vendor may need its own reference. With `SWARD_REQUIRE_GPU=1` a
+/// missing GL adapter fails.
+#[test]
+fn gl_backend_renders_the_default_scene_like_vulkan() {
+    let ctx = match sward::GpuContext::new_headless_on(wgpu::Backends::GL) {
+        Ok(ctx) => ctx,
+        Err(e) if std::env::var("SWARD_REQUIRE_GPU").as_deref() == Ok("1") => {
+            panic!("SWARD_REQUIRE_GPU=1 but no GL adapter: {e} (Debian: libegl-mesa0, libgl1-mesa-dri)")
+        }
+        Err(e) => return eprintln!("skipping the GL test: {e}"),
+    };
+    assert_eq!(ctx.adapter_info.backend, wgpu::Backend::Gl);
+    let actual = render_default_msaa(&ctx, 192, 108, true, 1);
+    compare_with(
+        &actual,
+        192,
+        108,
+        "default_meadow_1x_192x108",
+        "gl",
+        MEAN_TOLERANCE,
+        OUTLIER_FRACTION,
+    );
+}
+
 fn compare_with_reference(actual: &[u8], w: u32, h: u32, name: &str) {
+    compare_with(actual, w, h, name, "", MEAN_TOLERANCE, OUTLIER_FRACTION);
+}
+
+/// Compares with reference `name`; `suffix` names the -actual/-diff files
+/// of another backend than the reference's.
+fn compare_with(actual: &[u8], w: u32, h: u32, name: &str, suffix: &str, mean_tolerance: f64, outlier_fraction: f64) {
     let dir = reference_dir();
     let reference = dir.join(format!("{name}.png"));
-    if std::env::var("SWARD_UPDATE_REFERENCE").as_deref() == Ok("1") {
+    if suffix.is_empty() && std::env::var("SWARD_UPDATE_REFERENCE").as_deref() == Ok("1") {
         write_png_rgba(&reference, w, h, actual).unwrap();
         eprintln!("wrote {}", reference.display());
         return;
@@ -105,9 +156,15 @@ fn compare_with_reference(actual: &[u8], w: u32, h: u32, name: &str) {
     let pixels = (w * h) as f64;
     let mean = sum / (pixels * 3.0);
     let frac = outliers as f64 / pixels;
-    if mean > MEAN_TOLERANCE || frac > OUTLIER_FRACTION {
-        write_png_rgba(&dir.join(format!("{name}-actual.png")), w, h, actual).unwrap();
-        write_png_rgba(&dir.join(format!("{name}-diff.png")), w, h, &diff).unwrap();
+    eprintln!("{name}{suffix}: mean {mean:.2} levels, {:.2}% outliers", frac * 100.0);
+    if mean > mean_tolerance || frac > outlier_fraction {
+        let out = if suffix.is_empty() {
+            name.to_string()
+        } else {
+            format!("{name}-{suffix}")
+        };
+        write_png_rgba(&dir.join(format!("{out}-actual.png")), w, h, actual).unwrap();
+        write_png_rgba(&dir.join(format!("{out}-diff.png")), w, h, &diff).unwrap();
         panic!(
             "image differs from {}: mean {mean:.2} levels, {:.2}% outliers (see -actual.png, -diff.png)",
             reference.display(),
