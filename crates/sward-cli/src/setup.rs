@@ -221,13 +221,7 @@ fn lighting_config(a: &SceneArgs) -> Result<LightingConfig> {
 /// input file and size the device must hold is checked before the long
 /// work (terrain, generation, bake) starts.
 pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World> {
-    let mut rc = renderer_config(a)?;
-    if ctx.adapter_info.backend == wgpu::Backend::Gl && rc.msaa > 1 {
-        log::warn!(
-            "wgpu's GL backend: multisampled frames come out black; rendering at 1 sample per pixel (alpha test instead of alpha-to-coverage)"
-        );
-        rc.msaa = 1;
-    }
+    let rc = renderer_config(a)?;
     sward::render::targets::check_sample_count(ctx, rc.msaa)?;
     sward::render::targets::check_frame_size(ctx, rc.width, rc.height)?;
     sim_config(a, &SimConfig::default(), 1)?;
@@ -318,12 +312,7 @@ pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World>
     } else {
         None
     };
-    let sim = if with_sim && ctx.adapter_info.backend == wgpu::Backend::Gl {
-        log::warn!(
-            "wgpu's GL backend: the distance cube maps of the collision system do not match their reference there yet; collisions are off (use Vulkan, Metal or DX12 for them)"
-        );
-        None
-    } else if with_sim {
+    let sim = if with_sim {
         let mut sim = Simulation::new(ctx, &field, sc)?;
         for c in &scene.colliders {
             sim.add_collider(ctx, c.shape.mesh()?)?;

@@ -61,14 +61,6 @@ pub enum Error {
         /// The size asked for (with unit).
         requested: String,
     },
-    /// The backend lacks something a part of sward needs.
-    #[error("{feature} is not supported on the {backend} backend")]
-    Unsupported {
-        /// The wgpu backend (`GL`, ...).
-        backend: String,
-        /// What does not work there, and why.
-        feature: String,
-    },
     /// A PNG file could not be decoded or has a layout sward does not accept.
     #[error("{path}: {reason}")]
     Image {

@@ -168,12 +168,19 @@ impl Renderer {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
+        if config.culling.gpu && config.culling.occlusion && !targets.depth_sampleable {
+            log::warn!(
+                "{:?} backend with {}x MSAA: the depth target cannot be sampled there, so occlusion culling is off (frustum, LOD and edge-on culling stay)",
+                ctx.adapter_info.backend,
+                config.msaa
+            );
+        }
         let visibility = match config.culling.gpu {
             true => Some(VisibilityPass::new(
                 ctx,
                 field,
                 &frame,
-                &targets.depth,
+                targets.depth_sampleable.then_some(&targets.depth),
                 (config.width, config.height),
                 config.msaa,
             )?),
@@ -268,7 +275,8 @@ impl Renderer {
         self.config.width = width;
         self.config.height = height;
         if let Some(v) = &mut self.visibility {
-            v.set_depth(&ctx.device, &self.targets.depth, (width, height));
+            let depth = self.targets.depth_sampleable.then_some(&self.targets.depth);
+            v.set_depth(&ctx.device, depth, (width, height));
         }
         Ok(())
     }

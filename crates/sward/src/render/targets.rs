@@ -22,15 +22,14 @@ pub struct FrameTargets {
     pub depth_texture: wgpu::Texture,
     /// Samples per pixel.
     pub samples: u32,
+    /// Whether `depth` can be sampled (the depth pyramid reads it). Not for
+    /// multisampled depth on wgpu's GL backend: a sampleable one there
+    /// leaves the frame black.
+    pub depth_sampleable: bool,
 }
 
 /// Sample counts the adapter supports for both frame formats.
 pub fn supported_sample_counts(ctx: &GpuContext) -> Option<Vec<u32>> {
-    if ctx.adapter_info.backend == wgpu::Backend::Gl {
-        // Multisampled frames come out black on wgpu's GL backend (seen on
-        // llvmpipe, Mesa 25): the frame is drawn at one sample there.
-        return Some(vec![1]);
-    }
     if !ctx
         .device
         .features()
@@ -106,13 +105,15 @@ impl FrameTargets {
         let attach = wgpu::TextureUsages::RENDER_ATTACHMENT;
         let bytes = width as u64 * height as u64 * 4 * (1 + 2 * samples as u64 - (samples == 1) as u64);
         let what = format!("the {width} x {height} frame targets at {samples}x MSAA");
-        ctx.allocate(&what, bytes, || Self::create(make, attach, samples))
+        let sampleable = samples == 1 || ctx.adapter_info.backend != wgpu::Backend::Gl;
+        ctx.allocate(&what, bytes, || Self::create(make, attach, samples, sampleable))
     }
 
     fn create(
         make: impl Fn(&'static str, wgpu::TextureFormat, u32, wgpu::TextureUsages) -> wgpu::Texture,
         attach: wgpu::TextureUsages,
         samples: u32,
+        depth_sampleable: bool,
     ) -> Self {
         let resolved = make(
             "sward frame colour",
@@ -123,7 +124,10 @@ impl FrameTargets {
         let msaa_color = (samples > 1)
             .then(|| make("sward frame colour (MSAA)", COLOR_FORMAT, samples, attach).create_view(&Default::default()));
         // Sampled by the depth pyramid; copied out by tests (single sample).
-        let mut depth_usage = attach | wgpu::TextureUsages::TEXTURE_BINDING;
+        let mut depth_usage = attach;
+        if depth_sampleable {
+            depth_usage |= wgpu::TextureUsages::TEXTURE_BINDING;
+        }
         if samples == 1 {
             depth_usage |= wgpu::TextureUsages::COPY_SRC;
         }
@@ -136,6 +140,7 @@ impl FrameTargets {
             depth,
             depth_texture,
             samples,
+            depth_sampleable,
         }
     }
 

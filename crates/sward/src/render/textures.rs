@@ -267,8 +267,10 @@ impl GrassImages {
         let mips = self.size.ilog2() + 1;
         // create_texture_with_data wants layer-major order: layer 0 mips, layer 1 mips, …
         let mut data = Vec::new();
-        for l in 0..self.layers.len() {
-            for level in self.mip_chain(l) {
+        let allocated = crate::gpu::array_layers(self.layers.len() as u32);
+        // Spare layers (see gpu::array_layers) repeat the last image; no clump uses them.
+        for l in 0..allocated as usize {
+            for level in self.mip_chain(l.min(self.layers.len() - 1)) {
                 data.extend_from_slice(&level);
             }
         }
@@ -279,7 +281,7 @@ impl GrassImages {
                 size: wgpu::Extent3d {
                     width: self.size,
                     height: self.size,
-                    depth_or_array_layers: self.layers.len() as u32,
+                    depth_or_array_layers: allocated,
                 },
                 mip_level_count: mips,
                 sample_count: 1,

@@ -82,6 +82,16 @@ pub fn decode_png(bytes: &[u8], path: &Path) -> Result<Image> {
     let mut reader = decoder
         .read_info()
         .map_err(|e| bad(format!("not a readable PNG: {e}")))?;
+    // The png crate takes PLTE as it comes and its palette expansion panics
+    // on a length that is not whole RGB entries (found by fuzzing).
+    if let Some(palette) = reader.info().palette.as_deref() {
+        if palette.is_empty() || !palette.len().is_multiple_of(3) || palette.len() > 3 * 256 {
+            return Err(bad(format!(
+                "not a readable PNG: its PLTE chunk has {} bytes, not 1 to 256 RGB entries",
+                palette.len()
+            )));
+        }
+    }
     let mut buf = vec![0; reader.output_buffer_size()];
     let info = reader
         .next_frame(&mut buf)

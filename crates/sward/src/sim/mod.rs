@@ -221,14 +221,8 @@ impl Simulation {
     /// the simulation state (slot, recover time): use one simulation per field.
     pub fn new(ctx: &GpuContext, field: &Field, config: SimConfig) -> Result<Self> {
         config.validate()?;
-        if ctx.adapter_info.backend == wgpu::Backend::Gl {
-            return Err(Error::Unsupported {
-                backend: "GL".into(),
-                feature: "the collision system (its distance cube maps, rendered layer by layer into an array texture, do not match the ray-cast reference on wgpu's GL backend)".into(),
-            });
-        }
         let pool = pool::SlotPool::new(ctx, config.pool_capacity, config.rows * config.cols)?;
-        let layers = 6 * config.max_colliders;
+        let layers = crate::gpu::array_layers(6 * config.max_colliders);
         let max_layers = ctx.device.limits().max_texture_array_layers;
         if layers > max_layers {
             return Err(Error::TooLarge {
@@ -245,7 +239,7 @@ impl Simulation {
                 size: wgpu::Extent3d {
                     width: res,
                     height: res,
-                    depth_or_array_layers: 6 * config.max_colliders,
+                    depth_or_array_layers: layers,
                 },
                 mip_level_count: 1,
                 sample_count: 1,

@@ -110,11 +110,14 @@ pub struct HiZ {
 }
 
 impl HiZ {
-    /// A pyramid over `depth` (the frame's depth target of `width` x `height`).
+    /// A pyramid over `depth` (the frame's depth target of `width` x
+    /// `height`). Without a depth (one that cannot be sampled: multisampled
+    /// depth on wgpu's GL backend) the pyramid is never built and the cull
+    /// kernel's occlusion test is off.
     pub fn new(
         device: &wgpu::Device,
         pipes: &HiZPipelines,
-        depth: &wgpu::TextureView,
+        depth: Option<&wgpu::TextureView>,
         width: u32,
         height: u32,
     ) -> Self {
@@ -160,9 +163,12 @@ impl HiZ {
             })
         };
         let views: Vec<wgpu::TextureView> = (0..levels).map(level_view).collect();
-        let mut groups = vec![group(&pipes.seed_layout, depth, &views[0])];
-        for l in 1..levels as usize {
-            groups.push(group(&pipes.reduce_layout, &views[l - 1], &views[l]));
+        let mut groups = Vec::new();
+        if let Some(depth) = depth {
+            groups.push(group(&pipes.seed_layout, depth, &views[0]));
+            for l in 1..levels as usize {
+                groups.push(group(&pipes.reduce_layout, &views[l - 1], &views[l]));
+            }
         }
         let sizes = (0..levels)
             .map(|l| ((width >> l).max(1), (height >> l).max(1)))
@@ -176,6 +182,11 @@ impl HiZ {
             groups,
             sizes,
         }
+    }
+
+    /// Whether the pyramid is built from a depth target each frame.
+    pub fn seeded(&self) -> bool {
+        !self.groups.is_empty()
     }
 
     /// Level-0 size.

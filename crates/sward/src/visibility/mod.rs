@@ -234,7 +234,7 @@ impl VisibilityPass {
         ctx: &GpuContext,
         field: &Field,
         frame: &wgpu::Buffer,
-        depth: &wgpu::TextureView,
+        depth: Option<&wgpu::TextureView>,
         (width, height): (u32, u32),
         samples: u32,
     ) -> Result<Self> {
@@ -357,7 +357,7 @@ impl VisibilityPass {
     }
 
     /// Rebuilds the depth pyramid for a new depth target (after a resize).
-    pub fn set_depth(&mut self, device: &wgpu::Device, depth: &wgpu::TextureView, (width, height): (u32, u32)) {
+    pub fn set_depth(&mut self, device: &wgpu::Device, depth: Option<&wgpu::TextureView>, (width, height): (u32, u32)) {
         self.hiz = HiZ::new(device, &self.hiz_pipes, depth, width, height);
         self.cull_group = cull_group(
             device,
@@ -418,12 +418,16 @@ impl VisibilityPass {
     /// The cull parameters of a frame seen through `view_proj`.
     pub fn params(&self, config: &CullConfig, view_proj: glam::Mat4) -> CullParams {
         let (w, h) = self.hiz.size();
+        let mut stages = config.stages();
+        if !self.hiz.seeded() {
+            stages &= !stage::OCCLUSION;
+        }
         CullParams {
             planes: Frustum::from_view_proj(view_proj).planes().map(|p| p.to_array()),
             hiz_size: [w, h],
             hiz_levels: self.hiz.levels(),
             tile_count: self.tile_count,
-            stages: config.stages(),
+            stages,
             edge_cos: config.edge_on,
             margin: MARGIN,
             capacity: self.capacity,

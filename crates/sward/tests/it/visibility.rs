@@ -144,6 +144,15 @@ fn depth_pyramid_matches_cpu_reduction() {
         let mut r = renderer(&ctx, &scene, &field, &textures, CullConfig::default(), (150, 90), msaa);
         r.render(&ctx, &scene, &field, &random_camera(&scene, seed), 0.0)
             .unwrap();
+        if !r.targets().depth_sampleable {
+            // Multisampled depth on GL: no pyramid, and the cull kernel is
+            // told so (its occlusion stage is off).
+            let v = r.visibility().unwrap();
+            assert!(!v.hiz.seeded());
+            let params = v.params(&CullConfig::default(), glam::Mat4::IDENTITY);
+            assert_eq!(params.stages & sward::visibility::gpu_types::stage::OCCLUSION, 0);
+            continue;
+        }
         let levels = r.visibility().unwrap().hiz.read(&ctx).unwrap();
         assert_eq!(levels.len() as u32, hiz::level_count(150, 90));
         assert_eq!((levels.last().unwrap().width, levels.last().unwrap().height), (1, 1));
@@ -245,7 +254,13 @@ fn a_wall_hides_the_tiles_behind_it() {
     let (field, textures) = field_for(&ctx, &scene, 4.0, 5);
     let eye = Vec3::new(center.x, 1.6, center.y - 14.0);
     let camera = Camera::look_at(eye, Vec3::new(center.x, 0.5, center.y + 16.0));
-    let mut r = renderer(&ctx, &scene, &field, &textures, CullConfig::default(), (192, 108), 4);
+    // GL samples no multisampled depth, so occlusion there needs one sample.
+    let msaa = if ctx.adapter_info.backend == wgpu::Backend::Gl {
+        1
+    } else {
+        4
+    };
+    let mut r = renderer(&ctx, &scene, &field, &textures, CullConfig::default(), (192, 108), msaa);
     let c = r
         .render(&ctx, &scene, &field, &camera, 0.0)
         .unwrap()
@@ -318,7 +333,7 @@ fn a_wall_hides_the_tiles_behind_it() {
             ..CullConfig::default()
         },
         (192, 108),
-        4,
+        msaa,
     );
     open.render(&ctx, &scene, &field, &camera, 0.0).unwrap();
     let (mean, outliers) = image_difference(&culled_image, &open.read_rgba(&ctx).unwrap());
