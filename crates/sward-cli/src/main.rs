@@ -81,7 +81,9 @@ pub(crate) fn parse_size(s: &str) -> Result<(u32, u32), String> {
 }
 
 fn main() -> Result<()> {
-    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    // gpu_allocator warns of "leaks" when wgpu drops a device after an
+    // allocation failed: wgpu's internals, not the user's to act on.
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn,gpu_allocator=error")).init();
     match Cli::parse().command {
         Command::Info => info(),
         Command::Bench(args) => bench::bench(*args),
