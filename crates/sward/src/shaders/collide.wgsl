@@ -73,9 +73,12 @@ fn push_out(p: vec3<f32>, j: u32) -> vec4<f32> {
             normal = t.yzw;
         }
     }
-    // Eq. (4)-(5): move out along the face's stored normal by |d(v)|.
+    // Eq. (4)-(5): move out along the face's stored normal by |d(v)|. The
+    // map measures d in object space; the collider's uniform scale makes it
+    // world metres (Rust: sim::cpu::push_out).
+    let scale = length(col.world_from_object[0].xyz);
     let n = normalize((col.world_from_object * vec4<f32>(normalize(normal), 0.0)).xyz);
-    return vec4<f32>(p - best * n, 1.0);
+    return vec4<f32>(p - best * scale * n, 1.0);
 }
 
 // Pushes every free vertex out of every touching collider; a collider

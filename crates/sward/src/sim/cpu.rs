@@ -58,10 +58,11 @@ pub fn push_out(p: Vec3, col: &CpuCollider) -> Option<Vec3> {
     }
     let o = Mat4::from_cols_array_2d(&col.record.object_from_world).transform_point3(p);
     let (d, n) = col.map.inside(o)?;
-    let n = Mat4::from_cols_array_2d(&col.record.world_from_object)
-        .transform_vector3(n.normalize())
-        .normalize();
-    Some(p - d * n)
+    let world_from_object = Mat4::from_cols_array_2d(&col.record.world_from_object);
+    // d is measured in object space (the map); the uniform scale makes it metres.
+    let scale = world_from_object.x_axis.truncate().length();
+    let n = world_from_object.transform_vector3(n.normalize()).normalize();
+    Some(p - d * scale * n)
 }
 
 /// Metres outside the bounding sphere a vertex lands (`SPHERE_SKIN`).

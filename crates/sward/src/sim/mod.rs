@@ -213,6 +213,10 @@ pub struct Simulation {
     timer: GpuTimer,
     frame: u32,
     time: f64,
+    /// Seconds simulated: the sum of every step's `dt`. The coarse phase's
+    /// recovering window is measured on it, the clock the clumps' recover
+    /// time counts down on, so both agree whatever `time` the caller passes.
+    clock: f64,
     view: Option<SimView>,
 }
 
@@ -301,6 +305,7 @@ impl Simulation {
                 config,
                 frame: 0,
                 time: 0.0,
+                clock: 0.0,
                 view: None,
             }
         })
@@ -507,7 +512,10 @@ impl Simulation {
     /// Simulates the frame at `time` seconds, `dt` seconds after the last
     /// one: coarse phase on the CPU, then cube maps (where needed), the
     /// collision and the recover pass on the GPU, all with the wind at
-    /// `time` (render the frame with the same time). Waits for the GPU and
+    /// `time` (render the frame with the same time). Recovery runs on one
+    /// clock, the sum of the steps' `dt`, in the coarse phase and in the
+    /// clumps alike: a caller whose `time` stops or jumps (pause, time
+    /// scale, dropped frames) cannot leave clumps deformed for ever. Waits for the GPU and
     /// returns the step's statistics.
     pub fn step(
         &mut self,
@@ -525,6 +533,7 @@ impl Simulation {
         }
         self.frame += 1;
         self.time = time as f64;
+        self.clock += dt as f64;
         let records = self.collider_records();
         let spheres: Vec<BoundingSphere> = records
             .iter()
@@ -537,7 +546,7 @@ impl Simulation {
         let coarse_start = std::time::Instant::now();
         self.last = if self.config.coarse_phase {
             self.coarse
-                .update(&field.octree, &spheres, self.time, window, self.view.as_ref())
+                .update(&field.octree, &spheres, self.clock, window, self.view.as_ref())
         } else {
             CoarseResult {
                 colliding: std::iter::once(0..field.clump_count).collect(),

@@ -195,7 +195,8 @@ fn collision_and_recover_passes_match_cpu() {
                 let tr = RigidTransform {
                     rotation: Quat::from_rotation_y(t * (k as f32 + 1.0)),
                     translation: Vec3::new(p.x, 0.2 + 0.1 * k as f32, p.y),
-                    scale: 1.0,
+                    // Scaled colliders: the push-out's scale is compared too.
+                    scale: [0.8, 1.0, 1.3][k],
                 };
                 sim.set_transform(id, tr).unwrap();
             }
@@ -631,4 +632,141 @@ fn shape_distance_is_zero_on_the_builtin_meshes() {
         assert!(s.signed_distance(Vec3::new(0.0, 3.0, 0.0)) > 1.0, "{s:?}: far point");
     }
     assert!(Shape::Sphere { radius: 1.0 }.signed_distance(Vec3::ZERO) < -0.99);
+}
+
+/// One clock: a caller whose `time` does not follow its steps (it stands
+/// still, as a paused clock, or runs 20x ahead of them, as a time scale or
+/// dropped frames would) still sees every tile stop recovering and the pool
+/// drain after the recover time, counted in steps of `dt`.
+#[test]
+fn recovery_follows_the_steps_not_the_callers_time() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("recovery_follows_the_steps");
+    let (scene, field) = meadow(&ctx, seed, 0.3);
+    let dt = 1.0 / 30.0;
+    for speed in [0.0f32, 20.0] {
+        let config = SimConfig {
+            recover_duration: 0.5,
+            ..Default::default()
+        };
+        let shapes = vec![(
+            ColliderMesh::sphere(1.0, 16).unwrap(),
+            RigidTransform::at(Vec3::new(0.0, 0.6, 0.0)),
+        )];
+        let (mut sim, ids) = sim_with(&ctx, &field, config, shapes);
+        let s = sim.step(&ctx, &field, &scene.wind, 0.0, dt).unwrap();
+        assert!(s.deformed > 0, "the sphere deforms clumps");
+        sim.set_transform(ids[0], RigidTransform::at(Vec3::new(100.0, 0.0, 0.0)))
+            .unwrap();
+        // 2 s of steps: four recover times.
+        let mut last = s;
+        for n in 1..=60 {
+            last = sim.step(&ctx, &field, &scene.wind, n as f32 * dt * speed, dt).unwrap();
+        }
+        assert_eq!(last.deformed, 0, "time at {speed}x the steps: the pool drains");
+        assert_eq!(
+            (last.colliding_tiles, last.recovering_tiles),
+            (0, 0),
+            "time at {speed}x the steps: no tile is left recovering"
+        );
+        assert_eq!(sim.read_pool(&ctx).unwrap().counters.free_count, 32768);
+        assert!(field.read_clumps(&ctx).unwrap().iter().all(|c| c.slot == NO_SLOT));
+    }
+}
+
+/// Eq. (4)-(5) with a scaled collider: the cube map measures in object
+/// space, the push is in metres. A sphere mesh of radius r at scale s must
+/// push exactly as one of radius r * s at scale 1 (the same world shape,
+/// and its map has the same texels in the world), and the vertices it
+/// pushed (no springs: the push alone moved them) must not be left inside
+/// the analytic scaled sphere by more than a texel and the mesh's facets.
+#[test]
+fn push_out_honours_the_collider_scale() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("push_out_honours_the_collider_scale");
+    let (radius, segments, res) = (1.0, 32, 128);
+    let config = SimConfig {
+        cube_resolution: res,
+        spring_iterations: 0,
+        ..Default::default()
+    };
+    let verts = (config.rows * config.cols) as usize;
+    let run = |mesh_radius: f32, scale: f32| {
+        let (scene, field) = meadow(&ctx, seed, 0.0);
+        // Resting on the ground: the ground clamp then holds no pushed vertex.
+        let transform = RigidTransform {
+            rotation: Quat::from_rotation_y(0.4),
+            translation: Vec3::new(0.3, mesh_radius * scale, -0.2),
+            scale,
+        };
+        let shapes = vec![(ColliderMesh::sphere(mesh_radius, segments).unwrap(), transform)];
+        let (mut sim, _) = sim_with(&ctx, &field, config, shapes);
+        sim.step(&ctx, &field, &scene.wind, 0.0, 1.0 / 60.0).unwrap();
+        let clumps = field.read_clumps(&ctx).unwrap();
+        let meshes = meshes_by_clump(&clumps, &sim.read_pool(&ctx).unwrap(), verts);
+        let wind = scene.wind.uniform(0.0);
+        let rest: HashMap<u32, Vec<Vec3>> = meshes
+            .keys()
+            .map(|&i| {
+                (
+                    i,
+                    cpu::wind_grid(&clumps[i as usize].wind_corners(&wind), config.rows, config.cols),
+                )
+            })
+            .collect();
+        (meshes, rest, transform)
+    };
+    for scale in [0.5f32, 2.0] {
+        let (scaled, rest, transform) = run(radius, scale);
+        let (unit, _, _) = run(radius * scale, 1.0);
+        assert!(
+            scaled.len() > 10,
+            "scale {scale}: only {} clumps deformed",
+            scaled.len()
+        );
+        let shape = sward::scene::motion::Shape::Sphere { radius };
+        let texel = 2.0 * radius * 1.05 / res as f32 * scale;
+        let facets = radius * (1.0 - (std::f32::consts::PI / segments as f32).cos()) * scale;
+        let object_from_world = transform.matrix().inverse();
+        let (mut pushed, mut worst_in, mut worst_diff, mut differ) = (0, 0.0f32, 0.0f32, 0);
+        for (i, m) in &scaled {
+            let Some(u) = unit.get(i) else {
+                differ += 1;
+                continue;
+            };
+            for ((v, w), r) in m
+                .vertices
+                .iter()
+                .zip(&u.vertices)
+                .zip(&rest[i])
+                .skip(config.cols as usize)
+            {
+                worst_diff = worst_diff.max(v.distance(*w));
+                if v.distance(*r) > 1e-4 {
+                    pushed += 1;
+                    let d = shape.signed_distance(object_from_world.transform_point3(*v)) * scale;
+                    worst_in = worst_in.max(-d);
+                }
+            }
+        }
+        eprintln!(
+            "scale {scale}: {} deformed ({} at scale 1), {pushed} vertices pushed, \
+             deepest {worst_in:.4} m inside, largest difference to scale 1 {worst_diff:.5} m",
+            scaled.len(),
+            unit.len()
+        );
+        assert!(pushed > 20, "scale {scale}: only {pushed} vertices pushed");
+        assert!(
+            differ <= scaled.len() / 50 && scaled.len().abs_diff(unit.len()) <= scaled.len() / 50,
+            "scale {scale}: {differ} clumps deformed only when scaled"
+        );
+        assert!(
+            worst_diff < 2e-3,
+            "scale {scale}: pushed {worst_diff} m away from the unscaled push"
+        );
+        assert!(
+            worst_in <= 1.5 * texel + facets,
+            "scale {scale}: a pushed vertex is {worst_in} m inside the scaled sphere"
+        );
+    }
 }
