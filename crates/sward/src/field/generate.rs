@@ -1,11 +1,13 @@
 //! Paper §4: procedural generation of the clumps, one workgroup per tile
 //! (`shaders/generate.wgsl`), and its CPU port ([`cpu`]).
 //!
-//! Candidates lie on a grid of `cells_per_tile`² cells per tile, one per
-//! cell, jittered inside it. A candidate survives with probability equal to
-//! the extent map at its cell, so the density is `density * extent` clumps
-//! per m². Every random number is a PCG hash of the seed and the candidate's
-//! global cell, so a field is the same for a seed whatever the tile size.
+//! Candidates lie on one grid of `cells` over the whole terrain (about
+//! `density` cells per m², the same whatever the tiles), one per cell,
+//! jittered inside it; each tile holds the cells whose lower edge lies in
+//! it. A candidate survives with probability equal to the extent map at its
+//! cell, so the density is `density * extent` clumps per m². Every random
+//! number is a PCG hash of the seed and the candidate's global cell, so a
+//! field holds the same clumps for a seed whatever the tile size.
 
 use crate::field::clump::{pack2x16float, Clump, NO_SLOT};
 use crate::scene::{LayoutMaps, Terrain};
@@ -27,12 +29,12 @@ pub struct GenParams {
     pub height_res: [u32; 2],
     /// Layout map texels along x and z.
     pub layout_res: [u32; 2],
-    /// Candidate cells per tile side.
-    pub cells_per_tile: u32,
-    /// Random seed.
-    pub seed: u32,
+    /// Candidate cells along x and z over the whole terrain.
+    pub cells: [u32; 2],
     /// Mean clump (width, height) in metres.
     pub clump_size: [f32; 2],
+    /// Random seed.
+    pub seed: u32,
     /// Largest lean (horizontal offset per metre of height).
     pub max_lean: f32,
     /// Grass texture layers.
@@ -42,7 +44,7 @@ pub struct GenParams {
     /// First tile slot of this dispatch.
     pub slot_base: u32,
     /// Padding to 16 bytes.
-    pub _pad: [u32; 2],
+    pub _pad: u32,
 }
 
 /// PCG hash (Jarzynski & Olano 2020). Mirrors `pcg` in `shaders/layout.wgsl`.
@@ -65,11 +67,15 @@ pub mod cpu {
         ((v >> shift) & 0xff) as f32 / 255.0
     }
 
-    /// The candidate of `cell` in `tile`, and whether it survives the extent test.
-    pub fn candidate(p: &GenParams, terrain: &Terrain, layout: &[[u32; 2]], tile: UVec2, cell: u32) -> (bool, Clump) {
-        let c = p.cells_per_tile;
-        let cells = UVec2::from(p.tiles) * c;
-        let g = tile * c + UVec2::new(cell % c, cell / c);
+    /// The first global cell of `tile` (along x and z); mirrors `first_cell`.
+    pub fn first_cell(p: &GenParams, tile: UVec2) -> UVec2 {
+        let (cells, tiles) = (UVec2::from(p.cells), UVec2::from(p.tiles));
+        (tile * cells + tiles - 1) / tiles
+    }
+
+    /// The candidate of global cell `g`, and whether it survives the extent test.
+    pub fn candidate(p: &GenParams, terrain: &Terrain, layout: &[[u32; 2]], g: UVec2) -> (bool, Clump) {
+        let cells = UVec2::from(p.cells);
         let texel = g * UVec2::from(p.layout_res) / cells;
         let lay = layout[(texel.y * p.layout_res[0] + texel.x) as usize];
         let extent = unorm8(lay[0], 0);
@@ -109,14 +115,16 @@ pub mod cpu {
     /// count of each slot and the clumps.
     pub fn generate(p: &GenParams, terrain: &Terrain, maps: &LayoutMaps, tile_order: &[u32]) -> (Vec<u32>, Vec<Clump>) {
         let layout = maps.packed();
-        let n = p.cells_per_tile * p.cells_per_tile;
         let mut counts = Vec::with_capacity(tile_order.len());
         let mut clumps = Vec::new();
         for &t in tile_order {
             let tile = UVec2::new(t % p.tiles[0], t / p.tiles[0]);
+            let first = first_cell(p, tile);
+            let span = first_cell(p, tile + 1) - first;
             let before = clumps.len();
-            for cell in 0..n {
-                let (ok, c) = candidate(p, terrain, &layout, tile, cell);
+            for cell in 0..span.x * span.y {
+                let g = first + UVec2::new(cell % span.x, cell / span.x);
+                let (ok, c) = candidate(p, terrain, &layout, g);
                 if ok {
                     clumps.push(c);
                 }
@@ -306,15 +314,12 @@ impl GeneratePass {
 
 /// Validates the generation inputs that could overflow the kernel's integer math.
 pub fn check_params(p: &GenParams) -> Result<()> {
-    let cells = [
-        p.tiles[0] as u64 * p.cells_per_tile as u64,
-        p.tiles[1] as u64 * p.cells_per_tile as u64,
-    ];
-    for (axis, (&c, &r)) in cells.iter().zip(&p.layout_res).enumerate() {
-        if c * r as u64 >= 1 << 32 || c * c >= 1 << 32 {
+    for axis in 0..2 {
+        let (c, r, t) = (p.cells[axis] as u64, p.layout_res[axis] as u64, p.tiles[axis] as u64);
+        if c * r >= 1 << 32 || c * c >= 1 << 32 || c * t >= 1 << 32 {
             return Err(Error::invalid(
                 "density",
-                format!("{c} candidate cells along axis {axis} with a {r}-texel map overflow the generator; lower the density or the map resolution"),
+                format!("{c} candidate cells along axis {axis} with a {r}-texel map and {t} tiles overflow the generator; lower the density, the map resolution or the tile count"),
             ));
         }
     }

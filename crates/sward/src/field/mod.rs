@@ -83,8 +83,8 @@ impl FieldConfig {
                 ),
             ));
         }
-        let cells = self.cells_per_tile(terrain_size / count) as u64;
-        Ok((tiles, tiles * cells * cells))
+        let cells = self.cells(terrain_size);
+        Ok((tiles, cells.x as u64 * cells.y as u64))
     }
 
     /// Checks, before anything is generated, that the clump buffer of a
@@ -109,9 +109,11 @@ impl FieldConfig {
         Ok(())
     }
 
-    /// Candidate cells per tile side for `tile` of `tile_size` metres.
-    fn cells_per_tile(&self, tile_size: Vec2) -> u32 {
-        ((self.density * tile_size.x * tile_size.y).sqrt().round() as u32).max(1)
+    /// Candidate cells along x and z of one grid over a terrain of
+    /// `terrain_size` metres: `density` per m², rounded per axis (so the
+    /// realised density is within 1 % of it once an axis has 50 cells).
+    pub fn cells(&self, terrain_size: Vec2) -> glam::UVec2 {
+        (terrain_size * self.density.sqrt()).round().max(Vec2::ONE).as_uvec2()
     }
 
     /// The furthest a clump reaches from its root.
@@ -122,6 +124,7 @@ impl FieldConfig {
         ClumpReach {
             half_width: 0.5 * w,
             length: h * (1.0 + self.max_lean * self.max_lean).sqrt(),
+            root_slack: 0.0,
         }
     }
 }
@@ -157,7 +160,11 @@ impl Field {
         }
         let terrain = &scene.terrain;
         let tiles = TileGrid::new(terrain, config.tile_size);
-        let reach = config.reach();
+        let cells = config.cells(terrain.size);
+        let mut reach = config.reach();
+        // A tile holds the cells whose lower edge lies in it: a root can lie
+        // up to one cell beyond the tile's far edge.
+        reach.root_slack = (terrain.size / cells.as_vec2()).max_element();
         let tile_bounds: Vec<Aabb> = (0..tiles.len() as u32)
             .map(|i| tiles.bounds(terrain, i, reach))
             .collect();
@@ -168,7 +175,7 @@ impl Field {
             tiles: tiles.count.to_array(),
             height_res: [terrain.resolution.0, terrain.resolution.1],
             layout_res: [scene.maps.resolution.0, scene.maps.resolution.1],
-            cells_per_tile: config.cells_per_tile(tiles.tile_size),
+            cells: cells.to_array(),
             seed: config.seed,
             clump_size: config.clump_size.to_array(),
             max_lean: config.max_lean,

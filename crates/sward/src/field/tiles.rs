@@ -49,6 +49,8 @@ impl TileGrid {
     /// width plus full length, since lean and wind can tip the blade over).
     pub fn bounds(&self, terrain: &Terrain, index: u32, reach: ClumpReach) -> Aabb {
         let (lo, hi) = self.rect(index);
+        // Roots lie in the tile's rectangle grown by `root_slack`.
+        let (lo, hi) = (lo - reach.root_slack, hi + reach.root_slack);
         let (hmin, hmax) = terrain.height_range(lo, hi);
         // A millimetre of slack covers float rounding in the GPU pose.
         let side = reach.half_width + reach.length + 1e-3;
@@ -66,4 +68,7 @@ pub struct ClumpReach {
     pub half_width: f32,
     /// Longest distance from a bottom to a top vertex.
     pub length: f32,
+    /// How far beyond the tile's rectangle a root can lie (a tile holds the
+    /// candidate cells whose lower edge is in it: up to one cell).
+    pub root_slack: f32,
 }

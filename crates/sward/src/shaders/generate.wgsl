@@ -1,5 +1,6 @@
 // Paper §4: procedural generation of the clumps of one tile per workgroup.
-// Candidates lie on a jittered grid; the extent map decides which survive,
+// Candidates lie on one jittered grid over the terrain (density * area
+// cells), split among the tiles; the extent map decides which survive,
 // the direction map sets the lean, the messiness map scales the randomness.
 // mode 0 counts the clumps of each tile; mode 1 writes them, in candidate
 // order, at the tile's offset (from the counts), so the output is identical
@@ -13,14 +14,14 @@ struct GenParams {
     tiles: vec2<u32>,
     height_res: vec2<u32>,
     layout_res: vec2<u32>,
-    cells_per_tile: u32,
-    seed: u32,
+    cells: vec2<u32>,
     clump_size: vec2<f32>,
+    seed: u32,
     max_lean: f32,
     texture_count: u32,
     mode: u32,
     slot_base: u32,
-    _pad: vec2<u32>,
+    _pad: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: GenParams;
@@ -49,10 +50,15 @@ struct Candidate {
     clump: Clump,
 }
 
-fn candidate(tile: vec2<u32>, cell: u32) -> Candidate {
-    let c = params.cells_per_tile;
-    let cells = params.tiles * c;
-    let g = tile * c + vec2<u32>(cell % c, cell / c);
+// One grid of candidate cells over the whole terrain, whatever the tiles:
+// tile t holds the cells g with ceil(t C / T) <= g < ceil((t + 1) C / T)
+// along each axis (C cells, T tiles), the cells whose lower edge lies in it.
+fn first_cell(tile: vec2<u32>) -> vec2<u32> {
+    return (tile * params.cells + params.tiles - 1u) / params.tiles;
+}
+
+fn candidate(g: vec2<u32>) -> Candidate {
+    let cells = params.cells;
     // Integer texel lookup: the accept decision never depends on float rounding.
     let texel = g * params.layout_res / cells;
     let lay = layout_maps[texel.y * params.layout_res.x + texel.x];
@@ -92,14 +98,16 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) l
     let slot = params.slot_base + wg.x;
     let tile_index = tile_order[slot];
     let tile = vec2<u32>(tile_index % params.tiles.x, tile_index / params.tiles.x);
-    let n = params.cells_per_tile * params.cells_per_tile;
+    let first = first_cell(tile);
+    let span = first_cell(tile + 1u) - first;
+    let n = span.x * span.y;
     var written = 0u;
     for (var base = 0u; base < n; base += GROUP) {
         let cell = base + lid;
         var cand: Candidate;
         var flag = 0u;
         if cell < n {
-            cand = candidate(tile, cell);
+            cand = candidate(first + vec2<u32>(cell % span.x, cell / span.x));
             flag = select(0u, 1u, cand.accepted);
         }
         // Inclusive Hillis-Steele scan of the accept flags.

@@ -45,7 +45,7 @@ fn density_follows_extent() {
     let (clumps, f) = field(&ctx, maps, 10.0, seed);
     let left = clumps.iter().filter(|c| c.position[0] < 0.0).count() as f32;
     let right = clumps.len() as f32 - left;
-    let cells = (f.params.cells_per_tile * f.params.cells_per_tile) as f32 * f.tiles.len() as f32;
+    let cells = (f.params.cells[0] * f.params.cells[1]) as f32;
     let expected_left = cells / 2.0;
     assert!(
         (left / expected_left - 1.0).abs() < 0.02,
@@ -85,7 +85,7 @@ fn messiness_scales_randomness() {
     let seed = common::fresh_seed("messiness_scales_randomness");
     let stats = |m: f32| {
         let (clumps, f) = field(&ctx, LayoutMaps::uniform((32, 32), 1.0, Vec3::Y, m), 10.0, seed);
-        let cells = f.tiles.count.x * f.params.cells_per_tile;
+        let cells = f.params.cells[0];
         let cell = 20.0 / cells as f32;
         // Offset of each clump from the centre of its cell, in cells.
         let jitter: Vec<f32> = clumps

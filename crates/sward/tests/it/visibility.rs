@@ -547,8 +547,10 @@ fn simulation_culling_skips_far_collisions_out_of_view_but_never_recovery() {
     let forward = Camera::look_at(eye, eye + Vec3::new(10.0, -1.0, 0.0));
     let backward = Camera::look_at(eye, eye - Vec3::new(10.0, 1.0, 0.0));
     let dt = 1.0 / 30.0;
-    // A ball 20 m behind the camera: beyond the kept radius and the margin.
-    sim.set_transform(ball, RigidTransform::at(eye + Vec3::new(-20.0, -1.2, 0.0)))
+    // A ball 22 m behind the camera: the boxes of the tiles it touches (2 m
+    // tiles grown by a clump's reach and a candidate cell) stay beyond the
+    // kept radius and the margin.
+    sim.set_transform(ball, RigidTransform::at(eye + Vec3::new(-22.0, -1.2, 0.0)))
         .unwrap();
     sim.set_view(Some(SimView::new(&forward, 16.0 / 9.0)));
     let s = sim.step(&ctx, &field, &scene.wind, 0.0, dt).unwrap();
