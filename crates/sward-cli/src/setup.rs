@@ -238,6 +238,7 @@ pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World>
         seed: a.seed,
         density: a.density,
         max_clump_buffer_bytes: Some(limits.max_storage_buffer_binding_size.min(limits.max_buffer_size)),
+        heightfield: a.heightfield.as_deref().map(|p| (p, a.height_scale)),
     };
     let loaded = match &a.scene {
         Some(path) => sward::scene::file::load_with(path, &overrides)?,
@@ -253,9 +254,6 @@ pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World>
     }
     let mut scene = loaded.scene;
     let seed = a.seed.unwrap_or(loaded.field.seed);
-    if let Some(path) = &a.heightfield {
-        scene.terrain = sward::Terrain::from_png(path, scene.terrain.size, a.height_scale)?;
-    }
     if a.extent.is_some() || a.direction.is_some() || a.messiness.is_some() {
         scene.maps = sward::LayoutMaps::from_pngs(
             a.extent.as_deref(),

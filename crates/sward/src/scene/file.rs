@@ -303,13 +303,17 @@ pub fn default_scene() -> Result<LoadedScene> {
 
 /// Values that replace the file's (for the CLI and benchmarks).
 #[derive(Clone, Copy, Debug, Default)]
-pub struct Overrides {
+pub struct Overrides<'a> {
     /// Terrain edge, metres.
     pub terrain_size: Option<f32>,
     /// Seed of the terrain, the maps and the clumps.
     pub seed: Option<u32>,
     /// Clumps per m² (replaces `grass.density`).
     pub density: Option<f32>,
+    /// A heightfield PNG and the height of its white, replacing the
+    /// terrain's hills or heightfield before anything is placed on it, so
+    /// static meshes and cameras stand on the terrain in use.
+    pub heightfield: Option<(&'a Path, f32)>,
     /// The largest clump buffer the device holds, in bytes: when given, a
     /// field that cannot fit is an error before the terrain is built.
     pub max_clump_buffer_bytes: Option<u64>,
@@ -536,7 +540,14 @@ fn build(f: &SceneFile, base: &Path, overrides: &Overrides) -> Checked<LoadedSce
     if let Some(limit) = overrides.max_clump_buffer_bytes {
         check_clump_buffer(&field, size, limit).at(At::new("grass", "density"))?;
     }
-    let terrain = terrain(t, size, &rel)?;
+    let terrain = match overrides.heightfield {
+        Some((path, scale)) => {
+            crate::error::check_range("height scale", scale, HEIGHT_SCALE, "m")
+                .at(At::new("terrain", "height_scale"))?;
+            Terrain::from_png(path, size, scale).at(At::new("terrain", "heightfield"))?
+        }
+        None => terrain(t, size, &rel)?,
+    };
     let maps = maps(&f.maps, t, &rel)?;
     let lighting = lighting(&f.lighting)?;
     let wind = Wind {

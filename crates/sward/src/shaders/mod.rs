@@ -176,7 +176,22 @@ pub const CEILING_FILL: Kernel = Kernel {
     body: include_str!("ceiling_fill.wgsl"),
 };
 
-/// Every kernel, for validation tests.
+/// The shared modules by file name: what kernels include.
+pub const MODULES: &[(&str, &str)] = &[
+    ("layout.wgsl", LAYOUT),
+    ("wind.wgsl", WIND),
+    ("pose.wgsl", POSE),
+    ("chunks.wgsl", CHUNKS),
+    ("heightfield.wgsl", HEIGHTFIELD),
+    ("collision.wgsl", COLLISION),
+    ("lighting.wgsl", LIGHTING),
+    ("grass_shading.wgsl", GRASS_SHADING),
+    ("lod.wgsl", LOD),
+    ("cull.wgsl", CULL),
+];
+
+/// Every kernel, for validation tests (a test checks that every `.wgsl`
+/// file of this folder is a kernel here or a module in [`MODULES`]).
 pub const ALL: &[Kernel] = &[
     GENERATE,
     GRASS,
@@ -195,4 +210,6 @@ pub const ALL: &[Kernel] = &[
     CULL_REFINED,
     CEILING_COPY,
     CEILING_FILL,
+    BAKE,
+    SH_PROBE,
 ];

@@ -218,3 +218,46 @@ fn too_many_colliders_and_tiles_are_errors_before_any_work() {
         "the checks come before the terrain is built"
     );
 }
+
+/// A heightfield given as an override replaces the terrain before anything
+/// is placed: rocks, the wall and the cameras keep their height above the
+/// ground in use, not the old hills' heights.
+#[test]
+fn objects_stand_on_an_overriding_heightfield() {
+    let dir = std::env::temp_dir().join("sward-tests");
+    std::fs::create_dir_all(&dir).unwrap();
+    let png = dir.join("ramp_heights.png");
+    // A ramp: 0 at one edge, 8 m at the other.
+    let (w, h) = (33u32, 33u32);
+    let gray: Vec<u8> = (0..w * h).map(|i| ((i % w) * 255 / (w - 1)) as u8).collect();
+    sward::scene::image_io::write_png_gray(&png, w, h, &gray).unwrap();
+    let base = std::path::Path::new(".");
+    let hills = file::parse(file::DEFAULT_SCENE, "default", base, &Overrides::default()).unwrap();
+    let o = Overrides {
+        heightfield: Some((&png, 8.0)),
+        ..Default::default()
+    };
+    let ramp = file::parse(file::DEFAULT_SCENE, "default", base, &o).unwrap();
+    let above = |l: &file::LoadedScene, p: glam::Vec3| p.y - l.scene.terrain.height(glam::Vec2::new(p.x, p.z));
+    assert!(!hills.scene.statics.is_empty());
+    let mut moved = 0.0f32;
+    for (a, b) in hills.scene.statics.iter().zip(&ramp.scene.statics) {
+        let (pa, pb) = (a.transform.translation, b.transform.translation);
+        assert!(
+            (above(&hills, pa) - above(&ramp, pb)).abs() < 1e-4,
+            "{}: {} m above the hills but {} m above the heightfield",
+            a.name,
+            above(&hills, pa),
+            above(&ramp, pb)
+        );
+        moved = moved.max((pa.y - pb.y).abs());
+    }
+    assert!(moved > 0.5, "the heightfield differs from the hills under the statics");
+    for (a, b) in hills.scene.cameras.iter().zip(&ramp.scene.cameras) {
+        assert!(
+            (above(&hills, a.camera.eye) - above(&ramp, b.camera.eye)).abs() < 1e-3,
+            "camera {}",
+            a.name
+        );
+    }
+}

@@ -29,6 +29,101 @@ fn every_kernel_validates() {
     }
 }
 
+/// Kernels are found, not listed: every `.wgsl` file of `src/shaders` is a
+/// kernel in `shaders::ALL` (and so validated above) or a shared module.
+#[test]
+fn every_wgsl_file_is_a_validated_kernel_or_a_module() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src/shaders");
+    let mut files: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".wgsl"))
+        .collect();
+    files.sort();
+    assert!(files.len() > 20, "{files:?}");
+    for f in &files {
+        let kernel = shaders::ALL.iter().any(|k| k.name == *f);
+        let module = shaders::MODULES.iter().any(|(n, _)| n == f);
+        assert!(
+            kernel ^ module,
+            "{f}: {} (add it to shaders::ALL or shaders::MODULES)",
+            if kernel {
+                "both a kernel and a module"
+            } else {
+                "neither a kernel nor a module"
+            }
+        );
+    }
+    for (name, text) in shaders::MODULES {
+        let on_disk = std::fs::read_to_string(dir.join(name)).unwrap();
+        assert_eq!(on_disk, *text, "shaders::MODULES names {name} for another file's text");
+    }
+}
+
+/// The value of WGSL `const name` in `kernel`, as f64.
+fn wgsl_const(kernel: &shaders::Kernel, name: &str) -> f64 {
+    let module = parse(kernel);
+    let (_, c) = module
+        .constants
+        .iter()
+        .find(|(_, c)| c.name.as_deref() == Some(name))
+        .unwrap_or_else(|| panic!("{}: no const {name}", kernel.name));
+    match module.global_expressions[c.init] {
+        naga::Expression::Literal(l) => match l {
+            naga::Literal::U32(v) => v as f64,
+            naga::Literal::I32(v) => v as f64,
+            naga::Literal::F32(v) => v as f64,
+            naga::Literal::AbstractInt(v) => v as f64,
+            naga::Literal::AbstractFloat(v) => v,
+            other => panic!("{}: const {name} is {other:?}", kernel.name),
+        },
+        ref other => panic!("{}: const {name} is not a literal: {other:?}", kernel.name),
+    }
+}
+
+/// Constants written in WGSL and in Rust agree (naga reads the WGSL side).
+#[test]
+fn shared_constants_agree_with_rust() {
+    use sward::sim::cpu;
+    use sward::visibility::gpu_types::{stage, tile_state};
+    let checks: &[(&shaders::Kernel, &str, f64)] = &[
+        (&shaders::COLLIDE, "MAX_TOUCHING", cpu::MAX_TOUCHING as f64),
+        (&shaders::COLLIDE, "SPHERE_SKIN", cpu::SPHERE_SKIN as f64),
+        (&shaders::COLLIDE, "GROUND_CLEARANCE", cpu::GROUND_CLEARANCE as f64),
+        (
+            &shaders::COLLIDE,
+            "EMPTY_TEXEL",
+            sward::sim::cubemap::EMPTY_TEXEL as f64,
+        ),
+        (&shaders::COLLIDE, "NO_SLOT", sward::field::clump::NO_SLOT as f64),
+        (&shaders::CULL_CLUMPS, "CULL_TILE_FRUSTUM", stage::TILE_FRUSTUM as f64),
+        (&shaders::CULL_CLUMPS, "CULL_OCCLUSION", stage::OCCLUSION as f64),
+        (&shaders::CULL_CLUMPS, "CULL_CLUMP_FRUSTUM", stage::CLUMP_FRUSTUM as f64),
+        (&shaders::CULL_CLUMPS, "CULL_EDGE_ON", stage::EDGE_ON as f64),
+        (&shaders::CULL_CLUMPS, "CULL_LOD", stage::LOD as f64),
+        (
+            &shaders::CULL_CLUMPS,
+            "TILE_CULLED_FRUSTUM",
+            tile_state::CULLED_FRUSTUM as f64,
+        ),
+        (&shaders::CULL_CLUMPS, "TILE_OCCLUDED", tile_state::OCCLUDED as f64),
+        (&shaders::CULL_CLUMPS, "TILE_VISIBLE", tile_state::VISIBLE as f64),
+        (
+            &shaders::CULL_CLUMPS,
+            "LOD_FADE_BAND",
+            sward::visibility::lod::FADE_BAND as f64,
+        ),
+    ];
+    for (kernel, name, rust) in checks {
+        let wgsl = wgsl_const(kernel, name);
+        assert!(
+            (wgsl - rust).abs() <= rust.abs() * 1e-7,
+            "{} const {name} = {wgsl}, Rust has {rust}",
+            kernel.name
+        );
+    }
+}
+
 /// (size, member offsets) of WGSL struct `name`.
 fn wgsl_layout(module: &naga::Module, name: &str) -> (u32, Vec<(String, u32)>) {
     let ty = module
