@@ -111,7 +111,7 @@ impl FieldConfig {
 
     /// Candidate cells along x and z of one grid over a terrain of
     /// `terrain_size` metres: `density` per m², rounded per axis (so the
-    /// realised density is within 1 % of it once an axis has 50 cells).
+    /// realised density is within 1 % of it once each axis has 100 cells).
     pub fn cells(&self, terrain_size: Vec2) -> glam::UVec2 {
         (terrain_size * self.density.sqrt()).round().max(Vec2::ONE).as_uvec2()
     }

@@ -80,7 +80,8 @@ fn the_field_does_not_depend_on_the_tile_size() {
         sward::LayoutMaps::uniform((32, 32), 1.0, glam::Vec3::Y, 0.7),
     );
     scene.statics.clear();
-    let density = 3.0 + (seed % 5) as f32 * 1.7;
+    // At least 107 cells per axis on the 24 m terrain: rounding stays under 1 %.
+    let density = 20.0 + (seed % 5) as f32 * 3.7;
     let key = |c: &sward::Clump| (c.position[0].to_bits(), c.position[2].to_bits(), c.info, c.size);
     let mut reference: Option<Vec<_>> = None;
     for tile_size in [1.7f32, 3.0, 4.0, 7.3] {
