@@ -16,8 +16,11 @@ pub struct Ball {
     pub ground: Vec2,
     /// Orientation, accumulated from the rolling.
     pub rotation: Quat,
-    /// Radius, metres.
+    /// Radius, metres: the height of its centre above the ground (for a
+    /// driven mesh, that of its origin).
     pub radius: f32,
+    /// Whether it rolls (a ball) or slides upright (a driven mesh).
+    pub rolls: bool,
 }
 
 impl Ball {
@@ -27,9 +30,19 @@ impl Ball {
             ground,
             rotation: Quat::IDENTITY,
             radius,
+            rolls: true,
         };
         b.ground = b.clamp(terrain, ground);
         b
+    }
+
+    /// A mesh that slides upright at `ground`, its origin `rest_height`
+    /// above the terrain (its lowest vertex on it).
+    pub fn sliding(terrain: &Terrain, ground: Vec2, rest_height: f32) -> Self {
+        Self {
+            rolls: false,
+            ..Self::new(terrain, ground, rest_height)
+        }
     }
 
     /// `p` moved inside the terrain, one radius from its edges.
@@ -50,7 +63,7 @@ impl Ball {
         let target = self.clamp(terrain, target);
         let step = target - self.ground;
         let dist = step.length();
-        if dist > 1e-6 {
+        if dist > 1e-6 && self.rolls {
             let axis = Vec3::Y.cross(Vec3::new(step.x, 0.0, step.y) / dist);
             self.rotation = (Quat::from_axis_angle(axis, dist / self.radius.max(1e-3)) * self.rotation).normalize();
         }

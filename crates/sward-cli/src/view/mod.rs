@@ -44,6 +44,10 @@ pub struct ViewArgs {
     /// Radius of the driven ball, metres.
     #[arg(long, default_value_t = 0.6)]
     pub ball_radius: f32,
+    /// Drive this mesh (a Wavefront OBJ; several closed parts may touch)
+    /// instead of the ball: it slides upright, its lowest vertex on the ground.
+    #[arg(long, value_name = "FILE.obj")]
+    pub collider: Option<PathBuf>,
     /// Start with vsync off (V toggles it).
     #[arg(long)]
     pub no_vsync: bool,
@@ -54,7 +58,11 @@ pub fn view(args: ViewArgs) -> Result<()> {
     if !(args.ball_radius.is_finite() && args.ball_radius > 0.05 && args.ball_radius < 20.0) {
         anyhow::bail!("--ball-radius {} must be between 0.05 and 20 m", args.ball_radius);
     }
-    // Parse the script before opening anything, so a bad line fails at once.
+    // Load the driven mesh and parse the script before opening anything,
+    // so a bad file fails at once.
+    if let Some(path) = &args.collider {
+        sward::sim::collider::ColliderMesh::from_obj(path)?;
+    }
     let script = args.script.as_deref().map(script::Script::load).transpose()?;
     let event_loop = winit::event_loop::EventLoop::new()
         .context("opening the window system (no display? set DISPLAY or WAYLAND_DISPLAY, or run under Xvfb)")?;

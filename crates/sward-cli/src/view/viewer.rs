@@ -64,23 +64,42 @@ impl Viewer {
         let fly = FlyCamera::from_camera(&world.camera);
         let ball = match world.sim.as_mut() {
             Some(sim) if own == 1 => {
-                let mesh = sward::sim::collider::ColliderMesh::sphere(args.ball_radius, 16)?;
+                use sward::sim::collider::ColliderMesh;
+                let mesh = match &args.collider {
+                    Some(path) => ColliderMesh::from_obj(path)?,
+                    None => ColliderMesh::sphere(args.ball_radius, 16)?,
+                };
+                let rest = -mesh.positions.iter().map(|p| p.y).fold(f32::INFINITY, f32::min);
                 let id = sim.add_collider(&ctx, mesh)?;
                 let (o, d) = fly.ray(Vec2::ZERO, 1.0);
                 let terrain = &world.scene.terrain;
                 let start = ray_terrain(terrain, o, d, 60.0)
                     .map(|p| Vec2::new(p.x, p.z))
                     .unwrap_or(Vec2::new(fly.eye.x, fly.eye.z) + fly.ground_forward() * 6.0);
-                Some((id, Ball::new(terrain, start, args.ball_radius)))
+                Some((
+                    id,
+                    match &args.collider {
+                        Some(_) => Ball::sliding(terrain, start, rest),
+                        None => Ball::new(terrain, start, args.ball_radius),
+                    },
+                ))
             }
             _ => None,
         };
         if let Some((_, b)) = &ball {
             let c = b.centre(&world.scene.terrain);
-            println!(
-                "driven ball: radius {} m at {:.1}, {:.1} (arrow keys roll it, left drag places it)",
-                b.radius, c.x, c.z
-            );
+            match &args.collider {
+                Some(path) => println!(
+                    "driven mesh: {} at {:.1}, {:.1} (arrow keys slide it, left drag places it)",
+                    path.display(),
+                    c.x,
+                    c.z
+                ),
+                None => println!(
+                    "driven ball: radius {} m at {:.1}, {:.1} (arrow keys roll it, left drag places it)",
+                    b.radius, c.x, c.z
+                ),
+            }
         }
         let supported = sward::render::targets::supported_sample_counts(&ctx).unwrap_or(vec![1, 4]);
         let msaa_choices = [1, 2, 4, 8].into_iter().filter(|n| supported.contains(n)).collect();

@@ -166,8 +166,13 @@ pub struct ColliderSection {
     /// Name.
     #[serde(default)]
     pub name: String,
-    /// `sphere`, `box`, `capsule` or `torus`.
+    /// `sphere`, `box`, `capsule`, `torus` or `mesh`.
     pub shape: String,
+    /// Mesh: a Wavefront OBJ file (several closed parts may touch).
+    pub mesh: Option<PathBuf>,
+    /// Uniform scale of the shape.
+    #[serde(default = "unit")]
+    pub scale: f32,
     /// Sphere, capsule radius; torus ring radius.
     pub radius: Option<f32>,
     /// Box half extents.
@@ -228,6 +233,9 @@ pub struct CameraSection {
 
 fn one() -> u32 {
     1
+}
+fn unit() -> f32 {
+    1.0
 }
 fn default_hills() -> f32 {
     3.0
@@ -331,6 +339,8 @@ pub const RADIANCE: std::ops::RangeInclusive<f32> = 0.0..=1000.0;
 pub const WIND_STRENGTH: std::ops::RangeInclusive<f32> = 0.0..=100.0;
 /// Collider and static-mesh dimensions (radius, half extent, length), metres.
 pub const OBJECT_SIZE: std::ops::RangeInclusive<f32> = 0.01..=100.0;
+/// Uniform scale of a collider.
+pub const SCALE: std::ops::RangeInclusive<f32> = 0.01..=100.0;
 /// Rock squash factors per axis.
 pub const SQUASH: std::ops::RangeInclusive<f32> = 0.05..=20.0;
 /// Lift of colliders and statics over the ground, metres.
@@ -575,7 +585,7 @@ fn build(f: &SceneFile, base: &Path, overrides: &Overrides) -> Checked<LoadedSce
         .colliders
         .iter()
         .enumerate()
-        .map(|(i, c)| collider(c, i, &terrain))
+        .map(|(i, c)| collider(c, i, &terrain, &rel))
         .collect::<Checked<Vec<_>>>()?;
     let statics = f
         .statics
@@ -810,7 +820,12 @@ fn half_extents(at: At, v: Option<[f32; 3]>) -> Checked<Vec3> {
     }
 }
 
-fn collider(c: &ColliderSection, index: usize, terrain: &Terrain) -> Checked<ScriptedCollider> {
+fn collider(
+    c: &ColliderSection,
+    index: usize,
+    terrain: &Terrain,
+    rel: &dyn Fn(&Path) -> PathBuf,
+) -> Checked<ScriptedCollider> {
     let e = Entry {
         section: "collider",
         index,
@@ -838,9 +853,19 @@ fn collider(c: &ColliderSection, index: usize, terrain: &Terrain) -> Checked<Scr
             }
             Shape::Torus { major, minor }
         }
-        other => return fail(e.at("shape"), format!("{other:?} (sphere, box, capsule or torus)")),
+        "mesh" => match c.mesh.as_deref() {
+            Some(p) => Shape::Mesh(std::sync::Arc::new(ColliderMesh::from_obj(&rel(p)).at(e.at("mesh"))?)),
+            None => return fail(e.at("mesh"), "missing for a mesh (an OBJ file)"),
+        },
+        other => {
+            return fail(
+                e.at("shape"),
+                format!("{other:?} (sphere, box, capsule, torus or mesh)"),
+            )
+        }
     };
     shape.mesh().at(e.at("shape"))?;
+    let scale = ranged(e.at("scale"), c.scale, SCALE, "")?;
     let motion = match c.motion.as_str() {
         "roll" => Motion::Roll,
         "slide" => Motion::Slide,
@@ -872,6 +897,7 @@ fn collider(c: &ColliderSection, index: usize, terrain: &Terrain) -> Checked<Scr
         motion,
         keys,
         lift: ranged(e.at("lift"), c.lift, LIFT, "m")?,
+        scale,
     })
 }
 

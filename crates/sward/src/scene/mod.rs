@@ -159,6 +159,7 @@ impl Scene {
                 motion: motion::Motion::Roll,
                 keys: vec![(0.0, a), (duration, a + dir * speed * duration)],
                 lift: 0.0,
+                scale: 1.0,
             });
         }
     }

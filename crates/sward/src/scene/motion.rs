@@ -1,13 +1,14 @@
-//! Scripted colliders of a scene: a built-in mesh moved along a keyframed
-//! ground path, rolling or sliding.
+//! Scripted colliders of a scene: a built-in shape or any mesh moved along
+//! a keyframed ground path, rolling or sliding.
 
 use crate::scene::Terrain;
 use crate::sim::collider::{ColliderMesh, RigidTransform};
 use crate::Result;
 use glam::{Quat, Vec2, Vec3};
 
-/// A built-in collider shape.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// A collider shape: built in, or any triangle mesh (paper §5: arbitrary
+/// objects), in object space.
+#[derive(Clone, Debug, PartialEq)]
 pub enum Shape {
     /// Sphere of a radius.
     Sphere { radius: f32 },
@@ -17,16 +18,19 @@ pub enum Shape {
     Capsule { radius: f32, half_length: f32 },
     /// Torus lying flat: ring and tube radius.
     Torus { major: f32, minor: f32 },
+    /// A mesh, e.g. from an OBJ file (shared, not copied, between clones).
+    Mesh(std::sync::Arc<ColliderMesh>),
 }
 
 impl Shape {
     /// The triangle mesh.
     pub fn mesh(&self) -> Result<ColliderMesh> {
-        match *self {
-            Shape::Sphere { radius } => ColliderMesh::sphere(radius, 16),
-            Shape::Box { half } => ColliderMesh::cuboid(half),
-            Shape::Capsule { radius, half_length } => ColliderMesh::capsule(radius, half_length, 12),
-            Shape::Torus { major, minor } => ColliderMesh::torus(major, minor, 16),
+        match self {
+            &Shape::Sphere { radius } => ColliderMesh::sphere(radius, 16),
+            &Shape::Box { half } => ColliderMesh::cuboid(half),
+            &Shape::Capsule { radius, half_length } => ColliderMesh::capsule(radius, half_length, 12),
+            &Shape::Torus { major, minor } => ColliderMesh::torus(major, minor, 16),
+            Shape::Mesh(mesh) => Ok(mesh.as_ref().clone()),
         }
     }
 
@@ -34,6 +38,7 @@ impl Shape {
     /// negative inside; the benchmarks measure penetration with it.
     pub fn signed_distance(&self, p: Vec3) -> f32 {
         match *self {
+            Shape::Mesh(ref mesh) => mesh.signed_distance(p),
             Shape::Sphere { radius } => p.length() - radius,
             Shape::Box { half } => {
                 let q = p.abs() - half;
@@ -53,6 +58,8 @@ impl Shape {
     /// Height of the centre above the ground when resting on it.
     pub fn rest_height(&self) -> f32 {
         match *self {
+            // The lowest vertex rests on the ground.
+            Shape::Mesh(ref mesh) => -mesh.positions.iter().map(|p| p.y).fold(f32::INFINITY, f32::min),
             Shape::Sphere { radius } => radius,
             Shape::Box { half } => half.y,
             Shape::Capsule { radius, half_length } => radius + half_length,
@@ -83,6 +90,8 @@ pub struct ScriptedCollider {
     pub keys: Vec<(f32, Vec2)>,
     /// Extra height of the centre over its resting height (negative sinks it into the ground).
     pub lift: f32,
+    /// Uniform scale of the shape.
+    pub scale: f32,
 }
 
 impl ScriptedCollider {
@@ -116,10 +125,11 @@ impl ScriptedCollider {
         let p = self.ground(t);
         let ahead = self.ground(t + 0.05) - self.ground((t - 0.05).max(0.0));
         let dir = ahead.try_normalize().unwrap_or(Vec2::X);
-        let y = terrain.height(p) + self.shape.rest_height() + self.lift;
+        let rest = self.shape.rest_height() * self.scale;
+        let y = terrain.height(p) + rest + self.lift;
         let rotation = match self.motion {
             Motion::Roll => {
-                let r = self.shape.rest_height().max(1e-3);
+                let r = rest.max(1e-3);
                 let axis = Vec3::Y.cross(Vec3::new(dir.x, 0.0, dir.y)).normalize_or(Vec3::Z);
                 Quat::from_axis_angle(axis, self.travelled(t) / r)
             }
@@ -128,7 +138,7 @@ impl ScriptedCollider {
         RigidTransform {
             rotation,
             translation: Vec3::new(p.x, y, p.y),
-            scale: 1.0,
+            scale: self.scale,
         }
     }
 }

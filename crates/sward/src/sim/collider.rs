@@ -6,7 +6,10 @@ use glam::{Mat4, Quat, Vec3};
 use std::collections::HashMap;
 use std::path::Path;
 
-/// A closed triangle mesh in object space, with smooth vertex normals.
+/// A triangle mesh in object space, with smooth vertex normals: one closed
+/// surface or several (parts may touch and share edges). An open mesh is
+/// accepted with a warning: the distance cube maps then see through its
+/// holes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ColliderMesh {
     /// Vertex positions.
@@ -78,14 +81,19 @@ impl ColliderMesh {
             positions,
             indices,
         };
-        mesh.check_closed(name)?;
+        let open = mesh.open_edges();
+        if open > 0 {
+            log::warn!(
+                "collider mesh {name}: {open} edges are shared by an odd number of triangles: the mesh is open, and the distance cube maps see through its holes"
+            );
+        }
         Ok(mesh)
     }
 
-    /// The inside test of the distance cube maps needs a closed surface:
-    /// every edge must be shared by exactly two triangles (after welding
-    /// vertices at equal positions).
-    fn check_closed(&self, name: &str) -> Result<()> {
+    /// Edges (after welding vertices at equal positions) shared by an odd
+    /// number of triangles: 0 for a closed surface, also for closed parts
+    /// that touch or share edges (4, 6, ... triangles at such an edge).
+    pub fn open_edges(&self) -> usize {
         let key = |p: Vec3| (p.x.to_bits(), p.y.to_bits(), p.z.to_bits());
         let mut weld: HashMap<(u32, u32, u32), u32> = HashMap::new();
         let ids: Vec<u32> = self
@@ -105,16 +113,30 @@ impl ColliderMesh {
                 }
             }
         }
-        let open = edges.values().filter(|&&c| c != 2).count();
-        if open > 0 {
-            return Err(Error::InvalidMesh {
-                mesh: name.to_string(),
-                reason: format!(
-                    "the mesh is open: {open} edges are not shared by exactly two triangles; colliders must be closed"
-                ),
-            });
+        edges.values().filter(|&&c| c % 2 != 0).count()
+    }
+
+    /// Signed distance (object space, negative inside) of `p` to the mesh:
+    /// the distance to the nearest triangle, inside when a ray from `p`
+    /// crosses the surface an odd number of times. Brute force, for tests
+    /// and benchmarks.
+    pub fn signed_distance(&self, p: Vec3) -> f32 {
+        let mut nearest = f32::INFINITY;
+        let mut crossings = 0;
+        // An oblique ray: it meets no edge or vertex of axis-aligned meshes.
+        let dir = Vec3::new(0.5773, 0.3119, 0.7591).normalize();
+        for t in self.indices.chunks_exact(3) {
+            let [a, b, c] = [t[0], t[1], t[2]].map(|i| self.positions[i as usize]);
+            nearest = nearest.min(point_triangle_distance(p, a, b, c));
+            if ray_hits_triangle(p, dir, a, b, c) {
+                crossings += 1;
+            }
         }
-        Ok(())
+        if crossings % 2 == 1 {
+            -nearest
+        } else {
+            nearest
+        }
     }
 
     /// GPU vertices.
@@ -308,6 +330,61 @@ impl ColliderMesh {
         }
         Self::new(name, positions, indices)
     }
+}
+
+/// Distance from `p` to triangle `abc` (Ericson, Real-Time Collision Detection, 5.1.5).
+fn point_triangle_distance(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> f32 {
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return p.distance(a);
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return p.distance(b);
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return p.distance(a + ab * (d1 / (d1 - d3)));
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return p.distance(c);
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return p.distance(a + ac * (d2 / (d2 - d6)));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        return p.distance(b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))));
+    }
+    let denom = 1.0 / (va + vb + vc);
+    p.distance(a + ab * (vb * denom) + ac * (vc * denom))
+}
+
+/// Whether the ray `o + t d`, t > 0, crosses triangle `abc` (Möller-Trumbore).
+fn ray_hits_triangle(o: Vec3, d: Vec3, a: Vec3, b: Vec3, c: Vec3) -> bool {
+    let (e1, e2) = (b - a, c - a);
+    let h = d.cross(e2);
+    let det = e1.dot(h);
+    if det.abs() < 1e-12 {
+        return false;
+    }
+    let f = 1.0 / det;
+    let s = o - a;
+    let u = f * s.dot(h);
+    if !(0.0..=1.0).contains(&u) {
+        return false;
+    }
+    let q = s.cross(e1);
+    let v = f * d.dot(q);
+    if v < 0.0 || u + v > 1.0 {
+        return false;
+    }
+    f * e2.dot(q) > 0.0
 }
 
 fn check_dims(shape: &'static str, dims: &[f32]) -> Result<()> {

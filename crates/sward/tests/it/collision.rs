@@ -494,8 +494,9 @@ fn bad_colliders_are_clear_errors() {
     assert!(e.to_string().contains("not finite"), "{e}");
     let e = ColliderMesh::new("flat", vec![Vec3::ZERO, Vec3::X, Vec3::X * 2.0], vec![0, 1, 2]).unwrap_err();
     assert!(e.to_string().contains("degenerate"), "{e}");
-    let e = ColliderMesh::new("open", vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![0, 1, 2]).unwrap_err();
-    assert!(e.to_string().contains("open"), "{e}");
+    // An open mesh is accepted (with a warning): a cube map can still be made.
+    let open = ColliderMesh::new("open", vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![0, 1, 2]).unwrap();
+    assert_eq!(open.open_edges(), 3);
     let dir = std::env::temp_dir().join("sward-tests");
     std::fs::create_dir_all(&dir).unwrap();
     let obj = dir.join("broken.obj");
@@ -524,6 +525,37 @@ fn bad_colliders_are_clear_errors() {
         },
     ] {
         assert!(t.validate().is_err(), "{t:?}");
+    }
+}
+
+/// What a distance cube map can represent is accepted: several closed
+/// parts, parts that touch, parts that share an edge (four triangles at it).
+#[test]
+fn multi_part_meshes_are_accepted_and_closed() {
+    let a = ColliderMesh::cuboid(Vec3::splat(0.5)).unwrap();
+    let part = |offset: Vec3| a.positions.iter().map(move |p| *p + offset);
+    let join = |offsets: &[Vec3]| {
+        let mut positions = Vec::new();
+        let mut indices = Vec::new();
+        for (k, o) in offsets.iter().enumerate() {
+            positions.extend(part(*o));
+            indices.extend(a.indices.iter().map(|i| i + (k * a.positions.len()) as u32));
+        }
+        ColliderMesh::new("parts", positions, indices).unwrap()
+    };
+    // Apart, face to face, and edge to edge (the shared edge has 4 triangles).
+    for offsets in [
+        [Vec3::ZERO, Vec3::new(3.0, 0.0, 0.0)],
+        [Vec3::ZERO, Vec3::new(1.0, 0.0, 0.0)],
+        [Vec3::ZERO, Vec3::new(1.0, 1.0, 0.0)],
+    ] {
+        let m = join(&offsets);
+        assert_eq!(m.open_edges(), 0, "{offsets:?}");
+        assert!(
+            m.signed_distance(offsets[1]) < -0.4,
+            "{offsets:?}: inside the second part"
+        );
+        assert!(m.signed_distance(Vec3::new(0.0, 10.0, 0.0)) > 8.0);
     }
 }
 
@@ -769,4 +801,66 @@ fn push_out_honours_the_collider_scale() {
             "scale {scale}: a pushed vertex is {worst_in} m inside the scaled sphere"
         );
     }
+}
+
+/// The paper's arbitrary objects: `scenes/arch.toml` slides a concave mesh
+/// (two walls and a roof, three closed boxes that touch) along its channel.
+/// Clumps in the channel's middle pass under the roof untouched; clumps at
+/// the walls are pushed aside.
+#[test]
+fn a_concave_arch_pushes_at_its_walls_and_spares_the_grass_under_its_roof() {
+    let Some(ctx) = common::gpu() else { return };
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+    let loaded = sward::scene::file::load(&dir.join("arch.toml")).unwrap();
+    let scene = loaded.scene;
+    let arch = &scene.colliders[0];
+    assert!(matches!(arch.shape, sward::scene::motion::Shape::Mesh(_)));
+    let field = Field::generate(&ctx, &scene, &loaded.field, 4).unwrap();
+    let mut sim = Simulation::new(&ctx, &field, loaded.sim).unwrap();
+    let id = sim.add_collider(&ctx, arch.shape.mesh().unwrap()).unwrap();
+    let dt = 1.0 / 30.0;
+    let steps = 120;
+    let clumps_before = field.read_clumps(&ctx).unwrap();
+    // Clumps whose root the roof passed over, in the channel's middle band
+    // (0.8 m from either wall: beyond any clump's reach).
+    let mut under_roof = std::collections::HashSet::new();
+    for n in 0..steps {
+        let t = n as f32 * dt;
+        let tr = arch.transform(&scene.terrain, t);
+        sim.set_transform(id, tr).unwrap();
+        sim.step(&ctx, &field, &scene.wind, t, dt).unwrap();
+        let local = tr.matrix().inverse();
+        for (i, c) in clumps_before.iter().enumerate() {
+            let p = local.transform_point3(Vec3::from(c.position));
+            if p.x.abs() < 1.2 && p.z.abs() < 0.4 {
+                under_roof.insert(i);
+            }
+        }
+    }
+    let clumps = field.read_clumps(&ctx).unwrap();
+    let end = arch
+        .transform(&scene.terrain, (steps - 1) as f32 * dt)
+        .matrix()
+        .inverse();
+    let deformed: Vec<usize> = (0..clumps.len()).filter(|&i| clumps[i].slot != NO_SLOT).collect();
+    let touched_under_roof = under_roof.iter().filter(|&&i| clumps[i].slot != NO_SLOT).count();
+    let at_walls = deformed
+        .iter()
+        .filter(|&&i| {
+            let z = end.transform_point3(Vec3::from(clumps[i].position)).z.abs();
+            (1.0..=1.9).contains(&z)
+        })
+        .count();
+    eprintln!(
+        "arch: {} clumps passed under the roof, {touched_under_roof} of them deformed; {} deformed, {at_walls} at the walls",
+        under_roof.len(),
+        deformed.len()
+    );
+    assert!(
+        under_roof.len() > 50,
+        "only {} clumps passed under the roof",
+        under_roof.len()
+    );
+    assert_eq!(touched_under_roof, 0, "clumps under the roof were deformed");
+    assert!(at_walls > 50, "only {at_walls} clumps pushed at the walls");
 }
