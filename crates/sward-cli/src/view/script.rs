@@ -315,6 +315,33 @@ mod tests {
         }
     }
 
+    /// The cargo-fuzz corpus of the `script` target (fuzz/corpus/script):
+    /// every input parses or fails with an error, never a panic.
+    #[test]
+    fn fuzz_corpus_never_panics() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/corpus/script");
+        let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+            .unwrap_or_else(|e| panic!("reading the corpus {}: {e}", dir.display()))
+            .map(|entry| entry.expect("listing the corpus").path())
+            .filter(|p| p.is_file())
+            .collect();
+        files.sort();
+        assert!(!files.is_empty(), "the corpus {} is empty", dir.display());
+        let panicked: Vec<&PathBuf> = files
+            .iter()
+            .filter(|path| {
+                let bytes = std::fs::read(path).unwrap();
+                std::panic::catch_unwind(|| {
+                    if let Ok(text) = std::str::from_utf8(&bytes) {
+                        let _ = Script::parse(text, Path::new("fuzz.script"));
+                    }
+                })
+                .is_err()
+            })
+            .collect();
+        assert!(panicked.is_empty(), "these script inputs panicked: {panicked:#?}");
+    }
+
     #[test]
     fn runner_locates_lines_for_messages() {
         let r = Runner::new(parse("wait 1\n\ndrag 100 0  # off the terrain\n").unwrap());
