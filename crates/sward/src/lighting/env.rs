@@ -179,7 +179,9 @@ fn decode_hdr(bytes: &[u8], path: &Path) -> Result<(u32, u32, Vec<Vec3>)> {
     image_io::check_image_size(w, h).map_err(|r| bad(&r))?;
     let data = &bytes[pos..];
     let mut i = 0;
-    let mut out = Vec::with_capacity((w * h) as usize);
+    // A header may claim far more pixels than the file holds: reserve no
+    // more than one pixel per byte of data (an RLE run is at least 2 bytes).
+    let mut out = Vec::with_capacity(((w * h) as usize).min(bytes.len()));
     let mut scan = vec![[0u8; 4]; w as usize];
     for _ in 0..h {
         let rle = data.len() >= i + 4
