@@ -16,6 +16,7 @@ while kill -0 "$pid" 2>/dev/null; do
   echo "$(($(date +%s) - start)) $(grep -c '^frame' "$log" || true) $rss" >>"$out/rss.txt"
   sleep 10
 done
-wait "$pid"
-echo "exit $?" >>"$out/rss.txt"
+rc=0
+wait "$pid" || rc=$?
+echo "exit $rc" >>"$out/rss.txt"
 tail -25 "$log" >"$out/render_tail.txt"
