@@ -79,3 +79,77 @@ fn bad_msaa_is_a_clear_error() {
         .unwrap();
     assert!(matches!(e, Error::TooLarge { .. }), "{e:?}");
 }
+
+/// A 69-byte PNG whose header claims 100000 x 100000 pixels is an error
+/// naming the file, not a 40 GB allocation that aborts the process.
+#[test]
+fn png_claiming_a_huge_size_is_an_error_before_decoding() {
+    fn chunk(kind: &[u8], data: &[u8]) -> Vec<u8> {
+        let mut crc = 0xffff_ffffu32;
+        for &b in kind.iter().chain(data) {
+            crc ^= b as u32;
+            for _ in 0..8 {
+                crc = if crc & 1 != 0 {
+                    (crc >> 1) ^ 0xedb8_8320
+                } else {
+                    crc >> 1
+                };
+            }
+        }
+        let mut out = (data.len() as u32).to_be_bytes().to_vec();
+        out.extend_from_slice(kind);
+        out.extend_from_slice(data);
+        out.extend_from_slice(&(!crc).to_be_bytes());
+        out
+    }
+    let mut ihdr = 100_000u32.to_be_bytes().to_vec();
+    ihdr.extend_from_slice(&100_000u32.to_be_bytes());
+    ihdr.extend_from_slice(&[8, 6, 0, 0, 0]);
+    let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
+    png.extend(chunk(b"IHDR", &ihdr));
+    png.extend(chunk(b"IDAT", &[0x78, 0x9c, 0x03, 0x00, 0x00, 0x00, 0x00, 0x01]));
+    png.extend(chunk(b"IEND", &[]));
+    let p = tmp("huge_header.png");
+    std::fs::write(&p, &png).unwrap();
+    for e in [
+        sward::scene::image_io::read_png(&p).unwrap_err(),
+        Terrain::from_png(&p, Vec2::splat(10.0), 1.0).unwrap_err(),
+    ] {
+        let s = e.to_string();
+        assert!(matches!(e, Error::Image { .. }), "{e:?}");
+        assert!(s.contains("huge_header.png") && s.contains("100000x100000"), "{s}");
+    }
+}
+
+/// Outputs are checked before any work: a folder given as a file name is
+/// `Error::Write` naming it, and nothing is left behind by the check.
+#[test]
+fn unwritable_outputs_are_errors_before_the_work() {
+    let dir = tmp("an_output_folder");
+    std::fs::create_dir_all(&dir).unwrap();
+    let e = sward::scene::image_io::check_writable(&dir).unwrap_err();
+    assert!(
+        matches!(e, Error::Write { .. }) && e.to_string().contains("an_output_folder"),
+        "{e}"
+    );
+    let file = dir.join("frame.png");
+    let _ = std::fs::remove_file(&file);
+    sward::scene::image_io::check_writable(&file).unwrap();
+    assert!(!file.exists(), "the check leaves no file behind");
+}
+
+/// Frame targets too large for the device come back as an error with the
+/// size asked for, never wgpu's out-of-memory panic.
+#[test]
+fn frame_targets_beyond_the_device_are_errors_not_panics() {
+    let Some(ctx) = crate::common::gpu() else { return };
+    let max = ctx.device.limits().max_texture_dimension_2d;
+    match sward::render::targets::FrameTargets::new(&ctx, max, max, 4) {
+        Err(e @ (Error::OutOfMemory { .. } | Error::Gpu { .. })) => {
+            assert!(e.to_string().contains(&format!("{max} x {max}")), "{e}")
+        }
+        Err(e) => panic!("unexpected error {e:?}"),
+        // A device with the memory for it (a large GPU) may hold it.
+        Ok(_) => eprintln!("the device holds {max} x {max} at 4x MSAA"),
+    }
+}
