@@ -91,22 +91,31 @@ impl FieldConfig {
     /// terrain of `terrain_size` metres fits the device: the error names the
     /// density and the largest terrain that fits.
     pub fn check_fits(&self, ctx: &GpuContext, terrain_size: Vec2) -> Result<()> {
-        let (_, clumps) = self.capacity(terrain_size)?;
         let limits = ctx.device.limits();
-        let limit = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
-        let bytes = clumps.saturating_mul(std::mem::size_of::<Clump>() as u64);
-        if bytes > limit {
-            let fits = (limit as f64 / std::mem::size_of::<Clump>() as f64 / self.density as f64).sqrt();
-            return Err(Error::TooLarge {
-                what: format!(
-                    "the clump buffer of a {} x {} m terrain at {} clumps/m² (up to {clumps} clumps; a square terrain of at most {fits:.0} m fits)",
-                    terrain_size.x, terrain_size.y, self.density
-                ),
-                requested: format!("{bytes} bytes"),
-                limit: format!("{limit} bytes"),
-            });
+        self.check_clump_buffer(
+            terrain_size,
+            limits.max_storage_buffer_binding_size.min(limits.max_buffer_size),
+        )
+    }
+
+    /// The densest field's clump buffer on `terrain_size` against `limit`
+    /// bytes (no device needed: scene loading checks it before the terrain).
+    pub fn check_clump_buffer(&self, terrain_size: Vec2, limit: u64) -> Result<()> {
+        let (_, clumps) = self.capacity(terrain_size)?;
+        let per = std::mem::size_of::<Clump>() as u64;
+        let bytes = clumps.saturating_mul(per);
+        if bytes <= limit {
+            return Ok(());
         }
-        Ok(())
+        let fits = (limit as f64 / per as f64 / self.density as f64).sqrt();
+        Err(Error::TooLarge {
+            what: format!(
+                "the clump buffer of a {} x {} m terrain at {} clumps/m² (up to {clumps} clumps; at this density a square terrain of at most {fits:.0} m fits)",
+                terrain_size.x, terrain_size.y, self.density
+            ),
+            requested: format!("{bytes} bytes"),
+            limit: format!("{limit} bytes"),
+        })
     }
 
     /// Candidate cells along x and z of one grid over a terrain of

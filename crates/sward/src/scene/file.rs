@@ -548,7 +548,7 @@ fn build(f: &SceneFile, base: &Path, overrides: &Overrides) -> Checked<LoadedSce
     let capacity_at = At::new("grass", "tile_size");
     field.capacity(size).at(capacity_at.clone())?;
     if let Some(limit) = overrides.max_clump_buffer_bytes {
-        check_clump_buffer(&field, size, limit).at(At::new("grass", "density"))?;
+        field.check_clump_buffer(size, limit).at(At::new("grass", "density"))?;
     }
     let terrain = match overrides.heightfield {
         Some((path, scale)) => {
@@ -612,25 +612,6 @@ fn build(f: &SceneFile, base: &Path, overrides: &Overrides) -> Checked<LoadedSce
     })
 }
 
-/// The clump buffer of the densest field on `size` against `limit` bytes.
-fn check_clump_buffer(field: &FieldConfig, size: Vec2, limit: u64) -> Result<()> {
-    let (_, clumps) = field.capacity(size)?;
-    let per = std::mem::size_of::<crate::Clump>() as u64;
-    let bytes = clumps.saturating_mul(per);
-    if bytes <= limit {
-        return Ok(());
-    }
-    let fits = (limit as f64 / per as f64 / field.density as f64).sqrt();
-    Err(Error::TooLarge {
-        what: format!(
-            "the clump buffer of a {} m terrain at {} clumps/m² (up to {clumps} clumps; at this density a terrain of at most {fits:.0} m fits)",
-            size.x, field.density
-        ),
-        requested: format!("{bytes} bytes"),
-        limit: format!("{limit} bytes"),
-    })
-}
-
 /// `[grass]` and `[simulation]`, checked field by field.
 fn generation(f: &SceneFile) -> Checked<(FieldConfig, SimConfig)> {
     let g = &f.grass;
@@ -690,26 +671,25 @@ fn maps(m: &MapsSection, t: &TerrainSection, rel: &dyn Fn(&Path) -> PathBuf) -> 
         }
         None => LayoutMaps::procedural_default((t.size * 4.0).clamp(16.0, 4096.0) as u32, t.seed),
     };
-    let load = |p: &Option<PathBuf>, field| -> Checked<Option<LayoutMaps>> {
-        let Some(p) = p else { return Ok(None) };
-        let one = |which| match which {
-            "extent" => LayoutMaps::from_pngs(Some(&rel(p)), None, None, &procedural),
-            "direction" => LayoutMaps::from_pngs(None, Some(&rel(p)), None, &procedural),
-            _ => LayoutMaps::from_pngs(None, None, Some(&rel(p)), &procedural),
-        };
-        one(field).map(Some).at(At::new("maps", field))
-    };
-    // Each map alone first, so an error names the field of the bad file.
-    load(&m.extent, "extent")?;
-    load(&m.direction, "direction")?;
-    load(&m.messiness, "messiness")?;
+    let paths = [&m.extent, &m.direction, &m.messiness].map(|p| p.as_deref().map(rel));
     LayoutMaps::from_pngs(
-        m.extent.as_deref().map(rel).as_deref(),
-        m.direction.as_deref().map(rel).as_deref(),
-        m.messiness.as_deref().map(rel).as_deref(),
+        paths[0].as_deref(),
+        paths[1].as_deref(),
+        paths[2].as_deref(),
         &procedural,
     )
-    .at(At::new("maps", ""))
+    .map_err(|error| {
+        // The field of the file that failed.
+        let bad = match &error {
+            Error::Io { path, .. } | Error::Image { path, .. } => paths.iter().position(|p| p.as_ref() == Some(path)),
+            _ => None,
+        };
+        let field = bad.map_or("", |i| ["extent", "direction", "messiness"][i]);
+        Box::new(Located {
+            at: At::new("maps", field),
+            error,
+        })
+    })
 }
 
 fn lighting(l: &LightingSection) -> Checked<Lighting> {
