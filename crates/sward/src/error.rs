@@ -89,6 +89,18 @@ pub enum Error {
         /// Adapter name.
         adapter: String,
     },
+    /// A host's render target cannot be used by the grass layer: a format
+    /// that is not renderable or not a depth format, or a depth view the
+    /// layer cannot read.
+    #[error("target {format:?} ({role}): {reason}")]
+    UnsupportedTarget {
+        /// The format the host gave.
+        format: wgpu::TextureFormat,
+        /// Which target: "colour", "depth" or "depth view".
+        role: &'static str,
+        /// Why it cannot be used.
+        reason: String,
+    },
     /// A collider mesh cannot be used (no triangles, NaN vertices, degenerate, open, OBJ syntax).
     #[error("collider mesh {mesh}: {reason}")]
     InvalidMesh {

@@ -17,13 +17,22 @@
 //! | §6 rendering, §6.2 alpha-to-coverage | [`render`] |
 //! | §6 view + occlusion culling (GPU-driven), distance LOD | [`visibility`] |
 //!
+//! A host renderer uses the paper's whole system through [`GrassLayer`]
+//! ([`layer`]): on its own device, recorded into its encoder, drawn in its
+//! render pass, never waiting for the GPU. [`demo::Renderer`] is sward's
+//! own host (sky, terrain, meshes) that the CLI runs.
+//!
 //! Every compute kernel has a CPU port next to it (`cpu` functions in the same
 //! module) that is the reference for the GPU-versus-CPU tests.
 
+#![warn(missing_docs)]
+
+pub mod demo;
 pub mod error;
 pub mod field;
 pub mod geom;
 pub mod gpu;
+pub mod layer;
 pub mod lighting;
 pub mod render;
 pub mod scene;
@@ -34,7 +43,9 @@ pub mod visibility;
 pub use error::{Error, Result};
 pub use field::{Clump, Field, FieldConfig};
 pub use gpu::GpuContext;
-pub use render::{Camera, FrameStats, Renderer, RendererConfig};
+pub use demo::{FrameOptions, Renderer, RendererConfig};
+pub use layer::{DepthConvention, FrameInput, FrameStats, GrassLayer, LayerConfig, Targets};
+pub use render::Camera;
 pub use scene::{LayoutMaps, Scene, Terrain};
 pub use sim::wind::Wind;
 pub use sim::{SimConfig, SimStats, Simulation};

@@ -166,6 +166,34 @@ impl GpuContext {
         }
     }
 
+    /// Wraps a host's device and queue, with its adapter when it has one
+    /// (format features, the adapter's name in errors and logs).
+    pub fn from_host(device: &wgpu::Device, queue: &wgpu::Queue, adapter: Option<&wgpu::Adapter>) -> Self {
+        let adapter_info = match adapter {
+            Some(a) => a.get_info(),
+            None => wgpu::AdapterInfo {
+                name: "host device".into(),
+                vendor: 0,
+                device: 0,
+                device_type: wgpu::DeviceType::Other,
+                device_pci_bus_id: String::new(),
+                driver: String::new(),
+                driver_info: String::new(),
+                backend: wgpu::Backend::Noop,
+                subgroup_min_size: 0,
+                subgroup_max_size: 0,
+                transient_saves_memory: None,
+                limit_bucket: None,
+            },
+        };
+        Self {
+            device: device.clone(),
+            queue: queue.clone(),
+            adapter_info,
+            adapter: adapter.cloned(),
+        }
+    }
+
     /// One line naming the adapter, for logs and the CLI.
     pub fn describe(&self) -> String {
         let i = &self.adapter_info;

@@ -4,6 +4,7 @@ pub mod ceilings;
 mod context;
 pub mod layout;
 pub mod readback;
+pub mod ring;
 pub mod timer;
 
 pub use context::{list_adapters, GpuContext};

@@ -49,6 +49,16 @@ impl GpuTimer {
         }
     }
 
+    /// A timer that records nothing.
+    pub fn inert() -> Self {
+        Self {
+            queries: None,
+            capacity: 0,
+            used: Vec::new(),
+            period_ns: 1.0,
+        }
+    }
+
     /// Whether timestamps are recorded.
     pub fn enabled(&self) -> bool {
         self.queries.is_some()
@@ -105,19 +115,35 @@ impl GpuTimer {
         }
     }
 
-    /// Reads back the resolved times (after the frame was submitted).
+    /// Reads back the resolved times (after the frame was submitted; waits
+    /// for the GPU: tests and tools. A frame loop copies
+    /// [`GpuTimer::resolved`] into a readback ring instead).
     pub fn read(&self, ctx: &GpuContext) -> Result<Vec<PassTime>> {
-        let Some((_, buf)) = &self.queries else {
+        let Some((buf, bytes)) = self.resolved() else {
             return Ok(Vec::new());
         };
-        if self.used.is_empty() {
-            return Ok(Vec::new());
-        }
-        let ticks: Vec<u64> = readback::read_pod(ctx, buf, self.used.len() * 2)?;
-        Ok(self
-            .used
+        let ticks: Vec<u64> = readback::read_pod(ctx, buf, bytes as usize / 8)?;
+        Ok(self.times(&self.used, &ticks))
+    }
+
+    /// The resolve buffer and the bytes this frame's queries fill (after
+    /// [`GpuTimer::resolve`]); `None` when nothing was timed.
+    pub fn resolved(&self) -> Option<(&wgpu::Buffer, u64)> {
+        let (_, buf) = self.queries.as_ref()?;
+        (!self.used.is_empty()).then_some((buf, self.used.len() as u64 * 16))
+    }
+
+    /// This frame's timed passes, in query order.
+    pub fn passes(&self) -> &[&'static str] {
+        &self.used
+    }
+
+    /// Milliseconds per pass from resolved ticks (begin, end per pass).
+    pub fn times(&self, passes: &[&'static str], ticks: &[u64]) -> Vec<PassTime> {
+        passes
             .iter()
             .enumerate()
+            .filter(|(i, _)| 2 * i + 1 < ticks.len())
             .map(|(i, &pass)| {
                 let dt = ticks[2 * i + 1].saturating_sub(ticks[2 * i]);
                 PassTime {
@@ -125,6 +151,6 @@ impl GpuTimer {
                     ms: dt as f64 * self.period_ns * 1e-6,
                 }
             })
-            .collect())
+            .collect()
     }
 }

@@ -99,7 +99,8 @@ impl LightingConfig {
     }
 }
 
-/// The baked volumes on the GPU.
+/// The baked volumes on the GPU (cloning shares the textures).
+#[derive(Clone)]
 pub struct LightingVolumes {
     /// SH red, green, blue (Rgba16Float 3D textures, coefficients
     /// [Y00, Y1x, Y1y, Y1z]); AO (r) and sun visibility (g) in the fourth.

@@ -7,7 +7,7 @@ pub fn frame_entry(visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry
     crate::gpu::layout::uniform(0, visibility)
 }
 
-/// Pipeline state shared by the passes: target format, depth and MSAA.
+/// Pipeline state shared by the passes: target formats, depth convention and MSAA.
 #[derive(Clone, Copy, Debug)]
 pub struct TargetState {
     /// Samples per pixel.
@@ -16,30 +16,44 @@ pub struct TargetState {
     pub alpha_to_coverage: bool,
     /// Whether the pass writes and tests depth.
     pub depth: bool,
+    /// Colour format of the target.
+    pub color_format: wgpu::TextureFormat,
+    /// Depth format of the target.
+    pub depth_format: wgpu::TextureFormat,
+    /// Reverse-Z depth (1 near, 0 far, `Greater` passes) instead of the
+    /// standard (0 near, `Less` passes).
+    pub reverse_z: bool,
 }
 
 impl TargetState {
-    /// An opaque, depth-tested pass with `samples` per pixel.
+    /// An opaque, depth-tested pass with `samples` per pixel into sward's
+    /// own frame targets ([`COLOR_FORMAT`], [`DEPTH_FORMAT`], standard depth).
     pub fn opaque(samples: u32) -> Self {
         Self {
             samples,
             alpha_to_coverage: false,
             depth: true,
+            color_format: COLOR_FORMAT,
+            depth_format: DEPTH_FORMAT,
+            reverse_z: false,
         }
     }
 
-    /// Depth-stencil state: less-test and write when `depth`; else a
-    /// background: drawn at the far plane only where nothing was (less-equal
-    /// test, no write), so the depth test rejects it behind the terrain.
+    /// Depth-stencil state: the nearer-test and write when `depth`; else a
+    /// background: drawn at the far plane only where nothing was (the test
+    /// passes at equal depth, no write), so it is rejected behind the terrain.
     pub fn depth_stencil(&self) -> Option<wgpu::DepthStencilState> {
+        use wgpu::CompareFunction as C;
+        let compare = match (self.reverse_z, self.depth) {
+            (false, true) => C::Less,
+            (false, false) => C::LessEqual,
+            (true, true) => C::Greater,
+            (true, false) => C::GreaterEqual,
+        };
         Some(wgpu::DepthStencilState {
-            format: DEPTH_FORMAT,
+            format: self.depth_format,
             depth_write_enabled: Some(self.depth),
-            depth_compare: Some(if self.depth {
-                wgpu::CompareFunction::Less
-            } else {
-                wgpu::CompareFunction::LessEqual
-            }),
+            depth_compare: Some(compare),
             stencil: Default::default(),
             bias: Default::default(),
         })
@@ -57,7 +71,7 @@ impl TargetState {
     /// The colour target.
     pub fn color_targets(&self) -> [Option<wgpu::ColorTargetState>; 1] {
         [Some(wgpu::ColorTargetState {
-            format: COLOR_FORMAT,
+            format: self.color_format,
             blend: None,
             write_mask: wgpu::ColorWrites::ALL,
         })]

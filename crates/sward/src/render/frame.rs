@@ -44,6 +44,9 @@ pub struct FrameUniform {
     /// Debug views (see [`crate::render::FrameOptions`]): x: refined meshes
     /// as wireframe, y: lighting view (0 shaded, 1 light only, 2 AO only).
     pub debug: [u32; 4],
+    /// x: 1 when the grass passes encode sRGB themselves (a non-sRGB 8-bit
+    /// target such as `Rgba8Unorm`); 0 writes linear radiance (sRGB and float targets).
+    pub output: [u32; 4],
 }
 
 impl FrameUniform {
@@ -56,12 +59,24 @@ impl FrameUniform {
         alpha_to_coverage: bool,
         layers: u32,
     ) -> Self {
-        let vp = camera.view_proj(aspect);
+        Self::from_view_proj(camera.view_proj(aspect), camera.eye, lighting, wind, alpha_to_coverage, layers)
+    }
+
+    /// The uniform for a host's camera: clip from world `vp` (any depth
+    /// convention, finite or infinite far plane) and the eye.
+    pub fn from_view_proj(
+        vp: Mat4,
+        eye: glam::Vec3,
+        lighting: &Lighting,
+        wind: WindUniform,
+        alpha_to_coverage: bool,
+        layers: u32,
+    ) -> Self {
         let v4 = |v: glam::Vec3| v.extend(0.0).to_array();
         Self {
             view_proj: vp.to_cols_array_2d(),
             inv_view_proj: vp.inverse().to_cols_array_2d(),
-            camera_pos: camera.eye.extend(1.0).to_array(),
+            camera_pos: eye.extend(1.0).to_array(),
             sun_dir: v4(lighting.sun_direction.normalize()),
             sun_color: v4(lighting.sun_color),
             ambient: v4(lighting.ambient),
@@ -76,6 +91,7 @@ impl FrameUniform {
             lod: [0.0; 4],
             cull: [0; 4],
             debug: [0; 4],
+            output: [0; 4],
         }
     }
 

@@ -17,9 +17,8 @@ impl SkyPass {
         });
         let layout = common::single_group_layout(device, "sward sky pipeline layout", &group);
         let state = TargetState {
-            samples,
-            alpha_to_coverage: false,
             depth: false,
+            ..TargetState::opaque(samples)
         };
         let pipeline = common::render_pipeline(device, "sward sky pipeline", &crate::shaders::SKY, &layout, &[], state);
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {

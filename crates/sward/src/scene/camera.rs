@@ -46,16 +46,24 @@ impl Camera {
         }
     }
 
-    /// View-projection matrix for `aspect` = width / height (depth 0..1).
-    pub fn view_proj(&self, aspect: f32) -> Mat4 {
+    /// View matrix (right-handed, y up; z up when looking straight down).
+    pub fn view(&self) -> Mat4 {
         let up = if (self.target - self.eye).normalize().y.abs() > 0.999 {
             Vec3::Z
         } else {
             Vec3::Y
         };
-        let view = Mat4::look_at_rh(self.eye, self.target, up);
-        let proj = Mat4::perspective_rh(self.fov_y, aspect, self.near, self.far);
-        proj * view
+        glam::camera::rh::view::look_at_mat4(self.eye, self.target, up)
+    }
+
+    /// Projection for `aspect` = width / height, depth 0 (near) to 1 (far).
+    pub fn proj(&self, aspect: f32) -> Mat4 {
+        glam::camera::rh::proj::directx::perspective(self.fov_y, aspect, self.near, self.far)
+    }
+
+    /// View-projection matrix for `aspect` = width / height (depth 0..1).
+    pub fn view_proj(&self, aspect: f32) -> Mat4 {
+        self.proj(aspect) * self.view()
     }
 }
 
@@ -67,10 +75,22 @@ pub struct Frustum {
 
 impl Frustum {
     /// Planes of the clip volume of `view_proj` (Gribb & Hartmann), depth 0..1.
+    ///
+    /// Works for both depth conventions (standard and reverse-Z: the pair
+    /// z >= 0, z <= w is the same planes in either order) and for infinite
+    /// far planes, whose degenerate plane (zero normal) becomes one that
+    /// every point passes.
     pub fn from_view_proj(m: Mat4) -> Self {
         let r = [m.row(0), m.row(1), m.row(2), m.row(3)];
-        let planes =
-            [r[3] + r[0], r[3] - r[0], r[3] + r[1], r[3] - r[1], r[2], r[3] - r[2]].map(|p| p / p.truncate().length());
+        let planes = [r[3] + r[0], r[3] - r[0], r[3] + r[1], r[3] - r[1], r[2], r[3] - r[2]].map(|p| {
+            let len = p.truncate().length();
+            if len > 1e-6 * p.w.abs().max(1.0) {
+                p / len
+            } else {
+                // At infinity: w > 0 in front of the eye, so always inside.
+                Vec4::new(0.0, 0.0, 0.0, 1.0)
+            }
+        });
         Self { planes }
     }
 

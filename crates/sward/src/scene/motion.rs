@@ -11,13 +11,29 @@ use glam::{Quat, Vec2, Vec3};
 #[derive(Clone, Debug, PartialEq)]
 pub enum Shape {
     /// Sphere of a radius.
-    Sphere { radius: f32 },
+    Sphere {
+        /// Radius (m).
+        radius: f32,
+    },
     /// Box of half extents.
-    Box { half: Vec3 },
+    Box {
+        /// Half extents (m).
+        half: Vec3,
+    },
     /// Capsule along y.
-    Capsule { radius: f32, half_length: f32 },
+    Capsule {
+        /// Radius (m).
+        radius: f32,
+        /// Half the length of the straight part (m).
+        half_length: f32,
+    },
     /// Torus lying flat: ring and tube radius.
-    Torus { major: f32, minor: f32 },
+    Torus {
+        /// Ring radius (m).
+        major: f32,
+        /// Tube radius (m).
+        minor: f32,
+    },
     /// A mesh, e.g. from an OBJ file (shared, not copied, between clones).
     Mesh(std::sync::Arc<ColliderMesh>),
 }

@@ -31,6 +31,12 @@ struct CullParams {
     margin: f32,
     // Slots of the refined-mesh pool.
     capacity: u32,
+    // 1: the host's depth is reverse-Z (1 near, 0 far). The pyramid is
+    // always stored standard (0 near, 1 far); clip depths are flipped to match.
+    reverse_z: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 // What the visibility passes culled, for the statistics.

@@ -41,7 +41,8 @@ fn ceil_log2(n: u32) -> u32 {
 }
 
 // Whether the box lies behind the occluders: its nearest depth is farther
-// than the farthest occluder depth over the pixels it covers.
+// than the farthest occluder depth over the pixels it covers. Depths are
+// compared in the standard convention (0 near), whatever the host's.
 fn box_occluded(lo: vec3<f32>, hi: vec3<f32>) -> bool {
     var rmin = vec2<f32>(1e30);
     var rmax = vec2<f32>(-1e30);
@@ -55,7 +56,7 @@ fn box_occluded(lo: vec3<f32>, hi: vec3<f32>) -> bool {
         let ndc = clip.xyz / clip.w;
         rmin = min(rmin, ndc.xy);
         rmax = max(rmax, ndc.xy);
-        zmin = min(zmin, ndc.z);
+        zmin = min(zmin, select(ndc.z, 1.0 - ndc.z, cull.reverse_z != 0u));
     }
     if zmin <= 0.0 {
         return false;

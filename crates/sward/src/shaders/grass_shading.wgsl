@@ -26,5 +26,14 @@ fn shade_grass(in: VsOut) -> vec4<f32> {
         alpha = 1.0;
     }
     let color = mix(frame.sky_horizon.rgb, view_albedo(texel.rgb) * in.light, in.fog);
-    return vec4<f32>(color, alpha);
+    return vec4<f32>(encode_output(color), alpha);
+}
+
+// Linear radiance as the target stores it (see `Frame.output`).
+fn encode_output(linear: vec3<f32>) -> vec3<f32> {
+    if frame.output.x == 0u {
+        return linear;
+    }
+    let c = clamp(linear, vec3<f32>(0.0), vec3<f32>(1.0));
+    return select(1.055 * pow(c, vec3<f32>(1.0 / 2.4)) - 0.055, c * 12.92, c <= vec3<f32>(0.0031308));
 }

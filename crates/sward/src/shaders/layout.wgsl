@@ -60,6 +60,10 @@ struct Frame {
     // Debug views: x: 1 draws the refined meshes as wireframe,
     // y: lighting view (0 shaded, 1 light only, 2 AO only).
     debug: vec4<u32>,
+    // x: 1 when the target stores its bytes as they are (Rgba8Unorm and
+    // other non-sRGB 8-bit formats): the grass passes then encode sRGB
+    // themselves; 0 for sRGB and float targets (linear radiance out).
+    output: vec4<u32>,
 }
 
 // PCG hash (Jarzynski & Olano 2020). Rust: field::generate::pcg.

@@ -52,9 +52,15 @@ impl SimView {
 
     /// The view of `camera` at `aspect` with the default margins.
     pub fn new(camera: &Camera, aspect: f32) -> Self {
+        Self::from_view_proj(camera.view_proj(aspect), camera.eye)
+    }
+
+    /// The view of a host's camera (clip from world, any depth convention)
+    /// at `eye`, with the default margins.
+    pub fn from_view_proj(view_proj: glam::Mat4, eye: Vec3) -> Self {
         Self {
-            frustum: Frustum::from_view_proj(camera.view_proj(aspect)).expanded(Self::DEFAULT_MARGIN),
-            eye: camera.eye,
+            frustum: Frustum::from_view_proj(view_proj).expanded(Self::DEFAULT_MARGIN),
+            eye,
             keep_radius: Self::DEFAULT_KEEP_RADIUS,
         }
     }

@@ -445,6 +445,36 @@ impl RigidTransform {
         }
     }
 
+    /// The transform of a host's world-from-object matrix: rotation,
+    /// translation and one uniform scale. A matrix with NaN, shear,
+    /// perspective or unequal scales is an error (the distance cube maps
+    /// are rigid).
+    pub fn from_matrix(m: Mat4) -> Result<Self> {
+        let fail = |why: &str| Err(Error::invalid("collider transform", format!("{why}: {m:?}")));
+        if !m.is_finite() {
+            return fail("not finite");
+        }
+        if m.row(3).abs_diff_eq(glam::Vec4::W, 1e-5) {
+            let (scale, rotation, translation) = m.to_scale_rotation_translation();
+            let s = scale.x;
+            if s > 0.0 && (scale - Vec3::splat(s)).abs().max_element() <= 1e-3 * s {
+                let t = Self {
+                    rotation: rotation.normalize(),
+                    translation,
+                    scale: s,
+                };
+                // Shear survives the decomposition: the rebuilt matrix differs.
+                if t.matrix().abs_diff_eq(m, 1e-3 * s.max(1.0)) {
+                    t.validate()?;
+                    return Ok(t);
+                }
+                return fail("shear is not a rigid transform");
+            }
+            return fail("needs one positive uniform scale");
+        }
+        fail("perspective is not a rigid transform")
+    }
+
     /// World from object.
     pub fn matrix(&self) -> Mat4 {
         Mat4::from_scale_rotation_translation(Vec3::splat(self.scale), self.rotation, self.translation)

@@ -218,6 +218,35 @@ pub struct Simulation {
     /// time counts down on, so both agree whatever `time` the caller passes.
     clock: f64,
     view: Option<SimView>,
+    /// The step [`Simulation::prepare_step`] made ready for [`Simulation::record_step`].
+    planned: Option<PlannedStep>,
+}
+
+/// A prepared step: chunk counts of the two passes and its CPU statistics.
+struct PlannedStep {
+    chunks: [u32; 2],
+    stats: SimStats,
+}
+
+/// Checks a step's time and time step.
+pub fn check_step(time: f32, dt: f32) -> Result<()> {
+    if !(dt.is_finite() && dt > 0.0 && dt < 10.0) {
+        return Err(Error::invalid("time step", format!("{dt} s (must be in (0, 10))")));
+    }
+    if !time.is_finite() {
+        return Err(Error::invalid("time", format!("{time} is not finite")));
+    }
+    Ok(())
+}
+
+impl SimStats {
+    /// Fills the GPU half of the statistics from the pool counters the
+    /// step left (contacts, occupancy, overflow).
+    pub fn apply_counters(&mut self, c: &PoolCounters) {
+        self.contacts = c.contacts;
+        self.deformed = (self.pool_capacity as i64 - c.free_count as i64).max(0) as u32;
+        self.pool_overflow = c.overflow;
+    }
 }
 
 impl Simulation {
@@ -307,6 +336,7 @@ impl Simulation {
                 time: 0.0,
                 clock: 0.0,
                 view: None,
+                planned: None,
             }
         })
     }
@@ -510,13 +540,11 @@ impl Simulation {
     }
 
     /// Simulates the frame at `time` seconds, `dt` seconds after the last
-    /// one: coarse phase on the CPU, then cube maps (where needed), the
-    /// collision and the recover pass on the GPU, all with the wind at
-    /// `time` (render the frame with the same time). Recovery runs on one
-    /// clock, the sum of the steps' `dt`, in the coarse phase and in the
-    /// clumps alike: a caller whose `time` stops or jumps (pause, time
-    /// scale, dropped frames) cannot leave clumps deformed for ever. Waits for the GPU and
-    /// returns the step's statistics.
+    /// one, and waits for the GPU: [`Simulation::prepare_step`], then
+    /// [`Simulation::record_step`] into an encoder of its own, submitted,
+    /// then the pool counters and pass times read back. For tests and
+    /// tools; a frame loop uses the two halves (see [`crate::GrassLayer`]),
+    /// which never wait.
     pub fn step(
         &mut self,
         ctx: &GpuContext,
@@ -525,12 +553,31 @@ impl Simulation {
         time: f32,
         dt: f32,
     ) -> Result<SimStats> {
-        if !(dt.is_finite() && dt > 0.0 && dt < 10.0) {
-            return Err(Error::invalid("time step", format!("{dt} s (must be in (0, 10))")));
-        }
-        if !time.is_finite() {
-            return Err(Error::invalid("time", format!("{time} is not finite")));
-        }
+        self.prepare_step(ctx, field, wind, time, dt)?;
+        let mut timer = std::mem::replace(&mut self.timer, GpuTimer::inert());
+        timer.begin_frame();
+        let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("sward simulation step"),
+        });
+        let mut stats = self.record_step(ctx, field, &mut enc, &mut timer);
+        timer.resolve(&mut enc);
+        ctx.queue.submit([enc.finish()]);
+        let counters: Vec<PoolCounters> = readback::read_pod(ctx, &self.pool.counters, 1)?;
+        stats.apply_counters(&counters[0]);
+        stats.passes = timer.read(ctx)?;
+        self.timer = timer;
+        Ok(stats)
+    }
+
+    /// The CPU half of a step at `time` seconds, `dt` after the last one:
+    /// validates both, runs the coarse phase (§5.1) and writes this step's
+    /// parameters, work lists and collider records to the queue. Recovery
+    /// runs on one clock, the sum of the steps' `dt`, in the coarse phase
+    /// and in the clumps alike: a caller whose `time` stops or jumps
+    /// (pause, time scale, dropped frames) cannot leave clumps deformed for
+    /// ever. On error nothing is written and the step is not counted.
+    pub fn prepare_step(&mut self, ctx: &GpuContext, field: &Field, wind: &crate::Wind, time: f32, dt: f32) -> Result<()> {
+        check_step(time, dt)?;
         self.frame += 1;
         self.time = time as f64;
         self.clock += dt as f64;
@@ -590,13 +637,42 @@ impl Simulation {
         // Reset the per-step counters (overflow, contacts), keep the rest.
         q.write_buffer(&self.pool.counters, 4, bytemuck::bytes_of(&0u32));
         q.write_buffer(&self.pool.counters, 12, bytemuck::bytes_of(&0u32));
-
-        self.timer.begin_frame();
-        let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("sward simulation step"),
+        let clumps_recovering = recover_ranges.iter().map(|r| r.len() as u32).sum();
+        self.last_recover = recover_ranges;
+        self.planned = Some(PlannedStep {
+            chunks: [collide_chunks.len() as u32, recover_chunks.len() as u32],
+            stats: SimStats {
+                colliding_tiles: self.last.colliding_tiles,
+                recovering_tiles: self.last.recovering_tiles,
+                skipped_tiles: self.last.skipped_tiles,
+                clumps_tested: self.last.colliding.iter().map(|r| r.len() as u32).sum(),
+                clumps_recovering,
+                pool_capacity: self.config.pool_capacity,
+                coarse_ms,
+                ..Default::default()
+            },
         });
+        Ok(())
+    }
+
+    /// The GPU half of the prepared step, into the caller's encoder: cube
+    /// maps of new or reshaped colliders, the collision and the recover
+    /// pass, timed on `timer`. Returns the step's CPU statistics; the GPU
+    /// counters ([`PoolCounters`], see [`SimStats::apply_counters`]) are in
+    /// `pool.counters` once the GPU has run it. Records nothing when no
+    /// step was prepared since the last call.
+    pub fn record_step(
+        &mut self,
+        ctx: &GpuContext,
+        field: &Field,
+        enc: &mut wgpu::CommandEncoder,
+        timer: &mut GpuTimer,
+    ) -> SimStats {
+        let Some(plan) = self.planned.take() else {
+            return SimStats::default();
+        };
         let dirty = self.colliders.iter().filter(|c| c.dirty).count();
-        let span = if dirty > 0 { self.timer.span("cube maps") } else { None };
+        let span = if dirty > 0 { timer.span("cube maps") } else { None };
         let mut rendered = 0;
         for (i, c) in self.colliders.iter_mut().enumerate() {
             if c.dirty {
@@ -605,7 +681,7 @@ impl Simulation {
                     .map(|(set, q)| (set, *q, rendered == 0, rendered + 1 == dirty));
                 self.cube_pass.record(
                     &ctx.device,
-                    &mut enc,
+                    enc,
                     &self.cube_maps,
                     i as u32,
                     &c.mesh,
@@ -618,14 +694,11 @@ impl Simulation {
             }
         }
         let groups = self.bind_groups(ctx, field).clone();
-        for (k, n, name) in [
-            (0usize, collide_chunks.len(), "collision"),
-            (1, recover_chunks.len(), "recover"),
-        ] {
+        for (k, n, name) in [(0usize, plan.chunks[0], "collision"), (1, plan.chunks[1], "recover")] {
             if n == 0 {
                 continue;
             }
-            let tw = self.timer.compute_pass(name);
+            let tw = timer.compute_pass(name);
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some(if k == 0 {
                     "sward collision pass"
@@ -640,31 +713,15 @@ impl Simulation {
                 &self.pipelines.recover
             });
             pass.set_bind_group(0, &groups[k], &[]);
-            let (x, y) = passes::dispatch_size(n as u32);
+            let (x, y) = passes::dispatch_size(n);
             pass.dispatch_workgroups(x, y, 1);
         }
         // Instance count of the refined-mesh draw = high-water mark of the pool.
         enc.copy_buffer_to_buffer(&self.pool.counters, 8, &self.draw_args, 4, 4);
-        self.timer.resolve(&mut enc);
-        ctx.queue.submit([enc.finish()]);
-        let counters: Vec<PoolCounters> = readback::read_pod(ctx, &self.pool.counters, 1)?;
-        let c = counters[0];
-        let clumps_recovering = recover_ranges.iter().map(|r| r.len() as u32).sum();
-        self.last_recover = recover_ranges;
-        Ok(SimStats {
-            colliding_tiles: self.last.colliding_tiles,
-            recovering_tiles: self.last.recovering_tiles,
-            skipped_tiles: self.last.skipped_tiles,
-            clumps_tested: self.last.colliding.iter().map(|r| r.len() as u32).sum(),
-            clumps_recovering,
-            contacts: c.contacts,
-            deformed: (self.config.pool_capacity as i64 - c.free_count as i64).max(0) as u32,
-            pool_capacity: self.config.pool_capacity,
-            pool_overflow: c.overflow,
+        SimStats {
             cube_maps_rendered: rendered as u32,
-            coarse_ms,
-            passes: self.timer.read(ctx)?,
-        })
+            ..plan.stats
+        }
     }
 
     /// Simulation culling (issue 7): from now on, collisions are computed only

@@ -48,8 +48,9 @@ fn ceil_log2(n: u32) -> u32 {
     }
 }
 
-/// `box_occluded`: whether the box lies behind the pyramid's occluders.
-pub fn box_occluded(view_proj: Mat4, hiz: &[Level], lo: Vec3, hi: Vec3) -> bool {
+/// `box_occluded`: whether the box lies behind the pyramid's occluders
+/// (`reverse_z`: the view-projection maps near to 1; the pyramid is standard).
+pub fn box_occluded(view_proj: Mat4, reverse_z: bool, hiz: &[Level], lo: Vec3, hi: Vec3) -> bool {
     let mut rmin = glam::Vec2::splat(1e30);
     let mut rmax = glam::Vec2::splat(-1e30);
     let mut zmin = 1.0f32;
@@ -62,7 +63,7 @@ pub fn box_occluded(view_proj: Mat4, hiz: &[Level], lo: Vec3, hi: Vec3) -> bool 
         let ndc = clip.truncate() / clip.w;
         rmin = rmin.min(ndc.truncate());
         rmax = rmax.max(ndc.truncate());
-        zmin = zmin.min(ndc.z);
+        zmin = zmin.min(if reverse_z { 1.0 - ndc.z } else { ndc.z });
     }
     if zmin <= 0.0 {
         return false;
@@ -136,7 +137,7 @@ pub fn cull_clumps(
         let state = if p.stages & stage::TILE_FRUSTUM != 0 && !box_in_planes(&planes(p), lo, hi) {
             c.tiles_frustum += 1;
             tile_state::CULLED_FRUSTUM
-        } else if p.stages & stage::OCCLUSION != 0 && box_occluded(vp, hiz, lo, hi) {
+        } else if p.stages & stage::OCCLUSION != 0 && box_occluded(vp, p.reverse_z != 0, hiz, lo, hi) {
             c.tiles_occluded += 1;
             tile_state::OCCLUDED
         } else {

@@ -48,6 +48,11 @@ pub struct CullParams {
     pub margin: f32,
     /// Slots of the refined-mesh pool.
     pub capacity: u32,
+    /// 1 when the host's depth is reverse-Z (1 near, 0 far); the pyramid is
+    /// stored standard either way.
+    pub reverse_z: u32,
+    /// Padding to 16 bytes.
+    pub _pad: [u32; 3],
 }
 
 /// Mirrors `struct CullCounters` in `shaders/cull.wgsl`.

@@ -52,8 +52,9 @@ fn level_entry(binding: u32, access: wgpu::StorageTextureAccess) -> wgpu::BindGr
 }
 
 impl HiZPipelines {
-    /// Compiles `hiz_seed.wgsl` for `samples` per pixel and `hiz_reduce.wgsl`.
-    pub fn new(device: &wgpu::Device, samples: u32) -> Self {
+    /// Compiles `hiz_seed.wgsl` for `samples` per pixel of a standard
+    /// (`reverse_z` false: 0 near) or reverse-Z depth, and `hiz_reduce.wgsl`.
+    pub fn new(device: &wgpu::Device, samples: u32, reverse_z: bool) -> Self {
         let mut src = shaders::HIZ_SEED.source();
         if samples == 1 {
             src = src.replace("texture_multisampled_2d<f32>", "texture_2d<f32>");
@@ -81,7 +82,7 @@ impl HiZPipelines {
             "sward hi-z seed pipeline",
             &seed_layout,
             &seed_module,
-            &[("SAMPLES", samples as f64)],
+            &[("SAMPLES", samples as f64), ("REVERSE_Z", reverse_z as u32 as f64)],
         );
         let reduce = compute_pipeline(
             device,

@@ -180,6 +180,9 @@ pub struct VisibilityPass {
     refined_pipeline: wgpu::ComputePipeline,
     refined_group: Option<wgpu::BindGroup>,
     capacity: u32,
+    reverse_z: bool,
+    /// The depth view the pyramid is built from (a depth-only view).
+    depth: Option<wgpu::TextureView>,
 }
 
 fn storage_buffer(device: &wgpu::Device, label: &str, size: u64, extra: wgpu::BufferUsages) -> wgpu::Buffer {
@@ -228,15 +231,16 @@ pub fn tile_records(field: &Field) -> Vec<TileRecord> {
 }
 
 impl VisibilityPass {
-    /// The passes for `field`, reading the frame uniform `frame` and the
-    /// depth target `depth` (`width` x `height`, `samples` per pixel).
+    /// The passes for `field`, reading the frame uniform `frame`, for depth
+    /// targets of `samples` per pixel in the standard or (`reverse_z`) the
+    /// reverse-Z convention. Occlusion culling is off until a depth target
+    /// is given ([`VisibilityPass::set_depth`]).
     pub fn new(
         ctx: &GpuContext,
         field: &Field,
         frame: &wgpu::Buffer,
-        depth: Option<&wgpu::TextureView>,
-        (width, height): (u32, u32),
         samples: u32,
+        reverse_z: bool,
     ) -> Result<Self> {
         use wgpu::util::DeviceExt;
         let list_bytes = field.clump_count as u64 * 4;
@@ -278,8 +282,8 @@ impl VisibilityPass {
                 label: Some("sward refined cull bind group layout"),
                 entries: &entries,
             });
-            let hiz_pipes = HiZPipelines::new(device, samples);
-            let hiz = HiZ::new(device, &hiz_pipes, depth, width, height);
+            let hiz_pipes = HiZPipelines::new(device, samples, reverse_z);
+            let hiz = HiZ::new(device, &hiz_pipes, None, 1, 1);
             let tiles = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("sward cull tile records"),
                 contents: if records.is_empty() {
@@ -352,12 +356,22 @@ impl VisibilityPass {
                 hiz_pipes,
                 hiz,
                 capacity: 0,
+                reverse_z,
+                depth: None,
             }
         })
     }
 
-    /// Rebuilds the depth pyramid for a new depth target (after a resize).
-    pub fn set_depth(&mut self, device: &wgpu::Device, depth: Option<&wgpu::TextureView>, (width, height): (u32, u32)) {
+    /// Builds the depth pyramid from `depth` (a depth-only, single-layer
+    /// view with the sample count the passes were made for), or turns
+    /// occlusion culling off (`None`). Nothing happens when `depth` is the
+    /// view already in use, so a host may call it every frame.
+    pub fn set_depth(&mut self, device: &wgpu::Device, depth: Option<&wgpu::TextureView>) {
+        if self.depth.as_ref() == depth {
+            return;
+        }
+        let (width, height) = depth.map_or((1, 1), |d| (d.texture().width(), d.texture().height()));
+        self.depth = depth.cloned();
         self.hiz = HiZ::new(device, &self.hiz_pipes, depth, width, height);
         self.cull_group = cull_group(
             device,
@@ -431,6 +445,8 @@ impl VisibilityPass {
             edge_cos: config.edge_on,
             margin: MARGIN,
             capacity: self.capacity,
+            reverse_z: self.reverse_z as u32,
+            _pad: [0; 3],
         }
     }
 
@@ -458,7 +474,7 @@ impl VisibilityPass {
 
     /// Records the depth pyramid and the cull kernels (`refined` with a simulation).
     pub fn record(&self, enc: &mut wgpu::CommandEncoder, timer: &mut crate::gpu::GpuTimer, refined: bool) {
-        {
+        if self.hiz.seeded() {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some("sward hi-z pass"),
                 timestamp_writes: timer.compute_pass("hi-z"),
@@ -510,6 +526,11 @@ impl VisibilityPass {
         let mut v = read_list(ctx, &self.visible_slots, args[0].instance_count)?;
         v.sort_unstable();
         Ok(v)
+    }
+
+    /// The cull kernels' parameters ([`CullParams`]), written each frame.
+    pub fn params_buffer(&self) -> &wgpu::Buffer {
+        &self.params
     }
 
     /// The tile records.

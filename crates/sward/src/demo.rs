@@ -1,0 +1,341 @@
+//! The demo scene's host: sward's own renderer of sky, terrain, static
+//! meshes and colliders into offscreen targets, with the grass drawn by a
+//! [`GrassLayer`] like any other host would. `sward render`, `view` and
+//! `bench` all run frames through [`Renderer::render_frame`].
+
+use crate::layer::{DebugView, DepthConvention, FrameInput, GrassLayer, Targets};
+use crate::render::targets::{FrameTargets, COLOR_FORMAT, DEPTH_FORMAT};
+use crate::render::{colliders, debug, light_bindings, sky, terrain, FrameUniform, LightingView};
+use crate::scene::Camera;
+use crate::{GpuContext, Result, Scene};
+
+/// Size and MSAA of the demo host's frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RendererConfig {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// MSAA samples: 1, 2, 4 (default) or 8.
+    pub msaa: u32,
+}
+
+impl Default for RendererConfig {
+    fn default() -> Self {
+        Self {
+            width: 1280,
+            height: 720,
+            msaa: 4,
+        }
+    }
+}
+
+/// Per-frame switches.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrameOptions {
+    /// Draw the coarse phase's tile states (red colliding, green recovering).
+    pub debug_tiles: bool,
+    /// Draw the refined meshes of deformed clumps as the edges of their
+    /// simulation grid (rows x columns), to see what the collision pass moved.
+    pub wireframe: bool,
+    /// Show the lighting alone instead of the shaded frame.
+    pub lighting_view: LightingView,
+}
+
+/// Frame-uniform lighting fields of baked volumes.
+#[derive(Clone, Copy, Debug)]
+struct LightState {
+    min: glam::Vec3,
+    size: glam::Vec3,
+    self_occlusion: f32,
+    translucency: f32,
+}
+
+/// Albedo of static meshes (rock grey) and colliders (clay).
+const STATIC_COLOR: glam::Vec3 = glam::Vec3::new(0.42, 0.40, 0.37);
+const COLLIDER_COLOR: glam::Vec3 = glam::Vec3::new(0.60, 0.36, 0.24);
+/// Instances the mesh pass holds: statics plus the largest collider count.
+const MESH_CAPACITY: u32 = 512;
+
+/// Renders the demo scene offscreen, the grass through a [`GrassLayer`].
+pub struct Renderer {
+    config: RendererConfig,
+    targets: FrameTargets,
+    frame: wgpu::Buffer,
+    sky: sky::SkyPass,
+    terrain: terrain::TerrainPass,
+    meshes: colliders::MeshPass,
+    statics: Vec<(wgpu::Buffer, wgpu::Buffer, u32, glam::Mat4)>,
+    lighting: light_bindings::LightBindings,
+    light: Option<LightState>,
+    overlay: debug::TileOverlay,
+}
+
+impl Renderer {
+    /// Creates targets and pipelines for `scene`'s sky, terrain and meshes.
+    pub fn new(ctx: &GpuContext, scene: &Scene, config: RendererConfig) -> Result<Self> {
+        let targets = FrameTargets::new(ctx, config.width, config.height, config.msaa)?;
+        if !targets.depth_sampleable {
+            log::warn!(
+                "{:?} backend with {}x MSAA: the depth target cannot be sampled there, so occlusion culling is off (frustum, LOD and edge-on culling stay)",
+                ctx.adapter_info.backend,
+                config.msaa
+            );
+        }
+        ctx.checked("creating the demo scene's pipelines", || {
+            let device = &ctx.device;
+            let samples = config.msaa;
+            let frame = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("sward demo frame uniform"),
+                size: std::mem::size_of::<FrameUniform>() as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let lighting = light_bindings::LightBindings::new(device);
+            let statics = scene
+                .statics
+                .iter()
+                .map(|s| {
+                    let (v, i) = crate::sim::upload_mesh_buffers(device, &s.mesh);
+                    (v, i, s.mesh.indices.len() as u32, s.transform.matrix())
+                })
+                .collect();
+            Self {
+                sky: sky::SkyPass::new(device, &frame, samples),
+                terrain: terrain::TerrainPass::new(device, &frame, &lighting.layout, scene, samples),
+                meshes: colliders::MeshPass::new(device, &frame, &lighting.layout, samples, MESH_CAPACITY),
+                statics,
+                lighting,
+                light: None,
+                overlay: debug::TileOverlay::new(device, &frame, samples),
+                frame,
+                targets,
+                config,
+            }
+        })
+    }
+
+    /// The targets a [`GrassLayer`] drawn by this host must be made for.
+    pub fn layer_targets(&self) -> Targets {
+        Targets {
+            color: COLOR_FORMAT,
+            depth: DEPTH_FORMAT,
+            samples: self.config.msaa,
+            depth_convention: DepthConvention::Standard,
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> RendererConfig {
+        self.config
+    }
+
+    /// The frame targets (colour, depth).
+    pub fn targets(&self) -> &FrameTargets {
+        &self.targets
+    }
+
+    /// The resolved colour of the last frame (`Rgba8UnormSrgb`, sampleable):
+    /// what a viewer draws to its window.
+    pub fn frame_view(&self) -> &wgpu::TextureView {
+        &self.targets.resolved_view
+    }
+
+    /// Recreates the frame targets at `width` x `height` (a resized window);
+    /// the pipelines do not depend on the size and are kept. On error (zero
+    /// or too large) the old targets stay. The layer follows the new depth
+    /// target at its next [`GrassLayer::record_occlusion`].
+    pub fn resize(&mut self, ctx: &GpuContext, width: u32, height: u32) -> Result<()> {
+        if (width, height) == (self.config.width, self.config.height) {
+            return Ok(());
+        }
+        self.targets = FrameTargets::new(ctx, width, height, self.config.msaa)?;
+        self.config.width = width;
+        self.config.height = height;
+        Ok(())
+    }
+
+    /// Lights terrain and meshes from baked volumes (§6.1); give the layer
+    /// the same volumes ([`GrassLayer::set_lighting`]).
+    pub fn set_lighting(&mut self, ctx: &GpuContext, volumes: &crate::lighting::LightingVolumes) {
+        self.lighting.set(&ctx.device, volumes);
+        self.light = Some(LightState {
+            min: volumes.min,
+            size: volumes.size,
+            self_occlusion: volumes.self_occlusion,
+            translucency: volumes.translucency,
+        });
+    }
+
+    /// The layer's input for `camera` at this frame's aspect.
+    pub fn frame_input(&self, camera: &Camera, time: f32, dt: f32, options: FrameOptions) -> FrameInput {
+        let aspect = self.config.width as f32 / self.config.height as f32;
+        FrameInput {
+            view: camera.view(),
+            proj: camera.proj(aspect),
+            eye: camera.eye,
+            time,
+            dt,
+            debug: DebugView {
+                wireframe: options.wireframe,
+                lighting_view: options.lighting_view,
+            },
+        }
+    }
+
+    /// Records and submits one frame at `time`, `dt` after the last: the
+    /// layer's simulation, sky and terrain, static meshes and colliders,
+    /// the layer's culling against that depth, the grass, the debug
+    /// overlay. Never waits for the GPU; the frame's statistics arrive
+    /// later through [`GrassLayer::latest_stats`]. Returns the frame's index.
+    #[allow(clippy::too_many_arguments)]
+    pub fn render_frame(
+        &mut self,
+        ctx: &GpuContext,
+        scene: &Scene,
+        layer: &mut GrassLayer,
+        camera: &Camera,
+        time: f32,
+        dt: f32,
+        options: FrameOptions,
+    ) -> Result<u64> {
+        camera.validate()?;
+        let input = self.frame_input(camera, time, dt, options);
+        layer.prepare(&input)?;
+        let index = layer.frames() - 1;
+        self.write_uniform(ctx, scene, camera, time);
+        let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("sward demo frame"),
+        });
+        layer.record_compute(&mut enc);
+        self.record_opaque(ctx, &mut enc, layer);
+        let depth = self.targets.depth_sampleable.then_some(&self.targets.depth);
+        layer.record_occlusion(&mut enc, depth)?;
+        let lines = match (options.debug_tiles, layer.simulation()) {
+            (true, Some(sim)) => debug::TileOverlay::lines(layer.field(), sim),
+            _ => Vec::new(),
+        };
+        let second = layer.simulation().is_some() || !lines.is_empty();
+        {
+            let ts = layer.render_pass_timestamps("grass quads");
+            let mut pass = self.load_pass(&mut enc, "sward grass pass", ts, !second);
+            layer.draw_quads(&mut pass);
+        }
+        if second {
+            let ts = layer.render_pass_timestamps("refined meshes");
+            let mut pass = self.load_pass(&mut enc, "sward refined mesh pass", ts, true);
+            layer.draw_refined(&mut pass);
+            self.overlay.draw(&ctx.device, &mut pass, &lines);
+        }
+        layer.end_frame(&mut enc);
+        ctx.queue.submit([enc.finish()]);
+        Ok(index)
+    }
+
+    fn write_uniform(&self, ctx: &GpuContext, scene: &Scene, camera: &Camera, time: f32) {
+        let aspect = self.config.width as f32 / self.config.height as f32;
+        let mut uniform = FrameUniform::new(camera, aspect, &scene.lighting, scene.wind.uniform(time), false, 0);
+        if let Some(l) = self.light {
+            uniform.volume_min = l.min.extend(0.0).to_array();
+            uniform.volume_inv_size = l.size.recip().extend(0.0).to_array();
+            uniform.light = [1.0, l.self_occlusion, l.translucency, 0.0];
+        }
+        ctx.queue.write_buffer(&self.frame, 0, bytemuck::bytes_of(&uniform));
+    }
+
+    /// Sky, terrain, static meshes and the layer's colliders: the opaque
+    /// geometry the grass is depth-tested and occlusion-culled against.
+    fn record_opaque(&mut self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, layer: &mut GrassLayer) {
+        {
+            let ts = layer.render_pass_timestamps("terrain");
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("sward sky + terrain pass"),
+                color_attachments: &[Some(
+                    self.targets
+                        .color_attachment(wgpu::LoadOp::Clear(wgpu::Color::BLACK), false),
+                )],
+                depth_stencil_attachment: Some(self.targets.depth_attachment(wgpu::LoadOp::Clear(1.0))),
+                timestamp_writes: ts,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            self.terrain.draw(&mut pass, &self.lighting.group);
+            // After the terrain: the depth test skips the sky behind it.
+            self.sky.draw(&mut pass);
+        }
+        let mut instances: Vec<colliders::MeshInstance> = self
+            .statics
+            .iter()
+            .map(|s| colliders::MeshInstance::new(s.3, STATIC_COLOR))
+            .collect();
+        let mut draws: Vec<colliders::MeshDraw> = self
+            .statics
+            .iter()
+            .map(|s| colliders::MeshDraw {
+                vertices: &s.0,
+                indices: &s.1,
+                index_count: s.2,
+            })
+            .collect();
+        let sim = collider_handles(layer.simulation());
+        for (m, v, i, n) in &sim {
+            instances.push(colliders::MeshInstance::new(*m, COLLIDER_COLOR));
+            draws.push(colliders::MeshDraw {
+                vertices: v,
+                indices: i,
+                index_count: *n,
+            });
+        }
+        if !draws.is_empty() {
+            self.meshes.update(&ctx.queue, &instances);
+            let ts = layer.render_pass_timestamps("meshes");
+            let mut pass = self.load_pass(enc, "sward mesh pass", ts, false);
+            self.meshes.draw(&mut pass, &self.lighting.group, &draws);
+        }
+    }
+
+    /// A render pass that keeps colour and depth; `resolve` on the frame's last pass.
+    fn load_pass<'a>(
+        &'a self,
+        enc: &'a mut wgpu::CommandEncoder,
+        label: &'static str,
+        timestamp_writes: Option<wgpu::RenderPassTimestampWrites<'_>>,
+        resolve: bool,
+    ) -> wgpu::RenderPass<'a> {
+        enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some(label),
+            color_attachments: &[Some(self.targets.color_attachment(wgpu::LoadOp::Load, resolve))],
+            depth_stencil_attachment: Some(self.targets.depth_attachment(wgpu::LoadOp::Load)),
+            timestamp_writes,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        })
+    }
+
+    /// The last frame as tightly packed RGBA8 (sRGB) rows, opaque. Waits
+    /// for the GPU (output, not the frame path).
+    pub fn read_rgba(&self, ctx: &GpuContext) -> Result<Vec<u8>> {
+        let mut rgba = crate::gpu::readback::read_rgba8(ctx, &self.targets.resolved)?;
+        // The alpha channel holds the grass coverage alpha, not opacity: the frame is opaque.
+        for px in rgba.chunks_exact_mut(4) {
+            px[3] = 255;
+        }
+        Ok(rgba)
+    }
+
+    /// Writes the last frame as a PNG.
+    pub fn save_png(&self, ctx: &GpuContext, path: &std::path::Path) -> Result<()> {
+        let rgba = self.read_rgba(ctx)?;
+        crate::scene::image_io::write_png_rgba(path, self.config.width, self.config.height, &rgba)
+    }
+}
+
+/// The colliders' draw handles, cloned (wgpu handles are reference
+/// counted) so the layer can be borrowed again for pass timestamps.
+fn collider_handles(sim: Option<&crate::Simulation>) -> Vec<(glam::Mat4, wgpu::Buffer, wgpu::Buffer, u32)> {
+    sim.map_or(Vec::new(), |sim| {
+        sim.collider_meshes()
+            .map(|(mesh, m, v, i)| (m, v.clone(), i.clone(), mesh.indices.len() as u32))
+            .collect()
+    })
+}

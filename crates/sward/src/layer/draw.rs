@@ -1,0 +1,228 @@
+//! The drawing half of the layer (§6): frame uniform, lighting bindings,
+//! the quad and refined-mesh pipelines for the host's targets, and the
+//! GPU culling that feeds their indirect draws.
+
+use super::{FrameInput, LayerConfig, Targets};
+use crate::render::common::TargetState;
+use crate::render::{grass, light_bindings, refined, FrameUniform, GrassTextures, LightingView};
+use crate::scene::{Frustum, Lighting};
+use crate::visibility::VisibilityPass;
+use crate::{Field, GpuContext, Result, Simulation};
+use std::ops::Range;
+
+/// Frame-uniform lighting fields of baked volumes.
+#[derive(Clone, Copy, Debug)]
+struct LightState {
+    min: glam::Vec3,
+    size: glam::Vec3,
+    self_occlusion: f32,
+    translucency: f32,
+}
+
+/// Debug views of the grass (the CLI's viewer toggles them).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DebugView {
+    /// Draw the refined meshes of deformed clumps as the edges of their
+    /// simulation grid (rows x columns), to see what the collision pass moved.
+    pub wireframe: bool,
+    /// Show the lighting alone instead of the shaded grass.
+    pub lighting_view: LightingView,
+}
+
+pub(super) struct GrassDraw {
+    frame: wgpu::Buffer,
+    lighting: light_bindings::LightBindings,
+    light: Option<LightState>,
+    grass: grass::GrassPass,
+    refined: Option<refined::RefinedPass>,
+    visibility: Option<VisibilityPass>,
+    last_uniform: FrameUniform,
+    /// Clump ranges of the paper's CPU tile culling (without GPU culling).
+    ranges: Vec<Range<u32>>,
+    visible_tiles: u32,
+    state: TargetState,
+    encodes_srgb: bool,
+    layers: u32,
+}
+
+impl GrassDraw {
+    pub fn new(
+        ctx: &GpuContext,
+        field: &Field,
+        textures: &GrassTextures,
+        sim: Option<&Simulation>,
+        targets: &Targets,
+        config: &LayerConfig,
+    ) -> Result<Self> {
+        let device = &ctx.device;
+        let frame = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("sward layer frame uniform"),
+            size: std::mem::size_of::<FrameUniform>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let reverse_z = targets.depth_convention.is_reverse();
+        let mut visibility = match config.culling.gpu {
+            true => Some(VisibilityPass::new(ctx, field, &frame, targets.samples, reverse_z)?),
+            false => None,
+        };
+        let state = TargetState {
+            samples: targets.samples,
+            alpha_to_coverage: config.uses_alpha_to_coverage(targets.samples),
+            depth: true,
+            color_format: targets.color,
+            depth_format: targets.depth,
+            reverse_z,
+        };
+        ctx.checked("creating the grass pipelines", || {
+            let empty_list = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("sward empty instance list"),
+                size: 16,
+                usage: wgpu::BufferUsages::STORAGE,
+                mapped_at_creation: false,
+            });
+            let lighting = light_bindings::LightBindings::new(device);
+            let visible = visibility.as_ref().map_or(&empty_list, |v| &v.visible);
+            let grass = grass::GrassPass::new(device, &frame, &field.clumps, textures, visible, &lighting.layout, state);
+            let refined = sim.map(|sim| {
+                if let Some(v) = &mut visibility {
+                    v.attach_simulation(device, &frame, field, sim);
+                }
+                let slots = visibility.as_ref().map_or(&empty_list, |v| &v.visible_slots);
+                refined::RefinedPass::new(device, &frame, &field.clumps, textures, sim, slots, &lighting.layout, state)
+            });
+            Self {
+                frame,
+                lighting,
+                light: None,
+                grass,
+                refined,
+                visibility,
+                last_uniform: FrameUniform::default(),
+                ranges: Vec::new(),
+                visible_tiles: 0,
+                state,
+                encodes_srgb: targets.encodes_srgb(),
+                layers: textures.layers,
+            }
+        })
+    }
+
+    pub fn set_lighting(&mut self, device: &wgpu::Device, volumes: &crate::lighting::LightingVolumes) {
+        self.lighting.set(device, volumes);
+        self.light = Some(LightState {
+            min: volumes.min,
+            size: volumes.size,
+            self_occlusion: volumes.self_occlusion,
+            translucency: volumes.translucency,
+        });
+    }
+
+    pub fn visibility(&self) -> Option<&VisibilityPass> {
+        self.visibility.as_ref()
+    }
+
+    pub fn last_uniform(&self) -> &FrameUniform {
+        &self.last_uniform
+    }
+
+    /// Clumps drawn, tiles visible and draws issued by the CPU tile culling.
+    pub fn cpu_culling(&self) -> (u32, u32, u32) {
+        let clumps = self.ranges.iter().map(|r| r.len() as u32).sum();
+        (clumps, self.visible_tiles, self.ranges.len() as u32)
+    }
+
+    /// Writes the frame uniform and the culling's inputs for `input`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn prepare(
+        &mut self,
+        queue: &wgpu::Queue,
+        field: &Field,
+        sim: Option<&Simulation>,
+        input: &FrameInput,
+        lighting: &Lighting,
+        wind: &crate::Wind,
+        config: &LayerConfig,
+    ) {
+        let vp = input.proj * input.view;
+        let mut uniform = FrameUniform::from_view_proj(
+            vp,
+            input.eye,
+            lighting,
+            wind.uniform(input.time),
+            self.state.alpha_to_coverage,
+            self.layers,
+        );
+        let sim = sim.filter(|_| self.refined.is_some());
+        uniform.flags[2] = sim.is_some() as u32;
+        uniform.flags[3] = config.refined_tessellation.clamp(1, 8);
+        let culling = config.culling;
+        uniform.cull = [self.visibility.is_some() as u32, culling.lod.is_some() as u32, 0, 0];
+        uniform.lod = culling.lod.map_or([0.0; 4], |l| l.uniform());
+        uniform.debug = [input.debug.wireframe as u32, input.debug.lighting_view as u32, 0, 0];
+        uniform.output = [self.encodes_srgb as u32, 0, 0, 0];
+        let mut refined_vertices = 0;
+        if let Some(sim) = sim {
+            let c = sim.config();
+            let s = uniform.flags[3];
+            refined_vertices = (c.rows - 1) * (c.cols - 1) * 6 * s * s;
+            queue.write_buffer(&sim.draw_args, 0, bytemuck::bytes_of(&refined_vertices));
+        }
+        if let Some(l) = self.light {
+            uniform.volume_min = l.min.extend(0.0).to_array();
+            uniform.volume_inv_size = l.size.recip().extend(0.0).to_array();
+            uniform.light = [1.0, l.self_occlusion, l.translucency, 0.0];
+        }
+        queue.write_buffer(&self.frame, 0, bytemuck::bytes_of(&uniform));
+        self.last_uniform = uniform;
+        match &self.visibility {
+            Some(v) => {
+                let order = culling.front_to_back.then_some(input.eye);
+                v.prepare(queue, &v.params(&culling, vp), refined_vertices, order);
+            }
+            None => {
+                (self.ranges, self.visible_tiles) = field.octree.visible_ranges(&Frustum::from_view_proj(vp));
+            }
+        }
+    }
+
+    /// The depth pyramid of `depth` (or none) and the cull kernels.
+    pub fn record_culling(
+        &mut self,
+        ctx: &GpuContext,
+        enc: &mut wgpu::CommandEncoder,
+        timer: &mut crate::gpu::GpuTimer,
+        depth: Option<&wgpu::TextureView>,
+        culling: &crate::visibility::CullConfig,
+        with_sim: bool,
+    ) {
+        let vp = self.last_uniform.view_proj();
+        if let Some(v) = &mut self.visibility {
+            v.set_depth(&ctx.device, depth);
+            // Rewritten: whether occlusion runs depends on the depth given now.
+            ctx.queue.write_buffer(v.params_buffer(), 0, bytemuck::bytes_of(&v.params(culling, vp)));
+            v.record(enc, timer, with_sim && self.refined.is_some());
+        }
+    }
+
+    /// The undeformed clumps as quads.
+    pub fn draw_quads(&self, pass: &mut wgpu::RenderPass<'_>) {
+        match &self.visibility {
+            Some(v) => self.grass.draw_indirect(pass, &self.lighting.group, &v.quad_args),
+            None => self.grass.draw(pass, &self.lighting.group, &self.ranges),
+        }
+    }
+
+    /// The deformed clumps' refined meshes (nothing without a simulation).
+    pub fn draw_refined(&self, pass: &mut wgpu::RenderPass<'_>, sim: Option<&Simulation>) {
+        if let (Some(sim), Some(refined)) = (sim, &self.refined) {
+            let args = self.visibility.as_ref().map_or(&sim.draw_args, |v| &v.refined_args);
+            refined.draw(pass, &self.lighting.group, args);
+        }
+    }
+
+    /// The cull counters buffer (GPU culling only).
+    pub fn cull_counters(&self) -> Option<&wgpu::Buffer> {
+        self.visibility.as_ref().map(|v| &v.counters)
+    }
+}

@@ -1,0 +1,593 @@
+//! The embeddable grass layer: the paper's whole system on the host's
+//! device, recorded into the host's encoder and drawn in the host's pass.
+//!
+//! ```text
+//! layer.prepare(&FrameInput { view, proj, eye, time, dt, .. })?; // CPU: coarse phase, uploads
+//! layer.record_compute(&mut encoder);                            // cube maps, collision, recover
+//! // the host draws its opaque geometry, then
+//! layer.record_occlusion(&mut encoder, Some(&depth_view))?;      // depth pyramid, culling
+//! layer.draw(&mut pass);                                         // inside the host's pass
+//! layer.end_frame(&mut encoder);                                 // counters to the readback ring
+//! queue.submit([encoder.finish()]);
+//! let stats = layer.latest_stats();                              // a frame or more late
+//! ```
+//!
+//! Nothing here waits for the GPU: counters and timestamps come back
+//! through a ring of readback buffers ([`crate::gpu::ring`]), and what must
+//! be right every frame (the slot pool, overflow, the refined meshes' draw
+//! count) stays on the GPU. Submit each frame's encoder before the next
+//! [`GrassLayer::prepare`].
+
+mod draw;
+mod targets;
+
+pub use draw::DebugView;
+pub use targets::{DepthConvention, Targets};
+
+use crate::gpu::ring::ReadbackRing;
+use crate::gpu::{GpuTimer, PassTime};
+use crate::lighting::LightingVolumes;
+use crate::render::{GrassImages, GrassTextures};
+use crate::scene::Lighting;
+use crate::sim::coarse::SimView;
+use crate::sim::collider::{ColliderMesh, RigidTransform};
+use crate::sim::gpu_types::PoolCounters;
+use crate::sim::ColliderId;
+use crate::visibility::gpu_types::CullCounters;
+use crate::visibility::{CullConfig, CullStats, VisibilityPass};
+use crate::{Error, Field, FieldConfig, GpuContext, Result, Scene, SimConfig, SimStats, Simulation, Wind};
+use glam::{Mat4, Vec3};
+
+/// How the layer simulates and draws.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LayerConfig {
+    /// Clump generation (§4), for [`GrassLayer::new`].
+    pub field: FieldConfig,
+    /// The collision system (§5); `None` draws wind-animated grass only.
+    pub sim: Option<SimConfig>,
+    /// Alpha-to-coverage for the grass (§6.2); off, or with one sample per
+    /// pixel, the fragment stage alpha-tests at one half.
+    pub alpha_to_coverage: bool,
+    /// Samples per cell side of the smooth patch through a deformed clump's
+    /// refined grid; 1 draws the grid faceted, as the paper.
+    pub refined_tessellation: u32,
+    /// GPU-driven culling and distance LOD, or the paper's tiles.
+    pub culling: CullConfig,
+    /// Collisions are simulated only near the camera and its loosened
+    /// frustum (with GPU culling); recovery runs everywhere.
+    pub simulation_culling: bool,
+}
+
+impl Default for LayerConfig {
+    fn default() -> Self {
+        Self {
+            field: FieldConfig::default(),
+            sim: Some(SimConfig::default()),
+            alpha_to_coverage: true,
+            refined_tessellation: 3,
+            culling: CullConfig::default(),
+            simulation_culling: true,
+        }
+    }
+}
+
+impl LayerConfig {
+    /// Whether alpha-to-coverage is in effect for `samples` per pixel.
+    pub fn uses_alpha_to_coverage(&self, samples: u32) -> bool {
+        self.alpha_to_coverage && samples > 1
+    }
+
+    /// Checks the drawing parameters (the field's and the simulation's are
+    /// checked where they are used).
+    pub fn validate(&self) -> Result<()> {
+        if !(1..=8).contains(&self.refined_tessellation) {
+            return Err(Error::invalid(
+                "refined tessellation",
+                format!("{} (1..=8)", self.refined_tessellation),
+            ));
+        }
+        self.culling.validate()?;
+        if let Some(s) = &self.sim {
+            s.validate()?;
+        }
+        Ok(())
+    }
+}
+
+/// The host's camera and clock for one frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrameInput {
+    /// View matrix (view from world), as the host uses it.
+    pub view: Mat4,
+    /// Projection (clip from view) for the host's depth convention; an
+    /// infinite far plane is fine.
+    pub proj: Mat4,
+    /// Eye position in world space (distance LOD, fog, simulation culling).
+    pub eye: Vec3,
+    /// Seconds: the wind's clock.
+    pub time: f32,
+    /// Seconds since the last frame, in (0, 10): the simulation's step.
+    pub dt: f32,
+    /// Debug views.
+    pub debug: DebugView,
+}
+
+impl FrameInput {
+    /// Rejects NaN or infinite matrices, eye, time and step, a singular
+    /// view-projection and a step outside (0, 10) s.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |name: &'static str, what: String| Err(Error::invalid(name, what));
+        if !self.view.is_finite() {
+            return bad("view matrix", format!("{:?} is not finite", self.view));
+        }
+        if !self.proj.is_finite() {
+            return bad("projection matrix", format!("{:?} is not finite", self.proj));
+        }
+        let vp = self.proj * self.view;
+        let det = vp.determinant();
+        if !(det.is_finite() && det.abs() > 1e-30) {
+            return bad("view-projection", format!("singular (determinant {det})"));
+        }
+        if !self.eye.is_finite() {
+            return bad("eye", format!("{} is not finite", self.eye));
+        }
+        crate::sim::check_step(self.time, self.dt)
+    }
+}
+
+/// What one frame drew and simulated, read back a frame or more later.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FrameStats {
+    /// Clumps in the field.
+    pub clumps: u32,
+    /// Clumps drawn as quads.
+    pub drawn_clumps: u32,
+    /// Tiles that passed view (and occlusion) culling.
+    pub visible_tiles: u32,
+    /// Tiles in the field.
+    pub total_tiles: u32,
+    /// Draws issued for the quads.
+    pub grass_draws: u32,
+    /// GPU milliseconds per pass: the layer's and those the host timed
+    /// with [`GrassLayer::render_pass_timestamps`] (empty without timestamp queries).
+    pub passes: Vec<PassTime>,
+    /// What the GPU culling did (`None` with the paper's CPU tile culling).
+    pub cull: Option<CullStats>,
+    /// What the simulation did (`None` without one).
+    pub sim: Option<SimStats>,
+}
+
+impl FrameStats {
+    /// GPU milliseconds of pass `name`, if timed.
+    pub fn pass_ms(&self, name: &str) -> Option<f64> {
+        self.passes.iter().find(|p| p.pass == name).map(|p| p.ms)
+    }
+}
+
+/// What a frame knew when it was recorded; the GPU half arrives in the ring.
+struct PendingFrame {
+    index: u64,
+    stats: FrameStats,
+    passes: Vec<&'static str>,
+}
+
+/// Bytes of a readback slot: pool counters, cull counters, timestamps.
+const POOL_AT: u64 = 0;
+const CULL_AT: u64 = 16;
+const TIMES_AT: u64 = 64;
+/// Timestamp pairs per frame: the layer's passes and the host's.
+const TIMED_PASSES: u32 = 16;
+/// Frames whose readback may be in flight at once.
+const RING_SLOTS: usize = 4;
+
+/// The grass layer on a host's device: field, simulation, culling and the
+/// grass pipelines for the host's targets.
+pub struct GrassLayer {
+    ctx: GpuContext,
+    targets: Targets,
+    config: LayerConfig,
+    field: Field,
+    textures: GrassTextures,
+    lighting: Lighting,
+    wind: Wind,
+    sim: Option<Simulation>,
+    draw: draw::GrassDraw,
+    volumes: Option<LightingVolumes>,
+    timer: GpuTimer,
+    ring: ReadbackRing<PendingFrame>,
+    pending: Option<PendingFrame>,
+    latest: Option<(u64, FrameStats)>,
+    /// The host's depth view and the depth-only view made of it.
+    depth: Option<(wgpu::TextureView, wgpu::TextureView)>,
+    frames: u64,
+}
+
+impl GrassLayer {
+    /// A layer on the host's `device` and `queue` for `scene` (terrain,
+    /// layout maps, wind, lighting), drawing into `targets`. `adapter`,
+    /// when the host has it, allows adapter-specific MSAA sample counts.
+    /// Generates the field (procedural clump textures) and, with
+    /// `config.sim`, the collision system. Blocks while it builds; the
+    /// frame path never does.
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        adapter: Option<&wgpu::Adapter>,
+        scene: &Scene,
+        targets: Targets,
+        config: LayerConfig,
+    ) -> Result<Self> {
+        let ctx = GpuContext::from_host(device, queue, adapter);
+        config.validate()?;
+        targets.validate(&ctx)?;
+        let textures = GrassImages::procedural(256, 4, config.field.seed)?.upload(&ctx);
+        let field = Field::generate(&ctx, scene, &config.field, textures.layers)?;
+        Self::from_parts(&ctx, scene, field, textures, targets, config)
+    }
+
+    /// A layer over a field generated already (with its clump textures):
+    /// for hosts that make their own textures or show generation progress.
+    pub fn from_parts(
+        ctx: &GpuContext,
+        scene: &Scene,
+        field: Field,
+        textures: GrassTextures,
+        targets: Targets,
+        config: LayerConfig,
+    ) -> Result<Self> {
+        config.validate()?;
+        targets.validate(ctx)?;
+        let sim = config.sim.map(|c| Simulation::new(ctx, &field, c)).transpose()?;
+        let draw = draw::GrassDraw::new(ctx, &field, &textures, sim.as_ref(), &targets, &config)?;
+        let ring = ReadbackRing::new(
+            &ctx.device,
+            "sward stats readback",
+            TIMES_AT + TIMED_PASSES as u64 * 16,
+            RING_SLOTS,
+        );
+        Ok(Self {
+            timer: GpuTimer::new(ctx, TIMED_PASSES),
+            ctx: ctx.clone(),
+            targets,
+            config,
+            field,
+            textures,
+            lighting: scene.lighting.clone(),
+            wind: scene.wind.clone(),
+            sim,
+            draw,
+            volumes: None,
+            ring,
+            pending: None,
+            latest: None,
+            depth: None,
+            frames: 0,
+        })
+    }
+
+    /// Rebuilds the drawing part for new targets or drawing options (MSAA,
+    /// culling, alpha-to-coverage, tessellation); field and simulation
+    /// state are kept. `config.field` and `config.sim` are ignored. On
+    /// error the old drawing part stays.
+    pub fn reconfigure(&mut self, targets: Targets, config: LayerConfig) -> Result<()> {
+        let config = LayerConfig {
+            field: self.config.field,
+            sim: self.config.sim,
+            ..config
+        };
+        config.validate()?;
+        targets.validate(&self.ctx)?;
+        let mut draw = draw::GrassDraw::new(&self.ctx, &self.field, &self.textures, self.sim.as_ref(), &targets, &config)?;
+        if let Some(v) = &self.volumes {
+            draw.set_lighting(&self.ctx.device, v);
+        }
+        self.draw = draw;
+        self.targets = targets;
+        self.config = config;
+        self.depth = None;
+        Ok(())
+    }
+
+    /// Lights the grass from baked volumes (§6.1) instead of the constant ambient.
+    pub fn set_lighting(&mut self, volumes: &LightingVolumes) {
+        self.draw.set_lighting(&self.ctx.device, volumes);
+        self.volumes = Some(volumes.clone());
+    }
+
+    /// Adds a collider (a closed triangle mesh in object space) at the
+    /// identity transform. Needs `config.sim`.
+    pub fn add_collider(&mut self, mesh: ColliderMesh) -> Result<ColliderId> {
+        let ctx = &self.ctx;
+        self.sim
+            .as_mut()
+            .ok_or_else(|| no_sim("a collider"))?
+            .add_collider(ctx, mesh)
+    }
+
+    /// Sets a collider's transform (world from object: rotation,
+    /// translation, uniform scale) for the next frame. A non-rigid or
+    /// non-finite matrix is an error and the old transform stays.
+    pub fn set_transform(&mut self, id: ColliderId, world_from_object: Mat4) -> Result<()> {
+        let t = RigidTransform::from_matrix(world_from_object)?;
+        self.set_rigid_transform(id, t)
+    }
+
+    /// [`GrassLayer::set_transform`] with the parts given.
+    pub fn set_rigid_transform(&mut self, id: ColliderId, t: RigidTransform) -> Result<()> {
+        self.sim
+            .as_mut()
+            .ok_or_else(|| no_sim("a collider transform"))?
+            .set_transform(id, t)
+    }
+
+    /// The CPU half of a frame: checks `input` (nothing is recorded for a
+    /// bad one), collects the readbacks that have arrived, runs the coarse
+    /// phase and writes the frame's parameters to the queue.
+    pub fn prepare(&mut self, input: &FrameInput) -> Result<()> {
+        input.validate()?;
+        self.collect_readbacks();
+        self.timer.begin_frame();
+        let vp = input.proj * input.view;
+        let mut sim_stats = None;
+        if let Some(sim) = &mut self.sim {
+            if self.config.simulation_culling && self.config.culling.gpu {
+                sim.set_view(Some(SimView::from_view_proj(vp, input.eye)));
+            }
+            sim.prepare_step(&self.ctx, &self.field, &self.wind, input.time, input.dt)?;
+            sim_stats = Some(SimStats::default());
+        }
+        self.draw.prepare(
+            &self.ctx.queue,
+            &self.field,
+            self.sim.as_ref(),
+            input,
+            &self.lighting,
+            &self.wind,
+            &self.config,
+        );
+        self.pending = Some(PendingFrame {
+            index: self.frames,
+            stats: FrameStats {
+                clumps: self.field.clump_count,
+                total_tiles: self.field.tiles.len() as u32,
+                sim: sim_stats,
+                ..Default::default()
+            },
+            passes: Vec::new(),
+        });
+        self.frames += 1;
+        Ok(())
+    }
+
+    /// Records the simulation's GPU work into the host's encoder: cube
+    /// maps of new colliders, the collision and the recover pass.
+    pub fn record_compute(&mut self, encoder: &mut wgpu::CommandEncoder) {
+        if let Some(sim) = &mut self.sim {
+            let stats = sim.record_step(&self.ctx, &self.field, encoder, &mut self.timer);
+            if let Some(p) = &mut self.pending {
+                p.stats.sim = Some(stats);
+            }
+        }
+    }
+
+    /// Records the culling into the host's encoder: the depth pyramid of
+    /// `depth` (the host's depth after its opaque geometry; `None` turns
+    /// occlusion culling off) and the cull kernels that fill the indirect
+    /// draws. Call it outside any pass, before the pass that draws the
+    /// grass. `depth` must be a view of a 2D depth texture with the
+    /// layer's depth format and sample count and `TEXTURE_BINDING` usage.
+    pub fn record_occlusion(&mut self, encoder: &mut wgpu::CommandEncoder, depth: Option<&wgpu::TextureView>) -> Result<()> {
+        let depth_only = match depth {
+            Some(view) => Some(self.depth_only(view)?),
+            None => None,
+        };
+        let culling = self.config.culling;
+        let with_sim = self.sim.is_some();
+        self.draw
+            .record_culling(&self.ctx, encoder, &mut self.timer, depth_only.as_ref(), &culling, with_sim);
+        Ok(())
+    }
+
+    /// The depth-only view of the host's `view`, made once per view.
+    fn depth_only(&mut self, view: &wgpu::TextureView) -> Result<wgpu::TextureView> {
+        if let Some((host, own)) = &self.depth {
+            if host == view {
+                return Ok(own.clone());
+            }
+        }
+        self.targets.check_depth_view(view)?;
+        let own = view.texture().create_view(&wgpu::TextureViewDescriptor {
+            label: Some("sward depth-only view of the host's depth"),
+            aspect: wgpu::TextureAspect::DepthOnly,
+            dimension: Some(wgpu::TextureViewDimension::D2),
+            base_mip_level: 0,
+            mip_level_count: Some(1),
+            base_array_layer: 0,
+            array_layer_count: Some(1),
+            ..Default::default()
+        });
+        self.depth = Some((view.clone(), own.clone()));
+        Ok(own)
+    }
+
+    /// Draws the grass (undeformed quads, then refined meshes) inside the
+    /// host's render pass, depth-tested against what it drew there. The
+    /// pass must use the layer's [`Targets`].
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
+        self.draw_quads(pass);
+        self.draw_refined(pass);
+    }
+
+    /// Draws the undeformed clumps only (a host that times the two apart).
+    pub fn draw_quads(&self, pass: &mut wgpu::RenderPass<'_>) {
+        self.draw.draw_quads(pass);
+    }
+
+    /// Draws the deformed clumps' refined meshes only.
+    pub fn draw_refined(&self, pass: &mut wgpu::RenderPass<'_>) {
+        self.draw.draw_refined(pass, self.sim.as_ref());
+    }
+
+    /// Timestamp writes for one of the host's render passes, reported as
+    /// `name` in [`FrameStats::passes`] with the layer's own (`None`
+    /// without timestamp queries or when the frame's 16 pairs are used).
+    pub fn render_pass_timestamps(&mut self, name: &'static str) -> Option<wgpu::RenderPassTimestampWrites<'_>> {
+        self.timer.render_pass(name)
+    }
+
+    /// Ends the frame in the host's encoder: resolves the timestamps and
+    /// copies the counters into a free readback slot (the frame's
+    /// statistics are dropped when all are still in flight). Call after
+    /// the last pass that drew grass, then submit.
+    pub fn end_frame(&mut self, encoder: &mut wgpu::CommandEncoder) {
+        let Some(mut pending) = self.pending.take() else {
+            return;
+        };
+        self.timer.resolve(encoder);
+        pending.passes = self.timer.passes().to_vec();
+        let mut sources = Vec::new();
+        if let Some(sim) = &self.sim {
+            sources.push((&sim.pool.counters, 0, POOL_AT, 16));
+        }
+        if let Some(c) = self.draw.cull_counters() {
+            sources.push((c, 0, CULL_AT, std::mem::size_of::<CullCounters>() as u64));
+        }
+        if let Some((buf, bytes)) = self.timer.resolved() {
+            sources.push((buf, 0, TIMES_AT, bytes));
+        }
+        let (drawn, visible, draws) = self.draw.cpu_culling();
+        if self.draw.visibility().is_none() {
+            pending.stats.drawn_clumps = drawn;
+            pending.stats.visible_tiles = visible;
+            pending.stats.grass_draws = draws;
+        } else {
+            pending.stats.grass_draws = 1;
+        }
+        self.ring.record(encoder, &sources, pending);
+    }
+
+    /// The statistics of the newest frame whose readback has arrived, with
+    /// its index (0 = the first prepared frame): a frame or more late.
+    /// Never waits.
+    pub fn latest_stats(&mut self) -> Option<(u64, FrameStats)> {
+        let _ = self.ctx.device.poll(wgpu::PollType::Poll);
+        self.harvest();
+        self.latest.clone()
+    }
+
+    /// Waits for the GPU and returns the statistics of the last frame that
+    /// was ended (tests and tools, after submitting; a frame loop uses
+    /// [`GrassLayer::latest_stats`]).
+    pub fn wait_for_stats(&mut self) -> Result<(u64, FrameStats)> {
+        self.ring.map_submitted();
+        self.ctx.wait_idle()?;
+        self.harvest();
+        self.latest.clone().ok_or_else(|| Error::Gpu {
+            during: "reading the frame statistics".into(),
+            message: "no frame was ended with GrassLayer::end_frame, or its readback was dropped".into(),
+        })
+    }
+
+    /// Frames whose statistics were dropped (the GPU was more than
+    /// [`RING_SLOTS`] frames behind) or failed to read.
+    pub fn dropped_stats(&self) -> u64 {
+        self.ring.dropped()
+    }
+
+    /// Maps the slots of frames submitted since, and takes finished ones.
+    fn collect_readbacks(&mut self) {
+        self.ring.map_submitted();
+        let _ = self.ctx.device.poll(wgpu::PollType::Poll);
+        self.harvest();
+    }
+
+    fn harvest(&mut self) {
+        for (pending, bytes) in self.ring.harvest() {
+            if self.latest.as_ref().is_some_and(|(i, _)| *i > pending.index) {
+                continue;
+            }
+            let stats = self.decode(pending.stats, &pending.passes, &bytes);
+            self.latest = Some((pending.index, stats));
+        }
+    }
+
+    /// The frame's statistics with the GPU half from its readback bytes.
+    fn decode(&self, mut stats: FrameStats, passes: &[&'static str], bytes: &[u8]) -> FrameStats {
+        let at = |o: u64, n: usize| &bytes[o as usize..o as usize + n];
+        if let Some(s) = &mut stats.sim {
+            let c: PoolCounters = bytemuck::pod_read_unaligned(at(POOL_AT, 16));
+            s.apply_counters(&c);
+        }
+        if self.draw.visibility().is_some() {
+            let c: CullCounters = bytemuck::pod_read_unaligned(at(CULL_AT, std::mem::size_of::<CullCounters>()));
+            stats.drawn_clumps = c.clumps_drawn;
+            stats.visible_tiles = c.tiles_visible;
+            stats.cull = Some(CullStats {
+                tiles: stats.total_tiles,
+                counters: c,
+            });
+        }
+        let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(&bytes[TIMES_AT as usize..]);
+        stats.passes = self.timer.times(passes, &ticks);
+        stats
+    }
+
+    /// The device, queue and adapter the layer runs on.
+    pub fn context(&self) -> &GpuContext {
+        &self.ctx
+    }
+
+    /// The targets the grass pipelines were made for.
+    pub fn targets(&self) -> &Targets {
+        &self.targets
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &LayerConfig {
+        &self.config
+    }
+
+    /// The field of clumps.
+    pub fn field(&self) -> &Field {
+        &self.field
+    }
+
+    /// The collision system, when there is one.
+    pub fn simulation(&self) -> Option<&Simulation> {
+        self.sim.as_ref()
+    }
+
+    /// The collision system, mutable (replacing collider vertices, tools).
+    pub fn simulation_mut(&mut self) -> Option<&mut Simulation> {
+        self.sim.as_mut()
+    }
+
+    /// The GPU culling passes (`None` with the paper's CPU tile culling).
+    pub fn visibility(&self) -> Option<&VisibilityPass> {
+        self.draw.visibility()
+    }
+
+    /// The frame uniform of the last prepared frame (the CPU ports take it).
+    pub fn last_frame_uniform(&self) -> &crate::render::FrameUniform {
+        self.draw.last_uniform()
+    }
+
+    /// Frames prepared so far.
+    pub fn frames(&self) -> u64 {
+        self.frames
+    }
+
+    /// Bytes of GPU memory held (clumps, pool, cube maps, culling lists).
+    pub fn gpu_bytes(&self) -> u64 {
+        self.field.clump_bytes()
+            + self.sim.as_ref().map_or(0, |s| s.gpu_bytes())
+            + self.draw.visibility().map_or(0, |v| v.gpu_bytes())
+    }
+}
+
+fn no_sim(what: &str) -> Error {
+    Error::invalid(
+        "collider",
+        format!("{what} needs the collision system (LayerConfig::sim is None)"),
+    )
+}
