@@ -11,11 +11,12 @@ use anyhow::{Context, Result};
 use std::path::PathBuf;
 use sward::gpu::ceilings;
 use sward::lighting::LightingConfig;
-use sward::render::{FrameOptions, GrassImages};
-use sward::sim::coarse::SimView;
+use sward::render::GrassImages;
 use sward::sim::{ColliderId, ColliderModel, RecoverMode};
 use sward::visibility::CullConfig;
-use sward::{Field, FieldConfig, GpuContext, Renderer, RendererConfig, Scene, SimConfig, Simulation};
+use sward::{
+    Field, FieldConfig, FrameOptions, GpuContext, GrassLayer, LayerConfig, Renderer, RendererConfig, Scene, SimConfig,
+};
 
 /// The sweeps `--only` can pick.
 pub const SWEEPS: &[&str] = &[
@@ -25,6 +26,7 @@ pub const SWEEPS: &[&str] = &[
     "msaa",
     "baselines",
     "culling",
+    "loop",
     "ceilings",
 ];
 
@@ -95,6 +97,9 @@ pub struct Variant {
     pub view: View,
     /// Measure how far blades end up inside the true collider shapes.
     pub penetration: bool,
+    /// Wait for each frame's statistics before the next (how the frame
+    /// loop ran before the layer: a baseline of the "loop" sweep).
+    pub blocking: bool,
 }
 
 /// One configuration's results.
@@ -116,6 +121,10 @@ pub struct Row {
     pub drawn: u32,
     /// Median clumps the cull kernel tested (those of frustum-visible, unoccluded tiles).
     pub cull_tested: u32,
+    /// Median CPU ms of one frame's call: the layer's prepare and recording, the host's passes, the submit.
+    pub cpu_ms: f64,
+    /// Frames per second of the timed frames, wall clock, no vsync.
+    pub loop_fps: f64,
     pub penetration: Option<report::Penetration>,
 }
 
@@ -183,11 +192,17 @@ fn run_variant(ctx: &GpuContext, a: &BenchArgs, v: &Variant) -> Result<Row> {
         width: v.size.0,
         height: v.size.1,
         msaa: v.msaa,
-        alpha_to_coverage: true,
+    };
+    let mut renderer = Renderer::new(ctx, &scene, rc)?;
+    let config = LayerConfig {
+        sim: Some(SimConfig {
+            max_colliders: (scene.colliders.len() as u32).clamp(1, 256),
+            ..v.sim
+        }),
         culling: v.culling,
         ..Default::default()
     };
-    let mut renderer = Renderer::new(ctx, &scene, &field, &textures, rc)?;
+    let mut layer = GrassLayer::from_parts(ctx, &scene, field, textures, renderer.layer_targets(), config)?;
     // About 1 m voxels up to 256 a side: the bake is not what is measured.
     let side = (size.round() as u32).clamp(8, 256);
     let lighting = LightingConfig {
@@ -197,51 +212,74 @@ fn run_variant(ctx: &GpuContext, a: &BenchArgs, v: &Variant) -> Result<Row> {
     };
     let volumes = sward::lighting::bake(ctx, &scene, &lighting)?;
     renderer.set_lighting(ctx, &volumes);
-    let sc = SimConfig {
-        max_colliders: (scene.colliders.len() as u32).clamp(1, 256),
-        ..v.sim
-    };
-    let mut sim = Simulation::new(ctx, &field, sc)?;
+    layer.set_lighting(&volumes);
     for c in &scene.colliders {
-        sim.add_collider(ctx, c.shape.mesh()?)?;
+        layer.add_collider(c.shape.mesh()?)?;
     }
-    renderer.attach_simulation(ctx, &field, &textures, &sim)?;
     let camera = camera_for(&scene, size, v.view);
-    if v.culling.gpu {
-        sim.set_view(Some(SimView::new(&camera, v.size.0 as f32 / v.size.1 as f32)));
+    let mut stats = Vec::new();
+    let mut cpu = Vec::new();
+    let mut t = 0.0;
+    let mut timed_start = None;
+    for n in 0..frames {
+        if n == a.warmup {
+            // The timed window starts with an idle GPU.
+            ctx.wait_idle()?;
+            timed_start = Some(std::time::Instant::now());
+        }
+        t = n as f32 / fps;
+        for (i, c) in scene.colliders.iter().enumerate() {
+            layer.set_rigid_transform(ColliderId(i as u32), c.transform(&scene.terrain, t))?;
+        }
+        let start = std::time::Instant::now();
+        renderer.render_frame(ctx, &scene, &mut layer, &camera, t, 1.0 / fps, FrameOptions::default())?;
+        if n >= a.warmup {
+            cpu.push(start.elapsed().as_secs_f64() * 1e3);
+        }
+        if v.blocking {
+            stats.push(layer.wait_for_stats()?);
+        } else {
+            stats.extend(layer.drain_stats());
+        }
     }
+    ctx.wait_idle()?;
+    let wall = timed_start.map_or(0.0, |s| s.elapsed().as_secs_f64());
+    if let Ok(last) = layer.wait_for_stats() {
+        if stats.last().is_none_or(|(i, _)| *i < last.0) {
+            stats.push(last);
+        }
+    }
+    let penetration = match (v.penetration, layer.simulation()) {
+        (true, Some(sim)) => Some(report::penetration(ctx, &scene, layer.field(), sim, t)?),
+        _ => None,
+    };
     let mut timings: std::collections::BTreeMap<&'static str, Vec<f64>> = Default::default();
     let (mut frame, mut sim_ms, mut coarse, mut peak) = (Vec::new(), Vec::new(), Vec::new(), 0);
     let (mut tested, mut recovering, mut drawn, mut cull_tested) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let mut t = 0.0;
-    for n in 0..frames {
-        t = n as f32 / fps;
-        for (i, c) in scene.colliders.iter().enumerate() {
-            sim.set_transform(ColliderId(i as u32), c.transform(&scene.terrain, t))?;
-        }
-        let s = sim.step(ctx, &field, &scene.wind, t, 1.0 / fps)?;
-        let r = renderer.render_frame(ctx, &scene, &field, Some(&sim), &camera, t, FrameOptions::default())?;
+    for (n, r) in &stats {
+        let s = r.sim.clone().unwrap_or_default();
         peak = peak.max(s.deformed);
-        if n >= a.warmup {
-            for p in s.passes.iter().chain(&r.passes) {
-                timings.entry(p.pass).or_default().push(p.ms);
-            }
-            // Cube maps of rigid colliders are rendered once, before the timed frames.
-            let sim_total: f64 = s.passes.iter().map(|p| p.ms).sum();
-            frame.push(sim_total + r.passes.iter().map(|p| p.ms).sum::<f64>());
-            sim_ms.push(sim_total);
-            coarse.push(s.coarse_ms);
-            tested.push(s.clumps_tested);
-            recovering.push(s.clumps_recovering);
-            drawn.push(r.drawn_clumps);
-            cull_tested.push(r.cull.map_or(0, |c| c.counters.clumps_tested));
+        if *n < a.warmup as u64 {
+            continue;
         }
+        for p in &r.passes {
+            timings.entry(p.pass).or_default().push(p.ms);
+        }
+        // Cube maps of rigid colliders are rendered once, before the timed frames.
+        let sim_total: f64 = r
+            .passes
+            .iter()
+            .filter(|p| matches!(p.pass, "cube maps" | "collision" | "recover"))
+            .map(|p| p.ms)
+            .sum();
+        frame.push(r.passes.iter().map(|p| p.ms).sum::<f64>());
+        sim_ms.push(sim_total);
+        coarse.push(s.coarse_ms);
+        tested.push(s.clumps_tested);
+        recovering.push(s.clumps_recovering);
+        drawn.push(r.drawn_clumps);
+        cull_tested.push(r.cull.map_or(0, |c| c.counters.clumps_tested));
     }
-    let penetration = if v.penetration {
-        Some(report::penetration(ctx, &scene, &field, &sim, t)?)
-    } else {
-        None
-    };
     let passes = timings
         .iter_mut()
         .map(|(k, v)| {
@@ -249,8 +287,10 @@ fn run_variant(ctx: &GpuContext, a: &BenchArgs, v: &Variant) -> Result<Row> {
             (*k, m, p)
         })
         .collect();
-    let cull_bytes = renderer.visibility().map_or(0, |vis| vis.gpu_bytes());
-    let cull_list_bytes = renderer.visibility().map_or(0, |vis| vis.visible.size());
+    let cull_bytes = layer.visibility().map_or(0, |vis| vis.gpu_bytes());
+    let cull_list_bytes = layer.visibility().map_or(0, |vis| vis.visible.size());
+    let sim_bytes = layer.simulation().map_or(0, |s| s.gpu_bytes());
+    let field = layer.field();
     Ok(Row {
         variant: v.clone(),
         clumps: field.clump_count,
@@ -260,13 +300,15 @@ fn run_variant(ctx: &GpuContext, a: &BenchArgs, v: &Variant) -> Result<Row> {
         sim_ms: median_p95(&mut sim_ms).0,
         coarse_ms: median_p95(&mut coarse).0,
         peak_deformed: peak,
-        gpu_bytes: field.clump_bytes() + sim.gpu_bytes() + volumes.bytes() + cull_bytes,
+        gpu_bytes: field.clump_bytes() + sim_bytes + volumes.bytes() + cull_bytes,
         clump_bytes: field.clump_bytes(),
         cull_list_bytes,
         tested: median_u32(tested),
         recovering: median_u32(recovering),
         drawn: median_u32(drawn),
         cull_tested: median_u32(cull_tested),
+        cpu_ms: median_p95(&mut cpu).0,
+        loop_fps: if wall > 0.0 { a.frames as f64 / wall } else { 0.0 },
         penetration,
     })
 }
@@ -285,6 +327,7 @@ fn variants(a: &BenchArgs) -> Vec<Variant> {
         sim: SimConfig::default(),
         view: View::Overview,
         penetration: false,
+        blocking: false,
     };
     let mut out = Vec::new();
     let mut add = |group, name: String, f: &dyn Fn(&mut Variant)| {
@@ -347,6 +390,19 @@ fn variants(a: &BenchArgs) -> Vec<Variant> {
                     v.culling = culling;
                 });
             }
+        }
+    }
+    if picked("loop") {
+        // The frame loop itself: 64 colliders over the default-size meadow,
+        // never waiting, against waiting for every frame's statistics.
+        for (name, blocking) in [
+            ("64 colliders, no waiting", false),
+            ("64 colliders, waits each frame", true),
+        ] {
+            add("loop", name.into(), &|v| {
+                v.colliders = 64;
+                v.blocking = blocking;
+            });
         }
     }
     out

@@ -179,6 +179,21 @@ pub fn markdown(h: &Header, rows: &[Row], c: &Ceilings) -> String {
         let _ = writeln!(s, "### {g}\n");
         table(&mut s, &rs);
         s.push('\n');
+        if g == "loop" {
+            for r in &rs {
+                let bound = if r.frame_ms > 0.0 { 1e3 / r.frame_ms } else { 0.0 };
+                let _ = writeln!(
+                    s,
+                    "- {}: CPU {:.3} ms per frame (prepare + record + submit, median); {:.1} frames/s against {:.1} the GPU time allows ({:.2}x)",
+                    r.variant.name,
+                    r.cpu_ms,
+                    r.loop_fps,
+                    bound,
+                    if bound > 0.0 { r.loop_fps / bound } else { 0.0 }
+                );
+            }
+            s.push('\n');
+        }
         if g == "baselines" {
             for r in rs.iter().filter(|r| r.penetration.is_some()) {
                 let p = r.penetration.unwrap();
@@ -267,7 +282,7 @@ pub fn json(h: &Header, rows: &[Row], c: &Ceilings) -> String {
             s,
             "    {{\"group\": \"{}\", \"name\": \"{}\", \"clumps\": {}, \"colliders\": {}, \"size\": [{}, {}], \"msaa\": {}, \
 \"frame_gpu_ms\": {}, \"sim_gpu_ms\": {}, \"coarse_cpu_ms\": {}, \"drawn\": {}, \"tested\": {}, \"peak_deformed\": {}, \
-\"gpu_bytes\": {}, \"passes\": {{{}}}{}}}{}",
+\"gpu_bytes\": {}, \"cpu_ms\": {}, \"loop_fps\": {}, \"passes\": {{{}}}{}}}{}",
             v.group,
             esc(&v.name),
             r.clumps,
@@ -282,6 +297,8 @@ pub fn json(h: &Header, rows: &[Row], c: &Ceilings) -> String {
             r.tested,
             r.peak_deformed,
             r.gpu_bytes,
+            r.cpu_ms,
+            r.loop_fps,
             passes.join(", "),
             pen,
             if i + 1 < rows.len() { "," } else { "" }

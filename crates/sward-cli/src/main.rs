@@ -11,7 +11,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
-use sward::render::FrameOptions;
+use sward::FrameOptions;
 use sward::GpuContext;
 
 #[derive(Parser)]
@@ -132,18 +132,8 @@ fn render(args: RenderArgs) -> Result<()> {
         own_colliders: 0,
         scene_colliders: true,
     };
-    // Textures and volumes stay bound while the frames render.
-    let setup::World {
-        scene,
-        camera,
-        field,
-        mut renderer,
-        mut sim,
-        textures: _textures,
-        volumes: _volumes,
-    } = setup::build(&ctx, &args.scene, &opts)?;
-    let rc = renderer.config();
-
+    let mut world = setup::build(&ctx, &args.scene, &opts)?;
+    let rc = world.renderer.config();
     let bar = (args.frames > 1).then(|| {
         let b = ProgressBar::new(args.frames as u64);
         b.set_style(
@@ -155,25 +145,92 @@ fn render(args: RenderArgs) -> Result<()> {
         debug_tiles: args.debug_tiles,
         ..Default::default()
     };
+    let mut report = Report {
+        warmup: (args.frames / 10).min(10) as u64,
+        ..Default::default()
+    };
     let mut animation = Vec::new();
-    let mut timings: std::collections::BTreeMap<&'static str, Vec<f64>> = Default::default();
-    let warmup = (args.frames / 10).min(10);
-    let mut peak_pool = 0;
     let dt = 1.0 / args.fps;
     for n in 0..args.frames {
         let time = n as f32 * dt;
-        let mut sim_line = String::new();
-        let mut sim_passes = Vec::new();
-        if let Some(sim) = sim.as_mut() {
-            for (i, c) in scene.colliders.iter().enumerate() {
-                sim.set_transform(sward::sim::ColliderId(i as u32), c.transform(&scene.terrain, time))?;
+        world.move_scene_colliders(time)?;
+        let w = &mut world;
+        w.renderer
+            .render_frame(&ctx, &w.scene, &mut w.layer, &w.camera, time, dt, options)?;
+        let path = args.out.join(format!("frame_{n:04}.png"));
+        let saved = (!args.no_save).then_some(path.as_path());
+        if let Some(path) = saved {
+            world.renderer.save_png(&ctx, path)?;
+        }
+        if args.apng.is_some() && n % args.apng_step.max(1) == 0 {
+            let rgba = world.renderer.read_rgba(&ctx)?;
+            animation
+                .push(sward::scene::image_io::downsample_rgba(&rgba, rc.width, rc.height, args.apng_step.max(1)).0);
+        }
+        // Statistics arrive a frame or more late; each is printed when it does.
+        for (i, stats) in world.layer.drain_stats() {
+            report.frame(i, &stats, dt, &args.out, args.no_save, bar.as_ref());
+        }
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+    }
+    if let Ok((i, stats)) = world.layer.wait_for_stats() {
+        if report.printed.is_none_or(|p| i > p) {
+            report.frame(i, &stats, dt, &args.out, args.no_save, bar.as_ref());
+        }
+    }
+    if let Some(b) = bar {
+        b.finish();
+    }
+    if world.layer.simulation().is_some() {
+        println!("peak pool occupancy: {}", report.peak_pool);
+    }
+    print_summary(&report.timings, report.warmup as u32);
+    if let Some(path) = &args.apng {
+        let step = args.apng_step.max(1);
+        let fps = (args.fps / step as f32).round().max(1.0) as u16;
+        sward::scene::image_io::write_apng(path, rc.width / step, rc.height / step, &animation, fps)?;
+        println!(
+            "animation: {} frames at {fps} fps -> {}",
+            animation.len(),
+            path.display()
+        );
+    }
+    Ok(())
+}
+
+/// What `sward render` prints per frame and sums up at the end.
+#[derive(Default)]
+struct Report {
+    warmup: u64,
+    peak_pool: u32,
+    printed: Option<u64>,
+    timings: std::collections::BTreeMap<&'static str, Vec<f64>>,
+}
+
+impl Report {
+    /// Prints frame `n`'s line (its statistics came back from the GPU) and keeps its pass times.
+    fn frame(
+        &mut self,
+        n: u64,
+        stats: &sward::FrameStats,
+        dt: f32,
+        out: &std::path::Path,
+        no_save: bool,
+        bar: Option<&ProgressBar>,
+    ) {
+        self.printed = Some(n);
+        for p in &stats.passes {
+            // Cube maps of rigid colliders are rendered once, in frame 0.
+            if n >= self.warmup || p.pass == "cube maps" {
+                self.timings.entry(p.pass).or_default().push(p.ms);
             }
-            let s = sim.step(&ctx, &field, &scene.wind, time, dt)?;
-            peak_pool = peak_pool.max(s.deformed);
-            let passes: Vec<String> = s.passes.iter().map(|p| format!("{} {:.3} ms", p.pass, p.ms)).collect();
-            sim_passes = s.passes.clone();
-            sim_line = format!(
-                "\n  collisions: tiles {} colliding / {} recovering / {} skipped out of view, {} clumps tested, {} in contact, {} deformed (pool {}/{}, overflow {}){}{}",
+        }
+        let sim_line = stats.sim.as_ref().map_or(String::new(), |s| {
+            self.peak_pool = self.peak_pool.max(s.deformed);
+            format!(
+                "\n  collisions: tiles {} colliding / {} recovering / {} skipped out of view, {} clumps tested, {} in contact, {} deformed (pool {}/{}, overflow {})",
                 s.colliding_tiles,
                 s.recovering_tiles,
                 s.skipped_tiles,
@@ -183,26 +240,8 @@ fn render(args: RenderArgs) -> Result<()> {
                 s.deformed,
                 s.pool_capacity,
                 s.pool_overflow,
-                if passes.is_empty() { "" } else { ", GPU " },
-                passes.join(", ")
-            );
-        }
-        let stats = renderer.render_frame(&ctx, &scene, &field, sim.as_ref(), &camera, time, options)?;
-        for p in stats.passes.iter().chain(&sim_passes) {
-            // Cube maps of rigid colliders are rendered once, in frame 0.
-            if n >= warmup || p.pass == "cube maps" {
-                timings.entry(p.pass).or_default().push(p.ms);
-            }
-        }
-        let path = args.out.join(format!("frame_{n:04}.png"));
-        if !args.no_save {
-            renderer.save_png(&ctx, &path)?;
-        }
-        if args.apng.is_some() && n % args.apng_step.max(1) == 0 {
-            let rgba = renderer.read_rgba(&ctx)?;
-            animation
-                .push(sward::scene::image_io::downsample_rgba(&rgba, rc.width, rc.height, args.apng_step.max(1)).0);
-        }
+            )
+        });
         let passes: Vec<String> = stats
             .passes
             .iter()
@@ -224,7 +263,8 @@ fn render(args: RenderArgs) -> Result<()> {
             )
         });
         let line = format!(
-            "frame {n}: t={time:.3}s clumps {}/{} drawn in {} draws, tiles {}/{} visible{}{}{}{cull_line}{sim_line}",
+            "frame {n}: t={:.3}s clumps {}/{} drawn in {} draws, tiles {}/{} visible{}{}{}{cull_line}{sim_line}",
+            n as f32 * dt,
             stats.drawn_clumps,
             stats.clumps,
             stats.grass_draws,
@@ -232,38 +272,17 @@ fn render(args: RenderArgs) -> Result<()> {
             stats.total_tiles,
             if passes.is_empty() { "" } else { ", GPU " },
             passes.join(", "),
-            if args.no_save {
+            if no_save {
                 String::new()
             } else {
-                format!(" -> {}", path.display())
+                format!(" -> {}", out.join(format!("frame_{n:04}.png")).display())
             }
         );
-        match &bar {
-            Some(b) if !b.is_hidden() => {
-                b.println(line);
-                b.inc(1);
-            }
+        match bar {
+            Some(b) if !b.is_hidden() => b.println(line),
             _ => println!("{line}"),
         }
     }
-    if let Some(b) = bar {
-        b.finish();
-    }
-    if sim.is_some() {
-        println!("peak pool occupancy: {peak_pool}");
-    }
-    print_summary(&timings, warmup);
-    if let Some(path) = &args.apng {
-        let step = args.apng_step.max(1);
-        let fps = (args.fps / step as f32).round().max(1.0) as u16;
-        sward::scene::image_io::write_apng(path, rc.width / step, rc.height / step, &animation, fps)?;
-        println!(
-            "animation: {} frames at {fps} fps -> {}",
-            animation.len(),
-            path.display()
-        );
-    }
-    Ok(())
 }
 
 /// Median and 95th percentile of each pass's GPU time over the frames after warm-up.

@@ -5,10 +5,9 @@
 use anyhow::Result;
 use std::path::PathBuf;
 use sward::lighting::{env::EnvMap, LightingConfig, LightingVolumes};
-use sward::render::{Camera, GrassImages, GrassTextures};
-use sward::sim::coarse::SimView;
-use sward::sim::RecoverMode;
-use sward::{Field, FieldConfig, GpuContext, Renderer, RendererConfig, Scene, SimConfig, Simulation};
+use sward::render::{Camera, GrassImages};
+use sward::sim::{ColliderId, RecoverMode};
+use sward::{Field, FieldConfig, GpuContext, GrassLayer, LayerConfig, Renderer, RendererConfig, Scene, SimConfig};
 
 /// The scene, grass, lighting and collision options of `render` and `view`.
 #[derive(clap::Args, Clone, Debug)]
@@ -23,7 +22,7 @@ pub struct SceneArgs {
     #[arg(long)]
     pub no_alpha_to_coverage: bool,
     /// Samples per cell side of the smooth patch drawn through deformed clumps (1 = faceted, as the paper).
-    #[arg(long, default_value_t = RendererConfig::default().refined_tessellation)]
+    #[arg(long, default_value_t = LayerConfig::default().refined_tessellation)]
     pub smooth: u32,
     /// Seed of the terrain, the maps and the clumps, replacing the scene's.
     #[arg(long)]
@@ -140,43 +139,80 @@ pub struct World {
     pub scene: Scene,
     /// The camera chosen with `--camera`.
     pub camera: Camera,
-    /// Clump texture array.
-    pub textures: GrassTextures,
-    /// The generated field.
-    pub field: Field,
-    /// The renderer, lit and attached to `sim`.
+    /// The grass layer: field, collision system, culling, grass pipelines.
+    pub layer: GrassLayer,
+    /// The demo scene's host: sky, terrain, meshes, lit like the layer.
     pub renderer: Renderer,
     /// Baked lighting, kept to light a rebuilt renderer.
     pub volumes: Option<LightingVolumes>,
-    /// The collision system (`None` with `--no-collisions` or no collider).
-    pub sim: Option<Simulation>,
 }
 
 impl World {
-    /// Replaces the renderer with one of another configuration (MSAA,
-    /// alpha-to-coverage), lit and attached like the first.
-    pub fn rebuild_renderer(&mut self, ctx: &GpuContext, config: RendererConfig) -> Result<()> {
-        let mut renderer = Renderer::new(ctx, &self.scene, &self.field, &self.textures, config)?;
+    /// Replaces the renderer with one of another configuration (MSAA) and
+    /// rebuilds the layer's drawing part for it (alpha-to-coverage,
+    /// culling); the field and the simulation state are kept.
+    pub fn rebuild_renderer(&mut self, ctx: &GpuContext, config: FrameConfig) -> Result<()> {
+        let mut renderer = Renderer::new(ctx, &self.scene, config.renderer)?;
         if let Some(v) = &self.volumes {
             renderer.set_lighting(ctx, v);
         }
-        if let Some(sim) = &self.sim {
-            renderer.attach_simulation(ctx, &self.field, &self.textures, sim)?;
-        }
+        self.layer.reconfigure(renderer.layer_targets(), config.layer)?;
         self.renderer = renderer;
+        Ok(())
+    }
+
+    /// The frame configuration in use.
+    pub fn frame_config(&self) -> FrameConfig {
+        FrameConfig {
+            renderer: self.renderer.config(),
+            layer: *self.layer.config(),
+        }
+    }
+
+    /// Moves the scene's scripted colliders to `time` (they are the
+    /// layer's first colliders, in scene order).
+    pub fn move_scene_colliders(&mut self, time: f32) -> Result<()> {
+        if self.layer.simulation().is_none() {
+            return Ok(());
+        }
+        for (i, c) in self.scene.colliders.iter().enumerate() {
+            self.layer
+                .set_rigid_transform(ColliderId(i as u32), c.transform(&self.scene.terrain, time))?;
+        }
         Ok(())
     }
 }
 
-/// The renderer configuration the options ask for.
-pub fn renderer_config(a: &SceneArgs) -> Result<RendererConfig> {
-    Ok(RendererConfig {
-        width: a.size.0,
-        height: a.size.1,
-        msaa: a.msaa,
-        alpha_to_coverage: !a.no_alpha_to_coverage,
-        refined_tessellation: a.smooth,
-        culling: a.cull.config()?,
+/// The demo host's frame and the layer's drawing options.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameConfig {
+    /// Size and MSAA.
+    pub renderer: RendererConfig,
+    /// Alpha-to-coverage, tessellation, culling (field and simulation are set at build).
+    pub layer: LayerConfig,
+}
+
+impl FrameConfig {
+    /// Whether alpha-to-coverage is in effect.
+    pub fn uses_alpha_to_coverage(&self) -> bool {
+        self.layer.uses_alpha_to_coverage(self.renderer.msaa)
+    }
+}
+
+/// The frame configuration the options ask for.
+pub fn frame_config(a: &SceneArgs) -> Result<FrameConfig> {
+    Ok(FrameConfig {
+        renderer: RendererConfig {
+            width: a.size.0,
+            height: a.size.1,
+            msaa: a.msaa,
+        },
+        layer: LayerConfig {
+            alpha_to_coverage: !a.no_alpha_to_coverage,
+            refined_tessellation: a.smooth,
+            culling: a.cull.config()?,
+            ..LayerConfig::default()
+        },
     })
 }
 
@@ -221,9 +257,11 @@ fn lighting_config(a: &SceneArgs) -> Result<LightingConfig> {
 /// input file and size the device must hold is checked before the long
 /// work (terrain, generation, bake) starts.
 pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World> {
-    let rc = renderer_config(a)?;
+    let fc = frame_config(a)?;
+    let rc = fc.renderer;
     sward::render::targets::check_sample_count(ctx, rc.msaa)?;
     sward::render::targets::check_frame_size(ctx, rc.width, rc.height)?;
+    fc.layer.validate()?;
     sim_config(a, &SimConfig::default(), 1)?;
     let mut lc = lighting_config(a)?;
     let cli_textures = (!a.grass_textures.is_empty())
@@ -302,49 +340,45 @@ pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World>
         field.clump_bytes() as f64 / 1e6,
         t0.elapsed().as_secs_f64() * 1e3
     );
-    let mut renderer = Renderer::new(ctx, &scene, &field, &textures, rc)?;
+    let mut renderer = Renderer::new(ctx, &scene, rc)?;
+    let layer_config = LayerConfig {
+        field: config,
+        sim: with_sim.then_some(sc),
+        ..fc.layer
+    };
+    let mut layer = GrassLayer::from_parts(ctx, &scene, field, textures, renderer.layer_targets(), layer_config)?;
     let volumes = if a.lighting == "volumes" {
         let volumes = bake_lighting(ctx, &scene, &lc)?;
         renderer.set_lighting(ctx, &volumes);
+        layer.set_lighting(&volumes);
         Some(volumes)
     } else {
         None
     };
-    let sim = if with_sim {
-        let mut sim = Simulation::new(ctx, &field, sc)?;
+    if with_sim {
         for c in &scene.colliders {
-            sim.add_collider(ctx, c.shape.mesh()?)?;
+            layer.add_collider(c.shape.mesh()?)?;
         }
-        if rc.culling.gpu {
-            // Simulation culling follows the camera (the viewer updates it each frame).
-            sim.set_view(Some(SimView::new(&camera, rc.width as f32 / rc.height as f32)));
-        }
-        renderer.attach_simulation(ctx, &field, &textures, &sim)?;
+        let gpu = layer.simulation().map_or(0, |s| s.gpu_bytes());
         println!(
             "collisions: {} colliders, {}x{} refined meshes, pool of {} ({:.1} MB GPU), {} texel cube maps",
             scene.colliders.len(),
             sc.rows,
             sc.cols,
             sc.pool_capacity,
-            sim.gpu_bytes() as f64 / 1e6,
+            gpu as f64 / 1e6,
             sc.cube_resolution
         );
-        Some(sim)
-    } else {
-        None
-    };
+    }
     Ok(World {
         scene,
         camera,
-        textures,
-        field,
+        layer,
         renderer,
         volumes,
-        sim,
     })
 }
 
-/// Bakes (or loads from the cache) the AO and irradiance volumes.
 fn bake_lighting(ctx: &GpuContext, scene: &Scene, lc: &LightingConfig) -> Result<LightingVolumes> {
     let volumes = sward::lighting::bake(ctx, scene, lc)?;
     println!(

@@ -40,6 +40,8 @@ pub struct FrameOptions {
     pub wireframe: bool,
     /// Show the lighting alone instead of the shaded frame.
     pub lighting_view: LightingView,
+    /// Draw without a simulation step (a paused viewer).
+    pub pause_simulation: bool,
 }
 
 /// Frame-uniform lighting fields of baked volumes.
@@ -180,6 +182,7 @@ impl Renderer {
                 wireframe: options.wireframe,
                 lighting_view: options.lighting_view,
             },
+            pause_simulation: options.pause_simulation,
         }
     }
 

@@ -40,10 +40,10 @@ pub mod shaders;
 pub mod sim;
 pub mod visibility;
 
+pub use demo::{FrameOptions, Renderer, RendererConfig};
 pub use error::{Error, Result};
 pub use field::{Clump, Field, FieldConfig};
 pub use gpu::GpuContext;
-pub use demo::{FrameOptions, Renderer, RendererConfig};
 pub use layer::{DepthConvention, FrameInput, FrameStats, GrassLayer, LayerConfig, Targets};
 pub use render::Camera;
 pub use scene::{LayoutMaps, Scene, Terrain};

@@ -11,13 +11,13 @@ use super::surface::{self, Overlay, Surface};
 use super::ViewArgs;
 
 mod controls;
+use crate::setup::FrameConfig;
 use crate::setup::{self, World};
 use anyhow::Result;
 use glam::{Vec2, Vec3};
 use std::time::Instant;
-use sward::render::{FrameOptions, RendererConfig};
-use sward::sim::{ColliderId, SimStats};
-use sward::GpuContext;
+use sward::sim::ColliderId;
+use sward::{FrameOptions, GpuContext};
 use winit::event_loop::ActiveEventLoop;
 
 /// Simulation seconds per frame with a script.
@@ -28,7 +28,7 @@ pub struct Viewer {
     pub ctx: GpuContext,
     pub surface: Surface,
     world: World,
-    config: RendererConfig,
+    config: FrameConfig,
     msaa_choices: Vec<u32>,
     pub fly: FlyCamera,
     ball: Option<(ColliderId, Ball)>,
@@ -62,15 +62,15 @@ impl Viewer {
         };
         let mut world = setup::build(&ctx, &args.scene, &opts)?;
         let fly = FlyCamera::from_camera(&world.camera);
-        let ball = match world.sim.as_mut() {
-            Some(sim) if own == 1 => {
+        let ball = match world.layer.simulation() {
+            Some(_) if own == 1 => {
                 use sward::sim::collider::ColliderMesh;
                 let mesh = match &args.collider {
                     Some(path) => ColliderMesh::from_obj(path)?,
                     None => ColliderMesh::sphere(args.ball_radius, 16)?,
                 };
                 let rest = -mesh.positions.iter().map(|p| p.y).fold(f32::INFINITY, f32::min);
-                let id = sim.add_collider(&ctx, mesh)?;
+                let id = world.layer.add_collider(mesh)?;
                 let (o, d) = fly.ray(Vec2::ZERO, 1.0);
                 let terrain = &world.scene.terrain;
                 let start = ray_terrain(terrain, o, d, 60.0)
@@ -113,7 +113,7 @@ impl Viewer {
             None,
             Some(ctx.device.limits().max_texture_dimension_2d as usize),
         );
-        let config = world.renderer.config();
+        let config = world.frame_config();
         let mut v = Self {
             ctx,
             surface,
@@ -150,7 +150,7 @@ impl Viewer {
         self.surface.resize(&self.ctx, w, h)?;
         if !self.scripted && w > 0 && h > 0 {
             self.world.renderer.resize(&self.ctx, w, h)?;
-            self.config = self.world.renderer.config();
+            self.config = self.world.frame_config();
         }
         Ok(())
     }
@@ -169,27 +169,21 @@ impl Viewer {
         self.last_frame = Some(start);
         self.apply_held(dt);
         let camera = self.fly.camera();
-        let config = self.world.renderer.config();
-        if let (Some(sim), true) = (self.world.sim.as_mut(), config.culling.gpu) {
-            let aspect = config.width as f32 / config.height as f32;
-            sim.set_view(Some(sward::sim::coarse::SimView::new(&camera, aspect)));
-        }
-        let sim_stats = self.step(dt)?;
+        let (step_dt, paused) = self.advance(dt)?;
+        let options = FrameOptions {
+            pause_simulation: paused,
+            ..self.options
+        };
         let w = &mut self.world;
-        let stats = w.renderer.render_frame(
-            &self.ctx,
-            &w.scene,
-            &w.field,
-            w.sim.as_ref(),
-            &camera,
-            self.time,
-            self.options,
-        )?;
+        w.renderer
+            .render_frame(&self.ctx, &w.scene, &mut w.layer, &camera, self.time, step_dt, options)?;
         let overlay = self.hud_overlay();
         self.surface
             .present(&self.ctx, self.world.renderer.frame_view(), overlay)?;
         let cpu_ms = start.elapsed().as_secs_f64() * 1e3;
-        self.history.push(cpu_ms, &stats, sim_stats.as_ref());
+        // The statistics of a frame or two ago: the frame path never waits.
+        let stats = self.world.layer.latest_stats().map(|(_, s)| s).unwrap_or_default();
+        self.history.push(cpu_ms, &stats, stats.sim.as_ref());
         self.fill_record();
         Ok(())
     }
@@ -213,31 +207,21 @@ impl Viewer {
         }
     }
 
-    /// One simulation step unless paused (N steps once while paused).
-    fn step(&mut self, dt: f32) -> Result<Option<SimStats>> {
-        let Some(sim) = self.world.sim.as_mut() else {
-            return Ok(None);
-        };
+    /// Advances the clock and moves the colliders unless paused (N steps
+    /// once while paused): the step's length and whether it is paused.
+    fn advance(&mut self, dt: f32) -> Result<(f32, bool)> {
         if self.paused && !self.step_once {
-            return Ok(None);
+            return Ok((dt, true));
         }
         self.step_once = false;
         let dt = dt * self.time_scale;
         self.time += dt;
-        let scene = &self.world.scene;
-        for (i, c) in scene.colliders.iter().enumerate() {
-            sim.set_transform(ColliderId(i as u32), c.transform(&scene.terrain, self.time))?;
-        }
+        self.world.move_scene_colliders(self.time)?;
         if let Some((id, ball)) = &self.ball {
-            sim.set_transform(*id, ball.transform(&scene.terrain))?;
+            let t = ball.transform(&self.world.scene.terrain);
+            self.world.layer.set_rigid_transform(*id, t)?;
         }
-        Ok(Some(sim.step(
-            &self.ctx,
-            &self.world.field,
-            &scene.wind,
-            self.time,
-            dt,
-        )?))
+        Ok((dt, false))
     }
 
     /// Runs egui for the HUD (nothing when hidden).
@@ -270,15 +254,15 @@ impl Viewer {
     fn fill_record(&mut self) {
         let r = &mut self.history.last;
         r.time = self.time;
-        r.collisions = self.world.sim.is_some();
-        r.msaa = self.config.msaa;
+        r.collisions = self.world.layer.simulation().is_some();
+        r.msaa = self.config.renderer.msaa;
         r.alpha_to_coverage = self.config.uses_alpha_to_coverage();
         r.present_mode = format!("{:?}", self.surface.present_mode());
         r.paused = self.paused;
         r.time_scale = self.time_scale;
         let (w, h) = self.surface.size();
         r.window = [w, h];
-        r.frame_size = [self.config.width, self.config.height];
+        r.frame_size = [self.config.renderer.width, self.config.renderer.height];
         r.ball = self
             .ball
             .as_ref()

@@ -83,13 +83,30 @@ impl GrassDraw {
             });
             let lighting = light_bindings::LightBindings::new(device);
             let visible = visibility.as_ref().map_or(&empty_list, |v| &v.visible);
-            let grass = grass::GrassPass::new(device, &frame, &field.clumps, textures, visible, &lighting.layout, state);
+            let grass = grass::GrassPass::new(
+                device,
+                &frame,
+                &field.clumps,
+                textures,
+                visible,
+                &lighting.layout,
+                state,
+            );
             let refined = sim.map(|sim| {
                 if let Some(v) = &mut visibility {
                     v.attach_simulation(device, &frame, field, sim);
                 }
                 let slots = visibility.as_ref().map_or(&empty_list, |v| &v.visible_slots);
-                refined::RefinedPass::new(device, &frame, &field.clumps, textures, sim, slots, &lighting.layout, state)
+                refined::RefinedPass::new(
+                    device,
+                    &frame,
+                    &field.clumps,
+                    textures,
+                    sim,
+                    slots,
+                    &lighting.layout,
+                    state,
+                )
             });
             Self {
                 frame,
@@ -200,7 +217,8 @@ impl GrassDraw {
         if let Some(v) = &mut self.visibility {
             v.set_depth(&ctx.device, depth);
             // Rewritten: whether occlusion runs depends on the depth given now.
-            ctx.queue.write_buffer(v.params_buffer(), 0, bytemuck::bytes_of(&v.params(culling, vp)));
+            ctx.queue
+                .write_buffer(v.params_buffer(), 0, bytemuck::bytes_of(&v.params(culling, vp)));
             v.record(enc, timer, with_sim && self.refined.is_some());
         }
     }

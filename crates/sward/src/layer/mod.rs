@@ -110,6 +110,9 @@ pub struct FrameInput {
     pub dt: f32,
     /// Debug views.
     pub debug: DebugView,
+    /// Skip this frame's simulation step (a paused host): clumps keep
+    /// their deformation, the grass is still drawn with the wind at `time`.
+    pub pause_simulation: bool,
 }
 
 impl FrameInput {
@@ -177,6 +180,8 @@ const CULL_AT: u64 = 16;
 const TIMES_AT: u64 = 64;
 /// Timestamp pairs per frame: the layer's passes and the host's.
 const TIMED_PASSES: u32 = 16;
+/// Arrived statistics kept for [`GrassLayer::drain_stats`].
+const ARRIVED_KEPT: usize = 64;
 /// Frames whose readback may be in flight at once.
 const RING_SLOTS: usize = 4;
 
@@ -197,6 +202,8 @@ pub struct GrassLayer {
     ring: ReadbackRing<PendingFrame>,
     pending: Option<PendingFrame>,
     latest: Option<(u64, FrameStats)>,
+    /// Frames whose statistics arrived and were not drained yet (oldest first, bounded).
+    arrived: std::collections::VecDeque<(u64, FrameStats)>,
     /// The host's depth view and the depth-only view made of it.
     depth: Option<(wgpu::TextureView, wgpu::TextureView)>,
     frames: u64,
@@ -252,14 +259,15 @@ impl GrassLayer {
             config,
             field,
             textures,
-            lighting: scene.lighting.clone(),
-            wind: scene.wind.clone(),
+            lighting: scene.lighting,
+            wind: scene.wind,
             sim,
             draw,
             volumes: None,
             ring,
             pending: None,
             latest: None,
+            arrived: Default::default(),
             depth: None,
             frames: 0,
         })
@@ -277,7 +285,14 @@ impl GrassLayer {
         };
         config.validate()?;
         targets.validate(&self.ctx)?;
-        let mut draw = draw::GrassDraw::new(&self.ctx, &self.field, &self.textures, self.sim.as_ref(), &targets, &config)?;
+        let mut draw = draw::GrassDraw::new(
+            &self.ctx,
+            &self.field,
+            &self.textures,
+            self.sim.as_ref(),
+            &targets,
+            &config,
+        )?;
         if let Some(v) = &self.volumes {
             draw.set_lighting(&self.ctx.device, v);
         }
@@ -329,7 +344,7 @@ impl GrassLayer {
         self.timer.begin_frame();
         let vp = input.proj * input.view;
         let mut sim_stats = None;
-        if let Some(sim) = &mut self.sim {
+        if let Some(sim) = self.sim.as_mut().filter(|_| !input.pause_simulation) {
             if self.config.simulation_culling && self.config.culling.gpu {
                 sim.set_view(Some(SimView::from_view_proj(vp, input.eye)));
             }
@@ -376,15 +391,25 @@ impl GrassLayer {
     /// draws. Call it outside any pass, before the pass that draws the
     /// grass. `depth` must be a view of a 2D depth texture with the
     /// layer's depth format and sample count and `TEXTURE_BINDING` usage.
-    pub fn record_occlusion(&mut self, encoder: &mut wgpu::CommandEncoder, depth: Option<&wgpu::TextureView>) -> Result<()> {
+    pub fn record_occlusion(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        depth: Option<&wgpu::TextureView>,
+    ) -> Result<()> {
         let depth_only = match depth {
             Some(view) => Some(self.depth_only(view)?),
             None => None,
         };
         let culling = self.config.culling;
         let with_sim = self.sim.is_some();
-        self.draw
-            .record_culling(&self.ctx, encoder, &mut self.timer, depth_only.as_ref(), &culling, with_sim);
+        self.draw.record_culling(
+            &self.ctx,
+            encoder,
+            &mut self.timer,
+            depth_only.as_ref(),
+            &culling,
+            with_sim,
+        );
         Ok(())
     }
 
@@ -436,13 +461,15 @@ impl GrassLayer {
     }
 
     /// Ends the frame in the host's encoder: resolves the timestamps and
-    /// copies the counters into a free readback slot (the frame's
-    /// statistics are dropped when all are still in flight). Call after
-    /// the last pass that drew grass, then submit.
+    /// copies the counters into a readback slot (when all are still in
+    /// flight, the oldest frame's statistics are given up for this one's).
+    /// Call after the last pass that drew grass, then submit.
     pub fn end_frame(&mut self, encoder: &mut wgpu::CommandEncoder) {
         let Some(mut pending) = self.pending.take() else {
             return;
         };
+        // Frees the slots whose readback has arrived, so none is given up needlessly.
+        self.harvest();
         self.timer.resolve(encoder);
         pending.passes = self.timer.passes().to_vec();
         let mut sources = Vec::new();
@@ -475,6 +502,14 @@ impl GrassLayer {
         self.latest.clone()
     }
 
+    /// Every frame's statistics that arrived since the last call, oldest
+    /// first (at most the last 64): for hosts that log each frame. Never waits.
+    pub fn drain_stats(&mut self) -> Vec<(u64, FrameStats)> {
+        let _ = self.ctx.device.poll(wgpu::PollType::Poll);
+        self.harvest();
+        self.arrived.drain(..).collect()
+    }
+
     /// Waits for the GPU and returns the statistics of the last frame that
     /// was ended (tests and tools, after submitting; a frame loop uses
     /// [`GrassLayer::latest_stats`]).
@@ -488,8 +523,8 @@ impl GrassLayer {
         })
     }
 
-    /// Frames whose statistics were dropped (the GPU was more than
-    /// [`RING_SLOTS`] frames behind) or failed to read.
+    /// Frames whose statistics were given up (the GPU was more than
+    /// four frames behind) or failed to read.
     pub fn dropped_stats(&self) -> u64 {
         self.ring.dropped()
     }
@@ -507,6 +542,10 @@ impl GrassLayer {
                 continue;
             }
             let stats = self.decode(pending.stats, &pending.passes, &bytes);
+            if self.arrived.len() >= ARRIVED_KEPT {
+                self.arrived.pop_front();
+            }
+            self.arrived.push_back((pending.index, stats.clone()));
             self.latest = Some((pending.index, stats));
         }
     }

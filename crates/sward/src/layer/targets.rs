@@ -77,8 +77,15 @@ impl Targets {
         if color.is_depth_stencil_format() || color.is_compressed() {
             return Err(target(color, "colour", "not a colour format that can be rendered to"));
         }
-        if !matches!(color.sample_type(None, Some(features)), Some(wgpu::TextureSampleType::Float { .. })) {
-            return Err(target(color, "colour", "the grass writes floats; integer targets are not supported"));
+        if !matches!(
+            color.sample_type(None, Some(features)),
+            Some(wgpu::TextureSampleType::Float { .. })
+        ) {
+            return Err(target(
+                color,
+                "colour",
+                "the grass writes floats; integer targets are not supported",
+            ));
         }
         let depth = self.depth;
         if !(depth.is_depth_stencil_format() && depth.has_depth_aspect()) {

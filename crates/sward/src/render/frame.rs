@@ -59,7 +59,14 @@ impl FrameUniform {
         alpha_to_coverage: bool,
         layers: u32,
     ) -> Self {
-        Self::from_view_proj(camera.view_proj(aspect), camera.eye, lighting, wind, alpha_to_coverage, layers)
+        Self::from_view_proj(
+            camera.view_proj(aspect),
+            camera.eye,
+            lighting,
+            wind,
+            alpha_to_coverage,
+            layers,
+        )
     }
 
     /// The uniform for a host's camera: clip from world `vp` (any depth

@@ -20,7 +20,6 @@ pub use crate::scene::Camera;
 pub use frame::FrameUniform;
 pub use textures::{GrassImages, GrassTextures};
 
-
 /// What the lit passes show; the debug views make the baked volumes (§6.1) visible.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum LightingView {
@@ -32,4 +31,3 @@ pub enum LightingView {
     /// The baked ambient occlusion alone (white without volumes).
     Occlusion,
 }
-

@@ -83,7 +83,8 @@ impl Default for SimConfig {
             recover_mode: RecoverMode::FrameRateIndependent,
             pool_capacity: 32768,
             cube_resolution: 64,
-            max_colliders: 64,
+            // 6 * 32 + 1 layers fit WebGPU's default limit of 256.
+            max_colliders: 32,
             collider_model: ColliderModel::DistanceCubeMap,
             coarse_phase: true,
         }
@@ -576,7 +577,14 @@ impl Simulation {
     /// and in the clumps alike: a caller whose `time` stops or jumps
     /// (pause, time scale, dropped frames) cannot leave clumps deformed for
     /// ever. On error nothing is written and the step is not counted.
-    pub fn prepare_step(&mut self, ctx: &GpuContext, field: &Field, wind: &crate::Wind, time: f32, dt: f32) -> Result<()> {
+    pub fn prepare_step(
+        &mut self,
+        ctx: &GpuContext,
+        field: &Field,
+        wind: &crate::Wind,
+        time: f32,
+        dt: f32,
+    ) -> Result<()> {
         check_step(time, dt)?;
         self.frame += 1;
         self.time = time as f64;

@@ -235,13 +235,7 @@ impl VisibilityPass {
     /// targets of `samples` per pixel in the standard or (`reverse_z`) the
     /// reverse-Z convention. Occlusion culling is off until a depth target
     /// is given ([`VisibilityPass::set_depth`]).
-    pub fn new(
-        ctx: &GpuContext,
-        field: &Field,
-        frame: &wgpu::Buffer,
-        samples: u32,
-        reverse_z: bool,
-    ) -> Result<Self> {
+    pub fn new(ctx: &GpuContext, field: &Field, frame: &wgpu::Buffer, samples: u32, reverse_z: bool) -> Result<Self> {
         use wgpu::util::DeviceExt;
         let list_bytes = field.clump_count as u64 * 4;
         ctx.check_buffer_size("the GPU-culled instance list", list_bytes)?;

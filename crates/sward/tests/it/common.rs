@@ -94,3 +94,44 @@ pub fn run_probe(ctx: &GpuContext, kernel: &sward::shaders::Kernel, buffers: &[(
     ctx.queue.submit([enc.finish()]);
     ctx.wait_idle().unwrap();
 }
+
+/// The demo host at `rc` and a grass layer over `field` drawing into it
+/// (`lc`: simulation, culling, alpha-to-coverage).
+pub fn host(
+    ctx: &GpuContext,
+    scene: &Scene,
+    field: sward::Field,
+    textures: sward::render::GrassTextures,
+    rc: sward::RendererConfig,
+    lc: sward::LayerConfig,
+) -> (sward::Renderer, sward::GrassLayer) {
+    let r = sward::Renderer::new(ctx, scene, rc).unwrap();
+    let layer = sward::GrassLayer::from_parts(ctx, scene, field, textures, r.layer_targets(), lc).unwrap();
+    (r, layer)
+}
+
+/// A layer configuration without collisions.
+pub fn no_sim() -> sward::LayerConfig {
+    sward::LayerConfig {
+        sim: None,
+        ..Default::default()
+    }
+}
+
+/// Renders one frame at `time` (a 1/60 s step) and waits for its statistics.
+pub fn render(
+    ctx: &GpuContext,
+    scene: &Scene,
+    r: &mut sward::Renderer,
+    layer: &mut sward::GrassLayer,
+    camera: &sward::Camera,
+    time: f32,
+    options: sward::FrameOptions,
+) -> sward::FrameStats {
+    let n = r
+        .render_frame(ctx, scene, layer, camera, time, 1.0 / 60.0, options)
+        .unwrap();
+    let (i, stats) = layer.wait_for_stats().unwrap();
+    assert_eq!(i, n, "the statistics are the frame's own");
+    stats
+}

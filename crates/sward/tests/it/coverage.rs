@@ -5,7 +5,7 @@ use glam::{Vec2, Vec3};
 use sward::render::textures::{coverage, COVERAGE_THRESHOLD};
 use sward::render::GrassImages;
 use sward::scene::Lighting;
-use sward::{Camera, Field, FieldConfig, LayoutMaps, Renderer, RendererConfig, Terrain};
+use sward::{Camera, Field, FieldConfig, LayoutMaps, RendererConfig, Terrain};
 
 /// A single huge clump filling the view, textured with a white image whose
 /// alpha ramps from 0 to 1 across it, over a black sky: with no geometric
@@ -52,11 +52,13 @@ fn render_ramp(ctx: &sward::GpuContext, alpha_to_coverage: bool) -> (Vec<u8>, u3
         width: w,
         height: h,
         msaa: 4,
-        alpha_to_coverage,
-        ..Default::default()
     };
-    let mut r = Renderer::new(ctx, &scene, &field, &textures, rc).unwrap();
-    r.render(ctx, &scene, &field, &camera, 0.0).unwrap();
+    let lc = sward::LayerConfig {
+        alpha_to_coverage,
+        ..common::no_sim()
+    };
+    let (mut r, mut layer) = common::host(ctx, &scene, field, textures, rc, lc);
+    common::render(ctx, &scene, &mut r, &mut layer, &camera, 0.0, Default::default());
     (r.read_rgba(ctx).unwrap(), w, h)
 }
 

@@ -13,7 +13,7 @@ use crate::common;
 use std::path::PathBuf;
 use sward::render::GrassImages;
 use sward::scene::image_io::{read_png, write_png_rgba};
-use sward::{Field, FieldConfig, Renderer, RendererConfig, Scene};
+use sward::{Field, FieldConfig, RendererConfig, Scene};
 
 const MEAN_TOLERANCE: f64 = 1.5;
 const OUTLIER_LEVELS: i32 = 32;
@@ -40,20 +40,24 @@ fn render_default_msaa(ctx: &sward::GpuContext, w: u32, h: u32, lit: bool, msaa:
         width: w,
         height: h,
         msaa,
-        alpha_to_coverage: msaa > 1,
-        ..Default::default()
     };
-    let mut r = Renderer::new(ctx, &scene, &field, &textures, rc).unwrap();
+    let lc = sward::LayerConfig {
+        alpha_to_coverage: msaa > 1,
+        ..common::no_sim()
+    };
+    let (mut r, mut layer) = common::host(ctx, &scene, field, textures, rc, lc);
     if lit {
         let lc = sward::lighting::LightingConfig {
             resolution: Some(glam::UVec3::new(32, 8, 32)),
             directions: 32,
             ..Default::default()
         };
-        r.set_lighting(ctx, &sward::lighting::bake(ctx, &scene, &lc).unwrap());
+        let volumes = sward::lighting::bake(ctx, &scene, &lc).unwrap();
+        r.set_lighting(ctx, &volumes);
+        layer.set_lighting(&volumes);
     }
     let camera = scene.camera("meadow").unwrap();
-    r.render(ctx, &scene, &field, &camera, 1.5).unwrap();
+    common::render(ctx, &scene, &mut r, &mut layer, &camera, 1.5, Default::default());
     r.read_rgba(ctx).unwrap()
 }
 
@@ -193,14 +197,12 @@ fn wind_changes_the_picture_over_time() {
         width: 96,
         height: 64,
         msaa: 4,
-        alpha_to_coverage: true,
-        ..Default::default()
     };
-    let mut r = Renderer::new(&ctx, &scene, &field, &textures, rc).unwrap();
+    let (mut r, mut layer) = common::host(&ctx, &scene, field, textures, rc, common::no_sim());
     let cam = scene.camera("closeup").unwrap();
     let mut frames = Vec::new();
     for t in [0.0, 0.0, 1.0] {
-        r.render(&ctx, &scene, &field, &cam, t).unwrap();
+        common::render(&ctx, &scene, &mut r, &mut layer, &cam, t, Default::default());
         frames.push(r.read_rgba(&ctx).unwrap());
     }
     assert_eq!(frames[0], frames[1], "the same time must give the same frame");

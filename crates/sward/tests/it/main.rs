@@ -7,6 +7,7 @@ mod ceilings;
 mod collision;
 mod common;
 mod coverage;
+mod embed;
 mod fuzz_replay;
 mod generate;
 mod image;

@@ -202,6 +202,7 @@ fn rust_mirrors_match_wgsl_layouts() {
             ("lod", offset_of!(FrameUniform, lod)),
             ("cull", offset_of!(FrameUniform, cull)),
             ("debug", offset_of!(FrameUniform, debug)),
+            ("output", offset_of!(FrameUniform, output)),
         ],
     );
     let generate = parse(&shaders::GENERATE);
@@ -363,6 +364,10 @@ fn visibility_mirrors_match_wgsl_layouts() {
             ("edge_cos", offset_of!(CullParams, edge_cos)),
             ("margin", offset_of!(CullParams, margin)),
             ("capacity", offset_of!(CullParams, capacity)),
+            ("reverse_z", offset_of!(CullParams, reverse_z)),
+            ("_pad0", offset_of!(CullParams, _pad)),
+            ("_pad1", offset_of!(CullParams, _pad) + 4),
+            ("_pad2", offset_of!(CullParams, _pad) + 8),
         ],
     );
     check(

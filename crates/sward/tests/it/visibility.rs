@@ -11,7 +11,10 @@ use sward::scene::{Camera, StaticMesh};
 use sward::sim::collider::{ColliderMesh, RigidTransform};
 use sward::visibility::gpu_types::tile_state;
 use sward::visibility::{cpu, hiz, lod, tile_records, CullConfig, Lod};
-use sward::{Field, FieldConfig, GpuContext, LayoutMaps, Renderer, RendererConfig, Scene, SimConfig, Simulation};
+use sward::{
+    Field, FieldConfig, GpuContext, GrassLayer, LayerConfig, LayoutMaps, Renderer, RendererConfig, Scene, SimConfig,
+    Simulation,
+};
 
 /// Image agreement of culled and unculled renders, set on lavapipe (Mesa
 /// 22.3.6): edge-on quads that are culled cover slivers of a pixel, and
@@ -29,23 +32,28 @@ fn field_for(ctx: &GpuContext, scene: &Scene, density: f32, seed: u32) -> (Field
     (Field::generate(ctx, scene, &config, textures.layers).unwrap(), textures)
 }
 
-fn renderer(
+/// The demo host and a layer over a fresh field of `density` and `seed`
+/// (the same seed gives the same field).
+#[allow(clippy::too_many_arguments)]
+fn host(
     ctx: &GpuContext,
     scene: &Scene,
-    field: &Field,
-    textures: &GrassTextures,
+    (density, seed): (f32, u32),
     culling: CullConfig,
     (width, height): (u32, u32),
     msaa: u32,
-) -> Renderer {
-    let rc = RendererConfig {
-        width,
-        height,
-        msaa,
+    sim: Option<SimConfig>,
+) -> (Renderer, GrassLayer) {
+    let (field, textures) = field_for(ctx, scene, density, seed);
+    let rc = RendererConfig { width, height, msaa };
+    let lc = LayerConfig {
+        sim,
         culling,
+        // The simulations compared here must not depend on the view.
+        simulation_culling: false,
         ..Default::default()
     };
-    Renderer::new(ctx, scene, field, textures, rc).unwrap()
+    common::host(ctx, scene, field, textures, rc, lc)
 }
 
 /// Mean absolute difference (levels) and fraction of pixels off by > 32.
@@ -75,7 +83,6 @@ fn gpu_culling_matches_cpu_port() {
     let Some(ctx) = common::gpu() else { return };
     let seed = common::fresh_seed("gpu_culling_matches_cpu_port");
     let scene = Scene::default_scene_sized(seed, 32.0).unwrap();
-    let (field, textures) = field_for(&ctx, &scene, 8.0, seed);
     let culling = CullConfig {
         edge_on: 0.1,
         lod: Some(Lod {
@@ -86,16 +93,17 @@ fn gpu_culling_matches_cpu_port() {
         }),
         ..CullConfig::default()
     };
-    let mut r = renderer(&ctx, &scene, &field, &textures, culling, (160, 90), 4);
+    let (mut r, mut layer) = host(&ctx, &scene, (8.0, seed), culling, (160, 90), 4, None);
     let camera = random_camera(&scene, seed);
-    let stats = r.render(&ctx, &scene, &field, &camera, 0.7).unwrap();
-    let v = r.visibility().unwrap();
-    let uniform = *r.last_frame_uniform();
+    let stats = common::render(&ctx, &scene, &mut r, &mut layer, &camera, 0.7, Default::default());
+    let field = layer.field();
+    let v = layer.visibility().unwrap();
+    let uniform = *layer.last_frame_uniform();
     let levels = v.hiz.read(&ctx).unwrap();
     let expected = cpu::cull_clumps(
         &uniform,
         &v.params(&culling, uniform.view_proj()),
-        &tile_records(&field),
+        &tile_records(field),
         &field.read_clumps(&ctx).unwrap(),
         &levels,
     );
@@ -138,22 +146,21 @@ fn depth_pyramid_matches_cpu_reduction() {
     // then is the final depth buffer the occluders' depth.
     let mut scene = Scene::default_scene_sized(seed, 24.0).unwrap();
     scene.maps = LayoutMaps::uniform((8, 8), 0.0, Vec3::Y, 0.0);
-    let (field, textures) = field_for(&ctx, &scene, 2.0, seed);
     // 90 rows halve to an odd 45: the last texel must take the extra row.
     for msaa in [1, 4] {
-        let mut r = renderer(&ctx, &scene, &field, &textures, CullConfig::default(), (150, 90), msaa);
-        r.render(&ctx, &scene, &field, &random_camera(&scene, seed), 0.0)
-            .unwrap();
+        let (mut r, mut layer) = host(&ctx, &scene, (2.0, seed), CullConfig::default(), (150, 90), msaa, None);
+        let camera = random_camera(&scene, seed);
+        common::render(&ctx, &scene, &mut r, &mut layer, &camera, 0.0, Default::default());
         if !r.targets().depth_sampleable {
             // Multisampled depth on GL: no pyramid, and the cull kernel is
             // told so (its occlusion stage is off).
-            let v = r.visibility().unwrap();
+            let v = layer.visibility().unwrap();
             assert!(!v.hiz.seeded());
             let params = v.params(&CullConfig::default(), glam::Mat4::IDENTITY);
             assert_eq!(params.stages & sward::visibility::gpu_types::stage::OCCLUSION, 0);
             continue;
         }
-        let levels = r.visibility().unwrap().hiz.read(&ctx).unwrap();
+        let levels = layer.visibility().unwrap().hiz.read(&ctx).unwrap();
         assert_eq!(levels.len() as u32, hiz::level_count(150, 90));
         assert_eq!((levels.last().unwrap().width, levels.last().unwrap().height), (1, 1));
         // GL cannot copy depth textures to buffers: there the pyramid is
@@ -191,25 +198,21 @@ fn depth_pyramid_matches_cpu_reduction() {
 fn everything_behind_the_camera_is_culled() {
     let Some(ctx) = common::gpu() else { return };
     let scene = Scene::default_scene_sized(3, 24.0).unwrap();
-    let (field, textures) = field_for(&ctx, &scene, 4.0, 3);
-    let mut r = renderer(&ctx, &scene, &field, &textures, CullConfig::default(), (96, 54), 1);
+    let (mut r, mut layer) = host(&ctx, &scene, (4.0, 3), CullConfig::default(), (96, 54), 1, None);
+    let tiles = layer.field().tiles.len() as u32;
     let t = &scene.terrain;
     let edge = t.origin + Vec2::new(t.size.x + 2.0, t.size.y * 0.5);
     let eye = Vec3::new(edge.x, t.height(t.origin + t.size * 0.5) + 2.0, edge.y);
     let away = Camera::look_at(eye, eye + Vec3::new(10.0, -1.0, 0.0));
-    let c = r
-        .render(&ctx, &scene, &field, &away, 0.0)
-        .unwrap()
+    let c = common::render(&ctx, &scene, &mut r, &mut layer, &away, 0.0, Default::default())
         .cull
         .unwrap()
         .counters;
-    assert_eq!(c.tiles_frustum, field.tiles.len() as u32);
+    assert_eq!(c.tiles_frustum, tiles);
     assert_eq!((c.tiles_visible, c.clumps_drawn), (0, 0));
     // Turned around, the same camera sees the meadow.
     let back = Camera::look_at(eye, eye - Vec3::new(10.0, 1.0, 0.0));
-    let c = r
-        .render(&ctx, &scene, &field, &back, 0.0)
-        .unwrap()
+    let c = common::render(&ctx, &scene, &mut r, &mut layer, &back, 0.0, Default::default())
         .cull
         .unwrap()
         .counters;
@@ -251,7 +254,6 @@ fn a_wall_hides_the_tiles_behind_it() {
         mesh: ColliderMesh::cuboid(half).unwrap(),
         transform: RigidTransform::at(at),
     }];
-    let (field, textures) = field_for(&ctx, &scene, 4.0, 5);
     let eye = Vec3::new(center.x, 1.6, center.y - 14.0);
     let camera = Camera::look_at(eye, Vec3::new(center.x, 0.5, center.y + 16.0));
     // GL samples no multisampled depth, so occlusion there needs one sample.
@@ -260,27 +262,26 @@ fn a_wall_hides_the_tiles_behind_it() {
     } else {
         4
     };
-    let mut r = renderer(&ctx, &scene, &field, &textures, CullConfig::default(), (192, 108), msaa);
-    let c = r
-        .render(&ctx, &scene, &field, &camera, 0.0)
-        .unwrap()
+    let (mut r, mut layer) = host(&ctx, &scene, (4.0, 5), CullConfig::default(), (192, 108), msaa, None);
+    let c = common::render(&ctx, &scene, &mut r, &mut layer, &camera, 0.0, Default::default())
         .cull
         .unwrap()
         .counters;
-    let states = r.visibility().unwrap().read_tile_states(&ctx).unwrap();
+    let states = layer.visibility().unwrap().read_tile_states(&ctx).unwrap();
     let culled_image = r.read_rgba(&ctx).unwrap();
+    let field = layer.field();
     // Tiles of which no sample point is in sight: inside the view and not
     // behind the wall. The part of a tile's box under the flat ground is
     // hidden by the ground, so the points start 5 cm above it.
     let (wlo, whi) = (at - half, at + half);
-    let view_proj = r.last_frame_uniform().view_proj();
+    let view_proj = layer.last_frame_uniform().view_proj();
     let in_sight = |p: Vec3| {
         let c = view_proj * p.extend(1.0);
         let inside = c.w > 0.0 && c.x.abs() <= c.w && c.y.abs() <= c.w && c.z >= 0.0 && c.z <= c.w;
         inside && !ray_hits_box(eye, p, wlo, whi)
     };
     let n = 8;
-    let hidden: Vec<bool> = tile_records(&field)
+    let hidden: Vec<bool> = tile_records(field)
         .iter()
         .map(|t| {
             let (lo, hi) = (
@@ -310,7 +311,7 @@ fn a_wall_hides_the_tiles_behind_it() {
         "the wall hides {hidden_count} tiles; the test needs more"
     );
     for &i in &occluded {
-        let t = tile_records(&field)[i];
+        let t = tile_records(field)[i];
         assert!(
             hidden[i],
             "tile {i} ({:?}..{:?}) is culled as occluded but part of it is in sight of {eye}",
@@ -323,19 +324,20 @@ fn a_wall_hides_the_tiles_behind_it() {
         occluded.len()
     );
     assert_eq!(c.tiles_occluded as usize, occluded.len());
-    let mut open = renderer(
+    let open_culling = CullConfig {
+        occlusion: false,
+        ..CullConfig::default()
+    };
+    let (mut open, mut open_layer) = host(&ctx, &scene, (4.0, 5), open_culling, (192, 108), msaa, None);
+    common::render(
         &ctx,
         &scene,
-        &field,
-        &textures,
-        CullConfig {
-            occlusion: false,
-            ..CullConfig::default()
-        },
-        (192, 108),
-        msaa,
+        &mut open,
+        &mut open_layer,
+        &camera,
+        0.0,
+        Default::default(),
     );
-    open.render(&ctx, &scene, &field, &camera, 0.0).unwrap();
     let (mean, outliers) = image_difference(&culled_image, &open.read_rgba(&ctx).unwrap());
     assert!(
         mean < 0.05 && outliers == 0.0,
@@ -343,30 +345,44 @@ fn a_wall_hides_the_tiles_behind_it() {
     );
 }
 
+/// Runs `frames` frames of `scene`'s scripted colliders through the host
+/// at 1/30 s, seen by `camera`; the last frame's statistics.
+fn run_colliders(
+    ctx: &GpuContext,
+    scene: &Scene,
+    (r, layer): (&mut Renderer, &mut GrassLayer),
+    camera: &Camera,
+    frames: u32,
+) -> sward::FrameStats {
+    let dt = 1.0 / 30.0;
+    let ids: Vec<_> = scene
+        .colliders
+        .iter()
+        .map(|c| layer.add_collider(c.shape.mesh().unwrap()).unwrap())
+        .collect();
+    let mut stats = Default::default();
+    for f in 0..frames {
+        let time = f as f32 * dt;
+        for (id, c) in ids.iter().zip(&scene.colliders) {
+            layer
+                .set_rigid_transform(*id, c.transform(&scene.terrain, time))
+                .unwrap();
+        }
+        r.render_frame(ctx, scene, layer, camera, time, dt, Default::default())
+            .unwrap();
+        stats = layer.wait_for_stats().unwrap().1;
+    }
+    stats
+}
+
 #[test]
 fn culled_and_unculled_renders_agree() {
     let Some(ctx) = common::gpu() else { return };
     let scene = Scene::default_scene_sized(1, 32.0).unwrap();
-    let (field, textures) = field_for(&ctx, &scene, 8.0, 1);
     let sc = SimConfig {
         max_colliders: scene.colliders.len() as u32,
         ..Default::default()
     };
-    let mut sim = Simulation::new(&ctx, &field, sc).unwrap();
-    let ids: Vec<_> = scene
-        .colliders
-        .iter()
-        .map(|c| sim.add_collider(&ctx, c.shape.mesh().unwrap()).unwrap())
-        .collect();
-    let dt = 1.0 / 30.0;
-    for f in 0..10 {
-        let time = f as f32 * dt;
-        for (id, c) in ids.iter().zip(&scene.colliders) {
-            sim.set_transform(*id, c.transform(&scene.terrain, time)).unwrap();
-        }
-        sim.step(&ctx, &field, &scene.wind, time, dt).unwrap();
-    }
-    let time = 9.0 * dt;
     let camera = scene.camera("trail").unwrap();
     let gpu_culling = CullConfig {
         lod: None,
@@ -375,14 +391,12 @@ fn culled_and_unculled_renders_agree() {
     let mut images = Vec::new();
     let mut refined_drawn = 0;
     for culling in [gpu_culling, CullConfig::paper()] {
-        let mut r = renderer(&ctx, &scene, &field, &textures, culling, (192, 108), 4);
-        r.attach_simulation(&ctx, &field, &textures, &sim).unwrap();
-        let stats = r
-            .render_frame(&ctx, &scene, &field, Some(&sim), &camera, time, Default::default())
-            .unwrap();
+        // The same field and the same ten steps: the same simulation state.
+        let (mut r, mut layer) = host(&ctx, &scene, (8.0, 1), culling, (192, 108), 4, Some(sc));
+        let stats = run_colliders(&ctx, &scene, (&mut r, &mut layer), &camera, 10);
         if let Some(c) = stats.cull {
             refined_drawn = c.counters.refined_drawn;
-            assert!(c.counters.clumps_drawn < field.clump_count);
+            assert!(c.counters.clumps_drawn < layer.field().clump_count);
         }
         images.push(r.read_rgba(&ctx).unwrap());
     }
@@ -400,36 +414,26 @@ fn refined_mesh_culling_matches_cpu_port() {
     let Some(ctx) = common::gpu() else { return };
     let seed = common::fresh_seed("refined_mesh_culling_matches_cpu_port");
     let scene = Scene::default_scene_sized(seed, 32.0).unwrap();
-    let (field, textures) = field_for(&ctx, &scene, 8.0, seed);
-    let mut sim = Simulation::new(&ctx, &field, SimConfig::default()).unwrap();
-    let ids: Vec<_> = scene
-        .colliders
-        .iter()
-        .map(|c| sim.add_collider(&ctx, c.shape.mesh().unwrap()).unwrap())
-        .collect();
-    for f in 0..6 {
-        let t = f as f32 / 30.0;
-        for (id, c) in ids.iter().zip(&scene.colliders) {
-            sim.set_transform(*id, c.transform(&scene.terrain, t)).unwrap();
-        }
-        sim.step(&ctx, &field, &scene.wind, t, 1.0 / 30.0).unwrap();
-    }
-    let mut r = renderer(&ctx, &scene, &field, &textures, CullConfig::default(), (128, 72), 1);
-    r.attach_simulation(&ctx, &field, &textures, &sim).unwrap();
+    let sim = Some(SimConfig::default());
+    let (mut r, mut layer) = host(&ctx, &scene, (8.0, seed), CullConfig::default(), (128, 72), 1, sim);
+    let trail = scene.camera("trail").unwrap();
+    run_colliders(&ctx, &scene, (&mut r, &mut layer), &trail, 6);
     let mut seen = (0, 0);
+    let paused = sward::FrameOptions {
+        pause_simulation: true,
+        ..Default::default()
+    };
     for k in 0..3 {
         // Random views, and one at the colliders so some refined meshes are drawn.
         let camera = match k {
-            0 => scene.camera("trail").unwrap(),
+            0 => trail,
             _ => random_camera(&scene, seed ^ k),
         };
-        let stats = r
-            .render_frame(&ctx, &scene, &field, Some(&sim), &camera, 0.2, Default::default())
-            .unwrap();
-        let v = r.visibility().unwrap();
-        let u = *r.last_frame_uniform();
-        let pool = sim.read_pool(&ctx).unwrap();
-        let clumps = field.read_clumps(&ctx).unwrap();
+        let stats = common::render(&ctx, &scene, &mut r, &mut layer, &camera, 0.2, paused);
+        let v = layer.visibility().unwrap();
+        let u = *layer.last_frame_uniform();
+        let pool = layer.simulation().unwrap().read_pool(&ctx).unwrap();
+        let clumps = layer.field().read_clumps(&ctx).unwrap();
         let (expected, counters) =
             cpu::cull_refined(&v.params(&CullConfig::default(), u.view_proj()), &clumps, &pool.info);
         assert_eq!(v.read_visible_slots(&ctx).unwrap(), expected, "view {k}");
@@ -476,7 +480,6 @@ fn lod_boundaries_give_bounded_frame_to_frame_change() {
     let Some(ctx) = common::gpu() else { return };
     let mut scene = Scene::default_scene_sized(2, 32.0).unwrap();
     scene.colliders.clear();
-    let (field, textures) = field_for(&ctx, &scene, 10.0, 2);
     let t = &scene.terrain;
     let c = t.origin + t.size * 0.5;
     let lod = Lod {
@@ -491,14 +494,14 @@ fn lod_boundaries_give_bounded_frame_to_frame_change() {
             lod,
             ..CullConfig::default()
         };
-        let mut r = renderer(&ctx, &scene, &field, &textures, culling, (160, 90), 4);
+        let (mut r, mut layer) = host(&ctx, &scene, (10.0, 2), culling, (160, 90), 4, None);
         let mut last: Option<Vec<u8>> = None;
         let mut worst = 0.0f64;
         for f in 0..5 {
             // 4 cm a frame toward the meadow: the fade band sweeps over clumps.
             let eye = Vec3::new(c.x - 10.0 + 0.04 * f as f32, t.height(c) + 1.8, c.y);
             let cam = Camera::look_at(eye, eye + Vec3::new(10.0, -1.5, 0.0));
-            r.render(&ctx, &scene, &field, &cam, 0.5).unwrap();
+            common::render(&ctx, &scene, &mut r, &mut layer, &cam, 0.5, Default::default());
             let img = r.read_rgba(&ctx).unwrap();
             if let Some(prev) = &last {
                 worst = worst.max(image_difference(prev, &img).0);

@@ -1,6 +1,7 @@
 //! What the keys, the mouse and the script commands do to the viewer.
 
 use super::Viewer;
+use crate::setup::FrameConfig;
 use crate::view::ball::{ray_terrain, Ball};
 use crate::view::camera::FlyCamera;
 use crate::view::hud;
@@ -8,7 +9,8 @@ use crate::view::input::Key;
 use crate::view::script::Command;
 use anyhow::{bail, Context, Result};
 use glam::Vec2;
-use sward::render::{LightingView, RendererConfig};
+use sward::render::LightingView;
+use sward::RendererConfig;
 
 impl Viewer {
     /// Reacts to an action key.
@@ -30,7 +32,7 @@ impl Viewer {
             }
             Key::Tiles => {
                 self.options.debug_tiles = !self.options.debug_tiles;
-                match self.world.sim {
+                match self.world.layer.simulation() {
                     None => "no collision system, so no tile states".into(),
                     Some(_) => format!("tile states {}", on(self.options.debug_tiles)),
                 }
@@ -54,13 +56,16 @@ impl Viewer {
             }
             Key::Msaa => {
                 let choices = &self.msaa_choices;
-                let i = choices.iter().position(|&n| n == self.config.msaa);
+                let i = choices.iter().position(|&n| n == self.config.renderer.msaa);
                 match i.map(|i| choices[(i + 1) % choices.len()]).or(choices.first().copied()) {
                     None => "the adapter reports no MSAA sample counts".into(),
                     Some(next) => {
                         let all = format!("{choices:?}");
-                        self.rebuild(RendererConfig {
-                            msaa: next,
+                        self.rebuild(FrameConfig {
+                            renderer: RendererConfig {
+                                msaa: next,
+                                ..self.config.renderer
+                            },
                             ..self.config
                         })
                         .map_or_else(
@@ -71,11 +76,13 @@ impl Viewer {
                 }
             }
             Key::Coverage => {
-                let config = RendererConfig {
-                    alpha_to_coverage: !self.config.alpha_to_coverage,
-                    ..self.config
-                };
-                match (self.rebuild(config), config.alpha_to_coverage, config.msaa) {
+                let mut config = self.config;
+                config.layer.alpha_to_coverage = !config.layer.alpha_to_coverage;
+                match (
+                    self.rebuild(config),
+                    config.layer.alpha_to_coverage,
+                    config.renderer.msaa,
+                ) {
                     (Err(e), ..) => format!("alpha-to-coverage switch failed: {e:#}"),
                     (Ok(()), true, 1) => "alpha-to-coverage needs MSAA: alpha test at 1x".into(),
                     (Ok(()), a, _) => format!("alpha-to-coverage {}", on(a)),
@@ -107,7 +114,7 @@ impl Viewer {
         Ok(())
     }
 
-    fn rebuild(&mut self, config: RendererConfig) -> Result<()> {
+    fn rebuild(&mut self, config: FrameConfig) -> Result<()> {
         self.world.rebuild_renderer(&self.ctx, config)?;
         self.config = config;
         Ok(())
@@ -117,7 +124,7 @@ impl Viewer {
     pub fn drag_to_pixel(&mut self, px: Vec2) {
         let (w, h) = self.surface.size();
         let ndc = Vec2::new(px.x / w as f32 * 2.0 - 1.0, 1.0 - px.y / h as f32 * 2.0);
-        let aspect = self.config.width as f32 / self.config.height as f32;
+        let aspect = self.config.renderer.width as f32 / self.config.renderer.height as f32;
         let (o, d) = self.fly.ray(ndc, aspect);
         let terrain = &self.world.scene.terrain;
         if let (Some((_, ball)), Some(p)) = (self.ball.as_mut(), ray_terrain(terrain, o, d, 500.0)) {
