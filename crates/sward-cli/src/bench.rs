@@ -239,6 +239,8 @@ fn run_variant(ctx: &GpuContext, a: &BenchArgs, v: &Variant) -> Result<Row> {
         if v.blocking {
             stats.push(layer.wait_for_stats()?);
         } else {
+            // Two frames in flight, as a swapchain without vsync would allow.
+            renderer.limit_frames_in_flight(ctx, 2)?;
             stats.extend(layer.drain_stats());
         }
     }

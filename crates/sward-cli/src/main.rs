@@ -157,6 +157,8 @@ fn render(args: RenderArgs) -> Result<()> {
         let w = &mut world;
         w.renderer
             .render_frame(&ctx, &w.scene, &mut w.layer, &w.camera, time, dt, options)?;
+        // Two frames in flight, as a swapchain would allow.
+        w.renderer.limit_frames_in_flight(&ctx, 2)?;
         let path = args.out.join(format!("frame_{n:04}.png"));
         let saved = (!args.no_save).then_some(path.as_path());
         if let Some(path) = saved {

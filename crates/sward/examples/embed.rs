@@ -343,7 +343,7 @@ fn main() -> sward::Result<()> {
     for n in 0..40 {
         host.frame(n)?;
     }
-    if let Some((frame, stats)) = host.layer.wait_for_stats().ok() {
+    if let Ok((frame, stats)) = host.layer.wait_for_stats() {
         println!(
             "frame {frame}: {} of {} clumps drawn, {} deformed",
             stats.drawn_clumps,

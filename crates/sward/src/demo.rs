@@ -71,6 +71,8 @@ pub struct Renderer {
     lighting: light_bindings::LightBindings,
     light: Option<LightState>,
     overlay: debug::TileOverlay,
+    /// Submissions of the frames the GPU may not have finished, oldest first.
+    in_flight: std::collections::VecDeque<wgpu::SubmissionIndex>,
 }
 
 impl Renderer {
@@ -110,6 +112,7 @@ impl Renderer {
                 lighting,
                 light: None,
                 overlay: debug::TileOverlay::new(device, &frame, samples),
+                in_flight: Default::default(),
                 frame,
                 targets,
                 config,
@@ -231,8 +234,29 @@ impl Renderer {
             self.overlay.draw(&ctx.device, &mut pass, &lines);
         }
         layer.end_frame(&mut enc);
-        ctx.queue.submit([enc.finish()]);
+        self.in_flight.push_back(ctx.queue.submit([enc.finish()]));
         Ok(index)
+    }
+
+    /// Frame pacing of a loop without a swapchain: waits until at most
+    /// `frames` submitted frames are unfinished, as a swapchain's latency
+    /// limit would (else a headless loop queues frames without bound while
+    /// the GPU falls behind). `render_frame` itself never waits; the CPU's
+    /// work of the next frame overlaps the GPU's of the last ones.
+    pub fn limit_frames_in_flight(&mut self, ctx: &GpuContext, frames: usize) -> Result<()> {
+        while self.in_flight.len() > frames {
+            let oldest = self.in_flight.pop_front().expect("non-empty");
+            ctx.device
+                .poll(wgpu::PollType::Wait {
+                    submission_index: Some(oldest),
+                    timeout: None,
+                })
+                .map_err(|e| crate::Error::Gpu {
+                    during: "pacing the frames".into(),
+                    message: e.to_string(),
+                })?;
+        }
+        Ok(())
     }
 
     fn write_uniform(&self, ctx: &GpuContext, scene: &Scene, camera: &Camera, time: f32) {
