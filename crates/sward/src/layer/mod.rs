@@ -335,10 +335,13 @@ impl GrassLayer {
             .set_transform(id, t)
     }
 
-    /// The CPU half of a frame: checks `input` (nothing is recorded for a
-    /// bad one), collects the readbacks that have arrived, runs the coarse
-    /// phase and writes the frame's parameters to the queue.
+    /// The CPU half of a frame: checks `input` (for a bad one the call is
+    /// an error and the frame's record and draw calls do nothing), collects
+    /// the readbacks that have arrived, runs the coarse phase and writes
+    /// the frame's parameters to the queue.
     pub fn prepare(&mut self, input: &FrameInput) -> Result<()> {
+        // A frame prepared but never ended is abandoned.
+        self.pending = None;
         input.validate()?;
         self.collect_readbacks();
         self.timer.begin_frame();
@@ -377,9 +380,13 @@ impl GrassLayer {
     /// Records the simulation's GPU work into the host's encoder: cube
     /// maps of new colliders, the collision and the recover pass.
     pub fn record_compute(&mut self, encoder: &mut wgpu::CommandEncoder) {
+        if self.pending.is_none() {
+            return;
+        }
         if let Some(sim) = &mut self.sim {
             let stats = sim.record_step(&self.ctx, &self.field, encoder, &mut self.timer);
-            if let Some(p) = &mut self.pending {
+            // Paused frames (no step prepared) report no simulation.
+            if let Some(p) = self.pending.as_mut().filter(|p| p.stats.sim.is_some()) {
                 p.stats.sim = Some(stats);
             }
         }
@@ -396,6 +403,9 @@ impl GrassLayer {
         encoder: &mut wgpu::CommandEncoder,
         depth: Option<&wgpu::TextureView>,
     ) -> Result<()> {
+        if self.pending.is_none() {
+            return Ok(()); // no frame prepared (or its prepare failed): nothing to cull
+        }
         let depth_only = match depth {
             Some(view) => Some(self.depth_only(view)?),
             None => None,
@@ -444,13 +454,18 @@ impl GrassLayer {
     }
 
     /// Draws the undeformed clumps only (a host that times the two apart).
+    /// Draws nothing when no frame was prepared since the last [`GrassLayer::end_frame`].
     pub fn draw_quads(&self, pass: &mut wgpu::RenderPass<'_>) {
-        self.draw.draw_quads(pass);
+        if self.pending.is_some() {
+            self.draw.draw_quads(pass);
+        }
     }
 
-    /// Draws the deformed clumps' refined meshes only.
+    /// Draws the deformed clumps' refined meshes only (nothing without a prepared frame).
     pub fn draw_refined(&self, pass: &mut wgpu::RenderPass<'_>) {
-        self.draw.draw_refined(pass, self.sim.as_ref());
+        if self.pending.is_some() {
+            self.draw.draw_refined(pass, self.sim.as_ref());
+        }
     }
 
     /// Timestamp writes for one of the host's render passes, reported as

@@ -243,6 +243,15 @@ fn bad_targets_and_inputs_are_errors_naming_them() {
         usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
         view_formats: &[],
     });
+    let good = sward::FrameInput {
+        view,
+        proj,
+        eye,
+        time: 0.0,
+        dt: 0.016,
+        ..Default::default()
+    };
+    h.layer.prepare(&good).unwrap();
     let mut enc = h.device.create_command_encoder(&Default::default());
     let e = h
         .layer
@@ -257,4 +266,46 @@ fn bad_targets_and_inputs_are_errors_naming_them() {
     ]);
     let e = h.layer.set_transform(ball, shear).unwrap_err().to_string();
     assert!(e.contains("collider transform"), "{e}");
+}
+
+#[test]
+fn readback_ring_keeps_the_newest_frames_without_waiting() {
+    use sward::gpu::ring::ReadbackRing;
+    use wgpu::util::DeviceExt;
+    let Some(ctx) = crate::common::gpu() else { return };
+    let src = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("ring test counter"),
+        contents: &[0; 4],
+        usage: wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+    });
+    let mut ring = ReadbackRing::<u32>::new(&ctx.device, "ring test", 4, 2);
+    let frames = 7u32;
+    for frame in 0..frames {
+        // Each frame's counter is its number; the previous frame was submitted.
+        ring.map_submitted();
+        ctx.queue.write_buffer(&src, 0, &frame.to_le_bytes());
+        let mut enc = ctx.device.create_command_encoder(&Default::default());
+        ring.record(&mut enc, &[(&src, 0, 0, 4)], frame);
+        ctx.queue.submit([enc.finish()]);
+        assert!(ring.in_flight() <= 2);
+    }
+    ring.map_submitted();
+    ctx.wait_idle().unwrap();
+    let got = ring.harvest();
+    let payloads: Vec<u32> = got.iter().map(|(p, _)| *p).collect();
+    eprintln!("harvested frames {payloads:?}, {} given up", ring.dropped());
+    assert!(
+        payloads.contains(&(frames - 1)),
+        "the newest frame came back: {payloads:?}"
+    );
+    for (p, bytes) in &got {
+        // A reused slot holds its own frame's bytes, never an older frame's.
+        assert_eq!(u32::from_le_bytes(bytes[..4].try_into().unwrap()), *p);
+    }
+    assert_eq!(
+        got.len() as u64 + ring.dropped(),
+        frames as u64,
+        "every frame harvested or counted as given up"
+    );
+    assert_eq!(ring.in_flight(), 0);
 }
