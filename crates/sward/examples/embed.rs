@@ -27,9 +27,10 @@ pub struct Host {
     pub layer: GrassLayer,
     pub targets: Targets,
     pub size: (u32, u32),
-    color: wgpu::Texture,
     resolved: wgpu::Texture,
-    depth: wgpu::Texture,
+    /// Views of the colour (multisampled, or the resolved one without
+    /// MSAA), resolved colour and depth targets, made once.
+    views: [wgpu::TextureView; 3],
     box_pipeline: wgpu::RenderPipeline,
     box_group: wgpu::BindGroup,
     box_uniform: wgpu::Buffer,
@@ -178,10 +179,15 @@ impl Host {
             contents: bytemuck::cast_slice(&vertices),
             usage: wgpu::BufferUsages::VERTEX,
         });
+        let resolved = texture(&device, size, color, 1, attach | wgpu::TextureUsages::COPY_SRC);
+        let view = |t: &wgpu::Texture| t.create_view(&Default::default());
+        let drawn = match samples {
+            1 => view(&resolved),
+            _ => view(&texture(&device, size, color, samples, attach)),
+        };
         Ok(Self {
-            color: texture(&device, size, color, samples, attach),
-            resolved: texture(&device, size, color, 1, attach | wgpu::TextureUsages::COPY_SRC),
-            depth,
+            views: [drawn, view(&resolved), view(&depth)],
+            resolved,
             device,
             queue,
             layer,
@@ -228,18 +234,11 @@ impl Host {
             .write_buffer(&self.box_uniform, 0, bytemuck::bytes_of(&(proj * view)));
         let mut enc = self.device.create_command_encoder(&Default::default());
         self.layer.record_compute(&mut enc);
-        // Without MSAA the resolved texture is drawn directly.
+        let (color, resolved, depth) = (&self.views[0], &self.views[1], &self.views[2]);
         let msaa = self.targets.samples > 1;
-        let resolved = self.resolved.create_view(&Default::default());
-        let color = if msaa {
-            self.color.create_view(&Default::default())
-        } else {
-            resolved.clone()
-        };
-        let depth = self.depth.create_view(&Default::default());
         {
             let far = self.targets.depth_convention.far_depth();
-            let mut p = begin_pass(&mut enc, &color, None, &depth, Some(far));
+            let mut p = begin_pass(&mut enc, color, None, depth, Some(far));
             p.set_pipeline(&self.box_pipeline);
             p.set_bind_group(0, &self.box_group, &[]);
             p.set_vertex_buffer(0, self.box_vertices.slice(..));
@@ -249,7 +248,7 @@ impl Host {
         self.layer
             .record_occlusion(&mut enc, self.occlusion.then_some(&depth))?;
         {
-            let mut p = begin_pass(&mut enc, &color, msaa.then_some(&resolved), &depth, None);
+            let mut p = begin_pass(&mut enc, color, msaa.then_some(resolved), depth, None);
             if self.draw_grass {
                 self.layer.draw(&mut p);
             }

@@ -204,8 +204,8 @@ pub struct GrassLayer {
     latest: Option<(u64, FrameStats)>,
     /// Frames whose statistics arrived and were not drained yet (oldest first, bounded).
     arrived: std::collections::VecDeque<(u64, FrameStats)>,
-    /// The host's depth view and the depth-only view made of it.
-    depth: Option<(wgpu::TextureView, wgpu::TextureView)>,
+    /// The host's depth texture and the depth-only view made of it.
+    depth: Option<(wgpu::Texture, wgpu::TextureView)>,
     frames: u64,
 }
 
@@ -423,10 +423,12 @@ impl GrassLayer {
         Ok(())
     }
 
-    /// The depth-only view of the host's `view`, made once per view.
+    /// The depth-only view of the texture of the host's `view`, made once
+    /// per texture: a host that makes a new view each frame does not make
+    /// the layer rebuild its depth pyramid each frame.
     fn depth_only(&mut self, view: &wgpu::TextureView) -> Result<wgpu::TextureView> {
         if let Some((host, own)) = &self.depth {
-            if host == view {
+            if host == view.texture() {
                 return Ok(own.clone());
             }
         }
@@ -441,7 +443,7 @@ impl GrassLayer {
             array_layer_count: Some(1),
             ..Default::default()
         });
-        self.depth = Some((view.clone(), own.clone()));
+        self.depth = Some((view.texture().clone(), own.clone()));
         Ok(own)
     }
 

@@ -41,7 +41,7 @@ pub struct FrameUniform {
     pub lod: [f32; 4],
     /// x: quads drawn through the GPU-culled list, y: distance LOD on.
     pub cull: [u32; 4],
-    /// Debug views (see [`crate::render::FrameOptions`]): x: refined meshes
+    /// Debug views (see [`crate::layer::DebugView`]): x: refined meshes
     /// as wireframe, y: lighting view (0 shaded, 1 light only, 2 AO only).
     pub debug: [u32; 4],
     /// x: 1 when the grass passes encode sRGB themselves (a non-sRGB 8-bit

@@ -1,4 +1,4 @@
-//! Paper §5.2 [KLRS04]: distance cube maps of colliders.
+//! Paper §5.2 (after \[KLRS04\]): distance cube maps of colliders.
 //!
 //! Each collider's mesh is projected onto the six faces of its object-space
 //! bounding cube. A texel holds, for the nearest surface along the face's
