@@ -121,8 +121,10 @@ pub struct Row {
     pub drawn: u32,
     /// Median clumps the cull kernel tested (those of frustum-visible, unoccluded tiles).
     pub cull_tested: u32,
-    /// Median CPU ms of one frame's call: the layer's prepare and recording, the host's passes, the submit.
+    /// Median CPU ms of a frame's prepare and recording (the layer's and the host's passes).
     pub cpu_ms: f64,
+    /// Median CPU ms of its `queue.submit`.
+    pub submit_ms: f64,
     /// Frames per second of the timed frames, wall clock, no vsync.
     pub loop_fps: f64,
     pub penetration: Option<report::Penetration>,
@@ -218,7 +220,7 @@ fn run_variant(ctx: &GpuContext, a: &BenchArgs, v: &Variant) -> Result<Row> {
     }
     let camera = camera_for(&scene, size, v.view);
     let mut stats = Vec::new();
-    let mut cpu = Vec::new();
+    let (mut cpu, mut submit) = (Vec::new(), Vec::new());
     let mut t = 0.0;
     let mut timed_start = None;
     for n in 0..frames {
@@ -231,10 +233,11 @@ fn run_variant(ctx: &GpuContext, a: &BenchArgs, v: &Variant) -> Result<Row> {
         for (i, c) in scene.colliders.iter().enumerate() {
             layer.set_rigid_transform(ColliderId(i as u32), c.transform(&scene.terrain, t))?;
         }
-        let start = std::time::Instant::now();
         renderer.render_frame(ctx, &scene, &mut layer, &camera, t, 1.0 / fps, FrameOptions::default())?;
         if n >= a.warmup {
-            cpu.push(start.elapsed().as_secs_f64() * 1e3);
+            let c = renderer.last_cpu_times();
+            cpu.push(c.prepare_ms + c.record_ms);
+            submit.push(c.submit_ms);
         }
         if v.blocking {
             stats.push(layer.wait_for_stats()?);
@@ -310,6 +313,7 @@ fn run_variant(ctx: &GpuContext, a: &BenchArgs, v: &Variant) -> Result<Row> {
         drawn: median_u32(drawn),
         cull_tested: median_u32(cull_tested),
         cpu_ms: median_p95(&mut cpu).0,
+        submit_ms: median_p95(&mut submit).0,
         loop_fps: if wall > 0.0 { a.frames as f64 / wall } else { 0.0 },
         penetration,
     })

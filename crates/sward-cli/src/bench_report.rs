@@ -184,9 +184,10 @@ pub fn markdown(h: &Header, rows: &[Row], c: &Ceilings) -> String {
                 let bound = if r.frame_ms > 0.0 { 1e3 / r.frame_ms } else { 0.0 };
                 let _ = writeln!(
                     s,
-                    "- {}: CPU {:.3} ms per frame (prepare + record + submit, median); {:.1} frames/s against {:.1} the GPU time allows ({:.2}x)",
+                    "- {}: CPU {:.3} ms per frame for prepare + record, {:.3} ms for the submit (medians); {:.1} frames/s against {:.1} the GPU time allows ({:.2}x)",
                     r.variant.name,
                     r.cpu_ms,
+                    r.submit_ms,
                     r.loop_fps,
                     bound,
                     if bound > 0.0 { r.loop_fps / bound } else { 0.0 }
@@ -282,7 +283,7 @@ pub fn json(h: &Header, rows: &[Row], c: &Ceilings) -> String {
             s,
             "    {{\"group\": \"{}\", \"name\": \"{}\", \"clumps\": {}, \"colliders\": {}, \"size\": [{}, {}], \"msaa\": {}, \
 \"frame_gpu_ms\": {}, \"sim_gpu_ms\": {}, \"coarse_cpu_ms\": {}, \"drawn\": {}, \"tested\": {}, \"peak_deformed\": {}, \
-\"gpu_bytes\": {}, \"cpu_ms\": {}, \"loop_fps\": {}, \"passes\": {{{}}}{}}}{}",
+\"gpu_bytes\": {}, \"cpu_ms\": {}, \"submit_ms\": {}, \"loop_fps\": {}, \"passes\": {{{}}}{}}}{}",
             v.group,
             esc(&v.name),
             r.clumps,
@@ -298,6 +299,7 @@ pub fn json(h: &Header, rows: &[Row], c: &Ceilings) -> String {
             r.peak_deformed,
             r.gpu_bytes,
             r.cpu_ms,
+            r.submit_ms,
             r.loop_fps,
             passes.join(", "),
             pen,

@@ -73,6 +73,18 @@ pub struct Renderer {
     overlay: debug::TileOverlay,
     /// Submissions of the frames the GPU may not have finished, oldest first.
     in_flight: std::collections::VecDeque<wgpu::SubmissionIndex>,
+    cpu: FrameCpuTimes,
+}
+
+/// CPU milliseconds of the last [`Renderer::render_frame`], by phase.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrameCpuTimes {
+    /// [`GrassLayer::prepare`]: validation, readbacks, coarse phase, uploads.
+    pub prepare_ms: f64,
+    /// Recording the layer's and the host's passes (encoder finished).
+    pub record_ms: f64,
+    /// `queue.submit`.
+    pub submit_ms: f64,
 }
 
 impl Renderer {
@@ -113,6 +125,7 @@ impl Renderer {
                 light: None,
                 overlay: debug::TileOverlay::new(device, &frame, samples),
                 in_flight: Default::default(),
+                cpu: FrameCpuTimes::default(),
                 frame,
                 targets,
                 config,
@@ -206,8 +219,10 @@ impl Renderer {
         options: FrameOptions,
     ) -> Result<u64> {
         camera.validate()?;
+        let start = std::time::Instant::now();
         let input = self.frame_input(camera, time, dt, options);
         layer.prepare(&input)?;
+        let prepared = std::time::Instant::now();
         let index = layer.frames() - 1;
         self.write_uniform(ctx, scene, camera, time);
         let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -234,8 +249,21 @@ impl Renderer {
             self.overlay.draw(&ctx.device, &mut pass, &lines);
         }
         layer.end_frame(&mut enc);
-        self.in_flight.push_back(ctx.queue.submit([enc.finish()]));
+        let commands = enc.finish();
+        let recorded = std::time::Instant::now();
+        self.in_flight.push_back(ctx.queue.submit([commands]));
+        let ms = |a: std::time::Instant, b: std::time::Instant| (b - a).as_secs_f64() * 1e3;
+        self.cpu = FrameCpuTimes {
+            prepare_ms: ms(start, prepared),
+            record_ms: ms(prepared, recorded),
+            submit_ms: ms(recorded, std::time::Instant::now()),
+        };
         Ok(index)
+    }
+
+    /// CPU time of the last frame's phases.
+    pub fn last_cpu_times(&self) -> FrameCpuTimes {
+        self.cpu
     }
 
     /// Frame pacing of a loop without a swapchain: waits until at most

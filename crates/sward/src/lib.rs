@@ -40,7 +40,7 @@ pub mod shaders;
 pub mod sim;
 pub mod visibility;
 
-pub use demo::{FrameOptions, Renderer, RendererConfig};
+pub use demo::{FrameCpuTimes, FrameOptions, Renderer, RendererConfig};
 pub use error::{Error, Result};
 pub use field::{Clump, Field, FieldConfig};
 pub use gpu::GpuContext;
