@@ -68,12 +68,13 @@ fn texture(
 
 impl Host {
     /// A device of the host's own, its targets and the grass layer on them.
-    pub fn new(
-        size: (u32, u32),
-        color: wgpu::TextureFormat,
-        depth_convention: DepthConvention,
-        samples: u32,
-    ) -> sward::Result<Self> {
+    pub fn new(size: (u32, u32), targets: Targets) -> sward::Result<Self> {
+        let Targets {
+            color,
+            depth_convention,
+            samples,
+            ..
+        } = targets;
         let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         let adapter =
             pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(&instance, None)).map_err(|e| {
@@ -91,12 +92,6 @@ impl Host {
             during: "creating a device".into(),
             message: e.to_string(),
         })?;
-        let targets = Targets {
-            color,
-            depth: wgpu::TextureFormat::Depth32Float,
-            samples,
-            depth_convention,
-        };
         let mut scene = Scene::default_scene(1);
         scene.terrain = Terrain::flat(Vec2::splat(12.0))?;
         scene.maps = LayoutMaps::uniform((8, 8), 1.0, Vec3::Y, 0.5);
@@ -283,6 +278,9 @@ impl Host {
                     [0, 1, 2].map(|c| encode(x(c) / (1.0 + x(c)))).into_iter().chain([255])
                 })
                 .collect(),
+            wgpu::TextureFormat::Bgra8UnormSrgb | wgpu::TextureFormat::Bgra8Unorm => {
+                bytes.chunks_exact(4).flat_map(|p| [p[2], p[1], p[0], 255]).collect()
+            }
             _ => bytes.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2], 255]).collect(),
         })
     }
@@ -332,12 +330,13 @@ fn begin_pass<'a>(
 
 #[allow(dead_code)]
 fn main() -> sward::Result<()> {
-    let mut host = Host::new(
-        (480, 270),
-        wgpu::TextureFormat::Rgba16Float,
-        DepthConvention::ReverseZ,
-        4,
-    )?;
+    let targets = Targets {
+        color: wgpu::TextureFormat::Rgba16Float,
+        depth: wgpu::TextureFormat::Depth32Float,
+        samples: 4,
+        depth_convention: DepthConvention::ReverseZ,
+    };
+    let mut host = Host::new((480, 270), targets)?;
     for n in 0..40 {
         host.frame(n)?;
     }

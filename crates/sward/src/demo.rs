@@ -44,15 +44,6 @@ pub struct FrameOptions {
     pub pause_simulation: bool,
 }
 
-/// Frame-uniform lighting fields of baked volumes.
-#[derive(Clone, Copy, Debug)]
-struct LightState {
-    min: glam::Vec3,
-    size: glam::Vec3,
-    self_occlusion: f32,
-    translucency: f32,
-}
-
 /// Albedo of static meshes (rock grey) and colliders (clay).
 const STATIC_COLOR: glam::Vec3 = glam::Vec3::new(0.42, 0.40, 0.37);
 const COLLIDER_COLOR: glam::Vec3 = glam::Vec3::new(0.60, 0.36, 0.24);
@@ -69,7 +60,6 @@ pub struct Renderer {
     meshes: colliders::MeshPass,
     statics: Vec<(wgpu::Buffer, wgpu::Buffer, u32, glam::Mat4)>,
     lighting: light_bindings::LightBindings,
-    light: Option<LightState>,
     overlay: debug::TileOverlay,
     /// Submissions of the frames the GPU may not have finished, oldest first.
     in_flight: std::collections::VecDeque<wgpu::SubmissionIndex>,
@@ -122,7 +112,6 @@ impl Renderer {
                 meshes: colliders::MeshPass::new(device, &frame, &lighting.layout, samples, MESH_CAPACITY),
                 statics,
                 lighting,
-                light: None,
                 overlay: debug::TileOverlay::new(device, &frame, samples),
                 in_flight: Default::default(),
                 cpu: FrameCpuTimes::default(),
@@ -177,12 +166,6 @@ impl Renderer {
     /// the same volumes ([`GrassLayer::set_lighting`]).
     pub fn set_lighting(&mut self, ctx: &GpuContext, volumes: &crate::lighting::LightingVolumes) {
         self.lighting.set(&ctx.device, volumes);
-        self.light = Some(LightState {
-            min: volumes.min,
-            size: volumes.size,
-            self_occlusion: volumes.self_occlusion,
-            translucency: volumes.translucency,
-        });
     }
 
     /// The layer's input for `camera` at this frame's aspect.
@@ -290,11 +273,7 @@ impl Renderer {
     fn write_uniform(&self, ctx: &GpuContext, scene: &Scene, camera: &Camera, time: f32) {
         let aspect = self.config.width as f32 / self.config.height as f32;
         let mut uniform = FrameUniform::new(camera, aspect, &scene.lighting, scene.wind.uniform(time), false, 0);
-        if let Some(l) = self.light {
-            uniform.volume_min = l.min.extend(0.0).to_array();
-            uniform.volume_inv_size = l.size.recip().extend(0.0).to_array();
-            uniform.light = [1.0, l.self_occlusion, l.translucency, 0.0];
-        }
+        self.lighting.fill_uniform(&mut uniform);
         ctx.queue.write_buffer(&self.frame, 0, bytemuck::bytes_of(&uniform));
     }
 

@@ -10,15 +10,6 @@ use crate::visibility::VisibilityPass;
 use crate::{Field, GpuContext, Result, Simulation};
 use std::ops::Range;
 
-/// Frame-uniform lighting fields of baked volumes.
-#[derive(Clone, Copy, Debug)]
-struct LightState {
-    min: glam::Vec3,
-    size: glam::Vec3,
-    self_occlusion: f32,
-    translucency: f32,
-}
-
 /// Debug views of the grass (the CLI's viewer toggles them).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DebugView {
@@ -32,7 +23,6 @@ pub struct DebugView {
 pub(super) struct GrassDraw {
     frame: wgpu::Buffer,
     lighting: light_bindings::LightBindings,
-    light: Option<LightState>,
     grass: grass::GrassPass,
     refined: Option<refined::RefinedPass>,
     visibility: Option<VisibilityPass>,
@@ -111,7 +101,6 @@ impl GrassDraw {
             Self {
                 frame,
                 lighting,
-                light: None,
                 grass,
                 refined,
                 visibility,
@@ -127,12 +116,6 @@ impl GrassDraw {
 
     pub fn set_lighting(&mut self, device: &wgpu::Device, volumes: &crate::lighting::LightingVolumes) {
         self.lighting.set(device, volumes);
-        self.light = Some(LightState {
-            min: volumes.min,
-            size: volumes.size,
-            self_occlusion: volumes.self_occlusion,
-            translucency: volumes.translucency,
-        });
     }
 
     pub fn visibility(&self) -> Option<&VisibilityPass> {
@@ -185,11 +168,7 @@ impl GrassDraw {
             refined_vertices = (c.rows - 1) * (c.cols - 1) * 6 * s * s;
             queue.write_buffer(&sim.draw_args, 0, bytemuck::bytes_of(&refined_vertices));
         }
-        if let Some(l) = self.light {
-            uniform.volume_min = l.min.extend(0.0).to_array();
-            uniform.volume_inv_size = l.size.recip().extend(0.0).to_array();
-            uniform.light = [1.0, l.self_occlusion, l.translucency, 0.0];
-        }
+        self.lighting.fill_uniform(&mut uniform);
         queue.write_buffer(&self.frame, 0, bytemuck::bytes_of(&uniform));
         self.last_uniform = uniform;
         match &self.visibility {

@@ -2,13 +2,25 @@
 
 use crate::lighting::LightingVolumes;
 
-/// Bind group layout and group of the lighting volumes.
+/// Bind group layout and group of the lighting volumes, and the frame
+/// uniform's lighting fields that go with them.
 pub struct LightBindings {
     /// Layout (4 x 3D texture, 1 filtering sampler).
     pub layout: wgpu::BindGroupLayout,
     /// The current group (1^3 placeholders until volumes are set).
     pub group: wgpu::BindGroup,
     sampler: wgpu::Sampler,
+    /// Placement and strengths of the bound volumes (`None`: placeholders).
+    volumes: Option<VolumeFields>,
+}
+
+/// What the frame uniform says of bound volumes.
+#[derive(Clone, Copy, Debug)]
+struct VolumeFields {
+    min: glam::Vec3,
+    size: glam::Vec3,
+    self_occlusion: f32,
+    translucency: f32,
 }
 
 fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
@@ -67,7 +79,12 @@ impl LightBindings {
         });
         let view = placeholder.create_view(&Default::default());
         let group = Self::make(device, &layout, &sampler, [&view, &view, &view, &view]);
-        Self { layout, group, sampler }
+        Self {
+            layout,
+            group,
+            sampler,
+            volumes: None,
+        }
     }
 
     fn make(
@@ -99,5 +116,21 @@ impl LightBindings {
     pub fn set(&mut self, device: &wgpu::Device, volumes: &LightingVolumes) {
         let v = &volumes.views;
         self.group = Self::make(device, &self.layout, &self.sampler, [&v[0], &v[1], &v[2], &v[3]]);
+        self.volumes = Some(VolumeFields {
+            min: volumes.min,
+            size: volumes.size,
+            self_occlusion: volumes.self_occlusion,
+            translucency: volumes.translucency,
+        });
+    }
+
+    /// Writes the bound volumes' placement and strengths into `uniform`
+    /// (nothing with the placeholders: the constant ambient lights).
+    pub fn fill_uniform(&self, uniform: &mut crate::render::FrameUniform) {
+        if let Some(l) = self.volumes {
+            uniform.volume_min = l.min.extend(0.0).to_array();
+            uniform.volume_inv_size = l.size.recip().extend(0.0).to_array();
+            uniform.light = [1.0, l.self_occlusion, l.translucency, 0.0];
+        }
     }
 }

@@ -14,7 +14,16 @@ use wgpu::TextureFormat;
 
 /// The host, or `None` (skipped) without an adapter unless `SWARD_REQUIRE_GPU=1`.
 fn host(format: TextureFormat, convention: DepthConvention, samples: u32) -> Option<Host> {
-    match Host::new((160, 90), format, convention, samples) {
+    host_with(sward::Targets {
+        color: format,
+        depth: TextureFormat::Depth32Float,
+        samples,
+        depth_convention: convention,
+    })
+}
+
+fn host_with(targets: sward::Targets) -> Option<Host> {
+    match Host::new((160, 90), targets) {
         Ok(h) => Some(h),
         Err(e) if std::env::var("SWARD_REQUIRE_GPU").as_deref() != Ok("1") => {
             eprintln!("skipping GPU test: {e}");
@@ -33,7 +42,17 @@ fn is_grass(p: &[u8]) -> bool {
 }
 
 fn check_host(format: TextureFormat, convention: DepthConvention) {
-    let Some(mut h) = host(format, convention, 4) else {
+    check_targets(sward::Targets {
+        color: format,
+        depth: TextureFormat::Depth32Float,
+        samples: 4,
+        depth_convention: convention,
+    })
+}
+
+fn check_targets(targets: sward::Targets) {
+    let (format, convention) = (targets.color, targets.depth_convention);
+    let Some(mut h) = host_with(targets) else {
         return;
     };
     h.draw_grass = false;
@@ -65,7 +84,7 @@ fn check_host(format: TextureFormat, convention: DepthConvention) {
     // Kept for a look when an assertion below fails.
     let out = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/embed-tests");
     let _ = std::fs::create_dir_all(&out);
-    let name = format!("{format:?}-{convention:?}-actual.png");
+    let name = format!("{format:?}-{convention:?}-{:?}-actual.png", targets.depth);
     let _ = sward::scene::image_io::write_png_rgba(&out.join(name), h.size.0, h.size.1, &img);
     let px = |v: &[u8], i: usize| v[4 * i..4 * i + 4].to_vec();
     let n = alone.len() / 4;
@@ -111,6 +130,23 @@ fn standard_depth_srgb_host_draws_grass_around_its_box() {
 fn reverse_z_srgb_and_standard_hdr_hosts_work_too() {
     check_host(TextureFormat::Rgba8UnormSrgb, DepthConvention::ReverseZ);
     check_host(TextureFormat::Rgba16Float, DepthConvention::Standard);
+}
+
+#[test]
+fn depth24_stencil_and_bgra_targets_work() {
+    // A combined depth-stencil buffer: the layer samples its depth aspect.
+    check_targets(sward::Targets {
+        color: TextureFormat::Bgra8UnormSrgb,
+        depth: TextureFormat::Depth24PlusStencil8,
+        samples: 4,
+        depth_convention: DepthConvention::ReverseZ,
+    });
+    check_targets(sward::Targets {
+        color: TextureFormat::Rgba8UnormSrgb,
+        depth: TextureFormat::Depth24Plus,
+        samples: 1,
+        depth_convention: DepthConvention::Standard,
+    });
 }
 
 #[test]
