@@ -7,9 +7,9 @@
 //! plots.
 
 use crate::bench_report as report;
+use crate::ceilings;
 use anyhow::{Context, Result};
 use std::path::PathBuf;
-use sward::gpu::ceilings;
 use sward::lighting::LightingConfig;
 use sward::render::GrassImages;
 use sward::sim::{ColliderId, ColliderModel, RecoverMode};

@@ -2,6 +2,7 @@
 
 mod bench;
 mod bench_report;
+mod ceilings;
 mod cull_args;
 mod plot;
 mod setup;

@@ -5,8 +5,9 @@
 use anyhow::Result;
 use std::path::PathBuf;
 use sward::lighting::{env::EnvMap, LightingConfig, LightingVolumes};
-use sward::render::{Camera, GrassImages};
+use sward::render::GrassImages;
 use sward::sim::{ColliderId, RecoverMode};
+use sward::Camera;
 use sward::{Field, FieldConfig, GpuContext, GrassLayer, LayerConfig, Renderer, RendererConfig, Scene, SimConfig};
 
 /// The scene, grass, lighting and collision options of `render` and `view`.

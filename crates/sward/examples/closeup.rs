@@ -1,8 +1,8 @@
 //! Renders a ball resting in a flat meadow from close by, with and without
 //! the collision system, to look at the deformation.
 use glam::{Vec2, Vec3};
+use sward::base::collider::{ColliderMesh, RigidTransform};
 use sward::render::GrassImages;
-use sward::sim::collider::{ColliderMesh, RigidTransform};
 use sward::*;
 
 fn layer(ctx: &GpuContext, scene: &Scene, r: &Renderer, sim: Option<SimConfig>) -> Result<GrassLayer> {

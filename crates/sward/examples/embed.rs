@@ -5,7 +5,7 @@
 //! and the grass drawn inside its render pass. Writes `target/embed.png`
 //! (tonemapped to sRGB). `cargo run --release -p sward --example embed`
 use glam::{Mat4, Vec2, Vec3};
-use sward::sim::collider::ColliderMesh;
+use sward::base::collider::ColliderMesh;
 use sward::{DepthConvention, FrameInput, GrassLayer, LayerConfig, LayoutMaps, Scene, Targets, Terrain};
 
 /// The host's own geometry, unlit: a colour per vertex.

@@ -3,10 +3,10 @@
 //! [`GrassLayer`] like any other host would. `sward render`, `view` and
 //! `bench` all run frames through [`Renderer::render_frame`].
 
+use crate::base::camera::Camera;
 use crate::layer::{DebugView, DepthConvention, FrameInput, GrassLayer, Targets};
 use crate::render::targets::{FrameTargets, COLOR_FORMAT, DEPTH_FORMAT};
 use crate::render::{colliders, debug, light_bindings, sky, terrain, FrameUniform, LightingView};
-use crate::scene::Camera;
 use crate::{GpuContext, Result, Scene};
 
 /// Size and MSAA of the demo host's frame.

@@ -8,7 +8,7 @@
 //! | §3 system overview, tiles | [`field::tiles`] |
 //! | §4 procedural generation from extent / direction / messiness maps | [`scene::maps`], [`field::generate`] |
 //! | §4 octree over the tiles, leaf = index range | [`field::octree`] |
-//! | §5 wind animation (weighted sum of trigonometric terms) | [`sim::wind`] |
+//! | §5 wind animation (weighted sum of trigonometric terms) | [`base::wind`] |
 //! | §5.1 coarse phase on the CPU | [`sim::coarse`] |
 //! | §5.2 distance cube maps, eq. (1)-(3) | [`sim::cubemap`] |
 //! | §5.2-5.4 collision pass: bounding spheres, refined mesh, eq. (4)-(7) | [`sim::passes`], `shaders/collide.wgsl`, [`sim::cpu`] |
@@ -22,15 +22,21 @@
 //! render pass, never waiting for the GPU. [`demo::Renderer`] is sward's
 //! own host (sky, terrain, meshes) that the CLI runs.
 //!
+//! The modules are layers, each using only those before it: [`base`]
+//! (geometry, cameras, the seeded hash, collider meshes, wind parameters),
+//! [`gpu`], [`shaders`], [`scene`], [`field`], [`sim`], [`lighting`],
+//! [`render`], [`visibility`], [`layer`], [`demo`]. A test
+//! (`tests/it/architecture.rs`) fails when a cycle comes back.
+//!
 //! Every compute kernel has a CPU port next to it (`cpu` functions in the same
 //! module) that is the reference for the GPU-versus-CPU tests.
 
 #![warn(missing_docs)]
 
+pub mod base;
 pub mod demo;
 pub mod error;
 pub mod field;
-pub mod geom;
 pub mod gpu;
 pub mod layer;
 pub mod lighting;
@@ -40,12 +46,12 @@ pub mod shaders;
 pub mod sim;
 pub mod visibility;
 
+pub use base::camera::Camera;
+pub use base::wind::Wind;
 pub use demo::{FrameCpuTimes, FrameOptions, Renderer, RendererConfig};
 pub use error::{Error, Result};
 pub use field::{Clump, Field, FieldConfig};
 pub use gpu::GpuContext;
 pub use layer::{DepthConvention, FrameInput, FrameStats, GrassLayer, LayerConfig, Targets};
-pub use render::Camera;
 pub use scene::{LayoutMaps, Scene, Terrain};
-pub use sim::wind::Wind;
 pub use sim::{SimConfig, SimStats, Simulation};

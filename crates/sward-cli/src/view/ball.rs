@@ -3,7 +3,7 @@
 //! mouse-ray / terrain intersection that places it.
 
 use glam::{Quat, Vec2, Vec3};
-use sward::sim::collider::RigidTransform;
+use sward::base::collider::RigidTransform;
 use sward::Terrain;
 
 /// Rolling speed with an arrow key held, m/s.

@@ -2,7 +2,7 @@
 //! the mouse; turned into a `sward::Camera` each frame.
 
 use glam::{Vec2, Vec3, Vec4};
-use sward::render::Camera;
+use sward::Camera;
 use sward::Terrain;
 
 /// Radians of turn per pixel of mouse motion.

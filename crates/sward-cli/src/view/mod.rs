@@ -61,7 +61,7 @@ pub fn view(args: ViewArgs) -> Result<()> {
     // Load the driven mesh and parse the script before opening anything,
     // so a bad file fails at once.
     if let Some(path) = &args.collider {
-        sward::sim::collider::ColliderMesh::from_obj(path)?;
+        sward::base::collider::ColliderMesh::from_obj(path)?;
     }
     let script = args.script.as_deref().map(script::Script::load).transpose()?;
     let event_loop = winit::event_loop::EventLoop::new()

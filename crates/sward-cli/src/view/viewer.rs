@@ -64,7 +64,7 @@ impl Viewer {
         let fly = FlyCamera::from_camera(&world.camera);
         let ball = match world.layer.simulation() {
             Some(_) if own == 1 => {
-                use sward::sim::collider::ColliderMesh;
+                use sward::base::collider::ColliderMesh;
                 let mesh = match &args.collider {
                     Some(path) => ColliderMesh::from_obj(path)?,
                     None => ColliderMesh::sphere(args.ball_radius, 16)?,

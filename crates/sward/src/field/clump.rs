@@ -1,6 +1,6 @@
 //! The clump record shared by every pass, and its quad pose.
 
-use crate::sim::wind::WindUniform;
+use crate::base::wind::WindUniform;
 use glam::{Vec2, Vec3};
 
 /// Sentinel for "no refined mesh" in [`Clump::slot`].

@@ -2,49 +2,9 @@
 //! in the clump buffer in the octree's leaf order, so every node, not only
 //! every leaf, owns one contiguous index range of clumps.
 
-use crate::scene::Frustum;
-use glam::Vec3;
+use crate::base::camera::Frustum;
+pub use crate::base::geom::Aabb;
 use std::ops::Range;
-
-/// An axis-aligned box.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Aabb {
-    /// Smallest corner.
-    pub min: Vec3,
-    /// Largest corner.
-    pub max: Vec3,
-}
-
-impl Aabb {
-    /// The empty box (union identity).
-    pub const EMPTY: Aabb = Aabb {
-        min: Vec3::splat(f32::INFINITY),
-        max: Vec3::splat(f32::NEG_INFINITY),
-    };
-
-    /// Smallest box holding both.
-    pub fn union(&self, o: &Aabb) -> Aabb {
-        Aabb {
-            min: self.min.min(o.min),
-            max: self.max.max(o.max),
-        }
-    }
-
-    /// Centre point.
-    pub fn center(&self) -> Vec3 {
-        (self.min + self.max) * 0.5
-    }
-
-    /// Whether `o` lies inside (borders included).
-    pub fn contains(&self, o: &Aabb) -> bool {
-        self.min.cmple(o.min).all() && self.max.cmpge(o.max).all()
-    }
-
-    /// Whether the point lies inside (borders included).
-    pub fn contains_point(&self, p: Vec3) -> bool {
-        self.min.cmple(p).all() && self.max.cmpge(p).all()
-    }
-}
 
 /// One node of the octree.
 #[derive(Clone, Debug)]

@@ -1,7 +1,7 @@
 //! Paper §3: the terrain is split into tiles; each tile's clumps are
 //! generated together and culled together.
 
-use crate::field::octree::Aabb;
+use crate::base::geom::Aabb;
 use crate::scene::Terrain;
 use glam::{UVec2, Vec2, Vec3};
 

@@ -1,8 +1,8 @@
 //! Adapter and device, readback, GPU timers.
 
-pub mod ceilings;
 mod context;
 pub mod layout;
+pub mod pipeline;
 pub mod readback;
 pub mod ring;
 pub mod timer;

@@ -24,13 +24,13 @@ mod targets;
 pub use draw::DebugView;
 pub use targets::{DepthConvention, Targets};
 
+use crate::base::collider::{ColliderMesh, RigidTransform};
 use crate::gpu::ring::ReadbackRing;
 use crate::gpu::{GpuTimer, PassTime};
 use crate::lighting::LightingVolumes;
 use crate::render::{GrassImages, GrassTextures};
 use crate::scene::Lighting;
 use crate::sim::coarse::SimView;
-use crate::sim::collider::{ColliderMesh, RigidTransform};
 use crate::sim::gpu_types::PoolCounters;
 use crate::sim::ColliderId;
 use crate::visibility::gpu_types::CullCounters;

@@ -3,20 +3,9 @@
 use super::env::{env_texel, EnvMap};
 use super::sh::{fibonacci_dir, ShRgb};
 use super::BakeParams;
+pub use crate::base::geom::{hits_meshes, Occluders};
 use crate::scene::Terrain;
 use glam::Vec3;
-
-/// Static geometry as the bake sees it: world triangles and per-mesh
-/// bounding spheres with their triangle ranges.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Occluders {
-    /// Triangle corners, three per triangle.
-    pub triangles: Vec<Vec3>,
-    /// (centre, radius) per mesh.
-    pub spheres: Vec<(Vec3, f32)>,
-    /// (first triangle, count) per mesh.
-    pub ranges: Vec<(u32, u32)>,
-}
 
 fn hits_terrain(t_: &Terrain, p: Vec3, d: Vec3, max_distance: f32) -> bool {
     let mut t = 0.05f32;
@@ -33,25 +22,6 @@ fn hits_terrain(t_: &Terrain, p: Vec3, d: Vec3, max_distance: f32) -> bool {
             return true;
         }
         t += ((q.y - h) * 0.5).clamp(0.05, 2.0);
-    }
-    false
-}
-
-/// Whether the ray from `o` along `d` hits a static mesh.
-pub fn hits_meshes(occ: &Occluders, o: Vec3, d: Vec3) -> bool {
-    for (&(c, r), &(first, count)) in occ.spheres.iter().zip(&occ.ranges) {
-        let oc = o - c;
-        let b = oc.dot(d);
-        let cc = oc.dot(oc) - r * r;
-        if cc > 0.0 && (b > 0.0 || b * b < cc) {
-            continue;
-        }
-        for k in first..first + count {
-            let t = &occ.triangles[3 * k as usize..3 * k as usize + 3];
-            if crate::geom::ray_triangle(o, d, t[0], t[1], t[2]).is_some_and(|(t, _, _)| t > 1e-4) {
-                return true;
-            }
-        }
     }
     false
 }

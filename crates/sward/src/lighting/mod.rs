@@ -132,18 +132,7 @@ impl LightingVolumes {
 
 /// Static meshes of the scene as bake occluders (world triangles).
 pub fn occluders(scene: &Scene) -> Occluders {
-    let mut occ = Occluders::default();
-    for s in &scene.statics {
-        let m = s.transform.matrix();
-        let first = occ.triangles.len() as u32 / 3;
-        for &i in &s.mesh.indices {
-            occ.triangles.push(m.transform_point3(s.mesh.positions[i as usize]));
-        }
-        let (c, r) = s.mesh.bounding_sphere();
-        occ.spheres.push((m.transform_point3(c), r * s.transform.scale + 1e-3));
-        occ.ranges.push((first, s.mesh.indices.len() as u32 / 3));
-    }
-    occ
+    scene.occluders()
 }
 
 /// The bake parameters for `scene`.

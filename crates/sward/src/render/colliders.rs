@@ -1,7 +1,7 @@
 //! Colliders and static meshes drawn as lit meshes.
 
+use crate::base::collider::ColliderVertex;
 use crate::render::common::{self, TargetState};
-use crate::sim::collider::ColliderVertex;
 use glam::{Mat4, Vec3};
 
 /// One drawn mesh instance. Mirrors `struct MeshInstance` in `shaders/collider.wgsl`.

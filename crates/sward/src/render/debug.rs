@@ -1,7 +1,7 @@
 //! Debug overlay of the coarse phase (paper Figure 8): octree leaves that
 //! are possibly colliding in red, recovering in green.
 
-use crate::field::octree::Aabb;
+use crate::base::geom::Aabb;
 use crate::render::common::{self, TargetState};
 use crate::sim::coarse::NodeState;
 use crate::{Field, Simulation};

@@ -1,7 +1,7 @@
 //! The per-frame uniform shared by the render passes.
 
+use crate::base::wind::WindUniform;
 use crate::scene::{Camera, Lighting};
-use crate::sim::wind::WindUniform;
 use glam::Mat4;
 
 /// Mirrors `struct Frame` in `shaders/layout.wgsl`.

@@ -16,7 +16,6 @@ pub mod targets;
 pub mod terrain;
 pub mod textures;
 
-pub use crate::scene::Camera;
 pub use frame::FrameUniform;
 pub use textures::{GrassImages, GrassTextures};
 

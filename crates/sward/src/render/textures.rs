@@ -46,8 +46,8 @@ fn draw_layer(size: u32, style: (u32, f32, f32, f32), seed: u32) -> Vec<u8> {
     let s = size as f32;
     let mut rng = seed;
     let mut next = || {
-        rng = crate::field::generate::pcg(rng);
-        crate::field::generate::rand01(rng)
+        rng = crate::base::rng::pcg(rng);
+        crate::base::rng::rand01(rng)
     };
     let mut blades = Vec::new();
     for _ in 0..count {

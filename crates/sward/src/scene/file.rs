@@ -3,9 +3,9 @@
 //! fields and bad values are errors naming the file, the line and the field.
 //! Relative paths inside a file are relative to the file's folder.
 
+use crate::base::collider::{ColliderMesh, RigidTransform};
 use crate::scene::motion::{Motion, ScriptedCollider, Shape};
 use crate::scene::{CameraPreset, Lighting, Scene, StaticMesh};
-use crate::sim::collider::{ColliderMesh, RigidTransform};
 use crate::{Camera, Error, FieldConfig, LayoutMaps, Result, SimConfig, Terrain, Wind};
 use glam::{Quat, Vec2, Vec3};
 use serde::Deserialize;
@@ -571,13 +571,13 @@ fn build(f: &SceneFile, base: &Path, overrides: &Overrides) -> Checked<LoadedSce
     };
     wind.validate().at(At::new("wind", "direction"))?;
     let cameras = cameras(&f.cameras, &terrain, t.size)?;
-    if f.colliders.len() > crate::sim::MAX_COLLIDERS as usize {
+    if f.colliders.len() > crate::base::collider::MAX_COLLIDERS as usize {
         return fail(
             At::new("collider", ""),
             format!(
                 "{} colliders; at most {} (each takes 6 cube-map layers)",
                 f.colliders.len(),
-                crate::sim::MAX_COLLIDERS
+                crate::base::collider::MAX_COLLIDERS
             ),
         );
     }

@@ -1,6 +1,5 @@
 //! Scene data: terrain, layout maps, wind, sun and sky, cameras.
 
-pub mod camera;
 pub mod file;
 pub mod image_io;
 pub mod maps;
@@ -8,11 +7,11 @@ pub mod motion;
 pub mod noise;
 pub mod terrain;
 
-pub use camera::{Camera, Frustum};
+pub use crate::base::camera::{Camera, Frustum};
 pub use maps::LayoutMaps;
 pub use terrain::Terrain;
 
-use crate::sim::wind::Wind;
+use crate::base::wind::Wind;
 use glam::{Vec2, Vec3};
 
 /// Sun and sky of the placeholder lighting.
@@ -82,9 +81,9 @@ pub struct StaticMesh {
     /// Name, for logs.
     pub name: String,
     /// Closed triangle mesh in object space.
-    pub mesh: crate::sim::collider::ColliderMesh,
+    pub mesh: crate::base::collider::ColliderMesh,
     /// Placement.
-    pub transform: crate::sim::collider::RigidTransform,
+    pub transform: crate::base::collider::RigidTransform,
 }
 
 impl Scene {
@@ -112,11 +111,27 @@ impl Scene {
         .scene)
     }
 
+    /// Its static meshes as occluders of rays (world triangles, bounding spheres).
+    pub fn occluders(&self) -> crate::base::geom::Occluders {
+        let mut occ = crate::base::geom::Occluders::default();
+        for s in &self.statics {
+            let m = s.transform.matrix();
+            let first = occ.triangles.len() as u32 / 3;
+            for &i in &s.mesh.indices {
+                occ.triangles.push(m.transform_point3(s.mesh.positions[i as usize]));
+            }
+            let (c, r) = s.mesh.bounding_sphere();
+            occ.spheres.push((m.transform_point3(c), r * s.transform.scale + 1e-3));
+            occ.ranges.push((first, s.mesh.indices.len() as u32 / 3));
+        }
+        occ
+    }
+
     /// Sets the extent map to 0 wherever a point 15 cm above the terrain
     /// lies inside a static mesh, so no clump grows through a rock.
     pub fn clear_extent_under_statics(&mut self) {
-        use crate::lighting::cpu::hits_meshes;
-        let occ = crate::lighting::occluders(self);
+        use crate::base::geom::hits_meshes;
+        let occ = self.occluders();
         if occ.ranges.is_empty() {
             return;
         }
@@ -140,7 +155,7 @@ impl Scene {
     /// Adds `n` balls rolling on seeded straight paths across the middle of
     /// the terrain (for crowds and benchmarks).
     pub fn add_rolling_balls(&mut self, n: u32, seed: u32, duration: f32) {
-        use crate::field::generate::{pcg, rand01};
+        use crate::base::rng::{pcg, rand01};
         let mut h = pcg(seed ^ 0xba11);
         let mut r = move || {
             h = pcg(h);
@@ -183,8 +198,8 @@ impl Scene {
 }
 
 /// A rock: a sphere of `radius` scaled per axis by `squash` and roughened by noise.
-pub fn rock_mesh(seed: u32, radius: f32, squash: Vec3) -> crate::Result<crate::sim::collider::ColliderMesh> {
-    use crate::sim::collider::ColliderMesh;
+pub fn rock_mesh(seed: u32, radius: f32, squash: Vec3) -> crate::Result<crate::base::collider::ColliderMesh> {
+    use crate::base::collider::ColliderMesh;
     let base = ColliderMesh::sphere(radius, 10)?;
     let positions = base
         .positions

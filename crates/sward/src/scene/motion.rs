@@ -1,8 +1,8 @@
 //! Scripted colliders of a scene: a built-in shape or any mesh moved along
 //! a keyframed ground path, rolling or sliding.
 
+use crate::base::collider::{ColliderMesh, RigidTransform};
 use crate::scene::Terrain;
-use crate::sim::collider::{ColliderMesh, RigidTransform};
 use crate::Result;
 use glam::{Quat, Vec2, Vec3};
 

@@ -3,7 +3,7 @@
 use glam::Vec2;
 
 fn hash2(x: i32, y: i32, seed: u32) -> f32 {
-    let h = crate::field::generate::pcg((x as u32).wrapping_mul(73856093) ^ (y as u32).wrapping_mul(19349663) ^ seed);
+    let h = crate::base::rng::pcg((x as u32).wrapping_mul(73856093) ^ (y as u32).wrapping_mul(19349663) ^ seed);
     (h >> 8) as f32 / 16_777_216.0
 }
 

@@ -163,19 +163,6 @@ pub const CULL_REFINED: Kernel = Kernel {
     body: include_str!("cull_refined.wgsl"),
 };
 
-/// Card ceiling: buffer-copy bandwidth of a compute kernel.
-pub const CEILING_COPY: Kernel = Kernel {
-    name: "ceiling_copy.wgsl",
-    includes: &[],
-    body: include_str!("ceiling_copy.wgsl"),
-};
-/// Card ceiling: fill rate of full-screen triangles.
-pub const CEILING_FILL: Kernel = Kernel {
-    name: "ceiling_fill.wgsl",
-    includes: &[],
-    body: include_str!("ceiling_fill.wgsl"),
-};
-
 /// The shared modules by file name: what kernels include.
 pub const MODULES: &[(&str, &str)] = &[
     ("layout.wgsl", LAYOUT),
@@ -208,8 +195,6 @@ pub const ALL: &[Kernel] = &[
     HIZ_REDUCE,
     CULL_CLUMPS,
     CULL_REFINED,
-    CEILING_COPY,
-    CEILING_FILL,
     BAKE,
     SH_PROBE,
 ];

@@ -4,8 +4,8 @@
 //! last contact) or *non-colliding*. The result are the clump ranges of the
 //! two GPU passes; non-colliding leaves cost no GPU work.
 
+use crate::base::camera::{Camera, Frustum};
 use crate::field::octree::{Aabb, Octree};
-use crate::scene::{Camera, Frustum};
 use glam::Vec3;
 use std::ops::Range;
 

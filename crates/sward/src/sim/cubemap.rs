@@ -10,7 +10,7 @@
 //! collider's map never changes: it is rendered once. An animated collider
 //! (vertices replaced through the API) is rendered again each frame it changes.
 
-use crate::sim::collider::{ColliderMesh, ColliderVertex};
+use crate::base::collider::{ColliderMesh, ColliderVertex};
 use glam::Vec3;
 use wgpu::util::DeviceExt;
 
@@ -88,7 +88,7 @@ impl CubeMapPass {
                 count: None,
             }],
         });
-        let pl = crate::render::common::single_group_layout(device, "sward cube map pipeline layout", &layout);
+        let pl = crate::gpu::pipeline::single_group_layout(device, "sward cube map pipeline layout", &layout);
         let module = crate::shaders::CUBEMAP.module(device);
         let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
         let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -270,9 +270,13 @@ pub mod cpu {
                 let mut best = (f32::INFINITY, Vec3::Z);
                 for t in mesh.indices.chunks_exact(3) {
                     let [a, b, c] = [t[0], t[1], t[2]].map(|i| i as usize);
-                    if let Some((d, w1, w2)) =
-                        crate::geom::ray_triangle(origin, axis, mesh.positions[a], mesh.positions[b], mesh.positions[c])
-                    {
+                    if let Some((d, w1, w2)) = crate::base::geom::ray_triangle(
+                        origin,
+                        axis,
+                        mesh.positions[a],
+                        mesh.positions[b],
+                        mesh.positions[c],
+                    ) {
                         if d < best.0 {
                             let n = mesh.normals[a] * (1.0 - w1 - w2) + mesh.normals[b] * w1 + mesh.normals[c] * w2;
                             best = (d, n.normalize_or(Vec3::Y));

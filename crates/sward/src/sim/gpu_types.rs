@@ -1,6 +1,6 @@
 //! Rust mirrors of the collision system's GPU structs (`shaders/collision.wgsl`).
 
-use crate::sim::wind::WindUniform;
+use crate::base::wind::WindUniform;
 
 /// Mirrors `struct Collider` in `shaders/collision.wgsl`.
 #[repr(C)]

@@ -2,18 +2,16 @@
 //! collision and recover passes and the slot pool of refined meshes.
 
 pub mod coarse;
-pub mod collider;
 pub mod cpu;
 pub mod cubemap;
 pub mod gpu_types;
 pub mod passes;
 pub mod pool;
-pub mod wind;
 
+use crate::base::collider::{ColliderMesh, RigidTransform};
 use crate::gpu::{readback, GpuTimer, PassTime};
 use crate::{Error, Field, GpuContext, Result};
 use coarse::{BoundingSphere, CoarsePhase, CoarseResult, NodeState, SimView};
-use collider::{ColliderMesh, RigidTransform};
 use glam::{Mat4, Vec3};
 use gpu_types::{ColliderGpu, PoolCounters, SimParams};
 use wgpu::util::DeviceExt;
@@ -41,8 +39,7 @@ pub enum ColliderModel {
     BoundingSphere,
 }
 
-/// The most colliders a simulation holds (each takes 6 cube-map layers).
-pub const MAX_COLLIDERS: u32 = 256;
+pub use crate::base::collider::MAX_COLLIDERS;
 
 /// Parameters of the collision system.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -464,7 +461,7 @@ impl Simulation {
             + self.chunks.iter().map(|b| b.size()).sum::<u64>()
     }
 
-    fn sim_params(&self, wind: crate::sim::wind::WindUniform, dt: f32, chunk_count: u32) -> SimParams {
+    fn sim_params(&self, wind: crate::base::wind::WindUniform, dt: f32, chunk_count: u32) -> SimParams {
         SimParams {
             wind,
             rows: self.config.rows,

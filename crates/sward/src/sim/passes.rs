@@ -69,7 +69,7 @@ impl SimPipelines {
             ],
         });
         let make = |label, kernel: &crate::shaders::Kernel| {
-            crate::render::common::compute_pipeline(device, label, &layout, &kernel.module(device), &[])
+            crate::gpu::pipeline::compute_pipeline(device, label, &layout, &kernel.module(device), &[])
         };
         Self {
             collide: make("sward collision pipeline", &crate::shaders::COLLIDE),

@@ -3,8 +3,8 @@
 //! pixel after terrain, static meshes and colliders are drawn; each level
 //! above keeps the farthest of its 2 x 2 parents.
 
+use crate::gpu::pipeline::compute_pipeline;
 use crate::gpu::GpuContext;
-use crate::render::common::compute_pipeline;
 use crate::shaders;
 
 /// Format of the pyramid.

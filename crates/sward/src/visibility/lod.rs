@@ -2,7 +2,7 @@
 //! distance, clumps fade out by a fixed dither threshold instead of popping,
 //! and the survivors grow so the covered area holds. Mirrors `shaders/lod.wgsl`.
 
-use crate::field::generate::{pcg, rand01};
+use crate::base::rng::{pcg, rand01};
 use crate::{Error, Result};
 
 /// Width of the dithered fade in threshold units (`LOD_FADE_BAND`).

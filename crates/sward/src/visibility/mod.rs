@@ -19,9 +19,9 @@ pub mod lod;
 
 pub use lod::Lod;
 
+use crate::base::camera::Frustum;
 use crate::gpu::layout;
-use crate::render::common::compute_pipeline;
-use crate::scene::Frustum;
+use crate::gpu::pipeline::compute_pipeline;
 use crate::{Error, Field, GpuContext, Result, Simulation};
 use gpu_types::{stage, CullCounters, CullParams, DrawArgs, TileRecord};
 use hiz::{HiZ, HiZPipelines};

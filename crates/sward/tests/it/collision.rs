@@ -4,9 +4,9 @@
 use crate::common;
 use glam::{Quat, Vec2, Vec3};
 use std::collections::HashMap;
+use sward::base::collider::{ColliderMesh, RigidTransform};
 use sward::field::clump::NO_SLOT;
 use sward::field::generate::{pcg, rand01};
-use sward::sim::collider::{ColliderMesh, RigidTransform};
 use sward::sim::cpu::{self, CpuCollider, RefinedMesh};
 use sward::sim::cubemap::{self, EMPTY_TEXEL};
 use sward::sim::{ColliderId, ColliderModel, RecoverMode};

@@ -5,10 +5,10 @@
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
+use sward::base::collider::ColliderMesh;
 use sward::lighting::env::EnvMap;
 use sward::scene::file::{parse, Overrides};
 use sward::scene::image_io::decode_png;
-use sward::sim::collider::ColliderMesh;
 
 /// Runs `f` on every file of `fuzz/corpus/<target>/`; fails listing the
 /// files that panicked, or when the folder is missing or empty.

@@ -3,12 +3,12 @@
 
 use crate::common;
 use glam::{UVec3, Vec2, Vec3};
+use sward::base::collider::{ColliderMesh, RigidTransform};
 use sward::field::generate::{pcg, rand01};
 use sward::lighting::env::EnvMap;
 use sward::lighting::sh::{fibonacci_dir, ShRgb};
 use sward::lighting::{self, cpu, LightingConfig};
 use sward::scene::StaticMesh;
-use sward::sim::collider::{ColliderMesh, RigidTransform};
 use sward::{LayoutMaps, Scene, Terrain};
 use wgpu::util::DeviceExt;
 

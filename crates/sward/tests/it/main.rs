@@ -2,8 +2,8 @@
 //! GPU tests need an adapter; with `SWARD_REQUIRE_GPU=1` (CI) a missing
 //! adapter fails them instead of skipping.
 
+mod architecture;
 mod bad_input;
-mod ceilings;
 mod collision;
 mod common;
 mod coverage;

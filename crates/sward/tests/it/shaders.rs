@@ -2,10 +2,10 @@
 //! structs have the sizes and member offsets that naga computes for WGSL.
 
 use std::mem::{offset_of, size_of};
+use sward::base::wind::WindUniform;
 use sward::field::generate::GenParams;
 use sward::render::FrameUniform;
 use sward::shaders;
-use sward::sim::wind::WindUniform;
 use sward::Clump;
 
 fn parse(kernel: &shaders::Kernel) -> naga::Module {

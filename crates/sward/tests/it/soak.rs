@@ -5,8 +5,8 @@
 use crate::common;
 use glam::{Quat, Vec2, Vec3};
 use std::collections::HashSet;
+use sward::base::collider::{ColliderMesh, RigidTransform};
 use sward::field::clump::NO_SLOT;
-use sward::sim::collider::{ColliderMesh, RigidTransform};
 use sward::sim::PoolSnapshot;
 use sward::{Clump, Field, FieldConfig, LayoutMaps, SimConfig, Simulation, Terrain};
 

@@ -4,11 +4,11 @@
 
 use crate::common;
 use glam::{Vec2, Vec3};
+use sward::base::collider::{ColliderMesh, RigidTransform};
 use sward::field::generate::{pcg, rand01};
 use sward::gpu::readback;
 use sward::render::{GrassImages, GrassTextures};
 use sward::scene::{Camera, StaticMesh};
-use sward::sim::collider::{ColliderMesh, RigidTransform};
 use sward::visibility::gpu_types::tile_state;
 use sward::visibility::{cpu, hiz, lod, tile_records, CullConfig, Lod};
 use sward::{

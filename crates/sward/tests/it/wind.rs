@@ -7,7 +7,7 @@ use sward::field::generate::{pcg, rand01};
 use sward::{Clump, GpuContext, Wind};
 use wgpu::util::DeviceExt;
 
-fn gpu_corners(ctx: &GpuContext, clumps: &[Clump], wind: sward::sim::wind::WindUniform) -> Vec<[f32; 4]> {
+fn gpu_corners(ctx: &GpuContext, clumps: &[Clump], wind: sward::base::wind::WindUniform) -> Vec<[f32; 4]> {
     let device = &ctx.device;
     let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("pose probe wind"),

@@ -2,6 +2,9 @@
 //! and OBJ loading.
 
 use crate::{Error, Result};
+
+/// The most colliders a simulation holds (each takes 6 cube-map layers).
+pub const MAX_COLLIDERS: u32 = 256;
 use glam::{Mat4, Quat, Vec3};
 use std::collections::HashMap;
 use std::path::Path;

@@ -1,10 +1,24 @@
-//! The card's ceilings (issue 6), measured once so each kernel's time can be
+//! The card's ceilings, measured once so each kernel's time can be
 //! stated against its floor: the bandwidth of a buffer-copy kernel and the
 //! fill rate of the raster path at the frame's format and sample count.
 
-use crate::gpu::{layout, GpuTimer};
-use crate::render::targets::COLOR_FORMAT;
-use crate::{Error, GpuContext, Result};
+use sward::gpu::{layout, GpuTimer};
+use sward::render::targets::COLOR_FORMAT;
+use sward::shaders::Kernel;
+use sward::{Error, GpuContext, Result};
+
+/// Buffer-copy bandwidth of a compute kernel.
+const CEILING_COPY: Kernel = Kernel {
+    name: "ceiling_copy.wgsl",
+    includes: &[],
+    body: include_str!("ceiling_copy.wgsl"),
+};
+/// Fill rate of full-screen triangles.
+const CEILING_FILL: Kernel = Kernel {
+    name: "ceiling_fill.wgsl",
+    includes: &[],
+    body: include_str!("ceiling_fill.wgsl"),
+};
 use wgpu::util::DeviceExt;
 
 /// A copy kernel's bandwidth.
@@ -52,17 +66,19 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn no_timestamps(ctx: &GpuContext) -> Error {
-    Error::invalid(
-        "ceiling measurement",
-        format!("{} has no timestamp queries", ctx.adapter_info.name),
-    )
+    Error::InvalidParameter {
+        name: "ceiling measurement",
+        reason: format!("{} has no timestamp queries", ctx.adapter_info.name),
+    }
 }
 
+#[cfg(test)]
 /// CPU reference of `ceiling_copy.wgsl`: the copy is the input.
 pub fn cpu_copy(src: &[[u32; 4]]) -> Vec<[u32; 4]> {
     src.to_vec()
 }
 
+#[cfg(test)]
 /// Runs `ceiling_copy.wgsl` over `src` once and returns the destination (tests).
 pub fn copy_once(ctx: &GpuContext, src: &[[u32; 4]]) -> Result<Vec<[u32; 4]>> {
     let (pipeline, group, dst) = copy_setup(ctx, bytemuck::cast_slice(src))?;
@@ -74,7 +90,7 @@ pub fn copy_once(ctx: &GpuContext, src: &[[u32; 4]]) -> Result<Vec<[u32; 4]>> {
         record_copy(&mut pass, &pipeline, &group, src.len() as u32);
     }
     ctx.queue.submit([enc.finish()]);
-    crate::gpu::readback::read_pod(ctx, &dst, src.len())
+    sward::gpu::readback::read_pod(ctx, &dst, src.len())
 }
 
 fn copy_setup(ctx: &GpuContext, bytes: &[u8]) -> Result<(wgpu::ComputePipeline, wgpu::BindGroup, wgpu::Buffer)> {
@@ -86,11 +102,11 @@ fn copy_setup(ctx: &GpuContext, bytes: &[u8]) -> Result<(wgpu::ComputePipeline, 
             label: Some("sward ceiling copy bind group layout"),
             entries: &[layout::storage(0, c, true), layout::storage(1, c, false)],
         });
-        let pipeline = crate::render::common::compute_pipeline(
+        let pipeline = sward::gpu::pipeline::compute_pipeline(
             device,
             "sward ceiling copy pipeline",
             &group_layout,
-            &crate::shaders::CEILING_COPY.module(device),
+            &CEILING_COPY.module(device),
             &[],
         );
         let src = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -117,7 +133,7 @@ fn record_copy(pass: &mut wgpu::ComputePass<'_>, pipeline: &wgpu::ComputePipelin
     pass.set_pipeline(pipeline);
     pass.set_bind_group(0, group, &[]);
     let groups = n.div_ceil(256);
-    let (x, y) = crate::sim::passes::dispatch_size(groups);
+    let (x, y) = sward::sim::passes::dispatch_size(groups);
     pass.dispatch_workgroups(x, y, 1);
 }
 
@@ -173,7 +189,7 @@ pub fn copy_bandwidth(ctx: &GpuContext, bytes: u64, runs: u32) -> Result<Bandwid
 /// Records `layers` full-screen triangles into `targets` (cleared first).
 fn record_fill(
     enc: &mut wgpu::CommandEncoder,
-    targets: &crate::render::targets::FrameTargets,
+    targets: &sward::render::targets::FrameTargets,
     pipeline: &wgpu::RenderPipeline,
     layers: u32,
     timestamp_writes: Option<wgpu::RenderPassTimestampWrites<'_>>,
@@ -204,7 +220,7 @@ pub fn fill_rate(
     if !ctx.has_timestamps() {
         return Err(no_timestamps(ctx));
     }
-    let targets = crate::render::targets::FrameTargets::new(ctx, width, height, samples)?;
+    let targets = sward::render::targets::FrameTargets::new(ctx, width, height, samples)?;
     let pipeline = ctx.checked("creating the fill-rate test", || fill_pipeline(&ctx.device, samples))?;
     let ms = median_pass_ms(ctx, runs, |enc, timer| {
         record_fill(enc, &targets, &pipeline, layers, timer.render_pass("fill"))
@@ -222,7 +238,7 @@ fn fill_pipeline(device: &wgpu::Device, samples: u32) -> wgpu::RenderPipeline {
         bind_group_layouts: &[],
         immediate_size: 0,
     });
-    let module = crate::shaders::CEILING_FILL.module(device);
+    let module = CEILING_FILL.module(device);
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some("sward ceiling fill pipeline"),
         layout: Some(&layout),
@@ -249,14 +265,75 @@ fn fill_pipeline(device: &wgpu::Device, samples: u32) -> wgpu::RenderPipeline {
     })
 }
 
+#[cfg(test)]
 /// Renders the fill test once into a 1-sample target and returns its pixels (tests).
 pub fn fill_once(ctx: &GpuContext, (width, height): (u32, u32)) -> Result<Vec<u8>> {
-    let targets = crate::render::targets::FrameTargets::new(ctx, width, height, 1)?;
+    let targets = sward::render::targets::FrameTargets::new(ctx, width, height, 1)?;
     let pipeline = ctx.checked("creating the fill-rate test", || fill_pipeline(&ctx.device, 1))?;
     let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
         label: Some("sward ceiling fill"),
     });
     record_fill(&mut enc, &targets, &pipeline, 1, None);
     ctx.queue.submit([enc.finish()]);
-    crate::gpu::readback::read_rgba8(ctx, &targets.resolved)
+    sward::gpu::readback::read_rgba8(ctx, &targets.resolved)
+}
+
+/// The ceiling kernels do what they claim: the copy kernel copies every
+/// word, the fill test covers every pixel.
+#[cfg(test)]
+mod tests {
+    use sward::base::rng::pcg;
+
+    /// A GPU context, or `None` (skipped) without an adapter unless `SWARD_REQUIRE_GPU=1`.
+    fn gpu() -> Option<sward::GpuContext> {
+        match sward::GpuContext::new_headless() {
+            Ok(ctx) => Some(ctx),
+            Err(e) if std::env::var("SWARD_REQUIRE_GPU").as_deref() != Ok("1") => {
+                eprintln!("skipping GPU test: {e}");
+                None
+            }
+            Err(e) => panic!("SWARD_REQUIRE_GPU=1 but no GPU context: {e}"),
+        }
+    }
+
+    /// A fresh seed per run, printed.
+    fn fresh_seed(test: &str) -> u32 {
+        let t = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .unwrap();
+        let seed = t.as_nanos() as u32 ^ pcg(test.len() as u32);
+        eprintln!("{test}: seed {seed}");
+        seed
+    }
+
+    #[test]
+    fn copy_kernel_copies_random_words() {
+        let Some(ctx) = gpu() else { return };
+        let seed = fresh_seed("copy_kernel_copies_random_words");
+        // Not a multiple of the workgroup: the tail must be copied too.
+        let src: Vec<[u32; 4]> = (0..70_001u32)
+            .map(|i| [0, 1, 2, 3].map(|k| pcg(seed ^ (i * 4 + k))))
+            .collect();
+        assert_eq!(super::copy_once(&ctx, &src).unwrap(), super::cpu_copy(&src));
+    }
+
+    #[test]
+    fn fill_test_covers_every_pixel() {
+        let Some(ctx) = gpu() else { return };
+        let rgba = super::fill_once(&ctx, (67, 45)).unwrap();
+        let srgb = |c: f32| {
+            (if c <= 0.0031308 {
+                12.92 * c
+            } else {
+                1.055 * c.powf(1.0 / 2.4) - 0.055
+            } * 255.0)
+                .round() as i32
+        };
+        let want = [srgb(0.25), srgb(0.5), srgb(0.75)];
+        for px in rgba.chunks_exact(4) {
+            for c in 0..3 {
+                assert!((px[c] as i32 - want[c]).abs() <= 1, "pixel {px:?}, want {want:?}");
+            }
+        }
+    }
 }

@@ -1,6 +1,6 @@
 //! Cameras and view frusta.
 
-use crate::field::octree::Aabb;
+use crate::base::geom::Aabb;
 use glam::{Mat4, Vec3, Vec4};
 
 /// A perspective camera, y up.

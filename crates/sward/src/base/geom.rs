@@ -1,0 +1,92 @@
+//! Small geometry shared by the CPU references: boxes, ray-triangle tests.
+
+use glam::Vec3;
+
+/// Möller–Trumbore ray-triangle intersection, both faces:
+/// `(t, w1, w2)` with `t >= 0` and the barycentric weights of `b` and `c`.
+/// The same arithmetic as `hits_triangle` in `shaders/bake.wgsl`.
+pub fn ray_triangle(o: Vec3, d: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Option<(f32, f32, f32)> {
+    let (e1, e2) = (b - a, c - a);
+    let p = d.cross(e2);
+    let det = e1.dot(p);
+    if det.abs() < 1e-10 {
+        return None;
+    }
+    let s = o - a;
+    let w1 = s.dot(p) / det;
+    let q = s.cross(e1);
+    let w2 = d.dot(q) / det;
+    let t = e2.dot(q) / det;
+    (w1 >= 0.0 && w2 >= 0.0 && w1 + w2 <= 1.0 && t >= 0.0).then_some((t, w1, w2))
+}
+
+/// An axis-aligned box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aabb {
+    /// Smallest corner.
+    pub min: Vec3,
+    /// Largest corner.
+    pub max: Vec3,
+}
+
+impl Aabb {
+    /// The empty box (union identity).
+    pub const EMPTY: Aabb = Aabb {
+        min: Vec3::splat(f32::INFINITY),
+        max: Vec3::splat(f32::NEG_INFINITY),
+    };
+
+    /// Smallest box holding both.
+    pub fn union(&self, o: &Aabb) -> Aabb {
+        Aabb {
+            min: self.min.min(o.min),
+            max: self.max.max(o.max),
+        }
+    }
+
+    /// Centre point.
+    pub fn center(&self) -> Vec3 {
+        (self.min + self.max) * 0.5
+    }
+
+    /// Whether `o` lies inside (borders included).
+    pub fn contains(&self, o: &Aabb) -> bool {
+        self.min.cmple(o.min).all() && self.max.cmpge(o.max).all()
+    }
+
+    /// Whether the point lies inside (borders included).
+    pub fn contains_point(&self, p: Vec3) -> bool {
+        self.min.cmple(p).all() && self.max.cmpge(p).all()
+    }
+}
+
+/// Static geometry as the bake sees it: world triangles and per-mesh
+/// bounding spheres with their triangle ranges.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Occluders {
+    /// Triangle corners, three per triangle.
+    pub triangles: Vec<Vec3>,
+    /// (centre, radius) per mesh.
+    pub spheres: Vec<(Vec3, f32)>,
+    /// (first triangle, count) per mesh.
+    pub ranges: Vec<(u32, u32)>,
+}
+
+/// Whether the ray from `o` along `d` hits a static mesh.
+pub fn hits_meshes(occ: &Occluders, o: Vec3, d: Vec3) -> bool {
+    for (&(c, r), &(first, count)) in occ.spheres.iter().zip(&occ.ranges) {
+        let oc = o - c;
+        let b = oc.dot(d);
+        let cc = oc.dot(oc) - r * r;
+        if cc > 0.0 && (b > 0.0 || b * b < cc) {
+            continue;
+        }
+        for k in first..first + count {
+            let t = &occ.triangles[3 * k as usize..3 * k as usize + 3];
+            if ray_triangle(o, d, t[0], t[1], t[2]).is_some_and(|(t, _, _)| t > 1e-4) {
+                return true;
+            }
+        }
+    }
+    false
+}
