@@ -1,4 +1,4 @@
-// Card ceiling (issue 6): the memory bandwidth a compute kernel reaches,
+// Card ceiling: the memory bandwidth a compute kernel reaches,
 // copying a buffer 16 bytes per thread. Rust mirror: the identity
 // (gpu::ceilings::cpu_copy).
 

@@ -1,4 +1,4 @@
-// Card ceiling (issue 6): the raster path's fill rate, a full-screen
+// Card ceiling: the raster path's fill rate, a full-screen
 // triangle per instance with a constant colour (no depth, no blending).
 
 @vertex

@@ -10,13 +10,11 @@ use sward::{Error, GpuContext, Result};
 /// Buffer-copy bandwidth of a compute kernel.
 const CEILING_COPY: Kernel = Kernel {
     name: "ceiling_copy.wgsl",
-    includes: &[],
     body: include_str!("ceiling_copy.wgsl"),
 };
 /// Fill rate of full-screen triangles.
 const CEILING_FILL: Kernel = Kernel {
     name: "ceiling_fill.wgsl",
-    includes: &[],
     body: include_str!("ceiling_fill.wgsl"),
 };
 use wgpu::util::DeviceExt;

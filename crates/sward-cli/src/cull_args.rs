@@ -1,16 +1,24 @@
-//! Command-line options of the visibility stages (issue 7), shared by the
+//! Command-line options of the visibility stages, shared by the
 //! commands that render.
 
 use anyhow::{bail, Result};
 use sward::visibility::{CullConfig, Lod};
 
+/// Which culling draws the grass.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Culling {
+    /// Per-tile occlusion and per-clump culling into indirect draws.
+    Gpu,
+    /// Per-tile frustum culling on the CPU, every clump of a visible tile drawn.
+    Paper,
+}
+
 /// Culling and distance-LOD options.
 #[derive(clap::Args, Clone, Debug)]
 pub struct CullArgs {
-    /// Visibility: "gpu" (per-tile occlusion and per-clump culling into indirect draws, default) or
-    /// "paper" (per-tile frustum culling on the CPU, every clump of a visible tile drawn).
-    #[arg(long, default_value = "gpu", value_parser = ["gpu", "paper"])]
-    pub culling: String,
+    /// Visibility.
+    #[arg(long, value_enum, default_value_t = Culling::Gpu)]
+    pub culling: Culling,
     /// Turn off the occlusion culling of tiles behind terrain, rocks and colliders.
     #[arg(long)]
     pub no_occlusion: bool,
@@ -49,7 +57,7 @@ impl CullArgs {
                 max_distance: v.get(3).copied().unwrap_or(Lod::default().max_distance),
             }),
         };
-        let c = if self.culling == "paper" {
+        let c = if self.culling == Culling::Paper {
             CullConfig {
                 lod,
                 ..CullConfig::paper()

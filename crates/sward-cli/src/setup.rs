@@ -10,6 +10,24 @@ use sward::sim::{ColliderId, RecoverMode};
 use sward::Camera;
 use sward::{Field, FieldConfig, GpuContext, GrassLayer, LayerConfig, Renderer, RendererConfig, Scene, SimConfig};
 
+/// How the meadow is lit.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LightingMode {
+    /// Baked ambient occlusion and irradiance volumes (paper §6.1).
+    Volumes,
+    /// The constant sky ambient.
+    Flat,
+}
+
+/// How deformed clumps recover.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Recover {
+    /// The same trajectory at any frame rate (eq. (8) from the pose at the last contact).
+    Independent,
+    /// Eq. (8) as published, applied each frame.
+    Paper,
+}
+
 /// The scene, grass, lighting and collision options of `render` and `view`.
 #[derive(clap::Args, Clone, Debug)]
 pub struct SceneArgs {
@@ -73,9 +91,9 @@ pub struct SceneArgs {
     /// Share of light passing through a blade from behind, 0 to 1.
     #[arg(long, default_value_t = LightingConfig::default().translucency)]
     pub translucency: f32,
-    /// Lighting: "volumes" (baked AO and irradiance, paper §6.1) or "flat" (constant sky ambient).
-    #[arg(long, default_value = "volumes", value_parser = ["volumes", "flat"])]
-    pub lighting: String,
+    /// Lighting.
+    #[arg(long, value_enum, default_value_t = LightingMode::Volumes)]
+    pub lighting: LightingMode,
     /// Environment map for the irradiance: equirectangular .hdr (Radiance RGBE) or .png; default: the procedural sky.
     #[arg(long)]
     pub env: Option<PathBuf>,
@@ -91,9 +109,9 @@ pub struct SceneArgs {
     /// Leave the scene's colliders out (no collision system).
     #[arg(long)]
     pub no_collisions: bool,
-    /// Recovery: "independent" (default, same trajectory at any frame rate) or "paper" (eq. (8) per frame).
-    #[arg(long, default_value = "independent", value_parser = ["independent", "paper"])]
-    pub recover: String,
+    /// Recovery (paper §5.5).
+    #[arg(long, value_enum, default_value_t = Recover::Independent)]
+    pub recover: Recover,
     /// Seconds from the last contact until a clump is a quad again, replacing the scene's.
     #[arg(long)]
     pub recover_time: Option<f32>,
@@ -223,10 +241,9 @@ fn sim_config(a: &SceneArgs, base: &SimConfig, colliders: u32) -> Result<SimConf
         rows: a.refine.0,
         cols: a.refine.1,
         recover_duration: a.recover_time.unwrap_or(base.recover_duration),
-        recover_mode: if a.recover == "paper" {
-            RecoverMode::Paper
-        } else {
-            RecoverMode::FrameRateIndependent
+        recover_mode: match a.recover {
+            Recover::Paper => RecoverMode::Paper,
+            Recover::Independent => RecoverMode::FrameRateIndependent,
         },
         pool_capacity: a.pool.unwrap_or(base.pool_capacity),
         cube_resolution: a.cube_resolution,
@@ -288,7 +305,7 @@ pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World>
             &overrides,
         )?,
     };
-    if lc.environment.is_none() && a.lighting == "volumes" {
+    if lc.environment.is_none() && a.lighting == LightingMode::Volumes {
         lc.environment = loaded.environment.as_ref().map(|p| EnvMap::load(p)).transpose()?;
     }
     let mut scene = loaded.scene;
@@ -348,7 +365,7 @@ pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World>
         ..fc.layer
     };
     let mut layer = GrassLayer::from_parts(ctx, &scene, field, textures, renderer.layer_targets(), layer_config)?;
-    let volumes = if a.lighting == "volumes" {
+    let volumes = if a.lighting == LightingMode::Volumes {
         let volumes = bake_lighting(ctx, &scene, &lc)?;
         renderer.set_lighting(ctx, &volumes);
         layer.set_lighting(&volumes);

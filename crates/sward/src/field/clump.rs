@@ -4,7 +4,7 @@ use crate::base::wind::WindUniform;
 use glam::{Vec2, Vec3};
 
 /// Sentinel for "no refined mesh" in [`Clump::slot`].
-pub const NO_SLOT: u32 = u32::MAX;
+pub use crate::shaders::constants::NO_SLOT;
 
 /// One grass clump: 32 bytes. Mirrors `struct Clump` in `shaders/layout.wgsl`.
 #[repr(C)]

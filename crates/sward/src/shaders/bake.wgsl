@@ -9,7 +9,7 @@
 // Output: four planes of Rgba16Float texels (SH red, green, blue; AO and
 // sun visibility).
 // CPU port: sward::lighting::cpu::bake_voxel.
-// Includes: heightfield.wgsl.
+#import heightfield.wgsl
 
 // Rust: sward::lighting::BakeParams.
 struct BakeParams {

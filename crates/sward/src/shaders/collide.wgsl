@@ -6,7 +6,11 @@
 // the stored normal, eq. (4)-(5), then shaped by the spring network,
 // eq. (6)-(7). Contact resets the recover time.
 // CPU port: sward::sim::cpu::collide_clump.
-// Includes: layout.wgsl, wind.wgsl, pose.wgsl, collision.wgsl, chunks.wgsl.
+#import layout.wgsl
+#import wind.wgsl
+#import pose.wgsl
+#import collision.wgsl
+#import chunks.wgsl
 
 @group(0) @binding(0) var<uniform> params: SimParams;
 @group(0) @binding(1) var<storage, read_write> clumps: array<Clump>;
@@ -24,17 +28,14 @@
 const MAX_VERTS: u32 = 64u;
 // Colliders tested against one clump: the first MAX_TOUCHING (by index)
 // whose bounding sphere meets the clump's. Rust: sim::cpu::MAX_TOUCHING.
-const MAX_TOUCHING: u32 = 8u;
 
 struct Touching {
     count: u32,
     ids: array<u32, MAX_TOUCHING>,
 }
-const GROUND_CLEARANCE: f32 = 0.01;
 
 // Baseline: the collider is its bounding sphere. Vertices land a skin
 // outside it, so a pushed vertex is not found inside again by rounding.
-const SPHERE_SKIN: f32 = 1e-3;
 fn push_out_of_sphere(p: vec3<f32>, s: vec4<f32>) -> vec4<f32> {
     let l = p - s.xyz;
     let d = length(l);

@@ -1,6 +1,7 @@
 // Colliders and static meshes drawn as lit meshes (object-space vertices,
 // one instance record each), lit from the same volumes as the grass.
-// Includes: layout.wgsl, lighting.wgsl.
+#import layout.wgsl
+#import lighting.wgsl
 
 // Rust: sward::render::colliders::MeshInstance.
 struct MeshInstance {

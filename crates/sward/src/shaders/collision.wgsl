@@ -53,7 +53,6 @@ struct PoolCounters {
     contacts: atomic<u32>,
 }
 
-const EMPTY_TEXEL: f32 = 1e9;
 const RECOVER_FULL: u32 = 65535u;
 
 // Projection frames of the six cube faces (object space): axis points from

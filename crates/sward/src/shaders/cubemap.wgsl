@@ -3,7 +3,8 @@
 // texel keeps, for the nearest surface, the distance from the cube plane
 // along the face's axis and the object-space normal there.
 // CPU port (ray casting): sward::sim::cubemap::cpu::render_face.
-// Includes: layout.wgsl, collision.wgsl.
+#import layout.wgsl
+#import collision.wgsl
 
 // Rust: sward::sim::cubemap::FaceUniform.
 struct FaceUniform {

@@ -1,4 +1,4 @@
-// Shared structs of the GPU visibility passes (issue 7): tile records,
+// Shared structs of the GPU visibility passes: tile records,
 // cull parameters and counters, indirect draw arguments.
 // Rust mirrors: sward::visibility::gpu_types.
 
@@ -10,11 +10,6 @@ struct TileRecord {
     count: u32,
 }
 
-const CULL_TILE_FRUSTUM: u32 = 1u;
-const CULL_OCCLUSION: u32 = 2u;
-const CULL_CLUMP_FRUSTUM: u32 = 4u;
-const CULL_EDGE_ON: u32 = 8u;
-const CULL_LOD: u32 = 16u;
 
 struct CullParams {
     // Frustum planes, inward normals (xyz) and offsets (w).
@@ -63,9 +58,6 @@ struct DrawArgs {
     first_instance: u32,
 }
 
-const TILE_CULLED_FRUSTUM: u32 = 0u;
-const TILE_OCCLUDED: u32 = 1u;
-const TILE_VISIBLE: u32 = 2u;
 
 fn sphere_in_planes(planes: array<vec4<f32>, 6>, c: vec3<f32>, r: f32) -> bool {
     for (var i = 0u; i < 6u; i++) {

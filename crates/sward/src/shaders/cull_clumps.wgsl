@@ -1,10 +1,14 @@
-// GPU-driven visibility of the undeformed clumps (issue 7; paper §6 culls
+// GPU-driven visibility of the undeformed clumps (paper §6 culls
 // per tile). One workgroup per tile: the tile is tested against the frustum
 // and the hierarchical depth of the occluders; the clumps of a visible tile
 // are tested one per thread (deformed, distance LOD, frustum with their
 // wind pose, edge-on) and the survivors compacted into the instance list of
 // one indirect draw. Rust mirror: visibility::cpu.
-// Includes: layout.wgsl, wind.wgsl, pose.wgsl, lod.wgsl, cull.wgsl.
+#import layout.wgsl
+#import wind.wgsl
+#import pose.wgsl
+#import lod.wgsl
+#import cull.wgsl
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var<uniform> cull: CullParams;

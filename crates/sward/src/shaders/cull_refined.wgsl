@@ -1,8 +1,10 @@
-// GPU-driven visibility of the deformed clumps (issue 7): every used slot of
+// GPU-driven visibility of the deformed clumps: every used slot of
 // the refined-mesh pool whose clump can reach into the view frustum is
 // appended to the instance list of the refined-mesh draw.
 // Rust mirror: visibility::cpu::cull_refined.
-// Includes: layout.wgsl, collision.wgsl, cull.wgsl.
+#import layout.wgsl
+#import collision.wgsl
+#import cull.wgsl
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var<uniform> cull: CullParams;

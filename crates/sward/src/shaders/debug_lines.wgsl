@@ -1,5 +1,5 @@
 // Debug overlay: coloured lines in world space (octree tile states, Figure 8).
-// Includes: layout.wgsl.
+#import layout.wgsl
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 

@@ -5,7 +5,8 @@
 // mode 0 counts the clumps of each tile; mode 1 writes them, in candidate
 // order, at the tile's offset (from the counts), so the output is identical
 // to the CPU reference sward::field::generate::cpu.
-// Includes: layout.wgsl, heightfield.wgsl.
+#import layout.wgsl
+#import heightfield.wgsl
 
 // Rust: sward::field::generate::GenParams.
 struct GenParams {

@@ -4,7 +4,12 @@
 // whose alpha drives alpha-to-coverage (§6.2).
 // With GPU culling the instance index goes through the list the cull kernel
 // compacted; the distance LOD scales the quad about its root (lod.wgsl).
-// Includes: layout.wgsl, wind.wgsl, pose.wgsl, lod.wgsl, lighting.wgsl, grass_shading.wgsl.
+#import layout.wgsl
+#import wind.wgsl
+#import pose.wgsl
+#import lod.wgsl
+#import lighting.wgsl
+#import grass_shading.wgsl
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var<storage, read> clumps: array<Clump>;

@@ -1,4 +1,4 @@
-// Level 0 of the hierarchical depth pyramid (issue 7, occlusion culling):
+// Level 0 of the hierarchical depth pyramid (occlusion culling):
 // the farthest depth of each pixel's samples after the occluders (terrain,
 // static meshes, colliders) are drawn. For one sample per pixel the loader
 // swaps the texture type for texture_2d<f32> (then the third argument of

@@ -1,8 +1,8 @@
 // Shared data layouts and helpers, included by every pass.
-// Rust mirrors: field::clump::Clump, sim::wind::Wind, render::frame::FrameUniform.
+// Rust mirrors: field::clump::Clump, base::wind::Wind, render::frame::FrameUniform.
+#import constants.wgsl
 
 const TAU: f32 = 6.28318530718;
-const NO_SLOT: u32 = 0xffffffffu;
 
 // One grass clump (32 bytes). Rust: sward::field::Clump.
 struct Clump {
@@ -21,7 +21,7 @@ struct Clump {
     slot: u32,
 }
 
-// Wind state of one frame (§5). Rust: sward::sim::wind::WindUniform.
+// Wind state of one frame (§5). Rust: sward::base::wind::WindUniform.
 struct Wind {
     direction: vec2<f32>,
     strength: f32,

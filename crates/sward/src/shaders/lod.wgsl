@@ -1,11 +1,10 @@
-// Distance LOD (issue 7): the meadow's density falls off smoothly with
+// Distance LOD: the meadow's density falls off smoothly with
 // distance. Each clump has a fixed dither threshold; as the kept fraction
 // drops below it the clump shrinks to nothing over a band instead of popping,
 // and the survivors grow so the expected covered area holds.
 // Used by the cull kernel and the quad vertex stage, so both agree.
 // Rust mirror: sward::visibility::lod.
 
-const LOD_FADE_BAND: f32 = 0.15;
 
 // Dither threshold of clump `index` in [0, 1).
 fn lod_threshold(index: u32) -> f32 {

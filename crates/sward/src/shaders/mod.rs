@@ -1,6 +1,10 @@
-//! WGSL sources. Each kernel lives in its own file; the shared modules
-//! (data layouts, wind, clump pose) are prepended so that every pass uses the
-//! same wind function and the same structs.
+//! WGSL sources. Each kernel lives in its own file and names the shared
+//! modules it uses (data layouts, wind, clump pose…) with `#import
+//! file.wgsl` lines; [`Kernel::source`] resolves them, so every pass uses
+//! the same wind function and the same structs. `constants.wgsl` is made
+//! from [`constants`], where the constants shared with Rust are defined.
+
+pub mod constants;
 
 /// Shared structs and hashes.
 pub const LAYOUT: &str = include_str!("layout.wgsl");
@@ -23,27 +27,21 @@ pub const LOD: &str = include_str!("lod.wgsl");
 /// Structs of the GPU visibility passes.
 pub const CULL: &str = include_str!("cull.wgsl");
 
-/// A WGSL entry file and the shared modules it includes.
+/// A WGSL entry file; its `#import` lines name the shared modules it uses.
 #[derive(Clone, Copy, Debug)]
 pub struct Kernel {
     /// File name, for labels and error messages.
     pub name: &'static str,
-    /// Shared modules prepended, in order.
-    pub includes: &'static [&'static str],
     /// The file's own text.
     pub body: &'static str,
 }
 
 impl Kernel {
-    /// The complete WGSL: includes, then the body.
+    /// The complete WGSL: every imported module once (depth first, before
+    /// the first file that imports it), then the body, `#import` lines removed.
     pub fn source(&self) -> String {
-        let mut s = String::new();
-        for inc in self.includes {
-            s.push_str(inc);
-            s.push('\n');
-        }
-        s.push_str(self.body);
-        s
+        resolve_imports(self.body, &|name| module_text(name))
+            .unwrap_or_else(|e| panic!("{}: {e} (the embedded shaders are checked by the tests)", self.name))
     }
 
     /// Compiles the kernel on `device`.
@@ -58,112 +56,138 @@ impl Kernel {
 /// §4 generation of the clumps of each tile.
 pub const GENERATE: Kernel = Kernel {
     name: "generate.wgsl",
-    includes: &[LAYOUT, HEIGHTFIELD],
     body: include_str!("generate.wgsl"),
 };
 /// §6 instanced quads of the undeformed clumps.
 pub const GRASS: Kernel = Kernel {
     name: "grass.wgsl",
-    includes: &[LAYOUT, WIND, POSE, LOD, LIGHTING, GRASS_SHADING],
     body: include_str!("grass.wgsl"),
 };
 /// Terrain mesh.
 pub const TERRAIN: Kernel = Kernel {
     name: "terrain.wgsl",
-    includes: &[LAYOUT, LIGHTING],
     body: include_str!("terrain.wgsl"),
 };
 /// Sky background.
 pub const SKY: Kernel = Kernel {
     name: "sky.wgsl",
-    includes: &[LAYOUT],
     body: include_str!("sky.wgsl"),
 };
 /// Test kernel: wind pose of clumps.
 pub const POSE_PROBE: Kernel = Kernel {
     name: "pose_probe.wgsl",
-    includes: &[LAYOUT, WIND, POSE],
     body: include_str!("pose_probe.wgsl"),
 };
 
 /// §5.2 one face of a distance cube map.
 pub const CUBEMAP: Kernel = Kernel {
     name: "cubemap.wgsl",
-    includes: &[LAYOUT, COLLISION],
     body: include_str!("cubemap.wgsl"),
 };
 /// §5.2-5.4 collision pass.
 pub const COLLIDE: Kernel = Kernel {
     name: "collide.wgsl",
-    includes: &[LAYOUT, WIND, POSE, COLLISION, CHUNKS],
     body: include_str!("collide.wgsl"),
 };
 /// §5.5 recover pass.
 pub const RECOVER: Kernel = Kernel {
     name: "recover.wgsl",
-    includes: &[LAYOUT, WIND, POSE, COLLISION, CHUNKS],
     body: include_str!("recover.wgsl"),
 };
 /// §6 refined meshes of deformed clumps.
 pub const REFINED: Kernel = Kernel {
     name: "refined.wgsl",
-    includes: &[LAYOUT, WIND, COLLISION, LIGHTING, GRASS_SHADING],
     body: include_str!("refined.wgsl"),
 };
 /// Collider and static meshes.
 pub const COLLIDER: Kernel = Kernel {
     name: "collider.wgsl",
-    includes: &[LAYOUT, LIGHTING],
     body: include_str!("collider.wgsl"),
 };
 
 /// Debug lines (tile states).
 pub const DEBUG_LINES: Kernel = Kernel {
     name: "debug_lines.wgsl",
-    includes: &[LAYOUT],
     body: include_str!("debug_lines.wgsl"),
 };
 
 /// §6.1 bake of the AO and irradiance volumes.
 pub const BAKE: Kernel = Kernel {
     name: "bake.wgsl",
-    includes: &[HEIGHTFIELD],
     body: include_str!("bake.wgsl"),
 };
 
 /// Test kernel: SH irradiance evaluation.
 pub const SH_PROBE: Kernel = Kernel {
     name: "sh_probe.wgsl",
-    includes: &[LAYOUT, LIGHTING],
     body: include_str!("sh_probe.wgsl"),
 };
 
 /// Level 0 of the hierarchical depth pyramid (occlusion culling).
 pub const HIZ_SEED: Kernel = Kernel {
     name: "hiz_seed.wgsl",
-    includes: &[],
     body: include_str!("hiz_seed.wgsl"),
 };
 /// One reduction level of the hierarchical depth pyramid.
 pub const HIZ_REDUCE: Kernel = Kernel {
     name: "hiz_reduce.wgsl",
-    includes: &[],
     body: include_str!("hiz_reduce.wgsl"),
 };
 /// Per-tile and per-clump GPU culling into the quads' indirect draw.
 pub const CULL_CLUMPS: Kernel = Kernel {
     name: "cull_clumps.wgsl",
-    includes: &[LAYOUT, WIND, POSE, LOD, CULL],
     body: include_str!("cull_clumps.wgsl"),
 };
 /// GPU culling of the refined meshes into their indirect draw.
 pub const CULL_REFINED: Kernel = Kernel {
     name: "cull_refined.wgsl",
-    includes: &[LAYOUT, COLLISION, CULL],
     body: include_str!("cull_refined.wgsl"),
 };
 
-/// The shared modules by file name: what kernels include.
+/// The text of shared module `name` (`constants.wgsl` is generated).
+pub fn module_text(name: &str) -> Option<String> {
+    if name == "constants.wgsl" {
+        return Some(constants::wgsl());
+    }
+    MODULES.iter().find(|(n, _)| *n == name).map(|(_, t)| t.to_string())
+}
+
+/// `body` with its `#import` lines resolved through `lookup` (module name
+/// to text): each module once, its own imports first. An unknown module is
+/// an error naming it.
+pub fn resolve_imports(body: &str, lookup: &dyn Fn(&str) -> Option<String>) -> Result<String, String> {
+    fn visit(
+        text: &str,
+        lookup: &dyn Fn(&str) -> Option<String>,
+        seen: &mut Vec<String>,
+        out: &mut String,
+    ) -> Result<(), String> {
+        for line in text.lines() {
+            if let Some(name) = import_of(line) {
+                if !seen.iter().any(|s| s == name) {
+                    seen.push(name.to_string());
+                    let module = lookup(name).ok_or_else(|| format!("#import {name}: no such module"))?;
+                    visit(&module, lookup, seen, out)?;
+                }
+            }
+        }
+        for line in text.lines().filter(|l| import_of(l).is_none()) {
+            out.push_str(line);
+            out.push('\n');
+        }
+        Ok(())
+    }
+    let mut out = String::new();
+    visit(body, lookup, &mut Vec::new(), &mut out)?;
+    Ok(out)
+}
+
+/// The module an `#import name` line names.
+pub fn import_of(line: &str) -> Option<&str> {
+    line.trim().strip_prefix("#import ").map(str::trim)
+}
+
+/// The shared modules by file name: what kernels import.
 pub const MODULES: &[(&str, &str)] = &[
     ("layout.wgsl", LAYOUT),
     ("wind.wgsl", WIND),

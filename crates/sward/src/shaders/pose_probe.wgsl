@@ -1,6 +1,8 @@
 // Test kernel: evaluates the wind pose of clumps, so tests can compare the
 // shared WGSL wind and pose functions with their Rust mirrors.
-// Includes: layout.wgsl, wind.wgsl, pose.wgsl.
+#import layout.wgsl
+#import wind.wgsl
+#import pose.wgsl
 
 @group(0) @binding(0) var<uniform> wind: Wind;
 @group(0) @binding(1) var<storage, read> clumps: array<Clump>;

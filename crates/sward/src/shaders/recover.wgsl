@@ -6,7 +6,11 @@
 // function of the time since contact alone. Spent clumps return their slot
 // and are drawn as quads again.
 // CPU port: sward::sim::cpu::recover_clump.
-// Includes: layout.wgsl, wind.wgsl, pose.wgsl, collision.wgsl, chunks.wgsl.
+#import layout.wgsl
+#import wind.wgsl
+#import pose.wgsl
+#import collision.wgsl
+#import chunks.wgsl
 
 @group(0) @binding(0) var<uniform> params: SimParams;
 @group(0) @binding(1) var<storage, read_write> clumps: array<Clump>;

@@ -1,6 +1,10 @@
 // Paper §6: deformed clumps drawn with their refined meshes, one instance
 // per pool slot (unused slots emit nothing), lit and shaded like the quads.
-// Includes: layout.wgsl, wind.wgsl, collision.wgsl, grass_shading.wgsl.
+#import layout.wgsl
+#import wind.wgsl
+#import collision.wgsl
+#import lighting.wgsl
+#import grass_shading.wgsl
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var<storage, read> clumps: array<Clump>;

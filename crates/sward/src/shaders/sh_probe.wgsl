@@ -1,6 +1,7 @@
 // Test kernel: evaluates `sh_irradiance` of lighting.wgsl for given SH
 // coefficients and normals, to compare with sward::lighting::sh.
-// Includes: layout.wgsl, lighting.wgsl.
+#import layout.wgsl
+#import lighting.wgsl
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 // Per case: SH red, green, blue (4 coefficients each) and the normal.

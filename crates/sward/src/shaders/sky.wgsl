@@ -1,6 +1,6 @@
 // Sky background: a full-screen triangle at the far plane shaded by the view
 // ray, horizon to zenith, with a sun disc; drawn after the terrain.
-// Includes: layout.wgsl.
+#import layout.wgsl
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 

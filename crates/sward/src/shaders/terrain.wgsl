@@ -1,7 +1,8 @@
 // Terrain: the heightfield mesh, lit by the same sun and sky as the grass.
 // Ground under the grass is greener; clearings (extent 0) show soil.
 // Lit per vertex from the same volumes as the grass.
-// Includes: layout.wgsl, lighting.wgsl.
+#import layout.wgsl
+#import lighting.wgsl
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 

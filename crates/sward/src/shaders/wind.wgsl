@@ -1,7 +1,7 @@
 // Paper §5: procedural wind, a weighted sum of trigonometric terms of several
 // frequencies. Stateless: a function of the ground position and the time only,
 // so the recover pass can recompute the wind pose at any moment.
-// Rust mirror: sward::sim::wind::Wind::sway.
+// Rust mirror: sward::base::wind::Wind::sway.
 
 // sin with the argument reduced to [-pi, pi], where WGSL's precision is defined.
 fn wind_sin(x: f32) -> f32 {

@@ -29,7 +29,7 @@ pub struct BoundingSphere {
     pub radius: f32,
 }
 
-/// Simulation culling (issue 7): a leaf a collider overlaps is simulated
+/// Simulation culling: a leaf a collider overlaps is simulated
 /// only when it is within `keep_radius` of the eye or meets the view frustum
 /// grown by `margin` metres, so nothing in view or about to come into view
 /// skips a step, while far grass behind the camera costs nothing. Recovery

@@ -9,7 +9,7 @@ use glam::{Mat4, Vec3};
 
 /// Colliders tested against one clump (the first ones by index whose sphere
 /// meets the clump's). Mirrors `MAX_TOUCHING` in `shaders/collide.wgsl`.
-pub const MAX_TOUCHING: usize = 8;
+pub const MAX_TOUCHING: usize = crate::shaders::constants::MAX_TOUCHING as usize;
 
 /// A collider as the kernels see it: its record and its cube map.
 #[derive(Clone, Debug)]
@@ -66,10 +66,10 @@ pub fn push_out(p: Vec3, col: &CpuCollider) -> Option<Vec3> {
 }
 
 /// Metres outside the bounding sphere a vertex lands (`SPHERE_SKIN`).
-pub const SPHERE_SKIN: f32 = 1e-3;
+pub use crate::shaders::constants::SPHERE_SKIN;
 
 /// Vertices stay this far above the clump's root when pushed down.
-pub const GROUND_CLEARANCE: f32 = 0.01;
+pub use crate::shaders::constants::GROUND_CLEARANCE;
 
 fn push_out_all(mesh: &mut [Vec3], cols: u32, colliders: &[&CpuCollider], ground: f32) -> bool {
     let mut hit = false;

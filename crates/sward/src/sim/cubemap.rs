@@ -15,7 +15,7 @@ use glam::Vec3;
 use wgpu::util::DeviceExt;
 
 /// Distance stored where a face sees no surface.
-pub const EMPTY_TEXEL: f32 = 1e9;
+pub use crate::shaders::constants::EMPTY_TEXEL;
 /// Texel format: the bits of distance, normal xyz (`f32` each).
 pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
 

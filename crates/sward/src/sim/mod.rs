@@ -729,7 +729,7 @@ impl Simulation {
         }
     }
 
-    /// Simulation culling (issue 7): from now on, collisions are computed only
+    /// Simulation culling: from now on, collisions are computed only
     /// in leaves near `view`'s camera or its loosened frustum; recovery
     /// runs everywhere. `None` (the default) simulates every overlapped leaf.
     pub fn set_view(&mut self, view: Option<SimView>) {

@@ -14,19 +14,7 @@ pub struct TileRecord {
     pub count: u32,
 }
 
-/// Stage bits of [`CullParams::stages`] (`CULL_*` in `shaders/cull.wgsl`).
-pub mod stage {
-    /// Tiles outside the view frustum.
-    pub const TILE_FRUSTUM: u32 = 1;
-    /// Tiles behind the occluders (hierarchical depth).
-    pub const OCCLUSION: u32 = 2;
-    /// Clumps outside the view frustum.
-    pub const CLUMP_FRUSTUM: u32 = 4;
-    /// Quads seen edge-on.
-    pub const EDGE_ON: u32 = 8;
-    /// Distance LOD.
-    pub const LOD: u32 = 16;
-}
+pub use crate::shaders::constants::stage;
 
 /// Mirrors `struct CullParams` in `shaders/cull.wgsl`.
 #[repr(C)]
@@ -99,12 +87,4 @@ pub struct DrawArgs {
     pub first_instance: u32,
 }
 
-/// Tile visibility written per tile (`TILE_*` in `shaders/cull.wgsl`).
-pub mod tile_state {
-    /// Outside the frustum.
-    pub const CULLED_FRUSTUM: u32 = 0;
-    /// Behind the occluders.
-    pub const OCCLUDED: u32 = 1;
-    /// Drawn (its clumps tested).
-    pub const VISIBLE: u32 = 2;
-}
+pub use crate::shaders::constants::tile_state;

@@ -1,4 +1,4 @@
-//! The hierarchical depth pyramid of the occluders (issue 7, occlusion
+//! The hierarchical depth pyramid of the occluders (occlusion
 //! culling of tiles, paper §6): level 0 is the farthest sample depth of each
 //! pixel after terrain, static meshes and colliders are drawn; each level
 //! above keeps the farthest of its 2 x 2 parents.

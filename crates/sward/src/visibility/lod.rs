@@ -1,4 +1,4 @@
-//! Distance LOD (issue 7): the density of the meadow falls off smoothly with
+//! Distance LOD: the density of the meadow falls off smoothly with
 //! distance, clumps fade out by a fixed dither threshold instead of popping,
 //! and the survivors grow so the covered area holds. Mirrors `shaders/lod.wgsl`.
 
@@ -6,7 +6,7 @@ use crate::base::rng::{pcg, rand01};
 use crate::{Error, Result};
 
 /// Width of the dithered fade in threshold units (`LOD_FADE_BAND`).
-pub const FADE_BAND: f32 = 0.15;
+pub use crate::shaders::constants::LOD_FADE_BAND as FADE_BAND;
 
 /// Where and how far the density falls off.
 #[derive(Clone, Copy, Debug, PartialEq)]

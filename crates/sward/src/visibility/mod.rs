@@ -1,4 +1,4 @@
-//! GPU-driven visibility (issue 7; paper §6 culls per tile with occlusion
+//! GPU-driven visibility (paper §6 culls per tile with occlusion
 //! queries). Each frame, after the occluders are drawn:
 //!
 //! 1. [`hiz`]: the hierarchical depth pyramid of terrain, static meshes and colliders;

@@ -408,3 +408,26 @@ fn visibility_mirrors_match_wgsl_layouts() {
 fn clump_is_at_most_32_bytes() {
     assert_eq!(size_of::<Clump>(), 32);
 }
+
+/// `#import` puts each module in once, its own imports first; an unknown
+/// module is an error naming it.
+#[test]
+fn imports_resolve_once_in_order() {
+    let lookup = |name: &str| match name {
+        "a.wgsl" => Some("#import b.wgsl\nA".to_string()),
+        "b.wgsl" => Some("B".to_string()),
+        _ => None,
+    };
+    let src = shaders::resolve_imports("// kernel\n#import a.wgsl\n#import b.wgsl\nK", &lookup).unwrap();
+    assert_eq!(src, "B\nA\n// kernel\nK\n");
+    let e = shaders::resolve_imports("#import nope.wgsl\n", &lookup).unwrap_err();
+    assert!(e.contains("nope.wgsl"), "{e}");
+    // Every kernel's imports exist, and no shared constant is defined twice.
+    for k in shaders::ALL {
+        let src = k.source();
+        for (name, _) in shaders::constants::all() {
+            let defs = src.matches(&format!("const {name}:")).count();
+            assert!(defs <= 1, "{}: {name} defined {defs} times", k.name);
+        }
+    }
+}

@@ -1,4 +1,4 @@
-//! GPU-driven visibility (issue 7): the depth pyramid and the cull kernel
+//! GPU-driven visibility: the depth pyramid and the cull kernel
 //! against their CPU ports, culling counts for constructed views, culled
 //! against unculled renders, and the distance LOD's continuity.
 

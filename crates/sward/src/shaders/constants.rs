@@ -1,0 +1,83 @@
+//! Constants shared by the kernels and their Rust ports, defined here once.
+//! The kernels see them through the generated module `constants.wgsl`
+//! ([`wgsl`]), which `layout.wgsl` imports.
+
+/// Colliders tested against one clump (the first ones by index whose sphere
+/// meets the clump's).
+pub const MAX_TOUCHING: u32 = 8;
+/// Metres outside the bounding sphere a vertex lands.
+pub const SPHERE_SKIN: f32 = 1e-3;
+/// Vertices stay this far above the clump's root when pushed down.
+pub const GROUND_CLEARANCE: f32 = 0.01;
+/// Distance stored where a cube-map face sees no surface.
+pub const EMPTY_TEXEL: f32 = 1e9;
+/// Sentinel for "no refined mesh" in a clump's slot.
+pub const NO_SLOT: u32 = u32::MAX;
+/// Width of the distance LOD's dithered fade in threshold units.
+pub const LOD_FADE_BAND: f32 = 0.15;
+
+/// Stage bits of the cull kernel (`CullParams::stages`).
+pub mod stage {
+    /// Tiles outside the view frustum.
+    pub const TILE_FRUSTUM: u32 = 1;
+    /// Tiles behind the occluders (hierarchical depth).
+    pub const OCCLUSION: u32 = 2;
+    /// Clumps outside the view frustum.
+    pub const CLUMP_FRUSTUM: u32 = 4;
+    /// Quads seen edge-on.
+    pub const EDGE_ON: u32 = 8;
+    /// Distance LOD.
+    pub const LOD: u32 = 16;
+}
+
+/// A tile's state after the cull kernel.
+pub mod tile_state {
+    /// Outside the frustum.
+    pub const CULLED_FRUSTUM: u32 = 0;
+    /// Behind the occluders.
+    pub const OCCLUDED: u32 = 1;
+    /// Drawn (its clumps tested).
+    pub const VISIBLE: u32 = 2;
+}
+
+/// Every shared constant as (WGSL name, value).
+pub fn all() -> Vec<(&'static str, Value)> {
+    use Value::{F32, U32};
+    vec![
+        ("MAX_TOUCHING", U32(MAX_TOUCHING)),
+        ("SPHERE_SKIN", F32(SPHERE_SKIN)),
+        ("GROUND_CLEARANCE", F32(GROUND_CLEARANCE)),
+        ("EMPTY_TEXEL", F32(EMPTY_TEXEL)),
+        ("NO_SLOT", U32(NO_SLOT)),
+        ("LOD_FADE_BAND", F32(LOD_FADE_BAND)),
+        ("CULL_TILE_FRUSTUM", U32(stage::TILE_FRUSTUM)),
+        ("CULL_OCCLUSION", U32(stage::OCCLUSION)),
+        ("CULL_CLUMP_FRUSTUM", U32(stage::CLUMP_FRUSTUM)),
+        ("CULL_EDGE_ON", U32(stage::EDGE_ON)),
+        ("CULL_LOD", U32(stage::LOD)),
+        ("TILE_CULLED_FRUSTUM", U32(tile_state::CULLED_FRUSTUM)),
+        ("TILE_OCCLUDED", U32(tile_state::OCCLUDED)),
+        ("TILE_VISIBLE", U32(tile_state::VISIBLE)),
+    ]
+}
+
+/// A constant's value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Value {
+    /// `u32`.
+    U32(u32),
+    /// `f32`.
+    F32(f32),
+}
+
+/// The generated module `constants.wgsl`.
+pub fn wgsl() -> String {
+    let mut s = String::from("// Generated from sward::shaders::constants: edit the Rust side.\n");
+    for (name, v) in all() {
+        match v {
+            Value::U32(x) => s.push_str(&format!("const {name}: u32 = {x}u;\n")),
+            Value::F32(x) => s.push_str(&format!("const {name}: f32 = {x:e};\n")),
+        }
+    }
+    s
+}
