@@ -154,17 +154,19 @@ impl GrassDraw {
             self.layers,
         );
         let sim = sim.filter(|_| self.refined.is_some());
-        uniform.flags[2] = sim.is_some() as u32;
-        uniform.flags[3] = config.refined_tessellation.clamp(1, 8);
+        uniform.refined_drawn = sim.is_some() as u32;
+        uniform.refined_samples = config.refined_tessellation.clamp(1, 8);
         let culling = config.culling;
-        uniform.cull = [self.visibility.is_some() as u32, culling.lod.is_some() as u32, 0, 0];
+        uniform.culled_list = self.visibility.is_some() as u32;
+        uniform.lod_on = culling.lod.is_some() as u32;
         uniform.lod = culling.lod.map_or([0.0; 4], |l| l.uniform());
-        uniform.debug = [input.debug.wireframe as u32, input.debug.lighting_view as u32, 0, 0];
-        uniform.output = [self.encodes_srgb as u32, 0, 0, 0];
+        uniform.wireframe = input.debug.wireframe as u32;
+        uniform.lighting_view = input.debug.lighting_view as u32;
+        uniform.encode_srgb = self.encodes_srgb as u32;
         let mut refined_vertices = 0;
         if let Some(sim) = sim {
             let c = sim.config();
-            let s = uniform.flags[3];
+            let s = uniform.refined_samples;
             refined_vertices = (c.rows - 1) * (c.cols - 1) * 6 * s * s;
             queue.write_buffer(&sim.draw_args, 0, bytemuck::bytes_of(&refined_vertices));
         }

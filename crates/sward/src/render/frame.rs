@@ -24,29 +24,47 @@ pub struct FrameUniform {
     pub sky_zenith: [f32; 4],
     /// Sky at the horizon, the fog colour.
     pub sky_horizon: [f32; 4],
-    /// x: fog density per metre.
-    pub fog: [f32; 4],
+    /// Fog density per metre.
+    pub fog_density: f32,
+    /// Padding to 16 bytes.
+    pub _pad_fog: [f32; 3],
     /// Wind of this frame.
     pub wind: WindUniform,
     /// World corner of the lighting volumes.
     pub volume_min: [f32; 4],
     /// 1 / size of the lighting volumes.
     pub volume_inv_size: [f32; 4],
-    /// x: volumes on, y: self-occlusion strength, z: translucency.
-    pub light: [f32; 4],
-    /// x: alpha-to-coverage on, y: texture layers, z: refined meshes drawn,
-    /// w: refined-mesh patch samples per cell side.
-    pub flags: [u32; 4],
+    /// 1 with volumes (else the constant ambient lights).
+    pub volumes_on: f32,
+    /// Strength of the darkening toward the clump base.
+    pub self_occlusion: f32,
+    /// Share of light through a blade from behind.
+    pub translucency: f32,
+    /// Padding.
+    pub _pad_light: f32,
+    /// 1 when alpha-to-coverage is on (else the alpha test at one half).
+    pub alpha_to_coverage: u32,
+    /// Layers of the grass texture array.
+    pub texture_layers: u32,
+    /// 1 when the refined-mesh pass draws the deformed clumps.
+    pub refined_drawn: u32,
+    /// Refined-mesh patch samples per grid cell side.
+    pub refined_samples: u32,
     /// Distance LOD: fade start, fade end, density beyond, cut-off (metres).
     pub lod: [f32; 4],
-    /// x: quads drawn through the GPU-culled list, y: distance LOD on.
-    pub cull: [u32; 4],
-    /// Debug views (see [`crate::layer::DebugView`]): x: refined meshes
-    /// as wireframe, y: lighting view (0 shaded, 1 light only, 2 AO only).
-    pub debug: [u32; 4],
-    /// x: 1 when the grass passes encode sRGB themselves (a non-sRGB 8-bit
+    /// 1 when the quads' instances go through the GPU-culled list.
+    pub culled_list: u32,
+    /// 1 when the distance LOD is on.
+    pub lod_on: u32,
+    /// 1 draws the refined meshes as the edges of their grid (a debug view).
+    pub wireframe: u32,
+    /// Lighting view: 0 shaded, 1 light only, 2 AO only (see [`crate::render::LightingView`]).
+    pub lighting_view: u32,
+    /// 1 when the grass passes encode sRGB themselves (a non-sRGB 8-bit
     /// target such as `Rgba8Unorm`); 0 writes linear radiance (sRGB and float targets).
-    pub output: [u32; 4],
+    pub encode_srgb: u32,
+    /// Padding to 16 bytes.
+    pub _pad_out: [u32; 3],
 }
 
 impl FrameUniform {
@@ -89,16 +107,15 @@ impl FrameUniform {
             ambient: v4(lighting.ambient),
             sky_zenith: v4(lighting.sky_zenith),
             sky_horizon: v4(lighting.sky_horizon),
-            fog: [lighting.fog_density, 0.0, 0.0, 0.0],
+            fog_density: lighting.fog_density,
             wind,
             volume_min: [0.0; 4],
             volume_inv_size: [0.0; 4],
-            light: [0.0, 0.6, 0.45, 0.0],
-            flags: [alpha_to_coverage as u32, layers, 0, 0],
-            lod: [0.0; 4],
-            cull: [0; 4],
-            debug: [0; 4],
-            output: [0; 4],
+            self_occlusion: 0.6,
+            translucency: 0.45,
+            alpha_to_coverage: alpha_to_coverage as u32,
+            texture_layers: layers,
+            ..Default::default()
         }
     }
 

@@ -130,7 +130,9 @@ impl LightBindings {
         if let Some(l) = self.volumes {
             uniform.volume_min = l.min.extend(0.0).to_array();
             uniform.volume_inv_size = l.size.recip().extend(0.0).to_array();
-            uniform.light = [1.0, l.self_occlusion, l.translucency, 0.0];
+            uniform.volumes_on = 1.0;
+            uniform.self_occlusion = l.self_occlusion;
+            uniform.translucency = l.translucency;
         }
     }
 }

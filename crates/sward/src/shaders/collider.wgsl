@@ -38,6 +38,6 @@ fn vs_main(v: VsIn, @builtin(instance_index) j: u32) -> VsOut {
 
 @fragment
 fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
-    let fog = exp(-frame.fog.x * length(frame.camera_pos.xyz - in.world));
+    let fog = exp(-frame.fog_density * length(frame.camera_pos.xyz - in.world));
     return vec4<f32>(mix(frame.sky_horizon.rgb, view_albedo(in.color) * in.light, fog), 1.0);
 }

@@ -97,7 +97,7 @@ fn tile_visibility(t: TileRecord) -> u32 {
 
 fn clump_reason(ci: u32) -> u32 {
     let c = clumps[ci];
-    if c.slot != NO_SLOT && frame.flags.z == 1u {
+    if c.slot != NO_SLOT && frame.refined_drawn == 1u {
         return REASON_DEFORMED;
     }
     var q = clump_wind_corners(c, frame.wind);

@@ -19,16 +19,16 @@
 
 @vertex
 fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> VsOut {
-    let ci = select(ii, visible[ii], frame.cull.x == 1u);
+    let ci = select(ii, visible[ii], frame.culled_list == 1u);
     let c = clumps[ci];
     var out: VsOut;
-    if c.slot != NO_SLOT && frame.flags.z == 1u {
+    if c.slot != NO_SLOT && frame.refined_drawn == 1u {
         // Deformed: drawn by the refined-mesh pass instead.
         out.clip = vec4<f32>(0.0, 0.0, -1.0, 1.0);
         return out;
     }
     var q = clump_wind_corners(c, frame.wind);
-    if frame.cull.y == 1u {
+    if frame.lod_on == 1u {
         let s = lod_scale(ci, distance(frame.camera_pos.xyz, c.position), frame.lod);
         if s <= 0.0 {
             out.clip = vec4<f32>(0.0, 0.0, -1.0, 1.0);
@@ -44,7 +44,7 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> 
     out.uv = vec2<f32>(f32(corner & 1u), 1.0 - top);
     out.layer = clump_texture(c);
     out.light = light_vertex(p, n, top);
-    out.fog = exp(-frame.fog.x * length(frame.camera_pos.xyz - p));
+    out.fog = exp(-frame.fog_density * length(frame.camera_pos.xyz - p));
     return out;
 }
 

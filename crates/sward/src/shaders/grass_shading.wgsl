@@ -18,7 +18,7 @@ fn light_vertex(p: vec3<f32>, n_front: vec3<f32>, height01: f32) -> vec3<f32> {
 fn shade_grass(in: VsOut) -> vec4<f32> {
     let texel = textureSample(grass_textures, grass_sampler, in.uv, in.layer);
     var alpha = texel.a;
-    if frame.flags.x == 0u {
+    if frame.alpha_to_coverage == 0u {
         // Without alpha-to-coverage: alpha test at one half.
         if alpha < 0.5 {
             discard;
@@ -29,9 +29,9 @@ fn shade_grass(in: VsOut) -> vec4<f32> {
     return vec4<f32>(encode_output(color), alpha);
 }
 
-// Linear radiance as the target stores it (see `Frame.output`).
+// Linear radiance as the target stores it (see `Frame.encode_srgb`).
 fn encode_output(linear: vec3<f32>) -> vec3<f32> {
-    if frame.output.x == 0u {
+    if frame.encode_srgb == 0u {
         return linear;
     }
     let c = clamp(linear, vec3<f32>(0.0), vec3<f32>(1.0));

@@ -39,31 +39,47 @@ struct Frame {
     ambient: vec4<f32>,
     sky_zenith: vec4<f32>,
     sky_horizon: vec4<f32>,
-    // x: fog density per metre.
-    fog: vec4<f32>,
+    // Fog density per metre.
+    fog_density: f32,
+    _pad_fog0: f32,
+    _pad_fog1: f32,
+    _pad_fog2: f32,
     wind: Wind,
     // Lighting volumes: world corner, 1 / size.
     volume_min: vec4<f32>,
     volume_inv_size: vec4<f32>,
-    // x: 1 with volumes (else constant ambient), y: self-occlusion strength,
-    // z: blade translucency.
-    light: vec4<f32>,
-    // x: 1 when alpha-to-coverage is on, y: grass texture layer count,
-    // z: 1 when the refined-mesh pass draws the deformed clumps,
-    // w: refined-mesh patch samples per grid cell side.
-    flags: vec4<u32>,
+    // 1 with volumes (else the constant ambient).
+    volumes_on: f32,
+    // Strength of the darkening toward the clump base.
+    self_occlusion: f32,
+    // Share of light through a blade from behind.
+    translucency: f32,
+    _pad_light: f32,
+    // 1 when alpha-to-coverage is on (else the alpha test at one half).
+    alpha_to_coverage: u32,
+    // Layers of the grass texture array.
+    texture_layers: u32,
+    // 1 when the refined-mesh pass draws the deformed clumps.
+    refined_drawn: u32,
+    // Refined-mesh patch samples per grid cell side.
+    refined_samples: u32,
     // Distance LOD (lod.wgsl): x fade start, y fade end, z density beyond, w cut-off (metres).
     lod: vec4<f32>,
-    // x: 1 when the quads' instances go through the GPU-culled list,
-    // y: 1 when the distance LOD is on.
-    cull: vec4<u32>,
-    // Debug views: x: 1 draws the refined meshes as wireframe,
-    // y: lighting view (0 shaded, 1 light only, 2 AO only).
-    debug: vec4<u32>,
-    // x: 1 when the target stores its bytes as they are (Rgba8Unorm and
-    // other non-sRGB 8-bit formats): the grass passes then encode sRGB
-    // themselves; 0 for sRGB and float targets (linear radiance out).
-    output: vec4<u32>,
+    // 1 when the quads' instances go through the GPU-culled list.
+    culled_list: u32,
+    // 1 when the distance LOD is on.
+    lod_on: u32,
+    // 1 draws the refined meshes as wireframe.
+    wireframe: u32,
+    // Lighting view: 0 shaded, 1 light only, 2 AO only.
+    lighting_view: u32,
+    // 1 when the target stores its bytes as they are (Rgba8Unorm and other
+    // non-sRGB 8-bit formats): the grass passes then encode sRGB themselves;
+    // 0 for sRGB and float targets (linear radiance out).
+    encode_srgb: u32,
+    _pad_out0: u32,
+    _pad_out1: u32,
+    _pad_out2: u32,
 }
 
 // PCG hash (Jarzynski & Olano 2020). Rust: field::generate::pcg.

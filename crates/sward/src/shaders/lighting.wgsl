@@ -1,7 +1,7 @@
 // Paper §6.1 lighting, shared by every lit pass: the AO and irradiance
 // volumes (group 1) sampled per vertex, two-sided for the grass (front,
 // back and light through the blade, after Kharlamov et al.), plus the
-// direct sun, shadowed by the baked sun visibility. Without volumes (frame.light.x == 0) a constant sky ambient
+// direct sun, shadowed by the baked sun visibility. Without volumes (frame.volumes_on == 0) a constant sky ambient
 // stands in. Expects `frame` at group 0, binding 0.
 // Rust mirror: sward::lighting::sh::ShRgb::irradiance.
 
@@ -38,14 +38,14 @@ fn sh_irradiance(s: VolumeSample, n: vec3<f32>) -> vec3<f32> {
     return max(vec3<f32>(dot(s.sh_r, b), dot(s.sh_g, b), dot(s.sh_b, b)), vec3<f32>(0.0));
 }
 
-// Debug lighting views (frame.debug.y): 1 draws the light on white
+// Debug lighting views (frame.lighting_view): 1 draws the light on white
 // surfaces, 2 the baked ambient occlusion alone (white without volumes).
 fn view_albedo(albedo: vec3<f32>) -> vec3<f32> {
-    return select(albedo, vec3<f32>(1.0), frame.debug.y != 0u);
+    return select(albedo, vec3<f32>(1.0), frame.lighting_view != 0u);
 }
 
 fn view_occlusion(p: vec3<f32>) -> vec3<f32> {
-    if frame.light.x == 0.0 {
+    if frame.volumes_on == 0.0 {
         return vec3<f32>(1.0);
     }
     return vec3<f32>(sample_volumes(p).ao);
@@ -55,11 +55,11 @@ fn view_occlusion(p: vec3<f32>) -> vec3<f32> {
 // is the outgoing radiance of a Lambertian surface): sky from the volumes
 // (or the constant ambient) plus the sun.
 fn light_surface(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
-    if frame.debug.y == 2u {
+    if frame.lighting_view == 2u {
         return view_occlusion(p);
     }
     let sun = frame.sun_color.rgb * max(dot(n, frame.sun_dir.xyz), 0.0);
-    if frame.light.x == 0.0 {
+    if frame.volumes_on == 0.0 {
         return frame.ambient.rgb * (0.6 + 0.4 * n.y) + sun;
     }
     let s = sample_volumes(p);
@@ -67,25 +67,25 @@ fn light_surface(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
 }
 
 // Self-occlusion of the grass layer: 1 - s (1 - h)^2 for the height h in the
-// clump (0 at the root, 1 at the top) and strength s = frame.light.y.
+// clump (0 at the root, 1 at the top) and strength s = frame.self_occlusion.
 fn self_occlusion(height01: f32) -> f32 {
     let d = 1.0 - clamp(height01, 0.0, 1.0);
-    return 1.0 - frame.light.y * d * d;
+    return 1.0 - frame.self_occlusion * d * d;
 }
 
 // Two-sided light of a grass vertex: the side facing the eye gets its
 // irradiance and sun; light from behind passes through with the
-// translucency frame.light.z.
+// translucency frame.translucency.
 fn light_grass(p: vec3<f32>, n_any: vec3<f32>, height01: f32) -> vec3<f32> {
-    if frame.debug.y == 2u {
+    if frame.lighting_view == 2u {
         return view_occlusion(p);
     }
     let n = select(-n_any, n_any, dot(n_any, frame.camera_pos.xyz - p) >= 0.0);
     let l = frame.sun_dir.xyz;
-    let t = frame.light.z;
+    let t = frame.translucency;
     var sun = frame.sun_color.rgb * (max(dot(n, l), 0.0) + t * max(-dot(n, l), 0.0));
     var sky: vec3<f32>;
-    if frame.light.x == 0.0 {
+    if frame.volumes_on == 0.0 {
         sky = frame.ambient.rgb;
     } else {
         let s = sample_volumes(p);

@@ -13,7 +13,7 @@
 @group(0) @binding(4) var<uniform> params: SimParams;
 @group(0) @binding(5) var<storage, read> slot_info: array<SlotInfo>;
 @group(0) @binding(6) var<storage, read> slot_vertices: array<vec4<f32>>;
-// Slots that passed GPU culling (used when frame.cull.x is 1).
+// Slots that passed GPU culling (used when frame.culled_list is 1).
 @group(0) @binding(7) var<storage, read> visible_slots: array<u32>;
 
 fn vertex_at(slot: u32, r: i32, c: i32) -> vec3<f32> {
@@ -78,14 +78,14 @@ struct RefinedOut {
 @vertex
 fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> RefinedOut {
     var out: RefinedOut;
-    let slot = select(ii, visible_slots[ii], frame.cull.x == 1u);
+    let slot = select(ii, visible_slots[ii], frame.culled_list == 1u);
     let info = slot_info[slot];
     if info.clump == NO_SLOT {
         out.clip = vec4<f32>(0.0, 0.0, -1.0, 1.0);
         return out;
     }
     // flags.w: patch samples per grid cell side (1 = the faceted grid of the paper).
-    let s = max(frame.flags.w, 1u);
+    let s = max(frame.refined_samples, 1u);
     let fine_cols = (params.cols - 1u) * s;
     let cell = vi / 6u;
     let corner = array<u32, 6>(0u, 1u, 2u, 2u, 1u, 3u)[vi % 6u];
@@ -102,16 +102,16 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> 
     // stamped-down blades darken like the base of a clump.
     let height01 = clamp((pp.p.y - clump.position.y) / unpack2x16float(clump.size).y, 0.0, 1.0);
     out.light = light_vertex(pp.p, n, height01);
-    out.fog = exp(-frame.fog.x * length(frame.camera_pos.xyz - pp.p));
+    out.fog = exp(-frame.fog_density * length(frame.camera_pos.xyz - pp.p));
     return out;
 }
 
 @fragment
 fn fs_main(in: RefinedOut) -> @location(0) vec4<f32> {
-    // Wireframe view (frame.debug.x): the grid's cell edges, about 1.5 px
+    // Wireframe view (frame.wireframe): the grid's cell edges, about 1.5 px
     // wide at any distance; the cells' insides are left out.
     let edge = abs(fract(in.grid + 0.5) - 0.5) / max(fwidth(in.grid), vec2<f32>(1e-6));
-    if frame.debug.x == 1u {
+    if frame.wireframe == 1u {
         if min(edge.x, edge.y) > 0.75 {
             discard;
         }

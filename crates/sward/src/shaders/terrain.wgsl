@@ -37,6 +37,6 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     let turf = vec3<f32>(0.10, 0.17, 0.05);
     let base = mix(soil, turf, smoothstep(0.05, 0.6, in.extent));
     let light = in.light;
-    let fog = exp(-frame.fog.x * length(frame.camera_pos.xyz - in.world));
+    let fog = exp(-frame.fog_density * length(frame.camera_pos.xyz - in.world));
     return vec4<f32>(mix(frame.sky_horizon.rgb, view_albedo(base) * light, fog), 1.0);
 }

@@ -91,7 +91,7 @@ pub fn box_occluded(view_proj: Mat4, reverse_z: bool, hiz: &[Level], lo: Vec3, h
 /// Why a clump is not drawn (`REASON_*`), `None` = drawn.
 fn clump_reason(frame: &FrameUniform, p: &CullParams, clumps: &[Clump], ci: u32) -> Option<usize> {
     let c = &clumps[ci as usize];
-    if c.slot != NO_SLOT && frame.flags[2] == 1 {
+    if c.slot != NO_SLOT && frame.refined_drawn == 1 {
         return Some(0);
     }
     let mut q = c.wind_corners(&frame.wind);
