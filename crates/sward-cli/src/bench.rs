@@ -8,6 +8,7 @@
 
 use crate::bench_report as report;
 use crate::ceilings;
+use crate::summary::{median_p95, median_u32};
 use anyhow::{Context, Result};
 use std::path::PathBuf;
 use sward::lighting::LightingConfig;
@@ -134,21 +135,6 @@ impl Row {
     pub fn pass(&self, name: &str) -> Option<f64> {
         self.passes.iter().find(|p| p.0 == name).map(|p| p.1)
     }
-}
-
-fn median_p95(v: &mut [f64]) -> (f64, f64) {
-    if v.is_empty() {
-        return (0.0, 0.0);
-    }
-    v.sort_by(f64::total_cmp);
-    let m = v[v.len() / 2];
-    let p = v[((v.len() as f64 * 0.95) as usize).min(v.len() - 1)];
-    (m, p)
-}
-
-fn median_u32(mut v: Vec<u32>) -> u32 {
-    v.sort_unstable();
-    v.get(v.len() / 2).copied().unwrap_or(0)
 }
 
 /// Edge of the default scene's terrain that gives about `clumps` clumps at density 24.
@@ -301,19 +287,19 @@ fn run_variant(ctx: &GpuContext, a: &BenchArgs, v: &Variant) -> Result<Row> {
         clumps: field.clump_count,
         colliders: scene.colliders.len() as u32,
         passes,
-        frame_ms: median_p95(&mut frame).0,
-        sim_ms: median_p95(&mut sim_ms).0,
-        coarse_ms: median_p95(&mut coarse).0,
+        frame_ms: median_p95(&frame).0,
+        sim_ms: median_p95(&sim_ms).0,
+        coarse_ms: median_p95(&coarse).0,
         peak_deformed: peak,
         gpu_bytes: field.clump_bytes() + sim_bytes + volumes.bytes() + cull_bytes,
         clump_bytes: field.clump_bytes(),
         cull_list_bytes,
-        tested: median_u32(tested),
-        recovering: median_u32(recovering),
-        drawn: median_u32(drawn),
-        cull_tested: median_u32(cull_tested),
-        cpu_ms: median_p95(&mut cpu).0,
-        submit_ms: median_p95(&mut submit).0,
+        tested: median_u32(&tested),
+        recovering: median_u32(&recovering),
+        drawn: median_u32(&drawn),
+        cull_tested: median_u32(&cull_tested),
+        cpu_ms: median_p95(&cpu).0,
+        submit_ms: median_p95(&submit).0,
         loop_fps: if wall > 0.0 { a.frames as f64 / wall } else { 0.0 },
         penetration,
     })

@@ -58,11 +58,6 @@ impl FillRate {
     }
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
 fn no_timestamps(ctx: &GpuContext) -> Error {
     Error::InvalidParameter {
         name: "ceiling measurement",
@@ -160,7 +155,7 @@ fn median_pass_ms(
             times.push(t[0].ms);
         }
     }
-    Ok(median(times))
+    Ok(crate::summary::median(&times))
 }
 
 /// Bandwidth of copying `bytes` (rounded to 16) per dispatch: median of

@@ -6,6 +6,7 @@ mod ceilings;
 mod cull_args;
 mod plot;
 mod setup;
+mod summary;
 mod view;
 
 use anyhow::{bail, Context, Result};
@@ -230,57 +231,14 @@ impl Report {
                 self.timings.entry(p.pass).or_default().push(p.ms);
             }
         }
-        let sim_line = stats.sim.as_ref().map_or(String::new(), |s| {
+        if let Some(s) = &stats.sim {
             self.peak_pool = self.peak_pool.max(s.deformed);
-            format!(
-                "\n  collisions: tiles {} colliding / {} recovering / {} skipped out of view, {} clumps tested, {} in contact, {} deformed (pool {}/{}, overflow {})",
-                s.colliding_tiles,
-                s.recovering_tiles,
-                s.skipped_tiles,
-                s.clumps_tested,
-                s.contacts,
-                s.deformed,
-                s.deformed,
-                s.pool_capacity,
-                s.pool_overflow,
-            )
-        });
-        let passes: Vec<String> = stats
-            .passes
-            .iter()
-            .map(|p| format!("{} {:.3} ms", p.pass, p.ms))
-            .collect();
-        let cull_line = stats.cull.map_or(String::new(), |c| {
-            let k = c.counters;
-            format!(
-                "\n  culling: tiles {} outside the view, {} occluded ({:.0} % of those in it); clumps of visible tiles: {} deformed, {} LOD, {} outside the view, {} edge-on; refined meshes {}/{} drawn",
-                k.tiles_frustum,
-                k.tiles_occluded,
-                c.occluded_fraction() * 100.0,
-                k.clumps_deformed,
-                k.clumps_distance,
-                k.clumps_frustum,
-                k.clumps_edge_on,
-                k.refined_drawn,
-                k.refined_tested
-            )
-        });
-        let line = format!(
-            "frame {n}: t={:.3}s clumps {}/{} drawn in {} draws, tiles {}/{} visible{}{}{}{cull_line}{sim_line}",
-            n as f32 * dt,
-            stats.drawn_clumps,
-            stats.clumps,
-            stats.grass_draws,
-            stats.visible_tiles,
-            stats.total_tiles,
-            if passes.is_empty() { "" } else { ", GPU " },
-            passes.join(", "),
-            if no_save {
-                String::new()
-            } else {
-                format!(" -> {}", out.join(format!("frame_{n:04}.png")).display())
-            }
-        );
+        }
+        let saved = match no_save {
+            true => String::new(),
+            false => format!(" -> {}", out.join(format!("frame_{n:04}.png")).display()),
+        };
+        let line = format!("frame {n}: t={:.3}s{saved}, {stats}", n as f32 * dt);
         match bar {
             Some(b) if !b.is_hidden() => b.println(line),
             _ => println!("{line}"),
@@ -296,10 +254,7 @@ fn print_summary(timings: &std::collections::BTreeMap<&'static str, Vec<f64>>, w
     println!("GPU ms per pass (frames after {warmup} warm-up frames): median / p95");
     let mut total = 0.0;
     for (pass, v) in timings {
-        let mut v = v.clone();
-        v.sort_by(f64::total_cmp);
-        let median = v[v.len() / 2];
-        let p95 = v[((v.len() as f64 * 0.95) as usize).min(v.len() - 1)];
+        let (median, p95) = summary::median_p95(v);
         total += median;
         println!("  {pass:<16} {median:8.3} / {p95:8.3}  ({} frames)", v.len());
     }

@@ -1,6 +1,7 @@
 //! Frame statistics of the viewer: the last frame's numbers for the HUD and
 //! `stats FILE.json`, and the history the medians come from.
 
+use crate::summary::median;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use sward::{FrameStats, SimStats};
@@ -126,21 +127,6 @@ impl History {
     }
 }
 
-/// Median of `v` (0 when empty).
-pub fn median(v: &[f64]) -> f64 {
-    if v.is_empty() {
-        return 0.0;
-    }
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    let n = s.len();
-    if n % 2 == 1 {
-        s[n / 2]
-    } else {
-        0.5 * (s[n / 2 - 1] + s[n / 2])
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -148,8 +134,6 @@ mod tests {
 
     #[test]
     fn medians_leave_out_the_warm_up_frames() {
-        assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
-        assert_eq!(median(&[4.0, 1.0, 2.0, 3.0]), 2.5);
         let mut h = History::default();
         for (i, ms) in [100.0, 50.0, 10.0, 12.0, 11.0].into_iter().enumerate() {
             let frame = FrameStats {

@@ -160,6 +160,28 @@ pub struct FrameStats {
     pub sim: Option<SimStats>,
 }
 
+/// One line of what was drawn and the GPU times, then a line each for the
+/// culling and the collisions when there are any.
+impl std::fmt::Display for FrameStats {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "clumps {}/{} drawn in {} draws, tiles {}/{} visible",
+            self.drawn_clumps, self.clumps, self.grass_draws, self.visible_tiles, self.total_tiles
+        )?;
+        for (i, p) in self.passes.iter().enumerate() {
+            write!(f, "{}{} {:.3} ms", if i == 0 { ", GPU " } else { ", " }, p.pass, p.ms)?;
+        }
+        if let Some(c) = &self.cull {
+            write!(f, "\n  culling: {c}")?;
+        }
+        if let Some(s) = &self.sim {
+            write!(f, "\n  collisions: {s}")?;
+        }
+        Ok(())
+    }
+}
+
 impl FrameStats {
     /// GPU milliseconds of pass `name`, if timed.
     pub fn pass_ms(&self, name: &str) -> Option<f64> {

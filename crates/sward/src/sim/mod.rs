@@ -173,6 +173,25 @@ pub struct SimStats {
     pub passes: Vec<PassTime>,
 }
 
+/// Tiles and clumps the step worked on, contacts and the pool.
+impl std::fmt::Display for SimStats {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "tiles {} colliding / {} recovering / {} skipped out of view, {} clumps tested, {} in contact, {} deformed (pool {}/{}, overflow {})",
+            self.colliding_tiles,
+            self.recovering_tiles,
+            self.skipped_tiles,
+            self.clumps_tested,
+            self.contacts,
+            self.deformed,
+            self.deformed,
+            self.pool_capacity,
+            self.pool_overflow
+        )
+    }
+}
+
 /// The pool's contents, read back.
 #[derive(Clone, Debug)]
 pub struct PoolSnapshot {

@@ -129,6 +129,26 @@ impl CullStats {
     }
 }
 
+/// What each stage culled.
+impl std::fmt::Display for CullStats {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let k = &self.counters;
+        write!(
+            f,
+            "tiles {} outside the view, {} occluded ({:.0} % of those in it); clumps of visible tiles: {} deformed, {} LOD, {} outside the view, {} edge-on; refined meshes {}/{} drawn",
+            k.tiles_frustum,
+            k.tiles_occluded,
+            self.occluded_fraction() * 100.0,
+            k.clumps_deformed,
+            k.clumps_distance,
+            k.clumps_frustum,
+            k.clumps_edge_on,
+            k.refined_drawn,
+            k.refined_tested
+        )
+    }
+}
+
 /// Metres added to the culling spheres: float slack.
 const MARGIN: f32 = 0.05;
 
