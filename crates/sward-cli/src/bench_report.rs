@@ -245,69 +245,46 @@ mean gap between a contact clump and the true surface {:.1} mm",
     s
 }
 
-fn esc(t: &str) -> String {
-    t.replace('\\', "\\\\").replace('"', "\\\"")
-}
-
+/// bench.json: the header, the ceilings and one object per configuration.
 pub fn json(h: &Header, rows: &[Row], c: &Ceilings) -> String {
-    let mut s = format!(
-        "{{\n  \"adapter\": \"{}\",\n  \"size\": [{}, {}],\n  \"msaa\": {},\n  \"frames\": {},\n  \"warmup\": {},\n",
-        esc(&h.adapter),
-        h.size.0,
-        h.size.1,
-        h.msaa,
-        h.frames,
-        h.warmup
-    );
+    use serde_json::{json, Map, Value};
+    let configs: Vec<Value> = rows
+        .iter()
+        .map(|r| {
+            let v = &r.variant;
+            let passes: Map<String, Value> = r
+                .passes
+                .iter()
+                .map(|(p, m, q)| (p.to_string(), json!({"median_ms": m, "p95_ms": q})))
+                .collect();
+            let mut o = json!({
+                "group": v.group, "name": v.name, "clumps": r.clumps, "colliders": r.colliders,
+                "size": [v.size.0, v.size.1], "msaa": v.msaa, "frame_gpu_ms": r.frame_ms,
+                "sim_gpu_ms": r.sim_ms, "coarse_cpu_ms": r.coarse_ms, "drawn": r.drawn, "tested": r.tested,
+                "peak_deformed": r.peak_deformed, "gpu_bytes": r.gpu_bytes, "cpu_ms": r.cpu_ms,
+                "submit_ms": r.submit_ms, "loop_fps": r.loop_fps, "passes": passes,
+            });
+            if let Some(p) = r.penetration {
+                o["penetration"] = json!({
+                    "clumps": p.clumps, "vertices": p.vertices, "inside": p.inside,
+                    "max_depth_mm": p.max_depth_mm, "mean_gap_mm": p.mean_gap_mm,
+                });
+            }
+            o
+        })
+        .collect();
+    let mut doc = json!({
+        "adapter": h.adapter, "size": [h.size.0, h.size.1], "msaa": h.msaa,
+        "frames": h.frames, "warmup": h.warmup,
+    });
     if let Some(b) = c.bandwidth {
-        let _ = writeln!(s, "  \"copy_gb_per_s\": {},", b.gb_per_s());
+        doc["copy_gb_per_s"] = json!(b.gb_per_s());
     }
     if let Some(f) = c.fill {
-        let _ = writeln!(s, "  \"fill_gsamples_per_s\": {},", f.gsamples_per_s());
+        doc["fill_gsamples_per_s"] = json!(f.gsamples_per_s());
     }
-    s.push_str("  \"configs\": [\n");
-    for (i, r) in rows.iter().enumerate() {
-        let passes: Vec<String> = r
-            .passes
-            .iter()
-            .map(|(p, m, q)| format!("\"{p}\": {{\"median_ms\": {m}, \"p95_ms\": {q}}}"))
-            .collect();
-        let pen = r.penetration.map_or(String::new(), |p| {
-            format!(
-                ", \"penetration\": {{\"clumps\": {}, \"vertices\": {}, \"inside\": {}, \"max_depth_mm\": {}, \"mean_gap_mm\": {}}}",
-                p.clumps, p.vertices, p.inside, p.max_depth_mm, p.mean_gap_mm
-            )
-        });
-        let v = &r.variant;
-        let _ = writeln!(
-            s,
-            "    {{\"group\": \"{}\", \"name\": \"{}\", \"clumps\": {}, \"colliders\": {}, \"size\": [{}, {}], \"msaa\": {}, \
-\"frame_gpu_ms\": {}, \"sim_gpu_ms\": {}, \"coarse_cpu_ms\": {}, \"drawn\": {}, \"tested\": {}, \"peak_deformed\": {}, \
-\"gpu_bytes\": {}, \"cpu_ms\": {}, \"submit_ms\": {}, \"loop_fps\": {}, \"passes\": {{{}}}{}}}{}",
-            v.group,
-            esc(&v.name),
-            r.clumps,
-            r.colliders,
-            v.size.0,
-            v.size.1,
-            v.msaa,
-            r.frame_ms,
-            r.sim_ms,
-            r.coarse_ms,
-            r.drawn,
-            r.tested,
-            r.peak_deformed,
-            r.gpu_bytes,
-            r.cpu_ms,
-            r.submit_ms,
-            r.loop_fps,
-            passes.join(", "),
-            pen,
-            if i + 1 < rows.len() { "," } else { "" }
-        );
-    }
-    s.push_str("  ]\n}\n");
-    s
+    doc["configs"] = Value::Array(configs);
+    serde_json::to_string_pretty(&doc).expect("a JSON value serializes") + "\n"
 }
 
 /// The plots: cost against clumps and against colliders.
