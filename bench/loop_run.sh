@@ -23,6 +23,5 @@ wall() { # binary label: frames/s over 600 frames, setup (a 1-frame run) subtrac
 "$new" info | tee "$out/loop.txt"
 if [ -n "$old" ]; then wall "$old" before; fi
 wall "$new" after
-if [ -n "$old" ]; then wall "$old" before-again; fi
-"$new" bench --only loop --frames 600 --warmup 60 --out "$out/bench-loop" >"$out/bench_loop.txt" 2>&1
+"$new" bench --only loop --frames 300 --warmup 30 --out "$out/bench-loop" >"$out/bench_loop.txt" 2>&1
 tail -30 "$out/bench_loop.txt" >>"$out/loop.txt"
