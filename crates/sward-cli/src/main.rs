@@ -109,21 +109,7 @@ fn info() -> Result<()> {
 }
 
 fn render(args: RenderArgs) -> Result<()> {
-    if !(args.fps.is_finite() && args.fps > 0.0) {
-        bail!("--fps {} must be a positive number", args.fps);
-    }
-    if args.frames == 0 {
-        bail!("--frames must be at least 1");
-    }
-    // Outputs first: a bad path fails now, not after every frame is rendered.
-    if !args.no_save {
-        std::fs::create_dir_all(&args.out)
-            .with_context(|| format!("cannot create the output folder {}", args.out.display()))?;
-        sward::scene::image_io::check_writable(&args.out.join("frame_0000.png"))?;
-    }
-    if let Some(path) = &args.apng {
-        sward::scene::image_io::check_writable(path).context("--apng")?;
-    }
+    check_render_args(&args)?;
     let ctx = GpuContext::new_headless()?;
     println!("adapter: {}", ctx.describe());
     if !ctx.has_timestamps() {
@@ -135,7 +121,6 @@ fn render(args: RenderArgs) -> Result<()> {
         scene_colliders: true,
     };
     let mut world = setup::build(&ctx, &args.scene, &opts)?;
-    let rc = world.renderer.config();
     let bar = (args.frames > 1).then(|| {
         let b = ProgressBar::new(args.frames as u64);
         b.set_style(
@@ -143,47 +128,11 @@ fn render(args: RenderArgs) -> Result<()> {
         );
         b
     });
-    let options = FrameOptions {
-        debug_tiles: args.debug_tiles,
-        ..Default::default()
-    };
     let mut report = Report {
         warmup: (args.frames / 10).min(10) as u64,
         ..Default::default()
     };
-    let mut animation = Vec::new();
-    let dt = 1.0 / args.fps;
-    for n in 0..args.frames {
-        let time = n as f32 * dt;
-        world.move_scene_colliders(time)?;
-        let w = &mut world;
-        w.renderer
-            .render_frame(&ctx, &w.scene, &mut w.layer, &w.camera, time, dt, options)?;
-        // Two frames in flight, as a swapchain would allow.
-        w.renderer.limit_frames_in_flight(&ctx, 2)?;
-        let path = args.out.join(format!("frame_{n:04}.png"));
-        let saved = (!args.no_save).then_some(path.as_path());
-        if let Some(path) = saved {
-            world.renderer.save_png(&ctx, path)?;
-        }
-        if args.apng.is_some() && n % args.apng_step.max(1) == 0 {
-            let rgba = world.renderer.read_rgba(&ctx)?;
-            animation
-                .push(sward::scene::image_io::downsample_rgba(&rgba, rc.width, rc.height, args.apng_step.max(1)).0);
-        }
-        // Statistics arrive a frame or more late; each is printed when it does.
-        for (i, stats) in world.layer.drain_stats() {
-            report.frame(i, &stats, dt, &args.out, args.no_save, bar.as_ref());
-        }
-        if let Some(b) = &bar {
-            b.inc(1);
-        }
-    }
-    if let Ok((i, stats)) = world.layer.wait_for_stats() {
-        if report.printed.is_none_or(|p| i > p) {
-            report.frame(i, &stats, dt, &args.out, args.no_save, bar.as_ref());
-        }
-    }
+    let animation = render_frames(&ctx, &args, &mut world, &mut report, bar.as_ref())?;
     if let Some(b) = bar {
         b.finish();
     }
@@ -192,6 +141,7 @@ fn render(args: RenderArgs) -> Result<()> {
     }
     print_summary(&report.timings, report.warmup as u32);
     if let Some(path) = &args.apng {
+        let rc = world.renderer.config();
         let step = args.apng_step.max(1);
         let fps = (args.fps / step as f32).round().max(1.0) as u16;
         sward::scene::image_io::write_apng(path, rc.width / step, rc.height / step, &animation, fps)?;
@@ -202,6 +152,73 @@ fn render(args: RenderArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// Rejects bad options and unwritable outputs before any long work.
+fn check_render_args(args: &RenderArgs) -> Result<()> {
+    if !(args.fps.is_finite() && args.fps > 0.0) {
+        bail!("--fps {} must be a positive number", args.fps);
+    }
+    if args.frames == 0 {
+        bail!("--frames must be at least 1");
+    }
+    if !args.no_save {
+        std::fs::create_dir_all(&args.out)
+            .with_context(|| format!("cannot create the output folder {}", args.out.display()))?;
+        sward::scene::image_io::check_writable(&args.out.join("frame_0000.png"))?;
+    }
+    if let Some(path) = &args.apng {
+        sward::scene::image_io::check_writable(path).context("--apng")?;
+    }
+    Ok(())
+}
+
+/// The frame loop of `sward render`: frame N at N / fps, two frames in
+/// flight, PNGs and statistics as they come. Returns the animation frames.
+fn render_frames(
+    ctx: &GpuContext,
+    args: &RenderArgs,
+    world: &mut setup::World,
+    report: &mut Report,
+    bar: Option<&ProgressBar>,
+) -> Result<Vec<Vec<u8>>> {
+    let rc = world.renderer.config();
+    let options = FrameOptions {
+        debug_tiles: args.debug_tiles,
+        ..Default::default()
+    };
+    let mut animation = Vec::new();
+    let dt = 1.0 / args.fps;
+    for n in 0..args.frames {
+        let time = n as f32 * dt;
+        world.move_scene_colliders(time)?;
+        let w = &mut *world;
+        w.renderer
+            .render_frame(ctx, &w.scene, &mut w.layer, &w.camera, time, dt, options)?;
+        // Two frames in flight, as a swapchain would allow.
+        w.renderer.limit_frames_in_flight(ctx, 2)?;
+        if !args.no_save {
+            w.renderer.save_png(ctx, &args.out.join(format!("frame_{n:04}.png")))?;
+        }
+        if args.apng.is_some() && n % args.apng_step.max(1) == 0 {
+            let rgba = w.renderer.read_rgba(ctx)?;
+            animation
+                .push(sward::scene::image_io::downsample_rgba(&rgba, rc.width, rc.height, args.apng_step.max(1)).0);
+        }
+        // Statistics arrive a frame or more late; each is printed when it does.
+        for (i, stats) in w.layer.drain_stats() {
+            report.frame(i, &stats, dt, &args.out, args.no_save, bar);
+        }
+        if let Some(b) = bar {
+            b.inc(1);
+        }
+    }
+    if let Ok((i, stats)) = world.layer.wait_for_stats() {
+        if report.printed.is_none_or(|p| i > p) {
+            report.frame(i, &stats, dt, &args.out, args.no_save, bar);
+        }
+    }
+    Ok(animation)
 }
 
 /// What `sward render` prints per frame and sums up at the end.

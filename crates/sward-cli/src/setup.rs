@@ -274,6 +274,55 @@ fn lighting_config(a: &SceneArgs) -> Result<LightingConfig> {
 /// simulation and the renderer, printing a line about each. Every option,
 /// input file and size the device must hold is checked before the long
 /// work (terrain, generation, bake) starts.
+/// The scene file (`--scene`, or the embedded default) with the options
+/// that replace its values.
+fn load_scene(ctx: &GpuContext, a: &SceneArgs) -> Result<sward::scene::file::LoadedScene> {
+    let limits = ctx.device.limits();
+    let overrides = sward::scene::file::Overrides {
+        terrain_size: a.terrain_size,
+        seed: a.seed,
+        density: a.density,
+        max_clump_buffer_bytes: Some(limits.max_storage_buffer_binding_size.min(limits.max_buffer_size)),
+        heightfield: a.heightfield.as_deref().map(|p| (p, a.height_scale)),
+    };
+    Ok(match &a.scene {
+        Some(path) => sward::scene::file::load_with(path, &overrides)?,
+        None => sward::scene::file::parse(
+            sward::scene::file::DEFAULT_SCENE,
+            "<embedded default scene>",
+            std::path::Path::new("."),
+            &overrides,
+        )?,
+    })
+}
+
+/// The scene with the options' layout maps, colliders and rolling balls.
+fn adapt_scene(a: &SceneArgs, o: &SetupOptions, mut scene: Scene, seed: u32) -> Result<Scene> {
+    if a.extent.is_some() || a.direction.is_some() || a.messiness.is_some() {
+        scene.maps = sward::LayoutMaps::from_pngs(
+            a.extent.as_deref(),
+            a.direction.as_deref(),
+            a.messiness.as_deref(),
+            &scene.maps,
+        )?;
+        scene.clear_extent_under_statics();
+    }
+    if !o.scene_colliders {
+        scene.colliders.clear();
+    }
+    scene.add_rolling_balls(a.extra_colliders, seed, o.duration);
+    Ok(scene)
+}
+
+/// The scene file's clump textures, or procedural ones.
+fn scene_textures(paths: &[PathBuf], seed: u32) -> Result<GrassImages> {
+    if paths.is_empty() {
+        return Ok(GrassImages::procedural(256, 4, seed)?);
+    }
+    let paths: Vec<&std::path::Path> = paths.iter().map(|p| p.as_path()).collect();
+    Ok(GrassImages::from_pngs(&paths)?)
+}
+
 pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World> {
     let fc = frame_config(a)?;
     let rc = fc.renderer;
@@ -288,41 +337,12 @@ pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World>
             GrassImages::from_pngs(&paths)
         })
         .transpose()?;
-    let limits = ctx.device.limits();
-    let overrides = sward::scene::file::Overrides {
-        terrain_size: a.terrain_size,
-        seed: a.seed,
-        density: a.density,
-        max_clump_buffer_bytes: Some(limits.max_storage_buffer_binding_size.min(limits.max_buffer_size)),
-        heightfield: a.heightfield.as_deref().map(|p| (p, a.height_scale)),
-    };
-    let loaded = match &a.scene {
-        Some(path) => sward::scene::file::load_with(path, &overrides)?,
-        None => sward::scene::file::parse(
-            sward::scene::file::DEFAULT_SCENE,
-            "<embedded default scene>",
-            std::path::Path::new("."),
-            &overrides,
-        )?,
-    };
+    let loaded = load_scene(ctx, a)?;
     if lc.environment.is_none() && a.lighting == LightingMode::Volumes {
         lc.environment = loaded.environment.as_ref().map(|p| EnvMap::load(p)).transpose()?;
     }
-    let mut scene = loaded.scene;
     let seed = a.seed.unwrap_or(loaded.field.seed);
-    if a.extent.is_some() || a.direction.is_some() || a.messiness.is_some() {
-        scene.maps = sward::LayoutMaps::from_pngs(
-            a.extent.as_deref(),
-            a.direction.as_deref(),
-            a.messiness.as_deref(),
-            &scene.maps,
-        )?;
-        scene.clear_extent_under_statics();
-    }
-    if !o.scene_colliders {
-        scene.colliders.clear();
-    }
-    scene.add_rolling_balls(a.extra_colliders, seed, o.duration);
+    let scene = adapt_scene(a, o, loaded.scene, seed)?;
     let camera = match &a.camera {
         Some(name) => scene.camera(name)?,
         None => scene.cameras[0].camera,
@@ -338,26 +358,11 @@ pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World>
     }
     let images = match cli_textures {
         Some(images) => images,
-        None if loaded.textures.is_empty() => GrassImages::procedural(256, 4, seed)?,
-        None => {
-            let paths: Vec<&std::path::Path> = loaded.textures.iter().map(|p| p.as_path()).collect();
-            GrassImages::from_pngs(&paths)?
-        }
+        None => scene_textures(&loaded.textures, seed)?,
     };
     let textures = images.upload(ctx);
     let config = FieldConfig { seed, ..loaded.field };
-    let t0 = std::time::Instant::now();
-    let field = Field::generate(ctx, &scene, &config, textures.layers)?;
-    println!(
-        "field: {} clumps, {} tiles ({} x {}), {} octree nodes, {:.1} MB clump buffer, generated in {:.0} ms",
-        field.clump_count,
-        field.tiles.len(),
-        field.tiles.count.x,
-        field.tiles.count.y,
-        field.octree.nodes.len(),
-        field.clump_bytes() as f64 / 1e6,
-        t0.elapsed().as_secs_f64() * 1e3
-    );
+    let field = generate_field(ctx, &scene, &config, textures.layers)?;
     let mut renderer = Renderer::new(ctx, &scene, rc)?;
     let layer_config = LayerConfig {
         field: config,
@@ -374,19 +379,7 @@ pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World>
         None
     };
     if with_sim {
-        for c in &scene.colliders {
-            layer.add_collider(c.shape.mesh()?)?;
-        }
-        let gpu = layer.simulation().map_or(0, |s| s.gpu_bytes());
-        println!(
-            "collisions: {} colliders, {}x{} refined meshes, pool of {} ({:.1} MB GPU), {} texel cube maps",
-            scene.colliders.len(),
-            sc.rows,
-            sc.cols,
-            sc.pool_capacity,
-            gpu as f64 / 1e6,
-            sc.cube_resolution
-        );
+        add_scene_colliders(&scene, &mut layer, &sc)?;
     }
     Ok(World {
         scene,
@@ -395,6 +388,41 @@ pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World>
         renderer,
         volumes,
     })
+}
+
+/// Generates the field and says what it holds.
+fn generate_field(ctx: &GpuContext, scene: &Scene, config: &FieldConfig, layers: u32) -> Result<Field> {
+    let t0 = std::time::Instant::now();
+    let field = Field::generate(ctx, scene, config, layers)?;
+    println!(
+        "field: {} clumps, {} tiles ({} x {}), {} octree nodes, {:.1} MB clump buffer, generated in {:.0} ms",
+        field.clump_count,
+        field.tiles.len(),
+        field.tiles.count.x,
+        field.tiles.count.y,
+        field.octree.nodes.len(),
+        field.clump_bytes() as f64 / 1e6,
+        t0.elapsed().as_secs_f64() * 1e3
+    );
+    Ok(field)
+}
+
+/// The scene's scripted colliders, in order, as the layer's first colliders.
+fn add_scene_colliders(scene: &Scene, layer: &mut GrassLayer, sc: &SimConfig) -> Result<()> {
+    for c in &scene.colliders {
+        layer.add_collider(c.shape.mesh()?)?;
+    }
+    let gpu = layer.simulation().map_or(0, |s| s.gpu_bytes());
+    println!(
+        "collisions: {} colliders, {}x{} refined meshes, pool of {} ({:.1} MB GPU), {} texel cube maps",
+        scene.colliders.len(),
+        sc.rows,
+        sc.cols,
+        sc.pool_capacity,
+        gpu as f64 / 1e6,
+        sc.cube_resolution
+    );
+    Ok(())
 }
 
 fn bake_lighting(ctx: &GpuContext, scene: &Scene, lc: &LightingConfig) -> Result<LightingVolumes> {
