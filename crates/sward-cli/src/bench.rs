@@ -166,7 +166,34 @@ fn camera_for(scene: &Scene, size: f32, view: View) -> sward::Camera {
     }
 }
 
+/// One configuration's scene, host and grass layer, lit, with its colliders.
+struct Bench {
+    scene: Scene,
+    renderer: Renderer,
+    layer: GrassLayer,
+    volumes: sward::lighting::LightingVolumes,
+    camera: sward::Camera,
+}
+
+/// What the frame loop measured.
+#[derive(Default)]
+struct Samples {
+    stats: Vec<(u64, sward::FrameStats)>,
+    cpu: Vec<f64>,
+    submit: Vec<f64>,
+    /// Wall seconds of the timed frames.
+    wall: f64,
+    /// Time of the last frame.
+    t: f32,
+}
+
 fn run_variant(ctx: &GpuContext, a: &BenchArgs, v: &Variant) -> Result<Row> {
+    let mut b = build_variant(ctx, a, v)?;
+    let samples = run_frames(ctx, a, v, &mut b)?;
+    summarise(ctx, a, v, &b, samples)
+}
+
+fn build_variant(ctx: &GpuContext, a: &BenchArgs, v: &Variant) -> Result<Bench> {
     let size = terrain_for(v.clumps);
     let mut scene = Scene::default_scene_sized(1, size)?;
     let extra = v.colliders.saturating_sub(scene.colliders.len() as u32);
@@ -205,43 +232,68 @@ fn run_variant(ctx: &GpuContext, a: &BenchArgs, v: &Variant) -> Result<Row> {
         layer.add_collider(c.shape.mesh()?)?;
     }
     let camera = camera_for(&scene, size, v.view);
-    let mut stats = Vec::new();
-    let (mut cpu, mut submit) = (Vec::new(), Vec::new());
-    let mut t = 0.0;
+    Ok(Bench {
+        scene,
+        renderer,
+        layer,
+        volumes,
+        camera,
+    })
+}
+
+/// The warm-up frames, then the timed ones from an idle GPU: statistics as
+/// they arrive (or waited for, `v.blocking`), CPU times, wall time.
+fn run_frames(ctx: &GpuContext, a: &BenchArgs, v: &Variant, b: &mut Bench) -> Result<Samples> {
+    let Bench {
+        scene,
+        renderer,
+        layer,
+        camera,
+        ..
+    } = b;
+    let fps = 60.0;
+    let mut out = Samples::default();
     let mut timed_start = None;
-    for n in 0..frames {
+    for n in 0..a.frames + a.warmup {
         if n == a.warmup {
             // The timed window starts with an idle GPU.
             ctx.wait_idle()?;
             timed_start = Some(std::time::Instant::now());
         }
-        t = n as f32 / fps;
+        out.t = n as f32 / fps;
         for (i, c) in scene.colliders.iter().enumerate() {
-            layer.set_rigid_transform(ColliderId(i as u32), c.transform(&scene.terrain, t))?;
+            layer.set_rigid_transform(ColliderId(i as u32), c.transform(&scene.terrain, out.t))?;
         }
-        renderer.render_frame(ctx, &scene, &mut layer, &camera, t, 1.0 / fps, FrameOptions::default())?;
+        renderer.render_frame(ctx, scene, layer, camera, out.t, 1.0 / fps, FrameOptions::default())?;
         if n >= a.warmup {
             let c = renderer.last_cpu_times();
-            cpu.push(c.prepare_ms + c.record_ms);
-            submit.push(c.submit_ms);
+            out.cpu.push(c.prepare_ms + c.record_ms);
+            out.submit.push(c.submit_ms);
         }
         if v.blocking {
-            stats.push(layer.wait_for_stats()?);
+            out.stats.push(layer.wait_for_stats()?);
         } else {
             // Two frames in flight, as a swapchain without vsync would allow.
             renderer.limit_frames_in_flight(ctx, 2)?;
-            stats.extend(layer.drain_stats());
+            out.stats.extend(layer.drain_stats());
         }
     }
     ctx.wait_idle()?;
-    let wall = timed_start.map_or(0.0, |s| s.elapsed().as_secs_f64());
+    out.wall = timed_start.map_or(0.0, |s| s.elapsed().as_secs_f64());
     if let Ok(last) = layer.wait_for_stats() {
-        if stats.last().is_none_or(|(i, _)| *i < last.0) {
-            stats.push(last);
+        if out.stats.last().is_none_or(|(i, _)| *i < last.0) {
+            out.stats.push(last);
         }
     }
+    Ok(out)
+}
+
+/// The row: medians of the timed frames' passes, work and memory.
+fn summarise(ctx: &GpuContext, a: &BenchArgs, v: &Variant, b: &Bench, s: Samples) -> Result<Row> {
+    let (scene, layer, volumes) = (&b.scene, &b.layer, &b.volumes);
+    let (stats, cpu, submit, wall, t) = (s.stats, s.cpu, s.submit, s.wall, s.t);
     let penetration = match (v.penetration, layer.simulation()) {
-        (true, Some(sim)) => Some(report::penetration(ctx, &scene, layer.field(), sim, t)?),
+        (true, Some(sim)) => Some(report::penetration(ctx, scene, layer.field(), sim, t)?),
         _ => None,
     };
     let mut timings: std::collections::BTreeMap<&'static str, Vec<f64>> = Default::default();
