@@ -638,29 +638,7 @@ impl Simulation {
         self.ensure_chunk_capacity(ctx, 1, (recover_chunks.len().max(1) * 8) as u64)?;
         let windu = wind.uniform(self.time as f32);
         self.last_params = self.sim_params(windu, dt, 0);
-        let q = &ctx.queue;
-        q.write_buffer(
-            &self.params[0],
-            0,
-            bytemuck::bytes_of(&self.sim_params(windu, dt, collide_chunks.len() as u32)),
-        );
-        q.write_buffer(
-            &self.params[1],
-            0,
-            bytemuck::bytes_of(&self.sim_params(windu, dt, recover_chunks.len() as u32)),
-        );
-        if !collide_chunks.is_empty() {
-            q.write_buffer(&self.chunks[0], 0, bytemuck::cast_slice(&collide_chunks));
-        }
-        if !recover_chunks.is_empty() {
-            q.write_buffer(&self.chunks[1], 0, bytemuck::cast_slice(&recover_chunks));
-        }
-        if !records.is_empty() {
-            q.write_buffer(&self.collider_buf, 0, bytemuck::cast_slice(&records));
-        }
-        // Reset the per-step counters (overflow, contacts), keep the rest.
-        q.write_buffer(&self.pool.counters, 4, bytemuck::bytes_of(&0u32));
-        q.write_buffer(&self.pool.counters, 12, bytemuck::bytes_of(&0u32));
+        self.write_step(&ctx.queue, windu, dt, [&collide_chunks, &recover_chunks], &records);
         let clumps_recovering = recover_ranges.iter().map(|r| r.len() as u32).sum();
         self.last_recover = recover_ranges;
         self.planned = Some(PlannedStep {
@@ -677,6 +655,31 @@ impl Simulation {
             },
         });
         Ok(())
+    }
+
+    /// Writes a step's parameters, work lists (collision, recover) and
+    /// collider records, and resets the per-step pool counters.
+    fn write_step(
+        &self,
+        q: &wgpu::Queue,
+        wind: crate::base::wind::WindUniform,
+        dt: f32,
+        chunks: [&[[u32; 2]]; 2],
+        records: &[ColliderGpu],
+    ) {
+        for ((list, params), buffer) in chunks.iter().zip(&self.params).zip(&self.chunks) {
+            let p = self.sim_params(wind, dt, list.len() as u32);
+            q.write_buffer(params, 0, bytemuck::bytes_of(&p));
+            if !list.is_empty() {
+                q.write_buffer(buffer, 0, bytemuck::cast_slice(list));
+            }
+        }
+        if !records.is_empty() {
+            q.write_buffer(&self.collider_buf, 0, bytemuck::cast_slice(records));
+        }
+        // Reset the per-step counters (overflow, contacts), keep the rest.
+        q.write_buffer(&self.pool.counters, 4, bytemuck::bytes_of(&0u32));
+        q.write_buffer(&self.pool.counters, 12, bytemuck::bytes_of(&0u32));
     }
 
     /// The GPU half of the prepared step, into the caller's encoder: cube

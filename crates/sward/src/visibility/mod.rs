@@ -250,6 +250,47 @@ pub fn tile_records(field: &Field) -> Vec<TileRecord> {
         .collect()
 }
 
+/// Bind group layouts of the clump cull kernel (uniforms and inputs at
+/// 0-3, the pyramid at 4, outputs at 5-8, the tile order at 9) and of the
+/// refined-mesh cull kernel.
+fn cull_layouts(device: &wgpu::Device) -> (wgpu::BindGroupLayout, wgpu::BindGroupLayout) {
+    let c = wgpu::ShaderStages::COMPUTE;
+    let mut entries = vec![
+        layout::uniform(0, c),
+        layout::uniform(1, c),
+        layout::storage(2, c, true),
+        layout::storage(3, c, true),
+        wgpu::BindGroupLayoutEntry {
+            binding: 4,
+            visibility: c,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        },
+    ];
+    entries.extend((5..9).map(|b| layout::storage(b, c, false)));
+    entries.push(layout::storage(9, c, true));
+    let cull_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("sward cull bind group layout"),
+        entries: &entries,
+    });
+    let mut entries = vec![
+        layout::uniform(0, c),
+        layout::uniform(1, c),
+        layout::storage(2, c, true),
+        layout::storage(3, c, true),
+    ];
+    entries.extend((4..7).map(|b| layout::storage(b, c, false)));
+    let refined_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("sward refined cull bind group layout"),
+        entries: &entries,
+    });
+    (cull_layout, refined_layout)
+}
+
 impl VisibilityPass {
     /// The passes for `field`, reading the frame uniform `frame`, for depth
     /// targets of `samples` per pixel in the standard or (`reverse_z`) the
@@ -262,40 +303,7 @@ impl VisibilityPass {
         let records = tile_records(field);
         ctx.checked("creating the visibility passes", || {
             let device = &ctx.device;
-            let c = wgpu::ShaderStages::COMPUTE;
-            let mut entries = vec![
-                layout::uniform(0, c),
-                layout::uniform(1, c),
-                layout::storage(2, c, true),
-                layout::storage(3, c, true),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 4,
-                    visibility: c,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-            ];
-            entries.extend((5..9).map(|b| layout::storage(b, c, false)));
-            entries.push(layout::storage(9, c, true));
-            let cull_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("sward cull bind group layout"),
-                entries: &entries,
-            });
-            let mut entries = vec![
-                layout::uniform(0, c),
-                layout::uniform(1, c),
-                layout::storage(2, c, true),
-                layout::storage(3, c, true),
-            ];
-            entries.extend((4..7).map(|b| layout::storage(b, c, false)));
-            let refined_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("sward refined cull bind group layout"),
-                entries: &entries,
-            });
+            let (cull_layout, refined_layout) = cull_layouts(device);
             let hiz_pipes = HiZPipelines::new(device, samples, reverse_z);
             let hiz = HiZ::new(device, &hiz_pipes, None, 1, 1);
             let tiles = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
