@@ -57,14 +57,13 @@ fn push_out(p: vec3<f32>, j: u32) -> vec4<f32> {
     var best = -1e30;
     var normal = vec3<f32>(0.0, 1.0, 0.0);
     for (var i = 0u; i < 6u; i++) {
-        let f = to_face(i, o, col.cube);
+        let f = eq1_to_face(i, o, col.cube);
         if abs(f.x) >= 1.0 || abs(f.y) >= 1.0 {
             return vec4<f32>(p, 0.0);
         }
         let texel = min(vec2<u32>(vec2<f32>(f.x * 0.5 + 0.5, 0.5 - f.y * 0.5) * f32(res)), vec2<u32>(res - 1u));
         let t = bitcast<vec4<f32>>(textureLoad(cube_maps, texel, j * 6u + i, 0));
-        // Eq. (2): inside along this face's axis when d_i < 0.
-        let d = t.x - f.z;
+        let d = eq2_face_depth(t.x, f.z);
         if d >= 0.0 {
             return vec4<f32>(p, 0.0);
         }
@@ -79,7 +78,19 @@ fn push_out(p: vec3<f32>, j: u32) -> vec4<f32> {
     // world metres (Rust: sim::cpu::push_out).
     let scale = length(col.world_from_object[0].xyz);
     let n = normalize((col.world_from_object * vec4<f32>(normalize(normal), 0.0)).xyz);
-    return vec4<f32>(p - best * scale * n, 1.0);
+    return vec4<f32>(eq4_5_push_out(p, best, scale, n), 1.0);
+}
+
+// Eq. (2): d_i, the depth of object-space face coordinate z behind the
+// face's stored distance; the point is inside along the face's axis when < 0.
+fn eq2_face_depth(stored: f32, z: f32) -> f32 {
+    return stored - z;
+}
+
+// Eq. (4)-(5): p moved out along the world normal n by |d(v)|, d measured
+// in object space and scaled to world metres.
+fn eq4_5_push_out(p: vec3<f32>, d: f32, scale: f32, n: vec3<f32>) -> vec3<f32> {
+    return p - d * scale * n;
 }
 
 // Pushes every free vertex out of every touching collider; a collider
@@ -100,7 +111,7 @@ fn push_out_all(mesh: ptr<function, array<vec3<f32>, MAX_VERTS>>, touching: Touc
 }
 
 // Eq. (6)-(7): one spring between vertices a and b of rest length l0.
-fn relax(mesh: ptr<function, array<vec3<f32>, MAX_VERTS>>, a: u32, b: u32, l0: f32) {
+fn eq6_7_spring(mesh: ptr<function, array<vec3<f32>, MAX_VERTS>>, a: u32, b: u32, l0: f32) {
     let fixed_a = a < params.cols;
     let fixed_b = b < params.cols;
     if fixed_a && fixed_b {
@@ -137,13 +148,13 @@ fn preserve_shape(mesh: ptr<function, array<vec3<f32>, MAX_VERTS>>, rest: array<
             for (var c = 0u; c < cols; c++) {
                 let k = r * cols + c;
                 if c + 1u < cols {
-                    relax(mesh, k, k + 1u, lh);
+                    eq6_7_spring(mesh, k, k + 1u, lh);
                 }
                 if r + 1u < rows {
-                    relax(mesh, k, k + cols, lv);
+                    eq6_7_spring(mesh, k, k + cols, lv);
                     if c + 1u < cols {
-                        relax(mesh, k, k + cols + 1u, ld);
-                        relax(mesh, k + 1u, k + cols, la);
+                        eq6_7_spring(mesh, k, k + cols + 1u, ld);
+                        eq6_7_spring(mesh, k + 1u, k + cols, la);
                     }
                 }
             }

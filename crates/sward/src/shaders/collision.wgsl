@@ -87,7 +87,7 @@ fn face_v(i: u32) -> vec3<f32> {
 
 // Eq. (1): object-space point -> (x, y, z) of face i's projection space;
 // x, y in [-1, 1] across the face, z = distance from the face plane.
-fn to_face(i: u32, p: vec3<f32>, cube: vec4<f32>) -> vec3<f32> {
+fn eq1_to_face(i: u32, p: vec3<f32>, cube: vec4<f32>) -> vec3<f32> {
     let l = p - cube.xyz;
     return vec3<f32>(dot(l, face_u(i)) / cube.w, dot(l, face_v(i)) / cube.w, dot(l, face_axis(i)) + cube.w);
 }

@@ -30,7 +30,7 @@ struct VsOut {
 
 @vertex
 fn vs_main(v: VsIn) -> VsOut {
-    let f = to_face(face.face, v.position, face.cube);
+    let f = eq1_to_face(face.face, v.position, face.cube);
     var out: VsOut;
     out.clip = vec4<f32>(f.x, f.y, f.z / (2.0 * face.cube.w), 1.0);
     out.distance = f.z;

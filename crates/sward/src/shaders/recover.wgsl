@@ -21,6 +21,12 @@
 @group(0) @binding(8) var<storage, read_write> free_slots: array<u32>;
 @group(0) @binding(9) var<storage, read_write> counters: PoolCounters;
 
+// Eq. (8): v <- (1 - t^3) w + t^3 v, from the pose v toward the wind pose w
+// as the recover time t falls from 1 to 0.
+fn eq8_recover(w: vec3<f32>, v: vec3<f32>, t: f32) -> vec3<f32> {
+    return mix(w, v, t * t * t);
+}
+
 @compute @workgroup_size(64)
 fn main(
     @builtin(workgroup_id) wg: vec3<u32>,
@@ -37,7 +43,6 @@ fn main(
     }
     let t = max(slot_info[c.slot].recover - params.dt / params.recover_duration, 0.0);
     slot_info[c.slot].recover = t;
-    let t3 = t * t * t;
     let q = clump_wind_corners(c, params.wind);
     let rows = params.rows;
     let cols = params.cols;
@@ -49,7 +54,7 @@ fn main(
             if params.recover_mode == 1u {
                 v = slot_vertices[i].xyz;
             }
-            slot_vertices[i] = vec4<f32>(mix(w, v, t3), 1.0);
+            slot_vertices[i] = vec4<f32>(eq8_recover(w, v, t), 1.0);
         }
     }
     if t <= 0.0 {

@@ -62,7 +62,7 @@ pub fn push_out(p: Vec3, col: &CpuCollider) -> Option<Vec3> {
     // d is measured in object space (the map); the uniform scale makes it metres.
     let scale = world_from_object.x_axis.truncate().length();
     let n = world_from_object.transform_vector3(n.normalize()).normalize();
-    Some(p - d * scale * n)
+    Some(eq4_5_push_out(p, d, scale, n))
 }
 
 /// Metres outside the bounding sphere a vertex lands (`SPHERE_SKIN`).
@@ -85,7 +85,7 @@ fn push_out_all(mesh: &mut [Vec3], cols: u32, colliders: &[&CpuCollider], ground
 }
 
 /// Eq. (6)-(7) for one spring; ground vertices (index < `cols`) are fixed.
-fn relax(mesh: &mut [Vec3], a: usize, b: usize, l0: f32, k: f32, cols: usize) {
+fn eq6_7_spring(mesh: &mut [Vec3], a: usize, b: usize, l0: f32, k: f32, cols: usize) {
     let (fixed_a, fixed_b) = (a < cols, b < cols);
     if fixed_a && fixed_b {
         return;
@@ -123,13 +123,13 @@ pub fn preserve_shape(mesh: &mut [Vec3], rest: &[Vec3; 4], p: &SimParams) {
             for c in 0..cols {
                 let k = r * cols + c;
                 if c + 1 < cols {
-                    relax(mesh, k, k + 1, lh, p.stiffness, cols);
+                    eq6_7_spring(mesh, k, k + 1, lh, p.stiffness, cols);
                 }
                 if r + 1 < rows {
-                    relax(mesh, k, k + cols, lv, p.stiffness, cols);
+                    eq6_7_spring(mesh, k, k + cols, lv, p.stiffness, cols);
                     if c + 1 < cols {
-                        relax(mesh, k, k + cols + 1, ld, p.stiffness, cols);
-                        relax(mesh, k + 1, k + cols, la, p.stiffness, cols);
+                        eq6_7_spring(mesh, k, k + cols + 1, ld, p.stiffness, cols);
+                        eq6_7_spring(mesh, k + 1, k + cols, la, p.stiffness, cols);
                     }
                 }
             }
@@ -174,6 +174,18 @@ pub fn collide_clump(
     })
 }
 
+/// Eq. (8): v <- (1 - t^3) w + t^3 v, from the pose `v` toward the wind
+/// pose `w` as the recover time `t` falls from 1 to 0.
+pub fn eq8_recover(w: Vec3, v: Vec3, t: f32) -> Vec3 {
+    w.lerp(v, t * t * t)
+}
+
+/// Eq. (4)-(5): `p` moved out along the world normal `n` by |d(v)|, `d`
+/// measured in object space and scaled to world metres by `scale`.
+pub fn eq4_5_push_out(p: Vec3, d: f32, scale: f32, n: Vec3) -> Vec3 {
+    p - d * scale * n
+}
+
 /// The recover pass for one deformed clump, eq. (8). Returns `false` when
 /// the recover time is spent (the slot is freed; the clump is a quad again).
 pub fn recover_clump(p: &SimParams, clump: &Clump, mesh: &mut RefinedMesh) -> bool {
@@ -182,7 +194,6 @@ pub fn recover_clump(p: &SimParams, clump: &Clump, mesh: &mut RefinedMesh) -> bo
     }
     let t = (mesh.recover - p.dt / p.recover_duration).max(0.0);
     mesh.recover = t;
-    let t3 = t * t * t;
     let w = wind_grid(&clump.wind_corners(&p.wind), p.rows, p.cols);
     for (k, wk) in w.iter().enumerate() {
         let from = if p.recover_mode == 1 {
@@ -190,7 +201,7 @@ pub fn recover_clump(p: &SimParams, clump: &Clump, mesh: &mut RefinedMesh) -> bo
         } else {
             mesh.contact[k]
         };
-        mesh.vertices[k] = wk.lerp(from, t3);
+        mesh.vertices[k] = eq8_recover(*wk, from, t);
     }
     t > 0.0
 }

@@ -30,9 +30,15 @@ pub const FACES: [[Vec3; 3]; 6] = [
     [Vec3::NEG_Z, Vec3::X, Vec3::Y],
 ];
 
+/// Eq. (2): d_i, the depth of face coordinate `z` behind the face's
+/// stored distance; the point is inside along the face's axis when < 0.
+pub fn eq2_face_depth(stored: f32, z: f32) -> f32 {
+    stored - z
+}
+
 /// Eq. (1): object-space point to face `i`'s projection space: x, y in
 /// [-1, 1] across the face, z the distance from the face's plane.
-pub fn to_face(i: usize, p: Vec3, center: Vec3, half: f32) -> Vec3 {
+pub fn eq1_to_face(i: usize, p: Vec3, center: Vec3, half: f32) -> Vec3 {
     let l = p - center;
     let [a, u, v] = FACES[i];
     Vec3::new(l.dot(u) / half, l.dot(v) / half, l.dot(a) + half)
@@ -310,13 +316,13 @@ pub mod cpu {
         pub fn inside(&self, p: Vec3) -> Option<(f32, Vec3)> {
             let mut best = (f32::NEG_INFINITY, Vec3::Y);
             for (i, face) in self.faces.iter().enumerate() {
-                let f = to_face(i, p, self.center, self.half);
+                let f = eq1_to_face(i, p, self.center, self.half);
                 if f.x.abs() >= 1.0 || f.y.abs() >= 1.0 {
                     return None;
                 }
                 let (x, y) = texel(f, self.resolution);
                 let t = face[(y * self.resolution + x) as usize];
-                let d = t[0] - f.z;
+                let d = eq2_face_depth(t[0], f.z);
                 if d >= 0.0 {
                     return None;
                 }
