@@ -222,9 +222,10 @@ pub struct Simulation {
     /// The pool of refined meshes.
     pub pool: pool::SlotPool,
     collider_buf: wgpu::Buffer,
-    params: [wgpu::Buffer; 2],
-    chunks: [wgpu::Buffer; 2],
-    bind_groups: Option<[wgpu::BindGroup; 2]>,
+    /// The collision pass's parameters, work list and bind group.
+    collide: passes::WorkPass,
+    /// The recover pass's.
+    recover: passes::WorkPass,
     /// Indirect draw arguments of the refined meshes (instance count = high-water mark).
     pub draw_args: wgpu::Buffer,
     timer: GpuTimer,
@@ -241,8 +242,14 @@ pub struct Simulation {
 
 /// A prepared step: chunk counts of the two passes and its CPU statistics.
 struct PlannedStep {
-    chunks: [u32; 2],
+    chunks: WorkChunks,
     stats: SimStats,
+}
+
+/// Work chunks of the collision and the recover pass.
+struct WorkChunks {
+    collide: u32,
+    recover: u32,
 }
 
 /// Checks a step's time and time step.
@@ -313,9 +320,7 @@ impl Simulation {
                     mapped_at_creation: false,
                 })
             };
-            let uniform = wgpu::BufferUsages::UNIFORM;
             let storage = wgpu::BufferUsages::STORAGE;
-            let psize = std::mem::size_of::<SimParams>() as u64;
             let verts = (config.rows - 1) * (config.cols - 1) * 6;
             Self {
                 collider_buf: buffer(
@@ -323,15 +328,8 @@ impl Simulation {
                     std::mem::size_of::<ColliderGpu>() as u64 * config.max_colliders as u64,
                     storage,
                 ),
-                params: [
-                    buffer("sward collision params", psize, uniform),
-                    buffer("sward recover params", psize, uniform),
-                ],
-                chunks: [
-                    buffer("sward collision chunks", 8 * 1024, storage),
-                    buffer("sward recover chunks", 8 * 1024, storage),
-                ],
-                bind_groups: None,
+                collide: passes::WorkPass::new(device, "collision"),
+                recover: passes::WorkPass::new(device, "recover"),
                 draw_args: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("sward refined draw args"),
                     contents: bytemuck::cast_slice(&[verts, 0u32, 0, 0]),
@@ -468,7 +466,7 @@ impl Simulation {
 
     /// The recover-pass parameters (rows, cols for drawing).
     pub fn params_buffer(&self) -> &wgpu::Buffer {
-        &self.params[1]
+        &self.recover.params
     }
 
     /// Bytes of GPU memory held (pool, cube maps, collider buffers).
@@ -477,7 +475,8 @@ impl Simulation {
         self.pool.bytes()
             + r * r * 16 * 6 * self.config.max_colliders as u64
             + self.collider_buf.size()
-            + self.chunks.iter().map(|b| b.size()).sum::<u64>()
+            + self.collide.chunks.size()
+            + self.recover.chunks.size()
     }
 
     fn sim_params(&self, wind: crate::base::wind::WindUniform, dt: f32, chunk_count: u32) -> SimParams {
@@ -500,60 +499,31 @@ impl Simulation {
         }
     }
 
-    fn ensure_chunk_capacity(&mut self, ctx: &GpuContext, which: usize, bytes: u64) -> Result<()> {
-        if self.chunks[which].size() < bytes {
-            ctx.check_buffer_size("the collision work list", bytes)?;
-            self.chunks[which] = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(if which == 0 {
-                    "sward collision chunks"
-                } else {
-                    "sward recover chunks"
-                }),
-                size: bytes.next_power_of_two(),
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            self.bind_groups = None;
+    /// The bind groups of both passes (made again when a work list grew).
+    fn ensure_bind_groups(&mut self, ctx: &GpuContext, field: &Field) {
+        for pass in [&mut self.collide, &mut self.recover] {
+            if pass.group.is_some() {
+                continue;
+            }
+            let buffers = [
+                &pass.params,
+                &field.clumps,
+                &self.collider_buf,
+                &pass.chunks,
+                &self.pool.info,
+                &self.pool.vertices,
+                &self.pool.contact,
+                &self.pool.free,
+                &self.pool.counters,
+            ];
+            pass.group = Some(passes::bind_group(
+                &ctx.device,
+                &self.pipelines.layout,
+                pass.name,
+                buffers,
+                &self.cube_view,
+            ));
         }
-        Ok(())
-    }
-
-    fn bind_groups(&mut self, ctx: &GpuContext, field: &Field) -> &[wgpu::BindGroup; 2] {
-        if self.bind_groups.is_none() {
-            let make = |k: usize| {
-                fn b(i: u32, buf: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
-                    wgpu::BindGroupEntry {
-                        binding: i,
-                        resource: buf.as_entire_binding(),
-                    }
-                }
-                ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some(if k == 0 {
-                        "sward collision bind group"
-                    } else {
-                        "sward recover bind group"
-                    }),
-                    layout: &self.pipelines.layout,
-                    entries: &[
-                        b(0, &self.params[k]),
-                        b(1, &field.clumps),
-                        b(2, &self.collider_buf),
-                        wgpu::BindGroupEntry {
-                            binding: 3,
-                            resource: wgpu::BindingResource::TextureView(&self.cube_view),
-                        },
-                        b(4, &self.chunks[k]),
-                        b(5, &self.pool.info),
-                        b(6, &self.pool.vertices),
-                        b(7, &self.pool.contact),
-                        b(8, &self.pool.free),
-                        b(9, &self.pool.counters),
-                    ],
-                })
-            };
-            self.bind_groups = Some([make(0), make(1)]);
-        }
-        self.bind_groups.as_ref().unwrap()
     }
 
     /// Simulates the frame at `time` seconds, `dt` seconds after the last
@@ -634,15 +604,20 @@ impl Simulation {
         recover_ranges.sort_by_key(|r| r.start);
         let recover_chunks = passes::chunks(&recover_ranges);
 
-        self.ensure_chunk_capacity(ctx, 0, (collide_chunks.len().max(1) * 8) as u64)?;
-        self.ensure_chunk_capacity(ctx, 1, (recover_chunks.len().max(1) * 8) as u64)?;
+        self.collide
+            .ensure_capacity(ctx, (collide_chunks.len().max(1) * 8) as u64)?;
+        self.recover
+            .ensure_capacity(ctx, (recover_chunks.len().max(1) * 8) as u64)?;
         let windu = wind.uniform(self.time as f32);
         self.last_params = self.sim_params(windu, dt, 0);
         self.write_step(&ctx.queue, windu, dt, [&collide_chunks, &recover_chunks], &records);
         let clumps_recovering = recover_ranges.iter().map(|r| r.len() as u32).sum();
         self.last_recover = recover_ranges;
         self.planned = Some(PlannedStep {
-            chunks: [collide_chunks.len() as u32, recover_chunks.len() as u32],
+            chunks: WorkChunks {
+                collide: collide_chunks.len() as u32,
+                recover: recover_chunks.len() as u32,
+            },
             stats: SimStats {
                 colliding_tiles: self.last.colliding_tiles,
                 recovering_tiles: self.last.recovering_tiles,
@@ -667,11 +642,11 @@ impl Simulation {
         chunks: [&[[u32; 2]]; 2],
         records: &[ColliderGpu],
     ) {
-        for ((list, params), buffer) in chunks.iter().zip(&self.params).zip(&self.chunks) {
+        for (list, pass) in chunks.iter().zip([&self.collide, &self.recover]) {
             let p = self.sim_params(wind, dt, list.len() as u32);
-            q.write_buffer(params, 0, bytemuck::bytes_of(&p));
+            q.write_buffer(&pass.params, 0, bytemuck::bytes_of(&p));
             if !list.is_empty() {
-                q.write_buffer(buffer, 0, bytemuck::cast_slice(list));
+                q.write_buffer(&pass.chunks, 0, bytemuck::cast_slice(list));
             }
         }
         if !records.is_empty() {
@@ -720,28 +695,24 @@ impl Simulation {
                 rendered += 1;
             }
         }
-        let groups = self.bind_groups(ctx, field).clone();
-        for (k, n, name) in [(0usize, plan.chunks[0], "collision"), (1, plan.chunks[1], "recover")] {
-            if n == 0 {
+        self.ensure_bind_groups(ctx, field);
+        let work = [
+            (&self.collide, &self.pipelines.collide, plan.chunks.collide),
+            (&self.recover, &self.pipelines.recover, plan.chunks.recover),
+        ];
+        for (pass, pipeline, n) in work {
+            let (Some(group), true) = (&pass.group, n > 0) else {
                 continue;
-            }
-            let tw = timer.compute_pass(name);
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some(if k == 0 {
-                    "sward collision pass"
-                } else {
-                    "sward recover pass"
-                }),
-                timestamp_writes: tw,
+            };
+            let label = format!("sward {} pass", pass.name);
+            let mut cpass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some(&label),
+                timestamp_writes: timer.compute_pass(pass.name),
             });
-            pass.set_pipeline(if k == 0 {
-                &self.pipelines.collide
-            } else {
-                &self.pipelines.recover
-            });
-            pass.set_bind_group(0, &groups[k], &[]);
+            cpass.set_pipeline(pipeline);
+            cpass.set_bind_group(0, group, &[]);
             let (x, y) = passes::dispatch_size(n);
-            pass.dispatch_workgroups(x, y, 1);
+            cpass.dispatch_workgroups(x, y, 1);
         }
         // Instance count of the refined-mesh draw = high-water mark of the pool.
         enc.copy_buffer_to_buffer(&self.pool.counters, 8, &self.draw_args, 4, 4);

@@ -78,3 +78,75 @@ impl SimPipelines {
         }
     }
 }
+
+/// One of the simulation's two passes (collision, recover): its name (the
+/// label and the timer's), parameters, work list and bind group.
+pub struct WorkPass {
+    /// "collision" or "recover".
+    pub name: &'static str,
+    /// [`super::gpu_types::SimParams`] of the pass.
+    pub params: wgpu::Buffer,
+    /// Its work list (chunks of clump indices).
+    pub chunks: wgpu::Buffer,
+    /// Bindings 0-9 of `collide.wgsl` / `recover.wgsl` (`None`: to be made).
+    pub group: Option<wgpu::BindGroup>,
+}
+
+impl WorkPass {
+    /// The pass's buffers, with room for 1024 chunks.
+    pub fn new(device: &wgpu::Device, name: &'static str) -> Self {
+        let buffer = |what: &str, size, usage| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(&format!("sward {name} {what}")),
+                size,
+                usage: usage | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        };
+        let psize = std::mem::size_of::<super::gpu_types::SimParams>() as u64;
+        Self {
+            name,
+            params: buffer("params", psize, wgpu::BufferUsages::UNIFORM),
+            chunks: buffer("chunks", 8 * 1024, wgpu::BufferUsages::STORAGE),
+            group: None,
+        }
+    }
+
+    /// Grows the work list to hold `bytes` (its bind group is made again).
+    pub fn ensure_capacity(&mut self, ctx: &crate::GpuContext, bytes: u64) -> crate::Result<()> {
+        if self.chunks.size() < bytes {
+            ctx.check_buffer_size("the collision work list", bytes)?;
+            self.chunks = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(&format!("sward {} chunks", self.name)),
+                size: bytes.next_power_of_two(),
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            self.group = None;
+        }
+        Ok(())
+    }
+}
+
+/// The bind group of a simulation pass: `buffers` at bindings 0-2 and 4-9
+/// (params, clumps, colliders, chunks, slot info, vertices, contact
+/// vertices, free stack, counters), the cube maps at 3.
+pub fn bind_group(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    name: &str,
+    buffers: [&wgpu::Buffer; 9],
+    cube_maps: &wgpu::TextureView,
+) -> wgpu::BindGroup {
+    let mut entries = crate::gpu::layout::buffer_entries(0, &buffers[..3]);
+    entries.push(wgpu::BindGroupEntry {
+        binding: 3,
+        resource: wgpu::BindingResource::TextureView(cube_maps),
+    });
+    entries.extend(crate::gpu::layout::buffer_entries(4, &buffers[3..]));
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some(&format!("sward {name} bind group")),
+        layout,
+        entries: &entries,
+    })
+}
