@@ -139,100 +139,24 @@ impl EnvMap {
 
 /// Decodes a Radiance RGBE `.hdr` file (flat or new-style RLE scanlines, -Y +X).
 fn decode_hdr(bytes: &[u8], path: &Path) -> Result<(u32, u32, Vec<Vec3>)> {
-    let bad = |reason: &str| Error::Image {
+    use image::ImageDecoder;
+    let bad = |reason: String| Error::Image {
         path: path.to_path_buf(),
         reason: format!("not a readable Radiance HDR file: {reason}"),
     };
-    if !bytes.starts_with(b"#?") {
-        return Err(bad("missing #? signature"));
+    let decoder = image::codecs::hdr::HdrDecoder::new(std::io::Cursor::new(bytes)).map_err(|e| bad(e.to_string()))?;
+    let (w, h) = decoder.dimensions();
+    image_io::check_image_size(w, h).map_err(bad)?;
+    // A header may claim far more pixels than the file holds: even run-length
+    // coded, each scanline takes 4 bytes plus 2 per 127 pixels and channel.
+    let least = h as u64 * (4 + 8 * w.div_ceil(127) as u64);
+    if (bytes.len() as u64) < least {
+        return Err(bad(format!("{w} x {h} pixels cannot fit in {} bytes", bytes.len())));
     }
-    let mut pos = 0;
-    let mut line = || -> Option<String> {
-        let start = pos;
-        while pos < bytes.len() && bytes[pos] != b'\n' {
-            pos += 1;
-        }
-        let s = String::from_utf8_lossy(&bytes[start..pos]).into_owned();
-        pos += 1;
-        (pos <= bytes.len()).then_some(s)
-    };
-    let mut format_ok = false;
-    loop {
-        let l = line().ok_or_else(|| bad("header has no end"))?;
-        if l.is_empty() {
-            break;
-        }
-        if l == "FORMAT=32-bit_rle_rgbe" {
-            format_ok = true;
-        }
-    }
-    if !format_ok {
-        return Err(bad("only FORMAT=32-bit_rle_rgbe is supported"));
-    }
-    let dims = line().ok_or_else(|| bad("no resolution line"))?;
-    let parts: Vec<&str> = dims.split_whitespace().collect();
-    if parts.len() != 4 || parts[0] != "-Y" || parts[2] != "+X" {
-        return Err(bad("only -Y H +X W orientation is supported"));
-    }
-    let h: u32 = parts[1].parse().map_err(|_| bad("bad height"))?;
-    let w: u32 = parts[3].parse().map_err(|_| bad("bad width"))?;
-    image_io::check_image_size(w, h).map_err(|r| bad(&r))?;
-    let data = &bytes[pos..];
-    let mut i = 0;
-    // A header may claim far more pixels than the file holds: reserve no
-    // more than one pixel per byte of data (an RLE run is at least 2 bytes).
-    let mut out = Vec::with_capacity(((w * h) as usize).min(bytes.len()));
-    let mut scan = vec![[0u8; 4]; w as usize];
-    for _ in 0..h {
-        let rle = data.len() >= i + 4
-            && data[i] == 2
-            && data[i + 1] == 2
-            && ((data[i + 2] as u32) << 8 | data[i + 3] as u32) == w
-            && (8..32768).contains(&w);
-        if rle {
-            i += 4;
-            for c in 0..4 {
-                let mut x = 0usize;
-                while x < w as usize {
-                    let n = *data.get(i).ok_or_else(|| bad("truncated"))? as usize;
-                    i += 1;
-                    if n > 128 {
-                        let v = *data.get(i).ok_or_else(|| bad("truncated"))?;
-                        i += 1;
-                        for _ in 0..n - 128 {
-                            *scan
-                                .get_mut(x)
-                                .ok_or_else(|| bad("run overflows the scanline"))?
-                                .get_mut(c)
-                                .unwrap() = v;
-                            x += 1;
-                        }
-                    } else {
-                        for _ in 0..n {
-                            let v = *data.get(i).ok_or_else(|| bad("truncated"))?;
-                            i += 1;
-                            scan.get_mut(x).ok_or_else(|| bad("run overflows the scanline"))?[c] = v;
-                            x += 1;
-                        }
-                    }
-                }
-            }
-        } else {
-            for px in scan.iter_mut() {
-                let s = data.get(i..i + 4).ok_or_else(|| bad("truncated"))?;
-                px.copy_from_slice(s);
-                i += 4;
-            }
-        }
-        for px in &scan {
-            let e = px[3];
-            out.push(if e == 0 {
-                Vec3::ZERO
-            } else {
-                let f = 2f32.powi(e as i32 - 136);
-                Vec3::new(px[0] as f32, px[1] as f32, px[2] as f32) * f
-            });
-        }
-    }
-    Ok((w, h, out))
+    // Decoded as RGB f32 (m * 2^(e - 136), 0 for e = 0), into f32s so the bytes are aligned.
+    let mut rgb = vec![0f32; decoder.total_bytes() as usize / 4];
+    decoder
+        .read_image(bytemuck::cast_slice_mut(&mut rgb))
+        .map_err(|e| bad(e.to_string()))?;
+    Ok((w, h, rgb.chunks_exact(3).map(Vec3::from_slice).collect()))
 }

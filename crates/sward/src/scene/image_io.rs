@@ -92,7 +92,10 @@ pub fn decode_png(bytes: &[u8], path: &Path) -> Result<Image> {
             )));
         }
     }
-    let mut buf = vec![0; reader.output_buffer_size()];
+    let size = reader
+        .output_buffer_size()
+        .ok_or_else(|| bad("not a readable PNG: its frame size overflows".into()))?;
+    let mut buf = vec![0; size];
     let info = reader
         .next_frame(&mut buf)
         .map_err(|e| bad(format!("corrupt PNG data: {e}")))?;
