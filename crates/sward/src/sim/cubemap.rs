@@ -30,6 +30,33 @@ pub const FACES: [[Vec3; 3]; 6] = [
     [Vec3::NEG_Z, Vec3::X, Vec3::Y],
 ];
 
+/// The texture array of every collider's six faces (`layers` layers of
+/// `res`² texels) and its `D2Array` view.
+pub fn array_texture(device: &wgpu::Device, res: u32, layers: u32) -> (wgpu::Texture, wgpu::TextureView) {
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("sward distance cube maps"),
+        size: wgpu::Extent3d {
+            width: res,
+            height: res,
+            depth_or_array_layers: layers,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+            | wgpu::TextureUsages::TEXTURE_BINDING
+            | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    let view = texture.create_view(&wgpu::TextureViewDescriptor {
+        label: Some("sward distance cube maps view"),
+        dimension: Some(wgpu::TextureViewDimension::D2Array),
+        ..Default::default()
+    });
+    (texture, view)
+}
+
 /// Eq. (2): d_i, the depth of face coordinate `z` behind the face's
 /// stored distance; the point is inside along the face's axis when < 0.
 pub fn eq2_face_depth(stored: f32, z: f32) -> f32 {

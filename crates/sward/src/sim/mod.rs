@@ -291,27 +291,7 @@ impl Simulation {
         ctx.checked("creating the collision system", || {
             let device = &ctx.device;
             let res = config.cube_resolution;
-            let cube_maps = device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("sward distance cube maps"),
-                size: wgpu::Extent3d {
-                    width: res,
-                    height: res,
-                    depth_or_array_layers: layers,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: cubemap::FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                    | wgpu::TextureUsages::TEXTURE_BINDING
-                    | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            });
-            let cube_view = cube_maps.create_view(&wgpu::TextureViewDescriptor {
-                label: Some("sward distance cube maps view"),
-                dimension: Some(wgpu::TextureViewDimension::D2Array),
-                ..Default::default()
-            });
+            let (cube_maps, cube_view) = cubemap::array_texture(device, res, layers);
             let buffer = |label, size: u64, usage| {
                 device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some(label),
