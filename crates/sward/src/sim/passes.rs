@@ -2,6 +2,7 @@
 //! (§5.2-5.4) and recovery (§5.5). Both run over chunks of at most 64
 //! clumps taken from the coarse phase's ranges.
 
+use crate::gpu::layout::{self, Slot};
 use std::ops::Range;
 
 /// Clumps per workgroup.
@@ -37,8 +38,26 @@ pub struct SimPipelines {
     pub layout: wgpu::BindGroupLayout,
 }
 
-fn storage(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
-    crate::gpu::layout::storage(binding, wgpu::ShaderStages::COMPUTE, read_only)
+/// Bindings 0-9 of `collide.wgsl` and `recover.wgsl`, in order: params,
+/// clumps, collider records, cube maps, work list, slot info, refined
+/// vertices, contact vertices, free stack, pool counters.
+fn slots() -> [Slot; 10] {
+    use super::gpu_types::{ColliderGpu, PoolCounters, SimParams, SlotInfo};
+    [
+        Slot::uniform::<SimParams>(),
+        Slot::storage::<crate::Clump>(false),
+        Slot::storage::<ColliderGpu>(true),
+        Slot::Texture {
+            sample_type: wgpu::TextureSampleType::Uint,
+            dimension: wgpu::TextureViewDimension::D2Array,
+        },
+        Slot::storage::<[u32; 2]>(true),
+        Slot::storage::<SlotInfo>(false),
+        Slot::storage::<[f32; 4]>(false),
+        Slot::storage::<[f32; 4]>(false),
+        Slot::storage::<u32>(false),
+        Slot::storage::<PoolCounters>(false),
+    ]
 }
 
 impl SimPipelines {
@@ -46,27 +65,7 @@ impl SimPipelines {
     pub fn new(device: &wgpu::Device) -> Self {
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("sward collision bind group layout"),
-            entries: &[
-                crate::gpu::layout::uniform(0, wgpu::ShaderStages::COMPUTE),
-                storage(1, false),
-                storage(2, true),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 3,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Uint,
-                        view_dimension: wgpu::TextureViewDimension::D2Array,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                storage(4, true),
-                storage(5, false),
-                storage(6, false),
-                storage(7, false),
-                storage(8, false),
-                storage(9, false),
-            ],
+            entries: &layout::sequential(wgpu::ShaderStages::COMPUTE, &slots()),
         });
         let make = |label, kernel: &crate::shaders::Kernel| {
             crate::gpu::pipeline::compute_pipeline(device, label, &layout, &kernel.module(device), &[])
@@ -130,7 +129,7 @@ impl WorkPass {
 
 /// The bind group of a simulation pass: `buffers` at bindings 0-2 and 4-9
 /// (params, clumps, colliders, chunks, slot info, vertices, contact
-/// vertices, free stack, counters), the cube maps at 3.
+/// vertices, free stack, counters), the cube maps at 3 (see `slots`).
 pub fn bind_group(
     device: &wgpu::Device,
     layout: &wgpu::BindGroupLayout,
@@ -138,15 +137,7 @@ pub fn bind_group(
     buffers: [&wgpu::Buffer; 9],
     cube_maps: &wgpu::TextureView,
 ) -> wgpu::BindGroup {
-    let mut entries = crate::gpu::layout::buffer_entries(0, &buffers[..3]);
-    entries.push(wgpu::BindGroupEntry {
-        binding: 3,
-        resource: wgpu::BindingResource::TextureView(cube_maps),
-    });
-    entries.extend(crate::gpu::layout::buffer_entries(4, &buffers[3..]));
-    device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some(&format!("sward {name} bind group")),
-        layout,
-        entries: &entries,
-    })
+    let mut resources: Vec<wgpu::BindingResource> = buffers.iter().map(|b| b.as_entire_binding()).collect();
+    resources.insert(3, wgpu::BindingResource::TextureView(cube_maps));
+    layout::sequential_group(device, &format!("sward {name} bind group"), layout, &resources)
 }
