@@ -254,41 +254,43 @@ pub fn tile_records(field: &Field) -> Vec<TileRecord> {
 /// 0-3, the pyramid at 4, outputs at 5-8, the tile order at 9) and of the
 /// refined-mesh cull kernel.
 fn cull_layouts(device: &wgpu::Device) -> (wgpu::BindGroupLayout, wgpu::BindGroupLayout) {
-    let c = wgpu::ShaderStages::COMPUTE;
-    let mut entries = vec![
-        layout::uniform(0, c),
-        layout::uniform(1, c),
-        layout::storage(2, c, true),
-        layout::storage(3, c, true),
-        wgpu::BindGroupLayoutEntry {
-            binding: 4,
-            visibility: c,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                view_dimension: wgpu::TextureViewDimension::D2,
-                multisampled: false,
-            },
-            count: None,
+    use crate::render::FrameUniform;
+    use crate::sim::gpu_types::SlotInfo;
+    use layout::Slot;
+    let cull = [
+        Slot::uniform::<FrameUniform>(),
+        Slot::uniform::<CullParams>(),
+        Slot::storage::<TileRecord>(true),
+        Slot::storage::<crate::Clump>(true),
+        Slot::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: false },
+            dimension: wgpu::TextureViewDimension::D2,
         },
+        Slot::storage::<u32>(false),
+        Slot::storage::<DrawArgs>(false),
+        Slot::storage::<CullCounters>(false),
+        Slot::storage::<u32>(false),
+        Slot::storage::<u32>(true),
     ];
-    entries.extend((5..9).map(|b| layout::storage(b, c, false)));
-    entries.push(layout::storage(9, c, true));
-    let cull_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("sward cull bind group layout"),
-        entries: &entries,
-    });
-    let mut entries = vec![
-        layout::uniform(0, c),
-        layout::uniform(1, c),
-        layout::storage(2, c, true),
-        layout::storage(3, c, true),
+    let refined = [
+        Slot::uniform::<FrameUniform>(),
+        Slot::uniform::<CullParams>(),
+        Slot::storage::<crate::Clump>(true),
+        Slot::storage::<SlotInfo>(true),
+        Slot::storage::<u32>(false),
+        Slot::storage::<DrawArgs>(false),
+        Slot::storage::<CullCounters>(false),
     ];
-    entries.extend((4..7).map(|b| layout::storage(b, c, false)));
-    let refined_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("sward refined cull bind group layout"),
-        entries: &entries,
-    });
-    (cull_layout, refined_layout)
+    let make = |label, slots: &[Slot]| {
+        device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some(label),
+            entries: &layout::sequential(wgpu::ShaderStages::COMPUTE, slots),
+        })
+    };
+    (
+        make("sward cull bind group layout", &cull),
+        make("sward refined cull bind group layout", &refined),
+    )
 }
 
 impl VisibilityPass {
