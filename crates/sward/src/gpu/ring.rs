@@ -80,11 +80,6 @@ impl<T> ReadbackRing<T> {
         }
     }
 
-    /// Bytes per slot.
-    pub fn slot_size(&self) -> u64 {
-        self.size
-    }
-
     /// Records copies of `sources` (buffer, source offset, slot offset,
     /// bytes) into a free slot with `payload`; when none is free, the
     /// oldest frame's readback is given up (its mapping aborted) for this one.

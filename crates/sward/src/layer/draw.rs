@@ -176,7 +176,8 @@ impl GrassDraw {
         match &self.visibility {
             Some(v) => {
                 let order = culling.front_to_back.then_some(input.eye);
-                v.prepare(queue, &v.params(&culling, vp), refined_vertices, order);
+                // The cull parameters are written with the depth, in `record_culling`.
+                v.prepare(queue, refined_vertices, order);
             }
             None => {
                 (self.ranges, self.visible_tiles) = field.octree.visible_ranges(&Frustum::from_view_proj(vp));
@@ -197,7 +198,7 @@ impl GrassDraw {
         let vp = self.last_uniform.view_proj();
         if let Some(v) = &mut self.visibility {
             v.set_depth(&ctx.device, depth);
-            // Rewritten: whether occlusion runs depends on the depth given now.
+            // Written here: whether occlusion runs depends on the depth given now.
             ctx.queue
                 .write_buffer(v.params_buffer(), 0, bytemuck::bytes_of(&v.params(culling, vp)));
             v.record(enc, timer, with_sim && self.refined.is_some());

@@ -474,19 +474,13 @@ impl VisibilityPass {
         }
     }
 
-    /// Writes this frame's parameters (and, `front_to_back`, the tiles
-    /// nearest `eye` first) and resets the draw args and counters.
-    pub fn prepare(
-        &self,
-        queue: &wgpu::Queue,
-        params: &CullParams,
-        refined_vertices: u32,
-        front_to_back: Option<glam::Vec3>,
-    ) {
+    /// Resets the draw args and counters for a frame (and, `front_to_back`,
+    /// orders the tiles nearest `eye` first); the cull parameters follow
+    /// once the depth is known ([`VisibilityPass::params`]).
+    pub fn prepare(&self, queue: &wgpu::Queue, refined_vertices: u32, front_to_back: Option<glam::Vec3>) {
         if let Some(eye) = front_to_back {
             queue.write_buffer(&self.tile_order, 0, bytemuck::cast_slice(&self.order_from(eye)));
         }
-        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(params));
         queue.write_buffer(&self.quad_args, 0, bytemuck::bytes_of(&zeroed_args(6)));
         queue.write_buffer(
             &self.refined_args,
@@ -520,15 +514,6 @@ impl VisibilityPass {
             pass.set_bind_group(0, group, &[]);
             pass.dispatch_workgroups(self.capacity.div_ceil(256).max(1), 1, 1);
         }
-    }
-
-    /// The last frame's counters (waits for the GPU).
-    pub fn read_stats(&self, ctx: &GpuContext) -> Result<CullStats> {
-        let c: Vec<CullCounters> = crate::gpu::readback::read_pod(ctx, &self.counters, 1)?;
-        Ok(CullStats {
-            tiles: self.tile_count,
-            counters: c[0],
-        })
     }
 
     /// The last frame's state per tile (`gpu_types::tile_state`).
