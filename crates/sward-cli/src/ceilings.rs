@@ -2,7 +2,8 @@
 //! stated against its floor: the bandwidth of a buffer-copy kernel and the
 //! fill rate of the raster path at the frame's format and sample count.
 
-use sward::gpu::{layout, GpuTimer};
+use sward::gpu::layout::{self, GroupLayout, Slot};
+use sward::gpu::GpuTimer;
 use sward::render::targets::COLOR_FORMAT;
 use sward::shaders::Kernel;
 use sward::{Error, GpuContext, Result};
@@ -90,11 +91,12 @@ fn copy_setup(ctx: &GpuContext, bytes: &[u8]) -> Result<(wgpu::ComputePipeline, 
     ctx.check_buffer_size("the bandwidth test buffer", bytes.len() as u64)?;
     ctx.checked("creating the bandwidth test", || {
         let device = &ctx.device;
-        let c = wgpu::ShaderStages::COMPUTE;
-        let group_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("sward ceiling copy bind group layout"),
-            entries: &[layout::storage(0, c, true), layout::storage(1, c, false)],
-        });
+        let group_layout = GroupLayout::new(
+            device,
+            "sward ceiling copy",
+            wgpu::ShaderStages::COMPUTE,
+            &[Slot::storage::<[u32; 4]>(true), Slot::storage::<[u32; 4]>(false)],
+        );
         let pipeline = sward::gpu::pipeline::compute_pipeline(
             device,
             "sward ceiling copy pipeline",
@@ -113,11 +115,7 @@ fn copy_setup(ctx: &GpuContext, bytes: &[u8]) -> Result<(wgpu::ComputePipeline, 
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
-        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("sward ceiling copy bind group"),
-            layout: &group_layout,
-            entries: &layout::buffer_entries(0, &[&src, &dst]),
-        });
+        let group = group_layout.group(device, &layout::buffers(&[&src, &dst]));
         (pipeline, group, dst)
     })
 }

@@ -2,10 +2,12 @@
 //! with a full-screen triangle (a copy would need equal sizes and formats;
 //! the window may be any size and BGRA).
 
+use sward::gpu::layout::{GroupLayout, Slot};
+
 /// The blit pipeline for one target format.
 pub struct Blit {
     pipeline: wgpu::RenderPipeline,
-    layout: wgpu::BindGroupLayout,
+    layout: GroupLayout,
     sampler: wgpu::Sampler,
 }
 
@@ -16,30 +18,18 @@ impl Blit {
             label: Some("sward view blit.wgsl"),
             source: wgpu::ShaderSource::Wgsl(include_str!("blit.wgsl").into()),
         });
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("sward view blit bind group layout"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
+        let layout = GroupLayout::new(
+            device,
+            "sward view blit",
+            wgpu::ShaderStages::FRAGMENT,
+            &[
+                Slot::float_texture(wgpu::TextureViewDimension::D2),
+                Slot::Sampler(wgpu::SamplerBindingType::Filtering),
             ],
-        });
+        );
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("sward view blit pipeline layout"),
-            bind_group_layouts: &[Some(&layout)],
+            bind_group_layouts: &[Some(&layout.layout)],
             immediate_size: 0,
         });
         let constants = [("encode_srgb", if format.is_srgb() { 0.0 } else { 1.0 })];
@@ -94,20 +84,13 @@ impl Blit {
     ) {
         // A bind group per frame: the frame view changes when the renderer is
         // resized or rebuilt, and creating one costs microseconds.
-        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("sward view blit bind group"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(frame),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::Sampler(&self.sampler),
-                },
+        let group = self.layout.group(
+            device,
+            &[
+                wgpu::BindingResource::TextureView(frame),
+                wgpu::BindingResource::Sampler(&self.sampler),
             ],
-        });
+        );
         let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("sward view blit pass"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {

@@ -10,6 +10,7 @@
 //! field holds the same clumps for a seed whatever the tile size.
 
 use crate::field::clump::{pack2x16float, Clump, NO_SLOT};
+use crate::gpu::layout::{self, GroupLayout, Slot};
 use crate::scene::{LayoutMaps, Terrain};
 use crate::{gpu::readback, Error, GpuContext, Result};
 use glam::{UVec2, Vec2, Vec3};
@@ -128,11 +129,21 @@ pub mod cpu {
 /// GPU resources of the generation pass.
 pub struct GeneratePass {
     pipeline: wgpu::ComputePipeline,
-    layout: wgpu::BindGroupLayout,
+    layout: GroupLayout,
 }
 
-fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
-    crate::gpu::layout::storage(binding, wgpu::ShaderStages::COMPUTE, read_only)
+/// Bindings 0-6 of `generate.wgsl`: params, heights, layout maps, tile
+/// order, tile offsets, tile clump counts, clumps.
+fn slots() -> [Slot; 7] {
+    [
+        Slot::uniform::<GenParams>(),
+        Slot::storage::<f32>(true),
+        Slot::storage::<[u32; 2]>(true),
+        Slot::storage::<u32>(true),
+        Slot::storage::<u32>(true),
+        Slot::storage::<u32>(false),
+        Slot::storage::<Clump>(false),
+    ]
 }
 
 /// Largest dispatch along one dimension that every backend accepts.
@@ -143,30 +154,10 @@ impl GeneratePass {
     pub fn new(ctx: &GpuContext) -> Result<Self> {
         ctx.checked("creating the generation pipeline", || {
             let device = &ctx.device;
-            let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("sward generate bind group layout"),
-                entries: &[
-                    wgpu::BindGroupLayoutEntry {
-                        binding: 0,
-                        visibility: wgpu::ShaderStages::COMPUTE,
-                        ty: wgpu::BindingType::Buffer {
-                            ty: wgpu::BufferBindingType::Uniform,
-                            has_dynamic_offset: false,
-                            min_binding_size: None,
-                        },
-                        count: None,
-                    },
-                    storage_entry(1, true),
-                    storage_entry(2, true),
-                    storage_entry(3, true),
-                    storage_entry(4, true),
-                    storage_entry(5, false),
-                    storage_entry(6, false),
-                ],
-            });
+            let layout = GroupLayout::new(device, "sward generate", wgpu::ShaderStages::COMPUTE, &slots());
             let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("sward generate pipeline layout"),
-                bind_group_layouts: &[Some(&layout)],
+                bind_group_layouts: &[Some(&layout.layout)],
                 immediate_size: 0,
             });
             let module = crate::shaders::GENERATE.module(device);
@@ -207,7 +198,7 @@ impl GeneratePass {
         let zeros = vec![0u32; slots];
         let counts_buf = storage("sward tile clump counts", bytemuck::cast_slice(&zeros));
 
-        let dummy = storage("sward clumps (count pass)", &[0u8; 32]);
+        let dummy = storage("sward clumps (count pass)", &[0u8; std::mem::size_of::<Clump>()]);
         let offsets0 = storage("sward tile offsets (count pass)", bytemuck::cast_slice(&zeros));
         self.dispatch(
             ctx,
@@ -269,21 +260,9 @@ impl GeneratePass {
                     contents: bytemuck::bytes_of(&p),
                     usage: wgpu::BufferUsages::UNIFORM,
                 });
-                let mut entries = vec![wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: uniform.as_entire_binding(),
-                }];
-                for (i, b) in buffers.iter().enumerate() {
-                    entries.push(wgpu::BindGroupEntry {
-                        binding: i as u32 + 1,
-                        resource: b.as_entire_binding(),
-                    });
-                }
-                let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("sward generate bind group"),
-                    layout: &self.layout,
-                    entries: &entries,
-                });
+                let mut resources = vec![uniform.as_entire_binding()];
+                resources.extend(layout::buffers(&buffers));
+                let bind = self.layout.group(device, &resources);
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some(if mode == 0 {
                         "sward generate: count"

@@ -8,6 +8,7 @@ pub mod cpu;
 pub mod env;
 pub mod sh;
 
+use crate::gpu::layout::{self, GroupLayout, Slot};
 use crate::gpu::readback;
 use crate::scene::Scene;
 use crate::{Error, GpuContext, Result};
@@ -203,6 +204,20 @@ pub fn bake(ctx: &GpuContext, scene: &Scene, config: &LightingConfig) -> Result<
     upload(ctx, &params, &planes, bake_ms, from_cache, config)
 }
 
+/// Bindings 0-6 of `bake.wgsl`: params, heights, environment texels,
+/// triangles, mesh spheres, mesh ranges, packed output planes.
+fn bake_slots() -> [Slot; 7] {
+    [
+        Slot::uniform::<BakeParams>(),
+        Slot::storage::<f32>(true),
+        Slot::storage::<[f32; 4]>(true),
+        Slot::storage::<[f32; 4]>(true),
+        Slot::storage::<[f32; 4]>(true),
+        Slot::storage::<[u32; 2]>(true),
+        Slot::storage::<[u32; 2]>(false),
+    ]
+}
+
 /// Runs the bake kernel; returns the four planes (padded rows of packed f16 RGBA).
 pub fn bake_gpu(
     ctx: &GpuContext,
@@ -235,14 +250,14 @@ pub fn bake_gpu(
     });
     ctx.checked("baking the lighting volumes", || {
         let module = crate::shaders::BAKE.module(device);
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("sward lighting bake pipeline"),
-            layout: None,
-            module: &module,
-            entry_point: Some("main"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
+        let group = GroupLayout::new(
+            device,
+            "sward lighting bake",
+            wgpu::ShaderStages::COMPUTE,
+            &bake_slots(),
+        );
+        let pipeline =
+            crate::gpu::pipeline::compute_pipeline(device, "sward lighting bake pipeline", &group.layout, &module, &[]);
         let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("sward lighting bake params"),
             contents: bytemuck::bytes_of(params),
@@ -253,12 +268,10 @@ pub fn bake_gpu(
         let trib = storage("sward bake triangles", bytemuck::cast_slice(&tris));
         let sphb = storage("sward bake mesh spheres", bytemuck::cast_slice(&spheres));
         let ranb = storage("sward bake mesh ranges", bytemuck::cast_slice(&ranges));
-        let entries = crate::gpu::layout::buffer_entries(0, &[&uniform, &heights, &envb, &trib, &sphb, &ranb, &out]);
-        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("sward lighting bake bind group"),
-            layout: &pipeline.get_bind_group_layout(0),
-            entries: &entries,
-        });
+        let bind = group.group(
+            device,
+            &layout::buffers(&[&uniform, &heights, &envb, &trib, &sphb, &ranb, &out]),
+        );
         let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("sward lighting bake"),
         });

@@ -51,14 +51,13 @@ impl MeshPass {
         samples: u32,
         capacity: u32,
     ) -> Self {
-        let group = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("sward mesh bind group layout"),
-            entries: &[
-                common::frame_entry(wgpu::ShaderStages::VERTEX_FRAGMENT),
-                crate::gpu::layout::storage(1, wgpu::ShaderStages::VERTEX, true),
-            ],
-        });
-        let layout = common::lit_layout(device, "sward mesh pipeline layout", &group, lighting);
+        let group = common::GroupLayout::new(
+            device,
+            "sward mesh",
+            wgpu::ShaderStages::VERTEX_FRAGMENT,
+            &[common::frame_slot(), common::Slot::storage::<MeshInstance>(true)],
+        );
+        let layout = common::lit_layout(device, "sward mesh pipeline layout", &group.layout, lighting);
         let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
         let buffers = [Some(common::vertex_layout::<ColliderVertex>(&attributes))];
         let state = TargetState::opaque(samples);
@@ -77,11 +76,7 @@ impl MeshPass {
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("sward mesh bind group"),
-            layout: &group,
-            entries: &crate::gpu::layout::buffer_entries(0, &[frame, &instances]),
-        });
+        let bind_group = group.group(device, &crate::gpu::layout::buffers(&[frame, &instances]));
         Self {
             pipeline,
             bind_group,

@@ -1,11 +1,24 @@
 //! Pieces every render pipeline shares.
 
+pub use crate::gpu::layout::{GroupLayout, Slot};
 pub use crate::gpu::pipeline::{compute_pipeline, single_group_layout};
 use crate::render::targets::{COLOR_FORMAT, DEPTH_FORMAT};
 
-/// Layout entry of the frame uniform at binding 0.
-pub fn frame_entry(visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
-    crate::gpu::layout::uniform(0, visibility)
+/// The slot of the frame uniform (binding 0 of every render pass).
+pub fn frame_slot() -> Slot {
+    Slot::uniform::<crate::render::FrameUniform>()
+}
+
+/// The layout and bind group of a pass that binds only the frame uniform.
+pub fn frame_group(
+    device: &wgpu::Device,
+    label: &str,
+    visibility: wgpu::ShaderStages,
+    frame: &wgpu::Buffer,
+) -> (GroupLayout, wgpu::BindGroup) {
+    let layout = GroupLayout::new(device, label, visibility, &[frame_slot()]);
+    let group = layout.group(device, &[frame.as_entire_binding()]);
+    (layout, group)
 }
 
 /// Pipeline state shared by the passes: target formats, depth convention and MSAA.

@@ -68,11 +68,8 @@ pub struct TileOverlay {
 impl TileOverlay {
     /// Builds the line pipeline.
     pub fn new(device: &wgpu::Device, frame: &wgpu::Buffer, samples: u32) -> Self {
-        let group = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("sward debug lines bind group layout"),
-            entries: &[common::frame_entry(wgpu::ShaderStages::VERTEX)],
-        });
-        let layout = common::single_group_layout(device, "sward debug lines pipeline layout", &group);
+        let (group, bind_group) = common::frame_group(device, "sward debug lines", wgpu::ShaderStages::VERTEX, frame);
+        let layout = common::single_group_layout(device, "sward debug lines pipeline layout", &group.layout);
         let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
         let buffers = [Some(common::vertex_layout::<LineVertex>(&attributes))];
         let state = TargetState::opaque(samples);
@@ -85,14 +82,6 @@ impl TileOverlay {
             state,
             wgpu::PrimitiveTopology::LineList,
         );
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("sward debug lines bind group"),
-            layout: &group,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: frame.as_entire_binding(),
-            }],
-        });
         Self { pipeline, bind_group }
     }
 

@@ -2,7 +2,7 @@
 //! buffer: one draw per contiguous range of visible tiles (the paper's
 //! culling), or one indirect draw of the GPU-culled instance list.
 
-use crate::render::common::{self, TargetState};
+use crate::render::common::{self, GroupLayout, Slot, TargetState};
 use crate::render::textures::GrassTextures;
 use std::ops::Range;
 
@@ -20,55 +20,29 @@ pub fn grass_sampler(device: &wgpu::Device) -> wgpu::Sampler {
     })
 }
 
-/// Layout entries 0-3 of both grass passes: frame, clumps, textures, sampler.
-pub fn grass_entries() -> [wgpu::BindGroupLayoutEntry; 4] {
-    let stage = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
-    [
-        common::frame_entry(stage),
-        crate::gpu::layout::storage(1, wgpu::ShaderStages::VERTEX, true),
-        wgpu::BindGroupLayoutEntry {
-            binding: 2,
-            visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                view_dimension: wgpu::TextureViewDimension::D2Array,
-                multisampled: false,
-            },
-            count: None,
-        },
-        wgpu::BindGroupLayoutEntry {
-            binding: 3,
-            visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-            count: None,
-        },
+/// Slots 0-3 of both grass passes (`grass.wgsl`, `refined.wgsl`): frame,
+/// clumps, clump textures, sampler.
+pub fn grass_slots() -> Vec<Slot> {
+    vec![
+        common::frame_slot(),
+        Slot::storage::<crate::Clump>(true),
+        Slot::float_texture(wgpu::TextureViewDimension::D2Array),
+        Slot::Sampler(wgpu::SamplerBindingType::Filtering),
     ]
 }
 
-/// Bind group entries 0-3 matching [`grass_entries`].
-pub fn grass_bindings<'a>(
+/// Resources 0-3 matching [`grass_slots`].
+pub fn grass_resources<'a>(
     frame: &'a wgpu::Buffer,
     clumps: &'a wgpu::Buffer,
     textures: &'a GrassTextures,
     sampler: &'a wgpu::Sampler,
-) -> [wgpu::BindGroupEntry<'a>; 4] {
-    [
-        wgpu::BindGroupEntry {
-            binding: 0,
-            resource: frame.as_entire_binding(),
-        },
-        wgpu::BindGroupEntry {
-            binding: 1,
-            resource: clumps.as_entire_binding(),
-        },
-        wgpu::BindGroupEntry {
-            binding: 2,
-            resource: wgpu::BindingResource::TextureView(&textures.view),
-        },
-        wgpu::BindGroupEntry {
-            binding: 3,
-            resource: wgpu::BindingResource::Sampler(sampler),
-        },
+) -> Vec<wgpu::BindingResource<'a>> {
+    vec![
+        frame.as_entire_binding(),
+        clumps.as_entire_binding(),
+        wgpu::BindingResource::TextureView(&textures.view),
+        wgpu::BindingResource::Sampler(sampler),
     ]
 }
 
@@ -92,12 +66,9 @@ impl GrassPass {
         lighting: &wgpu::BindGroupLayout,
         state: TargetState,
     ) -> Self {
-        let mut entries = grass_entries().to_vec();
-        entries.push(crate::gpu::layout::storage(4, wgpu::ShaderStages::VERTEX, true));
-        let group = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("sward grass bind group layout"),
-            entries: &entries,
-        });
+        let mut slots = grass_slots();
+        slots.push(Slot::storage::<u32>(true));
+        let group = GroupLayout::new(device, "sward grass", wgpu::ShaderStages::VERTEX_FRAGMENT, &slots);
         let layout = common::lit_layout(device, "sward grass pipeline layout", &group, lighting);
         let pipeline = common::render_pipeline(
             device,
@@ -108,13 +79,9 @@ impl GrassPass {
             state,
         );
         let sampler = grass_sampler(device);
-        let mut bindings = grass_bindings(frame, clumps, textures, &sampler).to_vec();
-        bindings.extend(crate::gpu::layout::buffer_entries(4, &[visible]));
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("sward grass bind group"),
-            layout: &group,
-            entries: &bindings,
-        });
+        let mut resources = grass_resources(frame, clumps, textures, &sampler);
+        resources.push(visible.as_entire_binding());
+        let bind_group = group.group(device, &resources);
         Self { pipeline, bind_group }
     }
 

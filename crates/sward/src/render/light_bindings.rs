@@ -1,12 +1,13 @@
 //! Group 1 of every lit pass: the lighting volumes and their sampler.
 
+use crate::gpu::layout::{GroupLayout, Slot};
 use crate::lighting::LightingVolumes;
 
 /// Bind group layout and group of the lighting volumes, and the frame
 /// uniform's lighting fields that go with them.
 pub struct LightBindings {
     /// Layout (4 x 3D texture, 1 filtering sampler).
-    pub layout: wgpu::BindGroupLayout,
+    pub layout: GroupLayout,
     /// The current group (1^3 placeholders until volumes are set).
     pub group: wgpu::BindGroup,
     sampler: wgpu::Sampler,
@@ -23,37 +24,22 @@ struct VolumeFields {
     translucency: f32,
 }
 
-fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-        ty: wgpu::BindingType::Texture {
-            sample_type: wgpu::TextureSampleType::Float { filterable: true },
-            view_dimension: wgpu::TextureViewDimension::D3,
-            multisampled: false,
-        },
-        count: None,
-    }
-}
-
 impl LightBindings {
     /// Layout and a placeholder group.
     pub fn new(device: &wgpu::Device) -> Self {
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("sward lighting bind group layout"),
-            entries: &[
-                texture_entry(0),
-                texture_entry(1),
-                texture_entry(2),
-                texture_entry(3),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 4,
-                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
+        let volume = Slot::float_texture(wgpu::TextureViewDimension::D3);
+        let layout = GroupLayout::new(
+            device,
+            "sward lighting",
+            wgpu::ShaderStages::VERTEX_FRAGMENT,
+            &[
+                volume,
+                volume,
+                volume,
+                volume,
+                Slot::Sampler(wgpu::SamplerBindingType::Filtering),
             ],
-        });
+        );
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("sward lighting volume sampler"),
             address_mode_u: wgpu::AddressMode::ClampToEdge,
@@ -89,27 +75,14 @@ impl LightBindings {
 
     fn make(
         device: &wgpu::Device,
-        layout: &wgpu::BindGroupLayout,
+        layout: &GroupLayout,
         sampler: &wgpu::Sampler,
         views: [&wgpu::TextureView; 4],
     ) -> wgpu::BindGroup {
-        let mut entries: Vec<wgpu::BindGroupEntry> = views
-            .iter()
-            .enumerate()
-            .map(|(i, v)| wgpu::BindGroupEntry {
-                binding: i as u32,
-                resource: wgpu::BindingResource::TextureView(v),
-            })
-            .collect();
-        entries.push(wgpu::BindGroupEntry {
-            binding: 4,
-            resource: wgpu::BindingResource::Sampler(sampler),
-        });
-        device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("sward lighting bind group"),
-            layout,
-            entries: &entries,
-        })
+        let mut resources: Vec<wgpu::BindingResource> =
+            views.iter().map(|v| wgpu::BindingResource::TextureView(v)).collect();
+        resources.push(wgpu::BindingResource::Sampler(sampler));
+        layout.group(device, &resources)
     }
 
     /// Binds baked volumes.

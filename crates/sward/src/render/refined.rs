@@ -2,10 +2,11 @@
 //! per pool slot up to the pool's high-water mark (an indirect draw whose
 //! instance count the collision pass maintains on the GPU).
 
-use crate::gpu::layout;
+use crate::gpu::layout::{self, GroupLayout, Slot};
 use crate::render::common::{self, TargetState};
-use crate::render::grass::{grass_bindings, grass_entries, grass_sampler};
+use crate::render::grass::{grass_resources, grass_sampler, grass_slots};
 use crate::render::textures::GrassTextures;
+use crate::sim::gpu_types::{SimParams, SlotInfo};
 use crate::sim::Simulation;
 
 /// Pipeline and bind group of the refined-mesh pass.
@@ -28,16 +29,19 @@ impl RefinedPass {
         lighting: &wgpu::BindGroupLayout,
         state: TargetState,
     ) -> Self {
-        let mut entries = grass_entries().to_vec();
-        let v = wgpu::ShaderStages::VERTEX;
-        entries.push(layout::uniform(4, v));
-        entries.push(layout::storage(5, v, true));
-        entries.push(layout::storage(6, v, true));
-        entries.push(layout::storage(7, v, true));
-        let group = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("sward refined mesh bind group layout"),
-            entries: &entries,
-        });
+        let mut slots = grass_slots();
+        slots.extend([
+            Slot::uniform::<SimParams>(),
+            Slot::storage::<SlotInfo>(true),
+            Slot::storage::<[f32; 4]>(true),
+            Slot::storage::<u32>(true),
+        ]);
+        let group = GroupLayout::new(
+            device,
+            "sward refined mesh",
+            wgpu::ShaderStages::VERTEX_FRAGMENT,
+            &slots,
+        );
         let layout = common::lit_layout(device, "sward refined mesh pipeline layout", &group, lighting);
         let pipeline = common::render_pipeline(
             device,
@@ -48,16 +52,14 @@ impl RefinedPass {
             state,
         );
         let sampler = grass_sampler(device);
-        let mut bindings = grass_bindings(frame, clumps, textures, &sampler).to_vec();
-        bindings.extend(layout::buffer_entries(
-            4,
-            &[sim.params_buffer(), &sim.pool.info, &sim.pool.vertices, visible_slots],
-        ));
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("sward refined mesh bind group"),
-            layout: &group,
-            entries: &bindings,
-        });
+        let mut resources = grass_resources(frame, clumps, textures, &sampler);
+        resources.extend(layout::buffers(&[
+            sim.params_buffer(),
+            &sim.pool.info,
+            &sim.pool.vertices,
+            visible_slots,
+        ]));
+        let bind_group = group.group(device, &resources);
         Self { pipeline, bind_group }
     }
 

@@ -11,24 +11,13 @@ pub struct SkyPass {
 impl SkyPass {
     /// Builds the pass reading `frame` (the frame uniform).
     pub fn new(device: &wgpu::Device, frame: &wgpu::Buffer, samples: u32) -> Self {
-        let group = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("sward sky bind group layout"),
-            entries: &[common::frame_entry(wgpu::ShaderStages::FRAGMENT)],
-        });
-        let layout = common::single_group_layout(device, "sward sky pipeline layout", &group);
+        let (group, bind_group) = common::frame_group(device, "sward sky", wgpu::ShaderStages::FRAGMENT, frame);
+        let layout = common::single_group_layout(device, "sward sky pipeline layout", &group.layout);
         let state = TargetState {
             depth: false,
             ..TargetState::opaque(samples)
         };
         let pipeline = common::render_pipeline(device, "sward sky pipeline", &crate::shaders::SKY, &layout, &[], state);
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("sward sky bind group"),
-            layout: &group,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: frame.as_entire_binding(),
-            }],
-        });
         Self { pipeline, bind_group }
     }
 

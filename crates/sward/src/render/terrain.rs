@@ -37,11 +37,9 @@ impl TerrainPass {
             contents: bytemuck::cast_slice(&idx),
             usage: wgpu::BufferUsages::INDEX,
         });
-        let group = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("sward terrain bind group layout"),
-            entries: &[common::frame_entry(wgpu::ShaderStages::VERTEX_FRAGMENT)],
-        });
-        let layout = common::lit_layout(device, "sward terrain pipeline layout", &group, lighting);
+        let (group, bind_group) =
+            common::frame_group(device, "sward terrain", wgpu::ShaderStages::VERTEX_FRAGMENT, frame);
+        let layout = common::lit_layout(device, "sward terrain pipeline layout", &group.layout, lighting);
         let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32];
         let buffers = [Some(common::vertex_layout::<TerrainVertex>(&attributes))];
         let state = TargetState::opaque(samples);
@@ -53,14 +51,6 @@ impl TerrainPass {
             &buffers,
             state,
         );
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("sward terrain bind group"),
-            layout: &group,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: frame.as_entire_binding(),
-            }],
-        });
         Self {
             pipeline,
             bind_group,

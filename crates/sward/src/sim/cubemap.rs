@@ -11,6 +11,7 @@
 //! (vertices replaced through the API) is rendered again each frame it changes.
 
 use crate::base::collider::{ColliderMesh, ColliderVertex};
+use crate::gpu::layout::{GroupLayout, Slot};
 use glam::Vec3;
 use wgpu::util::DeviceExt;
 
@@ -100,7 +101,7 @@ const FACE_STRIDE: u64 = 256;
 /// Pipeline of the cube-map faces.
 pub struct CubeMapPass {
     pipeline: wgpu::RenderPipeline,
-    layout: wgpu::BindGroupLayout,
+    layout: GroupLayout,
     depth: wgpu::TextureView,
     resolution: u32,
 }
@@ -108,20 +109,13 @@ pub struct CubeMapPass {
 impl CubeMapPass {
     /// A pass rendering faces of `resolution` texels.
     pub fn new(device: &wgpu::Device, resolution: u32) -> Self {
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("sward cube map bind group layout"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: true,
-                    min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<FaceUniform>() as u64),
-                },
-                count: None,
-            }],
-        });
-        let pl = crate::gpu::pipeline::single_group_layout(device, "sward cube map pipeline layout", &layout);
+        let layout = GroupLayout::new(
+            device,
+            "sward cube map",
+            wgpu::ShaderStages::VERTEX,
+            &[Slot::dynamic_uniform::<FaceUniform>()],
+        );
+        let pl = crate::gpu::pipeline::single_group_layout(device, "sward cube map pipeline layout", &layout.layout);
         let module = crate::shaders::CUBEMAP.module(device);
         let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
         let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -213,18 +207,15 @@ impl CubeMapPass {
             contents: &bytes,
             usage: wgpu::BufferUsages::UNIFORM,
         });
-        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("sward cube map bind group"),
-            layout: &self.layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                    buffer: &uniforms,
-                    offset: 0,
-                    size: wgpu::BufferSize::new(std::mem::size_of::<FaceUniform>() as u64),
-                }),
-            }],
-        });
+        // One face's uniform at a time, chosen by the dynamic offset.
+        let face_uniform = wgpu::BufferBinding {
+            buffer: &uniforms,
+            offset: 0,
+            size: wgpu::BufferSize::new(std::mem::size_of::<FaceUniform>() as u64),
+        };
+        let bind = self
+            .layout
+            .group(device, &[wgpu::BindingResource::Buffer(face_uniform)]);
         for face in 0..6u32 {
             let view = maps.create_view(&wgpu::TextureViewDescriptor {
                 label: Some("sward cube map face"),

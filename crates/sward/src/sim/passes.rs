@@ -2,7 +2,7 @@
 //! (§5.2-5.4) and recovery (§5.5). Both run over chunks of at most 64
 //! clumps taken from the coarse phase's ranges.
 
-use crate::gpu::layout::{self, Slot};
+use crate::gpu::layout::{self, GroupLayout, Slot};
 use std::ops::Range;
 
 /// Clumps per workgroup.
@@ -35,7 +35,7 @@ pub struct SimPipelines {
     /// Recover pass.
     pub recover: wgpu::ComputePipeline,
     /// Layout of both (bindings 0-9 of `collide.wgsl`).
-    pub layout: wgpu::BindGroupLayout,
+    pub layout: GroupLayout,
 }
 
 /// Bindings 0-9 of `collide.wgsl` and `recover.wgsl`, in order: params,
@@ -47,10 +47,7 @@ fn slots() -> [Slot; 10] {
         Slot::uniform::<SimParams>(),
         Slot::storage::<crate::Clump>(false),
         Slot::storage::<ColliderGpu>(true),
-        Slot::Texture {
-            sample_type: wgpu::TextureSampleType::Uint,
-            dimension: wgpu::TextureViewDimension::D2Array,
-        },
+        Slot::texture(wgpu::TextureSampleType::Uint, wgpu::TextureViewDimension::D2Array),
         Slot::storage::<[u32; 2]>(true),
         Slot::storage::<SlotInfo>(false),
         Slot::storage::<[f32; 4]>(false),
@@ -63,12 +60,9 @@ fn slots() -> [Slot; 10] {
 impl SimPipelines {
     /// Compiles both kernels.
     pub fn new(device: &wgpu::Device) -> Self {
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("sward collision bind group layout"),
-            entries: &layout::sequential(wgpu::ShaderStages::COMPUTE, &slots()),
-        });
+        let layout = GroupLayout::new(device, "sward collision", wgpu::ShaderStages::COMPUTE, &slots());
         let make = |label, kernel: &crate::shaders::Kernel| {
-            crate::gpu::pipeline::compute_pipeline(device, label, &layout, &kernel.module(device), &[])
+            crate::gpu::pipeline::compute_pipeline(device, label, &layout.layout, &kernel.module(device), &[])
         };
         Self {
             collide: make("sward collision pipeline", &crate::shaders::COLLIDE),
@@ -132,12 +126,12 @@ impl WorkPass {
 /// vertices, free stack, counters), the cube maps at 3 (see `slots`).
 pub fn bind_group(
     device: &wgpu::Device,
-    layout: &wgpu::BindGroupLayout,
+    layout: &GroupLayout,
     name: &str,
     buffers: [&wgpu::Buffer; 9],
     cube_maps: &wgpu::TextureView,
 ) -> wgpu::BindGroup {
-    let mut resources: Vec<wgpu::BindingResource> = buffers.iter().map(|b| b.as_entire_binding()).collect();
+    let mut resources = layout::buffers(&buffers);
     resources.insert(3, wgpu::BindingResource::TextureView(cube_maps));
-    layout::sequential_group(device, &format!("sward {name} bind group"), layout, &resources)
+    layout.group_labelled(device, &format!("sward {name} bind group"), &resources)
 }

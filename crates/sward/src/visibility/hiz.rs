@@ -3,6 +3,7 @@
 //! pixel after terrain, static meshes and colliders are drawn; each level
 //! above keeps the farthest of its 2 x 2 parents.
 
+use crate::gpu::layout::{GroupLayout, Slot};
 use crate::gpu::pipeline::compute_pipeline;
 use crate::gpu::GpuContext;
 use crate::shaders;
@@ -19,35 +20,16 @@ pub fn level_count(width: u32, height: u32) -> u32 {
 pub struct HiZPipelines {
     seed: wgpu::ComputePipeline,
     reduce: wgpu::ComputePipeline,
-    seed_layout: wgpu::BindGroupLayout,
-    reduce_layout: wgpu::BindGroupLayout,
+    seed_layout: GroupLayout,
+    reduce_layout: GroupLayout,
 }
 
-/// Layout entry of a read-only texture at binding 0.
-fn input_entry(sample_type: wgpu::TextureSampleType, multisampled: bool) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding: 0,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Texture {
-            sample_type,
-            view_dimension: wgpu::TextureViewDimension::D2,
-            multisampled,
-        },
-        count: None,
-    }
-}
-
-/// Layout entry of a pyramid level as a storage texture at `binding`.
-fn level_entry(binding: u32, access: wgpu::StorageTextureAccess) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::StorageTexture {
-            access,
-            format: HIZ_FORMAT,
-            view_dimension: wgpu::TextureViewDimension::D2,
-        },
-        count: None,
+/// A pyramid level as a storage texture.
+fn level_slot(access: wgpu::StorageTextureAccess) -> Slot {
+    Slot::StorageTexture {
+        access,
+        format: HIZ_FORMAT,
+        dimension: wgpu::TextureViewDimension::D2,
     }
 }
 
@@ -63,20 +45,27 @@ impl HiZPipelines {
             label: Some(shaders::HIZ_SEED.name),
             source: wgpu::ShaderSource::Wgsl(src.into()),
         });
-        let seed_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("sward hi-z seed bind group layout"),
-            entries: &[
-                input_entry(wgpu::TextureSampleType::Float { filterable: false }, samples > 1),
-                level_entry(1, wgpu::StorageTextureAccess::WriteOnly),
+        let depth = Slot::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: false },
+            dimension: wgpu::TextureViewDimension::D2,
+            multisampled: samples > 1,
+        };
+        let compute = wgpu::ShaderStages::COMPUTE;
+        let seed_layout = GroupLayout::new(
+            device,
+            "sward hi-z seed",
+            compute,
+            &[depth, level_slot(wgpu::StorageTextureAccess::WriteOnly)],
+        );
+        let reduce_layout = GroupLayout::new(
+            device,
+            "sward hi-z reduce",
+            compute,
+            &[
+                level_slot(wgpu::StorageTextureAccess::ReadOnly),
+                level_slot(wgpu::StorageTextureAccess::WriteOnly),
             ],
-        });
-        let reduce_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("sward hi-z reduce bind group layout"),
-            entries: &[
-                level_entry(0, wgpu::StorageTextureAccess::ReadOnly),
-                level_entry(1, wgpu::StorageTextureAccess::WriteOnly),
-            ],
-        });
+        );
         let seed = compute_pipeline(
             device,
             "sward hi-z seed pipeline",
@@ -147,21 +136,14 @@ impl HiZ {
                 ..Default::default()
             })
         };
-        let group = |layout: &wgpu::BindGroupLayout, input: &wgpu::TextureView, output: &wgpu::TextureView| {
-            device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("sward hi-z bind group"),
-                layout,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: wgpu::BindingResource::TextureView(input),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: wgpu::BindingResource::TextureView(output),
-                    },
+        let group = |layout: &GroupLayout, input: &wgpu::TextureView, output: &wgpu::TextureView| {
+            layout.group(
+                device,
+                &[
+                    wgpu::BindingResource::TextureView(input),
+                    wgpu::BindingResource::TextureView(output),
                 ],
-            })
+            )
         };
         let views: Vec<wgpu::TextureView> = (0..levels).map(level_view).collect();
         let mut groups = Vec::new();

@@ -20,7 +20,7 @@ pub mod lod;
 pub use lod::Lod;
 
 use crate::base::camera::Frustum;
-use crate::gpu::layout;
+use crate::gpu::layout::{self, GroupLayout};
 use crate::gpu::pipeline::compute_pipeline;
 use crate::{Error, Field, GpuContext, Result, Simulation};
 use gpu_types::{stage, CullCounters, CullParams, DrawArgs, TileRecord};
@@ -193,10 +193,10 @@ pub struct VisibilityPass {
     hiz_pipes: HiZPipelines,
     /// Depth pyramid of the occluders.
     pub hiz: HiZ,
-    cull_layout: wgpu::BindGroupLayout,
+    cull_layout: GroupLayout,
     cull_pipeline: wgpu::ComputePipeline,
     cull_group: wgpu::BindGroup,
-    refined_layout: wgpu::BindGroupLayout,
+    refined_layout: GroupLayout,
     refined_pipeline: wgpu::ComputePipeline,
     refined_group: Option<wgpu::BindGroup>,
     capacity: u32,
@@ -215,25 +215,18 @@ fn storage_buffer(device: &wgpu::Device, label: &str, size: u64, extra: wgpu::Bu
 }
 
 /// The cull kernel's bind group: uniforms and inputs at 0-3, the pyramid at
-/// 4, the outputs at 5-8, the tile order at 9.
+/// 4, the outputs at 5-8, the tile order at 9 (see [`cull_layouts`]).
 fn cull_group(
     device: &wgpu::Device,
-    layout: &wgpu::BindGroupLayout,
+    layout: &GroupLayout,
     inputs: [&wgpu::Buffer; 4],
     hiz: &wgpu::TextureView,
     outputs: [&wgpu::Buffer; 5],
 ) -> wgpu::BindGroup {
-    let mut entries = layout::buffer_entries(0, &inputs);
-    entries.push(wgpu::BindGroupEntry {
-        binding: 4,
-        resource: wgpu::BindingResource::TextureView(hiz),
-    });
-    entries.extend(layout::buffer_entries(5, &outputs));
-    device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("sward cull bind group"),
-        layout,
-        entries: &entries,
-    })
+    let mut resources = layout::buffers(&inputs);
+    resources.push(wgpu::BindingResource::TextureView(hiz));
+    resources.extend(layout::buffers(&outputs));
+    layout.group(device, &resources)
 }
 
 /// The tile records of `field`: its octree leaves in buffer order.
@@ -253,7 +246,7 @@ pub fn tile_records(field: &Field) -> Vec<TileRecord> {
 /// Bind group layouts of the clump cull kernel (uniforms and inputs at
 /// 0-3, the pyramid at 4, outputs at 5-8, the tile order at 9) and of the
 /// refined-mesh cull kernel.
-fn cull_layouts(device: &wgpu::Device) -> (wgpu::BindGroupLayout, wgpu::BindGroupLayout) {
+fn cull_layouts(device: &wgpu::Device) -> (GroupLayout, GroupLayout) {
     use crate::render::FrameUniform;
     use crate::sim::gpu_types::SlotInfo;
     use layout::Slot;
@@ -262,10 +255,10 @@ fn cull_layouts(device: &wgpu::Device) -> (wgpu::BindGroupLayout, wgpu::BindGrou
         Slot::uniform::<CullParams>(),
         Slot::storage::<TileRecord>(true),
         Slot::storage::<crate::Clump>(true),
-        Slot::Texture {
-            sample_type: wgpu::TextureSampleType::Float { filterable: false },
-            dimension: wgpu::TextureViewDimension::D2,
-        },
+        Slot::texture(
+            wgpu::TextureSampleType::Float { filterable: false },
+            wgpu::TextureViewDimension::D2,
+        ),
         Slot::storage::<u32>(false),
         Slot::storage::<DrawArgs>(false),
         Slot::storage::<CullCounters>(false),
@@ -281,15 +274,10 @@ fn cull_layouts(device: &wgpu::Device) -> (wgpu::BindGroupLayout, wgpu::BindGrou
         Slot::storage::<DrawArgs>(false),
         Slot::storage::<CullCounters>(false),
     ];
-    let make = |label, slots: &[Slot]| {
-        device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some(label),
-            entries: &layout::sequential(wgpu::ShaderStages::COMPUTE, slots),
-        })
-    };
+    let compute = wgpu::ShaderStages::COMPUTE;
     (
-        make("sward cull bind group layout", &cull),
-        make("sward refined cull bind group layout", &refined),
+        GroupLayout::new(device, "sward cull", compute, &cull),
+        GroupLayout::new(device, "sward refined cull", compute, &refined),
     )
 }
 
@@ -421,23 +409,16 @@ impl VisibilityPass {
             self.capacity as u64 * 4,
             wgpu::BufferUsages::empty(),
         );
-        let entries = layout::buffer_entries(
-            0,
-            &[
-                frame,
-                &self.params,
-                &field.clumps,
-                &sim.pool.info,
-                &self.visible_slots,
-                &self.refined_args,
-                &self.counters,
-            ],
-        );
-        self.refined_group = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("sward refined cull bind group"),
-            layout: &self.refined_layout,
-            entries: &entries,
-        }));
+        let resources = layout::buffers(&[
+            frame,
+            &self.params,
+            &field.clumps,
+            &sim.pool.info,
+            &self.visible_slots,
+            &self.refined_args,
+            &self.counters,
+        ]);
+        self.refined_group = Some(self.refined_layout.group(device, &resources));
     }
 
     /// Tile indices by distance of their centres from `eye`, nearest first.
