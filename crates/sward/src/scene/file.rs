@@ -166,8 +166,8 @@ pub struct ColliderSection {
     /// Name.
     #[serde(default)]
     pub name: String,
-    /// `sphere`, `box`, `capsule`, `torus` or `mesh`.
-    pub shape: String,
+    /// Its shape.
+    pub shape: ColliderShape,
     /// Mesh: a Wavefront OBJ file (several closed parts may touch).
     pub mesh: Option<PathBuf>,
     /// Uniform scale of the shape.
@@ -179,9 +179,9 @@ pub struct ColliderSection {
     pub half: Option<[f32; 3]>,
     /// Capsule half length; torus tube radius.
     pub length: Option<f32>,
-    /// `roll` or `slide`.
-    #[serde(default = "default_motion")]
-    pub motion: String,
+    /// How it moves along the path.
+    #[serde(default)]
+    pub motion: Motion,
     /// Keyframes `[time s, x, z]`.
     pub path: Vec<[f32; 3]>,
     /// Height over the resting height.
@@ -193,8 +193,8 @@ pub struct ColliderSection {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StaticSection {
-    /// `box`, `sphere`, `rock` or `obj`.
-    pub shape: String,
+    /// Its shape.
+    pub shape: StaticShape,
     /// Box half extents.
     pub half: Option<[f32; 3]>,
     /// Sphere or rock radius.
@@ -214,6 +214,61 @@ pub struct StaticSection {
     /// Rotation about y, degrees.
     #[serde(default)]
     pub yaw: f32,
+}
+
+/// `shape` of a `[[collider]]`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(rename_all = "lowercase")]
+pub enum ColliderShape {
+    /// `radius`.
+    Sphere,
+    /// `half` extents.
+    Box,
+    /// `radius` and half `length`.
+    Capsule,
+    /// Ring `radius` and tube radius `length`.
+    Torus,
+    /// An OBJ file, `mesh`.
+    Mesh,
+}
+
+/// `shape` of a `[[static]]`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(rename_all = "lowercase")]
+pub enum StaticShape {
+    /// `half` extents.
+    Box,
+    /// `radius`.
+    Sphere,
+    /// A noise-displaced sphere: `radius`, `squash`, `seed`.
+    Rock,
+    /// An OBJ file, `mesh`.
+    Obj,
+}
+
+impl ColliderShape {
+    /// The word a scene file uses.
+    pub fn name(self) -> &'static str {
+        match self {
+            ColliderShape::Sphere => "sphere",
+            ColliderShape::Box => "box",
+            ColliderShape::Capsule => "capsule",
+            ColliderShape::Torus => "torus",
+            ColliderShape::Mesh => "mesh",
+        }
+    }
+}
+
+impl StaticShape {
+    /// The word a scene file uses.
+    pub fn name(self) -> &'static str {
+        match self {
+            StaticShape::Box => "box",
+            StaticShape::Sphere => "sphere",
+            StaticShape::Rock => "rock",
+            StaticShape::Obj => "obj",
+        }
+    }
 }
 
 /// `[[camera]]`: eye and target as `[x, height above the terrain, z]`.
@@ -257,9 +312,6 @@ fn default_wind_dir() -> [f32; 2] {
 }
 fn default_wind_strength() -> f32 {
     Wind::default().strength
-}
-fn default_motion() -> String {
-    "roll".into()
 }
 fn default_fov() -> f32 {
     50.0
@@ -467,11 +519,18 @@ fn ranged_n<const N: usize>(
 
 /// Parses scene text; `name` appears in errors, `base` resolves relative paths.
 pub fn parse(text: &str, name: &str, base: &Path, overrides: &Overrides) -> Result<LoadedScene> {
-    let mut file: SceneFile = toml::from_str(text).map_err(|e| Error::SceneFile {
-        path: name.to_string(),
-        line: e.span().map(|s| line_at(text, s.start)),
-        field: None,
-        message: e.to_string().trim_end().to_string(),
+    let mut file: SceneFile = toml::from_str(text).map_err(|e| {
+        let field = e.span().and_then(|s| field_at(text, s.start));
+        Error::SceneFile {
+            path: name.to_string(),
+            line: e.span().map(|s| line_at(text, s.start)),
+            message: match &field {
+                // A value of the wrong type or an unknown word: name it.
+                Some(f) => format!("{f}: {}", e.to_string().trim_end()),
+                None => e.to_string().trim_end().to_string(),
+            },
+            field,
+        }
     })?;
     if let Some(size) = overrides.terrain_size {
         crate::error::check_range("terrain size", size, TERRAIN_SIZE, "m")?;
@@ -507,6 +566,41 @@ fn line_at(text: &str, offset: usize) -> usize {
         .filter(|&&b| b == b'\n')
         .count()
         + 1
+}
+
+/// The value holding byte `offset` of `text`, as `section.key` or
+/// `entry[i].key` (`None` in a syntax error or outside any value).
+fn field_at(text: &str, offset: usize) -> Option<String> {
+    use toml::de::{DeTable, DeValue};
+    let doc = DeTable::parse(text).ok()?;
+    let inside = |span: std::ops::Range<usize>| span.contains(&offset);
+    let key_in = |t: &DeTable, prefix: &str| {
+        t.iter()
+            .find(|(_, v)| inside(v.span()))
+            .map(|(k, _)| format!("{prefix}.{}", k.get_ref()))
+    };
+    for (k, v) in doc.get_ref().iter() {
+        let name = k.get_ref();
+        match v.get_ref() {
+            DeValue::Table(t) => {
+                if let Some(f) = key_in(t, name) {
+                    return Some(f);
+                }
+            }
+            DeValue::Array(entries) => {
+                for (i, e) in entries.iter().enumerate() {
+                    if let DeValue::Table(t) = e.get_ref() {
+                        if let Some(f) = key_in(t, &format!("{name}[{i}]")) {
+                            return Some(f);
+                        }
+                    }
+                }
+            }
+            _ if inside(v.span()) => return Some(name.to_string()),
+            _ => {}
+        }
+    }
+    None
 }
 
 /// The line of `at` in `text`: the field's key, else its entry's or
@@ -811,18 +905,18 @@ fn collider(
         index,
         name: c.name.clone(),
     };
-    let shape = match c.shape.as_str() {
-        "sphere" => Shape::Sphere {
+    let shape = match c.shape {
+        ColliderShape::Sphere => Shape::Sphere {
             radius: dim(e.at("radius"), c.radius, "a sphere")?,
         },
-        "box" => Shape::Box {
+        ColliderShape::Box => Shape::Box {
             half: half_extents(e.at("half"), c.half)?,
         },
-        "capsule" => Shape::Capsule {
+        ColliderShape::Capsule => Shape::Capsule {
             radius: dim(e.at("radius"), c.radius, "a capsule")?,
             half_length: dim(e.at("length"), c.length, "a capsule")?,
         },
-        "torus" => {
+        ColliderShape::Torus => {
             let major = dim(e.at("radius"), c.radius, "a torus")?;
             let minor = dim(e.at("length"), c.length, "a torus")?;
             if minor >= major {
@@ -833,24 +927,14 @@ fn collider(
             }
             Shape::Torus { major, minor }
         }
-        "mesh" => match c.mesh.as_deref() {
+        ColliderShape::Mesh => match c.mesh.as_deref() {
             Some(p) => Shape::Mesh(std::sync::Arc::new(ColliderMesh::from_obj(&rel(p)).at(e.at("mesh"))?)),
             None => return fail(e.at("mesh"), "missing for a mesh (an OBJ file)"),
         },
-        other => {
-            return fail(
-                e.at("shape"),
-                format!("{other:?} (sphere, box, capsule, torus or mesh)"),
-            )
-        }
     };
     shape.mesh().at(e.at("shape"))?;
     let scale = ranged(e.at("scale"), c.scale, SCALE, "")?;
-    let motion = match c.motion.as_str() {
-        "roll" => Motion::Roll,
-        "slide" => Motion::Slide,
-        other => return fail(e.at("motion"), format!("{other:?} (roll or slide)")),
-    };
+    let motion = c.motion;
     if c.path.is_empty() {
         return fail(e.at("path"), "needs at least one keyframe [time, x, z]");
     }
@@ -872,7 +956,7 @@ fn collider(
         return fail(e.at("path"), "keyframe times must increase");
     }
     Ok(ScriptedCollider {
-        name: entry_name(&c.name, &c.shape),
+        name: entry_name(&c.name, c.shape.name()),
         shape,
         motion,
         keys,
@@ -892,25 +976,26 @@ fn static_mesh(
         index,
         name: String::new(),
     };
-    let mesh = match s.shape.as_str() {
-        "box" => ColliderMesh::cuboid(half_extents(e.at("half"), s.half)?).at(e.at("half"))?,
-        "sphere" => ColliderMesh::sphere(dim(e.at("radius"), s.radius, "a sphere")?, 12).at(e.at("radius"))?,
-        "rock" => {
+    let mesh = match s.shape {
+        StaticShape::Box => ColliderMesh::cuboid(half_extents(e.at("half"), s.half)?).at(e.at("half"))?,
+        StaticShape::Sphere => {
+            ColliderMesh::sphere(dim(e.at("radius"), s.radius, "a sphere")?, 12).at(e.at("radius"))?
+        }
+        StaticShape::Rock => {
             let radius = dim(e.at("radius"), s.radius, "a rock")?;
             let q = ranged_n(e.at("squash"), s.squash.unwrap_or([1.0; 3]), SQUASH, "")?;
             crate::scene::rock_mesh(s.seed, radius, Vec3::from(q)).at(e.at("squash"))?
         }
-        "obj" => match s.mesh.as_deref() {
+        StaticShape::Obj => match s.mesh.as_deref() {
             Some(p) => ColliderMesh::from_obj(&rel(p)).at(e.at("mesh"))?,
             None => return fail(e.at("mesh"), "missing for an obj"),
         },
-        other => return fail(e.at("shape"), format!("{other:?} (box, sphere, rock or obj)")),
     };
     let p = ground(e.at("position"), s.position, terrain)?;
     let lift = ranged(e.at("lift"), s.lift, LIFT, "m")?;
     let yaw = ranged(e.at("yaw"), s.yaw, YAW, "degrees")?;
     Ok(StaticMesh {
-        name: format!("static[{index}] {}", s.shape),
+        name: format!("static[{index}] {}", s.shape.name()),
         mesh,
         transform: RigidTransform {
             rotation: Quat::from_rotation_y(yaw.to_radians()),

@@ -84,10 +84,13 @@ impl Shape {
     }
 }
 
-/// How a collider moves along its path.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// How a collider moves along its path (`motion = "roll"` or `"slide"` in
+/// a scene file).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Motion {
     /// Rolls without slipping (a ball): rotation follows the distance travelled.
+    #[default]
     Roll,
     /// Slides, turned to face along the path (dragged).
     Slide,

@@ -57,6 +57,13 @@ fn bad_values_name_the_field() {
     assert!(e.contains("test.toml") && e.contains("density"), "{e}");
     let e = error_of("[terrain]\nsize = 32.0\n[[collider]]\nshape = \"cone\"\npath = [[0.0, 0.0, 0.0]]\n");
     assert!(e.contains("collider[0].shape") && e.contains("cone"), "{e}");
+    let e = error_of("[terrain]\nsize = 32.0\n[[collider]]\nshape = \"sphere\"\nradius = 0.5\nmotion = \"bounce\"\npath = [[0.0, 0.0, 0.0]]\n");
+    assert!(
+        e.contains("collider[0].motion") && e.contains("bounce") && e.contains("slide"),
+        "{e}"
+    );
+    let e = error_of("[terrain]\nsize = 32.0\n[[static]]\nshape = \"cube\"\nposition = [1.0, 1.0]\n");
+    assert!(e.contains("static[0].shape") && e.contains("rock"), "{e}");
     let e = error_of("[terrain]\nsize = 32.0\n[[collider]]\nshape = \"sphere\"\nradius = 0.5\npath = [[1.0, 0.0, 0.0], [0.5, 1.0, 1.0]]\n");
     assert!(e.contains("collider[0].path") && e.contains("increase"), "{e}");
     let e = error_of("[terrain]\nsize = \"big\"\n");
