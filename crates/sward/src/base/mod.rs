@@ -4,6 +4,6 @@
 
 pub mod camera;
 pub mod collider;
-pub mod geom;
+pub(crate) mod geom;
 pub mod rng;
 pub mod wind;

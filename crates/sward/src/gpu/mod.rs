@@ -5,7 +5,7 @@ pub mod layout;
 pub mod pipeline;
 pub mod readback;
 pub mod ring;
-pub mod timer;
+pub(crate) mod timer;
 
 pub use context::{list_adapters, GpuContext};
 pub use timer::{GpuTimer, PassTime};

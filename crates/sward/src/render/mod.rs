@@ -6,14 +6,14 @@
 
 pub mod colliders;
 pub mod common;
-pub mod debug;
+pub(crate) mod debug;
 pub mod frame;
 pub mod grass;
-pub mod light_bindings;
-pub mod refined;
-pub mod sky;
+pub(crate) mod light_bindings;
+pub(crate) mod refined;
+pub(crate) mod sky;
 pub mod targets;
-pub mod terrain;
+pub(crate) mod terrain;
 pub mod textures;
 
 pub use frame::FrameUniform;

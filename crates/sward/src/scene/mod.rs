@@ -5,7 +5,7 @@ pub mod image_io;
 pub mod maps;
 pub mod motion;
 pub mod noise;
-pub mod terrain;
+pub(crate) mod terrain;
 
 pub use crate::base::camera::{Camera, Frustum};
 pub use maps::LayoutMaps;
