@@ -191,6 +191,36 @@ impl CubeMapPass {
         indices: &wgpu::Buffer,
         stamps: Option<(&wgpu::QuerySet, u32, bool, bool)>,
     ) {
+        let bind = self.face_uniforms(device, mesh);
+        for face in 0..6u32 {
+            let view = maps.create_view(&wgpu::TextureViewDescriptor {
+                label: Some("sward cube map face"),
+                dimension: Some(wgpu::TextureViewDimension::D2),
+                base_array_layer: index * 6 + face,
+                array_layer_count: Some(1),
+                ..Default::default()
+            });
+            let timestamps = stamps.and_then(|(query_set, i, first, last)| {
+                let begin = (first && face == 0).then_some(i);
+                let end = (last && face == 5).then_some(i + 1);
+                (begin.is_some() || end.is_some()).then_some(wgpu::RenderPassTimestampWrites {
+                    query_set,
+                    beginning_of_pass_write_index: begin,
+                    end_of_pass_write_index: end,
+                })
+            });
+            let mut pass = self.begin_face(enc, &view, timestamps);
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &bind, &[(face as u64 * FACE_STRIDE) as u32]);
+            pass.set_vertex_buffer(0, vertices.slice(..));
+            pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..mesh.indices.len() as u32, 0, 0..1);
+        }
+    }
+
+    /// The six faces' uniforms (one `FACE_STRIDE` apart) around `mesh`'s
+    /// bounding cube, bound one at a time by dynamic offset.
+    fn face_uniforms(&self, device: &wgpu::Device, mesh: &ColliderMesh) -> wgpu::BindGroup {
         let (center, half) = mesh.bounding_cube();
         let mut bytes = vec![0u8; (FACE_STRIDE * 6) as usize];
         for face in 0..6 {
@@ -207,66 +237,51 @@ impl CubeMapPass {
             contents: &bytes,
             usage: wgpu::BufferUsages::UNIFORM,
         });
-        // One face's uniform at a time, chosen by the dynamic offset.
         let face_uniform = wgpu::BufferBinding {
             buffer: &uniforms,
             offset: 0,
             size: wgpu::BufferSize::new(std::mem::size_of::<FaceUniform>() as u64),
         };
-        let bind = self
-            .layout
-            .group(device, &[wgpu::BindingResource::Buffer(face_uniform)]);
-        for face in 0..6u32 {
-            let view = maps.create_view(&wgpu::TextureViewDescriptor {
-                label: Some("sward cube map face"),
-                dimension: Some(wgpu::TextureViewDimension::D2),
-                base_array_layer: index * 6 + face,
-                array_layer_count: Some(1),
-                ..Default::default()
-            });
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("sward cube map face pass"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        // A uint target clears to integers: the bits of the floats.
-                        load: wgpu::LoadOp::Clear(wgpu::Color {
-                            r: EMPTY_TEXEL.to_bits() as f64,
-                            g: 0.0f32.to_bits() as f64,
-                            b: 1.0f32.to_bits() as f64,
-                            a: 0.0f32.to_bits() as f64,
-                        }),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &self.depth,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Discard,
+        self.layout
+            .group(device, &[wgpu::BindingResource::Buffer(face_uniform)])
+    }
+
+    /// The render pass of one face: cleared to "no surface" texels.
+    fn begin_face<'e>(
+        &self,
+        enc: &'e mut wgpu::CommandEncoder,
+        view: &wgpu::TextureView,
+        timestamp_writes: Option<wgpu::RenderPassTimestampWrites<'_>>,
+    ) -> wgpu::RenderPass<'e> {
+        enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("sward cube map face pass"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    // A uint target clears to integers: the bits of the floats.
+                    load: wgpu::LoadOp::Clear(wgpu::Color {
+                        r: EMPTY_TEXEL.to_bits() as f64,
+                        g: 0.0f32.to_bits() as f64,
+                        b: 1.0f32.to_bits() as f64,
+                        a: 0.0f32.to_bits() as f64,
                     }),
-                    stencil_ops: None,
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &self.depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
                 }),
-                timestamp_writes: stamps.and_then(|(query_set, i, first, last)| {
-                    let begin = (first && face == 0).then_some(i);
-                    let end = (last && face == 5).then_some(i + 1);
-                    (begin.is_some() || end.is_some()).then_some(wgpu::RenderPassTimestampWrites {
-                        query_set,
-                        beginning_of_pass_write_index: begin,
-                        end_of_pass_write_index: end,
-                    })
-                }),
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &bind, &[(face as u64 * FACE_STRIDE) as u32]);
-            pass.set_vertex_buffer(0, vertices.slice(..));
-            pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..mesh.indices.len() as u32, 0, 0..1);
-        }
+                stencil_ops: None,
+            }),
+            timestamp_writes,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        })
     }
 
     /// Texels per face side.

@@ -281,13 +281,51 @@ fn cull_layouts(device: &wgpu::Device) -> (GroupLayout, GroupLayout) {
     )
 }
 
+/// The tile records, the tiles' states and their draw order (identity
+/// until the first frame orders them).
+fn tile_buffers(device: &wgpu::Device, records: &[TileRecord]) -> [wgpu::Buffer; 3] {
+    use wgpu::util::DeviceExt;
+    let tiles = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("sward cull tile records"),
+        contents: if records.is_empty() {
+            &[0u8; std::mem::size_of::<TileRecord>()]
+        } else {
+            bytemuck::cast_slice(records)
+        },
+        usage: wgpu::BufferUsages::STORAGE,
+    });
+    let none = wgpu::BufferUsages::empty();
+    let tile_state = storage_buffer(device, "sward tile states", records.len() as u64 * 4, none);
+    let identity: Vec<u32> = (0..records.len().max(1) as u32).collect();
+    let tile_order = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("sward tile order"),
+        contents: bytemuck::cast_slice(&identity),
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+    });
+    [tiles, tile_state, tile_order]
+}
+
+/// The clump and refined-mesh cull kernels.
+fn cull_pipelines(
+    device: &wgpu::Device,
+    cull: &GroupLayout,
+    refined: &GroupLayout,
+) -> (wgpu::ComputePipeline, wgpu::ComputePipeline) {
+    let make = |label, layout, kernel: &crate::shaders::Kernel| {
+        compute_pipeline(device, label, layout, &kernel.module(device), &[])
+    };
+    (
+        make("sward cull pipeline", cull, &crate::shaders::CULL_CLUMPS),
+        make("sward refined cull pipeline", refined, &crate::shaders::CULL_REFINED),
+    )
+}
+
 impl VisibilityPass {
     /// The passes for `field`, reading the frame uniform `frame`, for depth
     /// targets of `samples` per pixel in the standard or (`reverse_z`) the
     /// reverse-Z convention. Occlusion culling is off until a depth target
     /// is given ([`VisibilityPass::set_depth`]).
     pub fn new(ctx: &GpuContext, field: &Field, frame: &wgpu::Buffer, samples: u32, reverse_z: bool) -> Result<Self> {
-        use wgpu::util::DeviceExt;
         let list_bytes = field.clump_count as u64 * 4;
         ctx.check_buffer_size("the GPU-culled instance list", list_bytes)?;
         let records = tile_records(field);
@@ -296,15 +334,7 @@ impl VisibilityPass {
             let (cull_layout, refined_layout) = cull_layouts(device);
             let hiz_pipes = HiZPipelines::new(device, samples, reverse_z);
             let hiz = HiZ::new(device, &hiz_pipes, None, 1, 1);
-            let tiles = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("sward cull tile records"),
-                contents: if records.is_empty() {
-                    &[0u8; 32]
-                } else {
-                    bytemuck::cast_slice(&records)
-                },
-                usage: wgpu::BufferUsages::STORAGE,
-            });
+            let [tiles, tile_state, tile_order] = tile_buffers(device, &records);
             let indirect = wgpu::BufferUsages::INDIRECT;
             let none = wgpu::BufferUsages::empty();
             let params = device.create_buffer(&wgpu::BufferDescriptor {
@@ -316,13 +346,7 @@ impl VisibilityPass {
             let visible = storage_buffer(device, "sward culled clump list", list_bytes, none);
             let quad_args = storage_buffer(device, "sward quad draw args", 16, indirect);
             let counters = storage_buffer(device, "sward cull counters", 48, none);
-            let tile_state = storage_buffer(device, "sward tile states", records.len() as u64 * 4, none);
-            let identity: Vec<u32> = (0..records.len().max(1) as u32).collect();
-            let tile_order = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("sward tile order"),
-                contents: bytemuck::cast_slice(&identity),
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-            });
+            let (cull_pipeline, refined_pipeline) = cull_pipelines(device, &cull_layout, &refined_layout);
             let cull_group = cull_group(
                 device,
                 &cull_layout,
@@ -332,20 +356,8 @@ impl VisibilityPass {
             );
             Self {
                 tile_count: records.len() as u32,
-                cull_pipeline: compute_pipeline(
-                    device,
-                    "sward cull pipeline",
-                    &cull_layout,
-                    &crate::shaders::CULL_CLUMPS.module(device),
-                    &[],
-                ),
-                refined_pipeline: compute_pipeline(
-                    device,
-                    "sward refined cull pipeline",
-                    &refined_layout,
-                    &crate::shaders::CULL_REFINED.module(device),
-                    &[],
-                ),
+                cull_pipeline,
+                refined_pipeline,
                 cull_group,
                 cull_layout,
                 refined_layout,
