@@ -341,6 +341,16 @@ impl GrassLayer {
             .add_collider(ctx, mesh)
     }
 
+    /// Removes a collider: from the next frame it touches no clump, and
+    /// the clumps it deformed recover. Its id may be reused by
+    /// [`GrassLayer::add_collider`].
+    pub fn remove_collider(&mut self, id: ColliderId) -> Result<()> {
+        self.sim
+            .as_mut()
+            .ok_or_else(|| no_sim("removing a collider"))?
+            .remove_collider(id)
+    }
+
     /// Sets a collider's transform (world from object: rotation,
     /// translation, uniform scale) for the next frame. A non-rigid or
     /// non-finite matrix is an error and the old transform stays.

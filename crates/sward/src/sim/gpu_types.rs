@@ -16,6 +16,24 @@ pub struct ColliderGpu {
     pub cube: [f32; 4],
 }
 
+impl ColliderGpu {
+    /// The record of a removed collider: its sphere's radius is so negative
+    /// that no clump's sphere meets it (`distance < r + radius` never holds).
+    pub const REMOVED: ColliderGpu = ColliderGpu {
+        world_from_object: IDENTITY,
+        object_from_world: IDENTITY,
+        sphere: [0.0, 0.0, 0.0, -f32::MAX],
+        cube: [0.0, 0.0, 0.0, 1.0],
+    };
+}
+
+const IDENTITY: [[f32; 4]; 4] = [
+    [1.0, 0.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0, 0.0],
+    [0.0, 0.0, 1.0, 0.0],
+    [0.0, 0.0, 0.0, 1.0],
+];
+
 /// Mirrors `struct SimParams` in `shaders/collision.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]

@@ -210,7 +210,9 @@ pub struct PoolSnapshot {
 /// The responsive part of the grass layer, bound to one field.
 pub struct Simulation {
     config: SimConfig,
-    colliders: Vec<Collider>,
+    /// Colliders by id; a removed one leaves `None` (its id and cube-map
+    /// layers are reused by the next [`Simulation::add_collider`]).
+    colliders: Vec<Option<Collider>>,
     coarse: CoarsePhase,
     last: CoarseResult,
     last_recover: Vec<std::ops::Range<u32>>,
@@ -341,9 +343,11 @@ impl Simulation {
         &self.config
     }
 
-    /// Adds a collider at the identity transform.
+    /// Adds a collider at the identity transform (in the slot of a removed
+    /// one, if any).
     pub fn add_collider(&mut self, ctx: &GpuContext, mesh: ColliderMesh) -> Result<ColliderId> {
-        if self.colliders.len() as u32 >= self.config.max_colliders {
+        let free = self.colliders.iter().position(Option::is_none);
+        if free.is_none() && self.colliders.len() as u32 >= self.config.max_colliders {
             return Err(Error::invalid(
                 "collider",
                 format!(
@@ -353,19 +357,54 @@ impl Simulation {
             ));
         }
         let (vertices, indices) = upload_mesh(ctx, &mesh);
-        self.colliders.push(Collider {
+        let collider = Some(Collider {
             mesh,
             transform: RigidTransform::default(),
             vertices,
             indices,
             dirty: true,
         });
-        Ok(ColliderId(self.colliders.len() as u32 - 1))
+        let index = match free {
+            Some(i) => {
+                self.colliders[i] = collider;
+                i
+            }
+            None => {
+                self.colliders.push(collider);
+                self.colliders.len() - 1
+            }
+        };
+        Ok(ColliderId(index as u32))
+    }
+
+    /// Removes a collider: from the next step it touches no clump (the
+    /// clumps it deformed recover in their recover time). Its id may be
+    /// given to a collider added later.
+    pub fn remove_collider(&mut self, id: ColliderId) -> Result<()> {
+        self.collider_mut(id)?;
+        self.colliders[id.0 as usize] = None;
+        while self.colliders.last().is_some_and(Option::is_none) {
+            self.colliders.pop();
+        }
+        Ok(())
+    }
+
+    /// Colliders alive now.
+    pub fn collider_count(&self) -> usize {
+        self.colliders.iter().flatten().count()
+    }
+
+    fn collider(&self, id: ColliderId) -> Result<&Collider> {
+        self.colliders
+            .get(id.0 as usize)
+            .and_then(Option::as_ref)
+            .ok_or_else(|| Error::invalid("collider", format!("no collider {}", id.0)))
     }
 
     fn collider_mut(&mut self, id: ColliderId) -> Result<&mut Collider> {
         self.colliders
             .get_mut(id.0 as usize)
+            .and_then(Option::as_mut)
             .ok_or_else(|| Error::invalid("collider", format!("no collider {}", id.0)))
     }
 
@@ -400,11 +439,15 @@ impl Simulation {
         Ok(())
     }
 
-    /// GPU records of the colliders at their current transforms.
+    /// GPU records of the colliders at their current transforms, by id (a
+    /// removed collider's record has a sphere no clump can meet).
     pub fn collider_records(&self) -> Vec<ColliderGpu> {
         self.colliders
             .iter()
             .map(|c| {
+                let Some(c) = c else {
+                    return ColliderGpu::REMOVED;
+                };
                 let m = c.transform.matrix();
                 let (cube_c, half) = c.mesh.bounding_cube();
                 let (sc, r) = c.mesh.bounding_sphere();
@@ -422,6 +465,7 @@ impl Simulation {
     pub fn collider_meshes(&self) -> impl Iterator<Item = (&ColliderMesh, Mat4, &wgpu::Buffer, &wgpu::Buffer)> {
         self.colliders
             .iter()
+            .flatten()
             .map(|c| (&c.mesh, c.transform.matrix(), &c.vertices, &c.indices))
     }
 
@@ -556,8 +600,10 @@ impl Simulation {
         self.time = time as f64;
         self.clock += dt as f64;
         let records = self.collider_records();
+        // Removed colliders (negative radius) take no part in the coarse phase.
         let spheres: Vec<BoundingSphere> = records
             .iter()
+            .filter(|r| r.sphere[3] >= 0.0)
             .map(|r| BoundingSphere {
                 center: Vec3::from_slice(&r.sphere[..3]),
                 radius: r.sphere[3],
@@ -653,10 +699,11 @@ impl Simulation {
         let Some(plan) = self.planned.take() else {
             return SimStats::default();
         };
-        let dirty = self.colliders.iter().filter(|c| c.dirty).count();
+        let dirty = self.colliders.iter().flatten().filter(|c| c.dirty).count();
         let span = if dirty > 0 { timer.span("cube maps") } else { None };
         let mut rendered = 0;
         for (i, c) in self.colliders.iter_mut().enumerate() {
+            let Some(c) = c else { continue };
             if c.dirty {
                 let stamps = span
                     .as_ref()
@@ -732,10 +779,7 @@ impl Simulation {
 
     /// Reads one collider's cube map faces (tests, tools).
     pub fn read_cube_map(&self, ctx: &GpuContext, id: ColliderId) -> Result<cubemap::cpu::CubeMap> {
-        let c = self
-            .colliders
-            .get(id.0 as usize)
-            .ok_or_else(|| Error::invalid("collider", format!("no collider {}", id.0)))?;
+        let c = self.collider(id)?;
         let res = self.config.cube_resolution;
         let row = readback::padded_row_bytes(res, 16);
         let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {

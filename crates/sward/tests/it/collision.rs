@@ -875,3 +875,77 @@ fn a_concave_arch_pushes_at_its_walls_and_spares_the_grass_under_its_roof() {
     assert_eq!(touched_under_roof, 0, "clumps under the roof were deformed");
     assert!(at_walls > 50, "only {at_walls} clumps pushed at the walls");
 }
+
+#[test]
+fn a_removed_collider_touches_nothing_its_clumps_recover_and_its_id_is_reused() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("a_removed_collider_touches_nothing");
+    let (scene, field) = meadow(&ctx, seed, 0.3);
+    let config = SimConfig {
+        recover_duration: 0.4,
+        ..Default::default()
+    };
+    let shapes = vec![
+        (
+            ColliderMesh::sphere(0.8, 16).unwrap(),
+            RigidTransform::at(Vec3::new(-2.0, 0.5, 0.0)),
+        ),
+        (
+            ColliderMesh::cuboid(Vec3::splat(0.6)).unwrap(),
+            RigidTransform::at(Vec3::new(2.5, 0.4, 2.5)),
+        ),
+    ];
+    let (mut sim, ids) = sim_with(&ctx, &field, config, shapes);
+    let dt = 1.0 / 30.0;
+    let s = sim.step(&ctx, &field, &scene.wind, 0.0, dt).unwrap();
+    assert!(
+        s.contacts > 0 && s.deformed > 0,
+        "both colliders stand in the grass: {s:?}"
+    );
+
+    sim.remove_collider(ids[0]).unwrap();
+    assert_eq!(sim.collider_count(), 1);
+    assert!(
+        sim.set_transform(ids[0], RigidTransform::default()).is_err(),
+        "a removed id is gone"
+    );
+    assert!(sim.remove_collider(ids[0]).is_err());
+    let mut t = dt;
+    while t < 1.0 {
+        sim.step(&ctx, &field, &scene.wind, t, dt).unwrap();
+        t += dt;
+    }
+    // Only the box's clumps are still deformed: none lies within reach of the removed sphere.
+    let clumps = field.read_clumps(&ctx).unwrap();
+    let deformed: Vec<&Clump> = clumps.iter().filter(|c| c.slot != NO_SLOT).collect();
+    assert!(!deformed.is_empty(), "the box still deforms clumps");
+    for c in &deformed {
+        let p = Vec3::from_slice(&c.position);
+        assert!(
+            p.distance(Vec3::new(-2.0, 0.0, 0.0)) > 1.5,
+            "a clump at {p} under the removed sphere is still deformed"
+        );
+    }
+    // The freed id is given to the next collider, whose cube map is its own.
+    let again = sim.add_collider(&ctx, ColliderMesh::sphere(0.3, 12).unwrap()).unwrap();
+    assert_eq!(again, ids[0]);
+    sim.set_transform(again, RigidTransform::at(Vec3::new(100.0, 0.0, 0.0)))
+        .unwrap();
+    sim.step(&ctx, &field, &scene.wind, t, dt).unwrap();
+    let map = sim.read_cube_map(&ctx, again).unwrap();
+    let (mut alone, _) = sim_with(
+        &ctx,
+        &field,
+        config,
+        vec![(
+            ColliderMesh::sphere(0.3, 12).unwrap(),
+            RigidTransform::at(Vec3::splat(100.0)),
+        )],
+    );
+    alone.step(&ctx, &field, &scene.wind, 0.0, dt).unwrap();
+    let fresh = alone.read_cube_map(&ctx, ColliderId(0)).unwrap();
+    assert!(
+        map.faces == fresh.faces,
+        "the reused layers hold the new collider's cube map, not the removed one's"
+    );
+}
