@@ -52,6 +52,6 @@ pub use demo::{FrameCpuTimes, FrameOptions, Renderer, RendererConfig};
 pub use error::{Error, Result};
 pub use field::{Clump, Field, FieldConfig};
 pub use gpu::GpuContext;
-pub use layer::{DepthConvention, FrameInput, FrameStats, GrassLayer, LayerConfig, Targets};
+pub use layer::{DepthConvention, FrameInput, FrameStats, GrassLayer, LayerConfig, Targets, ViewId};
 pub use scene::{LayoutMaps, Scene, Terrain};
 pub use sim::{SimConfig, SimStats, Simulation};

@@ -27,6 +27,7 @@ pub(super) struct GrassDraw {
     refined: Option<refined::RefinedPass>,
     visibility: Option<VisibilityPass>,
     last_uniform: FrameUniform,
+    last_input: FrameInput,
     /// Clump ranges of the paper's CPU tile culling (without GPU culling).
     ranges: Vec<Range<u32>>,
     visible_tiles: u32,
@@ -105,6 +106,7 @@ impl GrassDraw {
                 refined,
                 visibility,
                 last_uniform: FrameUniform::default(),
+                last_input: FrameInput::default(),
                 ranges: Vec::new(),
                 visible_tiles: 0,
                 state,
@@ -126,6 +128,11 @@ impl GrassDraw {
         &self.last_uniform
     }
 
+    /// The input of the last [`GrassDraw::prepare`].
+    pub fn last_input(&self) -> &FrameInput {
+        &self.last_input
+    }
+
     /// Clumps drawn, tiles visible and draws issued by the CPU tile culling.
     pub fn cpu_culling(&self) -> (u32, u32, u32) {
         let clumps = self.ranges.iter().map(|r| r.len() as u32).sum();
@@ -144,6 +151,7 @@ impl GrassDraw {
         wind: &crate::Wind,
         config: &LayerConfig,
     ) {
+        self.last_input = *input;
         let vp = input.proj * input.view;
         let mut uniform = FrameUniform::from_view_proj(
             vp,

@@ -20,9 +20,11 @@
 
 mod draw;
 mod targets;
+mod views;
 
 pub use draw::DebugView;
 pub use targets::{DepthConvention, Targets};
+pub use views::ViewId;
 
 use crate::base::collider::{ColliderMesh, RigidTransform};
 use crate::gpu::ring::ReadbackRing;
@@ -228,6 +230,8 @@ pub struct GrassLayer {
     arrived: std::collections::VecDeque<(u64, FrameStats)>,
     /// The host's depth texture and the depth-only view made of it.
     depth: Option<(wgpu::Texture, wgpu::TextureView)>,
+    /// More cameras on the same field and simulation, each culled on its own.
+    views: views::ExtraViews,
     frames: u64,
 }
 
@@ -291,14 +295,16 @@ impl GrassLayer {
             latest: None,
             arrived: Default::default(),
             depth: None,
+            views: Default::default(),
             frames: 0,
         })
     }
 
     /// Rebuilds the drawing part for new targets or drawing options (MSAA,
     /// culling, alpha-to-coverage, tessellation); field and simulation
-    /// state are kept. `config.field` and `config.sim` are ignored. On
-    /// error the old drawing part stays.
+    /// state are kept. `config.field` and `config.sim` are ignored. Extra
+    /// views keep their targets and take the new options. On error the old
+    /// drawing part stays.
     pub fn reconfigure(&mut self, targets: Targets, config: LayerConfig) -> Result<()> {
         let config = LayerConfig {
             field: self.config.field,
@@ -318,6 +324,13 @@ impl GrassLayer {
         if let Some(v) = &self.volumes {
             draw.set_lighting(&self.ctx.device, v);
         }
+        self.views.rebuild(|t| {
+            let mut d = draw::GrassDraw::new(&self.ctx, &self.field, &self.textures, self.sim.as_ref(), t, &config)?;
+            if let Some(v) = &self.volumes {
+                d.set_lighting(&self.ctx.device, v);
+            }
+            Ok(d)
+        })?;
         self.draw = draw;
         self.targets = targets;
         self.config = config;
@@ -328,6 +341,9 @@ impl GrassLayer {
     /// Lights the grass from baked volumes (§6.1) instead of the constant ambient.
     pub fn set_lighting(&mut self, volumes: &LightingVolumes) {
         self.draw.set_lighting(&self.ctx.device, volumes);
+        for view in self.views.each_mut() {
+            view.set_lighting(&self.ctx.device, volumes);
+        }
         self.volumes = Some(volumes.clone());
     }
 
@@ -380,8 +396,12 @@ impl GrassLayer {
         let vp = input.proj * input.view;
         let mut sim_stats = None;
         if let Some(sim) = self.sim.as_mut().filter(|_| !input.pause_simulation) {
-            if self.config.simulation_culling && self.config.culling.gpu {
+            // With several views, what one does not see another may.
+            let one_view = self.views.is_empty();
+            if self.config.simulation_culling && self.config.culling.gpu && one_view {
                 sim.set_view(Some(SimView::from_view_proj(vp, input.eye)));
+            } else {
+                sim.set_view(None);
             }
             sim.prepare_step(&self.ctx, &self.field, &self.wind, input.time, input.dt)?;
             sim_stats = Some(SimStats::default());
@@ -459,24 +479,7 @@ impl GrassLayer {
     /// per texture: a host that makes a new view each frame does not make
     /// the layer rebuild its depth pyramid each frame.
     fn depth_only(&mut self, view: &wgpu::TextureView) -> Result<wgpu::TextureView> {
-        if let Some((host, own)) = &self.depth {
-            if host == view.texture() {
-                return Ok(own.clone());
-            }
-        }
-        self.targets.check_depth_view(view)?;
-        let own = view.texture().create_view(&wgpu::TextureViewDescriptor {
-            label: Some("sward depth-only view of the host's depth"),
-            aspect: wgpu::TextureAspect::DepthOnly,
-            dimension: Some(wgpu::TextureViewDimension::D2),
-            base_mip_level: 0,
-            mip_level_count: Some(1),
-            base_array_layer: 0,
-            array_layer_count: Some(1),
-            ..Default::default()
-        });
-        self.depth = Some((view.texture().clone(), own.clone()));
-        Ok(own)
+        views::depth_only(&mut self.depth, &self.targets, view)
     }
 
     /// Draws the grass (undeformed quads, then refined meshes) inside the
@@ -514,6 +517,7 @@ impl GrassLayer {
     /// flight, the oldest frame's statistics are given up for this one's).
     /// Call after the last pass that drew grass, then submit.
     pub fn end_frame(&mut self, encoder: &mut wgpu::CommandEncoder) {
+        self.views.end_frame();
         let Some(mut pending) = self.pending.take() else {
             return;
         };

@@ -17,5 +17,6 @@ mod octree;
 mod scene_files;
 mod shaders;
 mod soak;
+mod views;
 mod visibility;
 mod wind;
