@@ -383,76 +383,100 @@ fn variants(a: &BenchArgs) -> Vec<Variant> {
         f(&mut v);
         out.push(v);
     };
-    // The scaling sweeps draw every clump in view (no distance LOD), so the
-    // draw cost follows the clump count; the culling sweep adds the LOD.
-    let every_clump = CullConfig {
-        lod: None,
-        ..CullConfig::default()
-    };
-    if picked("clumps") {
-        for &c in &a.clumps {
-            add("clumps", format!("{c} clumps"), &|v| {
-                v.clumps = c;
-                v.culling = every_clump;
-            });
-        }
-    }
-    if picked("colliders") {
-        for &n in &a.colliders {
-            add("colliders", format!("{n} colliders"), &|v| {
-                v.clumps = a.collider_sweep_clumps;
-                v.colliders = n;
-                v.culling = every_clump;
-            });
-        }
-    }
-    if picked("resolution") {
-        for &s in &a.resolutions {
-            add("resolution", format!("{}x{}", s.0, s.1), &|v| {
-                v.size = s;
-                v.view = View::Ground;
-            });
-        }
-    }
-    if picked("msaa") {
-        for &m in &a.msaa_sweep {
-            add("msaa", format!("{m}x MSAA"), &|v| {
-                v.msaa = m;
-                v.view = View::Ground;
-            });
-        }
-    }
-    if picked("baselines") {
-        baselines(a, &mut add);
-    }
-    if picked("culling") {
-        for &c in &a.culling_clumps {
-            for (stage, culling) in culling_stages() {
-                add("culling", format!("{c} clumps, {stage}"), &|v| {
-                    v.clumps = c;
-                    v.view = View::Ground;
-                    v.culling = culling;
-                });
-            }
-        }
-    }
-    if picked("loop") {
-        // The frame loop itself: 64 colliders over the default-size meadow,
-        // never waiting, against waiting for every frame's statistics.
-        for (name, blocking) in [
-            ("64 colliders, no waiting", false),
-            ("64 colliders, waits each frame", true),
-        ] {
-            add("loop", name.into(), &|v| {
-                v.colliders = 64;
-                v.blocking = blocking;
-            });
+    // In the order the report lists them.
+    let sweeps: [(&str, Sweep); 7] = [
+        ("clumps", clump_sweep),
+        ("colliders", collider_sweep),
+        ("resolution", resolution_sweep),
+        ("msaa", msaa_sweep),
+        ("baselines", baselines),
+        ("culling", culling_sweep),
+        ("loop", loop_sweep),
+    ];
+    for (name, sweep) in sweeps {
+        if picked(name) {
+            sweep(a, &mut add);
         }
     }
     out
 }
 
 type Add<'a> = dyn FnMut(&'static str, String, &dyn Fn(&mut Variant)) + 'a;
+
+/// Adds one sweep's variants, each a change to the base variant.
+type Sweep = fn(&BenchArgs, &mut Add<'_>);
+
+/// The scaling sweeps draw every clump in view (no distance LOD), so the
+/// draw cost follows the clump count; the culling sweep adds the LOD.
+fn every_clump() -> CullConfig {
+    CullConfig {
+        lod: None,
+        ..CullConfig::default()
+    }
+}
+
+fn clump_sweep(a: &BenchArgs, add: &mut Add<'_>) {
+    for &c in &a.clumps {
+        add("clumps", format!("{c} clumps"), &|v| {
+            v.clumps = c;
+            v.culling = every_clump();
+        });
+    }
+}
+
+fn collider_sweep(a: &BenchArgs, add: &mut Add<'_>) {
+    for &n in &a.colliders {
+        add("colliders", format!("{n} colliders"), &|v| {
+            v.clumps = a.collider_sweep_clumps;
+            v.colliders = n;
+            v.culling = every_clump();
+        });
+    }
+}
+
+fn resolution_sweep(a: &BenchArgs, add: &mut Add<'_>) {
+    for &s in &a.resolutions {
+        add("resolution", format!("{}x{}", s.0, s.1), &|v| {
+            v.size = s;
+            v.view = View::Ground;
+        });
+    }
+}
+
+fn msaa_sweep(a: &BenchArgs, add: &mut Add<'_>) {
+    for &m in &a.msaa_sweep {
+        add("msaa", format!("{m}x MSAA"), &|v| {
+            v.msaa = m;
+            v.view = View::Ground;
+        });
+    }
+}
+
+fn culling_sweep(a: &BenchArgs, add: &mut Add<'_>) {
+    for &c in &a.culling_clumps {
+        for (stage, culling) in culling_stages() {
+            add("culling", format!("{c} clumps, {stage}"), &|v| {
+                v.clumps = c;
+                v.view = View::Ground;
+                v.culling = culling;
+            });
+        }
+    }
+}
+
+/// The frame loop itself: 64 colliders over the default-size meadow, never
+/// waiting, against waiting for every frame's statistics.
+fn loop_sweep(_: &BenchArgs, add: &mut Add<'_>) {
+    for (name, blocking) in [
+        ("64 colliders, no waiting", false),
+        ("64 colliders, waits each frame", true),
+    ] {
+        add("loop", name.into(), &|v| {
+            v.colliders = 64;
+            v.blocking = blocking;
+        });
+    }
+}
 
 fn baselines(a: &BenchArgs, add: &mut Add<'_>) {
     let big = a.collider_sweep_clumps;
@@ -578,20 +602,46 @@ fn measure_ceilings(ctx: &GpuContext, a: &BenchArgs) -> Result<Ceilings> {
     })
 }
 
+impl BenchArgs {
+    /// `--quick`: sweeps of a few small configurations, for CI.
+    fn shrink_for_quick(&mut self) {
+        self.clumps = vec![5_000, 20_000];
+        self.colliders = vec![1, 4];
+        self.collider_sweep_clumps = 5_000;
+        self.resolutions = vec![(96, 54), (160, 90)];
+        self.msaa_sweep = vec![1, 4];
+        self.culling_clumps = vec![20_000];
+        self.size = (160, 90);
+        self.frames = 3;
+        self.warmup = 1;
+    }
+}
+
+/// Runs every variant in turn behind a progress bar; a failure names the
+/// variant.
+fn run_variants(ctx: &GpuContext, a: &BenchArgs, list: &[Variant]) -> Result<Vec<Row>> {
+    let bar = indicatif::ProgressBar::new(list.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} configs, {elapsed} elapsed, eta {eta} {msg}")
+            .unwrap(),
+    );
+    let mut rows = Vec::new();
+    for v in list {
+        bar.set_message(format!("{}: {}", v.group, v.name));
+        let row = run_variant(ctx, a, v).with_context(|| format!("benchmark {}: {}", v.group, v.name))?;
+        bar.inc(1);
+        rows.push(row);
+    }
+    bar.finish_and_clear();
+    Ok(rows)
+}
+
 pub fn bench(mut a: BenchArgs) -> Result<()> {
     if let Some(bad) = a.only.iter().find(|o| !SWEEPS.contains(&o.as_str())) {
         anyhow::bail!("--only {bad:?}: no such sweep (choose from {})", SWEEPS.join(", "));
     }
     if a.quick {
-        a.clumps = vec![5_000, 20_000];
-        a.colliders = vec![1, 4];
-        a.collider_sweep_clumps = 5_000;
-        a.resolutions = vec![(96, 54), (160, 90)];
-        a.msaa_sweep = vec![1, 4];
-        a.culling_clumps = vec![20_000];
-        a.size = (160, 90);
-        a.frames = 3;
-        a.warmup = 1;
+        a.shrink_for_quick();
     }
     let ctx = GpuContext::new_headless()?;
     println!("adapter: {}", ctx.describe());
@@ -621,19 +671,7 @@ pub fn bench(mut a: BenchArgs) -> Result<()> {
             fill: None,
         }
     };
-    let bar = indicatif::ProgressBar::new(list.len() as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} configs, {elapsed} elapsed, eta {eta} {msg}")
-            .unwrap(),
-    );
-    let mut rows = Vec::new();
-    for v in &list {
-        bar.set_message(format!("{}: {}", v.group, v.name));
-        let row = run_variant(&ctx, &a, v).with_context(|| format!("benchmark {}: {}", v.group, v.name))?;
-        bar.inc(1);
-        rows.push(row);
-    }
-    bar.finish_and_clear();
+    let rows = run_variants(&ctx, &a, &list)?;
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let header = report::Header {
         adapter: ctx.describe(),

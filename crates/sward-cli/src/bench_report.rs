@@ -147,8 +147,36 @@ fn floors(r: &Row, c: &Ceilings) -> Vec<(&'static str, f64)> {
     out
 }
 
+/// The Markdown report: the run's setting, one table per group of
+/// configurations, then the passes against their floors and the memory per
+/// clump.
 pub fn markdown(h: &Header, rows: &[Row], c: &Ceilings) -> String {
     let mut s = String::new();
+    setting(&mut s, h, c);
+    let mut groups: Vec<&str> = rows.iter().map(|r| r.variant.group).collect();
+    groups.dedup();
+    for g in groups {
+        let rs: Vec<&Row> = rows.iter().filter(|r| r.variant.group == g).collect();
+        let _ = writeln!(s, "### {g}\n");
+        table(&mut s, &rs);
+        s.push('\n');
+        if g == "loop" {
+            loop_notes(&mut s, &rs);
+        }
+        if g == "baselines" {
+            penetration_notes(&mut s, &rs);
+        }
+    }
+    if c.bandwidth.is_some() {
+        floors_table(&mut s, rows, c);
+    }
+    memory_notes(&mut s, rows);
+    s
+}
+
+/// The adapter and frame counts, and the ceilings when both were measured:
+/// what every number below is relative to.
+fn setting(s: &mut String, h: &Header, c: &Ceilings) {
     let _ = writeln!(
         s,
         "Adapter: {}; {} frames after {} warm-up per configuration, fixed 1/60 s step; GPU ms median (p95). \
@@ -172,65 +200,71 @@ pub fn markdown(h: &Header, rows: &[Row], c: &Ceilings) -> String {
             f.ms
         );
     }
-    let mut groups: Vec<&str> = rows.iter().map(|r| r.variant.group).collect();
-    groups.dedup();
-    for g in groups {
-        let rs: Vec<&Row> = rows.iter().filter(|r| r.variant.group == g).collect();
-        let _ = writeln!(s, "### {g}\n");
-        table(&mut s, &rs);
-        s.push('\n');
-        if g == "loop" {
-            for r in &rs {
-                let bound = if r.frame_ms > 0.0 { 1e3 / r.frame_ms } else { 0.0 };
-                let _ = writeln!(
-                    s,
-                    "- {}: CPU {:.3} ms per frame for prepare + record, {:.3} ms for the submit (medians); {:.1} frames/s against {:.1} the GPU time allows ({:.2}x)",
-                    r.variant.name,
-                    r.cpu_ms,
-                    r.submit_ms,
-                    r.loop_fps,
-                    bound,
-                    if bound > 0.0 { r.loop_fps / bound } else { 0.0 }
-                );
-            }
-            s.push('\n');
-        }
-        if g == "baselines" {
-            for r in rs.iter().filter(|r| r.penetration.is_some()) {
-                let p = r.penetration.unwrap();
-                let _ = writeln!(
-                    s,
-                    "- {}: {} clumps in contact, {} of {} refined vertices > 1 mm inside a true shape (deepest {:.1} mm), \
-mean gap between a contact clump and the true surface {:.1} mm",
-                    r.variant.name, p.clumps, p.inside, p.vertices, p.max_depth_mm, p.mean_gap_mm
-                );
-            }
-            s.push('\n');
-        }
-    }
-    if c.bandwidth.is_some() {
-        let _ = writeln!(s, "### passes against their floors\n");
+}
+
+/// The "loop" group's CPU side: how close the real frame loop comes to the
+/// rate its GPU time allows.
+fn loop_notes(s: &mut String, rows: &[&Row]) {
+    for r in rows {
+        let bound = if r.frame_ms > 0.0 { 1e3 / r.frame_ms } else { 0.0 };
         let _ = writeln!(
             s,
-            "| config | pass | measured ms | floor ms | ratio |\n|---|---|---|---|---|"
+            "- {}: CPU {:.3} ms per frame for prepare + record, {:.3} ms for the submit (medians); {:.1} frames/s against {:.1} the GPU time allows ({:.2}x)",
+            r.variant.name,
+            r.cpu_ms,
+            r.submit_ms,
+            r.loop_fps,
+            bound,
+            if bound > 0.0 { r.loop_fps / bound } else { 0.0 }
         );
-        for r in rows
-            .iter()
-            .filter(|r| r.variant.group == "baselines" || r.variant.group == "clumps")
-        {
-            for (pass, floor) in floors(r, c) {
-                if let Some(m) = r.pass(pass) {
-                    let _ = writeln!(
-                        s,
-                        "| {} | {pass} | {m:.3} | {floor:.4} | {:.1} |",
-                        r.variant.name,
-                        m / floor.max(1e-9)
-                    );
-                }
+    }
+    s.push('\n');
+}
+
+/// The "baselines" group's [`Penetration`]s: how well each collider model
+/// keeps the grass out of the true shapes.
+fn penetration_notes(s: &mut String, rows: &[&Row]) {
+    for r in rows.iter().filter(|r| r.penetration.is_some()) {
+        let p = r.penetration.unwrap();
+        let _ = writeln!(
+            s,
+            "- {}: {} clumps in contact, {} of {} refined vertices > 1 mm inside a true shape (deepest {:.1} mm), \
+mean gap between a contact clump and the true surface {:.1} mm",
+            r.variant.name, p.clumps, p.inside, p.vertices, p.max_depth_mm, p.mean_gap_mm
+        );
+    }
+    s.push('\n');
+}
+
+/// Each measured pass of the baselines and clumps groups against its
+/// [`floors`]: how far it is from what the hardware allows.
+fn floors_table(s: &mut String, rows: &[Row], c: &Ceilings) {
+    let _ = writeln!(s, "### passes against their floors\n");
+    let _ = writeln!(
+        s,
+        "| config | pass | measured ms | floor ms | ratio |\n|---|---|---|---|---|"
+    );
+    for r in rows
+        .iter()
+        .filter(|r| r.variant.group == "baselines" || r.variant.group == "clumps")
+    {
+        for (pass, floor) in floors(r, c) {
+            if let Some(m) = r.pass(pass) {
+                let _ = writeln!(
+                    s,
+                    "| {} | {pass} | {m:.3} | {floor:.4} | {:.1} |",
+                    r.variant.name,
+                    m / floor.max(1e-9)
+                );
             }
         }
-        s.push('\n');
     }
+    s.push('\n');
+}
+
+/// Bytes per clump of the clumps group, with and without the GPU culling's
+/// instance list: the cost of scaling the field up.
+fn memory_notes(s: &mut String, rows: &[Row]) {
     let _ = writeln!(s, "### memory per clump\n");
     for r in rows.iter().filter(|r| r.variant.group == "clumps") {
         let n = r.clumps.max(1) as f64;
@@ -242,7 +276,6 @@ mean gap between a contact clump and the true surface {:.1} mm",
             (r.clump_bytes + r.cull_list_bytes) as f64 / n
         );
     }
-    s
 }
 
 /// bench.json: the header, the ceilings and one object per configuration.

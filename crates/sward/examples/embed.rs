@@ -69,119 +69,18 @@ fn texture(
 impl Host {
     /// A device of the host's own, its targets and the grass layer on them.
     pub fn new(size: (u32, u32), targets: Targets) -> sward::Result<Self> {
-        let Targets {
-            color,
-            depth_convention,
-            samples,
-            ..
-        } = targets;
-        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let adapter =
-            pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(&instance, None)).map_err(|e| {
-                sward::Error::Gpu {
-                    during: "finding an adapter".into(),
-                    message: e.to_string(),
-                }
-            })?;
-        let features = adapter.features() & wgpu::Features::TIMESTAMP_QUERY;
-        let desc = wgpu::DeviceDescriptor {
-            required_features: features,
-            ..Default::default()
-        };
-        let (device, queue) = pollster::block_on(adapter.request_device(&desc)).map_err(|e| sward::Error::Gpu {
-            during: "creating a device".into(),
-            message: e.to_string(),
-        })?;
-        let mut scene = Scene::default_scene(1);
-        scene.terrain = Terrain::flat(Vec2::splat(12.0))?;
-        scene.maps = LayoutMaps::uniform((8, 8), 1.0, Vec3::Y, 0.5);
+        let (adapter, device, queue) = open_device()?;
+        let scene = meadow()?;
         let mut layer = GrassLayer::new(&device, &queue, Some(&adapter), &scene, targets, LayerConfig::default())?;
         let ball = layer.add_collider(ColliderMesh::sphere(0.35, 16)?)?;
-        let attach = wgpu::TextureUsages::RENDER_ATTACHMENT;
         // The depth is sampled by the layer's occlusion culling.
-        let occlusion = samples == 1 || adapter.get_info().backend != wgpu::Backend::Gl;
-        let sampled = if occlusion {
-            wgpu::TextureUsages::TEXTURE_BINDING
-        } else {
-            wgpu::TextureUsages::empty()
-        };
-        let depth = texture(&device, size, targets.depth, samples, attach | sampled);
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("embed box shader"),
-            source: wgpu::ShaderSource::Wgsl(HOST_WGSL.into()),
-        });
-        let box_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("embed box pipeline"),
-            layout: None,
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: 24,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
-                })],
-            },
-            primitive: Default::default(),
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: targets.depth,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(match depth_convention {
-                    DepthConvention::ReverseZ => wgpu::CompareFunction::Greater,
-                    DepthConvention::Standard => wgpu::CompareFunction::Less,
-                }),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: wgpu::MultisampleState {
-                count: samples,
-                ..Default::default()
-            },
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(color.into())],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-        use wgpu::util::DeviceExt;
-        let box_uniform = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("embed box uniform"),
-            size: 64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let box_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("embed box bind group"),
-            layout: &box_pipeline.get_bind_group_layout(0),
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: box_uniform.as_entire_binding(),
-            }],
-        });
-        // A dark soil ground under the meadow, and the red box on it.
-        let (soil, red) = ([0.05, 0.03, 0.015], [1.0, 0.0, 0.0]);
-        let ground = [[-6.0, 0.0, -6.0], [6.0, 0.0, -6.0], [6.0, 0.0, 6.0], [-6.0, 0.0, 6.0]];
-        let mut vertices: Vec<[f32; 6]> = [0, 1, 2, 0, 2, 3].map(|i| vert(ground[i], soil)).to_vec();
-        let cube = ColliderMesh::cuboid(BOX_HALF)?;
-        let at = |i: &u32| (cube.positions[*i as usize] + BOX_CENTER).to_array();
-        vertices.extend(cube.indices.iter().map(|i| vert(at(i), red)));
-        let box_vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("embed box vertices"),
-            contents: bytemuck::cast_slice(&vertices),
-            usage: wgpu::BufferUsages::VERTEX,
-        });
-        let resolved = texture(&device, size, color, 1, attach | wgpu::TextureUsages::COPY_SRC);
-        let view = |t: &wgpu::Texture| t.create_view(&Default::default());
-        let drawn = match samples {
-            1 => view(&resolved),
-            _ => view(&texture(&device, size, color, samples, attach)),
-        };
+        let occlusion = targets.samples == 1 || adapter.get_info().backend != wgpu::Backend::Gl;
+        let (resolved, views) = create_targets(&device, size, targets, occlusion);
+        let box_pipeline = create_box_pipeline(&device, targets);
+        let (box_uniform, box_group) = create_camera_uniform(&device, &box_pipeline);
+        let box_vertices = create_box_vertices(&device)?;
         Ok(Self {
-            views: [drawn, view(&resolved), view(&depth)],
+            views,
             resolved,
             device,
             queue,
@@ -284,6 +183,147 @@ impl Host {
             _ => bytes.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2], 255]).collect(),
         })
     }
+}
+
+/// The host's adapter and device, with timestamp queries where the adapter
+/// has them (the layer then times its passes on the GPU).
+fn open_device() -> sward::Result<(wgpu::Adapter, wgpu::Device, wgpu::Queue)> {
+    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let adapter =
+        pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(&instance, None)).map_err(|e| {
+            sward::Error::Gpu {
+                during: "finding an adapter".into(),
+                message: e.to_string(),
+            }
+        })?;
+    let features = adapter.features() & wgpu::Features::TIMESTAMP_QUERY;
+    let desc = wgpu::DeviceDescriptor {
+        required_features: features,
+        ..Default::default()
+    };
+    let (device, queue) = pollster::block_on(adapter.request_device(&desc)).map_err(|e| sward::Error::Gpu {
+        during: "creating a device".into(),
+        message: e.to_string(),
+    })?;
+    Ok((adapter, device, queue))
+}
+
+/// The layer's scene: the default scene's grass on a flat 12 m square,
+/// grown everywhere at full extent, straight up, half messy.
+fn meadow() -> sward::Result<Scene> {
+    let mut scene = Scene::default_scene(1);
+    scene.terrain = Terrain::flat(Vec2::splat(12.0))?;
+    scene.maps = LayoutMaps::uniform((8, 8), 1.0, Vec3::Y, 0.5);
+    Ok(scene)
+}
+
+/// The resolved colour texture (read back at the end) and the views of
+/// [`Host::views`]: the drawn colour, the resolved colour and the depth.
+fn create_targets(
+    device: &wgpu::Device,
+    size: (u32, u32),
+    targets: Targets,
+    occlusion: bool,
+) -> (wgpu::Texture, [wgpu::TextureView; 3]) {
+    let Targets { color, samples, .. } = targets;
+    let attach = wgpu::TextureUsages::RENDER_ATTACHMENT;
+    // The depth is sampled by the layer's occlusion culling.
+    let sampled = if occlusion {
+        wgpu::TextureUsages::TEXTURE_BINDING
+    } else {
+        wgpu::TextureUsages::empty()
+    };
+    let depth = texture(device, size, targets.depth, samples, attach | sampled);
+    let resolved = texture(device, size, color, 1, attach | wgpu::TextureUsages::COPY_SRC);
+    let view = |t: &wgpu::Texture| t.create_view(&Default::default());
+    let drawn = match samples {
+        1 => view(&resolved),
+        _ => view(&texture(device, size, color, samples, attach)),
+    };
+    let views = [drawn, view(&resolved), view(&depth)];
+    (resolved, views)
+}
+
+/// The host's unlit pipeline, on the same targets as the grass: its colour
+/// format and samples, and a depth test for its depth convention.
+fn create_box_pipeline(device: &wgpu::Device, targets: Targets) -> wgpu::RenderPipeline {
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("embed box shader"),
+        source: wgpu::ShaderSource::Wgsl(HOST_WGSL.into()),
+    });
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("embed box pipeline"),
+        layout: None,
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some("vs_main"),
+            compilation_options: Default::default(),
+            buffers: &[Some(wgpu::VertexBufferLayout {
+                array_stride: 24,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
+            })],
+        },
+        primitive: Default::default(),
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: targets.depth,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(match targets.depth_convention {
+                DepthConvention::ReverseZ => wgpu::CompareFunction::Greater,
+                DepthConvention::Standard => wgpu::CompareFunction::Less,
+            }),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: wgpu::MultisampleState {
+            count: targets.samples,
+            ..Default::default()
+        },
+        fragment: Some(wgpu::FragmentState {
+            module: &module,
+            entry_point: Some("fs_main"),
+            compilation_options: Default::default(),
+            targets: &[Some(targets.color.into())],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+/// The box shader's `clip_from_world` (written each frame) and its bind group.
+fn create_camera_uniform(device: &wgpu::Device, pipeline: &wgpu::RenderPipeline) -> (wgpu::Buffer, wgpu::BindGroup) {
+    let uniform = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("embed box uniform"),
+        size: 64,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("embed box bind group"),
+        layout: &pipeline.get_bind_group_layout(0),
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: uniform.as_entire_binding(),
+        }],
+    });
+    (uniform, group)
+}
+
+/// The host's geometry, as triangles of position and colour.
+fn create_box_vertices(device: &wgpu::Device) -> sward::Result<wgpu::Buffer> {
+    use wgpu::util::DeviceExt;
+    // A dark soil ground under the meadow, and the red box on it.
+    let (soil, red) = ([0.05, 0.03, 0.015], [1.0, 0.0, 0.0]);
+    let ground = [[-6.0, 0.0, -6.0], [6.0, 0.0, -6.0], [6.0, 0.0, 6.0], [-6.0, 0.0, 6.0]];
+    let mut vertices: Vec<[f32; 6]> = [0, 1, 2, 0, 2, 3].map(|i| vert(ground[i], soil)).to_vec();
+    let cube = ColliderMesh::cuboid(BOX_HALF)?;
+    let at = |i: &u32| (cube.positions[*i as usize] + BOX_CENTER).to_array();
+    vertices.extend(cube.indices.iter().map(|i| vert(at(i), red)));
+    Ok(device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("embed box vertices"),
+        contents: bytemuck::cast_slice(&vertices),
+        usage: wgpu::BufferUsages::VERTEX,
+    }))
 }
 
 fn vert(p: [f32; 3], c: [f32; 3]) -> [f32; 6] {

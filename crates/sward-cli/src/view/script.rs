@@ -113,93 +113,98 @@ impl Script {
     }
 }
 
+/// One command from a line without its comment; errors say what the
+/// command takes, the caller adds where.
 fn parse_line(line: &str) -> Result<Command> {
     let words: Vec<&str> = line.split_whitespace().collect();
     let (name, args) = words.split_first().context("empty line")?;
-    let want = |n: usize, usage: &str| -> Result<()> {
+    // The arguments, once there are as many as the command takes.
+    let want = |n: usize, usage: &str| -> Result<&[&str]> {
         if args.len() != n {
             bail!("`{name}` takes {usage}, got {} argument(s)", args.len());
         }
-        Ok(())
-    };
-    let number = |s: &str| -> Result<f32> {
-        let v: f32 = s.parse().with_context(|| format!("{s:?} is not a number"))?;
-        if !v.is_finite() {
-            bail!("{s:?} is not finite");
-        }
-        Ok(v)
-    };
-    let key = |s: &str| Key::from_name(s).with_context(|| format!("unknown key {s:?} (keys: {})", Key::all_names()));
-    let path = |s: &str, ext: &str| -> Result<PathBuf> {
-        let p = PathBuf::from(s);
-        if !p.extension().is_some_and(|e| e.eq_ignore_ascii_case(ext)) {
-            bail!("{s:?} must end in .{ext}");
-        }
-        Ok(p)
+        Ok(args)
     };
     Ok(match *name {
-        "wait" => {
-            want(1, "a frame count")?;
-            let n: u32 = args[0]
-                .parse()
-                .with_context(|| format!("{:?} is not a frame count", args[0]))?;
-            if n == 0 {
-                bail!("`wait` needs at least 1 frame");
-            }
-            Command::Wait(n)
-        }
+        "wait" => Command::Wait(frame_count(want(1, "a frame count")?[0])?),
         "hold" | "release" => {
-            want(1, "a key")?;
-            let k = key(args[0])?;
-            if !k.is_held() {
-                bail!("{:?} acts once per press: use `press {}`", args[0], args[0]);
-            }
+            let k = held_key(want(1, "a key")?[0])?;
             if *name == "hold" {
                 Command::Hold(k)
             } else {
                 Command::Release(k)
             }
         }
-        "press" => {
-            want(1, "a key")?;
-            Command::Press(key(args[0])?)
-        }
-        "toggle" => {
-            want(1, "a name")?;
-            let names: Vec<&str> = TOGGLES.iter().map(|(n, _)| *n).collect();
-            let k = TOGGLES
-                .iter()
-                .find(|(n, _)| n.eq_ignore_ascii_case(args[0]))
-                .map(|(_, k)| *k)
-                .with_context(|| format!("unknown toggle {:?} (toggles: {})", args[0], names.join(", ")))?;
-            Command::Press(k)
-        }
+        "press" => Command::Press(key(want(1, "a key")?[0])?),
+        "toggle" => Command::Press(toggle_key(want(1, "a name")?[0])?),
         "drag" => {
-            want(2, "X Z")?;
-            Command::Drag(number(args[0])?, number(args[1])?)
+            let xz = want(2, "X Z")?;
+            Command::Drag(number(xz[0])?, number(xz[1])?)
         }
         "look" => {
-            want(2, "YAW PITCH in degrees")?;
-            Command::Look(number(args[0])?, number(args[1])?)
+            let turn = want(2, "YAW PITCH in degrees")?;
+            Command::Look(number(turn[0])?, number(turn[1])?)
         }
-        "camera" => {
-            want(1, "a preset name")?;
-            Command::Camera(args[0].to_string())
-        }
-        "screenshot" => {
-            want(1, "a file name")?;
-            Command::Screenshot(path(args[0], "png")?)
-        }
-        "stats" => {
-            want(1, "a file name")?;
-            Command::Stats(path(args[0], "json")?)
-        }
+        "camera" => Command::Camera(want(1, "a preset name")?[0].to_string()),
+        "screenshot" => Command::Screenshot(file(want(1, "a file name")?[0], "png")?),
+        "stats" => Command::Stats(file(want(1, "a file name")?[0], "json")?),
         "quit" => {
             want(0, "no arguments")?;
             Command::Quit
         }
         other => bail!("unknown command {other:?} (commands: {COMMANDS})"),
     })
+}
+
+/// `wait`'s count: zero frames would make a `wait` that does nothing.
+fn frame_count(s: &str) -> Result<u32> {
+    let n: u32 = s.parse().with_context(|| format!("{s:?} is not a frame count"))?;
+    if n == 0 {
+        bail!("`wait` needs at least 1 frame");
+    }
+    Ok(n)
+}
+
+/// A finite number: NaN or infinity would poison the ball or the camera.
+fn number(s: &str) -> Result<f32> {
+    let v: f32 = s.parse().with_context(|| format!("{s:?} is not a number"))?;
+    if !v.is_finite() {
+        bail!("{s:?} is not finite");
+    }
+    Ok(v)
+}
+
+fn key(s: &str) -> Result<Key> {
+    Key::from_name(s).with_context(|| format!("unknown key {s:?} (keys: {})", Key::all_names()))
+}
+
+/// A key for `hold` and `release`: holding a key that acts once per press
+/// would do nothing, so that is an error pointing at `press`.
+fn held_key(s: &str) -> Result<Key> {
+    let k = key(s)?;
+    if !k.is_held() {
+        bail!("{s:?} acts once per press: use `press {s}`");
+    }
+    Ok(k)
+}
+
+/// The key of a toggle named as in [`TOGGLES`] (any case).
+fn toggle_key(s: &str) -> Result<Key> {
+    let names: Vec<&str> = TOGGLES.iter().map(|(n, _)| *n).collect();
+    TOGGLES
+        .iter()
+        .find(|(n, _)| n.eq_ignore_ascii_case(s))
+        .map(|(_, k)| *k)
+        .with_context(|| format!("unknown toggle {s:?} (toggles: {})", names.join(", ")))
+}
+
+/// An output file, whose extension must say its format (`ext`, any case).
+fn file(s: &str, ext: &str) -> Result<PathBuf> {
+    let p = PathBuf::from(s);
+    if !p.extension().is_some_and(|e| e.eq_ignore_ascii_case(ext)) {
+        bail!("{s:?} must end in .{ext}");
+    }
+    Ok(p)
 }
 
 /// What the viewer does before the next frame.

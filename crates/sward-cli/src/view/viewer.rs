@@ -63,56 +63,14 @@ impl Viewer {
         let mut world = setup::build(&ctx, &args.scene, &opts)?;
         let fly = FlyCamera::from_camera(&world.camera);
         let ball = match world.layer.simulation() {
-            Some(_) if own == 1 => {
-                use sward::base::collider::ColliderMesh;
-                let mesh = match &args.collider {
-                    Some(path) => ColliderMesh::from_obj(path)?,
-                    None => ColliderMesh::sphere(args.ball_radius, 16)?,
-                };
-                let rest = -mesh.positions.iter().map(|p| p.y).fold(f32::INFINITY, f32::min);
-                let id = world.layer.add_collider(mesh)?;
-                let (o, d) = fly.ray(Vec2::ZERO, 1.0);
-                let terrain = &world.scene.terrain;
-                let start = ray_terrain(terrain, o, d, 60.0)
-                    .map(|p| Vec2::new(p.x, p.z))
-                    .unwrap_or(Vec2::new(fly.eye.x, fly.eye.z) + fly.ground_forward() * 6.0);
-                Some((
-                    id,
-                    match &args.collider {
-                        Some(_) => Ball::sliding(terrain, start, rest),
-                        None => Ball::new(terrain, start, args.ball_radius),
-                    },
-                ))
-            }
+            Some(_) if own == 1 => Some(add_driven(&mut world, args, &fly)?),
             _ => None,
         };
         if let Some((_, b)) = &ball {
-            let c = b.centre(&world.scene.terrain);
-            match &args.collider {
-                Some(path) => println!(
-                    "driven mesh: {} at {:.1}, {:.1} (arrow keys slide it, left drag places it)",
-                    path.display(),
-                    c.x,
-                    c.z
-                ),
-                None => println!(
-                    "driven ball: radius {} m at {:.1}, {:.1} (arrow keys roll it, left drag places it)",
-                    b.radius, c.x, c.z
-                ),
-            }
+            announce_driven(b, &world, args);
         }
-        let supported = sward::render::targets::supported_sample_counts(&ctx).unwrap_or(vec![1, 4]);
-        let msaa_choices = [1, 2, 4, 8].into_iter().filter(|n| supported.contains(n)).collect();
-        let egui = egui::Context::default();
-        hud::install_fonts(&egui);
-        let egui_state = egui_winit::State::new(
-            egui.clone(),
-            egui::ViewportId::ROOT,
-            &surface.window,
-            Some(surface.window.scale_factor() as f32),
-            None,
-            Some(ctx.device.limits().max_texture_dimension_2d as usize),
-        );
+        let msaa_choices = msaa_choices(&ctx);
+        let (egui, egui_state) = hud_input(&ctx, &surface);
         let config = world.frame_config();
         let mut v = Self {
             ctx,
@@ -268,4 +226,65 @@ impl Viewer {
             .as_ref()
             .map(|(_, b)| b.centre(&self.world.scene.terrain).to_array());
     }
+}
+
+/// Adds the driven collider (`--collider`'s mesh, else a ball) where the
+/// camera looks, so it is in view from the first frame.
+fn add_driven(world: &mut World, args: &ViewArgs, fly: &FlyCamera) -> Result<(ColliderId, Ball)> {
+    use sward::base::collider::ColliderMesh;
+    let mesh = match &args.collider {
+        Some(path) => ColliderMesh::from_obj(path)?,
+        None => ColliderMesh::sphere(args.ball_radius, 16)?,
+    };
+    let rest = -mesh.positions.iter().map(|p| p.y).fold(f32::INFINITY, f32::min);
+    let id = world.layer.add_collider(mesh)?;
+    let (o, d) = fly.ray(Vec2::ZERO, 1.0);
+    let terrain = &world.scene.terrain;
+    let start = ray_terrain(terrain, o, d, 60.0)
+        .map(|p| Vec2::new(p.x, p.z))
+        .unwrap_or(Vec2::new(fly.eye.x, fly.eye.z) + fly.ground_forward() * 6.0);
+    let ball = match &args.collider {
+        Some(_) => Ball::sliding(terrain, start, rest),
+        None => Ball::new(terrain, start, args.ball_radius),
+    };
+    Ok((id, ball))
+}
+
+/// Tells where the driven collider is and how to move it.
+fn announce_driven(ball: &Ball, world: &World, args: &ViewArgs) {
+    let c = ball.centre(&world.scene.terrain);
+    match &args.collider {
+        Some(path) => println!(
+            "driven mesh: {} at {:.1}, {:.1} (arrow keys slide it, left drag places it)",
+            path.display(),
+            c.x,
+            c.z
+        ),
+        None => println!(
+            "driven ball: radius {} m at {:.1}, {:.1} (arrow keys roll it, left drag places it)",
+            ball.radius, c.x, c.z
+        ),
+    }
+}
+
+/// The sample counts the MSAA key cycles through: those the adapter
+/// supports (1 and 4 if it cannot say).
+fn msaa_choices(ctx: &GpuContext) -> Vec<u32> {
+    let supported = sward::render::targets::supported_sample_counts(ctx).unwrap_or(vec![1, 4]);
+    [1, 2, 4, 8].into_iter().filter(|n| supported.contains(n)).collect()
+}
+
+/// The HUD's egui context, with its fonts, and the window input it reads.
+fn hud_input(ctx: &GpuContext, surface: &Surface) -> (egui::Context, egui_winit::State) {
+    let egui = egui::Context::default();
+    hud::install_fonts(&egui);
+    let state = egui_winit::State::new(
+        egui.clone(),
+        egui::ViewportId::ROOT,
+        &surface.window,
+        Some(surface.window.scale_factor() as f32),
+        None,
+        Some(ctx.device.limits().max_texture_dimension_2d as usize),
+    );
+    (egui, state)
 }

@@ -13,81 +13,21 @@ use sward::render::LightingView;
 use sward::RendererConfig;
 
 impl Viewer {
-    /// Reacts to an action key.
+    /// Reacts to an action key; its message shows on the HUD.
     pub fn action(&mut self, key: Key) -> Result<()> {
         self.message = match key {
-            Key::Pause => {
-                self.paused = !self.paused;
-                if self.paused { "paused (N steps)" } else { "running" }.to_string()
-            }
-            Key::Step if self.paused => {
-                self.step_once = true;
-                "one step".into()
-            }
-            Key::Step => "N steps only while paused (P)".into(),
-            Key::Slower | Key::Faster => {
-                let f = if key == Key::Faster { 2.0 } else { 0.5 };
-                self.time_scale = (self.time_scale * f).clamp(0.125, 8.0);
-                format!("time scale x{}", self.time_scale)
-            }
-            Key::Tiles => {
-                self.options.debug_tiles = !self.options.debug_tiles;
-                match self.world.layer.simulation() {
-                    None => "no collision system, so no tile states".into(),
-                    Some(_) => format!("tile states {}", on(self.options.debug_tiles)),
-                }
-            }
+            Key::Pause => self.toggle_pause(),
+            Key::Step => self.step(),
+            Key::Slower => self.scale_time(0.5),
+            Key::Faster => self.scale_time(2.0),
+            Key::Tiles => self.toggle_tiles(),
             Key::Wireframe => {
                 self.options.wireframe = !self.options.wireframe;
                 format!("refined-mesh wireframe {}", on(self.options.wireframe))
             }
-            Key::Lighting => {
-                self.options.lighting_view = match self.options.lighting_view {
-                    LightingView::Shaded => LightingView::Light,
-                    LightingView::Light => LightingView::Occlusion,
-                    LightingView::Occlusion => LightingView::Shaded,
-                };
-                let flat = if self.world.volumes.is_none() {
-                    " (--lighting flat: no volumes)"
-                } else {
-                    ""
-                };
-                format!("lighting: {}{flat}", hud::lighting_name(self.options.lighting_view))
-            }
-            Key::Msaa => {
-                let choices = &self.msaa_choices;
-                let i = choices.iter().position(|&n| n == self.config.renderer.msaa);
-                match i.map(|i| choices[(i + 1) % choices.len()]).or(choices.first().copied()) {
-                    None => "the adapter reports no MSAA sample counts".into(),
-                    Some(next) => {
-                        let all = format!("{choices:?}");
-                        self.rebuild(FrameConfig {
-                            renderer: RendererConfig {
-                                msaa: next,
-                                ..self.config.renderer
-                            },
-                            ..self.config
-                        })
-                        .map_or_else(
-                            |e| format!("MSAA {next}x failed: {e:#}"),
-                            |()| format!("MSAA {next}x (adapter: {all})"),
-                        )
-                    }
-                }
-            }
-            Key::Coverage => {
-                let mut config = self.config;
-                config.layer.alpha_to_coverage = !config.layer.alpha_to_coverage;
-                match (
-                    self.rebuild(config),
-                    config.layer.alpha_to_coverage,
-                    config.renderer.msaa,
-                ) {
-                    (Err(e), ..) => format!("alpha-to-coverage switch failed: {e:#}"),
-                    (Ok(()), true, 1) => "alpha-to-coverage needs MSAA: alpha test at 1x".into(),
-                    (Ok(()), a, _) => format!("alpha-to-coverage {}", on(a)),
-                }
-            }
+            Key::Lighting => self.next_lighting_view(),
+            Key::Msaa => self.next_msaa(),
+            Key::Coverage => self.toggle_coverage(),
             Key::Vsync => {
                 let vsync = self.surface.present_mode() == wgpu::PresentMode::Fifo;
                 self.surface.set_vsync(&self.ctx, !vsync)?
@@ -100,18 +40,106 @@ impl Viewer {
                 self.quit = true;
                 "quit".into()
             }
-            Key::Camera(i) => match self.world.scene.cameras.get(i as usize) {
-                Some(c) => {
-                    let speed = self.fly.speed;
-                    self.fly = FlyCamera::from_camera(&c.camera);
-                    self.fly.speed = speed;
-                    format!("camera {}: {}", c.name, c.description)
-                }
-                None => format!("the scene has {} camera presets", self.world.scene.cameras.len()),
-            },
+            Key::Camera(i) => self.camera_preset(i),
             _ => return Ok(()),
         };
         Ok(())
+    }
+
+    fn toggle_pause(&mut self) -> String {
+        self.paused = !self.paused;
+        if self.paused { "paused (N steps)" } else { "running" }.to_string()
+    }
+
+    /// One step while paused; running, every frame steps anyway.
+    fn step(&mut self) -> String {
+        if !self.paused {
+            return "N steps only while paused (P)".into();
+        }
+        self.step_once = true;
+        "one step".into()
+    }
+
+    /// Halves or doubles the simulation speed, within 1/8 to 8 times.
+    fn scale_time(&mut self, factor: f32) -> String {
+        self.time_scale = (self.time_scale * factor).clamp(0.125, 8.0);
+        format!("time scale x{}", self.time_scale)
+    }
+
+    /// The tile-state overlay, which only the collision system has.
+    fn toggle_tiles(&mut self) -> String {
+        self.options.debug_tiles = !self.options.debug_tiles;
+        match self.world.layer.simulation() {
+            None => "no collision system, so no tile states".into(),
+            Some(_) => format!("tile states {}", on(self.options.debug_tiles)),
+        }
+    }
+
+    /// Cycles shaded, light only and occlusion only; without volumes
+    /// (`--lighting flat`) the last two have nothing to show, so it says so.
+    fn next_lighting_view(&mut self) -> String {
+        self.options.lighting_view = match self.options.lighting_view {
+            LightingView::Shaded => LightingView::Light,
+            LightingView::Light => LightingView::Occlusion,
+            LightingView::Occlusion => LightingView::Shaded,
+        };
+        let flat = if self.world.volumes.is_none() {
+            " (--lighting flat: no volumes)"
+        } else {
+            ""
+        };
+        format!("lighting: {}{flat}", hud::lighting_name(self.options.lighting_view))
+    }
+
+    /// The next sample count the adapter supports; the renderer is rebuilt
+    /// for it, and a failure is only a message.
+    fn next_msaa(&mut self) -> String {
+        let choices = &self.msaa_choices;
+        let i = choices.iter().position(|&n| n == self.config.renderer.msaa);
+        let Some(next) = i.map(|i| choices[(i + 1) % choices.len()]).or(choices.first().copied()) else {
+            return "the adapter reports no MSAA sample counts".into();
+        };
+        let all = format!("{choices:?}");
+        self.rebuild(FrameConfig {
+            renderer: RendererConfig {
+                msaa: next,
+                ..self.config.renderer
+            },
+            ..self.config
+        })
+        .map_or_else(
+            |e| format!("MSAA {next}x failed: {e:#}"),
+            |()| format!("MSAA {next}x (adapter: {all})"),
+        )
+    }
+
+    /// Alpha-to-coverage against the alpha test; at 1x there is no
+    /// coverage to use, so the message says the alpha test stays.
+    fn toggle_coverage(&mut self) -> String {
+        let mut config = self.config;
+        config.layer.alpha_to_coverage = !config.layer.alpha_to_coverage;
+        match (
+            self.rebuild(config),
+            config.layer.alpha_to_coverage,
+            config.renderer.msaa,
+        ) {
+            (Err(e), ..) => format!("alpha-to-coverage switch failed: {e:#}"),
+            (Ok(()), true, 1) => "alpha-to-coverage needs MSAA: alpha test at 1x".into(),
+            (Ok(()), a, _) => format!("alpha-to-coverage {}", on(a)),
+        }
+    }
+
+    /// Jumps to the scene's camera preset `i`, keeping the flying speed.
+    fn camera_preset(&mut self, i: u8) -> String {
+        match self.world.scene.cameras.get(i as usize) {
+            Some(c) => {
+                let speed = self.fly.speed;
+                self.fly = FlyCamera::from_camera(&c.camera);
+                self.fly.speed = speed;
+                format!("camera {}: {}", c.name, c.description)
+            }
+            None => format!("the scene has {} camera presets", self.world.scene.cameras.len()),
+        }
     }
 
     fn rebuild(&mut self, config: FrameConfig) -> Result<()> {
