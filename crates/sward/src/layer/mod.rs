@@ -347,6 +347,22 @@ impl GrassLayer {
         self.volumes = Some(volumes.clone());
     }
 
+    /// Replaces the sun, ambient, sky and fog the grass is lit with (the
+    /// scene's at creation), from the next prepared frame.
+    pub fn set_sun_and_sky(&mut self, lighting: Lighting) {
+        self.lighting = lighting;
+    }
+
+    /// Replaces the wind (the scene's at creation), from the next prepared frame.
+    pub fn set_wind(&mut self, wind: Wind) {
+        self.wind = wind;
+    }
+
+    /// The wind the grass moves in.
+    pub fn wind(&self) -> &Wind {
+        &self.wind
+    }
+
     /// Adds a collider (a closed triangle mesh in object space) at the
     /// identity transform. Needs `config.sim`.
     pub fn add_collider(&mut self, mesh: ColliderMesh) -> Result<ColliderId> {
