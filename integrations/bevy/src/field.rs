@@ -1,0 +1,165 @@
+//! The grass field a Bevy app asks for ([`GrassField`]), loaded into the
+//! scene sward grows it on ([`GrassScene`]).
+
+use crate::{GrassStats, GrassWind, SharedStats};
+use bevy::asset::RenderAssetUsages;
+use bevy::mesh::{Indices, PrimitiveTopology};
+use bevy::prelude::*;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// Where the field's terrain, layout maps, wind and lighting come from.
+#[derive(Clone, Debug)]
+pub enum FieldSource {
+    /// sward's default meadow (the embedded `scenes/default.toml`).
+    DefaultMeadow,
+    /// A sward scene file (TOML; its colliders and cameras are ignored:
+    /// the app's entities are the colliders).
+    SceneFile(PathBuf),
+    /// A scene built in code: terrain heightfield and layout maps.
+    Scene(Arc<sward::Scene>),
+}
+
+/// The grass field to grow: insert it (or change it) and the plugin builds
+/// the layer. Without one there is no grass.
+#[derive(Resource, Clone, Debug)]
+pub struct GrassField {
+    /// The terrain and layout maps.
+    pub source: FieldSource,
+    /// Replaces the scene's seed (terrain, maps and clumps).
+    pub seed: Option<u32>,
+    /// Replaces the scene's density, clumps per m².
+    pub density: Option<f32>,
+    /// Colliders the simulation holds at most (sward's default: 32).
+    pub max_colliders: Option<u32>,
+}
+
+impl GrassField {
+    /// sward's default meadow.
+    pub fn default_meadow() -> Self {
+        Self::from_source(FieldSource::DefaultMeadow)
+    }
+
+    /// A sward scene file.
+    pub fn scene_file(path: impl Into<PathBuf>) -> Self {
+        Self::from_source(FieldSource::SceneFile(path.into()))
+    }
+
+    fn from_source(source: FieldSource) -> Self {
+        Self {
+            source,
+            seed: None,
+            density: None,
+            max_colliders: None,
+        }
+    }
+
+    /// Loads the scene with this field's overrides.
+    pub fn load(&self) -> sward::Result<GrassScene> {
+        use sward::scene::file;
+        let overrides = file::Overrides {
+            seed: self.seed,
+            density: self.density,
+            ..Default::default()
+        };
+        let (scene, field, sim) = match &self.source {
+            FieldSource::DefaultMeadow => {
+                let l = file::parse(
+                    file::DEFAULT_SCENE,
+                    "<embedded default scene>",
+                    std::path::Path::new("."),
+                    &overrides,
+                )?;
+                (Arc::new(l.scene), l.field, l.sim)
+            }
+            FieldSource::SceneFile(path) => {
+                let l = file::load_with(path, &overrides)?;
+                (Arc::new(l.scene), l.field, l.sim)
+            }
+            FieldSource::Scene(scene) => {
+                let mut field = sward::FieldConfig::default();
+                field.seed = self.seed.unwrap_or(field.seed);
+                field.density = self.density.unwrap_or(field.density);
+                field.validate()?;
+                (scene.clone(), field, sward::SimConfig::default())
+            }
+        };
+        let mut sim = sim;
+        if let Some(n) = self.max_colliders {
+            sim.max_colliders = n;
+        }
+        let config = sward::LayerConfig {
+            field,
+            sim: Some(sim),
+            ..Default::default()
+        };
+        config.validate()?;
+        Ok(GrassScene { scene, config })
+    }
+}
+
+/// The loaded field: the scene sward grows the grass on (terrain, layout
+/// maps, static meshes, wind, lighting) and the layer's configuration.
+/// Inserted by the plugin once a [`GrassField`] has loaded; an app builds
+/// its ground from it ([`terrain_mesh`]).
+#[derive(Resource, Clone, Debug)]
+pub struct GrassScene {
+    /// The scene.
+    pub scene: Arc<sward::Scene>,
+    /// Generation, simulation and drawing settings.
+    pub config: sward::LayerConfig,
+}
+
+pub(crate) fn build(app: &mut App) {
+    app.add_systems(PreUpdate, load_field.run_if(resource_changed::<GrassField>));
+}
+
+/// Loads the field when it is inserted or changed; on an error the app
+/// keeps running without grass and [`GrassStats::error`] says why.
+fn load_field(
+    field: Res<GrassField>,
+    shared: Res<SharedStats>,
+    mut wind: ResMut<GrassWind>,
+    mut stats: ResMut<GrassStats>,
+    mut commands: Commands,
+) {
+    match field.load() {
+        Ok(loaded) => {
+            info!(
+                "sward: field of {:?} loaded ({:.0} x {:.0} m)",
+                field.source, loaded.scene.terrain.size.x, loaded.scene.terrain.size.y
+            );
+            wind.0 = loaded.scene.wind;
+            commands.insert_resource(loaded);
+        }
+        Err(e) => {
+            let message = format!("the grass field was rejected: {e}");
+            error!("sward: {message}; the app runs without grass");
+            if let Ok(mut s) = shared.0.lock() {
+                s.error = Some(message.clone());
+            }
+            stats.error = Some(message);
+            commands.remove_resource::<GrassScene>();
+        }
+    }
+}
+
+/// A Bevy mesh of sward's terrain heightfield (at most `max_quads` quads
+/// a side), positions and normals in world space.
+pub fn terrain_mesh(terrain: &sward::Terrain, max_quads: u32) -> Mesh {
+    let (vertices, indices) = terrain.mesh(max_quads, |_| 1.0);
+    let positions: Vec<[f32; 3]> = vertices.iter().map(|v| v.position).collect();
+    let normals: Vec<[f32; 3]> = vertices.iter().map(|v| v.normal).collect();
+    let uvs: Vec<[f32; 2]> = vertices
+        .iter()
+        .map(|v| {
+            let p = (Vec2::new(v.position[0], v.position[2]) - terrain.origin) / terrain.size;
+            p.to_array()
+        })
+        .collect();
+    Mesh::new(PrimitiveTopology::TriangleList, RenderAssetUsages::default())
+        .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, positions)
+        .with_inserted_attribute(Mesh::ATTRIBUTE_NORMAL, normals)
+        .with_inserted_attribute(Mesh::ATTRIBUTE_UV_0, uvs)
+        .with_inserted_indices(Indices::U32(indices))
+}
