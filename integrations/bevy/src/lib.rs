@@ -60,6 +60,9 @@ pub struct GrassStats {
     pub error: Option<String>,
     /// Colliders the layer simulates now.
     pub colliders: usize,
+    /// CPU milliseconds the plugin's render-world systems took in the last
+    /// frame (preparing, recording the simulation, culling and the draws).
+    pub cpu_ms: f64,
 }
 
 /// Written by the render world, read by the main world each frame.

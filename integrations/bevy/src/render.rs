@@ -16,7 +16,7 @@
 
 use crate::collider::ColliderFrame;
 use crate::field::GrassScene;
-use crate::{GrassStats, GrassWind, NoGrass, SharedStats};
+use crate::{GrassWind, NoGrass, SharedStats};
 use bevy::core_pipeline::core_3d::{main_opaque_pass_3d, main_transparent_pass_3d, CORE_3D_DEPTH_FORMAT};
 use bevy::core_pipeline::schedule::camera_driver;
 use bevy::core_pipeline::{Core3d, Core3dSystems};
@@ -90,11 +90,15 @@ struct GrassRender {
     colliders: HashMap<Entity, (Arc<ColliderMesh>, Mat4)>,
     ids: HashMap<Entity, ColliderId>,
     warned: HashSet<Entity>,
+    /// Per-camera problems already logged.
+    logged: HashSet<String>,
     names: HashMap<Entity, String>,
     views: HashMap<Entity, View>,
     no_grass: HashSet<Entity>,
     frame: FrameData,
     prepared: bool,
+    /// CPU time of this frame's systems so far.
+    cpu: std::time::Duration,
 }
 
 /// The main world's clock, wind and light of this frame.
@@ -186,6 +190,20 @@ fn prepare(
     cameras: Query<CameraItem>,
     shared: Res<SharedStats>,
 ) {
+    let start = std::time::Instant::now();
+    render.cpu = std::time::Duration::ZERO;
+    prepare_views(&mut render, &device, &queue, &adapter, &cameras, &shared);
+    render.cpu += start.elapsed();
+}
+
+fn prepare_views(
+    render: &mut GrassRender,
+    device: &RenderDevice,
+    queue: &RenderQueue,
+    adapter: &RenderAdapter,
+    cameras: &Query<CameraItem>,
+    shared: &SharedStats,
+) {
     render.prepared = false;
     let core3d = Core3d.intern();
     let mut cams: Vec<CameraItem> = cameras
@@ -197,20 +215,23 @@ fn prepare(
         return;
     };
     let targets = targets_of(main_target, main_msaa);
-    if let Err(e) = ensure_layer(&mut render, &device, &queue, &adapter, targets) {
-        report(&shared, Some(e));
+    if let Err(e) = ensure_layer(render, device, queue, adapter, targets) {
+        report(shared, Some(e));
         return;
     }
-    sync_colliders(&mut render);
+    if render.layer.is_some() {
+        report(shared, None);
+    }
+    sync_colliders(render);
     let frame = render.frame;
-    let state = &mut *render;
+    let state = render;
     let Some(layer) = state.layer.as_mut() else {
         return;
     };
     layer.set_wind(frame.wind);
     layer.set_sun_and_sky(lighting(&frame, main_camera.exposure));
     if let Err(e) = layer.prepare(&frame_input(main_view, &frame)) {
-        warn_once(&shared, format!("the main camera's frame was rejected: {e}"));
+        warn_once(&mut state.logged, format!("the main camera's frame was rejected: {e}"));
         return;
     }
     let mut views = HashMap::from([(main_entity, View::Main)]);
@@ -218,11 +239,11 @@ fn prepare(
         match extra_view(layer, state.views.get(&entity).copied(), targets_of(target, msaa)) {
             Ok(id) => {
                 if let Err(e) = layer.prepare_view(id, &frame_input(view, &frame)) {
-                    warn_once(&shared, format!("camera {entity}: {e}"));
+                    warn_once(&mut state.logged, format!("camera {entity}: {e}"));
                 }
                 views.insert(entity, View::Extra(id));
             }
-            Err(e) => warn_once(&shared, format!("camera {entity} draws no grass: {e}")),
+            Err(e) => warn_once(&mut state.logged, format!("camera {entity} draws no grass: {e}")),
         }
     }
     for (entity, view) in state.views.drain() {
@@ -256,6 +277,8 @@ fn lighting(frame: &FrameData, exposure: f32) -> sward::scene::Lighting {
         l.sun_color = Vec3::ZERO;
     }
     l.ambient = frame.ambient * exposure;
+    // Bevy's meshes have no fog unless the app adds it; neither has the grass.
+    l.fog_density = 0.0;
     l
 }
 
@@ -361,28 +384,37 @@ fn report(shared: &SharedStats, error: Option<String>) {
     }
 }
 
-fn warn_once(shared: &SharedStats, message: String) {
-    if let Ok(mut s) = shared.0.lock() {
-        if s.error.as_ref() != Some(&message) {
-            warn!("sward: {message}");
-            s.error = Some(message);
-        }
+fn warn_once(logged: &mut HashSet<String>, message: String) {
+    if logged.len() < 64 && logged.insert(message.clone()) {
+        warn!("sward: {message}");
     }
 }
 
 fn simulate(mut render: ResMut<GrassRender>, mut ctx: RenderContext) {
+    let start = std::time::Instant::now();
     if !render.prepared {
         return;
     }
     if let Some(layer) = render.layer.as_mut() {
         layer.record_compute(ctx.command_encoder());
     }
+    render.cpu += start.elapsed();
 }
 
 fn draw(
     view: ViewQuery<(&ExtractedCamera, &ViewTarget, &ViewDepthStencilTexture)>,
     mut render: ResMut<GrassRender>,
     mut ctx: RenderContext,
+) {
+    let start = std::time::Instant::now();
+    record_view(view, &mut render, &mut ctx);
+    render.cpu += start.elapsed();
+}
+
+fn record_view(
+    view: ViewQuery<(&ExtractedCamera, &ViewTarget, &ViewDepthStencilTexture)>,
+    render: &mut GrassRender,
+    ctx: &mut RenderContext,
 ) {
     let entity = view.entity();
     let Some(&which) = render.views.get(&entity) else {
@@ -408,11 +440,15 @@ fn draw(
         return;
     }
     let color = [Some(target.get_color_attachment())];
+    let timestamp_writes = match which {
+        View::Main => layer.render_pass_timestamps("grass draw"),
+        View::Extra(_) => None,
+    };
     let mut pass = encoder.begin_render_pass(&RenderPassDescriptor {
         label: Some("sward grass"),
         color_attachments: &color,
         depth_stencil_attachment: Some(depth.get_attachment(StoreOp::Store)),
-        timestamp_writes: None,
+        timestamp_writes,
         occlusion_query_set: None,
         multiview_mask: None,
     });
@@ -429,6 +465,7 @@ fn draw(
 }
 
 fn end_frame(mut render: ResMut<GrassRender>, mut ctx: RenderContext, shared: Res<SharedStats>) {
+    let start = std::time::Instant::now();
     let prepared = render.prepared;
     let colliders = render.ids.len();
     let Some(layer) = render.layer.as_mut() else {
@@ -438,14 +475,13 @@ fn end_frame(mut render: ResMut<GrassRender>, mut ctx: RenderContext, shared: Re
         layer.end_frame(ctx.command_encoder());
     }
     let latest = layer.latest_stats();
+    let cpu_ms = (render.cpu + start.elapsed()).as_secs_f64() * 1e3;
     if let Ok(mut s) = shared.0.lock() {
+        s.colliders = colliders;
+        s.cpu_ms = cpu_ms;
         if let Some((frame, stats)) = latest {
-            *s = GrassStats {
-                frame: Some(frame),
-                stats: Some(stats),
-                error: s.error.take(),
-                colliders,
-            };
+            s.frame = Some(frame);
+            s.stats = Some(stats);
         }
     }
 }

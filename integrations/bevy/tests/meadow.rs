@@ -11,7 +11,7 @@
 mod scene;
 
 use bevy::prelude::*;
-use scene::{Capture, MainCamera, Options};
+use scene::{MainCamera, Options};
 use sward_bevy::{GrassCollider, GrassField, GrassScene, GrassStats};
 
 /// A headless app of the example, finished and ready to update; `None`
@@ -203,5 +203,49 @@ fn an_open_mesh_collider_and_a_bad_field_are_reported_and_the_app_keeps_running(
     }
     let error = stats(app.world()).error.clone().unwrap_or_default();
     assert!(error.contains("density"), "{error:?}");
-    app.world_mut().resource_mut::<Capture>().image = None;
+}
+
+#[test]
+fn each_camera_is_culled_on_its_own() {
+    let Some(mut app) = headless(Options {
+        no_colliders: true,
+        ..Options::default()
+    }) else {
+        return;
+    };
+    app.update(); // Startup spawns the main camera
+                  // A second camera beside the main one, looking the other way: what it
+                  // sees lies outside the main camera's frustum, so with the main
+                  // camera's culling it would see no grass.
+    let second = {
+        let mut images = app.world_mut().resource_mut::<Assets<Image>>();
+        let mut image = Image::new_target_texture(
+            160,
+            90,
+            bevy::render::render_resource::TextureFormat::Rgba8UnormSrgb,
+            None,
+        );
+        image.texture_descriptor.usage |= bevy::render::render_resource::TextureUsages::COPY_SRC;
+        images.add(image)
+    };
+    app.world_mut().spawn((
+        Camera3d::default(),
+        Camera { order: 1, ..default() },
+        bevy::camera::Hdr,
+        Msaa::Off,
+        bevy::camera::RenderTarget::Image(second.clone().into()),
+        Transform::from_xyz(-18.0, 3.0, 12.0).looking_at(Vec3::new(-28.0, 0.0, 22.0), Vec3::Y),
+    ));
+    let main = app.world().resource::<scene::Target>().0.clone();
+    let images = scene::capture_all(&mut app, &[main, second], 10, 400).unwrap();
+    if let Ok(dir) = std::env::var("SWARD_BEVY_TEST_OUT") {
+        for (name, image) in ["main", "second"].iter().zip(&images) {
+            let rgba = image.clone().try_into_dynamic().unwrap().to_rgba8();
+            rgba.save(format!("{dir}/camera-{name}.png")).unwrap();
+        }
+    }
+    for (name, image) in ["main", "second"].iter().zip(&images) {
+        let grass = green_fraction(image);
+        assert!(grass > 0.3, "the {name} camera's lower half is {grass} grass");
+    }
 }

@@ -84,14 +84,11 @@ pub struct MainCamera;
 #[derive(Resource, Clone, Default)]
 pub struct PipelinesReady(pub Arc<AtomicBool>);
 
-/// The last headless capture.
+/// Frames captured from image targets, as they arrive.
 #[derive(Resource, Default)]
 pub struct Capture {
-    /// Frames rendered since the pipelines were ready.
-    pub frames_ready: u32,
-    /// The captured frame, once it arrived.
-    pub image: Option<Image>,
-    requested: bool,
+    /// Captured frames by target.
+    pub images: std::collections::HashMap<AssetId<Image>, Image>,
 }
 
 /// The offscreen target of headless mode.
@@ -339,33 +336,46 @@ pub fn run_headless(app: &mut App, o: &Options) -> Result<PathBuf, String> {
 }
 
 /// Updates the app until `frames` frames have rendered with every
-/// pipeline ready, then captures the next and returns it (at most
-/// `limit` updates).
+/// pipeline ready, then captures the headless target and returns it (at
+/// most `limit` updates).
 pub fn capture(app: &mut App, frames: u32, limit: u32) -> Result<Image, String> {
+    if app.world().get_resource::<Target>().is_none() {
+        app.update(); // Startup makes the target
+    }
+    let target = app
+        .world()
+        .get_resource::<Target>()
+        .map(|t| t.0.clone())
+        .ok_or("headless capture needs the offscreen target")?;
+    Ok(capture_all(app, &[target], frames, limit)?.remove(0))
+}
+
+/// [`capture`] of several image targets in the same frame.
+pub fn capture_all(app: &mut App, targets: &[Handle<Image>], frames: u32, limit: u32) -> Result<Vec<Image>, String> {
+    app.world_mut().resource_mut::<Capture>().images.clear();
+    let mut ready_frames = 0;
+    let mut requested = false;
     for _ in 0..limit {
         app.update();
-        let ready = app.world().resource::<PipelinesReady>().0.load(Ordering::Relaxed);
-        let target = app.world().get_resource::<Target>().map(|t| t.0.clone());
         let world = app.world_mut();
-        let mut capture = world.resource_mut::<Capture>();
-        if let Some(image) = capture.image.take() {
-            capture.requested = false;
-            capture.frames_ready = 0;
-            return Ok(image);
+        let captured = &world.resource::<Capture>().images;
+        if requested && targets.iter().all(|t| captured.contains_key(&t.id())) {
+            let mut captured = std::mem::take(&mut world.resource_mut::<Capture>().images);
+            return Ok(targets.iter().map(|t| captured.remove(&t.id()).unwrap()).collect());
         }
-        if ready && !capture.requested {
-            capture.frames_ready += 1;
+        if world.resource::<PipelinesReady>().0.load(Ordering::Relaxed) {
+            ready_frames += 1;
         }
-        if capture.frames_ready >= frames && !capture.requested {
-            capture.requested = true;
-            let Some(target) = target else {
-                return Err("headless capture needs the offscreen target".into());
-            };
-            world.spawn(Screenshot::image(target)).observe(
-                |captured: On<ScreenshotCaptured>, mut capture: ResMut<Capture>| {
-                    capture.image = Some(captured.image.clone());
-                },
-            );
+        if ready_frames >= frames && !requested {
+            requested = true;
+            for t in targets {
+                let id = t.id();
+                world.spawn(Screenshot::image(t.clone())).observe(
+                    move |captured: On<ScreenshotCaptured>, mut capture: ResMut<Capture>| {
+                        capture.images.insert(id, captured.image.clone());
+                    },
+                );
+            }
         }
     }
     Err(format!("no frame captured within {limit} updates"))
