@@ -14,9 +14,18 @@ pub mod scene;
 use clap::Parser;
 
 fn main() {
-    let options = scene::Options::parse();
+    let mut options = scene::Options::parse();
+    options.headless |= options.bench.is_some();
     let mut app = scene::app(&options);
-    if options.headless {
+    if let Some(frames) = options.bench {
+        match scene::bench(&mut app, frames) {
+            Ok(report) => print!("{report}"),
+            Err(e) => {
+                eprintln!("error: {e}");
+                std::process::exit(1);
+            }
+        }
+    } else if options.headless {
         match scene::run_headless(&mut app, &options) {
             Ok(path) => println!("wrote {}", path.display()),
             Err(e) => {

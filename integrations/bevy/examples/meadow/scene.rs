@@ -37,6 +37,10 @@ pub struct Options {
     /// Leave the ball and the walker out.
     #[arg(long)]
     pub no_colliders: bool,
+    /// Headless benchmark: after the pipelines are ready and 60 frames of
+    /// warm-up, time this many frames and print the medians.
+    #[arg(long, value_name = "FRAMES")]
+    pub bench: Option<u32>,
 }
 
 impl Default for Options {
@@ -49,6 +53,7 @@ impl Default for Options {
             no_grass: false,
             msaa: 4,
             no_colliders: false,
+            bench: None,
         }
     }
 }
@@ -348,6 +353,63 @@ pub fn capture(app: &mut App, frames: u32, limit: u32) -> Result<Image, String> 
         .map(|t| t.0.clone())
         .ok_or("headless capture needs the offscreen target")?;
     Ok(capture_all(app, &[target], frames, limit)?.remove(0))
+}
+
+/// Times `frames` frames after the pipelines are ready and 60 frames of
+/// warm-up: the medians of the whole frame (wall clock of one update), the
+/// plugin's CPU time in the render world, and the GPU time of each of the
+/// layer's passes (timestamp queries), as lines of text.
+pub fn bench(app: &mut App, frames: u32) -> Result<String, String> {
+    app.finish();
+    app.cleanup();
+    let mut warm = 0;
+    for _ in 0..2000 {
+        app.update();
+        if app.world().resource::<PipelinesReady>().0.load(Ordering::Relaxed) {
+            warm += 1;
+        }
+        if warm >= 60 {
+            break;
+        }
+    }
+    if warm < 60 {
+        return Err("the pipelines were not ready within 2000 frames".into());
+    }
+    let (mut wall, mut cpu) = (Vec::new(), Vec::new());
+    let mut passes: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
+    let mut seen = None;
+    for _ in 0..frames {
+        let t = std::time::Instant::now();
+        app.update();
+        wall.push(t.elapsed().as_secs_f64() * 1e3);
+        let stats = app.world().resource::<sward_bevy::GrassStats>();
+        cpu.push(stats.cpu_ms);
+        if let (Some(f), Some(s)) = (stats.frame, &stats.stats) {
+            if seen != Some(f) {
+                seen = Some(f);
+                for p in &s.passes {
+                    passes.entry(p.pass.to_string()).or_default().push(p.ms);
+                }
+            }
+        }
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+    };
+    let mut out = format!(
+        "frame {:.3} ms (wall clock of one update, median of {frames})\nplugin CPU {:.3} ms\n",
+        median(&mut wall),
+        median(&mut cpu)
+    );
+    let mut gpu = 0.0;
+    for (name, v) in &mut passes {
+        let m = median(v);
+        gpu += m;
+        out += &format!("GPU {name} {m:.3} ms\n");
+    }
+    out += &format!("plugin GPU {gpu:.3} ms (sum of the pass medians)\n");
+    Ok(out)
 }
 
 /// [`capture`] of several image targets in the same frame.
