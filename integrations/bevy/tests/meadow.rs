@@ -216,7 +216,8 @@ fn each_camera_is_culled_on_its_own() {
     app.update(); // Startup spawns the main camera
                   // A second camera beside the main one, looking the other way: what it
                   // sees lies outside the main camera's frustum, so with the main
-                  // camera's culling it would see no grass.
+                  // camera's culling it would see no grass. It is LDR (an sRGB target)
+                  // without MSAA where the main camera is HDR with 4x: its own pipelines.
     let second = {
         let mut images = app.world_mut().resource_mut::<Assets<Image>>();
         let mut image = Image::new_target_texture(
@@ -231,7 +232,6 @@ fn each_camera_is_culled_on_its_own() {
     app.world_mut().spawn((
         Camera3d::default(),
         Camera { order: 1, ..default() },
-        bevy::camera::Hdr,
         Msaa::Off,
         bevy::camera::RenderTarget::Image(second.clone().into()),
         Transform::from_xyz(-18.0, 3.0, 12.0).looking_at(Vec3::new(-28.0, 0.0, 22.0), Vec3::Y),

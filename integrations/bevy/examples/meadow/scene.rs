@@ -137,6 +137,7 @@ pub fn app(o: &Options) -> App {
         .insert_resource(GrassField::default_meadow())
         .insert_resource(o.clone().into_resource())
         .init_resource::<Capture>()
+        .insert_resource(ClearColor(Color::srgb(0.50, 0.66, 0.84)))
         .add_systems(Startup, spawn_light_and_camera)
         .add_systems(Update, (spawn_ground, roll_ball, walk));
     let ready = PipelinesReady::default();
