@@ -62,7 +62,7 @@ impl GrassField {
             density: self.density,
             ..Default::default()
         };
-        let (scene, field, sim) = match &self.source {
+        let (scene, field, sim, textures) = match &self.source {
             FieldSource::DefaultMeadow => {
                 let l = file::parse(
                     file::DEFAULT_SCENE,
@@ -70,19 +70,26 @@ impl GrassField {
                     std::path::Path::new("."),
                     &overrides,
                 )?;
-                (Arc::new(l.scene), l.field, l.sim)
+                (Arc::new(l.scene), l.field, l.sim, l.textures)
             }
             FieldSource::SceneFile(path) => {
                 let l = file::load_with(path, &overrides)?;
-                (Arc::new(l.scene), l.field, l.sim)
+                (Arc::new(l.scene), l.field, l.sim, l.textures)
             }
             FieldSource::Scene(scene) => {
                 let mut field = sward::FieldConfig::default();
                 field.seed = self.seed.unwrap_or(field.seed);
                 field.density = self.density.unwrap_or(field.density);
                 field.validate()?;
-                (scene.clone(), field, sward::SimConfig::default())
+                (scene.clone(), field, sward::SimConfig::default(), Vec::new())
             }
+        };
+        // The scene file's clump images (read now, so a bad one is the field's error).
+        let images = if textures.is_empty() {
+            None
+        } else {
+            let paths: Vec<&std::path::Path> = textures.iter().map(|p| p.as_path()).collect();
+            Some(Arc::new(sward::render::GrassImages::from_pngs(&paths)?))
         };
         let mut sim = sim;
         if let Some(n) = self.max_colliders {
@@ -94,7 +101,7 @@ impl GrassField {
             ..Default::default()
         };
         config.validate()?;
-        Ok(GrassScene { scene, config })
+        Ok(GrassScene { scene, config, images })
     }
 }
 
@@ -108,6 +115,8 @@ pub struct GrassScene {
     pub scene: Arc<sward::Scene>,
     /// Generation, simulation and drawing settings.
     pub config: sward::LayerConfig,
+    /// The scene file's clump images (`None`: sward's procedural ones).
+    pub images: Option<Arc<sward::render::GrassImages>>,
 }
 
 pub(crate) fn build(app: &mut App) {

@@ -313,15 +313,8 @@ fn ensure_layer(
     render.ids.clear();
     render.views.clear();
     let wgpu_adapter: &wgpu::Adapter = adapter;
-    let layer = GrassLayer::new(
-        device.wgpu_device(),
-        queue,
-        Some(wgpu_adapter),
-        &field.scene,
-        targets,
-        field.config,
-    )
-    .map_err(|e| format!("the grass layer could not be built: {e}"))?;
+    let layer = build_layer(device.wgpu_device(), queue, wgpu_adapter, &field, targets)
+        .map_err(|e| format!("the grass layer could not be built: {e}"))?;
     info!(
         "sward: {} clumps in {} tiles, {} MB of GPU memory",
         layer.field().clump_count,
@@ -330,6 +323,23 @@ fn ensure_layer(
     );
     render.layer = Some(layer);
     Ok(())
+}
+
+/// The layer over `field`, with the scene file's clump images if it names any.
+fn build_layer(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    adapter: &wgpu::Adapter,
+    field: &GrassScene,
+    targets: Targets,
+) -> sward::Result<GrassLayer> {
+    let Some(images) = &field.images else {
+        return GrassLayer::new(device, queue, Some(adapter), &field.scene, targets, field.config);
+    };
+    let ctx = sward::GpuContext::from_host(device, queue, Some(adapter));
+    let textures = images.upload(&ctx);
+    let clumps = sward::Field::generate(&ctx, &field.scene, &field.config.field, textures.layers)?;
+    GrassLayer::from_parts(&ctx, &field.scene, clumps, textures, targets, field.config)
 }
 
 /// Adds new colliders to the layer, moves every live one, removes the gone.
