@@ -279,12 +279,14 @@ fn mesh_of(m: &sward::base::collider::ColliderMesh) -> Mesh {
         .with_inserted_indices(Indices::U32(m.indices.clone()))
 }
 
-/// Arrow keys roll the ball over the terrain (headless: it rolls east).
+/// Arrow keys roll the ball over the terrain, up away from the camera
+/// (headless: it rolls east).
 fn roll_ball(
     keys: Option<Res<ButtonInput<KeyCode>>>,
     time: Res<Time>,
     options: Res<OptionsRes>,
     scene: Option<Res<GrassScene>>,
+    camera: Query<&Transform, (With<MainCamera>, Without<Ball>)>,
     mut balls: Query<(&mut Transform, &Ball)>,
 ) {
     let Some(scene) = scene else { return };
@@ -293,10 +295,17 @@ fn roll_ball(
         dir.x = 1.0;
     } else if let Some(keys) = keys {
         let axis = |neg, pos| keys.pressed(pos) as i32 as f32 - keys.pressed(neg) as i32 as f32;
-        dir = Vec2::new(
+        let (right, up) = (
             axis(KeyCode::ArrowLeft, KeyCode::ArrowRight),
-            axis(KeyCode::ArrowUp, KeyCode::ArrowDown),
+            axis(KeyCode::ArrowDown, KeyCode::ArrowUp),
         );
+        // The camera's forward and right, flattened onto the ground.
+        let (forward, side) = camera.single().map_or((Vec2::NEG_Y, Vec2::X), |c| {
+            let f = c.forward().as_vec3();
+            let f = Vec2::new(f.x, f.z).normalize_or(Vec2::NEG_Y);
+            (f, Vec2::new(-f.y, f.x))
+        });
+        dir = forward * up + side * right;
     }
     let terrain = &scene.scene.terrain;
     for (mut t, ball) in &mut balls {
