@@ -218,17 +218,10 @@ fn each_camera_is_culled_on_its_own() {
                   // sees lies outside the main camera's frustum, so with the main
                   // camera's culling it would see no grass. It is LDR (an sRGB target)
                   // without MSAA where the main camera is HDR with 4x: its own pipelines.
-    let second = {
-        let mut images = app.world_mut().resource_mut::<Assets<Image>>();
-        let mut image = Image::new_target_texture(
-            160,
-            90,
-            bevy::render::render_resource::TextureFormat::Rgba8UnormSrgb,
-            None,
-        );
-        image.texture_descriptor.usage |= bevy::render::render_resource::TextureUsages::COPY_SRC;
-        images.add(image)
-    };
+    let second = app
+        .world_mut()
+        .resource_mut::<Assets<Image>>()
+        .add(scene::image_target((160, 90)));
     app.world_mut().spawn((
         Camera3d::default(),
         Camera { order: 1, ..default() },

@@ -188,12 +188,17 @@ fn spawn_light_and_camera(mut commands: Commands, mut images: ResMut<Assets<Imag
         camera.insert(sward_bevy::NoGrass);
     }
     if o.headless {
-        let mut image = Image::new_target_texture(o.size.0, o.size.1, TextureFormat::Rgba8UnormSrgb, None);
-        image.texture_descriptor.usage |= TextureUsages::COPY_SRC;
-        let handle = images.add(image);
+        let handle = images.add(image_target(o.size));
         camera.insert(RenderTarget::Image(handle.clone().into()));
         commands.insert_resource(Target(handle));
     }
+}
+
+/// An offscreen sRGB camera target of `size` that screenshots can copy.
+pub fn image_target(size: (u32, u32)) -> Image {
+    let mut image = Image::new_target_texture(size.0, size.1, TextureFormat::Rgba8UnormSrgb, None);
+    image.texture_descriptor.usage |= TextureUsages::COPY_SRC;
+    image
 }
 
 /// Once the field has loaded: its terrain as a Bevy mesh, its static
