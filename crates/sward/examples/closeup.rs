@@ -32,7 +32,7 @@ fn main() -> Result<()> {
     let dt = 1.0 / 30.0;
     std::fs::create_dir_all("out").map_err(|source| Error::Write {
         path: "out".into(),
-        source,
+        reason: source,
     })?;
     for f in 0..60 {
         let t = f as f32 * dt;

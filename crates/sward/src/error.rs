@@ -27,31 +27,29 @@ pub enum Error {
         available: Vec<String>,
     },
     /// The adapter refused to create a device.
-    #[error("the adapter {adapter:?} could not create a device: {source}")]
+    #[error("the adapter {adapter:?} could not create a device: {reason}")]
     RequestDevice {
         /// Adapter name.
         adapter: String,
-        /// wgpu's reason.
-        #[source]
-        source: wgpu::RequestDeviceError,
+        /// wgpu's reason (in the message, so not also a `source()`:
+        /// error reporters would print it twice).
+        reason: wgpu::RequestDeviceError,
     },
     /// A file could not be read.
-    #[error("cannot read {path}: {source}")]
+    #[error("cannot read {path}: {reason}")]
     Io {
         /// The file.
         path: PathBuf,
-        /// The OS error.
-        #[source]
-        source: std::io::Error,
+        /// The OS error (in the message, so not also a `source()`).
+        reason: std::io::Error,
     },
     /// A file could not be written (an output PNG, APNG, cache or report).
-    #[error("cannot write {path}: {source}")]
+    #[error("cannot write {path}: {reason}")]
     Write {
         /// The file or folder.
         path: PathBuf,
-        /// The OS error.
-        #[source]
-        source: std::io::Error,
+        /// The OS error (in the message, so not also a `source()`).
+        reason: std::io::Error,
     },
     /// The GPU had no memory left for an allocation.
     #[error("the GPU is out of memory for {what} ({requested})")]

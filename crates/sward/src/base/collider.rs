@@ -275,7 +275,7 @@ impl ColliderMesh {
     pub fn from_obj(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
             path: path.to_path_buf(),
-            source,
+            reason: source,
         })?;
         Self::parse_obj(&text, &path.display().to_string())
     }

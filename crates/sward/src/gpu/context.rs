@@ -145,7 +145,7 @@ impl GpuContext {
             .await
             .map_err(|source| Error::RequestDevice {
                 adapter: info.name.clone(),
-                source,
+                reason: source,
             })?;
         Ok(Self {
             device,

@@ -53,7 +53,7 @@ pub fn save(path: &Path, key: u64, p: &BakeParams, planes: &[[u32; 2]]) -> Resul
     out.extend_from_slice(data);
     std::fs::write(path, out).map_err(|source| Error::Io {
         path: path.to_path_buf(),
-        source,
+        reason: source,
     })
 }
 
@@ -61,7 +61,7 @@ pub fn save(path: &Path, key: u64, p: &BakeParams, planes: &[[u32; 2]]) -> Resul
 pub fn load(path: &Path, key: u64, p: &BakeParams) -> Result<Vec<[u32; 2]>> {
     let bytes = std::fs::read(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
-        source,
+        reason: source,
     })?;
     let psize = std::mem::size_of::<BakeParams>();
     let head = 8 + 4 + 8 + psize + 8 + 8;

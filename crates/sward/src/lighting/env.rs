@@ -76,7 +76,7 @@ impl EnvMap {
     pub fn load(path: &Path) -> Result<Self> {
         let bytes = std::fs::read(path).map_err(|source| Error::Io {
             path: path.to_path_buf(),
-            source,
+            reason: source,
         })?;
         Self::decode(&bytes, path)
     }

@@ -341,7 +341,7 @@ pub fn load(path: &Path) -> Result<LoadedScene> {
 pub fn load_with(path: &Path, overrides: &Overrides) -> Result<LoadedScene> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
-        source,
+        reason: source,
     })?;
     parse(
         &text,

@@ -55,7 +55,7 @@ pub const MAX_IMAGE_PIXELS: u64 = 8192 * 4096;
 pub fn read_png(path: &Path) -> Result<Image> {
     let bytes = std::fs::read(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
-        source,
+        reason: source,
     })?;
     decode_png(&bytes, path)
 }
@@ -134,7 +134,7 @@ pub(crate) fn check_image_size(width: u32, height: u32) -> std::result::Result<(
 pub fn write_png_rgba(path: &Path, width: u32, height: u32, rgba: &[u8]) -> Result<()> {
     let io = |source| Error::Write {
         path: path.to_path_buf(),
-        source,
+        reason: source,
     };
     if let Some(dir) = path.parent() {
         if !dir.as_os_str().is_empty() {
@@ -164,7 +164,7 @@ pub fn write_png_gray(path: &Path, width: u32, height: u32, gray: &[u8]) -> Resu
 pub fn write_apng(path: &Path, width: u32, height: u32, frames: &[Vec<u8>], fps: u16) -> Result<()> {
     let io = |source| Error::Write {
         path: path.to_path_buf(),
-        source,
+        reason: source,
     };
     let to_err = |e: png::EncodingError| Error::Image {
         path: path.to_path_buf(),
@@ -195,7 +195,7 @@ pub fn write_apng(path: &Path, width: u32, height: u32, frames: &[Vec<u8>], fps:
 pub fn check_writable(path: &Path) -> Result<()> {
     let err = |source| Error::Write {
         path: path.to_path_buf(),
-        source,
+        reason: source,
     };
     if path.is_dir() {
         return Err(err(std::io::Error::new(
