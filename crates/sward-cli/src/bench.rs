@@ -201,7 +201,7 @@ fn build_variant(ctx: &GpuContext, a: &BenchArgs, v: &Variant) -> Result<Bench> 
     let frames = a.frames + a.warmup;
     let fps = 60.0;
     scene.add_rolling_balls(extra, 7, frames as f32 / fps);
-    let textures = GrassImages::procedural(256, 4, 1)?.upload(ctx);
+    let textures = GrassImages::procedural(256, sward::render::textures::DEFAULT_LAYERS, 1)?.upload(ctx);
     let field = Field::generate(ctx, &scene, &FieldConfig::default(), textures.layers)?;
     let rc = RendererConfig {
         width: v.size.0,

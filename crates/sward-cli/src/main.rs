@@ -68,6 +68,16 @@ struct RenderArgs {
     /// Draw the octree leaves: red = possibly colliding, green = recovering (paper Fig. 8).
     #[arg(long)]
     debug_tiles: bool,
+    /// A debug view of the frame.
+    #[arg(long, value_enum)]
+    debug_view: Option<DebugViewArg>,
+}
+
+/// `--debug-view`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum DebugViewArg {
+    /// Every pixel where the terrain is visible painted magenta (255, 0, 255); prints its share of the frame's lower half.
+    BareGround,
 }
 
 pub(crate) fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -185,6 +195,7 @@ fn render_frames(
     let rc = world.renderer.config();
     let options = FrameOptions {
         debug_tiles: args.debug_tiles,
+        bare_ground: args.debug_view == Some(DebugViewArg::BareGround),
         ..Default::default()
     };
     let mut animation = Vec::new();
@@ -199,6 +210,15 @@ fn render_frames(
         w.renderer.limit_frames_in_flight(ctx, 2)?;
         if !args.no_save {
             w.renderer.save_png(ctx, &args.out.join(format!("frame_{n:04}.png")))?;
+        }
+        if options.bare_ground {
+            let rgba = w.renderer.read_rgba(ctx)?;
+            let f = sward::demo::bare_ground_fraction(&rgba, rc.width, rc.height);
+            let line = format!("frame {n}: bare ground {:.2}% of the lower half", f * 100.0);
+            match bar {
+                Some(b) if !b.is_hidden() => b.println(line),
+                _ => println!("{line}"),
+            }
         }
         if args.apng.is_some() && n % args.apng_step.max(1) == 0 {
             let rgba = w.renderer.read_rgba(ctx)?;

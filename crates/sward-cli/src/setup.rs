@@ -28,6 +28,15 @@ pub enum Recover {
     Paper,
 }
 
+/// A feature of the meadow's look (issue: the look) that `--look-off` switches off.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LookFeature {
+    /// The ground shaded from the layout (grass floor, textured soil): off gives the flat blend.
+    Ground,
+    /// The colour field, per-clump jitter and the 8 clump images: off gives 4 images, uniform colour.
+    Variety,
+}
+
 /// The scene, grass, lighting and collision options of `render` and `view`.
 #[derive(clap::Args, Clone, Debug)]
 pub struct SceneArgs {
@@ -124,6 +133,15 @@ pub struct SceneArgs {
     /// Texels per side of each distance cube-map face.
     #[arg(long, default_value_t = SimConfig::default().cube_resolution)]
     pub cube_resolution: u32,
+    /// Quads per clump near the eye, at angles about its root (1 = the paper's single billboard).
+    #[arg(long, default_value_t = sward::layer::CrossedQuads::default().quads)]
+    pub crossed_quads: u32,
+    /// Metres from the eye within which clumps get their crossed quads.
+    #[arg(long, default_value_t = sward::layer::CrossedQuads::default().distance)]
+    pub crossed_distance: f32,
+    /// Look features to switch off, for comparison or low-end hardware (comma-separated).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub look_off: Vec<LookFeature>,
     #[command(flatten)]
     pub cull: crate::cull_args::CullArgs,
 }
@@ -230,6 +248,10 @@ pub fn frame_config(a: &SceneArgs) -> Result<FrameConfig> {
             alpha_to_coverage: !a.no_alpha_to_coverage,
             refined_tessellation: a.smooth,
             culling: a.cull.config()?,
+            crossed: sward::layer::CrossedQuads {
+                quads: a.crossed_quads,
+                distance: a.crossed_distance,
+            },
             ..LayerConfig::default()
         },
     })
@@ -310,14 +332,32 @@ fn adapt_scene(a: &SceneArgs, o: &SetupOptions, mut scene: Scene, seed: u32) -> 
     if !o.scene_colliders {
         scene.colliders.clear();
     }
+    for f in &a.look_off {
+        let plain = sward::scene::Look::plain();
+        match f {
+            LookFeature::Ground => scene.look.ground = false,
+            LookFeature::Variety => {
+                scene.look = sward::scene::Look {
+                    ground: scene.look.ground,
+                    ..plain
+                }
+            }
+        }
+    }
     scene.add_rolling_balls(a.extra_colliders, seed, o.duration);
     Ok(scene)
 }
 
 /// The scene file's clump textures, or procedural ones.
-fn scene_textures(paths: &[PathBuf], seed: u32) -> Result<GrassImages> {
+fn scene_textures(paths: &[PathBuf], seed: u32, variety: bool) -> Result<GrassImages> {
     if paths.is_empty() {
-        return Ok(GrassImages::procedural(256, 4, seed)?);
+        // Without variety: sward's original four images.
+        let layers = if variety {
+            sward::render::textures::DEFAULT_LAYERS
+        } else {
+            4
+        };
+        return Ok(GrassImages::procedural(256, layers, seed)?);
     }
     let paths: Vec<&std::path::Path> = paths.iter().map(|p| p.as_path()).collect();
     Ok(GrassImages::from_pngs(&paths)?)
@@ -358,7 +398,7 @@ pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World>
     }
     let images = match cli_textures {
         Some(images) => images,
-        None => scene_textures(&loaded.textures, seed)?,
+        None => scene_textures(&loaded.textures, seed, !a.look_off.contains(&LookFeature::Variety))?,
     };
     let textures = images.upload(ctx);
     let config = FieldConfig { seed, ..loaded.field };

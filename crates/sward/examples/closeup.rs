@@ -6,7 +6,7 @@ use sward::render::GrassImages;
 use sward::*;
 
 fn layer(ctx: &GpuContext, scene: &Scene, r: &Renderer, sim: Option<SimConfig>) -> Result<GrassLayer> {
-    let textures = GrassImages::procedural(128, 4, 1)?.upload(ctx);
+    let textures = GrassImages::procedural(128, sward::render::textures::DEFAULT_LAYERS, 1)?.upload(ctx);
     let field = Field::generate(ctx, scene, &FieldConfig::default(), textures.layers)?;
     let config = LayerConfig {
         sim,

@@ -1,7 +1,7 @@
 //! Writes the procedural clump images (every mip level of layer 0 too) as PNGs.
 fn main() -> sward::Result<()> {
     let out = std::path::Path::new("out/textures");
-    let images = sward::render::GrassImages::procedural(256, 4, 1)?;
+    let images = sward::render::GrassImages::procedural(256, sward::render::textures::DEFAULT_LAYERS, 1)?;
     for (i, layer) in images.layers.iter().enumerate() {
         sward::scene::image_io::write_png_rgba(&out.join(format!("layer{i}.png")), images.size, images.size, layer)?;
     }

@@ -42,6 +42,23 @@ pub struct FrameOptions {
     pub lighting_view: LightingView,
     /// Draw without a simulation step (a paused viewer).
     pub pause_simulation: bool,
+    /// Paint every visible terrain pixel pure magenta (255, 0, 255), to
+    /// measure the gaps between the clumps ([`bare_ground_fraction`]).
+    pub bare_ground: bool,
+}
+
+/// Fraction of the lower half of an RGBA8 frame (`width` x `height`) that
+/// is pure magenta: the terrain seen between the clumps in the
+/// [`FrameOptions::bare_ground`] view. Pixels that MSAA blended with grass
+/// are not counted.
+pub fn bare_ground_fraction(rgba: &[u8], width: u32, height: u32) -> f64 {
+    let row = width as usize * 4;
+    let lower = &rgba[(height / 2) as usize * row..height as usize * row];
+    let magenta = lower
+        .chunks_exact(4)
+        .filter(|p| p[0] >= 250 && p[1] <= 5 && p[2] >= 250)
+        .count();
+    magenta as f64 / (lower.len() / 4).max(1) as f64
 }
 
 /// Albedo of static meshes (rock grey) and colliders (clay).
@@ -207,7 +224,7 @@ impl Renderer {
         layer.prepare(&input)?;
         let prepared = std::time::Instant::now();
         let index = layer.frames() - 1;
-        self.write_uniform(ctx, scene, camera, time);
+        self.write_uniform(ctx, scene, camera, time, options.bare_ground);
         let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("sward demo frame"),
         });
@@ -270,9 +287,11 @@ impl Renderer {
         Ok(())
     }
 
-    fn write_uniform(&self, ctx: &GpuContext, scene: &Scene, camera: &Camera, time: f32) {
+    fn write_uniform(&self, ctx: &GpuContext, scene: &Scene, camera: &Camera, time: f32, bare_ground: bool) {
         let aspect = self.config.width as f32 / self.config.height as f32;
         let mut uniform = FrameUniform::new(camera, aspect, &scene.lighting, scene.wind.uniform(time), false, 0);
+        uniform.set_look(&scene.look);
+        uniform.bare_ground = bare_ground as u32;
         self.lighting.fill_uniform(&mut uniform);
         ctx.queue.write_buffer(&self.frame, 0, bytemuck::bytes_of(&uniform));
     }

@@ -75,9 +75,11 @@ impl Clump {
         let size = self.size();
         let lean = self.lean();
         let half_w = self.right() * (0.5 * size.x);
-        let up = Vec3::new(lean.x * size.y, size.y, lean.y * size.y);
-        let b0 = self.root() - half_w;
-        let b1 = self.root() + half_w;
+        // The quad reaches ROOT_SINK of its height below the root.
+        let sink = Vec3::new(0.0, crate::shaders::constants::ROOT_SINK * size.y, 0.0);
+        let up = Vec3::new(lean.x * size.y, size.y, lean.y * size.y) + sink;
+        let b0 = self.root() - half_w - sink;
+        let b1 = self.root() + half_w - sink;
         [b0, b1, b0 + up, b1 + up]
     }
 

@@ -130,9 +130,11 @@ impl FieldConfig {
         // Extremes of the jitter terms in generate.wgsl: width x1.3, height x1.35.
         let w = self.clump_size.x * 1.3;
         let h = self.clump_size.y * 1.35;
+        let sink = crate::shaders::constants::ROOT_SINK;
         ClumpReach {
             half_width: 0.5 * w,
-            length: h * (1.0 + self.max_lean * self.max_lean).sqrt(),
+            length: h * ((1.0 + sink) * (1.0 + sink) + self.max_lean * self.max_lean).sqrt(),
+            sink: h * sink,
             root_slack: 0.0,
         }
     }

@@ -55,7 +55,7 @@ impl TileGrid {
         // A millimetre of slack covers float rounding in the GPU pose.
         let side = reach.half_width + reach.length + 1e-3;
         Aabb {
-            min: Vec3::new(lo.x - side, hmin - 1e-3, lo.y - side),
+            min: Vec3::new(lo.x - side, hmin - reach.sink - 1e-3, lo.y - side),
             max: Vec3::new(hi.x + side, hmax + reach.length + 1e-3, hi.y + side),
         }
     }
@@ -68,6 +68,8 @@ pub struct ClumpReach {
     pub half_width: f32,
     /// Longest distance from a bottom to a top vertex.
     pub length: f32,
+    /// How far the quad reaches below the root (`ROOT_SINK` of the height).
+    pub sink: f32,
     /// How far beyond the tile's rectangle a root can lie (a tile holds the
     /// candidate cells whose lower edge is in it: up to one cell).
     pub root_slack: f32,

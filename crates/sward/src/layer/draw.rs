@@ -5,7 +5,7 @@
 use super::{FrameInput, LayerConfig, Targets};
 use crate::render::common::TargetState;
 use crate::render::{grass, light_bindings, refined, FrameUniform, GrassTextures, LightingView};
-use crate::scene::{Frustum, Lighting};
+use crate::scene::{Frustum, Lighting, Look};
 use crate::visibility::VisibilityPass;
 use crate::{Field, GpuContext, Result, Simulation};
 use std::ops::Range;
@@ -147,7 +147,7 @@ impl GrassDraw {
         field: &Field,
         sim: Option<&Simulation>,
         input: &FrameInput,
-        lighting: &Lighting,
+        (lighting, look): (&Lighting, &Look),
         wind: &crate::Wind,
         config: &LayerConfig,
     ) {
@@ -171,6 +171,9 @@ impl GrassDraw {
         uniform.wireframe = input.debug.wireframe as u32;
         uniform.lighting_view = input.debug.lighting_view as u32;
         uniform.encode_srgb = self.encodes_srgb as u32;
+        uniform.set_look(look);
+        uniform.crossed_quads = config.crossed.quads;
+        uniform.crossed_distance = config.crossed.distance;
         let mut refined_vertices = 0;
         if let Some(sim) = sim {
             let c = sim.config();
@@ -185,7 +188,7 @@ impl GrassDraw {
             Some(v) => {
                 let order = culling.front_to_back.then_some(input.eye);
                 // The cull parameters are written with the depth, in `record_culling`.
-                v.prepare(queue, refined_vertices, order);
+                v.prepare(queue, 6 * config.crossed.quads, refined_vertices, order);
             }
             None => {
                 (self.ranges, self.visible_tiles) = field.octree.visible_ranges(&Frustum::from_view_proj(vp));
@@ -217,7 +220,12 @@ impl GrassDraw {
     pub fn draw_quads(&self, pass: &mut wgpu::RenderPass<'_>) {
         match &self.visibility {
             Some(v) => self.grass.draw_indirect(pass, &self.lighting.group, &v.quad_args),
-            None => self.grass.draw(pass, &self.lighting.group, &self.ranges),
+            None => self.grass.draw(
+                pass,
+                &self.lighting.group,
+                &self.ranges,
+                self.last_uniform.crossed_quads,
+            ),
         }
     }
 

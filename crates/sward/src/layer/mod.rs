@@ -31,7 +31,7 @@ use crate::gpu::ring::ReadbackRing;
 use crate::gpu::{GpuTimer, PassTime};
 use crate::lighting::LightingVolumes;
 use crate::render::{GrassImages, GrassTextures};
-use crate::scene::Lighting;
+use crate::scene::{Lighting, Look};
 use crate::sim::coarse::SimView;
 use crate::sim::gpu_types::PoolCounters;
 use crate::sim::ColliderId;
@@ -58,6 +58,37 @@ pub struct LayerConfig {
     /// Collisions are simulated only near the camera and its loosened
     /// frustum (with GPU culling); recovery runs everywhere.
     pub simulation_culling: bool,
+    /// Crossed quads near the eye, so the meadow is not flat from above.
+    pub crossed: CrossedQuads,
+}
+
+/// Two or three quads per clump at angles about its root within a
+/// distance of the eye (one quad beyond, as the paper), so the grass does
+/// not look flat from above. Deformed clumps keep their one refined mesh.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CrossedQuads {
+    /// Quads per clump near the eye, 1 to 3 (1: off).
+    pub quads: u32,
+    /// Metres from the eye within which the extra quads are drawn; they
+    /// narrow to nothing over the last fifth of it.
+    pub distance: f32,
+}
+
+impl Default for CrossedQuads {
+    fn default() -> Self {
+        Self {
+            quads: 2,
+            distance: 15.0,
+        }
+    }
+}
+
+impl CrossedQuads {
+    /// One quad per clump: the paper's billboards.
+    pub const OFF: Self = Self {
+        quads: 1,
+        distance: 0.0,
+    };
 }
 
 impl Default for LayerConfig {
@@ -69,6 +100,7 @@ impl Default for LayerConfig {
             refined_tessellation: 3,
             culling: CullConfig::default(),
             simulation_culling: true,
+            crossed: CrossedQuads::default(),
         }
     }
 }
@@ -89,6 +121,16 @@ impl LayerConfig {
             ));
         }
         self.culling.validate()?;
+        let c = self.crossed;
+        if !((1..=3).contains(&c.quads) && c.distance.is_finite() && c.distance >= 0.0) {
+            return Err(Error::invalid(
+                "crossed quads",
+                format!(
+                    "{} quads within {} m (1..=3 quads, a distance of 0 m or more)",
+                    c.quads, c.distance
+                ),
+            ));
+        }
         if let Some(s) = &self.sim {
             s.validate()?;
         }
@@ -218,6 +260,7 @@ pub struct GrassLayer {
     field: Field,
     textures: GrassTextures,
     lighting: Lighting,
+    look: Look,
     wind: Wind,
     sim: Option<Simulation>,
     draw: draw::GrassDraw,
@@ -253,7 +296,8 @@ impl GrassLayer {
         let ctx = GpuContext::from_host(device, queue, adapter);
         config.validate()?;
         targets.validate(&ctx)?;
-        let textures = GrassImages::procedural(256, 4, config.field.seed)?.upload(&ctx);
+        let textures =
+            GrassImages::procedural(256, crate::render::textures::DEFAULT_LAYERS, config.field.seed)?.upload(&ctx);
         let field = Field::generate(&ctx, scene, &config.field, textures.layers)?;
         Self::from_parts(&ctx, scene, field, textures, targets, config)
     }
@@ -286,6 +330,7 @@ impl GrassLayer {
             field,
             textures,
             lighting: scene.lighting,
+            look: scene.look,
             wind: scene.wind,
             sim,
             draw,
@@ -351,6 +396,12 @@ impl GrassLayer {
     /// scene's at creation), from the next prepared frame.
     pub fn set_sun_and_sky(&mut self, lighting: Lighting) {
         self.lighting = lighting;
+    }
+
+    /// Replaces the ground colours and colour variety (the scene's at
+    /// creation), from the next prepared frame.
+    pub fn set_look(&mut self, look: Look) {
+        self.look = look;
     }
 
     /// Replaces the wind (the scene's at creation), from the next prepared frame.
@@ -427,7 +478,7 @@ impl GrassLayer {
             &self.field,
             self.sim.as_ref(),
             input,
-            &self.lighting,
+            (&self.lighting, &self.look),
             &self.wind,
             &self.config,
         );

@@ -173,7 +173,7 @@ impl GrassLayer {
             &self.field,
             self.sim.as_ref(),
             &input,
-            &self.lighting,
+            (&self.lighting, &self.look),
             &self.wind,
             &self.config,
         );

@@ -63,8 +63,18 @@ pub struct FrameUniform {
     /// 1 when the grass passes encode sRGB themselves (a non-sRGB 8-bit
     /// target such as `Rgba8Unorm`); 0 writes linear radiance (sRGB and float targets).
     pub encode_srgb: u32,
-    /// Padding to 16 bytes.
-    pub _pad_out: [u32; 3],
+    /// 1: the bare-ground debug view (the visible terrain painted magenta).
+    pub bare_ground: u32,
+    /// Quads per clump within `crossed_distance` (1: the paper's one billboard).
+    pub crossed_quads: u32,
+    /// Metres from the eye within which clumps get their crossed quads.
+    pub crossed_distance: f32,
+    /// Linear albedo of the grass floor; w 1 when the ground is shaded from the layout.
+    pub floor_color: [f32; 4],
+    /// Linear albedo of bare soil.
+    pub soil_color: [f32; 4],
+    /// Metres per colour patch (0: none), dryness, hue jitter, brightness jitter.
+    pub variety: [f32; 4],
 }
 
 impl FrameUniform {
@@ -117,6 +127,13 @@ impl FrameUniform {
             texture_layers: layers,
             ..Default::default()
         }
+    }
+
+    /// Sets the ground colours and colour variety.
+    pub fn set_look(&mut self, look: &crate::scene::Look) {
+        self.floor_color = look.floor_color.extend(look.ground as u32 as f32).to_array();
+        self.soil_color = look.soil_color.extend(0.0).to_array();
+        self.variety = [look.patch_size, look.dryness, look.hue_jitter, look.brightness_jitter];
     }
 
     /// The view-projection matrix.

@@ -86,13 +86,14 @@ impl GrassPass {
     }
 
     /// Draws the clumps of `ranges` (clump index ranges) as quads: six
-    /// vertices per instance, the instance index being the clump index.
-    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, lighting: &wgpu::BindGroup, ranges: &[Range<u32>]) {
+    /// vertices per quad of an instance (`quads` crossed quads), the
+    /// instance index being the clump index.
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, lighting: &wgpu::BindGroup, ranges: &[Range<u32>], quads: u32) {
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.bind_group, &[]);
         pass.set_bind_group(1, lighting, &[]);
         for r in ranges {
-            pass.draw(0..6, r.clone());
+            pass.draw(0..6 * quads, r.clone());
         }
     }
 

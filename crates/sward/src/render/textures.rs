@@ -33,24 +33,81 @@ struct Blade {
     tip_color: Vec3,
 }
 
-/// Looks of the four default images: (blades, width px at 256, hue shift, dryness).
-const STYLES: [(u32, f32, f32, f32); 4] = [
-    (14, 9.0, 0.0, 0.0),
-    (24, 6.0, 0.04, 0.15),
-    (8, 14.0, -0.03, 0.05),
-    (18, 7.5, 0.02, 0.55),
+/// The look of one procedural clump image.
+#[derive(Clone, Copy, Debug)]
+struct Style {
+    /// Blades in the clump.
+    blades: u32,
+    /// Blade width in pixels at 256 px.
+    width: f32,
+    /// Hue shift toward yellow (+) or blue-green (-).
+    hue: f32,
+    /// Dryness of the whole clump, 0 to 1.
+    dry: f32,
+    /// Sideways bend of the blades' middle, in image widths.
+    bend: f32,
+    /// Dry, straw-coloured blade tips, 0 (none) to 1.
+    dry_tips: f32,
+    /// Stems ending in a seed head.
+    seed_heads: u32,
+}
+
+const fn style(blades: u32, width: f32, hue: f32, dry: f32) -> Style {
+    Style {
+        blades,
+        width,
+        hue,
+        dry,
+        bend: 0.3,
+        dry_tips: 0.0,
+        seed_heads: 0,
+    }
+}
+
+/// The default images: the first four are sward's original ones (kept for
+/// `--look-off variety`), the others add fine, broad, curved, dry-tipped
+/// and seed-bearing clumps.
+const STYLES: [Style; 8] = [
+    style(14, 9.0, 0.0, 0.0),
+    style(24, 6.0, 0.04, 0.15),
+    style(8, 14.0, -0.03, 0.05),
+    style(18, 7.5, 0.02, 0.55),
+    Style {
+        bend: 0.12,
+        ..style(32, 4.5, 0.0, 0.08)
+    },
+    Style {
+        bend: 0.75,
+        dry_tips: 0.6,
+        ..style(10, 11.0, -0.02, 0.0)
+    },
+    Style {
+        bend: 0.35,
+        dry_tips: 0.25,
+        seed_heads: 4,
+        ..style(16, 6.5, 0.03, 0.2)
+    },
+    Style {
+        bend: 0.5,
+        dry_tips: 0.8,
+        seed_heads: 2,
+        ..style(20, 5.5, 0.05, 0.7)
+    },
 ];
 
-fn draw_layer(size: u32, style: (u32, f32, f32, f32), seed: u32) -> Vec<u8> {
-    let (count, width, hue, dry) = style;
+/// Number of procedural clump images by default.
+pub const DEFAULT_LAYERS: u32 = STYLES.len() as u32;
+
+fn draw_layer(size: u32, style: Style, seed: u32) -> Vec<u8> {
     let s = size as f32;
     let mut rng = seed;
     let mut next = || {
         rng = crate::base::rng::pcg(rng);
         crate::base::rng::rand01(rng)
     };
+    let (hue, dry) = (style.hue, style.dry);
     let mut blades = Vec::new();
-    for _ in 0..count {
+    for _ in 0..style.blades {
         let bx = 0.2 + 0.6 * next();
         let tip_x = bx + (next() - 0.5) * 0.55;
         let tip_y = 0.02 + 0.35 * next();
@@ -62,21 +119,44 @@ fn draw_layer(size: u32, style: (u32, f32, f32, f32), seed: u32) -> Vec<u8> {
         blades.push(Blade {
             base: Vec2::new(bx, 1.0),
             tip: Vec2::new(tip_x, tip_y),
-            bend: Vec2::new((next() - 0.5) * 0.3, 0.0),
-            width: width / 256.0 * (0.7 + 0.6 * next()),
+            bend: Vec2::new((next() - 0.5) * style.bend, 0.0),
+            width: style.width / 256.0 * (0.7 + 0.6 * next()),
             root_color: g * 0.45,
             tip_color: g * 1.35 + Vec3::new(0.08, 0.06, 0.0) * (1.0 + dry),
         });
     }
+    for _ in 0..style.seed_heads {
+        let bx = 0.3 + 0.4 * next();
+        blades.push(Blade {
+            base: Vec2::new(bx, 1.0),
+            tip: Vec2::new(bx + (next() - 0.5) * 0.2, 0.0 + 0.06 * next()),
+            bend: Vec2::new((next() - 0.5) * 0.08, 0.0),
+            width: 2.2 / 256.0,
+            root_color: Vec3::new(0.12, 0.2, 0.05),
+            tip_color: Vec3::new(0.5, 0.46, 0.24),
+        });
+    }
+    let straw = Vec3::new(0.62, 0.54, 0.3);
     let mut rgba = vec![0f32; (size * size * 4) as usize];
-    for b in &blades {
+    let grass_blades = style.blades as usize;
+    for (k, b) in blades.iter().enumerate() {
         let steps = (s * 1.5) as u32;
+        let stem = k >= grass_blades;
         for i in 0..=steps {
             let t = i as f32 / steps as f32;
             let mid = (b.base + b.tip) * 0.5 + b.bend;
             let p = b.base * (1.0 - t) * (1.0 - t) + mid * 2.0 * t * (1.0 - t) + b.tip * t * t;
-            let r = (b.width * (1.0 - t).powf(0.8) * 0.5 * s).max(0.35);
-            let color = b.root_color.lerp(b.tip_color, t.powf(0.7));
+            let mut r = (b.width * (1.0 - t).powf(0.8) * 0.5 * s).max(0.35);
+            let mut color = b.root_color.lerp(b.tip_color, t.powf(0.7));
+            if style.dry_tips > 0.0 && !stem {
+                color = color.lerp(straw, style.dry_tips * smoothstep(0.6, 1.0, t));
+            }
+            if stem {
+                // The seed head: a spindle over the last sixth of the stem.
+                let head = ((t - 0.82) / 0.18).clamp(0.0, 1.0);
+                r = r.max(3.2 / 256.0 * s * (std::f32::consts::PI * head).sin());
+                color = color.lerp(Vec3::new(0.45, 0.36, 0.2), (head > 0.0) as u32 as f32);
+            }
             splat(&mut rgba, size, p * s, r, color);
         }
     }
@@ -86,6 +166,11 @@ fn draw_layer(size: u32, style: (u32, f32, f32, f32), seed: u32) -> Vec<u8> {
         .collect();
     bleed_color(&mut out);
     out
+}
+
+fn smoothstep(a: f32, b: f32, x: f32) -> f32 {
+    let t = ((x - a) / (b - a)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
 }
 
 /// Paints an anti-aliased disc with "over" compositing.
@@ -198,7 +283,7 @@ impl GrassImages {
             ));
         }
         let layers = (0..count)
-            .map(|i| draw_layer(size, STYLES[(i % 4) as usize], seed.wrapping_add(i * 7919)))
+            .map(|i| draw_layer(size, STYLES[(i % DEFAULT_LAYERS) as usize], seed.wrapping_add(i * 7919)))
             .collect();
         Ok(Self { size, layers })
     }

@@ -32,6 +32,9 @@ pub struct SceneFile {
     /// Sun and sky.
     #[serde(default)]
     pub lighting: LightingSection,
+    /// Ground colours and colour variety.
+    #[serde(default)]
+    pub look: LookSection,
     /// Collision system.
     #[serde(default)]
     pub simulation: SimulationSection,
@@ -147,6 +150,26 @@ pub struct LightingSection {
     pub sky_horizon: Option<[f32; 3]>,
     /// Environment map (.hdr or .png) for the irradiance volume.
     pub environment: Option<PathBuf>,
+}
+
+/// `[look]`: what is missing keeps [`crate::scene::Look`]'s default.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LookSection {
+    /// Shade the ground from the layout (grass floor, textured soil).
+    pub ground: Option<bool>,
+    /// Linear albedo of the grass floor.
+    pub floor_color: Option<[f32; 3]>,
+    /// Linear albedo of bare soil.
+    pub soil_color: Option<[f32; 3]>,
+    /// Metres across one lush or dry patch (0: no colour field).
+    pub patch_size: Option<f32>,
+    /// How far dry patches turn toward straw, 0 to 1.
+    pub dryness: Option<f32>,
+    /// Per-clump hue jitter, 0 to 1.
+    pub hue_jitter: Option<f32>,
+    /// Per-clump brightness jitter, 0 to 1.
+    pub brightness_jitter: Option<f32>,
 }
 
 /// `[simulation]`.
@@ -654,6 +677,7 @@ fn build(f: &SceneFile, base: &Path, overrides: &Overrides) -> Checked<LoadedSce
     };
     let maps = maps(&f.maps, t, &rel)?;
     let lighting = lighting(&f.lighting)?;
+    let look = look(&f.look)?;
     let wind = Wind {
         direction: Vec2::from(ranged_n(
             At::new("wind", "direction"),
@@ -692,6 +716,7 @@ fn build(f: &SceneFile, base: &Path, overrides: &Overrides) -> Checked<LoadedSce
         maps,
         wind,
         lighting,
+        look,
         cameras,
         colliders,
         statics,
@@ -806,6 +831,28 @@ fn lighting(l: &LightingSection) -> Checked<Lighting> {
     lighting.sky_zenith = colour("sky_zenith", l.sky_zenith, lighting.sky_zenith)?;
     lighting.sky_horizon = colour("sky_horizon", l.sky_horizon, lighting.sky_horizon)?;
     Ok(lighting)
+}
+
+fn look(l: &LookSection) -> Checked<crate::scene::Look> {
+    let mut look = crate::scene::Look::default();
+    let albedo = |field, v: Option<[f32; 3]>, dflt: Vec3| -> Checked<Vec3> {
+        v.map_or(Ok(dflt), |a| {
+            Ok(Vec3::from(ranged_n(At::new("look", field), a, 0.0..=1.0, "")?))
+        })
+    };
+    let unit = |field, v: Option<f32>, dflt: f32| -> Checked<f32> {
+        v.map_or(Ok(dflt), |x| ranged(At::new("look", field), x, 0.0..=1.0, ""))
+    };
+    look.ground = l.ground.unwrap_or(look.ground);
+    look.floor_color = albedo("floor_color", l.floor_color, look.floor_color)?;
+    look.soil_color = albedo("soil_color", l.soil_color, look.soil_color)?;
+    if let Some(p) = l.patch_size {
+        look.patch_size = ranged(At::new("look", "patch_size"), p, 0.0..=1e4, "m")?;
+    }
+    look.dryness = unit("dryness", l.dryness, look.dryness)?;
+    look.hue_jitter = unit("hue_jitter", l.hue_jitter, look.hue_jitter)?;
+    look.brightness_jitter = unit("brightness_jitter", l.brightness_jitter, look.brightness_jitter)?;
+    Ok(look)
 }
 
 /// A ground position `[x, z]` on the terrain or at most `margin` metres

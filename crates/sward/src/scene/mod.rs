@@ -2,12 +2,14 @@
 
 pub mod file;
 pub mod image_io;
+pub mod look;
 pub mod maps;
 pub mod motion;
 pub mod noise;
 pub(crate) mod terrain;
 
 pub use crate::base::camera::{Camera, Frustum};
+pub use look::Look;
 pub use maps::LayoutMaps;
 pub use terrain::Terrain;
 
@@ -66,6 +68,8 @@ pub struct Scene {
     pub wind: Wind,
     /// Sun and sky.
     pub lighting: Lighting,
+    /// Ground colours and colour variety.
+    pub look: Look,
     /// Camera presets, the first is the default.
     pub cameras: Vec<CameraPreset>,
     /// Colliders moving on scripted paths.

@@ -9,6 +9,9 @@ pub const MAX_TOUCHING: u32 = 8;
 pub const SPHERE_SKIN: f32 = 1e-3;
 /// Vertices stay this far above the clump's root when pushed down.
 pub const GROUND_CLEARANCE: f32 = 0.01;
+/// Fraction of a clump's height its quad reaches below the root, so the
+/// card's lower edge is hidden in the ground on slopes too.
+pub const ROOT_SINK: f32 = 0.12;
 /// Distance stored where a cube-map face sees no surface.
 pub const EMPTY_TEXEL: f32 = 1e9;
 /// Sentinel for "no refined mesh" in a clump's slot.
@@ -47,6 +50,7 @@ pub fn all() -> Vec<(&'static str, Value)> {
         ("MAX_TOUCHING", U32(MAX_TOUCHING)),
         ("SPHERE_SKIN", F32(SPHERE_SKIN)),
         ("GROUND_CLEARANCE", F32(GROUND_CLEARANCE)),
+        ("ROOT_SINK", F32(ROOT_SINK)),
         ("EMPTY_TEXEL", F32(EMPTY_TEXEL)),
         ("NO_SLOT", U32(NO_SLOT)),
         ("LOD_FADE_BAND", F32(LOD_FADE_BAND)),

@@ -117,7 +117,9 @@ fn clump_reason(ci: u32) -> u32 {
             return REASON_FRUSTUM;
         }
     }
-    if (cull.stages & CULL_EDGE_ON) != 0u {
+    // A clump with crossed quads is never seen only edge-on.
+    let crossed = frame.crossed_quads > 1u && distance(eye, c.position) < frame.crossed_distance;
+    if (cull.stages & CULL_EDGE_ON) != 0u && !crossed {
         let n = cross(q[1] - q[0], q[2] - q[0]);
         let v = center - eye;
         if abs(dot(n, v)) < cull.edge_cos * length(n) * length(v) {

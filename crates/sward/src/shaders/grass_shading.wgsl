@@ -1,6 +1,6 @@
 // Shading shared by the quad pass and the refined-mesh pass (§6): per-vertex
 // two-sided light, the clump texture's colour and alpha in the fragment stage.
-// Expects `frame`, `grass_textures` and `grass_sampler` bindings.
+// Expects `frame`, `grass_textures` and `grass_sampler` bindings and look.wgsl.
 
 struct VsOut {
     @builtin(position) clip: vec4<f32>,
@@ -8,6 +8,8 @@ struct VsOut {
     @location(1) @interpolate(flat) layer: u32,
     @location(2) light: vec3<f32>,
     @location(3) fog: f32,
+    // The clump's colour variety (look.wgsl clump_variety).
+    @location(4) @interpolate(flat) variety: vec3<f32>,
 }
 
 // Per-vertex light of a grass vertex (two-sided, see lighting.wgsl).
@@ -25,7 +27,8 @@ fn shade_grass(in: VsOut) -> vec4<f32> {
         }
         alpha = 1.0;
     }
-    let color = mix(frame.sky_horizon.rgb, view_albedo(texel.rgb) * in.light, in.fog);
+    let albedo = vary_albedo(texel.rgb, in.variety);
+    let color = mix(frame.sky_horizon.rgb, view_albedo(albedo) * in.light, in.fog);
     return vec4<f32>(encode_output(color), alpha);
 }
 

@@ -77,9 +77,18 @@ struct Frame {
     // non-sRGB 8-bit formats): the grass passes then encode sRGB themselves;
     // 0 for sRGB and float targets (linear radiance out).
     encode_srgb: u32,
-    _pad_out0: u32,
-    _pad_out1: u32,
-    _pad_out2: u32,
+    // 1: the bare-ground debug view (visible terrain painted magenta).
+    bare_ground: u32,
+    // Crossed quads (grass.wgsl): quads per clump within crossed_distance metres.
+    crossed_quads: u32,
+    crossed_distance: f32,
+    // Look (look.wgsl). Linear albedo of the grass floor; w 1 when the
+    // ground is shaded from the layout.
+    floor_color: vec4<f32>,
+    // Linear albedo of bare soil.
+    soil_color: vec4<f32>,
+    // x metres per colour patch (0: none), y dryness, z hue jitter, w brightness jitter.
+    variety: vec4<f32>,
 }
 
 // PCG hash (Jarzynski & Olano 2020). Rust: field::generate::pcg.

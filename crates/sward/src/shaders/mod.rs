@@ -20,6 +20,8 @@ pub const HEIGHTFIELD: &str = include_str!("heightfield.wgsl");
 pub const COLLISION: &str = include_str!("collision.wgsl");
 /// §6.1 volume lighting: AO, irradiance SH, two-sided grass light.
 pub const LIGHTING: &str = include_str!("lighting.wgsl");
+/// Colour field, clump variety and ground albedo (scene `[look]`).
+pub const LOOK: &str = include_str!("look.wgsl");
 /// Two-sided vertex light and clump-texture shading (§6).
 pub const GRASS_SHADING: &str = include_str!("grass_shading.wgsl");
 /// Distance LOD shared by the cull kernel and the quad vertex stage.
@@ -196,6 +198,7 @@ pub const MODULES: &[(&str, &str)] = &[
     ("heightfield.wgsl", HEIGHTFIELD),
     ("collision.wgsl", COLLISION),
     ("lighting.wgsl", LIGHTING),
+    ("look.wgsl", LOOK),
     ("grass_shading.wgsl", GRASS_SHADING),
     ("lod.wgsl", LOD),
     ("cull.wgsl", CULL),

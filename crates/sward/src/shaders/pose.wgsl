@@ -10,9 +10,11 @@ fn clump_rest_corners(c: Clump) -> array<vec3<f32>, 4> {
     let size = unpack2x16float(c.size);
     let lean = unpack2x16float(c.lean);
     let half_w = clump_right(c) * (0.5 * size.x);
-    let up = vec3<f32>(lean.x * size.y, size.y, lean.y * size.y);
-    let b0 = c.position - half_w;
-    let b1 = c.position + half_w;
+    // The quad reaches ROOT_SINK of its height below the root.
+    let sink = vec3<f32>(0.0, ROOT_SINK * size.y, 0.0);
+    let up = vec3<f32>(lean.x * size.y, size.y, lean.y * size.y) + sink;
+    let b0 = c.position - half_w - sink;
+    let b1 = c.position + half_w - sink;
     return array<vec3<f32>, 4>(b0, b1, b0 + up, b1 + up);
 }
 

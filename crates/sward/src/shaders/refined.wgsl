@@ -4,6 +4,7 @@
 #import wind.wgsl
 #import collision.wgsl
 #import lighting.wgsl
+#import look.wgsl
 #import grass_shading.wgsl
 
 @group(0) @binding(0) var<uniform> frame: Frame;
@@ -73,6 +74,7 @@ struct RefinedOut {
     @location(3) fog: f32,
     // (column, row) in the refined grid: integers on its edges.
     @location(4) grid: vec2<f32>,
+    @location(5) @interpolate(flat) variety: vec3<f32>,
 }
 
 @vertex
@@ -98,6 +100,7 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> 
     out.uv = vec2<f32>(u / f32(params.cols - 1u), 1.0 - v / f32(params.rows - 1u));
     out.grid = vec2<f32>(u, v);
     out.layer = clump_texture(clump);
+    out.variety = clump_variety(clump);
     // Self-occlusion follows the vertex's height in the grass layer, so
     // stamped-down blades darken like the base of a clump.
     let height01 = clamp((pp.p.y - clump.position.y) / unpack2x16float(clump.size).y, 0.0, 1.0);
@@ -123,5 +126,6 @@ fn fs_main(in: RefinedOut) -> @location(0) vec4<f32> {
     g.layer = in.layer;
     g.light = in.light;
     g.fog = in.fog;
+    g.variety = in.variety;
     return shade_grass(g);
 }

@@ -1,8 +1,9 @@
-// Terrain: the heightfield mesh, lit by the same sun and sky as the grass.
-// Ground under the grass is greener; clearings (extent 0) show soil.
-// Lit per vertex from the same volumes as the grass.
+// Terrain: the heightfield mesh, lit per vertex from the same sun, sky and
+// volumes as the grass. Its albedo follows the layout (look.wgsl): grass
+// floor where the extent map grows grass, textured soil where it does not.
 #import layout.wgsl
 #import lighting.wgsl
+#import look.wgsl
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 
@@ -33,9 +34,17 @@ fn vs_main(v: VsIn) -> VsOut {
 
 @fragment
 fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
-    let soil = vec3<f32>(0.23, 0.17, 0.11);
-    let turf = vec3<f32>(0.10, 0.17, 0.05);
-    let base = mix(soil, turf, smoothstep(0.05, 0.6, in.extent));
+    if frame.bare_ground == 1u {
+        // Debug view: every visible terrain pixel, to measure the gaps.
+        return vec4<f32>(1.0, 0.0, 1.0, 1.0);
+    }
+    var base: vec3<f32>;
+    if frame.floor_color.w == 1.0 {
+        base = ground_albedo(in.world.xz, in.extent);
+    } else {
+        // The flat blend of before (look.ground off).
+        base = mix(vec3<f32>(0.23, 0.17, 0.11), vec3<f32>(0.10, 0.17, 0.05), smoothstep(0.05, 0.6, in.extent));
+    }
     let light = in.light;
     let fog = exp(-frame.fog_density * length(frame.camera_pos.xyz - in.world));
     return vec4<f32>(mix(frame.sky_horizon.rgb, view_albedo(base) * light, fog), 1.0);

@@ -111,7 +111,9 @@ fn clump_reason(frame: &FrameUniform, p: &CullParams, clumps: &[Clump], ci: u32)
             return Some(2);
         }
     }
-    if p.stages & stage::EDGE_ON != 0 {
+    // A clump with crossed quads is never seen only edge-on.
+    let crossed = frame.crossed_quads > 1 && eye.distance(root) < frame.crossed_distance;
+    if p.stages & stage::EDGE_ON != 0 && !crossed {
         let n = (q[1] - q[0]).cross(q[2] - q[0]);
         let v = center - eye;
         if n.dot(v).abs() < p.edge_cos * n.length() * v.length() {

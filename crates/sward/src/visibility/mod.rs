@@ -470,11 +470,17 @@ impl VisibilityPass {
     /// Resets the draw args and counters for a frame (and, `front_to_back`,
     /// orders the tiles nearest `eye` first); the cull parameters follow
     /// once the depth is known ([`VisibilityPass::params`]).
-    pub fn prepare(&self, queue: &wgpu::Queue, refined_vertices: u32, front_to_back: Option<glam::Vec3>) {
+    pub fn prepare(
+        &self,
+        queue: &wgpu::Queue,
+        quad_vertices: u32,
+        refined_vertices: u32,
+        front_to_back: Option<glam::Vec3>,
+    ) {
         if let Some(eye) = front_to_back {
             queue.write_buffer(&self.tile_order, 0, bytemuck::cast_slice(&self.order_from(eye)));
         }
-        queue.write_buffer(&self.quad_args, 0, bytemuck::bytes_of(&zeroed_args(6)));
+        queue.write_buffer(&self.quad_args, 0, bytemuck::bytes_of(&zeroed_args(quad_vertices)));
         queue.write_buffer(
             &self.refined_args,
             0,

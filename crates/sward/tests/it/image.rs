@@ -29,7 +29,7 @@ fn render_default(ctx: &sward::GpuContext, w: u32, h: u32, lit: bool) -> Vec<u8>
 
 fn render_default_msaa(ctx: &sward::GpuContext, w: u32, h: u32, lit: bool, msaa: u32) -> Vec<u8> {
     let scene = Scene::default_scene(1);
-    let images = GrassImages::procedural(64, 4, 1).unwrap();
+    let images = GrassImages::procedural(64, sward::render::textures::DEFAULT_LAYERS, 1).unwrap();
     let textures = images.upload(ctx);
     let config = FieldConfig {
         density: 6.0,

@@ -214,9 +214,12 @@ fn rust_mirrors_match_wgsl_layouts() {
             ("wireframe", offset_of!(FrameUniform, wireframe)),
             ("lighting_view", offset_of!(FrameUniform, lighting_view)),
             ("encode_srgb", offset_of!(FrameUniform, encode_srgb)),
-            ("_pad_out0", offset_of!(FrameUniform, _pad_out)),
-            ("_pad_out1", offset_of!(FrameUniform, _pad_out) + 4),
-            ("_pad_out2", offset_of!(FrameUniform, _pad_out) + 8),
+            ("bare_ground", offset_of!(FrameUniform, bare_ground)),
+            ("crossed_quads", offset_of!(FrameUniform, crossed_quads)),
+            ("crossed_distance", offset_of!(FrameUniform, crossed_distance)),
+            ("floor_color", offset_of!(FrameUniform, floor_color)),
+            ("soil_color", offset_of!(FrameUniform, soil_color)),
+            ("variety", offset_of!(FrameUniform, variety)),
         ],
     );
     let generate = parse(&shaders::GENERATE);
