@@ -139,6 +139,9 @@ pub struct SceneArgs {
     /// Metres from the eye within which clumps get their crossed quads.
     #[arg(long, default_value_t = sward::layer::CrossedQuads::default().distance)]
     pub crossed_distance: f32,
+    /// Draw full quads instead of trimmed billboards (each clump image's outline polygon).
+    #[arg(long)]
+    pub no_trim: bool,
     /// Look features to switch off, for comparison or low-end hardware (comma-separated).
     #[arg(long, value_enum, value_delimiter = ',')]
     pub look_off: Vec<LookFeature>,
@@ -248,6 +251,7 @@ pub fn frame_config(a: &SceneArgs) -> Result<FrameConfig> {
             alpha_to_coverage: !a.no_alpha_to_coverage,
             refined_tessellation: a.smooth,
             culling: a.cull.config()?,
+            trimmed_billboards: !a.no_trim,
             crossed: sward::layer::CrossedQuads {
                 quads: a.crossed_quads,
                 distance: a.crossed_distance,
@@ -352,12 +356,10 @@ fn adapt_scene(a: &SceneArgs, o: &SetupOptions, mut scene: Scene, seed: u32) -> 
 fn scene_textures(paths: &[PathBuf], seed: u32, variety: bool) -> Result<GrassImages> {
     if paths.is_empty() {
         // Without variety: sward's original four images.
-        let layers = if variety {
-            sward::render::textures::DEFAULT_LAYERS
-        } else {
-            4
-        };
-        return Ok(GrassImages::procedural(256, layers, seed)?);
+        return Ok(match variety {
+            true => GrassImages::procedural(256, sward::render::textures::DEFAULT_LAYERS, seed)?,
+            false => GrassImages::original(256, seed)?,
+        });
     }
     let paths: Vec<&std::path::Path> = paths.iter().map(|p| p.as_path()).collect();
     Ok(GrassImages::from_pngs(&paths)?)

@@ -199,6 +199,7 @@ impl Renderer {
                 lighting_view: options.lighting_view,
             },
             pause_simulation: options.pause_simulation,
+            viewport_size: glam::UVec2::new(self.config.width, self.config.height),
         }
     }
 

@@ -82,6 +82,7 @@ impl GrassDraw {
                 visible,
                 &lighting.layout,
                 state,
+                (config.crossed.quads, config.trimmed_billboards),
             );
             let refined = sim.map(|sim| {
                 if let Some(v) = &mut visibility {
@@ -174,6 +175,8 @@ impl GrassDraw {
         uniform.set_look(look);
         uniform.crossed_quads = config.crossed.quads;
         uniform.crossed_distance = config.crossed.distance;
+        uniform.trim = config.trimmed_billboards as u32;
+        uniform.viewport = input.viewport_size.as_vec2().to_array();
         let mut refined_vertices = 0;
         if let Some(sim) = sim {
             let c = sim.config();
@@ -188,7 +191,7 @@ impl GrassDraw {
             Some(v) => {
                 let order = culling.front_to_back.then_some(input.eye);
                 // The cull parameters are written with the depth, in `record_culling`.
-                v.prepare(queue, 6 * config.crossed.quads, refined_vertices, order);
+                v.prepare(queue, self.grass.index_count(), refined_vertices, order);
             }
             None => {
                 (self.ranges, self.visible_tiles) = field.octree.visible_ranges(&Frustum::from_view_proj(vp));
@@ -220,12 +223,7 @@ impl GrassDraw {
     pub fn draw_quads(&self, pass: &mut wgpu::RenderPass<'_>) {
         match &self.visibility {
             Some(v) => self.grass.draw_indirect(pass, &self.lighting.group, &v.quad_args),
-            None => self.grass.draw(
-                pass,
-                &self.lighting.group,
-                &self.ranges,
-                self.last_uniform.crossed_quads,
-            ),
+            None => self.grass.draw(pass, &self.lighting.group, &self.ranges),
         }
     }
 

@@ -60,6 +60,10 @@ pub struct LayerConfig {
     pub simulation_culling: bool,
     /// Crossed quads near the eye, so the meadow is not flat from above.
     pub crossed: CrossedQuads,
+    /// Trimmed billboards: near clumps drawn as their image's outline
+    /// polygon instead of the full quad ([`crate::render::outline`]), so
+    /// transparent texels are not shaded. Needs [`FrameInput::viewport_size`].
+    pub trimmed_billboards: bool,
 }
 
 /// Two or three quads per clump at angles about its root within a
@@ -101,6 +105,7 @@ impl Default for LayerConfig {
             culling: CullConfig::default(),
             simulation_culling: true,
             crossed: CrossedQuads::default(),
+            trimmed_billboards: true,
         }
     }
 }
@@ -157,6 +162,9 @@ pub struct FrameInput {
     /// Skip this frame's simulation step (a paused host): clumps keep
     /// their deformation, the grass is still drawn with the wind at `time`.
     pub pause_simulation: bool,
+    /// Size in pixels of the target the grass is drawn into; zero (the
+    /// default) draws full quads instead of trimmed billboards.
+    pub viewport_size: glam::UVec2,
 }
 
 impl FrameInput {

@@ -75,6 +75,12 @@ pub struct FrameUniform {
     pub soil_color: [f32; 4],
     /// Metres per colour patch (0: none), dryness, hue jitter, brightness jitter.
     pub variety: [f32; 4],
+    /// Frame size in pixels (0: unknown, then no trimmed billboards).
+    pub viewport: [f32; 2],
+    /// 1: trimmed billboards.
+    pub trim: u32,
+    /// Padding to 16 bytes.
+    pub _pad_trim: u32,
 }
 
 impl FrameUniform {

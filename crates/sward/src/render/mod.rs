@@ -10,6 +10,7 @@ pub(crate) mod debug;
 pub mod frame;
 pub mod grass;
 pub(crate) mod light_bindings;
+pub mod outline;
 pub(crate) mod refined;
 pub(crate) mod sky;
 pub mod targets;

@@ -6,6 +6,7 @@
 //! fraction of texels at or above [`COVERAGE_THRESHOLD`] matches level 0,
 //! so distant grass does not thin out.
 
+use crate::render::outline::{Outline, TRIM_MAX_LOD};
 use crate::scene::image_io;
 use crate::{Error, GpuContext, Result};
 use glam::{Vec2, Vec3};
@@ -50,6 +51,10 @@ struct Style {
     dry_tips: f32,
     /// Stems ending in a seed head.
     seed_heads: u32,
+    /// Half the spread of the blades' bases, in image widths about the
+    /// centre (sward's original images: 0.3; tufts: less, which also lets
+    /// the trimmed billboard cut away the lower corners).
+    base_spread: f32,
 }
 
 const fn style(blades: u32, width: f32, hue: f32, dry: f32) -> Style {
@@ -61,12 +66,32 @@ const fn style(blades: u32, width: f32, hue: f32, dry: f32) -> Style {
         bend: 0.3,
         dry_tips: 0.0,
         seed_heads: 0,
+        base_spread: 0.13,
     }
 }
 
-/// The default images: the first four are sward's original ones (kept for
-/// `--look-off variety`), the others add fine, broad, curved, dry-tipped
-/// and seed-bearing clumps.
+/// sward's original four images, before the look's tufts (`GrassImages::original`).
+const ORIGINAL: [Style; 4] = [
+    Style {
+        base_spread: 0.3,
+        ..style(14, 9.0, 0.0, 0.0)
+    },
+    Style {
+        base_spread: 0.3,
+        ..style(24, 6.0, 0.04, 0.15)
+    },
+    Style {
+        base_spread: 0.3,
+        ..style(8, 14.0, -0.03, 0.05)
+    },
+    Style {
+        base_spread: 0.3,
+        ..style(18, 7.5, 0.02, 0.55)
+    },
+];
+
+/// The default images: tufts of the four original looks, then fine,
+/// broad, curved, dry-tipped and seed-bearing clumps.
 const STYLES: [Style; 8] = [
     style(14, 9.0, 0.0, 0.0),
     style(24, 6.0, 0.04, 0.15),
@@ -108,7 +133,7 @@ fn draw_layer(size: u32, style: Style, seed: u32) -> Vec<u8> {
     let (hue, dry) = (style.hue, style.dry);
     let mut blades = Vec::new();
     for _ in 0..style.blades {
-        let bx = 0.2 + 0.6 * next();
+        let bx = 0.5 + style.base_spread * (2.0 * next() - 1.0);
         let tip_x = bx + (next() - 0.5) * 0.55;
         let tip_y = 0.02 + 0.35 * next();
         let g = Vec3::new(
@@ -126,7 +151,7 @@ fn draw_layer(size: u32, style: Style, seed: u32) -> Vec<u8> {
         });
     }
     for _ in 0..style.seed_heads {
-        let bx = 0.3 + 0.4 * next();
+        let bx = 0.5 + style.base_spread * (next() - 0.5);
         blades.push(Blade {
             base: Vec2::new(bx, 1.0),
             tip: Vec2::new(bx + (next() - 0.5) * 0.2, 0.0 + 0.06 * next()),
@@ -288,6 +313,16 @@ impl GrassImages {
         Ok(Self { size, layers })
     }
 
+    /// sward's four clump images from before the look's tufts and variety
+    /// (for comparison: `--look-off variety`).
+    pub fn original(size: u32, seed: u32) -> Result<Self> {
+        let mut images = Self::procedural(size, 4, seed)?;
+        for (i, layer) in images.layers.iter_mut().enumerate() {
+            *layer = draw_layer(size, ORIGINAL[i], seed.wrapping_add(i as u32 * 7919));
+        }
+        Ok(images)
+    }
+
     /// Loads clump images from PNGs. All must be square, the same size and a
     /// power of two; images without alpha are rejected (grass needs it).
     pub fn from_pngs(paths: &[&Path]) -> Result<Self> {
@@ -352,13 +387,24 @@ impl GrassImages {
         let mips = self.size.ilog2() + 1;
         // create_texture_with_data wants layer-major order: layer 0 mips, layer 1 mips, …
         let mut data = Vec::new();
+        let mut outlines = Vec::new();
         let allocated = crate::gpu::array_layers(self.layers.len() as u32);
         // Spare layers (see gpu::array_layers) repeat the last image; no clump uses them.
         for l in 0..allocated as usize {
-            for level in self.mip_chain(l.min(self.layers.len() - 1)) {
+            let chain = self.mip_chain(l.min(self.layers.len() - 1));
+            if l < self.layers.len() {
+                outlines.push(Outline::of_mips(&chain, self.size, TRIM_MAX_LOD));
+            }
+            for level in chain {
                 data.extend_from_slice(&level);
             }
         }
+        let gpu_outlines: Vec<[[f32; 4]; 4]> = outlines.iter().map(Outline::gpu).collect();
+        let outline_buffer = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("sward clump image outlines"),
+            contents: bytemuck::cast_slice(&gpu_outlines),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
         let texture = ctx.device.create_texture_with_data(
             &ctx.queue,
             &wgpu::TextureDescriptor {
@@ -387,6 +433,8 @@ impl GrassImages {
             texture,
             view,
             layers: self.layers.len() as u32,
+            outlines,
+            outline_buffer,
         }
     }
 }
@@ -399,4 +447,8 @@ pub struct GrassTextures {
     pub view: wgpu::TextureView,
     /// Number of layers.
     pub layers: u32,
+    /// The trimmed billboard of each layer.
+    pub outlines: Vec<Outline>,
+    /// `outlines` as the quad pass reads them (four `vec4` per layer).
+    pub outline_buffer: wgpu::Buffer,
 }

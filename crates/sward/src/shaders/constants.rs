@@ -12,6 +12,11 @@ pub const GROUND_CLEARANCE: f32 = 0.01;
 /// Fraction of a clump's height its quad reaches below the root, so the
 /// card's lower edge is hidden in the ground on slopes too.
 pub const ROOT_SINK: f32 = 0.12;
+/// Finest mip levels a trimmed billboard's outline contains; the quad pass
+/// draws the outline only where it estimates a finer level than this.
+pub const TRIM_MAX_LOD: u32 = 3;
+/// Vertices of a trimmed billboard's outline polygon.
+pub const OUTLINE_VERTICES: u32 = 8;
 /// Distance stored where a cube-map face sees no surface.
 pub const EMPTY_TEXEL: f32 = 1e9;
 /// Sentinel for "no refined mesh" in a clump's slot.
@@ -51,6 +56,8 @@ pub fn all() -> Vec<(&'static str, Value)> {
         ("SPHERE_SKIN", F32(SPHERE_SKIN)),
         ("GROUND_CLEARANCE", F32(GROUND_CLEARANCE)),
         ("ROOT_SINK", F32(ROOT_SINK)),
+        ("TRIM_MAX_LOD", U32(TRIM_MAX_LOD)),
+        ("OUTLINE_VERTICES", U32(OUTLINE_VERTICES)),
         ("EMPTY_TEXEL", F32(EMPTY_TEXEL)),
         ("NO_SLOT", U32(NO_SLOT)),
         ("LOD_FADE_BAND", F32(LOD_FADE_BAND)),

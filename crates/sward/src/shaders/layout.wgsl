@@ -89,6 +89,11 @@ struct Frame {
     soil_color: vec4<f32>,
     // x metres per colour patch (0: none), y dryness, z hue jitter, w brightness jitter.
     variety: vec4<f32>,
+    // Frame size in pixels (0: unknown, no trimmed billboards).
+    viewport: vec2<f32>,
+    // 1: trimmed billboards (grass.wgsl).
+    trim: u32,
+    _pad_trim: u32,
 }
 
 // PCG hash (Jarzynski & Olano 2020). Rust: field::generate::pcg.

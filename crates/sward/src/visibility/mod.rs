@@ -344,7 +344,9 @@ impl VisibilityPass {
                 mapped_at_creation: false,
             });
             let visible = storage_buffer(device, "sward culled clump list", list_bytes, none);
-            let quad_args = storage_buffer(device, "sward quad draw args", 16, indirect);
+            // wgpu's DrawIndexedIndirectArgs: the kernel's DrawArgs view of
+            // it appends to the instance count, at the same offset.
+            let quad_args = storage_buffer(device, "sward quad draw args", 20, indirect);
             let counters = storage_buffer(device, "sward cull counters", 48, none);
             let (cull_pipeline, refined_pipeline) = cull_pipelines(device, &cull_layout, &refined_layout);
             let cull_group = cull_group(
@@ -473,14 +475,16 @@ impl VisibilityPass {
     pub fn prepare(
         &self,
         queue: &wgpu::Queue,
-        quad_vertices: u32,
+        quad_indices: u32,
         refined_vertices: u32,
         front_to_back: Option<glam::Vec3>,
     ) {
         if let Some(eye) = front_to_back {
             queue.write_buffer(&self.tile_order, 0, bytemuck::cast_slice(&self.order_from(eye)));
         }
-        queue.write_buffer(&self.quad_args, 0, bytemuck::bytes_of(&zeroed_args(quad_vertices)));
+        // Index count, instances, first index, base vertex, first instance.
+        let indexed = [quad_indices, 0, 0, 0, 0];
+        queue.write_buffer(&self.quad_args, 0, bytemuck::cast_slice(&indexed));
         queue.write_buffer(
             &self.refined_args,
             0,

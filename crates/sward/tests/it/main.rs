@@ -14,6 +14,7 @@ mod image;
 mod lighting;
 mod maps;
 mod octree;
+mod outline;
 mod scene_files;
 mod shaders;
 mod soak;

@@ -220,6 +220,9 @@ fn rust_mirrors_match_wgsl_layouts() {
             ("floor_color", offset_of!(FrameUniform, floor_color)),
             ("soil_color", offset_of!(FrameUniform, soil_color)),
             ("variety", offset_of!(FrameUniform, variety)),
+            ("viewport", offset_of!(FrameUniform, viewport)),
+            ("trim", offset_of!(FrameUniform, trim)),
+            ("_pad_trim", offset_of!(FrameUniform, _pad_trim)),
         ],
     );
     let generate = parse(&shaders::GENERATE);
