@@ -139,6 +139,9 @@ pub struct SceneArgs {
     /// Metres from the eye within which clumps get their crossed quads.
     #[arg(long, default_value_t = sward::layer::CrossedQuads::default().distance)]
     pub crossed_distance: f32,
+    /// No sun shadow map of the colliders and static meshes, no contact darkening under the colliders.
+    #[arg(long)]
+    pub no_shadows: bool,
     /// Draw full quads instead of trimmed billboards (each clump image's outline polygon).
     #[arg(long)]
     pub no_trim: bool,
@@ -252,6 +255,7 @@ pub fn frame_config(a: &SceneArgs) -> Result<FrameConfig> {
             refined_tessellation: a.smooth,
             culling: a.cull.config()?,
             trimmed_billboards: !a.no_trim,
+            shadows: (!a.no_shadows).then(Default::default),
             crossed: sward::layer::CrossedQuads {
                 quads: a.crossed_quads,
                 distance: a.crossed_distance,

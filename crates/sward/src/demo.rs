@@ -78,6 +78,8 @@ pub struct Renderer {
     statics: Vec<(wgpu::Buffer, wgpu::Buffer, u32, glam::Mat4)>,
     lighting: light_bindings::LightBindings,
     overlay: debug::TileOverlay,
+    /// The layer's shadow map bound in `lighting`.
+    shadow_bound: Option<wgpu::TextureView>,
     /// Submissions of the frames the GPU may not have finished, oldest first.
     in_flight: std::collections::VecDeque<wgpu::SubmissionIndex>,
     cpu: FrameCpuTimes,
@@ -130,6 +132,7 @@ impl Renderer {
                 statics,
                 lighting,
                 overlay: debug::TileOverlay::new(device, &frame, samples),
+                shadow_bound: None,
                 in_flight: Default::default(),
                 cpu: FrameCpuTimes::default(),
                 frame,
@@ -223,6 +226,7 @@ impl Renderer {
         let start = std::time::Instant::now();
         let input = self.frame_input(camera, time, dt, options);
         layer.prepare(&input)?;
+        self.follow_shadow_map(ctx, layer);
         let prepared = std::time::Instant::now();
         let index = layer.frames() - 1;
         self.write_uniform(ctx, scene, camera, time, options.bare_ground);
@@ -260,6 +264,19 @@ impl Renderer {
             submit_ms: ms(recorded, std::time::Instant::now()),
         };
         Ok(index)
+    }
+
+    /// Samples the layer's sun shadow map in the terrain and mesh passes.
+    fn follow_shadow_map(&mut self, ctx: &GpuContext, layer: &GrassLayer) {
+        let map = layer.shadow_map();
+        let view = map.map(|(v, _)| v);
+        if view != self.shadow_bound.as_ref() {
+            if let Some(v) = view {
+                self.lighting.set_shadow_map(&ctx.device, v);
+            }
+            self.shadow_bound = view.cloned();
+        }
+        self.lighting.set_shadow_frame(map.map(|(_, f)| f));
     }
 
     /// CPU time of the last frame's phases.

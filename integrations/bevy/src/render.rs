@@ -176,6 +176,8 @@ fn frame_input(view: &ExtractedView, frame: &FrameData) -> FrameInput {
         eye: view.world_from_view.translation(),
         time: frame.time,
         dt: frame.dt,
+        // Trimmed billboards need the target's size in pixels.
+        viewport_size: view.viewport.zw(),
         ..Default::default()
     }
 }

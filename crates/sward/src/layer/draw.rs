@@ -121,6 +121,16 @@ impl GrassDraw {
         self.lighting.set(device, volumes);
     }
 
+    /// Binds the sun shadow map for the grass passes.
+    pub fn set_shadow_map(&mut self, device: &wgpu::Device, view: &wgpu::TextureView) {
+        self.lighting.set_shadow_map(device, view);
+    }
+
+    /// This frame's shadow fields, written with the next prepare.
+    pub fn set_shadow_frame(&mut self, frame: Option<crate::render::shadow::ShadowFrame>) {
+        self.lighting.set_shadow_frame(frame);
+    }
+
     pub fn visibility(&self) -> Option<&VisibilityPass> {
         self.visibility.as_ref()
     }

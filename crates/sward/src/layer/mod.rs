@@ -30,6 +30,7 @@ use crate::base::collider::{ColliderMesh, RigidTransform};
 use crate::gpu::ring::ReadbackRing;
 use crate::gpu::{GpuTimer, PassTime};
 use crate::lighting::LightingVolumes;
+use crate::render::shadow::ShadowMap;
 use crate::render::{GrassImages, GrassTextures};
 use crate::scene::{Lighting, Look};
 use crate::sim::coarse::SimView;
@@ -60,6 +61,10 @@ pub struct LayerConfig {
     pub simulation_culling: bool,
     /// Crossed quads near the eye, so the meadow is not flat from above.
     pub crossed: CrossedQuads,
+    /// Sun shadow map of the colliders and static meshes, and contact
+    /// darkening under the colliders (`None`: off). Kept by
+    /// [`GrassLayer::reconfigure`] as created.
+    pub shadows: Option<crate::render::shadow::ShadowConfig>,
     /// Trimmed billboards: near clumps drawn as their image's outline
     /// polygon instead of the full quad ([`crate::render::outline`]), so
     /// transparent texels are not shaded. Needs [`FrameInput::viewport_size`].
@@ -106,6 +111,7 @@ impl Default for LayerConfig {
             simulation_culling: true,
             crossed: CrossedQuads::default(),
             trimmed_billboards: true,
+            shadows: Some(Default::default()),
         }
     }
 }
@@ -269,6 +275,7 @@ pub struct GrassLayer {
     textures: GrassTextures,
     lighting: Lighting,
     look: Look,
+    shadow: Option<ShadowMap>,
     wind: Wind,
     sim: Option<Simulation>,
     draw: draw::GrassDraw,
@@ -322,8 +329,16 @@ impl GrassLayer {
     ) -> Result<Self> {
         config.validate()?;
         targets.validate(ctx)?;
+        if let Some(s) = &config.shadows {
+            s.validate(ctx)?;
+        }
         let sim = config.sim.map(|c| Simulation::new(ctx, &field, c)).transpose()?;
-        let draw = draw::GrassDraw::new(ctx, &field, &textures, sim.as_ref(), &targets, &config)?;
+        let mut draw = draw::GrassDraw::new(ctx, &field, &textures, sim.as_ref(), &targets, &config)?;
+        let colliders = config.sim.map_or(0, |s| s.max_colliders);
+        let shadow = config.shadows.map(|c| ShadowMap::new(&ctx.device, c, scene, colliders));
+        if let Some(s) = &shadow {
+            draw.set_shadow_map(&ctx.device, s.view());
+        }
         let ring = ReadbackRing::new(
             &ctx.device,
             "sward stats readback",
@@ -342,6 +357,7 @@ impl GrassLayer {
             wind: scene.wind,
             sim,
             draw,
+            shadow,
             volumes: None,
             ring,
             pending: None,
@@ -362,6 +378,7 @@ impl GrassLayer {
         let config = LayerConfig {
             field: self.config.field,
             sim: self.config.sim,
+            shadows: self.config.shadows,
             ..config
         };
         config.validate()?;
@@ -374,14 +391,10 @@ impl GrassLayer {
             &targets,
             &config,
         )?;
-        if let Some(v) = &self.volumes {
-            draw.set_lighting(&self.ctx.device, v);
-        }
+        attach(&self.ctx, self.volumes.as_ref(), self.shadow.as_ref(), &mut draw);
         self.views.rebuild(|t| {
             let mut d = draw::GrassDraw::new(&self.ctx, &self.field, &self.textures, self.sim.as_ref(), t, &config)?;
-            if let Some(v) = &self.volumes {
-                d.set_lighting(&self.ctx.device, v);
-            }
+            attach(&self.ctx, self.volumes.as_ref(), self.shadow.as_ref(), &mut d);
             Ok(d)
         })?;
         self.draw = draw;
@@ -389,6 +402,39 @@ impl GrassLayer {
         self.config = config;
         self.depth = None;
         Ok(())
+    }
+
+    /// Binds the layer's volumes and shadow map to a new draw half.
+    fn attach(&self, draw: &mut draw::GrassDraw) {
+        attach(&self.ctx, self.volumes.as_ref(), self.shadow.as_ref(), draw);
+    }
+
+    /// The sun shadow map and this frame's fields (after
+    /// [`GrassLayer::prepare`]), for a host's own lit passes to sample as
+    /// `lighting.wgsl` does; `None` with shadows off.
+    pub fn shadow_map(&self) -> Option<(&wgpu::TextureView, crate::render::shadow::ShadowFrame)> {
+        let s = self.shadow.as_ref()?;
+        Some((s.view(), *s.frame()?))
+    }
+
+    /// Fits the shadow map to this frame's view and sets the contact
+    /// spheres (the colliders' bounding spheres).
+    fn fit_shadow(&mut self, vp: Mat4, eye: Vec3) {
+        let Some(shadow) = &mut self.shadow else { return };
+        let spheres: Vec<glam::Vec4> = self.sim.as_ref().map_or(Vec::new(), |sim| {
+            sim.collider_meshes()
+                .map(|(mesh, m, _, _)| {
+                    let (c, r) = mesh.bounding_sphere();
+                    m.transform_point3(c).extend(r * m.x_axis.truncate().length())
+                })
+                .collect()
+        });
+        shadow.fit(&self.ctx.queue, vp, eye, self.lighting.sun_direction, &spheres);
+        let frame = shadow.frame().copied();
+        self.draw.set_shadow_frame(frame);
+        for d in self.views.each_mut() {
+            d.set_shadow_frame(frame);
+        }
     }
 
     /// Lights the grass from baked volumes (§6.1) instead of the constant ambient.
@@ -481,6 +527,7 @@ impl GrassLayer {
             sim.prepare_step(&self.ctx, &self.field, &self.wind, input.time, input.dt)?;
             sim_stats = Some(SimStats::default());
         }
+        self.fit_shadow(vp, input.eye);
         self.draw.prepare(
             &self.ctx.queue,
             &self.field,
@@ -516,6 +563,14 @@ impl GrassLayer {
             if let Some(p) = self.pending.as_mut().filter(|p| p.stats.sim.is_some()) {
                 p.stats.sim = Some(stats);
             }
+        }
+        if let Some(shadow) = &self.shadow {
+            let casters: Vec<crate::render::shadow::Caster<'_>> = self.sim.as_ref().map_or(Vec::new(), |sim| {
+                sim.collider_meshes()
+                    .map(|(mesh, m, v, i)| (m, v, i, mesh.indices.len() as u32))
+                    .collect()
+            });
+            shadow.record(&self.ctx.queue, encoder, &casters);
         }
     }
 
@@ -757,4 +812,14 @@ fn no_sim(what: &str) -> Error {
         "collider",
         format!("{what} needs the collision system (LayerConfig::sim is None)"),
     )
+}
+
+/// Binds `volumes` and `shadow` to a new draw half.
+fn attach(ctx: &GpuContext, volumes: Option<&LightingVolumes>, shadow: Option<&ShadowMap>, draw: &mut draw::GrassDraw) {
+    if let Some(v) = volumes {
+        draw.set_lighting(&ctx.device, v);
+    }
+    if let Some(s) = shadow {
+        draw.set_shadow_map(&ctx.device, s.view());
+    }
 }

@@ -115,9 +115,7 @@ impl GrassLayer {
             &targets,
             &self.config,
         )?;
-        if let Some(v) = &self.volumes {
-            draw.set_lighting(&self.ctx.device, v);
-        }
+        self.attach(&mut draw);
         let view = Some(ExtraView {
             draw,
             targets,

@@ -81,6 +81,12 @@ pub struct FrameUniform {
     pub trim: u32,
     /// Padding to 16 bytes.
     pub _pad_trim: u32,
+    /// Sun shadow map clip from world.
+    pub shadow_view_proj: [[f32; 4]; 4],
+    /// 1 with a shadow map, one texel, depth bias, contact spheres set.
+    pub shadow: [f32; 4],
+    /// Contact spheres (centre, radius).
+    pub contacts: [[f32; 4]; crate::render::shadow::MAX_CONTACTS],
 }
 
 impl FrameUniform {
@@ -133,6 +139,17 @@ impl FrameUniform {
             texture_layers: layers,
             ..Default::default()
         }
+    }
+
+    /// Sets the sun shadow map's fields (`None`: no shadow map).
+    pub fn set_shadow(&mut self, frame: Option<&crate::render::shadow::ShadowFrame>) {
+        let Some(f) = frame else {
+            self.shadow = [0.0; 4];
+            return;
+        };
+        self.shadow_view_proj = f.light_view_proj.to_cols_array_2d();
+        self.shadow = [1.0, f.texel, f.bias, f.contact_count as f32];
+        self.contacts = f.contacts.map(|c| c.to_array());
     }
 
     /// Sets the ground colours and colour variety.

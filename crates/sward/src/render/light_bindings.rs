@@ -1,4 +1,5 @@
-//! Group 1 of every lit pass: the lighting volumes and their sampler.
+//! Group 1 of every lit pass: the lighting volumes and their sampler, the
+//! sun shadow map and its comparison sampler.
 
 use crate::gpu::layout::{GroupLayout, Slot};
 use crate::lighting::LightingVolumes;
@@ -13,6 +14,11 @@ pub struct LightBindings {
     sampler: wgpu::Sampler,
     /// Placement and strengths of the bound volumes (`None`: placeholders).
     volumes: Option<VolumeFields>,
+    volume_views: [wgpu::TextureView; 4],
+    shadow_view: wgpu::TextureView,
+    shadow_sampler: wgpu::Sampler,
+    /// This frame's shadow fields (`None`: no shadow map bound).
+    shadow: Option<crate::render::shadow::ShadowFrame>,
 }
 
 /// What the frame uniform says of bound volumes.
@@ -38,8 +44,36 @@ impl LightBindings {
                 volume,
                 volume,
                 Slot::Sampler(wgpu::SamplerBindingType::Filtering),
+                Slot::Texture {
+                    sample_type: wgpu::TextureSampleType::Depth,
+                    dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+                Slot::Sampler(wgpu::SamplerBindingType::Comparison),
             ],
         );
+        let shadow_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("sward shadow comparison sampler"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            ..Default::default()
+        });
+        let shadow_placeholder = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("sward shadow placeholder"),
+            size: wgpu::Extent3d {
+                width: 1,
+                height: 1,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: crate::render::shadow::SHADOW_FORMAT,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        let shadow_view = shadow_placeholder.create_view(&Default::default());
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("sward lighting volume sampler"),
             address_mode_u: wgpu::AddressMode::ClampToEdge,
@@ -64,31 +98,47 @@ impl LightBindings {
             view_formats: &[],
         });
         let view = placeholder.create_view(&Default::default());
-        let group = Self::make(device, &layout, &sampler, [&view, &view, &view, &view]);
+        let volume_views = [view.clone(), view.clone(), view.clone(), view];
+        let group = make(device, &layout, &sampler, &volume_views, &shadow_view, &shadow_sampler);
         Self {
             layout,
             group,
             sampler,
             volumes: None,
+            volume_views,
+            shadow_view,
+            shadow_sampler,
+            shadow: None,
         }
     }
 
-    fn make(
-        device: &wgpu::Device,
-        layout: &GroupLayout,
-        sampler: &wgpu::Sampler,
-        views: [&wgpu::TextureView; 4],
-    ) -> wgpu::BindGroup {
-        let mut resources: Vec<wgpu::BindingResource> =
-            views.iter().map(|v| wgpu::BindingResource::TextureView(v)).collect();
-        resources.push(wgpu::BindingResource::Sampler(sampler));
-        layout.group(device, &resources)
+    fn rebuild(&mut self, device: &wgpu::Device) {
+        let s = &*self;
+        self.group = make(
+            device,
+            &s.layout,
+            &s.sampler,
+            &s.volume_views,
+            &s.shadow_view,
+            &s.shadow_sampler,
+        );
+    }
+
+    /// Binds the sun shadow map (its fields come each frame, [`LightBindings::set_shadow_frame`]).
+    pub fn set_shadow_map(&mut self, device: &wgpu::Device, view: &wgpu::TextureView) {
+        self.shadow_view = view.clone();
+        self.rebuild(device);
+    }
+
+    /// This frame's shadow-map fields, written by [`LightBindings::fill_uniform`].
+    pub fn set_shadow_frame(&mut self, frame: Option<crate::render::shadow::ShadowFrame>) {
+        self.shadow = frame;
     }
 
     /// Binds baked volumes.
     pub fn set(&mut self, device: &wgpu::Device, volumes: &LightingVolumes) {
-        let v = &volumes.views;
-        self.group = Self::make(device, &self.layout, &self.sampler, [&v[0], &v[1], &v[2], &v[3]]);
+        self.volume_views = volumes.views.clone();
+        self.rebuild(device);
         self.volumes = Some(VolumeFields {
             min: volumes.min,
             size: volumes.size,
@@ -100,6 +150,7 @@ impl LightBindings {
     /// Writes the bound volumes' placement and strengths into `uniform`
     /// (nothing with the placeholders: the constant ambient lights).
     pub fn fill_uniform(&self, uniform: &mut crate::render::FrameUniform) {
+        uniform.set_shadow(self.shadow.as_ref());
         if let Some(l) = self.volumes {
             uniform.volume_min = l.min.extend(0.0).to_array();
             uniform.volume_inv_size = l.size.recip().extend(0.0).to_array();
@@ -108,4 +159,19 @@ impl LightBindings {
             uniform.translucency = l.translucency;
         }
     }
+}
+
+fn make(
+    device: &wgpu::Device,
+    layout: &GroupLayout,
+    sampler: &wgpu::Sampler,
+    volumes: &[wgpu::TextureView; 4],
+    shadow: &wgpu::TextureView,
+    shadow_sampler: &wgpu::Sampler,
+) -> wgpu::BindGroup {
+    let mut resources: Vec<wgpu::BindingResource> = volumes.iter().map(wgpu::BindingResource::TextureView).collect();
+    resources.push(wgpu::BindingResource::Sampler(sampler));
+    resources.push(wgpu::BindingResource::TextureView(shadow));
+    resources.push(wgpu::BindingResource::Sampler(shadow_sampler));
+    layout.group(device, &resources)
 }

@@ -12,6 +12,7 @@ pub mod grass;
 pub(crate) mod light_bindings;
 pub mod outline;
 pub(crate) mod refined;
+pub mod shadow;
 pub(crate) mod sky;
 pub mod targets;
 pub(crate) mod terrain;

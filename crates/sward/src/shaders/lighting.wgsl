@@ -10,6 +10,47 @@
 @group(1) @binding(2) var light_sh_b: texture_3d<f32>;
 @group(1) @binding(3) var light_ao: texture_3d<f32>;
 @group(1) @binding(4) var light_sampler: sampler;
+// Sun shadow map of the colliders and static meshes (render::shadow).
+@group(1) @binding(5) var sun_shadow_map: texture_depth_2d;
+@group(1) @binding(6) var sun_shadow_sampler: sampler_comparison;
+
+// Fraction of the sun reaching p past the colliders and static meshes:
+// the shadow map with 3x3 percentage-closer filtering; 1 outside the map
+// or without one.
+fn sun_shadow(p: vec3<f32>) -> f32 {
+    if frame.shadow.x == 0.0 {
+        return 1.0;
+    }
+    let c = frame.shadow_view_proj * vec4<f32>(p, 1.0);
+    let ndc = c.xyz / c.w;
+    let uv = vec2<f32>(0.5 + 0.5 * ndc.x, 0.5 - 0.5 * ndc.y);
+    if any(uv < vec2<f32>(0.0)) || any(uv > vec2<f32>(1.0)) || ndc.z > 1.0 {
+        return 1.0;
+    }
+    let depth = ndc.z - frame.shadow.z;
+    var lit = 0.0;
+    for (var dy = -1; dy <= 1; dy++) {
+        for (var dx = -1; dx <= 1; dx++) {
+            let o = vec2<f32>(f32(dx), f32(dy)) * frame.shadow.y;
+            lit += textureSampleCompareLevel(sun_shadow_map, sun_shadow_sampler, uv + o, depth);
+        }
+    }
+    return lit / 9.0;
+}
+
+// Sky light left at p (normal n) under the colliders: each contact sphere
+// takes the cosine-weighted solid angle it subtends, (r / d)^2 cos.
+fn contact_occlusion(p: vec3<f32>, n: vec3<f32>) -> f32 {
+    var open = 1.0;
+    for (var i = 0u; i < u32(frame.shadow.w); i++) {
+        let s = frame.contacts[i];
+        let d = s.xyz - p;
+        let l2 = max(dot(d, d), 1e-6);
+        let cosine = max(dot(n, d) * inverseSqrt(l2), 0.0);
+        open *= 1.0 - clamp(s.w * s.w / l2, 0.0, 1.0) * cosine;
+    }
+    return open;
+}
 
 struct VolumeSample {
     sh_r: vec4<f32>,
@@ -58,12 +99,13 @@ fn light_surface(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     if frame.lighting_view == 2u {
         return view_occlusion(p);
     }
-    let sun = frame.sun_color.rgb * max(dot(n, frame.sun_dir.xyz), 0.0);
+    let sun = frame.sun_color.rgb * max(dot(n, frame.sun_dir.xyz), 0.0) * sun_shadow(p);
+    let contact = contact_occlusion(p, n);
     if frame.volumes_on == 0.0 {
-        return frame.ambient.rgb * (0.6 + 0.4 * n.y) + sun;
+        return frame.ambient.rgb * (0.6 + 0.4 * n.y) * contact + sun;
     }
     let s = sample_volumes(p);
-    return sh_irradiance(s, n) / 3.14159265 + sun * s.sun;
+    return sh_irradiance(s, n) / 3.14159265 * contact + sun * s.sun;
 }
 
 // Self-occlusion of the grass layer: 1 - s (1 - h)^2 for the height h in the
@@ -83,7 +125,7 @@ fn light_grass(p: vec3<f32>, n_any: vec3<f32>, height01: f32) -> vec3<f32> {
     let n = select(-n_any, n_any, dot(n_any, frame.camera_pos.xyz - p) >= 0.0);
     let l = frame.sun_dir.xyz;
     let t = frame.translucency;
-    var sun = frame.sun_color.rgb * (max(dot(n, l), 0.0) + t * max(-dot(n, l), 0.0));
+    var sun = frame.sun_color.rgb * (max(dot(n, l), 0.0) + t * max(-dot(n, l), 0.0)) * sun_shadow(p);
     var sky: vec3<f32>;
     if frame.volumes_on == 0.0 {
         sky = frame.ambient.rgb;
@@ -92,5 +134,7 @@ fn light_grass(p: vec3<f32>, n_any: vec3<f32>, height01: f32) -> vec3<f32> {
         sky = (sh_irradiance(s, n) + t * sh_irradiance(s, -n)) / 3.14159265;
         sun *= s.sun;
     }
+    // Blades take the sky from above: the contact spheres occlude it.
+    sky *= contact_occlusion(p, vec3<f32>(0.0, 1.0, 0.0));
     return (sky + sun) * self_occlusion(height01);
 }

@@ -60,7 +60,12 @@ pub const GENERATE: Kernel = Kernel {
     name: "generate.wgsl",
     body: include_str!("generate.wgsl"),
 };
-/// §6 instanced quads of the undeformed clumps.
+/// The sun shadow map of colliders and static meshes (depth only).
+pub const SHADOW: Kernel = Kernel {
+    name: "shadow.wgsl",
+    body: include_str!("shadow.wgsl"),
+};
+/// §6 instanced quads of the undeformed clumps (or trimmed billboards).
 pub const GRASS: Kernel = Kernel {
     name: "grass.wgsl",
     body: include_str!("grass.wgsl"),
@@ -209,6 +214,7 @@ pub const MODULES: &[(&str, &str)] = &[
 pub const ALL: &[Kernel] = &[
     GENERATE,
     GRASS,
+    SHADOW,
     TERRAIN,
     SKY,
     POSE_PROBE,

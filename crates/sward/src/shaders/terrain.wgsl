@@ -1,5 +1,5 @@
-// Terrain: the heightfield mesh, lit per vertex from the same sun, sky and
-// volumes as the grass. Its albedo follows the layout (look.wgsl): grass
+// Terrain: the heightfield mesh, lit per fragment from the same sun, sky,
+// volumes and shadow map as the grass. Its albedo follows the layout (look.wgsl): grass
 // floor where the extent map grows grass, textured soil where it does not.
 #import layout.wgsl
 #import lighting.wgsl
@@ -18,7 +18,6 @@ struct VsOut {
     @location(0) normal: vec3<f32>,
     @location(1) extent: f32,
     @location(2) world: vec3<f32>,
-    @location(3) light: vec3<f32>,
 }
 
 @vertex
@@ -28,7 +27,6 @@ fn vs_main(v: VsIn) -> VsOut {
     out.normal = v.normal;
     out.extent = v.extent;
     out.world = v.position;
-    out.light = light_surface(v.position + v.normal * 0.05, normalize(v.normal));
     return out;
 }
 
@@ -45,7 +43,8 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
         // The flat blend of before (look.ground off).
         base = mix(vec3<f32>(0.23, 0.17, 0.11), vec3<f32>(0.10, 0.17, 0.05), smoothstep(0.05, 0.6, in.extent));
     }
-    let light = in.light;
+    let n = normalize(in.normal);
+    let light = light_surface(in.world + n * 0.05, n);
     let fog = exp(-frame.fog_density * length(frame.camera_pos.xyz - in.world));
     return vec4<f32>(mix(frame.sky_horizon.rgb, view_albedo(base) * light, fog), 1.0);
 }

@@ -17,6 +17,7 @@ mod octree;
 mod outline;
 mod scene_files;
 mod shaders;
+mod shadow;
 mod soak;
 mod views;
 mod visibility;

@@ -223,6 +223,9 @@ fn rust_mirrors_match_wgsl_layouts() {
             ("viewport", offset_of!(FrameUniform, viewport)),
             ("trim", offset_of!(FrameUniform, trim)),
             ("_pad_trim", offset_of!(FrameUniform, _pad_trim)),
+            ("shadow_view_proj", offset_of!(FrameUniform, shadow_view_proj)),
+            ("shadow", offset_of!(FrameUniform, shadow)),
+            ("contacts", offset_of!(FrameUniform, contacts)),
         ],
     );
     let generate = parse(&shaders::GENERATE);

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# The look's cost (issue 16), in one run on one card: the default scene at
+# 1920x1080 4x MSAA, 300 frames after warm-up, for each feature switched
+# off in turn, and with an older binary (before the look) when given.
+# Prints each variant's GPU ms per pass (medians) and the bare-ground share
+# of the closeup and trail views.
+# Usage: bench/look_run.sh BINARY [OLD_BINARY]; results in $OUT/look.txt.
+set -uo pipefail
+bin=$1 old=${2:-}
+out=${OUT:-/tmp}
+log=$out/look.txt
+run() { # label binary args...
+  local label=$1 b=$2
+  shift 2
+  echo "== $label" | tee -a "$log"
+  "$b" render --no-save --frames 300 --fps 60 --size 1920x1080 --msaa 4 "$@" >"$out/look-run.txt" 2>&1
+  grep -A40 "GPU ms per pass" "$out/look-run.txt" | tee -a "$log"
+}
+"$bin" info | tee "$log"
+for pass in 1 2; do
+  echo "######## pass $pass" | tee -a "$log"
+  run "default" "$bin"
+  run "no trimmed billboards" "$bin" --no-trim
+  run "one quad per clump" "$bin" --crossed-quads 1
+  run "three quads per clump" "$bin" --crossed-quads 3
+  run "plain ground and no variety" "$bin" --look-off ground,variety
+  run "all off" "$bin" --no-trim --crossed-quads 1 --look-off ground,variety
+  if [ -n "$old" ]; then run "before the look (older binary)" "$old"; fi
+done
+for cam in closeup trail; do
+  for q in 1 2 3; do
+    echo "bare ground, $cam, $q quads: $("$bin" render --no-save --size 1920x1080 --camera "$cam" --crossed-quads "$q" --debug-view bare-ground 2>&1 | grep -o 'bare ground.*')" | tee -a "$log"
+  done
+done
