@@ -20,11 +20,12 @@ run() { # label binary args...
 for pass in 1 2; do
   echo "######## pass $pass" | tee -a "$log"
   run "default" "$bin"
-  run "no trimmed billboards" "$bin" --no-trim
+  run "trimmed billboards" "$bin" --trim
+  run "no shadows" "$bin" --no-shadows
   run "one quad per clump" "$bin" --crossed-quads 1
   run "three quads per clump" "$bin" --crossed-quads 3
   run "plain ground and no variety" "$bin" --look-off ground,variety
-  run "all off" "$bin" --no-trim --crossed-quads 1 --look-off ground,variety
+  run "all off" "$bin" --no-shadows --crossed-quads 1 --look-off ground,variety
   if [ -n "$old" ]; then run "before the look (older binary)" "$old"; fi
 done
 for cam in closeup trail; do

@@ -19,6 +19,15 @@ pub enum LightingMode {
     Flat,
 }
 
+/// How the sky light comes from the volumes (§6.1).
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Ambient {
+    /// The irradiance volume of what each voxel's rays see (occlusion per direction).
+    Visible,
+    /// As the paper: the baked ambient occlusion times the whole environment's irradiance.
+    Paper,
+}
+
 /// How deformed clumps recover.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Recover {
@@ -103,6 +112,9 @@ pub struct SceneArgs {
     /// Lighting.
     #[arg(long, value_enum, default_value_t = LightingMode::Volumes)]
     pub lighting: LightingMode,
+    /// How the sky light comes from the volumes.
+    #[arg(long, value_enum, default_value_t = Ambient::Visible)]
+    pub ambient: Ambient,
     /// Environment map for the irradiance: equirectangular .hdr (Radiance RGBE) or .png; default: the procedural sky.
     #[arg(long)]
     pub env: Option<PathBuf>,
@@ -142,9 +154,9 @@ pub struct SceneArgs {
     /// No sun shadow map of the colliders and static meshes, no contact darkening under the colliders.
     #[arg(long)]
     pub no_shadows: bool,
-    /// Draw full quads instead of trimmed billboards (each clump image's outline polygon).
+    /// Draw near clumps as trimmed billboards (each clump image's outline polygon) instead of full quads.
     #[arg(long)]
-    pub no_trim: bool,
+    pub trim: bool,
     /// Look features to switch off, for comparison or low-end hardware (comma-separated).
     #[arg(long, value_enum, value_delimiter = ',')]
     pub look_off: Vec<LookFeature>,
@@ -254,7 +266,7 @@ pub fn frame_config(a: &SceneArgs) -> Result<FrameConfig> {
             alpha_to_coverage: !a.no_alpha_to_coverage,
             refined_tessellation: a.smooth,
             culling: a.cull.config()?,
-            trimmed_billboards: !a.no_trim,
+            trimmed_billboards: a.trim,
             shadows: (!a.no_shadows).then(Default::default),
             crossed: sward::layer::CrossedQuads {
                 quads: a.crossed_quads,
@@ -295,6 +307,10 @@ fn lighting_config(a: &SceneArgs) -> Result<LightingConfig> {
         cache: a.lighting_cache.clone(),
         self_occlusion: a.self_occlusion,
         translucency: a.translucency,
+        ambient: match a.ambient {
+            Ambient::Visible => sward::lighting::AmbientModel::VisibleIrradiance,
+            Ambient::Paper => sward::lighting::AmbientModel::OcclusionTimesEnvironment,
+        },
     };
     lc.validate()?;
     Ok(lc)

@@ -68,6 +68,9 @@ pub struct LayerConfig {
     /// Trimmed billboards: near clumps drawn as their image's outline
     /// polygon instead of the full quad ([`crate::render::outline`]), so
     /// transparent texels are not shaded. Needs [`FrameInput::viewport_size`].
+    /// Off by default: on an H100 at 1920x1080 4x MSAA the grass pass is
+    /// not bound by fragment shading, and the outline's six triangles per
+    /// quad cost more than the texels they skip (docs/PERFORMANCE.md).
     pub trimmed_billboards: bool,
 }
 
@@ -110,7 +113,7 @@ impl Default for LayerConfig {
             culling: CullConfig::default(),
             simulation_culling: true,
             crossed: CrossedQuads::default(),
-            trimmed_billboards: true,
+            trimmed_billboards: false,
             shadows: Some(Default::default()),
         }
     }

@@ -47,6 +47,18 @@ pub struct BakeParams {
     pub sun_dir: [f32; 4],
 }
 
+/// How the sky light of a point comes from the volumes (§6.1).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum AmbientModel {
+    /// The irradiance volume alone: each voxel's SH holds only the
+    /// environment its rays see, so occlusion is weighted per direction.
+    #[default]
+    VisibleIrradiance,
+    /// As §6.1 describes: the voxel's ambient occlusion times the whole
+    /// environment's irradiance ([`LightingVolumes::environment`]).
+    OcclusionTimesEnvironment,
+}
+
 /// How the volumes are baked and used.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LightingConfig {
@@ -63,6 +75,8 @@ pub struct LightingConfig {
     pub translucency: f32,
     /// Cache file: loaded when it matches the inputs, written after a bake.
     pub cache: Option<std::path::PathBuf>,
+    /// How the sky light is formed from the volumes.
+    pub ambient: AmbientModel,
 }
 
 impl Default for LightingConfig {
@@ -74,6 +88,7 @@ impl Default for LightingConfig {
             self_occlusion: 0.6,
             translucency: 0.45,
             cache: None,
+            ambient: AmbientModel::default(),
         }
     }
 }
@@ -122,6 +137,24 @@ pub struct LightingVolumes {
     pub self_occlusion: f32,
     /// Translucency of the blades.
     pub translucency: f32,
+    /// The unoccluded environment's irradiance as L1 SH (for
+    /// [`AmbientModel::OcclusionTimesEnvironment`]).
+    pub environment: sh::ShRgb,
+    /// How the lit passes form the sky light.
+    pub ambient: AmbientModel,
+}
+
+/// The whole environment projected into L1 SH, with the bake's
+/// `directions` Fibonacci directions (no occluders).
+pub fn environment_sh(env: &EnvMap, directions: u32) -> sh::ShRgb {
+    let n = directions.max(1);
+    let weight = 4.0 * std::f32::consts::PI / n as f32;
+    let mut out = sh::ShRgb::default();
+    for i in 0..n {
+        let d = sh::fibonacci_dir(i, n);
+        out.add(d, env.radiance(d), weight);
+    }
+    out
 }
 
 impl LightingVolumes {
@@ -201,7 +234,9 @@ pub fn bake(ctx: &GpuContext, scene: &Scene, config: &LightingConfig) -> Result<
     } else {
         t0.elapsed().as_secs_f64() * 1e3
     };
-    upload(ctx, &params, &planes, bake_ms, from_cache, config)
+    let mut volumes = upload(ctx, &params, &planes, bake_ms, from_cache, config)?;
+    volumes.environment = environment_sh(&env, 1024);
+    Ok(volumes)
 }
 
 /// Bindings 0-6 of `bake.wgsl`: params, heights, environment texels,
@@ -345,6 +380,8 @@ fn upload(
         from_cache,
         self_occlusion: config.self_occlusion.clamp(0.0, 1.0),
         translucency: config.translucency.clamp(0.0, 1.0),
+        environment: sh::ShRgb::default(),
+        ambient: config.ambient,
     })
 }
 

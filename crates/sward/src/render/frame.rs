@@ -79,14 +79,17 @@ pub struct FrameUniform {
     pub viewport: [f32; 2],
     /// 1: trimmed billboards.
     pub trim: u32,
-    /// Padding to 16 bytes.
-    pub _pad_trim: u32,
+    /// 1: sky light = baked AO x the environment's irradiance (§6.1);
+    /// 0: the visibility-weighted irradiance volume.
+    pub ambient_model: u32,
     /// Sun shadow map clip from world.
     pub shadow_view_proj: [[f32; 4]; 4],
     /// 1 with a shadow map, one texel, depth bias, contact spheres set.
     pub shadow: [f32; 4],
     /// Contact spheres (centre, radius).
     pub contacts: [[f32; 4]; crate::render::shadow::MAX_CONTACTS],
+    /// The unoccluded environment's L1 SH, red, green, blue.
+    pub environment_sh: [[f32; 4]; 3],
 }
 
 impl FrameUniform {

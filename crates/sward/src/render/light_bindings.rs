@@ -28,6 +28,8 @@ struct VolumeFields {
     size: glam::Vec3,
     self_occlusion: f32,
     translucency: f32,
+    environment: crate::lighting::sh::ShRgb,
+    ambient: crate::lighting::AmbientModel,
 }
 
 impl LightBindings {
@@ -144,6 +146,8 @@ impl LightBindings {
             size: volumes.size,
             self_occlusion: volumes.self_occlusion,
             translucency: volumes.translucency,
+            environment: volumes.environment,
+            ambient: volumes.ambient,
         });
     }
 
@@ -157,6 +161,9 @@ impl LightBindings {
             uniform.volumes_on = 1.0;
             uniform.self_occlusion = l.self_occlusion;
             uniform.translucency = l.translucency;
+            uniform.ambient_model = (l.ambient == crate::lighting::AmbientModel::OcclusionTimesEnvironment) as u32;
+            // Per channel the four coefficients [Y00, Y1x, Y1y, Y1z].
+            uniform.environment_sh = std::array::from_fn(|ch| l.environment.coeffs.map(|c| c[ch]));
         }
     }
 }

@@ -93,13 +93,16 @@ struct Frame {
     viewport: vec2<f32>,
     // 1: trimmed billboards (grass.wgsl).
     trim: u32,
-    _pad_trim: u32,
+    // 1: sky light = baked AO x the environment's irradiance (§6.1).
+    ambient_model: u32,
     // Sun shadow map (render::shadow): map clip from world.
     shadow_view_proj: mat4x4<f32>,
     // x 1 with a shadow map, y one texel (PCF step), z depth bias, w contact spheres set.
     shadow: vec4<f32>,
     // Colliders' bounding spheres (centre, radius), darkening the sky light under them.
     contacts: array<vec4<f32>, 8>,
+    // The unoccluded environment's L1 SH, red, green, blue.
+    environment_sh: array<vec4<f32>, 3>,
 }
 
 // PCG hash (Jarzynski & Olano 2020). Rust: field::generate::pcg.

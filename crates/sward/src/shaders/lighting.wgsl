@@ -73,6 +73,20 @@ fn sample_volumes(p: vec3<f32>) -> VolumeSample {
     return s;
 }
 
+// The sky light's SH at a volume sample: the voxel's visible irradiance,
+// or (frame.ambient_model 1, as §6.1 describes) the voxel's ambient
+// occlusion times the whole environment's irradiance.
+fn sky_sample(s: VolumeSample) -> VolumeSample {
+    if frame.ambient_model == 0u {
+        return s;
+    }
+    var e = s;
+    e.sh_r = frame.environment_sh[0] * s.ao;
+    e.sh_g = frame.environment_sh[1] * s.ao;
+    e.sh_b = frame.environment_sh[2] * s.ao;
+    return e;
+}
+
 // Irradiance of the L1 SH for unit normal n: E = pi c0 Y00 + 2pi/3 c1 . Y1(n).
 fn sh_irradiance(s: VolumeSample, n: vec3<f32>) -> vec3<f32> {
     let b = vec4<f32>(0.2820948 * 3.14159265, 0.4886025 * 2.0943951 * n);
@@ -104,7 +118,7 @@ fn light_surface(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     if frame.volumes_on == 0.0 {
         return frame.ambient.rgb * (0.6 + 0.4 * n.y) * contact + sun;
     }
-    let s = sample_volumes(p);
+    let s = sky_sample(sample_volumes(p));
     return sh_irradiance(s, n) / 3.14159265 * contact + sun * s.sun;
 }
 
@@ -130,7 +144,7 @@ fn light_grass(p: vec3<f32>, n_any: vec3<f32>, height01: f32) -> vec3<f32> {
     if frame.volumes_on == 0.0 {
         sky = frame.ambient.rgb;
     } else {
-        let s = sample_volumes(p);
+        let s = sky_sample(sample_volumes(p));
         sky = (sh_irradiance(s, n) + t * sh_irradiance(s, -n)) / 3.14159265;
         sun *= s.sun;
     }

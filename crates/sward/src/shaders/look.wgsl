@@ -58,16 +58,23 @@ fn vary_albedo(albedo: vec3<f32>, v: vec3<f32>) -> vec3<f32> {
 fn ground_albedo(xz: vec2<f32>, extent: f32) -> vec3<f32> {
     let fine = value_noise(xz * 7.3);
     let mid = value_noise(xz * 1.7 + vec2<f32>(31.0, 11.0));
-    let coarse = value_noise(xz * 0.23 + vec2<f32>(3.0, 71.0));
-    var soil = frame.soil_color.rgb * (0.62 + 0.3 * mid + 0.22 * fine + 0.2 * coarse);
-    // Pebbles: a few lighter stones in 12 cm cells.
-    let cell = floor(xz / 0.12);
-    let h = pcg(bitcast<u32>(i32(cell.x)) ^ pcg(bitcast<u32>(i32(cell.y)) + 77u));
-    let centre = (cell + 0.25 + 0.5 * vec2<f32>(rand01(h), rand01(pcg(h)))) * 0.12;
-    let stone = select(0.0, 1.0 - smoothstep(0.015, 0.03, distance(xz, centre)), rand01(pcg(h + 1u)) < 0.12);
-    soil = mix(soil, vec3<f32>(0.30, 0.28, 0.25) * (0.8 + 0.4 * fine), stone * 0.8);
-    var turf = frame.floor_color.rgb * (0.7 + 0.45 * coarse + 0.25 * fine);
-    turf = mix(turf, straw(turf) * 1.3, patch_dryness(xz));
     let t = smoothstep(0.08, 0.5, extent + (mid - 0.5) * 0.3);
+    // Each side only where it shows: most of the ground is under grass.
+    var turf = vec3<f32>(0.0);
+    if t > 0.0 {
+        let coarse = value_noise(xz * 0.23 + vec2<f32>(3.0, 71.0));
+        turf = frame.floor_color.rgb * (0.7 + 0.45 * coarse + 0.25 * fine);
+        turf = mix(turf, straw(turf) * 1.3, patch_dryness(xz));
+    }
+    var soil = vec3<f32>(0.0);
+    if t < 1.0 {
+        soil = frame.soil_color.rgb * (0.72 + 0.3 * mid + 0.22 * fine);
+        // Pebbles: a few lighter stones in 12 cm cells.
+        let cell = floor(xz / 0.12);
+        let h = pcg(bitcast<u32>(i32(cell.x)) ^ pcg(bitcast<u32>(i32(cell.y)) + 77u));
+        let centre = (cell + 0.25 + 0.5 * vec2<f32>(rand01(h), rand01(pcg(h)))) * 0.12;
+        let stone = select(0.0, 1.0 - smoothstep(0.015, 0.03, distance(xz, centre)), rand01(pcg(h + 1u)) < 0.12);
+        soil = mix(soil, soil * 1.5 + vec3<f32>(0.02), stone * 0.6);
+    }
     return mix(soil, turf, t);
 }

@@ -277,3 +277,25 @@ fn hdr_environment_loads_and_bad_one_is_a_clear_error() {
     let e = EnvMap::load(&path).unwrap_err();
     assert!(e.to_string().contains("sky.hdr"), "{e}");
 }
+
+/// The unoccluded environment's SH (for the paper's AO x irradiance): a
+/// uniform sky of radiance L gives E = pi L on any normal; a sky bright
+/// only above gives more light facing up than facing down.
+#[test]
+fn environment_sh_gives_the_sky_irradiance() {
+    use sward::lighting::{env::EnvMap, environment_sh};
+    let l = glam::Vec3::new(0.3, 0.5, 0.9);
+    let sh = environment_sh(&EnvMap::uniform(l), 2048);
+    for n in [
+        glam::Vec3::Y,
+        glam::Vec3::X,
+        -glam::Vec3::Z,
+        glam::Vec3::new(0.6, -0.8, 0.0),
+    ] {
+        let e = sh.irradiance(n);
+        assert!((e - l * std::f32::consts::PI).abs().max_element() < 0.01, "{n}: {e}");
+    }
+    let above = EnvMap::from_fn(64, |d| glam::Vec3::splat(d.y.max(0.0)));
+    let sh = environment_sh(&above, 2048);
+    assert!(sh.irradiance(glam::Vec3::Y).x > 4.0 * sh.irradiance(-glam::Vec3::Y).x.max(1e-3));
+}

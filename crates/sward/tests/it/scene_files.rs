@@ -72,6 +72,29 @@ fn bad_values_name_the_field() {
     assert!(e.contains("terrain"), "{e}");
 }
 
+#[test]
+fn look_section_loads_and_its_bad_values_name_the_field() {
+    let text = "[terrain]\nsize = 32.0\n[look]\nground = false\npatch_size = 0.0\nhue_jitter = 0.5\nsoil_color = [0.2, 0.1, 0.05]\n";
+    let loaded = file::parse(text, "test.toml", std::path::Path::new("."), &Overrides::default()).unwrap();
+    let look = loaded.scene.look;
+    assert!(
+        !look.ground && look.patch_size == 0.0 && look.hue_jitter == 0.5,
+        "{look:?}"
+    );
+    assert_eq!(look.soil_color, glam::Vec3::new(0.2, 0.1, 0.05));
+    assert_eq!(
+        look.dryness,
+        sward::scene::Look::default().dryness,
+        "unset fields keep the default"
+    );
+    let e = error_of("[terrain]\nsize = 32.0\n[look]\ndryness = 1.5\n");
+    assert!(e.contains("look.dryness") && e.contains("0..=1"), "{e}");
+    let e = error_of("[terrain]\nsize = 32.0\n[look]\nfloor_color = [0.1, -0.2, 0.0]\n");
+    assert!(e.contains("look.floor_color"), "{e}");
+    let e = error_of("[terrain]\nsize = 32.0\n[look]\nshine = 1.0\n");
+    assert!(e.contains("shine"), "{e}");
+}
+
 /// The error of `text` as (line, field, message).
 fn located(text: &str) -> (Option<usize>, Option<String>, String) {
     match file::parse(text, "test.toml", std::path::Path::new("."), &Overrides::default()) {

@@ -222,10 +222,11 @@ fn rust_mirrors_match_wgsl_layouts() {
             ("variety", offset_of!(FrameUniform, variety)),
             ("viewport", offset_of!(FrameUniform, viewport)),
             ("trim", offset_of!(FrameUniform, trim)),
-            ("_pad_trim", offset_of!(FrameUniform, _pad_trim)),
+            ("ambient_model", offset_of!(FrameUniform, ambient_model)),
             ("shadow_view_proj", offset_of!(FrameUniform, shadow_view_proj)),
             ("shadow", offset_of!(FrameUniform, shadow)),
             ("contacts", offset_of!(FrameUniform, contacts)),
+            ("environment_sh", offset_of!(FrameUniform, environment_sh)),
         ],
     );
     let generate = parse(&shaders::GENERATE);
