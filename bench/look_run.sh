@@ -17,11 +17,12 @@ run() { # label binary args...
   grep -A40 "GPU ms per pass" "$out/look-run.txt" | tee -a "$log"
 }
 "$bin" info | tee "$log"
-for pass in 1 2; do
+for pass in 1; do
   echo "######## pass $pass" | tee -a "$log"
   run "default" "$bin"
   run "trimmed billboards" "$bin" --trim
   run "no shadows" "$bin" --no-shadows
+  run "the paper's AO x environment" "$bin" --ambient paper
   run "one quad per clump" "$bin" --crossed-quads 1
   run "three quads per clump" "$bin" --crossed-quads 3
   run "plain ground and no variety" "$bin" --look-off ground,variety

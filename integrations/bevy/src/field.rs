@@ -156,7 +156,41 @@ fn load_field(
 /// A Bevy mesh of sward's terrain heightfield (at most `max_quads` quads
 /// a side), positions and normals in world space.
 pub fn terrain_mesh(terrain: &sward::Terrain, max_quads: u32) -> Mesh {
-    let (vertices, indices) = terrain.mesh(max_quads, |_| 1.0);
+    terrain_mesh_with(terrain, max_quads, |_| 1.0)
+}
+
+/// [`terrain_mesh`] with vertex colours from the scene's layout and look
+/// (`sward::scene::Look`): the grass floor's albedo where the extent map
+/// grows grass, the soil's where it does not, blended across the extent's
+/// gradient, as sward's own renderer shades its ground. Give it a
+/// `StandardMaterial` with a white `base_color`; Bevy multiplies the two.
+pub fn ground_mesh(scene: &sward::Scene, max_quads: u32) -> Mesh {
+    let look = scene.look;
+    let mut mesh = terrain_mesh_with(&scene.terrain, max_quads, |p| scene.extent_at(p));
+    let colors: Vec<[f32; 4]> = match mesh.attribute(Mesh::ATTRIBUTE_COLOR) {
+        Some(bevy::mesh::VertexAttributeValues::Float32x4(extent)) => extent
+            .iter()
+            .map(|e| {
+                let t = smoothstep(0.08, 0.5, e[0]);
+                look.soil_color.lerp(look.floor_color, t).extend(1.0).to_array()
+            })
+            .collect(),
+        _ => Vec::new(),
+    };
+    mesh.insert_attribute(Mesh::ATTRIBUTE_COLOR, colors);
+    mesh
+}
+
+fn smoothstep(a: f32, b: f32, x: f32) -> f32 {
+    let t = ((x - a) / (b - a)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// The terrain mesh; the extent at each vertex goes into its colour's red
+/// channel until [`ground_mesh`] turns it into an albedo.
+fn terrain_mesh_with(terrain: &sward::Terrain, max_quads: u32, extent: impl Fn(Vec2) -> f32) -> Mesh {
+    let (vertices, indices) = terrain.mesh(max_quads, extent);
+    let extents: Vec<[f32; 4]> = vertices.iter().map(|v| [v.extent, 0.0, 0.0, 1.0]).collect();
     let positions: Vec<[f32; 3]> = vertices.iter().map(|v| v.position).collect();
     let normals: Vec<[f32; 3]> = vertices.iter().map(|v| v.normal).collect();
     let uvs: Vec<[f32; 2]> = vertices
@@ -170,5 +204,6 @@ pub fn terrain_mesh(terrain: &sward::Terrain, max_quads: u32) -> Mesh {
         .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, positions)
         .with_inserted_attribute(Mesh::ATTRIBUTE_NORMAL, normals)
         .with_inserted_attribute(Mesh::ATTRIBUTE_UV_0, uvs)
+        .with_inserted_attribute(Mesh::ATTRIBUTE_COLOR, extents)
         .with_inserted_indices(Indices::U32(indices))
 }

@@ -32,7 +32,7 @@ mod field;
 mod render;
 
 pub use collider::{collider_mesh, GrassCollider};
-pub use field::{terrain_mesh, FieldSource, GrassField, GrassScene};
+pub use field::{ground_mesh, terrain_mesh, FieldSource, GrassField, GrassScene};
 pub use sward;
 
 use bevy::prelude::*;

@@ -218,9 +218,10 @@ fn spawn_ground(
     *done = true;
     let terrain = &scene.scene.terrain;
     commands.spawn((
-        Mesh3d(meshes.add(sward_bevy::terrain_mesh(terrain, 256))),
+        Mesh3d(meshes.add(sward_bevy::ground_mesh(&scene.scene, 256))),
         MeshMaterial3d(materials.add(StandardMaterial {
-            base_color: Color::srgb(0.30, 0.25, 0.17),
+            // The vertex colours carry the ground's albedo (grass floor, soil).
+            base_color: Color::WHITE,
             perceptual_roughness: 0.95,
             ..default()
         })),
