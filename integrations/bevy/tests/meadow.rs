@@ -86,8 +86,26 @@ fn the_headless_frame_holds_grass_and_bevys_ground_without_it_does_not() {
         return;
     };
     let without = scene::capture(&mut bare, 10, 400).unwrap();
-    let ground = green_fraction(&without);
-    assert!(ground < 0.05, "without grass {ground} of the lower half is green");
+    // The ground is the grass floor's dark green now: what tells the grass
+    // is how much of the picture it changes.
+    let changed = changed_fraction(&with, &without);
+    assert!(changed > 0.3, "the grass changes only {changed} of the lower half");
+}
+
+/// Share of the lower half whose colour differs between the two frames by
+/// more than 24 levels in some channel.
+fn changed_fraction(a: &Image, b: &Image) -> f32 {
+    let a = a.clone().try_into_dynamic().unwrap().to_rgba8();
+    let b = b.clone().try_into_dynamic().unwrap().to_rgba8();
+    let (w, h) = a.dimensions();
+    let mut n = 0;
+    for y in h / 2..h {
+        for x in 0..w {
+            let (p, q) = (a.get_pixel(x, y).0, b.get_pixel(x, y).0);
+            n += (0..3).any(|c| (p[c] as i32 - q[c] as i32).abs() > 24) as u32;
+        }
+    }
+    n as f32 / (w * (h - h / 2)) as f32
 }
 
 #[test]
