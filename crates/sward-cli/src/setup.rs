@@ -256,7 +256,7 @@ impl FrameConfig {
 
 /// The frame configuration the options ask for.
 pub fn frame_config(a: &SceneArgs) -> Result<FrameConfig> {
-    Ok(FrameConfig {
+    let fc = FrameConfig {
         renderer: RendererConfig {
             width: a.size.0,
             height: a.size.1,
@@ -274,7 +274,10 @@ pub fn frame_config(a: &SceneArgs) -> Result<FrameConfig> {
             },
             ..LayerConfig::default()
         },
-    })
+    };
+    // Bad drawing options fail here, before the field is generated.
+    fc.layer.validate()?;
+    Ok(fc)
 }
 
 /// The collision settings the options ask for, over the scene's `base`.
