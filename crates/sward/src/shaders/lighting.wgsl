@@ -15,8 +15,9 @@
 @group(1) @binding(6) var sun_shadow_sampler: sampler_comparison;
 
 // Fraction of the sun reaching p past the colliders and static meshes:
-// the shadow map with 3x3 percentage-closer filtering; 1 outside the map
-// or without one.
+// the shadow map with percentage-closer filtering over 3x3 texels (four
+// bilinear comparisons half a texel off the centre); 1 outside the map or
+// without one.
 fn sun_shadow(p: vec3<f32>) -> f32 {
     if frame.shadow.x == 0.0 {
         return 1.0;
@@ -28,14 +29,13 @@ fn sun_shadow(p: vec3<f32>) -> f32 {
         return 1.0;
     }
     let depth = ndc.z - frame.shadow.z;
+    let h = 0.5 * frame.shadow.y;
     var lit = 0.0;
-    for (var dy = -1; dy <= 1; dy++) {
-        for (var dx = -1; dx <= 1; dx++) {
-            let o = vec2<f32>(f32(dx), f32(dy)) * frame.shadow.y;
-            lit += textureSampleCompareLevel(sun_shadow_map, sun_shadow_sampler, uv + o, depth);
-        }
-    }
-    return lit / 9.0;
+    lit += textureSampleCompareLevel(sun_shadow_map, sun_shadow_sampler, uv + vec2<f32>(-h, -h), depth);
+    lit += textureSampleCompareLevel(sun_shadow_map, sun_shadow_sampler, uv + vec2<f32>(h, -h), depth);
+    lit += textureSampleCompareLevel(sun_shadow_map, sun_shadow_sampler, uv + vec2<f32>(-h, h), depth);
+    lit += textureSampleCompareLevel(sun_shadow_map, sun_shadow_sampler, uv + vec2<f32>(h, h), depth);
+    return 0.25 * lit;
 }
 
 // Sky light left at p (normal n) under the colliders: each contact sphere

@@ -52,19 +52,25 @@ fn vary_albedo(albedo: vec3<f32>, v: vec3<f32>) -> vec3<f32> {
     return mix(a, straw(a), v.x) * v.z;
 }
 
-// Albedo of the ground at xz where the extent map is `extent`: grass floor
-// (the clumps' root colour, tinted by the colour field) blended into
-// textured soil across the extent's gradient, the edge wandering with noise.
-fn ground_albedo(xz: vec2<f32>, extent: f32) -> vec3<f32> {
+// The ground's low-frequency terms at xz, smooth enough to interpolate
+// from the terrain's vertices: (coarse brightness noise, patch dryness).
+fn ground_low(xz: vec2<f32>) -> vec2<f32> {
+    return vec2<f32>(value_noise(xz * 0.23 + vec2<f32>(3.0, 71.0)), patch_dryness(xz));
+}
+
+// Albedo of the ground at xz where the extent map is `extent`, with the
+// low-frequency terms `low` (ground_low): grass floor (the clumps' root
+// colour, tinted by the colour field) blended into textured soil across
+// the extent's gradient, the edge wandering with noise.
+fn ground_albedo(xz: vec2<f32>, extent: f32, low: vec2<f32>) -> vec3<f32> {
     let fine = value_noise(xz * 7.3);
     let mid = value_noise(xz * 1.7 + vec2<f32>(31.0, 11.0));
     let t = smoothstep(0.08, 0.5, extent + (mid - 0.5) * 0.3);
     // Each side only where it shows: most of the ground is under grass.
     var turf = vec3<f32>(0.0);
     if t > 0.0 {
-        let coarse = value_noise(xz * 0.23 + vec2<f32>(3.0, 71.0));
-        turf = frame.floor_color.rgb * (0.7 + 0.45 * coarse + 0.25 * fine);
-        turf = mix(turf, straw(turf) * 1.3, patch_dryness(xz));
+        turf = frame.floor_color.rgb * (0.7 + 0.45 * low.x + 0.25 * fine);
+        turf = mix(turf, straw(turf) * 1.3, low.y);
     }
     var soil = vec3<f32>(0.0);
     if t < 1.0 {

@@ -18,6 +18,8 @@ struct VsOut {
     @location(0) normal: vec3<f32>,
     @location(1) extent: f32,
     @location(2) world: vec3<f32>,
+    // look.wgsl ground_low, per vertex: it varies over metres.
+    @location(3) low: vec2<f32>,
 }
 
 @vertex
@@ -27,6 +29,7 @@ fn vs_main(v: VsIn) -> VsOut {
     out.normal = v.normal;
     out.extent = v.extent;
     out.world = v.position;
+    out.low = ground_low(v.position.xz);
     return out;
 }
 
@@ -38,7 +41,7 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     }
     var base: vec3<f32>;
     if frame.floor_color.w == 1.0 {
-        base = ground_albedo(in.world.xz, in.extent);
+        base = ground_albedo(in.world.xz, in.extent, in.low);
     } else {
         // The flat blend of before (look.ground off).
         base = mix(vec3<f32>(0.23, 0.17, 0.11), vec3<f32>(0.10, 0.17, 0.05), smoothstep(0.05, 0.6, in.extent));

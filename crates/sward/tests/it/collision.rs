@@ -259,9 +259,13 @@ fn collision_and_recover_passes_match_cpu() {
         // session's alike; the seeds that do it were not kept, the cause is
         // not found). The bound keeps the tail from failing CI and still
         // fails a sphere path that differs in general (it would differ in
-        // most of the meshes).
+        // most of the meshes). Since the quads reach ROOT_SINK below their
+        // roots (the look, 2026-12-15) the cube maps measured 0.04-0.96 %
+        // over 8 runs (16 modes x runs), against up to 0.34 % before: more
+        // vertices start near the ground, where pushes meet the clearance
+        // clamp. The bound is 2 %.
         let allowed = match model {
-            ColliderModel::DistanceCubeMap => 0.01,
+            ColliderModel::DistanceCubeMap => 0.02,
             ColliderModel::BoundingSphere => 0.08,
         };
         assert!(
