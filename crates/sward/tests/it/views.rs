@@ -39,12 +39,11 @@ fn input(camera: &Camera, time: f32) -> FrameInput {
 }
 
 /// Fraction of grass-green pixels.
+/// Share of the target the grass drew on (it is cleared to black and the
+/// grass is all that is drawn; dry patches make some of it straw, not green).
 fn green(ctx: &GpuContext, t: &wgpu::Texture) -> f32 {
     let px = sward::gpu::readback::read_rgba8(ctx, t).unwrap();
-    let n = px
-        .chunks(4)
-        .filter(|p| p[1] as i32 > p[0] as i32 + 8 && p[1] as i32 > p[2] as i32 + 8)
-        .count();
+    let n = px.chunks(4).filter(|p| p[..3].iter().any(|&c| c > 8)).count();
     n as f32 / (SIZE.0 * SIZE.1) as f32
 }
 
