@@ -170,20 +170,12 @@ pub fn ground_mesh(scene: &sward::Scene, max_quads: u32) -> Mesh {
     let colors: Vec<[f32; 4]> = match mesh.attribute(Mesh::ATTRIBUTE_COLOR) {
         Some(bevy::mesh::VertexAttributeValues::Float32x4(extent)) => extent
             .iter()
-            .map(|e| {
-                let t = smoothstep(0.08, 0.5, e[0]);
-                look.soil_color.lerp(look.floor_color, t).extend(1.0).to_array()
-            })
+            .map(|e| look.ground_at(e[0]).extend(1.0).to_array())
             .collect(),
         _ => Vec::new(),
     };
     mesh.insert_attribute(Mesh::ATTRIBUTE_COLOR, colors);
     mesh
-}
-
-fn smoothstep(a: f32, b: f32, x: f32) -> f32 {
-    let t = ((x - a) / (b - a)).clamp(0.0, 1.0);
-    t * t * (3.0 - 2.0 * t)
 }
 
 /// The terrain mesh; the extent at each vertex goes into its colour's red

@@ -61,21 +61,12 @@ impl LightBindings {
             compare: Some(wgpu::CompareFunction::LessEqual),
             ..Default::default()
         });
-        let shadow_placeholder = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("sward shadow placeholder"),
-            size: wgpu::Extent3d {
-                width: 1,
-                height: 1,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: crate::render::shadow::SHADOW_FORMAT,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        });
-        let shadow_view = shadow_placeholder.create_view(&Default::default());
+        let shadow_view = placeholder(
+            device,
+            "sward shadow placeholder",
+            wgpu::TextureDimension::D2,
+            crate::render::shadow::SHADOW_FORMAT,
+        );
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("sward lighting volume sampler"),
             address_mode_u: wgpu::AddressMode::ClampToEdge,
@@ -85,21 +76,12 @@ impl LightBindings {
             min_filter: wgpu::FilterMode::Linear,
             ..Default::default()
         });
-        let placeholder = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("sward lighting placeholder volume"),
-            size: wgpu::Extent3d {
-                width: 1,
-                height: 1,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D3,
-            format: wgpu::TextureFormat::Rgba16Float,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        });
-        let view = placeholder.create_view(&Default::default());
+        let view = placeholder(
+            device,
+            "sward lighting placeholder volume",
+            wgpu::TextureDimension::D3,
+            wgpu::TextureFormat::Rgba16Float,
+        );
         let volume_views = [view.clone(), view.clone(), view.clone(), view];
         let group = make(device, &layout, &sampler, &volume_views, &shadow_view, &shadow_sampler);
         Self {
@@ -181,4 +163,29 @@ fn make(
     resources.push(wgpu::BindingResource::TextureView(shadow));
     resources.push(wgpu::BindingResource::Sampler(shadow_sampler));
     layout.group(device, &resources)
+}
+
+/// A 1x1(x1) texture's view bound until the real one is set.
+fn placeholder(
+    device: &wgpu::Device,
+    label: &str,
+    dimension: wgpu::TextureDimension,
+    format: wgpu::TextureFormat,
+) -> wgpu::TextureView {
+    device
+        .create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d {
+                width: 1,
+                height: 1,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension,
+            format,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        })
+        .create_view(&Default::default())
 }

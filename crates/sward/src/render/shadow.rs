@@ -231,11 +231,9 @@ fn shadow_pipeline(device: &wgpu::Device, group: &GroupLayout) -> wgpu::RenderPi
             module: &module,
             entry_point: Some("vs_main"),
             compilation_options: Default::default(),
-            buffers: &[Some(wgpu::VertexBufferLayout {
-                array_stride: std::mem::size_of::<crate::base::collider::ColliderVertex>() as u64,
-                step_mode: wgpu::VertexStepMode::Vertex,
-                attributes: &attributes,
-            })],
+            buffers: &[Some(crate::render::common::vertex_layout::<
+                crate::base::collider::ColliderVertex,
+            >(&attributes))],
         },
         primitive: wgpu::PrimitiveState {
             cull_mode: None,

@@ -6,6 +6,7 @@
 //! fraction of texels at or above [`COVERAGE_THRESHOLD`] matches level 0,
 //! so distant grass does not thin out.
 
+use crate::base::smoothstep;
 use crate::render::outline::{Outline, TRIM_MAX_LOD};
 use crate::scene::image_io;
 use crate::{Error, GpuContext, Result};
@@ -191,11 +192,6 @@ fn draw_layer(size: u32, style: Style, seed: u32) -> Vec<u8> {
         .collect();
     bleed_color(&mut out);
     out
-}
-
-fn smoothstep(a: f32, b: f32, x: f32) -> f32 {
-    let t = ((x - a) / (b - a)).clamp(0.0, 1.0);
-    t * t * (3.0 - 2.0 * t)
 }
 
 /// Paints an anti-aliased disc with "over" compositing.

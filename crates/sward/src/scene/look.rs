@@ -42,6 +42,15 @@ impl Default for Look {
 }
 
 impl Look {
+    /// The ground's albedo where the extent map is `extent`, without the
+    /// noise: grass floor blended into soil as `ground_albedo` in
+    /// `shaders/look.wgsl` blends them (for hosts that shade their own
+    /// ground, e.g. per vertex).
+    pub fn ground_at(&self, extent: f32) -> Vec3 {
+        self.soil_color
+            .lerp(self.floor_color, crate::base::smoothstep(0.08, 0.5, extent))
+    }
+
     /// Every feature off: the flat ground and uniform clumps of before.
     pub fn plain() -> Self {
         Self {

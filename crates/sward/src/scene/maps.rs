@@ -9,6 +9,7 @@
 //! resolution (maps of other sizes are resampled, nearest texel) and packed
 //! for the GPU as two `u32` per texel.
 
+use crate::base::smoothstep;
 use crate::scene::{image_io, noise};
 use crate::{Error, Result};
 use glam::{Vec2, Vec3};
@@ -177,9 +178,4 @@ impl LayoutMaps {
         let y = ((uv.y.clamp(0.0, 1.0) * self.resolution.1 as f32) as u32).min(self.resolution.1 - 1);
         self.extent[(y * self.resolution.0 + x) as usize] as f32 / 255.0
     }
-}
-
-fn smoothstep(e0: f32, e1: f32, x: f32) -> f32 {
-    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
-    t * t * (3.0 - 2.0 * t)
 }

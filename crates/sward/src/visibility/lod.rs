@@ -3,6 +3,7 @@
 //! and the survivors grow so the covered area holds. Mirrors `shaders/lod.wgsl`.
 
 use crate::base::rng::{pcg, rand01};
+use crate::base::smoothstep;
 use crate::{Error, Result};
 
 /// Width of the dithered fade in threshold units (`LOD_FADE_BAND`).
@@ -60,11 +61,6 @@ impl Lod {
     pub fn uniform(&self) -> [f32; 4] {
         [self.start, self.end, self.min_density, self.max_distance]
     }
-}
-
-fn smoothstep(e0: f32, e1: f32, x: f32) -> f32 {
-    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
-    t * t * (3.0 - 2.0 * t)
 }
 
 /// Dither threshold of clump `index` (`lod_threshold`).
