@@ -214,7 +214,12 @@ fn render_frames(
         if options.bare_ground {
             let rgba = w.renderer.read_rgba(ctx)?;
             let f = sward::demo::bare_ground_fraction(&rgba, rc.width, rc.height);
-            let line = format!("frame {n}: bare ground {:.2}% of the lower half", f * 100.0);
+            let kind = if rc.msaa > 1 {
+                "pixels wholly terrain; --msaa 1 counts every terrain pixel"
+            } else {
+                "one sample per pixel"
+            };
+            let line = format!("frame {n}: bare ground {:.2}% of the lower half ({kind})", f * 100.0);
             match bar {
                 Some(b) if !b.is_hidden() => b.println(line),
                 _ => println!("{line}"),

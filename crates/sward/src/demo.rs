@@ -49,8 +49,9 @@ pub struct FrameOptions {
 
 /// Fraction of the lower half of an RGBA8 frame (`width` x `height`) that
 /// is pure magenta: the terrain seen between the clumps in the
-/// [`FrameOptions::bare_ground`] view. Pixels that MSAA blended with grass
-/// are not counted.
+/// [`FrameOptions::bare_ground`] view. With MSAA, pixels that the resolve
+/// blended with grass are not counted, so the strict measure is a frame of
+/// one sample per pixel (alpha-tested grass: each pixel is terrain or not).
 pub fn bare_ground_fraction(rgba: &[u8], width: u32, height: u32) -> f64 {
     let row = width as usize * 4;
     let lower = &rgba[(height / 2) as usize * row..height as usize * row];

@@ -56,6 +56,9 @@ struct Style {
     /// centre (sward's original images: 0.3; tufts: less, which also lets
     /// the trimmed billboard cut away the lower corners).
     base_spread: f32,
+    /// Short blades rooted across the image's whole lower width: the
+    /// undergrowth that closes the gaps between tufts near the ground.
+    undergrowth: u32,
 }
 
 const fn style(blades: u32, width: f32, hue: f32, dry: f32) -> Style {
@@ -68,56 +71,66 @@ const fn style(blades: u32, width: f32, hue: f32, dry: f32) -> Style {
         dry_tips: 0.0,
         seed_heads: 0,
         base_spread: 0.13,
+        undergrowth: UNDERGROWTH,
     }
 }
+
+/// Undergrowth blades of every tuft image.
+const UNDERGROWTH: u32 = 28;
 
 /// sward's original four images, before the look's tufts (`GrassImages::original`).
 const ORIGINAL: [Style; 4] = [
     Style {
         base_spread: 0.3,
+        undergrowth: 0,
         ..style(14, 9.0, 0.0, 0.0)
     },
     Style {
         base_spread: 0.3,
+        undergrowth: 0,
         ..style(24, 6.0, 0.04, 0.15)
     },
     Style {
         base_spread: 0.3,
+        undergrowth: 0,
         ..style(8, 14.0, -0.03, 0.05)
     },
     Style {
         base_spread: 0.3,
+        undergrowth: 0,
         ..style(18, 7.5, 0.02, 0.55)
     },
 ];
 
-/// The default images: tufts of the four original looks, then fine,
-/// broad, curved, dry-tipped and seed-bearing clumps.
+/// The default images: tufts of the four original looks (twice their
+/// blades, over an undergrowth), then fine, broad, curved, dry-tipped and
+/// seed-bearing clumps. Dense enough that the default meadow hides its
+/// ground (`--debug-view bare-ground`).
 const STYLES: [Style; 8] = [
-    style(14, 9.0, 0.0, 0.0),
-    style(24, 6.0, 0.04, 0.15),
-    style(8, 14.0, -0.03, 0.05),
-    style(18, 7.5, 0.02, 0.55),
+    style(28, 9.0, 0.0, 0.0),
+    style(48, 6.0, 0.04, 0.15),
+    style(16, 14.0, -0.03, 0.05),
+    style(36, 7.5, 0.02, 0.55),
     Style {
         bend: 0.12,
-        ..style(32, 4.5, 0.0, 0.08)
+        ..style(64, 4.5, 0.0, 0.08)
     },
     Style {
         bend: 0.75,
         dry_tips: 0.6,
-        ..style(10, 11.0, -0.02, 0.0)
+        ..style(20, 11.0, -0.02, 0.0)
     },
     Style {
         bend: 0.35,
         dry_tips: 0.25,
         seed_heads: 4,
-        ..style(16, 6.5, 0.03, 0.2)
+        ..style(32, 6.5, 0.03, 0.2)
     },
     Style {
         bend: 0.5,
         dry_tips: 0.8,
         seed_heads: 2,
-        ..style(20, 5.5, 0.05, 0.7)
+        ..style(40, 5.5, 0.05, 0.7)
     },
 ];
 
@@ -133,6 +146,26 @@ fn draw_layer(size: u32, style: Style, seed: u32) -> Vec<u8> {
     };
     let (hue, dry) = (style.hue, style.dry);
     let mut blades = Vec::new();
+    // Drawn first, so the tuft's blades lie over it.
+    for _ in 0..style.undergrowth {
+        // Short and leaning out, darker than the tuft: the floor of the sward.
+        let bx = 0.5 + 0.42 * (2.0 * next() - 1.0);
+        let tip_x = bx + (bx - 0.5) * 0.3 + (next() - 0.5) * 0.25;
+        let tip_y = 0.5 + 0.3 * next();
+        let g = Vec3::new(
+            0.18 + hue + dry * 0.3,
+            0.36 + 0.1 * next() + dry * 0.08,
+            0.07 + dry * 0.04,
+        );
+        blades.push(Blade {
+            base: Vec2::new(bx, 1.0),
+            tip: Vec2::new(tip_x, tip_y),
+            bend: Vec2::new((next() - 0.5) * style.bend * 0.5, 0.0),
+            width: style.width / 256.0 * (0.8 + 0.6 * next()),
+            root_color: g * 0.4,
+            tip_color: g * 1.1,
+        });
+    }
     for _ in 0..style.blades {
         let bx = 0.5 + style.base_spread * (2.0 * next() - 1.0);
         let tip_x = bx + (next() - 0.5) * 0.55;
@@ -164,7 +197,7 @@ fn draw_layer(size: u32, style: Style, seed: u32) -> Vec<u8> {
     }
     let straw = Vec3::new(0.62, 0.54, 0.3);
     let mut rgba = vec![0f32; (size * size * 4) as usize];
-    let grass_blades = style.blades as usize;
+    let grass_blades = (style.undergrowth + style.blades) as usize;
     for (k, b) in blades.iter().enumerate() {
         let steps = (s * 1.5) as u32;
         let stem = k >= grass_blades;

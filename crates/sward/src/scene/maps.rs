@@ -78,14 +78,15 @@ impl LayoutMaps {
     }
 
     /// The default meadow: dense grass crossed by a winding path, with two
-    /// clearings, patchy density, a lean that turns slowly across the field
+    /// clearings, patches of slightly thinner and shorter grass (extent
+    /// 0.86 to 1: a thinner patch shows its ground between the clumps), a lean that turns slowly across the field
     /// and messiness that varies from tidy to wild.
     pub fn procedural_default(resolution: u32, seed: u32) -> Self {
         Self::from_fn((resolution, resolution), |uv| {
             let path_v = 0.5 + 0.17 * (uv.x * 7.5 + 0.6).sin() + 0.05 * (uv.x * 17.0).sin();
             let path = smoothstep(0.018, 0.04, (uv.y - path_v).abs());
             let clearing = |c: Vec2, r: f32| smoothstep(r, r + 0.04, uv.distance(c));
-            let patches = 0.55 + 0.45 * smoothstep(0.25, 0.6, noise::fbm(uv * 9.0, 3, seed ^ 0x51));
+            let patches = 0.86 + 0.14 * smoothstep(0.25, 0.6, noise::fbm(uv * 9.0, 3, seed ^ 0x51));
             let extent = path * clearing(Vec2::new(0.25, 0.22), 0.07) * clearing(Vec2::new(0.74, 0.8), 0.09) * patches;
             let angle = noise::fbm(uv * 3.0, 2, seed ^ 0xd1) * std::f32::consts::TAU * 1.5;
             let direction = Vec3::new(angle.cos() * 0.22, 1.0, angle.sin() * 0.22);
