@@ -3,7 +3,8 @@
 # default scene at 1920x1080 4x MSAA, 300 frames, today's binary against an
 # older one (before the look), and today's at --density 20 (about the clump
 # count of the old maps); then the bare-ground share of the closeup and
-# trail views at 1 and 4 samples per pixel.
+# trail views at 1 and 4 samples per pixel. Also one quad per clump and
+# trimmed billboards.
 # Usage: bench/gaps_run.sh BINARY OLD_BINARY; results in $OUT/gaps.txt.
 set -uo pipefail
 bin=$1 old=$2
@@ -21,6 +22,7 @@ run "today" "$bin"
 run "before the look (older binary)" "$old"
 run "today, --density 20" "$bin" --density 20
 run "today, one quad per clump" "$bin" --crossed-quads 1
+run "today, trimmed billboards" "$bin" --trim
 for cam in closeup trail; do
   for m in 1 4; do
     echo "bare ground, $cam, msaa $m: $("$bin" render --no-save --size 1920x1080 --msaa "$m" --camera "$cam" --debug-view bare-ground 2>&1 | grep -o 'bare ground.*')" | tee -a "$log"
