@@ -286,7 +286,9 @@ pub fn fit_light(view_proj: Mat4, eye: Vec3, sun_dir: Vec3, distance: f32, resol
     let extent = (hi.x - lo.x).max(hi.y - lo.y).max(1.0);
     let texel = extent / resolution as f32;
     let centre = ((lo + hi) * 0.5 / texel).round() * texel;
-    let half = 0.5 * extent;
+    // Snapping moves the centre by up to half a texel: one texel of margin
+    // keeps the slice's extreme points inside.
+    let half = 0.5 * extent + texel;
     // Light space looks down -z: near is the largest z. Casters up to
     // 100 m toward the sun cast into the slice.
     let (near, far) = (-(hi.z + 100.0), -lo.z + 1.0);
