@@ -85,6 +85,8 @@ pub struct CoarsePhase {
     last_contact: Vec<f64>,
     /// State of each leaf after the last update.
     pub states: Vec<NodeState>,
+    /// Scratch of [`overlapped_nodes`]: the collider lists of the nodes.
+    lists: Vec<u32>,
 }
 
 /// What the coarse phase hands to the GPU passes.
@@ -112,6 +114,7 @@ impl CoarsePhase {
             last_contact: vec![f64::NEG_INFINITY; leaves.len()],
             states: vec![NodeState::NonColliding; leaves.len()],
             leaves,
+            lists: Vec::new(),
         }
     }
 
@@ -131,20 +134,7 @@ impl CoarsePhase {
         recover_window: f64,
         view: Option<&SimView>,
     ) -> CoarseResult {
-        let mut hit = vec![false; octree.nodes.len()];
-        // Hierarchical: descend only into nodes some collider overlaps.
-        let mut stack = vec![0u32];
-        while let Some(i) = stack.pop() {
-            let node = &octree.nodes[i as usize];
-            if !colliders.iter().any(|s| sphere_meets_box(s, &node.bounds)) {
-                continue;
-            }
-            if node.is_leaf() {
-                hit[i as usize] = true;
-            } else {
-                stack.extend(&node.children);
-            }
-        }
+        let mut hit = overlapped_nodes(octree, colliders, &mut self.lists);
         let mut out = CoarseResult::default();
         for (k, &leaf) in self.leaves.iter().enumerate() {
             let node = &octree.nodes[leaf as usize];
@@ -175,6 +165,35 @@ impl CoarsePhase {
         }
         out
     }
+}
+
+/// Which nodes of `octree` some collider's bounding sphere meets (§5.1's
+/// hierarchical test): a node is tested only against the colliders that
+/// met its parent (a child's box lies in its parent's), so the work grows
+/// with the colliders near each visited node, not with every collider at
+/// every node. `lists` is scratch space for those per-node lists.
+pub fn overlapped_nodes(octree: &Octree, colliders: &[BoundingSphere], lists: &mut Vec<u32>) -> Vec<bool> {
+    let mut hit = vec![false; octree.nodes.len()];
+    lists.clear();
+    lists.extend(0..colliders.len() as u32);
+    // (node, its parent's colliders as a range of `lists`)
+    let mut stack = vec![(0u32, 0..lists.len())];
+    while let Some((i, parents)) = stack.pop() {
+        let node = &octree.nodes[i as usize];
+        let first = lists.len();
+        for k in parents {
+            let c = lists[k];
+            if sphere_meets_box(&colliders[c as usize], &node.bounds) {
+                lists.push(c);
+            }
+        }
+        if lists.len() == first {
+            continue;
+        }
+        hit[i as usize] = true;
+        stack.extend(node.children.iter().map(|&c| (c, first..lists.len())));
+    }
+    hit
 }
 
 /// Appends `r`, merging with the last range when adjacent (leaves come in

@@ -114,3 +114,59 @@ fn culling_keeps_what_the_camera_sees() {
     // Adjacent ranges are merged.
     assert!(ranges.windows(2).all(|w| w[0].end < w[1].start));
 }
+
+/// The coarse phase's hierarchical test (each node against the colliders
+/// that met its parent) marks exactly the leaves that some bounding sphere
+/// meets, tested one by one: random tile boxes, up to 4,096 spheres.
+#[test]
+fn hierarchical_coarse_phase_matches_testing_every_leaf() {
+    use sward::field::octree::{Aabb, Octree};
+    use sward::sim::coarse::{overlapped_nodes, BoundingSphere};
+    let seed = common::fresh_seed("hierarchical_coarse_phase");
+    let mut rng = seed;
+    let mut next = move || {
+        rng = rng.wrapping_mul(747796405).wrapping_add(2891336453);
+        (rng >> 8) as f32 / 16777216.0
+    };
+    let meets =
+        |s: &BoundingSphere, b: &Aabb| s.center.clamp(b.min, b.max).distance_squared(s.center) <= s.radius * s.radius;
+    let mut lists = Vec::new();
+    for case in 0..6 {
+        let n = 8 + (next() * 40.0) as u32;
+        let tiles: Vec<Aabb> = (0..n * n)
+            .map(|t| {
+                let min = Vec3::new((t % n) as f32 * 4.0, -next() * 3.0, (t / n) as f32 * 4.0);
+                Aabb {
+                    min,
+                    max: min + Vec3::new(4.0, 0.5 + next() * 3.0, 4.0),
+                }
+            })
+            .collect();
+        let octree = Octree::build(&tiles, 1 + (next() * 8.0) as usize);
+        let count = [0, 1, 16, 256, 1024, 4096][case];
+        let side = n as f32 * 4.0;
+        let spheres: Vec<BoundingSphere> = (0..count)
+            .map(|_| BoundingSphere {
+                center: Vec3::new(
+                    next() * side * 1.2 - 0.1 * side,
+                    next() * 6.0 - 3.0,
+                    next() * side * 1.2 - 0.1 * side,
+                ),
+                radius: 0.2 + next() * 2.0,
+            })
+            .collect();
+        let hit = overlapped_nodes(&octree, &spheres, &mut lists);
+        let mut leaves_hit = 0;
+        for (i, node) in octree.nodes.iter().enumerate().filter(|(_, n)| n.is_leaf()) {
+            let want = spheres.iter().any(|s| meets(s, &node.bounds));
+            assert_eq!(hit[i], want, "case {case} ({count} spheres, seed {seed}): leaf {i}");
+            leaves_hit += want as u32;
+        }
+        if count >= 256 {
+            assert!(
+                leaves_hit > 0,
+                "case {case}: {count} spheres meet no leaf, the test is vacuous"
+            );
+        }
+    }
+}
