@@ -3,7 +3,7 @@
 //! The binary renders the default scene (collisions, lighting volumes, GPU
 //! culling, 4x MSAA) at 64x36 without saving frames; the test samples the
 //! child's resident set (`VmRSS`) at every frame line it prints. A leak of
-//! even 100 kB per frame fails the bound below. Linux only (`/proc`).
+//! 100 kB per frame fails the bound below. Linux only (`/proc`).
 
 use std::io::{BufRead, BufReader};
 use std::process::{Command, Stdio};
@@ -12,9 +12,12 @@ const FRAMES: u32 = 320;
 /// Frames before the first sample counted: pipelines, caches and the
 /// driver's pools fill up first.
 const WARMUP: u32 = 80;
-/// Growth allowed over the counted frames: 8 MiB over 240 frames is about
-/// 35 kB per frame, a tenth of a 1 MB/frame leak's growth over that span
-/// (allocator noise seen on lavapipe: < 2 MiB).
+/// Frames whose peak resident set is compared, at each end of the counted
+/// frames (their ends lie 180 frames apart).
+const WINDOW: usize = 60;
+/// Growth allowed between the two windows' peaks: 8 MiB over 180 frames is
+/// about 45 kB per frame, so a 100 kB/frame leak (18 MiB) fails (allocator
+/// noise of the peaks seen on lavapipe: < 2 MiB).
 const BOUND_KIB: u64 = 8 * 1024;
 
 fn rss_kib(pid: u32) -> Option<u64> {
@@ -62,13 +65,22 @@ fn resident_memory_stops_growing_after_warm_up() {
         panic!("sward render failed: {stderr}");
     }
     let counted: Vec<_> = samples.iter().filter(|(n, _)| *n >= WARMUP).collect();
-    assert!(counted.len() > 100, "too few samples: {}", counted.len());
+    assert!(counted.len() > 2 * WINDOW, "too few samples: {}", counted.len());
     let (first, last) = (counted[0], counted[counted.len() - 1]);
-    let peak = counted.iter().map(|s| s.1).max().unwrap();
-    let growth = peak.saturating_sub(first.1);
+    // The resident set swings by tens of MiB from frame to frame where the
+    // driver maps and unmaps a large transient block (lavapipe at 80k
+    // clumps: 27 MiB), so one sample against another says nothing; a leak
+    // raises the peak of the last frames over the peak of the first.
+    let peak = |w: &[&(u32, u64)]| w.iter().map(|s| s.1).max().unwrap();
+    let (early, late) = (peak(&counted[..WINDOW]), peak(&counted[counted.len() - WINDOW..]));
+    let growth = late.saturating_sub(early);
     eprintln!(
-        "rss on {adapter}: frame {} {} KiB, frame {} {} KiB, peak {peak} KiB (growth {growth} KiB, bound {BOUND_KIB} KiB)",
-        first.0, first.1, last.0, last.1
+        "rss on {adapter}: frames {}-{} peak {early} KiB, frames {}-{} peak {late} KiB \
+         (growth {growth} KiB, bound {BOUND_KIB} KiB)",
+        first.0,
+        counted[WINDOW - 1].0,
+        counted[counted.len() - WINDOW].0,
+        last.0
     );
     assert!(
         growth <= BOUND_KIB,

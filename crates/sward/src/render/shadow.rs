@@ -284,11 +284,12 @@ pub fn fit_light(view_proj: Mat4, eye: Vec3, sun_dir: Vec3, distance: f32, resol
     // A square footprint snapped to texels: the same world point stays on
     // the same texel as the view turns and moves.
     let extent = (hi.x - lo.x).max(hi.y - lo.y).max(1.0);
-    let texel = extent / resolution as f32;
+    // Snapping moves the centre by up to half a texel: a texel of margin
+    // on each side keeps the slice's extreme points inside, and the map's
+    // texel stays the snapping step.
+    let texel = extent / (resolution.max(3) - 2) as f32;
     let centre = ((lo + hi) * 0.5 / texel).round() * texel;
-    // Snapping moves the centre by up to half a texel: one texel of margin
-    // keeps the slice's extreme points inside.
-    let half = 0.5 * extent + texel;
+    let half = 0.5 * texel * resolution as f32;
     // Light space looks down -z: near is the largest z. Casters up to
     // 100 m toward the sun cast into the slice.
     let (near, far) = (-(hi.z + 100.0), -lo.z + 1.0);

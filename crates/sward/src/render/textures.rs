@@ -53,8 +53,8 @@ struct Style {
     /// Stems ending in a seed head.
     seed_heads: u32,
     /// Half the spread of the blades' bases, in image widths about the
-    /// centre (sward's original images: 0.3; tufts: less, which also lets
-    /// the trimmed billboard cut away the lower corners).
+    /// centre (sward's original images: 0.3; tufts: less, the undergrowth
+    /// filling the lower width).
     base_spread: f32,
     /// Short blades rooted across the image's whole lower width: the
     /// undergrowth that closes the gaps between tufts near the ground.
@@ -149,8 +149,10 @@ fn draw_layer(size: u32, style: Style, seed: u32) -> Vec<u8> {
     // Drawn first, so the tuft's blades lie over it.
     for _ in 0..style.undergrowth {
         // Short and leaning out, darker than the tuft: the floor of the sward.
-        let bx = 0.5 + 0.42 * (2.0 * next() - 1.0);
-        let tip_x = bx + (bx - 0.5) * 0.3 + (next() - 0.5) * 0.25;
+        // Kept off the image's sides: a blade cut by the border would show
+        // as a straight edge of the quad.
+        let bx = 0.5 + 0.34 * (2.0 * next() - 1.0);
+        let tip_x = (bx + (bx - 0.5) * 0.3 + (next() - 0.5) * 0.25).clamp(0.06, 0.94);
         let tip_y = 0.5 + 0.3 * next();
         let g = Vec3::new(
             0.18 + hue + dry * 0.3,
@@ -327,15 +329,20 @@ fn preserve_coverage(level: &mut [u8], target: f32, threshold: f32) {
     level.copy_from_slice(&scaled(hi));
 }
 
+fn check_size(size: u32) -> Result<()> {
+    if !size.is_power_of_two() || size < 8 {
+        return Err(Error::invalid(
+            "grass texture size",
+            format!("{size} (a power of two, at least 8)"),
+        ));
+    }
+    Ok(())
+}
+
 impl GrassImages {
     /// The default procedural clump images: `count` layers of `size` px.
     pub fn procedural(size: u32, count: u32, seed: u32) -> Result<Self> {
-        if !size.is_power_of_two() || size < 8 {
-            return Err(Error::invalid(
-                "grass texture size",
-                format!("{size} (a power of two, at least 8)"),
-            ));
-        }
+        check_size(size)?;
         let layers = (0..count)
             .map(|i| draw_layer(size, STYLES[(i % DEFAULT_LAYERS) as usize], seed.wrapping_add(i * 7919)))
             .collect();
@@ -345,11 +352,11 @@ impl GrassImages {
     /// sward's four clump images from before the look's tufts and variety
     /// (for comparison: `--look-off variety`).
     pub fn original(size: u32, seed: u32) -> Result<Self> {
-        let mut images = Self::procedural(size, 4, seed)?;
-        for (i, layer) in images.layers.iter_mut().enumerate() {
-            *layer = draw_layer(size, ORIGINAL[i], seed.wrapping_add(i as u32 * 7919));
-        }
-        Ok(images)
+        check_size(size)?;
+        let layers = (0..ORIGINAL.len() as u32)
+            .map(|i| draw_layer(size, ORIGINAL[i as usize], seed.wrapping_add(i * 7919)))
+            .collect();
+        Ok(Self { size, layers })
     }
 
     /// Loads clump images from PNGs. All must be square, the same size and a

@@ -79,8 +79,9 @@ impl LayoutMaps {
 
     /// The default meadow: dense grass crossed by a winding path, with two
     /// clearings, patches of slightly thinner and shorter grass (extent
-    /// 0.86 to 1: a thinner patch shows its ground between the clumps), a lean that turns slowly across the field
-    /// and messiness that varies from tidy to wild.
+    /// 0.86 to 1: a thinner patch shows its ground between the clumps), a
+    /// lean that turns slowly across the field and messiness that varies
+    /// from tidy to wild.
     pub fn procedural_default(resolution: u32, seed: u32) -> Self {
         Self::from_fn((resolution, resolution), |uv| {
             let path_v = 0.5 + 0.17 * (uv.x * 7.5 + 0.6).sin() + 0.05 * (uv.x * 17.0).sin();

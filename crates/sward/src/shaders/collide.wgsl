@@ -103,8 +103,12 @@ fn push_out_all(mesh: ptr<function, array<vec3<f32>, MAX_VERTS>>, touching: Touc
     for (var k = params.cols; k < n; k++) {
         for (var t = 0u; t < touching.count; t++) {
             let r = push_out((*mesh)[k], touching.ids[t]);
-            (*mesh)[k] = vec3<f32>(r.x, max(r.y, ground + GROUND_CLEARANCE), r.z);
-            hit = hit || r.w > 0.0;
+            // Only a pushed vertex is clamped (as the CPU port does): one the
+            // springs left lower, outside every collider, stays where it is.
+            if r.w > 0.0 {
+                (*mesh)[k] = vec3<f32>(r.x, max(r.y, ground + GROUND_CLEARANCE), r.z);
+                hit = true;
+            }
         }
     }
     return hit;

@@ -179,6 +179,8 @@ pub fn overlapped_nodes(octree: &Octree, colliders: &[BoundingSphere], lists: &m
     // (node, its parent's colliders as a range of `lists`)
     let mut stack = vec![(0u32, 0..lists.len())];
     while let Some((i, parents)) = stack.pop() {
+        // What lies beyond the parent's list belongs to finished subtrees.
+        lists.truncate(parents.end);
         let node = &octree.nodes[i as usize];
         let first = lists.len();
         for k in parents {

@@ -250,24 +250,12 @@ fn collision_and_recover_passes_match_cpu() {
         assert!(compared > 100, "{mode:?}: compared {compared} meshes");
         // A vertex within float rounding of a texel border may go either way
         // on either side, and a clump that flips stays different for the
-        // frame. On the smooth bounding sphere the springs leave many
-        // vertices within rounding of its surface (a chord between two
-        // surface vertices dips inside), so more meshes can go either way.
-        // Seen on lavapipe: cube maps up to 0.34 % (7 runs); spheres mostly
-        // 0.3-1.6 %, with a heavy tail: 3.8 % and 3.5 %, 5.5 % in 3 of 23
-        // runs (2026-12-15, on this session's code and on the previous
-        // session's alike; the seeds that do it were not kept, the cause is
-        // not found). The bound keeps the tail from failing CI and still
-        // fails a sphere path that differs in general (it would differ in
-        // most of the meshes). Since the quads reach ROOT_SINK below their
-        // roots (the look, 2026-12-15) the cube maps measured 0.04-0.96 %
-        // over 8 runs (16 modes x runs), against up to 0.34 % before: more
-        // vertices start near the ground, where pushes meet the clearance
-        // clamp. The bound is 2 %.
-        let allowed = match model {
-            ColliderModel::DistanceCubeMap => 0.02,
-            ColliderModel::BoundingSphere => 0.08,
-        };
+        // frame. Until 2026-12-17 the kernel also clamped to the ground
+        // clearance every vertex of a touched clump, pushed or not, where the
+        // CPU port clamps only pushed ones: spheres differed in up to 9.6 %
+        // of the meshes, cube maps in up to 1 %. Since the kernel clamps
+        // only pushed vertices: 1 mesh of 78,000 in 18 simulations.
+        let allowed = 0.005;
         assert!(
             mismatched as f32 <= allowed * compared as f32,
             "{mode:?} {model:?}: {mismatched} of {compared} refined meshes differ"

@@ -198,7 +198,7 @@ fn difference(actual: &[u8], expected: &[u8]) -> (f64, f64, Vec<u8>) {
 /// Trimmed billboards draw the same picture as full quads: the outline
 /// holds every texel the sampled mips can show. Only the per-vertex light,
 /// sampled at the outline's vertices instead of the corners, may differ.
-/// Tolerance set on lavapipe (Mesa 25.0.7): measured 0.19 levels mean, no
+/// Tolerance set on lavapipe (Mesa 25.0.7): measured 0.16 levels mean, no
 /// outliers; the CPU port of the vertex stage's test says how many clumps
 /// were drawn trimmed, so the comparison cannot pass vacuously.
 #[test]

@@ -116,7 +116,7 @@ fn culling_keeps_what_the_camera_sees() {
 }
 
 /// The coarse phase's hierarchical test (each node against the colliders
-/// that met its parent) marks exactly the leaves that some bounding sphere
+/// that met its parent) marks exactly the nodes that some bounding sphere
 /// meets, tested one by one: random tile boxes, up to 4,096 spheres.
 #[test]
 fn hierarchical_coarse_phase_matches_testing_every_leaf() {
@@ -157,10 +157,10 @@ fn hierarchical_coarse_phase_matches_testing_every_leaf() {
             .collect();
         let hit = overlapped_nodes(&octree, &spheres, &mut lists);
         let mut leaves_hit = 0;
-        for (i, node) in octree.nodes.iter().enumerate().filter(|(_, n)| n.is_leaf()) {
+        for (i, node) in octree.nodes.iter().enumerate() {
             let want = spheres.iter().any(|s| meets(s, &node.bounds));
-            assert_eq!(hit[i], want, "case {case} ({count} spheres, seed {seed}): leaf {i}");
-            leaves_hit += want as u32;
+            assert_eq!(hit[i], want, "case {case} ({count} spheres, seed {seed}): node {i}");
+            leaves_hit += (want && node.is_leaf()) as u32;
         }
         if count >= 256 {
             assert!(

@@ -45,7 +45,7 @@ fn outlines_contain_every_visible_texel_and_trim_the_quads() {
     }
     let mean = total / images.layers.len() as f32;
     // The tufts' undergrowth fills the lower width, so little is left to
-    // cut (0.93 of the quads on average at 128 px): the bound catches
+    // cut (0.94 of the quads on average at 128 px): the bound catches
     // outlines that degenerate to the whole quad.
     assert!(mean < 0.97, "outlines cover {mean:.3} of the quads on average");
 }
@@ -85,4 +85,24 @@ fn outline_of_random_blobs_is_convex_and_tight() {
     // A fully transparent image draws nothing.
     let empty = vec![vec![0u8; 16 * 16 * 4]];
     assert_eq!(Outline::of_mips(&empty, 16, 0).area(), 0.0);
+}
+
+/// No blade of the default clump images runs into the image's sides: a
+/// blade cut there would draw a straight vertical edge at the quad's side.
+#[test]
+fn default_clump_images_keep_off_their_sides() {
+    let seed = crate::common::fresh_seed("default_clump_images_keep_off_their_sides");
+    let images = GrassImages::procedural(256, sward::render::textures::DEFAULT_LAYERS, seed).unwrap();
+    let s = images.size as usize;
+    for (l, layer) in images.layers.iter().enumerate() {
+        for y in 0..s {
+            for x in [0, s - 1] {
+                let a = layer[(y * s + x) * 4 + 3];
+                assert!(
+                    a < 128,
+                    "layer {l} (seed {seed}): texel ({x}, {y}) at the side has alpha {a}"
+                );
+            }
+        }
+    }
 }
