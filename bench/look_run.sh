@@ -3,23 +3,32 @@
 # 1920x1080 4x MSAA, 300 frames after warm-up, for each feature switched
 # off in turn, and with an older binary (before the look) when given.
 # Prints each variant's GPU ms per pass (medians) and the bare-ground share
-# of the closeup and trail views.
-# Usage: bench/look_run.sh BINARY [OLD_BINARY]; results in $OUT/look.txt.
+# of the closeup and trail views (at 1 and 4 samples per pixel).
+# SWEEP=gaps runs the short sweep for the denser meadow instead: today,
+# the older binary, --density 21 (about the clump count of the old maps),
+# one quad per clump and trimmed billboards.
+# Usage: [SWEEP=gaps] bench/look_run.sh BINARY [OLD_BINARY]; results in
+# $OUT/look.txt.
 set -uo pipefail
-bin=$1 old=${2:-}
+bin=${1:?usage: bench/look_run.sh BINARY [OLD_BINARY]} old=${2:-}
 out=${OUT:-/tmp}
 log=$out/look.txt
 run() { # label binary args...
   local label=$1 b=$2
   shift 2
   echo "== $label" | tee -a "$log"
-  "$b" render --no-save --frames 300 --fps 60 --size 1920x1080 --msaa 4 "$@" >"$out/look-run.txt" 2>&1
-  grep -A40 "GPU ms per pass" "$out/look-run.txt" | tee -a "$log"
+  "$b" render --no-save --frames 300 --fps 60 --size 1920x1080 --msaa 4 "$@" >"$out/look-run.txt" 2>&1 ||
+    { echo "FAILED"; tail -5 "$out/look-run.txt"; } | tee -a "$log"
+  { grep "^field:" "$out/look-run.txt"; sed -n '/GPU ms per pass/,/all passes/p' "$out/look-run.txt"; } | tee -a "$log"
 }
 "$bin" info | tee "$log"
-for pass in 1; do
-  echo "######## pass $pass" | tee -a "$log"
-  run "default" "$bin"
+run "default" "$bin"
+if [ -n "$old" ]; then run "before the look (older binary)" "$old"; fi
+if [ "${SWEEP:-}" = gaps ]; then
+  run "--density 21" "$bin" --density 21
+  run "one quad per clump" "$bin" --crossed-quads 1
+  run "trimmed billboards" "$bin" --trim
+else
   run "trimmed billboards" "$bin" --trim
   run "no shadows" "$bin" --no-shadows
   run "the paper's AO x environment" "$bin" --ambient paper
@@ -27,10 +36,9 @@ for pass in 1; do
   run "three quads per clump" "$bin" --crossed-quads 3
   run "plain ground and no variety" "$bin" --look-off ground,variety
   run "all off" "$bin" --no-shadows --crossed-quads 1 --look-off ground,variety
-  if [ -n "$old" ]; then run "before the look (older binary)" "$old"; fi
-done
+fi
 for cam in closeup trail; do
-  for q in 1 2 3; do
-    echo "bare ground, $cam, $q quads: $("$bin" render --no-save --size 1920x1080 --camera "$cam" --crossed-quads "$q" --debug-view bare-ground 2>&1 | grep -o 'bare ground.*')" | tee -a "$log"
+  for m in 1 4; do
+    echo "bare ground, $cam, msaa $m: $("$bin" render --no-save --size 1920x1080 --msaa "$m" --camera "$cam" --debug-view bare-ground 2>&1 | grep -o 'bare ground.*')" | tee -a "$log"
   done
 done
