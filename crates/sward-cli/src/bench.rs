@@ -37,7 +37,7 @@ pub struct BenchArgs {
     #[arg(long, value_delimiter = ',', default_value = "60000,250000,1000000,4000000,16000000")]
     clumps: Vec<u64>,
     /// Collider counts to sweep at --collider-sweep-clumps.
-    #[arg(long, value_delimiter = ',', default_value = "1,4,16,64,256")]
+    #[arg(long, value_delimiter = ',', default_value = "1,16,256,1024,4096")]
     colliders: Vec<u32>,
     /// Clump count of the collider sweep.
     #[arg(long, default_value_t = 1_000_000)]
@@ -211,7 +211,10 @@ fn build_variant(ctx: &GpuContext, a: &BenchArgs, v: &Variant) -> Result<Bench> 
     let mut renderer = Renderer::new(ctx, &scene, rc)?;
     let config = LayerConfig {
         sim: Some(SimConfig {
-            max_colliders: (scene.colliders.len() as u32).clamp(1, 256),
+            max_colliders: (scene.colliders.len() as u32).clamp(1, sward::sim::MAX_COLLIDERS),
+            max_shapes: scene
+                .distinct_collider_shapes()
+                .clamp(1, sward::sim::MAX_COLLIDER_SHAPES),
             ..v.sim
         }),
         culling: v.culling,

@@ -281,7 +281,8 @@ pub fn frame_config(a: &SceneArgs) -> Result<FrameConfig> {
 }
 
 /// The collision settings the options ask for, over the scene's `base`.
-fn sim_config(a: &SceneArgs, base: &SimConfig, colliders: u32) -> Result<SimConfig> {
+/// `colliders` and `shapes` (distinct meshes) size the collider table.
+fn sim_config(a: &SceneArgs, base: &SimConfig, colliders: u32, shapes: u32) -> Result<SimConfig> {
     let sc = SimConfig {
         rows: a.refine.0,
         cols: a.refine.1,
@@ -294,6 +295,7 @@ fn sim_config(a: &SceneArgs, base: &SimConfig, colliders: u32) -> Result<SimConf
         cube_resolution: a.cube_resolution,
         spring_iterations: a.springs,
         max_colliders: colliders.clamp(1, sward::sim::MAX_COLLIDERS),
+        max_shapes: shapes.clamp(1, sward::sim::MAX_COLLIDER_SHAPES),
         stiffness: a.stiffness,
         ..*base
     };
@@ -394,7 +396,7 @@ pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World>
     sward::render::targets::check_sample_count(ctx, rc.msaa)?;
     sward::render::targets::check_frame_size(ctx, rc.width, rc.height)?;
     fc.layer.validate()?;
-    sim_config(a, &SimConfig::default(), 1)?;
+    sim_config(a, &SimConfig::default(), 1, 1)?;
     let mut lc = lighting_config(a)?;
     let cli_textures = (!a.grass_textures.is_empty())
         .then(|| {
@@ -414,7 +416,8 @@ pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World>
     };
     let colliders = scene.colliders.len() as u32 + o.own_colliders;
     let with_sim = !a.no_collisions && colliders > 0;
-    let sc = sim_config(a, &loaded.sim, colliders)?;
+    let shapes = scene.distinct_collider_shapes() + o.own_colliders;
+    let sc = sim_config(a, &loaded.sim, colliders, shapes)?;
     if with_sim && colliders > sward::sim::MAX_COLLIDERS {
         anyhow::bail!(
             "{colliders} colliders (the scene's and --extra-colliders); at most {}",

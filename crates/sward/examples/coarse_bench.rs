@@ -1,8 +1,10 @@
 //! CPU time of the coarse phase (§5.1) against the collider count, on a
 //! 0.92M-clump field's octree (49 x 49 tiles of 4 m, one tile per leaf, as
-//! `Field::generate` builds it), with moving colliders: today's test (each
-//! node against the colliders that met its parent) and the earlier one
-//! (every collider at every visited node), medians of 200 steps after 20.
+//! `Field::generate` builds it), with moving colliders: the octree descent
+//! (each node against the colliders that met its parent), the first
+//! descent (every collider at every visited node), and the whole
+//! `CoarsePhase::update` (its grid lookup of the leaves, the states, the
+//! ranges and their collider lists), medians of 200 steps after 20.
 //! Usage: `cargo run --release -p sward --example coarse_bench`.
 use glam::Vec3;
 use std::time::Instant;
@@ -63,7 +65,7 @@ fn main() {
         tiles.len(),
         octree.nodes.len()
     );
-    println!("colliders | hierarchical test | every collider | whole update (today)");
+    println!("colliders | octree descent | every collider | whole update (grid lookup)");
     for count in [1usize, 16, 64, 256, 1024, 4096] {
         let mut spheres: Vec<BoundingSphere> = (0..count)
             .map(|_| {
@@ -82,7 +84,7 @@ fn main() {
                 s.center.x = (s.center.x + 0.05).rem_euclid(side);
             }
             let t = Instant::now();
-            let a = overlapped_nodes(&octree, &spheres, &mut lists);
+            let a = overlapped_nodes(&octree, &spheres, &mut lists).hit;
             let t_ours = t.elapsed().as_secs_f64() * 1e3;
             let t = Instant::now();
             let b = every_collider(&octree, &spheres);
@@ -99,7 +101,7 @@ fn main() {
             }
         }
         println!(
-            "{count:9} | {:17.4} | {:14.4} | {:.4}",
+            "{count:9} | {:14.4} | {:14.4} | {:.4}",
             median(ours),
             median(theirs),
             median(whole)

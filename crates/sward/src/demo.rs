@@ -65,8 +65,8 @@ pub fn bare_ground_fraction(rgba: &[u8], width: u32, height: u32) -> f64 {
 /// Albedo of static meshes (rock grey) and colliders (clay).
 const STATIC_COLOR: glam::Vec3 = glam::Vec3::new(0.42, 0.40, 0.37);
 const COLLIDER_COLOR: glam::Vec3 = glam::Vec3::new(0.60, 0.36, 0.24);
-/// Instances the mesh pass holds: statics plus the largest collider count.
-const MESH_CAPACITY: u32 = 512;
+/// Instances the mesh pass holds: the most colliders plus 512 statics.
+const MESH_CAPACITY: u32 = crate::base::collider::MAX_COLLIDERS + 512;
 
 /// Renders the demo scene offscreen, the grass through a [`GrassLayer`].
 pub struct Renderer {

@@ -3,8 +3,12 @@
 
 use crate::{Error, Result};
 
-/// The most colliders a simulation holds (each takes 6 cube-map layers).
-pub const MAX_COLLIDERS: u32 = 256;
+/// The most colliders a simulation holds.
+pub const MAX_COLLIDERS: u32 = 4096;
+/// The most distinct collider meshes a simulation holds: each has one
+/// distance cube map of 6 texture layers (2048 layers, a common device
+/// limit, hold 341), shared by the rigid colliders of that mesh.
+pub const MAX_COLLIDER_SHAPES: u32 = 341;
 use glam::{Mat4, Quat, Vec3};
 use std::collections::HashMap;
 use std::path::Path;

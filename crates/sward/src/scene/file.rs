@@ -41,6 +41,9 @@ pub struct SceneFile {
     /// Scripted colliders.
     #[serde(default, rename = "collider")]
     pub colliders: Vec<ColliderSection>,
+    /// Herds of colliders on random walks.
+    #[serde(default, rename = "herd")]
+    pub herds: Vec<HerdSection>,
     /// Static meshes.
     #[serde(default, rename = "static")]
     pub statics: Vec<StaticSection>,
@@ -212,6 +215,48 @@ pub struct ColliderSection {
     pub lift: f32,
 }
 
+/// `[[herd]]`: `count` colliders of one shape on seeded random walks over
+/// a ground rectangle (they share one distance cube map).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HerdSection {
+    /// Name (of the members, numbered).
+    #[serde(default)]
+    pub name: String,
+    /// Members (1..=4096, with the scene's other colliders).
+    pub count: u32,
+    /// Their shape, with `mesh`, `radius`, `half`, `length` as for `[[collider]]`.
+    pub shape: ColliderShape,
+    /// Mesh: a Wavefront OBJ file.
+    pub mesh: Option<PathBuf>,
+    /// Sphere, capsule radius; torus ring radius.
+    pub radius: Option<f32>,
+    /// Box half extents.
+    pub half: Option<[f32; 3]>,
+    /// Capsule half length; torus tube radius.
+    pub length: Option<f32>,
+    /// Range of the members' uniform scale.
+    #[serde(default = "unit_range")]
+    pub scale: [f32; 2],
+    /// Range of the members' speed, m/s.
+    #[serde(default = "default_herd_speed")]
+    pub speed: [f32; 2],
+    /// Ground rectangle `[[x0, z0], [x1, z1]]` (default: the terrain less 5 % a side).
+    pub area: Option<[[f32; 2]; 2]>,
+    /// Seconds of walking.
+    #[serde(default = "default_herd_duration")]
+    pub duration: f32,
+    /// Seed of the walks.
+    #[serde(default = "one")]
+    pub seed: u32,
+    /// How members move along their walks (default: slide, turned along the path).
+    #[serde(default = "slide")]
+    pub motion: Motion,
+    /// Height over the resting height.
+    #[serde(default)]
+    pub lift: f32,
+}
+
 /// `[[static]]`: a static mesh (occluder of the lighting).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -309,6 +354,18 @@ pub struct CameraSection {
     pub fov: f32,
 }
 
+fn unit_range() -> [f32; 2] {
+    [1.0, 1.0]
+}
+fn default_herd_speed() -> [f32; 2] {
+    [0.8, 1.6]
+}
+fn default_herd_duration() -> f32 {
+    120.0
+}
+fn slide() -> Motion {
+    Motion::Slide
+}
 fn one() -> u32 {
     1
 }
@@ -689,22 +746,26 @@ fn build(f: &SceneFile, base: &Path, overrides: &Overrides) -> Checked<LoadedSce
     };
     wind.validate().at(At::new("wind", "direction"))?;
     let cameras = cameras(&f.cameras, &terrain, t.size)?;
-    if f.colliders.len() > crate::base::collider::MAX_COLLIDERS as usize {
+    let total = f.colliders.len() as u64 + f.herds.iter().map(|h| h.count as u64).sum::<u64>();
+    if total > crate::base::collider::MAX_COLLIDERS as u64 {
+        let section = if f.herds.is_empty() { "collider" } else { "herd" };
         return fail(
-            At::new("collider", ""),
+            At::new(section, ""),
             format!(
-                "{} colliders; at most {} (each takes 6 cube-map layers)",
-                f.colliders.len(),
+                "{total} colliders ([[collider]] entries and herd members); at most {}",
                 crate::base::collider::MAX_COLLIDERS
             ),
         );
     }
-    let colliders = f
+    let mut colliders = f
         .colliders
         .iter()
         .enumerate()
         .map(|(i, c)| collider(c, i, &terrain, &rel))
         .collect::<Checked<Vec<_>>>()?;
+    for (i, h) in f.herds.iter().enumerate() {
+        colliders.extend(herd(h, i, &terrain, &rel)?.members());
+    }
     let statics = f
         .statics
         .iter()
@@ -952,34 +1013,14 @@ fn collider(
         index,
         name: c.name.clone(),
     };
-    let shape = match c.shape {
-        ColliderShape::Sphere => Shape::Sphere {
-            radius: dim(e.at("radius"), c.radius, "a sphere")?,
-        },
-        ColliderShape::Box => Shape::Box {
-            half: half_extents(e.at("half"), c.half)?,
-        },
-        ColliderShape::Capsule => Shape::Capsule {
-            radius: dim(e.at("radius"), c.radius, "a capsule")?,
-            half_length: dim(e.at("length"), c.length, "a capsule")?,
-        },
-        ColliderShape::Torus => {
-            let major = dim(e.at("radius"), c.radius, "a torus")?;
-            let minor = dim(e.at("length"), c.length, "a torus")?;
-            if minor >= major {
-                return fail(
-                    e.at("length"),
-                    format!("tube radius {minor} m must be less than the ring radius {major} m"),
-                );
-            }
-            Shape::Torus { major, minor }
-        }
-        ColliderShape::Mesh => match c.mesh.as_deref() {
-            Some(p) => Shape::Mesh(std::sync::Arc::new(ColliderMesh::from_obj(&rel(p)).at(e.at("mesh"))?)),
-            None => return fail(e.at("mesh"), "missing for a mesh (an OBJ file)"),
-        },
+    let dims = ShapeDims {
+        shape: c.shape,
+        mesh: c.mesh.as_deref(),
+        radius: c.radius,
+        half: c.half,
+        length: c.length,
     };
-    shape.mesh().at(e.at("shape"))?;
+    let shape = collider_shape(&e, &dims, rel)?;
     let scale = ranged(e.at("scale"), c.scale, SCALE, "")?;
     let motion = c.motion;
     if c.path.is_empty() {
@@ -1009,6 +1050,108 @@ fn collider(
         keys,
         lift: ranged(e.at("lift"), c.lift, LIFT, "m")?,
         scale,
+    })
+}
+
+/// The shape fields of a `[[collider]]` or `[[herd]]`.
+struct ShapeDims<'a> {
+    shape: ColliderShape,
+    mesh: Option<&'a Path>,
+    radius: Option<f32>,
+    half: Option<[f32; 3]>,
+    length: Option<f32>,
+}
+
+fn collider_shape(e: &Entry, c: &ShapeDims, rel: &dyn Fn(&Path) -> PathBuf) -> Checked<Shape> {
+    let shape = match c.shape {
+        ColliderShape::Sphere => Shape::Sphere {
+            radius: dim(e.at("radius"), c.radius, "a sphere")?,
+        },
+        ColliderShape::Box => Shape::Box {
+            half: half_extents(e.at("half"), c.half)?,
+        },
+        ColliderShape::Capsule => Shape::Capsule {
+            radius: dim(e.at("radius"), c.radius, "a capsule")?,
+            half_length: dim(e.at("length"), c.length, "a capsule")?,
+        },
+        ColliderShape::Torus => {
+            let major = dim(e.at("radius"), c.radius, "a torus")?;
+            let minor = dim(e.at("length"), c.length, "a torus")?;
+            if minor >= major {
+                return fail(
+                    e.at("length"),
+                    format!("tube radius {minor} m must be less than the ring radius {major} m"),
+                );
+            }
+            Shape::Torus { major, minor }
+        }
+        ColliderShape::Mesh => match c.mesh {
+            Some(p) => Shape::Mesh(std::sync::Arc::new(ColliderMesh::from_obj(&rel(p)).at(e.at("mesh"))?)),
+            None => return fail(e.at("mesh"), "missing for a mesh (an OBJ file)"),
+        },
+    };
+    shape.mesh().at(e.at("shape"))?;
+    Ok(shape)
+}
+
+/// A `[min, max]` range inside `bounds`, min <= max.
+fn ranged_pair(at: At, v: [f32; 2], bounds: std::ops::RangeInclusive<f32>, unit: &str) -> Checked<(f32, f32)> {
+    let [a, b] = ranged_n(at.clone(), v, bounds, unit)?;
+    if a > b {
+        return fail(at, format!("{v:?}: the first value is the lower bound, {a} > {b}"));
+    }
+    Ok((a, b))
+}
+
+fn herd(
+    h: &HerdSection,
+    index: usize,
+    terrain: &Terrain,
+    rel: &dyn Fn(&Path) -> PathBuf,
+) -> Checked<crate::scene::herd::Herd> {
+    let e = Entry {
+        section: "herd",
+        index,
+        name: h.name.clone(),
+    };
+    if h.count == 0 {
+        return fail(e.at("count"), "0: a herd needs at least one member");
+    }
+    let dims = ShapeDims {
+        shape: h.shape,
+        mesh: h.mesh.as_deref(),
+        radius: h.radius,
+        half: h.half,
+        length: h.length,
+    };
+    let shape = collider_shape(&e, &dims, rel)?;
+    let area = match h.area {
+        Some([a, b]) => {
+            let (a, b) = (ground(e.at("area"), a, terrain)?, ground(e.at("area"), b, terrain)?);
+            if !(a.cmplt(b).all()) {
+                return fail(
+                    e.at("area"),
+                    format!("[{a}, {b}]: the first corner must be below the second in x and z"),
+                );
+            }
+            (a, b)
+        }
+        None => {
+            let m = terrain.size * 0.05;
+            (terrain.origin + m, terrain.origin + terrain.size - m)
+        }
+    };
+    Ok(crate::scene::herd::Herd {
+        name: entry_name(&h.name, "herd"),
+        count: h.count,
+        shape,
+        scale: ranged_pair(e.at("scale"), h.scale, SCALE, "")?,
+        speed: ranged_pair(e.at("speed"), h.speed, 0.01..=100.0, "m/s")?,
+        area,
+        duration: ranged(e.at("duration"), h.duration, 0.0..=1.0e5, "s")?,
+        seed: h.seed,
+        motion: h.motion,
+        lift: ranged(e.at("lift"), h.lift, LIFT, "m")?,
     })
 }
 

@@ -1,6 +1,7 @@
 //! Scene data: terrain, layout maps, wind, sun and sky, cameras.
 
 pub mod file;
+pub mod herd;
 pub mod image_io;
 pub mod look;
 pub mod maps;
@@ -172,15 +173,28 @@ impl Scene {
             let speed = 0.8 + 2.0 * r();
             self.colliders.push(motion::ScriptedCollider {
                 name: "extra ball".into(),
-                shape: motion::Shape::Sphere {
-                    radius: 0.35 + 0.45 * r(),
-                },
+                // One mesh at scales 0.7-1.6 (radius 0.35-0.8 m): all the
+                // balls share one distance cube map.
+                shape: motion::Shape::Sphere { radius: 0.5 },
                 motion: motion::Motion::Roll,
                 keys: vec![(0.0, a), (duration, a + dir * speed * duration)],
                 lift: 0.0,
-                scale: 1.0,
+                scale: 0.7 + 0.9 * r(),
             });
         }
+    }
+
+    /// Distinct collider shapes (equal shapes at any scale share one
+    /// distance cube map in the simulation): the least
+    /// [`crate::SimConfig::max_shapes`] that holds the scene's colliders.
+    pub fn distinct_collider_shapes(&self) -> u32 {
+        let mut seen: Vec<&motion::Shape> = Vec::new();
+        for c in &self.colliders {
+            if !seen.contains(&&c.shape) {
+                seen.push(&c.shape);
+            }
+        }
+        seen.len() as u32
     }
 
     /// The preset named `name`.

@@ -128,15 +128,19 @@ impl ScriptedCollider {
         k[k.len() - 1].1
     }
 
-    /// Ground distance travelled by time `t` (numerically, 1 ms steps between keys).
+    /// Ground distance travelled by time `t`: the path is straight between
+    /// keys, so the lengths of the segments passed and of the current
+    /// one's part (exact, and O(keys) for a herd of thousands).
     fn travelled(&self, t: f32) -> f32 {
-        let steps = ((t - self.keys[0].0).max(0.0) * 100.0).ceil() as u32;
-        (0..steps)
-            .map(|i| {
-                let a = self.keys[0].0 + i as f32 * 0.01;
-                self.ground(a).distance(self.ground((a + 0.01).min(t)))
-            })
-            .sum()
+        let mut d = 0.0;
+        for w in self.keys.windows(2) {
+            if t <= w[0].0 {
+                break;
+            }
+            let end = if t < w[1].0 { self.ground(t) } else { w[1].1 };
+            d += w[0].1.distance(end);
+        }
+        d
     }
 
     /// The transform at time `t` on `terrain`.

@@ -17,8 +17,9 @@
 @group(0) @binding(2) var<storage, read> colliders: array<Collider>;
 // The bits of (distance, normal xyz) as f32 (see sim::cubemap::FORMAT).
 @group(0) @binding(3) var cube_maps: texture_2d_array<u32>;
-// (first clump, count <= 64) per workgroup.
-@group(0) @binding(4) var<storage, read> chunks: array<vec2<u32>>;
+// Per workgroup (first clump, count <= 64, its collider list), then the
+// lists (see chunks.wgsl).
+@group(0) @binding(4) var<storage, read> chunks: array<u32>;
 @group(0) @binding(5) var<storage, read_write> slot_info: array<SlotInfo>;
 @group(0) @binding(6) var<storage, read_write> slot_vertices: array<vec4<f32>>;
 @group(0) @binding(7) var<storage, read_write> slot_contact: array<vec4<f32>>;
@@ -27,7 +28,8 @@
 
 const MAX_VERTS: u32 = 64u;
 // Colliders tested against one clump: the first MAX_TOUCHING (by index)
-// whose bounding sphere meets the clump's. Rust: sim::cpu::MAX_TOUCHING.
+// whose bounding sphere meets the clump's, taken from the colliders its
+// octree leaf met (ascending, a superset). Rust: sim::cpu::MAX_TOUCHING.
 
 struct Touching {
     count: u32,
@@ -62,7 +64,7 @@ fn push_out(p: vec3<f32>, j: u32) -> vec4<f32> {
             return vec4<f32>(p, 0.0);
         }
         let texel = min(vec2<u32>(vec2<f32>(f.x * 0.5 + 0.5, 0.5 - f.y * 0.5) * f32(res)), vec2<u32>(res - 1u));
-        let t = bitcast<vec4<f32>>(textureLoad(cube_maps, texel, j * 6u + i, 0));
+        let t = bitcast<vec4<f32>>(textureLoad(cube_maps, texel, col.map * 6u + i, 0));
         let d = eq2_face_depth(t.x, f.z);
         if d >= 0.0 {
             return vec4<f32>(p, 0.0);
@@ -187,7 +189,9 @@ fn main(
     }
     var touching: Touching;
     touching.count = 0u;
-    for (var j = 0u; j < params.collider_count && touching.count < MAX_TOUCHING; j++) {
+    let list = chunk_colliders(wg, groups);
+    for (var k = 0u; k < list.y && touching.count < MAX_TOUCHING; k++) {
+        let j = chunks[list.x + k];
         let s = colliders[j].sphere;
         if distance(centre, s.xyz) < radius + s.w {
             touching.ids[touching.count] = j;

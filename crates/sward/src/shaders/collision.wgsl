@@ -10,6 +10,11 @@ struct Collider {
     sphere: vec4<f32>,
     // Object-space bounding cube of the distance cube map: centre xyz, half edge w.
     cube: vec4<f32>,
+    // Slot of its shape: the cube map is layers 6 * map .. 6 * map + 6.
+    map: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 // Rust: sward::sim::gpu_types::SimParams.

@@ -14,7 +14,7 @@
 
 @group(0) @binding(0) var<uniform> params: SimParams;
 @group(0) @binding(1) var<storage, read_write> clumps: array<Clump>;
-@group(0) @binding(4) var<storage, read> chunks: array<vec2<u32>>;
+@group(0) @binding(4) var<storage, read> chunks: array<u32>;
 @group(0) @binding(5) var<storage, read_write> slot_info: array<SlotInfo>;
 @group(0) @binding(6) var<storage, read_write> slot_vertices: array<vec4<f32>>;
 @group(0) @binding(7) var<storage, read_write> slot_contact: array<vec4<f32>>;

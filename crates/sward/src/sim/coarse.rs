@@ -1,12 +1,21 @@
 //! Paper §5.1: the coarse phase on the CPU. Each frame the colliders'
-//! bounding spheres are tested against the octree's node boxes; each leaf is
+//! bounding spheres are tested against the octree's leaf boxes; each leaf is
 //! *possibly colliding*, *recovering* (for the recover duration after its
 //! last contact) or *non-colliding*. The result are the clump ranges of the
-//! two GPU passes; non-colliding leaves cost no GPU work.
+//! two GPU passes, with each colliding range's colliders; non-colliding
+//! leaves cost no GPU work.
+//!
+//! The paper descends the octree from the root. With thousands of
+//! colliders (a crowd) the descent's box tests near the root dominate, so
+//! the leaves are also filed in a uniform grid over their ground
+//! footprints: a sphere tests only the leaves of the cells under it. Both
+//! find exactly the leaves whose boxes a sphere meets (a leaf's box lies in
+//! every ancestor's), which a test checks; [`overlapped_nodes`] is the
+//! descent, for every node.
 
 use crate::base::camera::{Camera, Frustum};
 use crate::field::octree::{Aabb, Octree};
-use glam::Vec3;
+use glam::{UVec2, Vec2, Vec3};
 use std::ops::Range;
 
 /// State of an octree leaf (Figure 8: red = colliding, green = recovering).
@@ -85,8 +94,102 @@ pub struct CoarsePhase {
     last_contact: Vec<f64>,
     /// State of each leaf after the last update.
     pub states: Vec<NodeState>,
-    /// Scratch of [`overlapped_nodes`]: the collider lists of the nodes.
-    lists: Vec<u32>,
+    /// The leaves filed by ground footprint.
+    grid: LeafGrid,
+    /// Per leaf: the colliders meeting it this update, ascending.
+    buckets: Vec<Vec<u32>>,
+    /// Per leaf: 1 + the last collider tested against it (a leaf under
+    /// several cells of one sphere is tested once).
+    stamps: Vec<u32>,
+    /// Leaves with a non-empty bucket.
+    touched: Vec<u32>,
+}
+
+/// A uniform grid over the leaves' ground footprints (x, z): cell `c`'s
+/// leaves (indices into `CoarsePhase::leaves`) are `items[starts[c]..starts[c + 1]]`.
+#[derive(Clone, Debug)]
+struct LeafGrid {
+    origin: Vec2,
+    cell: f32,
+    dims: UVec2,
+    starts: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl LeafGrid {
+    /// Cells about a leaf's footprint in size, at most 2048 a side.
+    fn new(boxes: &[Aabb]) -> Self {
+        let xz = |v: Vec3| Vec2::new(v.x, v.z);
+        let (lo, hi) = boxes
+            .iter()
+            .fold((Vec2::splat(f32::MAX), Vec2::splat(f32::MIN)), |(lo, hi), b| {
+                (lo.min(xz(b.min)), hi.max(xz(b.max)))
+            });
+        if boxes.is_empty() || !(lo.is_finite() && hi.is_finite()) {
+            return Self {
+                origin: Vec2::ZERO,
+                cell: 1.0,
+                dims: UVec2::ZERO,
+                starts: vec![0],
+                items: Vec::new(),
+            };
+        }
+        let mean = boxes.iter().map(|b| (xz(b.max) - xz(b.min)).max_element()).sum::<f32>() / boxes.len() as f32;
+        let span = (hi - lo).max(Vec2::splat(1e-3));
+        let cell = mean.max(span.max_element() / 2048.0).max(1e-3);
+        let dims = (span / cell).ceil().as_uvec2().clamp(UVec2::ONE, UVec2::splat(2048));
+        let mut grid = Self {
+            origin: lo,
+            cell,
+            dims,
+            starts: vec![0; (dims.x * dims.y) as usize + 1],
+            items: Vec::new(),
+        };
+        // Counting sort of (cell, leaf) pairs into the cells' runs.
+        let mut pairs = Vec::new();
+        for (k, b) in boxes.iter().enumerate() {
+            grid.for_cells(xz(b.min), xz(b.max), |c| pairs.push((c, k as u32)));
+        }
+        for &(c, _) in &pairs {
+            grid.starts[c as usize + 1] += 1;
+        }
+        for c in 1..grid.starts.len() {
+            grid.starts[c] += grid.starts[c - 1];
+        }
+        let mut fill = grid.starts.clone();
+        grid.items = vec![0; pairs.len()];
+        for (c, k) in pairs {
+            grid.items[fill[c as usize] as usize] = k;
+            fill[c as usize] += 1;
+        }
+        grid
+    }
+
+    /// Calls `f` with every cell the rectangle `lo..hi` (x, z) covers.
+    fn for_cells(&self, lo: Vec2, hi: Vec2, mut f: impl FnMut(u32)) {
+        if self.dims == UVec2::ZERO {
+            return;
+        }
+        let max = (self.dims - 1).as_vec2();
+        let a = ((lo - self.origin) / self.cell)
+            .floor()
+            .clamp(Vec2::ZERO, max)
+            .as_uvec2();
+        let b = ((hi - self.origin) / self.cell)
+            .floor()
+            .clamp(Vec2::ZERO, max)
+            .as_uvec2();
+        for y in a.y..=b.y {
+            for x in a.x..=b.x {
+                f(y * self.dims.x + x);
+            }
+        }
+    }
+
+    /// The leaves filed in cell `c`.
+    fn leaves(&self, c: u32) -> &[u32] {
+        &self.items[self.starts[c as usize] as usize..self.starts[c as usize + 1] as usize]
+    }
 }
 
 /// What the coarse phase hands to the GPU passes.
@@ -94,6 +197,12 @@ pub struct CoarsePhase {
 pub struct CoarseResult {
     /// Clump ranges of possibly colliding leaves (collision + recover pass).
     pub colliding: Vec<Range<u32>>,
+    /// The colliders each colliding range is tested against, in the order of
+    /// `colliding`: range k's are `collider_ids[colliding_lists[k]]`, in
+    /// ascending order (indices into the update's collider slice).
+    pub colliding_lists: Vec<Range<u32>>,
+    /// The lists' collider indices.
+    pub collider_ids: Vec<u32>,
     /// Clump ranges of recovering leaves (recover pass).
     pub recovering: Vec<Range<u32>>,
     /// Tiles possibly colliding.
@@ -110,12 +219,53 @@ impl CoarsePhase {
         let leaves: Vec<u32> = (0..octree.nodes.len() as u32)
             .filter(|&i| octree.nodes[i as usize].is_leaf())
             .collect();
+        let boxes: Vec<Aabb> = leaves.iter().map(|&i| octree.nodes[i as usize].bounds).collect();
         Self {
             last_contact: vec![f64::NEG_INFINITY; leaves.len()],
             states: vec![NodeState::NonColliding; leaves.len()],
+            grid: LeafGrid::new(&boxes),
+            buckets: vec![Vec::new(); leaves.len()],
+            stamps: vec![0; leaves.len()],
+            touched: Vec::new(),
             leaves,
-            lists: Vec::new(),
         }
+    }
+
+    /// Files every collider in the buckets of the leaves whose boxes its
+    /// sphere meets (colliders in ascending order, so each bucket is).
+    fn fill_buckets(&mut self, octree: &Octree, colliders: &[BoundingSphere]) {
+        for &k in &self.touched {
+            self.buckets[k as usize].clear();
+        }
+        self.touched.clear();
+        self.stamps.iter_mut().for_each(|s| *s = 0);
+        for (j, s) in colliders.iter().enumerate() {
+            let r = Vec2::splat(s.radius.max(0.0));
+            let c = Vec2::new(s.center.x, s.center.z);
+            let (grid, leaves) = (&self.grid, &self.leaves);
+            let (buckets, stamps, touched) = (&mut self.buckets, &mut self.stamps, &mut self.touched);
+            grid.for_cells(c - r, c + r, |cell| {
+                for &k in grid.leaves(cell) {
+                    let k = k as usize;
+                    if stamps[k] == j as u32 + 1 {
+                        continue;
+                    }
+                    stamps[k] = j as u32 + 1;
+                    if sphere_meets_box(s, &octree.nodes[leaves[k] as usize].bounds) {
+                        if buckets[k].is_empty() {
+                            touched.push(k as u32);
+                        }
+                        buckets[k].push(j as u32);
+                    }
+                }
+            });
+        }
+    }
+
+    /// The colliders (indices into the last update's slice, ascending)
+    /// meeting each leaf, in the order of [`CoarsePhase::leaves`].
+    pub fn leaf_colliders(&self) -> &[Vec<u32>] {
+        &self.buckets
     }
 
     /// Node indices of the leaves, in the order of [`CoarsePhase::states`].
@@ -134,15 +284,16 @@ impl CoarsePhase {
         recover_window: f64,
         view: Option<&SimView>,
     ) -> CoarseResult {
-        let mut hit = overlapped_nodes(octree, colliders, &mut self.lists);
+        self.fill_buckets(octree, colliders);
         let mut out = CoarseResult::default();
         for (k, &leaf) in self.leaves.iter().enumerate() {
             let node = &octree.nodes[leaf as usize];
-            if hit[leaf as usize] && view.is_some_and(|v| !v.simulates(&node.bounds)) {
-                hit[leaf as usize] = false;
+            let mut hit = !self.buckets[k].is_empty();
+            if hit && view.is_some_and(|v| !v.simulates(&node.bounds)) {
+                hit = false;
                 out.skipped_tiles += node.tiles.len() as u32;
             }
-            self.states[k] = if hit[leaf as usize] {
+            self.states[k] = if hit {
                 self.last_contact[k] = time;
                 NodeState::PossiblyColliding
             } else if time - self.last_contact[k] <= recover_window {
@@ -154,7 +305,7 @@ impl CoarsePhase {
             match self.states[k] {
                 NodeState::PossiblyColliding => {
                     out.colliding_tiles += tiles;
-                    push_merged(&mut out.colliding, node.clumps.clone());
+                    out.push_colliding(node.clumps.clone(), &self.buckets[k]);
                 }
                 NodeState::Recovering => {
                     out.recovering_tiles += tiles;
@@ -167,13 +318,58 @@ impl CoarsePhase {
     }
 }
 
+impl CoarseResult {
+    /// Appends a colliding clump range and its colliders, merged with the
+    /// last range when adjacent and tested against the same colliders.
+    pub fn push_colliding(&mut self, r: Range<u32>, colliders: &[u32]) {
+        if r.is_empty() {
+            return;
+        }
+        if let (Some(last), Some(list)) = (self.colliding.last_mut(), self.colliding_lists.last()) {
+            let same = &self.collider_ids[list.start as usize..list.end as usize] == colliders;
+            if last.end == r.start && same {
+                last.end = r.end;
+                return;
+            }
+        }
+        let start = self.collider_ids.len() as u32;
+        self.collider_ids.extend_from_slice(colliders);
+        self.colliding.push(r);
+        self.colliding_lists.push(start..self.collider_ids.len() as u32);
+    }
+
+    /// The colliders of colliding range `k`.
+    pub fn colliders_of(&self, k: usize) -> &[u32] {
+        let l = &self.colliding_lists[k];
+        &self.collider_ids[l.start as usize..l.end as usize]
+    }
+}
+
+/// The nodes some collider's bounding sphere meets, with each met leaf's
+/// colliders.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Overlaps {
+    /// Per node: whether a sphere meets its box.
+    pub hit: Vec<bool>,
+    /// Per node: for a met leaf, the range of `ids` holding the colliders
+    /// that meet it, ascending; empty otherwise.
+    pub lists: Vec<Range<u32>>,
+    /// Collider indices of the leaves' lists.
+    pub ids: Vec<u32>,
+}
+
 /// Which nodes of `octree` some collider's bounding sphere meets (§5.1's
-/// hierarchical test): a node is tested only against the colliders that
-/// met its parent (a child's box lies in its parent's), so the work grows
-/// with the colliders near each visited node, not with every collider at
-/// every node. `lists` is scratch space for those per-node lists.
-pub fn overlapped_nodes(octree: &Octree, colliders: &[BoundingSphere], lists: &mut Vec<u32>) -> Vec<bool> {
-    let mut hit = vec![false; octree.nodes.len()];
+/// hierarchical test), and which colliders meet each leaf: a node is tested
+/// only against the colliders that met its parent (a child's box lies in
+/// its parent's), so the work grows with the colliders near each visited
+/// node, not with every collider at every node. `lists` is scratch space
+/// for those per-node lists.
+pub fn overlapped_nodes(octree: &Octree, colliders: &[BoundingSphere], lists: &mut Vec<u32>) -> Overlaps {
+    let mut out = Overlaps {
+        hit: vec![false; octree.nodes.len()],
+        lists: vec![0..0; octree.nodes.len()],
+        ids: Vec::new(),
+    };
     lists.clear();
     lists.extend(0..colliders.len() as u32);
     // (node, its parent's colliders as a range of `lists`)
@@ -192,10 +388,15 @@ pub fn overlapped_nodes(octree: &Octree, colliders: &[BoundingSphere], lists: &m
         if lists.len() == first {
             continue;
         }
-        hit[i as usize] = true;
+        out.hit[i as usize] = true;
+        if node.is_leaf() {
+            let start = out.ids.len() as u32;
+            out.ids.extend_from_slice(&lists[first..]);
+            out.lists[i as usize] = start..out.ids.len() as u32;
+        }
         stack.extend(node.children.iter().map(|&c| (c, first..lists.len())));
     }
-    hit
+    out
 }
 
 /// Appends `r`, merging with the last range when adjacent (leaves come in

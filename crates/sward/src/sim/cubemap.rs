@@ -331,7 +331,7 @@ pub mod cpu {
     }
 
     /// A collider's six faces on the CPU (from the GPU's texels, or ray cast).
-    #[derive(Clone, Debug)]
+    #[derive(Clone, Debug, PartialEq)]
     pub struct CubeMap {
         /// Cube centre (object space).
         pub center: Vec3,

@@ -14,6 +14,10 @@ pub struct ColliderGpu {
     pub sphere: [f32; 4],
     /// Object-space cube of the distance cube map: centre, half edge.
     pub cube: [f32; 4],
+    /// Slot of its shape: the cube map is layers `6 * map .. 6 * map + 6`.
+    pub map: u32,
+    /// Padding.
+    pub _pad: [u32; 3],
 }
 
 impl ColliderGpu {
@@ -24,6 +28,8 @@ impl ColliderGpu {
         object_from_world: IDENTITY,
         sphere: [0.0, 0.0, 0.0, -f32::MAX],
         cube: [0.0, 0.0, 0.0, 1.0],
+        map: 0,
+        _pad: [0; 3],
     };
 }
 

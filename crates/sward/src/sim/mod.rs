@@ -7,6 +7,7 @@ pub mod cubemap;
 pub mod gpu_types;
 pub mod passes;
 pub mod pool;
+pub mod shapes;
 
 use crate::base::collider::{ColliderMesh, RigidTransform};
 use crate::gpu::{readback, GpuTimer, PassTime};
@@ -39,7 +40,7 @@ pub enum ColliderModel {
     BoundingSphere,
 }
 
-pub use crate::base::collider::MAX_COLLIDERS;
+pub use crate::base::collider::{MAX_COLLIDERS, MAX_COLLIDER_SHAPES};
 
 /// Parameters of the collision system.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -60,8 +61,13 @@ pub struct SimConfig {
     pub pool_capacity: u32,
     /// Texels per cube-map face side.
     pub cube_resolution: u32,
-    /// Colliders that can exist at once (1..=256; each takes 6 cube-map layers).
+    /// Colliders that can exist at once (1..=[`MAX_COLLIDERS`]).
     pub max_colliders: u32,
+    /// Distinct collider meshes that can exist at once: each takes one
+    /// distance cube map (6 texture layers), shared by every rigid collider
+    /// of that mesh (1..=[`MAX_COLLIDER_SHAPES`], and at most the device's
+    /// texture layers / 6).
+    pub max_shapes: u32,
     /// Shape the blades are pushed out of.
     pub collider_model: ColliderModel,
     /// The coarse phase of §5.1. Off (a baseline): the collision and the
@@ -80,8 +86,9 @@ impl Default for SimConfig {
             recover_mode: RecoverMode::FrameRateIndependent,
             pool_capacity: 32768,
             cube_resolution: 64,
+            max_colliders: 1024,
             // 6 * 32 + 1 layers fit WebGPU's default limit of 256.
-            max_colliders: 32,
+            max_shapes: 32,
             collider_model: ColliderModel::DistanceCubeMap,
             coarse_phase: true,
         }
@@ -126,6 +133,12 @@ impl SimConfig {
         if self.max_colliders == 0 || self.max_colliders > MAX_COLLIDERS {
             return fail("max colliders", format!("{} (1..={MAX_COLLIDERS})", self.max_colliders));
         }
+        if self.max_shapes == 0 || self.max_shapes > MAX_COLLIDER_SHAPES {
+            return fail(
+                "max collider shapes",
+                format!("{} (1..={MAX_COLLIDER_SHAPES})", self.max_shapes),
+            );
+        }
         Ok(())
     }
 }
@@ -135,12 +148,9 @@ impl SimConfig {
 pub struct ColliderId(pub u32);
 
 struct Collider {
-    mesh: ColliderMesh,
+    /// Slot of its mesh in the shape table (and of the mesh's cube map).
+    shape: u32,
     transform: RigidTransform,
-    vertices: wgpu::Buffer,
-    indices: wgpu::Buffer,
-    /// Cube map must be rendered (new, or vertices replaced).
-    dirty: bool,
 }
 
 /// What one simulation step did.
@@ -210,9 +220,11 @@ pub struct PoolSnapshot {
 /// The responsive part of the grass layer, bound to one field.
 pub struct Simulation {
     config: SimConfig,
-    /// Colliders by id; a removed one leaves `None` (its id and cube-map
-    /// layers are reused by the next [`Simulation::add_collider`]).
+    /// Colliders by id; a removed one leaves `None` (its id is reused by
+    /// the next [`Simulation::add_collider`]).
     colliders: Vec<Option<Collider>>,
+    /// Their distinct meshes and cube maps.
+    shapes: shapes::ShapeTable,
     coarse: CoarsePhase,
     last: CoarseResult,
     last_recover: Vec<std::ops::Range<u32>>,
@@ -281,13 +293,13 @@ impl Simulation {
     pub fn new(ctx: &GpuContext, field: &Field, config: SimConfig) -> Result<Self> {
         config.validate()?;
         let pool = pool::SlotPool::new(ctx, config.pool_capacity, config.rows * config.cols)?;
-        let layers = crate::gpu::array_layers(6 * config.max_colliders);
+        let layers = crate::gpu::array_layers(6 * config.max_shapes);
         let max_layers = ctx.device.limits().max_texture_array_layers;
         if layers > max_layers {
             return Err(Error::TooLarge {
-                what: format!("distance cube maps of {} colliders", config.max_colliders),
+                what: format!("distance cube maps of {} collider shapes", config.max_shapes),
                 requested: format!("{layers} texture layers"),
-                limit: format!("{max_layers} layers (lower SimConfig::max_colliders)"),
+                limit: format!("{max_layers} layers (lower SimConfig::max_shapes)"),
             });
         }
         ctx.checked("creating the collision system", || {
@@ -327,6 +339,7 @@ impl Simulation {
                 last_recover: Vec::new(),
                 last_params: SimParams::default(),
                 colliders: Vec::new(),
+                shapes: shapes::ShapeTable::default(),
                 timer: GpuTimer::new(ctx, 4),
                 config,
                 frame: 0,
@@ -344,7 +357,9 @@ impl Simulation {
     }
 
     /// Adds a collider at the identity transform (in the slot of a removed
-    /// one, if any).
+    /// one, if any). A mesh equal to a live collider's (same vertices and
+    /// triangles) shares its distance cube map: scale and pose come from the
+    /// transform, so a crowd of one mesh costs one map.
     pub fn add_collider(&mut self, ctx: &GpuContext, mesh: ColliderMesh) -> Result<ColliderId> {
         let free = self.colliders.iter().position(Option::is_none);
         if free.is_none() && self.colliders.len() as u32 >= self.config.max_colliders {
@@ -356,13 +371,10 @@ impl Simulation {
                 ),
             ));
         }
-        let (vertices, indices) = upload_mesh(ctx, &mesh);
+        let shape = self.acquire_shape(ctx, mesh, true)?;
         let collider = Some(Collider {
-            mesh,
+            shape,
             transform: RigidTransform::default(),
-            vertices,
-            indices,
-            dirty: true,
         });
         let index = match free {
             Some(i) => {
@@ -381,7 +393,8 @@ impl Simulation {
     /// clumps it deformed recover in their recover time). Its id may be
     /// given to a collider added later.
     pub fn remove_collider(&mut self, id: ColliderId) -> Result<()> {
-        self.collider_mut(id)?;
+        let shape = self.collider(id)?.shape;
+        self.shapes.release(shape);
         self.colliders[id.0 as usize] = None;
         while self.colliders.last().is_some_and(Option::is_none) {
             self.colliders.pop();
@@ -392,6 +405,24 @@ impl Simulation {
     /// Colliders alive now.
     pub fn collider_count(&self) -> usize {
         self.colliders.iter().flatten().count()
+    }
+
+    /// Distinct collider meshes (distance cube maps) in use now.
+    pub fn shape_count(&self) -> usize {
+        self.shapes.count()
+    }
+
+    /// A shape slot for `mesh` (shared with an equal mesh when `shared`).
+    fn acquire_shape(&mut self, ctx: &GpuContext, mesh: ColliderMesh, shared: bool) -> Result<u32> {
+        let limit = self.config.max_shapes;
+        self.shapes.acquire(&ctx.device, mesh, shared, limit).ok_or_else(|| {
+            Error::invalid(
+                "collider",
+                format!(
+                    "at most {limit} distinct collider meshes (SimConfig::max_shapes); colliders of one mesh share its cube map"
+                ),
+            )
+        })
     }
 
     fn collider(&self, id: ColliderId) -> Result<&Collider> {
@@ -417,25 +448,23 @@ impl Simulation {
     }
 
     /// Replaces an animated collider's vertices (same triangles); its cube
-    /// map is rendered again at the next step.
+    /// map is rendered again at the next step. From the first call the
+    /// collider has a shape (and cube map) of its own.
     pub fn set_vertices(&mut self, ctx: &GpuContext, id: ColliderId, positions: Vec<Vec3>) -> Result<()> {
-        let c = self.collider_mut(id)?;
-        if positions.len() != c.mesh.positions.len() {
+        let old = self.collider(id)?.shape;
+        let current = &self.shapes.get(old).mesh;
+        if positions.len() != current.positions.len() {
             return Err(Error::InvalidMesh {
                 mesh: format!("collider {}", id.0),
-                reason: format!("{} vertices replace {}", positions.len(), c.mesh.positions.len()),
+                reason: format!("{} vertices replace {}", positions.len(), current.positions.len()),
             });
         }
-        let mesh = ColliderMesh::new(&format!("collider {}", id.0), positions, c.mesh.indices.clone())?;
-        let (vertices, indices) = upload_mesh(ctx, &mesh);
-        let c = self.collider_mut(id)?;
-        *c = Collider {
-            mesh,
-            transform: c.transform,
-            vertices,
-            indices,
-            dirty: true,
-        };
+        let mesh = ColliderMesh::new(&format!("collider {}", id.0), positions, current.indices.clone())?;
+        // The new shape is taken before the old is let go, so a full table
+        // fails with the collider unchanged.
+        let shape = self.acquire_shape(ctx, mesh, false)?;
+        self.shapes.release(old);
+        self.collider_mut(id)?.shape = shape;
         Ok(())
     }
 
@@ -449,13 +478,16 @@ impl Simulation {
                     return ColliderGpu::REMOVED;
                 };
                 let m = c.transform.matrix();
-                let (cube_c, half) = c.mesh.bounding_cube();
-                let (sc, r) = c.mesh.bounding_sphere();
+                let shape = self.shapes.get(c.shape);
+                let (cube_c, half) = shape.cube;
+                let (sc, r) = shape.sphere;
                 ColliderGpu {
                     world_from_object: m.to_cols_array_2d(),
                     object_from_world: m.inverse().to_cols_array_2d(),
                     sphere: m.transform_point3(sc).extend(r * c.transform.scale).to_array(),
                     cube: cube_c.extend(half).to_array(),
+                    map: c.shape,
+                    ..Default::default()
                 }
             })
             .collect()
@@ -463,10 +495,10 @@ impl Simulation {
 
     /// Colliders: meshes, transforms and GPU buffers, for drawing.
     pub fn collider_meshes(&self) -> impl Iterator<Item = (&ColliderMesh, Mat4, &wgpu::Buffer, &wgpu::Buffer)> {
-        self.colliders
-            .iter()
-            .flatten()
-            .map(|c| (&c.mesh, c.transform.matrix(), &c.vertices, &c.indices))
+        self.colliders.iter().flatten().map(|c| {
+            let s = self.shapes.get(c.shape);
+            (&s.mesh, c.transform.matrix(), &s.vertices, &s.indices)
+        })
     }
 
     /// Leaf states of the last step (node index, state), for the debug overlay.
@@ -478,7 +510,7 @@ impl Simulation {
             .zip(self.coarse.states.iter().copied())
     }
 
-    /// The distance cube maps (6 layers per collider).
+    /// The distance cube maps (6 layers per collider shape).
     pub fn cube_maps(&self) -> &wgpu::Texture {
         &self.cube_maps
     }
@@ -497,7 +529,7 @@ impl Simulation {
     pub fn gpu_bytes(&self) -> u64 {
         let r = self.config.cube_resolution as u64;
         self.pool.bytes()
-            + r * r * 16 * 6 * self.config.max_colliders as u64
+            + r * r * 16 * 6 * self.config.max_shapes as u64
             + self.collider_buf.size()
             + self.collide.chunks.size()
             + self.recover.chunks.size()
@@ -600,49 +632,60 @@ impl Simulation {
         self.time = time as f64;
         self.clock += dt as f64;
         let records = self.collider_records();
-        // Removed colliders (negative radius) take no part in the coarse phase.
-        let spheres: Vec<BoundingSphere> = records
+        // Removed colliders (negative radius) take no part in the coarse
+        // phase: `ids` maps its collider indices back to collider ids.
+        let (ids, spheres): (Vec<u32>, Vec<BoundingSphere>) = records
             .iter()
-            .filter(|r| r.sphere[3] >= 0.0)
-            .map(|r| BoundingSphere {
-                center: Vec3::from_slice(&r.sphere[..3]),
-                radius: r.sphere[3],
+            .enumerate()
+            .filter(|(_, r)| r.sphere[3] >= 0.0)
+            .map(|(i, r)| {
+                let center = Vec3::from_slice(&r.sphere[..3]);
+                (
+                    i as u32,
+                    BoundingSphere {
+                        center,
+                        radius: r.sphere[3],
+                    },
+                )
             })
-            .collect();
+            .unzip();
         let window = self.config.recover_duration as f64 * 1.05 + 0.1;
         let coarse_start = std::time::Instant::now();
         self.last = if self.config.coarse_phase {
-            self.coarse
-                .update(&field.octree, &spheres, self.clock, window, self.view.as_ref())
+            let mut r = self
+                .coarse
+                .update(&field.octree, &spheres, self.clock, window, self.view.as_ref());
+            r.collider_ids.iter_mut().for_each(|i| *i = ids[*i as usize]);
+            r
         } else {
-            CoarseResult {
-                colliding: std::iter::once(0..field.clump_count).collect(),
+            let mut r = CoarseResult {
                 colliding_tiles: field.tiles.len() as u32,
                 ..Default::default()
-            }
+            };
+            r.push_colliding(0..field.clump_count, &ids);
+            r
         };
         let coarse_ms = coarse_start.elapsed().as_secs_f64() * 1e3;
-        let collide_chunks = passes::chunks(&self.last.colliding);
+        let collide_work = passes::work_list(&self.last.colliding, |k| self.last.colliders_of(k));
         let mut recover_ranges = self.last.colliding.clone();
         for r in &self.last.recovering {
             coarse::push_merged(&mut recover_ranges, r.clone());
         }
         recover_ranges.sort_by_key(|r| r.start);
-        let recover_chunks = passes::chunks(&recover_ranges);
+        let recover_work = passes::work_list(&recover_ranges, |_| &[]);
 
-        self.collide
-            .ensure_capacity(ctx, (collide_chunks.len().max(1) * 8) as u64)?;
-        self.recover
-            .ensure_capacity(ctx, (recover_chunks.len().max(1) * 8) as u64)?;
+        for (pass, work) in [(&mut self.collide, &collide_work), (&mut self.recover, &recover_work)] {
+            pass.ensure_capacity(ctx, (work.words.len().max(4) * 4) as u64)?;
+        }
         let windu = wind.uniform(self.time as f32);
         self.last_params = self.sim_params(windu, dt, 0);
-        self.write_step(&ctx.queue, windu, dt, [&collide_chunks, &recover_chunks], &records);
+        self.write_step(&ctx.queue, windu, dt, [&collide_work, &recover_work], &records);
         let clumps_recovering = recover_ranges.iter().map(|r| r.len() as u32).sum();
         self.last_recover = recover_ranges;
         self.planned = Some(PlannedStep {
             chunks: WorkChunks {
-                collide: collide_chunks.len() as u32,
-                recover: recover_chunks.len() as u32,
+                collide: collide_work.chunks,
+                recover: recover_work.chunks,
             },
             stats: SimStats {
                 colliding_tiles: self.last.colliding_tiles,
@@ -665,14 +708,14 @@ impl Simulation {
         q: &wgpu::Queue,
         wind: crate::base::wind::WindUniform,
         dt: f32,
-        chunks: [&[[u32; 2]]; 2],
+        work: [&passes::WorkList; 2],
         records: &[ColliderGpu],
     ) {
-        for (list, pass) in chunks.iter().zip([&self.collide, &self.recover]) {
-            let p = self.sim_params(wind, dt, list.len() as u32);
+        for (list, pass) in work.iter().zip([&self.collide, &self.recover]) {
+            let p = self.sim_params(wind, dt, list.chunks);
             q.write_buffer(&pass.params, 0, bytemuck::bytes_of(&p));
-            if !list.is_empty() {
-                q.write_buffer(&pass.chunks, 0, bytemuck::cast_slice(list));
+            if !list.words.is_empty() {
+                q.write_buffer(&pass.chunks, 0, bytemuck::cast_slice(&list.words));
             }
         }
         if !records.is_empty() {
@@ -699,28 +742,25 @@ impl Simulation {
         let Some(plan) = self.planned.take() else {
             return SimStats::default();
         };
-        let dirty = self.colliders.iter().flatten().filter(|c| c.dirty).count();
+        let dirty = self.shapes.dirty_mut().count();
         let span = if dirty > 0 { timer.span("cube maps") } else { None };
         let mut rendered = 0;
-        for (i, c) in self.colliders.iter_mut().enumerate() {
-            let Some(c) = c else { continue };
-            if c.dirty {
-                let stamps = span
-                    .as_ref()
-                    .map(|(set, q)| (set, *q, rendered == 0, rendered + 1 == dirty));
-                self.cube_pass.record(
-                    &ctx.device,
-                    enc,
-                    &self.cube_maps,
-                    i as u32,
-                    &c.mesh,
-                    &c.vertices,
-                    &c.indices,
-                    stamps,
-                );
-                c.dirty = false;
-                rendered += 1;
-            }
+        for (slot, shape) in self.shapes.dirty_mut() {
+            let stamps = span
+                .as_ref()
+                .map(|(set, q)| (set, *q, rendered == 0, rendered + 1 == dirty));
+            self.cube_pass.record(
+                &ctx.device,
+                enc,
+                &self.cube_maps,
+                slot,
+                &shape.mesh,
+                &shape.vertices,
+                &shape.indices,
+                stamps,
+            );
+            shape.dirty = false;
+            rendered += 1;
         }
         self.ensure_bind_groups(ctx, field);
         let work = [
@@ -779,7 +819,7 @@ impl Simulation {
 
     /// Reads one collider's cube map faces (tests, tools).
     pub fn read_cube_map(&self, ctx: &GpuContext, id: ColliderId) -> Result<cubemap::cpu::CubeMap> {
-        let c = self.collider(id)?;
+        let shape = self.shapes.get(self.collider(id)?.shape);
         let res = self.config.cube_resolution;
         let row = readback::padded_row_bytes(res, 16);
         let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
@@ -796,7 +836,7 @@ impl Simulation {
                 origin: wgpu::Origin3d {
                     x: 0,
                     y: 0,
-                    z: id.0 * 6,
+                    z: self.collider(id)?.shape * 6,
                 },
                 aspect: wgpu::TextureAspect::All,
             },
@@ -826,7 +866,7 @@ impl Simulation {
             }
             faces.push(face);
         }
-        let (center, half) = c.mesh.bounding_cube();
+        let (center, half) = shape.cube;
         Ok(cubemap::cpu::CubeMap {
             center,
             half,
@@ -834,10 +874,6 @@ impl Simulation {
             faces,
         })
     }
-}
-
-fn upload_mesh(ctx: &GpuContext, mesh: &ColliderMesh) -> (wgpu::Buffer, wgpu::Buffer) {
-    upload_mesh_buffers(&ctx.device, mesh)
 }
 
 /// Vertex and index buffers of a mesh (for the cube maps and for drawing).

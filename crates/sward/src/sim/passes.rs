@@ -1,6 +1,8 @@
 //! Pipelines of the two GPU passes of the collision system: collision
 //! (§5.2-5.4) and recovery (§5.5). Both run over chunks of at most 64
-//! clumps taken from the coarse phase's ranges.
+//! clumps taken from the coarse phase's ranges; a collision chunk carries
+//! the colliders its octree leaf met, so a clump is tested against the few
+//! colliders near it, not against every collider.
 
 use crate::gpu::layout::{self, GroupLayout, Slot};
 use std::ops::Range;
@@ -8,18 +10,40 @@ use std::ops::Range;
 /// Clumps per workgroup.
 pub const CHUNK: u32 = 64;
 
-/// Splits clump ranges into (first, count <= 64) chunks, one per workgroup.
-pub fn chunks(ranges: &[Range<u32>]) -> Vec<[u32; 2]> {
-    let mut out = Vec::new();
-    for r in ranges {
+/// Words of a chunk's header in the work list.
+pub const CHUNK_WORDS: usize = 4;
+
+/// A pass's work list, as `shaders/chunks.wgsl` reads it: one header
+/// (first clump, count <= 64, offset and length of its collider list in
+/// `words`) per chunk, one workgroup each, then the collider lists.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct WorkList {
+    /// Chunks (workgroups).
+    pub chunks: u32,
+    /// Headers, then lists.
+    pub words: Vec<u32>,
+}
+
+/// Splits clump ranges into chunks of at most 64 clumps; range k's chunks
+/// carry `lists(k)` (the recover pass's are empty).
+pub fn work_list<'a>(ranges: &[Range<u32>], lists: impl Fn(usize) -> &'a [u32]) -> WorkList {
+    let chunks: u32 = ranges.iter().map(|r| r.len().div_ceil(CHUNK as usize) as u32).sum();
+    let mut words = Vec::with_capacity(chunks as usize * CHUNK_WORDS);
+    let mut tail: Vec<u32> = Vec::new();
+    let base = chunks as usize * CHUNK_WORDS;
+    for (k, r) in ranges.iter().enumerate() {
+        let list = lists(k);
+        let at = (base + tail.len()) as u32;
+        tail.extend_from_slice(list);
         let mut s = r.start;
         while s < r.end {
             let n = (r.end - s).min(CHUNK);
-            out.push([s, n]);
+            words.extend_from_slice(&[s, n, at, list.len() as u32]);
             s += n;
         }
     }
-    out
+    words.extend(tail);
+    WorkList { chunks, words }
 }
 
 /// Workgroup grid for `n` chunks (x at most 65535).
@@ -48,7 +72,7 @@ fn slots() -> [Slot; 10] {
         Slot::storage::<crate::Clump>(false),
         Slot::storage::<ColliderGpu>(true),
         Slot::texture(wgpu::TextureSampleType::Uint, wgpu::TextureViewDimension::D2Array),
-        Slot::storage::<[u32; 2]>(true),
+        Slot::storage::<u32>(true),
         Slot::storage::<SlotInfo>(false),
         Slot::storage::<[f32; 4]>(false),
         Slot::storage::<[f32; 4]>(false),
@@ -86,7 +110,7 @@ pub struct WorkPass {
 }
 
 impl WorkPass {
-    /// The pass's buffers, with room for 1024 chunks.
+    /// The pass's buffers, with room for 1024 chunks without lists.
     pub fn new(device: &wgpu::Device, name: &'static str) -> Self {
         let buffer = |what: &str, size, usage| {
             device.create_buffer(&wgpu::BufferDescriptor {
@@ -100,7 +124,7 @@ impl WorkPass {
         Self {
             name,
             params: buffer("params", psize, wgpu::BufferUsages::UNIFORM),
-            chunks: buffer("chunks", 8 * 1024, wgpu::BufferUsages::STORAGE),
+            chunks: buffer("chunks", 16 * 1024, wgpu::BufferUsages::STORAGE),
             group: None,
         }
     }

@@ -941,3 +941,175 @@ fn a_removed_collider_touches_nothing_its_clumps_recover_and_its_id_is_reused() 
         "the reused layers hold the new collider's cube map, not the removed one's"
     );
 }
+
+/// A crowd: 600 colliders of two meshes (a capsule and a sphere at several
+/// scales) share two distance cube maps. The collision pass tests each
+/// clump against only the colliders its octree leaf met; the CPU port,
+/// tested against every collider, must agree, so a leaf list that missed a
+/// collider would show. A collider whose vertices change gets a map of its
+/// own; a full shape table is a clear error and leaves the crowd as it was.
+#[test]
+fn a_crowd_shares_cube_maps_and_matches_the_cpu_port() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("a_crowd_shares_cube_maps");
+    let mut h = seed;
+    let mut r = || {
+        h = pcg(h);
+        rand01(h)
+    };
+    let mut scene = common::scene_with(
+        Terrain::flat(Vec2::splat(24.0)).unwrap(),
+        LayoutMaps::uniform((16, 16), 1.0, Vec3::Y, 0.5),
+    );
+    scene.wind.strength = 0.3;
+    let config = FieldConfig {
+        density: 10.0,
+        tile_size: 2.0,
+        seed,
+        ..Default::default()
+    };
+    let field = Field::generate(&ctx, &scene, &config, 4).unwrap();
+    let sim_config = SimConfig {
+        cube_resolution: 16,
+        max_colliders: 700,
+        max_shapes: 3,
+        pool_capacity: 16384,
+        ..Default::default()
+    };
+    let capsule = ColliderMesh::capsule(0.2, 0.15, 8).unwrap();
+    let ball = ColliderMesh::sphere(0.3, 8).unwrap();
+    let n = 600;
+    let shapes: Vec<(ColliderMesh, RigidTransform)> = (0..n)
+        .map(|k| {
+            let mesh = if k % 3 == 0 { ball.clone() } else { capsule.clone() };
+            (mesh, RigidTransform::default())
+        })
+        .collect();
+    let (mut sim, ids) = sim_with(&ctx, &field, sim_config, shapes);
+    assert_eq!(sim.shape_count(), 2, "600 colliders of two meshes hold two shapes");
+    let start: Vec<Vec2> = (0..n)
+        .map(|_| Vec2::new(r() * 22.0 - 11.0, r() * 22.0 - 11.0))
+        .collect();
+    let vel: Vec<Vec2> = (0..n).map(|_| Vec2::new(r() - 0.5, r() - 0.5) * 2.0).collect();
+    let scale: Vec<f32> = (0..n).map(|_| 0.7 + 0.8 * r()).collect();
+    let verts = (sim_config.rows * sim_config.cols) as usize;
+    let (mut compared, mut mismatched, mut contacts) = (0usize, 0usize, 0u32);
+    let dt = 1.0 / 30.0;
+    let mut cpu: Vec<CpuCollider> = Vec::new();
+    for frame in 0..6 {
+        let t = frame as f32 * dt;
+        for (k, &id) in ids.iter().enumerate() {
+            let p = start[k] + vel[k] * t;
+            let tr = RigidTransform {
+                rotation: Quat::from_rotation_x(0.3 * k as f32) * Quat::from_rotation_y(t + k as f32),
+                translation: Vec3::new(p.x, 0.25, p.y),
+                scale: scale[k],
+            };
+            sim.set_transform(id, tr).unwrap();
+        }
+        let clumps_before = field.read_clumps(&ctx).unwrap();
+        let mut cpu_meshes = meshes_by_clump(&clumps_before, &sim.read_pool(&ctx).unwrap(), verts);
+        let stats = sim.step(&ctx, &field, &scene.wind, t, dt).unwrap();
+        if frame == 0 {
+            assert_eq!(stats.cube_maps_rendered, 2, "one map per shape");
+            // The two maps, read once (every collider of a mesh has the same).
+            let maps = [
+                sim.read_cube_map(&ctx, ids[0]).unwrap(),
+                sim.read_cube_map(&ctx, ids[1]).unwrap(),
+            ];
+            assert_eq!(maps[0], sim.read_cube_map(&ctx, ids[3]).unwrap());
+            cpu = sim
+                .collider_records()
+                .into_iter()
+                .enumerate()
+                .map(|(k, record)| CpuCollider {
+                    record,
+                    map: maps[(k % 3 != 0) as usize].clone(),
+                    bounding_sphere_only: false,
+                })
+                .collect();
+        } else {
+            assert_eq!(stats.cube_maps_rendered, 0, "rigid colliders keep their maps");
+            for (c, record) in cpu.iter_mut().zip(sim.collider_records()) {
+                c.record = record;
+            }
+        }
+        contacts += stats.contacts;
+        let (colliding, recovering, params) = sim.last_work();
+        for range in colliding {
+            for i in range.clone() {
+                if let Some(m) = cpu::collide_clump(&params, &clumps_before[i as usize], cpu_meshes.get(&i), &cpu) {
+                    cpu_meshes.insert(i, m);
+                }
+            }
+        }
+        for range in recovering {
+            for i in range.clone() {
+                if let Some(m) = cpu_meshes.get_mut(&i) {
+                    if !cpu::recover_clump(&params, &clumps_before[i as usize], m) {
+                        cpu_meshes.remove(&i);
+                    }
+                }
+            }
+        }
+        let clumps_after = field.read_clumps(&ctx).unwrap();
+        let gpu_meshes = meshes_by_clump(&clumps_after, &sim.read_pool(&ctx).unwrap(), verts);
+        let keys: std::collections::HashSet<u32> = cpu_meshes.keys().chain(gpu_meshes.keys()).copied().collect();
+        for k in keys {
+            compared += 1;
+            let same = match (cpu_meshes.get(&k), gpu_meshes.get(&k)) {
+                (Some(a), Some(b)) => a.vertices.iter().zip(&b.vertices).all(|(x, y)| x.distance(*y) < 1e-3),
+                _ => false,
+            };
+            mismatched += !same as usize;
+        }
+    }
+    eprintln!("crowd of {n}: {contacts} contacts, {mismatched} of {compared} refined meshes differ");
+    assert!(compared > 500, "compared {compared} meshes; the test needs contacts");
+    // Texel-border rounding, as in collision_and_recover_passes_match_cpu.
+    assert!(
+        mismatched as f32 <= 0.005 * compared as f32,
+        "{mismatched} of {compared} meshes differ (seed {seed})"
+    );
+
+    // A new mesh takes the third and last shape; a fourth is refused, an
+    // equal mesh is not (it shares).
+    let extra = sim
+        .add_collider(&ctx, ColliderMesh::cuboid(Vec3::splat(0.2)).unwrap())
+        .unwrap();
+    let e = sim
+        .add_collider(&ctx, ColliderMesh::torus(0.4, 0.1, 8).unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("3 distinct collider meshes") && e.contains("max_shapes"),
+        "{e}"
+    );
+    assert_eq!(sim.collider_count(), n + 1, "the refused collider was not added");
+    sim.add_collider(&ctx, ColliderMesh::cuboid(Vec3::splat(0.2)).unwrap())
+        .unwrap();
+    // Changing one capsule's vertices needs a shape of its own: refused
+    // while the table is full, with the collider unchanged ...
+    let squashed: Vec<Vec3> = capsule
+        .positions
+        .iter()
+        .map(|p| *p * Vec3::new(1.0, 0.6, 1.0))
+        .collect();
+    assert!(sim.set_vertices(&ctx, ids[1], squashed.clone()).is_err());
+    assert_eq!(sim.shape_count(), 3);
+    // ... and given one once a shape is free; the other capsules keep theirs.
+    sim.remove_collider(extra).unwrap();
+    sim.remove_collider(ColliderId(n as u32 + 1)).unwrap();
+    assert_eq!(sim.shape_count(), 2, "the box's shape is freed with its last collider");
+    sim.set_vertices(&ctx, ids[1], squashed).unwrap();
+    assert_eq!(sim.shape_count(), 3);
+    let stats = sim.step(&ctx, &field, &scene.wind, 1.0, dt).unwrap();
+    assert_eq!(
+        stats.cube_maps_rendered, 1,
+        "only the changed collider's map is rendered"
+    );
+    assert_ne!(
+        sim.read_cube_map(&ctx, ids[1]).unwrap(),
+        sim.read_cube_map(&ctx, ids[2]).unwrap()
+    );
+}

@@ -117,11 +117,13 @@ fn culling_keeps_what_the_camera_sees() {
 
 /// The coarse phase's hierarchical test (each node against the colliders
 /// that met its parent) marks exactly the nodes that some bounding sphere
-/// meets, tested one by one: random tile boxes, up to 4,096 spheres.
+/// meets, tested one by one, and lists for each leaf exactly the spheres
+/// that meet it; the coarse phase's grid lookup finds the same lists:
+/// random tile boxes, up to 4,096 spheres.
 #[test]
 fn hierarchical_coarse_phase_matches_testing_every_leaf() {
     use sward::field::octree::{Aabb, Octree};
-    use sward::sim::coarse::{overlapped_nodes, BoundingSphere};
+    use sward::sim::coarse::{overlapped_nodes, BoundingSphere, CoarsePhase};
     let seed = common::fresh_seed("hierarchical_coarse_phase");
     let mut rng = seed;
     let mut next = move || {
@@ -142,7 +144,9 @@ fn hierarchical_coarse_phase_matches_testing_every_leaf() {
                 }
             })
             .collect();
-        let octree = Octree::build(&tiles, 1 + (next() * 8.0) as usize);
+        let mut octree = Octree::build(&tiles, 1 + (next() * 8.0) as usize);
+        let slots: Vec<u32> = (0..tiles.len()).map(|_| 1 + (next() * 5.0) as u32).collect();
+        octree.assign_clumps(&slots);
         let count = [0, 1, 16, 256, 1024, 4096][case];
         let side = n as f32 * 4.0;
         let spheres: Vec<BoundingSphere> = (0..count)
@@ -155,13 +159,50 @@ fn hierarchical_coarse_phase_matches_testing_every_leaf() {
                 radius: 0.2 + next() * 2.0,
             })
             .collect();
-        let hit = overlapped_nodes(&octree, &spheres, &mut lists);
+        let overlaps = overlapped_nodes(&octree, &spheres, &mut lists);
         let mut leaves_hit = 0;
         for (i, node) in octree.nodes.iter().enumerate() {
             let want = spheres.iter().any(|s| meets(s, &node.bounds));
-            assert_eq!(hit[i], want, "case {case} ({count} spheres, seed {seed}): node {i}");
+            assert_eq!(
+                overlaps.hit[i], want,
+                "case {case} ({count} spheres, seed {seed}): node {i}"
+            );
             leaves_hit += (want && node.is_leaf()) as u32;
+            if node.is_leaf() {
+                // The leaf's list: exactly the spheres meeting it, ascending
+                // (the collision kernel takes the first MAX_TOUCHING by index).
+                let want: Vec<u32> = (0..count as u32)
+                    .filter(|&k| meets(&spheres[k as usize], &node.bounds))
+                    .collect();
+                let r = &overlaps.lists[i];
+                assert_eq!(
+                    &overlaps.ids[r.start as usize..r.end as usize],
+                    &want[..],
+                    "case {case} (seed {seed}): leaf {i}'s colliders"
+                );
+            }
         }
+        // The update's grid lookup lists the same colliders per leaf as the
+        // descent, for every leaf, and classifies the same leaves.
+        let mut coarse = CoarsePhase::new(&octree);
+        let result = coarse.update(&octree, &spheres, 0.0, 1.0, None);
+        for (k, &leaf) in coarse.leaves().iter().enumerate() {
+            let r = &overlaps.lists[leaf as usize];
+            assert_eq!(
+                coarse.leaf_colliders()[k],
+                &overlaps.ids[r.start as usize..r.end as usize],
+                "case {case} (seed {seed}): leaf {leaf}'s colliders from the grid"
+            );
+        }
+        let tested: u32 = result.colliding.iter().map(|r| r.len() as u32).sum();
+        let want: u32 = octree
+            .nodes
+            .iter()
+            .enumerate()
+            .filter(|(i, n)| n.is_leaf() && overlaps.hit[*i])
+            .map(|(_, n)| n.clumps.len() as u32)
+            .sum();
+        assert_eq!(tested, want, "case {case}: the colliding leaves' clumps");
         if count >= 256 {
             assert!(
                 leaves_hit > 0,

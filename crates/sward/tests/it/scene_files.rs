@@ -218,14 +218,20 @@ fn every_number_is_bounded_and_the_bound_is_said() {
 #[test]
 fn too_many_colliders_and_tiles_are_errors_before_any_work() {
     let mut text = HEAD.to_string();
-    for i in 0..300 {
+    for i in 0..4100 {
         text.push_str(&format!(
-            "[[collider]]\nshape = \"sphere\"\nradius = 0.5\npath = [[0.0, {i}.0, 0.0]]\n"
+            "[[collider]]\nshape = \"sphere\"\nradius = 0.5\npath = [[0.0, {}.0, 0.0]]\n",
+            i % 30
         ));
     }
     let (_, field, message) = located(&text);
     assert_eq!(field.as_deref(), Some("collider"), "{message}");
-    assert!(message.contains("300") && message.contains("256"), "{message}");
+    assert!(message.contains("4100") && message.contains("4096"), "{message}");
+    // Herd members count with the colliders.
+    let text = format!("{HEAD}[[collider]]\nshape = \"sphere\"\nradius = 0.5\npath = [[0.0, 1.0, 0.0]]\n[[herd]]\ncount = 4096\nshape = \"sphere\"\nradius = 0.3\n");
+    let (_, field, message) = located(&text);
+    assert_eq!(field.as_deref(), Some("herd"), "{message}");
+    assert!(message.contains("4097") && message.contains("4096"), "{message}");
 
     // 8 km at 0.5 m tiles: 268M tiles, refused before the terrain is built.
     let t0 = std::time::Instant::now();
@@ -290,4 +296,78 @@ fn objects_stand_on_an_overriding_heightfield() {
             a.name
         );
     }
+}
+
+/// A `[[herd]]` expands to its members: deterministic for the seed, each
+/// walk inside its area, one shape at several scales (so the simulation
+/// holds one cube map); bad herds name the field.
+#[test]
+fn herds_expand_to_seeded_walks_inside_their_area() {
+    let text = format!(
+        "{HEAD}[[herd]]\nname = \"sheep\"\ncount = 300\nshape = \"capsule\"\nradius = 0.3\nlength = 0.4\nscale = [0.8, 1.2]\nspeed = [0.5, 1.5]\narea = [[-10.0, -6.0], [8.0, 9.0]]\nduration = 40.0\nseed = 9\n"
+    );
+    let load = || file::parse(&text, "herd.toml", std::path::Path::new("."), &Overrides::default()).unwrap();
+    let (a, b) = (load().scene, load().scene);
+    assert_eq!(a.colliders, b.colliders, "the same seed walks the same paths");
+    assert_eq!(a.colliders.len(), 300);
+    assert_eq!(a.distinct_collider_shapes(), 1);
+    let other = file::parse(
+        &text.replace("seed = 9", "seed = 10"),
+        "herd.toml",
+        std::path::Path::new("."),
+        &Overrides::default(),
+    )
+    .unwrap()
+    .scene;
+    assert_ne!(
+        a.colliders[0].keys, other.colliders[0].keys,
+        "another seed, other walks"
+    );
+    let mut scales = Vec::new();
+    for c in &a.colliders {
+        assert!(c.name.starts_with("sheep "), "{}", c.name);
+        assert!((0.8..=1.2).contains(&c.scale), "{}", c.scale);
+        scales.push(c.scale);
+        assert!(c.keys.last().unwrap().0 >= 40.0, "{}: walks the whole duration", c.name);
+        for w in c.keys.windows(2) {
+            assert!(w[1].0 > w[0].0, "{}: times increase", c.name);
+            let speed = w[0].1.distance(w[1].1) / (w[1].0 - w[0].0);
+            assert!(speed <= 1.5 + 1e-3, "{}: {speed} m/s", c.name);
+        }
+        for (_, p) in &c.keys {
+            assert!(
+                (-10.0..=8.0).contains(&p.x) && (-6.0..=9.0).contains(&p.y),
+                "{}: {p} outside the area",
+                c.name
+            );
+        }
+    }
+    scales.sort_by(f32::total_cmp);
+    assert!(scales[299] - scales[0] > 0.3, "scales spread over the range");
+
+    for (bad, field, says) in [
+        ("count = 0", "herd[0].count", "at least one"),
+        ("scale = [1.2, 0.8]", "herd[0].scale", "lower bound"),
+        ("speed = [-1.0, 1.0]", "herd[0].speed", "m/s"),
+        ("area = [[5.0, 5.0], [-5.0, 9.0]]", "herd[0].area", "below the second"),
+        ("duration = -3.0", "herd[0].duration", "s"),
+    ] {
+        let count = if bad.starts_with("count") { "" } else { "count = 10\n" };
+        let text = format!("{HEAD}[[herd]]\n{count}shape = \"sphere\"\nradius = 0.4\n{bad}\n");
+        let (_, f, message) = located(&text);
+        assert_eq!(f.as_deref(), Some(field), "{bad}: {message}");
+        assert!(message.contains(says), "{bad}: {message}");
+    }
+    let (_, f, message) = located(&format!(
+        "{HEAD}[[herd]]\ncount = 10\nshape = \"capsule\"\nradius = 0.4\n"
+    ));
+    assert_eq!(f.as_deref(), Some("herd[0].length"), "{message}");
+    // The shipped herd: at least 500 moving capsules of one mesh.
+    let herd = file::load(&scenes_dir().join("herd.toml")).unwrap().scene;
+    assert!(herd.colliders.len() >= 500, "{}", herd.colliders.len());
+    assert_eq!(herd.distinct_collider_shapes(), 1);
+    assert!(herd
+        .colliders
+        .iter()
+        .all(|c| matches!(c.shape, sward::scene::motion::Shape::Capsule { .. }) && c.keys.len() > 2));
 }

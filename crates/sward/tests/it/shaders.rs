@@ -266,6 +266,10 @@ fn collision_mirrors_match_wgsl_layouts() {
             ("object_from_world", offset_of!(ColliderGpu, object_from_world)),
             ("sphere", offset_of!(ColliderGpu, sphere)),
             ("cube", offset_of!(ColliderGpu, cube)),
+            ("map", offset_of!(ColliderGpu, map)),
+            ("_pad0", offset_of!(ColliderGpu, _pad)),
+            ("_pad1", offset_of!(ColliderGpu, _pad) + 4),
+            ("_pad2", offset_of!(ColliderGpu, _pad) + 8),
         ],
     );
     check(
