@@ -91,7 +91,7 @@ fn main() {
             let t_theirs = t.elapsed().as_secs_f64() * 1e3;
             assert_eq!(a, b, "the two tests disagree");
             let t = Instant::now();
-            let r = coarse.update(&octree, &spheres, step as f64 / 60.0, 10.0, None);
+            let r = coarse.update(&spheres, step as f64 / 60.0, 10.0, None);
             let t_whole = t.elapsed().as_secs_f64() * 1e3;
             std::hint::black_box(r);
             if step >= 20 {

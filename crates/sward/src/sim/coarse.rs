@@ -94,24 +94,36 @@ pub struct CoarsePhase {
     last_contact: Vec<f64>,
     /// State of each leaf after the last update.
     pub states: Vec<NodeState>,
+    /// Each leaf's box, clumps and tile count (copied from the octree: the
+    /// update reads these, not the octree's large nodes).
+    info: Vec<LeafInfo>,
     /// The leaves filed by ground footprint.
     grid: LeafGrid,
     /// Per leaf: the colliders meeting it this update, ascending.
     buckets: Vec<Vec<u32>>,
-    /// Per leaf: 1 + the last collider tested against it (a leaf under
-    /// several cells of one sphere is tested once).
-    stamps: Vec<u32>,
     /// Leaves with a non-empty bucket.
     touched: Vec<u32>,
 }
 
-/// A uniform grid over the leaves' ground footprints (x, z): cell `c`'s
+/// What the update needs of one leaf.
+#[derive(Clone, Debug)]
+struct LeafInfo {
+    bounds: Aabb,
+    clumps: Range<u32>,
+    tiles: u32,
+}
+
+/// A uniform grid over the leaves' ground footprints (x, z), each leaf
+/// filed once, in the cell of its footprint's lower corner: cell `c`'s
 /// leaves (indices into `CoarsePhase::leaves`) are `items[starts[c]..starts[c + 1]]`.
+/// No footprint is wider than `reach`, so a rectangle's leaves lie in the
+/// cells under it grown by `reach` toward the lower corner.
 #[derive(Clone, Debug)]
 struct LeafGrid {
     origin: Vec2,
     cell: f32,
     dims: UVec2,
+    reach: Vec2,
     starts: Vec<u32>,
     items: Vec<u32>,
 }
@@ -130,6 +142,7 @@ impl LeafGrid {
                 origin: Vec2::ZERO,
                 cell: 1.0,
                 dims: UVec2::ZERO,
+                reach: Vec2::ZERO,
                 starts: vec![0],
                 items: Vec::new(),
             };
@@ -138,17 +151,19 @@ impl LeafGrid {
         let span = (hi - lo).max(Vec2::splat(1e-3));
         let cell = mean.max(span.max_element() / 2048.0).max(1e-3);
         let dims = (span / cell).ceil().as_uvec2().clamp(UVec2::ONE, UVec2::splat(2048));
+        let reach = boxes.iter().fold(Vec2::ZERO, |m, b| m.max(xz(b.max) - xz(b.min)));
         let mut grid = Self {
             origin: lo,
             cell,
             dims,
+            reach,
             starts: vec![0; (dims.x * dims.y) as usize + 1],
             items: Vec::new(),
         };
         // Counting sort of (cell, leaf) pairs into the cells' runs.
         let mut pairs = Vec::new();
         for (k, b) in boxes.iter().enumerate() {
-            grid.for_cells(xz(b.min), xz(b.max), |c| pairs.push((c, k as u32)));
+            grid.for_cells(xz(b.min), xz(b.min), |c| pairs.push((c, k as u32)));
         }
         for &(c, _) in &pairs {
             grid.starts[c as usize + 1] += 1;
@@ -214,18 +229,29 @@ pub struct CoarseResult {
 }
 
 impl CoarsePhase {
-    /// Tracks the leaves of `octree`.
+    /// Tracks the leaves of `octree` (its clump ranges assigned).
     pub fn new(octree: &Octree) -> Self {
         let leaves: Vec<u32> = (0..octree.nodes.len() as u32)
             .filter(|&i| octree.nodes[i as usize].is_leaf())
             .collect();
-        let boxes: Vec<Aabb> = leaves.iter().map(|&i| octree.nodes[i as usize].bounds).collect();
+        let info: Vec<LeafInfo> = leaves
+            .iter()
+            .map(|&i| {
+                let n = &octree.nodes[i as usize];
+                LeafInfo {
+                    bounds: n.bounds,
+                    clumps: n.clumps.clone(),
+                    tiles: n.tiles.len() as u32,
+                }
+            })
+            .collect();
+        let boxes: Vec<Aabb> = info.iter().map(|l| l.bounds).collect();
         Self {
+            info,
             last_contact: vec![f64::NEG_INFINITY; leaves.len()],
             states: vec![NodeState::NonColliding; leaves.len()],
             grid: LeafGrid::new(&boxes),
             buckets: vec![Vec::new(); leaves.len()],
-            stamps: vec![0; leaves.len()],
             touched: Vec::new(),
             leaves,
         }
@@ -233,25 +259,20 @@ impl CoarsePhase {
 
     /// Files every collider in the buckets of the leaves whose boxes its
     /// sphere meets (colliders in ascending order, so each bucket is).
-    fn fill_buckets(&mut self, octree: &Octree, colliders: &[BoundingSphere]) {
+    fn fill_buckets(&mut self, colliders: &[BoundingSphere]) {
         for &k in &self.touched {
             self.buckets[k as usize].clear();
         }
         self.touched.clear();
-        self.stamps.iter_mut().for_each(|s| *s = 0);
         for (j, s) in colliders.iter().enumerate() {
             let r = Vec2::splat(s.radius.max(0.0));
             let c = Vec2::new(s.center.x, s.center.z);
-            let (grid, leaves) = (&self.grid, &self.leaves);
-            let (buckets, stamps, touched) = (&mut self.buckets, &mut self.stamps, &mut self.touched);
-            grid.for_cells(c - r, c + r, |cell| {
+            let (grid, info) = (&self.grid, &self.info);
+            let (buckets, touched) = (&mut self.buckets, &mut self.touched);
+            grid.for_cells(c - r - grid.reach, c + r, |cell| {
                 for &k in grid.leaves(cell) {
                     let k = k as usize;
-                    if stamps[k] == j as u32 + 1 {
-                        continue;
-                    }
-                    stamps[k] = j as u32 + 1;
-                    if sphere_meets_box(s, &octree.nodes[leaves[k] as usize].bounds) {
+                    if sphere_meets_box(s, &info[k].bounds) {
                         if buckets[k].is_empty() {
                             touched.push(k as u32);
                         }
@@ -273,25 +294,24 @@ impl CoarsePhase {
         &self.leaves
     }
 
-    /// Classifies the leaves at `time` seconds; a leaf stays recovering for
-    /// `recover_window` seconds after its last contact. With a `view`,
-    /// overlapped leaves it does not simulate count as not overlapped.
+    /// Classifies the leaves (of the octree given to [`CoarsePhase::new`])
+    /// at `time` seconds; a leaf stays recovering for `recover_window`
+    /// seconds after its last contact. With a `view`, overlapped leaves it
+    /// does not simulate count as not overlapped.
     pub fn update(
         &mut self,
-        octree: &Octree,
         colliders: &[BoundingSphere],
         time: f64,
         recover_window: f64,
         view: Option<&SimView>,
     ) -> CoarseResult {
-        self.fill_buckets(octree, colliders);
+        self.fill_buckets(colliders);
         let mut out = CoarseResult::default();
-        for (k, &leaf) in self.leaves.iter().enumerate() {
-            let node = &octree.nodes[leaf as usize];
+        for (k, node) in self.info.iter().enumerate() {
             let mut hit = !self.buckets[k].is_empty();
             if hit && view.is_some_and(|v| !v.simulates(&node.bounds)) {
                 hit = false;
-                out.skipped_tiles += node.tiles.len() as u32;
+                out.skipped_tiles += node.tiles;
             }
             self.states[k] = if hit {
                 self.last_contact[k] = time;
@@ -301,7 +321,7 @@ impl CoarsePhase {
             } else {
                 NodeState::NonColliding
             };
-            let tiles = node.tiles.len() as u32;
+            let tiles = node.tiles;
             match self.states[k] {
                 NodeState::PossiblyColliding => {
                     out.colliding_tiles += tiles;

@@ -652,9 +652,7 @@ impl Simulation {
         let window = self.config.recover_duration as f64 * 1.05 + 0.1;
         let coarse_start = std::time::Instant::now();
         self.last = if self.config.coarse_phase {
-            let mut r = self
-                .coarse
-                .update(&field.octree, &spheres, self.clock, window, self.view.as_ref());
+            let mut r = self.coarse.update(&spheres, self.clock, window, self.view.as_ref());
             r.collider_ids.iter_mut().for_each(|i| *i = ids[*i as usize]);
             r
         } else {

@@ -185,7 +185,7 @@ fn hierarchical_coarse_phase_matches_testing_every_leaf() {
         // The update's grid lookup lists the same colliders per leaf as the
         // descent, for every leaf, and classifies the same leaves.
         let mut coarse = CoarsePhase::new(&octree);
-        let result = coarse.update(&octree, &spheres, 0.0, 1.0, None);
+        let result = coarse.update(&spheres, 0.0, 1.0, None);
         for (k, &leaf) in coarse.leaves().iter().enumerate() {
             let r = &overlaps.lists[leaf as usize];
             assert_eq!(
