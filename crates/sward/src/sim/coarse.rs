@@ -99,10 +99,12 @@ pub struct CoarsePhase {
     info: Vec<LeafInfo>,
     /// The leaves filed by ground footprint.
     grid: LeafGrid,
-    /// Per leaf: the colliders meeting it this update, ascending.
-    buckets: Vec<Vec<u32>>,
-    /// Leaves with a non-empty bucket.
-    touched: Vec<u32>,
+    /// The colliders meeting each leaf this update, ascending: leaf k's
+    /// are `ids[starts[k]..starts[k + 1]]` (a counting sort of `pairs`).
+    ids: Vec<u32>,
+    starts: Vec<u32>,
+    /// Scratch: (leaf, collider) pairs in collider order.
+    pairs: Vec<(u32, u32)>,
 }
 
 /// What the update needs of one leaf.
@@ -251,42 +253,50 @@ impl CoarsePhase {
             last_contact: vec![f64::NEG_INFINITY; leaves.len()],
             states: vec![NodeState::NonColliding; leaves.len()],
             grid: LeafGrid::new(&boxes),
-            buckets: vec![Vec::new(); leaves.len()],
-            touched: Vec::new(),
+            ids: Vec::new(),
+            starts: vec![0; leaves.len() + 1],
+            pairs: Vec::new(),
             leaves,
         }
     }
 
-    /// Files every collider in the buckets of the leaves whose boxes its
-    /// sphere meets (colliders in ascending order, so each bucket is).
-    fn fill_buckets(&mut self, colliders: &[BoundingSphere]) {
-        for &k in &self.touched {
-            self.buckets[k as usize].clear();
-        }
-        self.touched.clear();
+    /// Lists for every leaf the colliders whose spheres meet its box, in
+    /// ascending order (pairs come in collider order and the counting sort
+    /// is stable): flat arrays, no per-leaf allocation.
+    fn fill_lists(&mut self, colliders: &[BoundingSphere]) {
+        self.pairs.clear();
+        let (grid, info, pairs) = (&self.grid, &self.info, &mut self.pairs);
         for (j, s) in colliders.iter().enumerate() {
             let r = Vec2::splat(s.radius.max(0.0));
             let c = Vec2::new(s.center.x, s.center.z);
-            let (grid, info) = (&self.grid, &self.info);
-            let (buckets, touched) = (&mut self.buckets, &mut self.touched);
             grid.for_cells(c - r - grid.reach, c + r, |cell| {
                 for &k in grid.leaves(cell) {
-                    let k = k as usize;
-                    if sphere_meets_box(s, &info[k].bounds) {
-                        if buckets[k].is_empty() {
-                            touched.push(k as u32);
-                        }
-                        buckets[k].push(j as u32);
+                    if sphere_meets_box(s, &info[k as usize].bounds) {
+                        pairs.push((k, j as u32));
                     }
                 }
             });
         }
+        self.starts.iter_mut().for_each(|s| *s = 0);
+        for &(k, _) in &self.pairs {
+            self.starts[k as usize + 1] += 1;
+        }
+        for k in 1..self.starts.len() {
+            self.starts[k] += self.starts[k - 1];
+        }
+        self.ids.resize(self.pairs.len(), 0);
+        // Each leaf's next free place in `ids`.
+        let mut next = self.starts.clone();
+        for &(k, j) in &self.pairs {
+            self.ids[next[k as usize] as usize] = j;
+            next[k as usize] += 1;
+        }
     }
 
     /// The colliders (indices into the last update's slice, ascending)
-    /// meeting each leaf, in the order of [`CoarsePhase::leaves`].
-    pub fn leaf_colliders(&self) -> &[Vec<u32>] {
-        &self.buckets
+    /// meeting leaf `k` (in the order of [`CoarsePhase::leaves`]).
+    pub fn leaf_colliders(&self, k: usize) -> &[u32] {
+        &self.ids[self.starts[k] as usize..self.starts[k + 1] as usize]
     }
 
     /// Node indices of the leaves, in the order of [`CoarsePhase::states`].
@@ -305,10 +315,10 @@ impl CoarsePhase {
         recover_window: f64,
         view: Option<&SimView>,
     ) -> CoarseResult {
-        self.fill_buckets(colliders);
+        self.fill_lists(colliders);
         let mut out = CoarseResult::default();
         for (k, node) in self.info.iter().enumerate() {
-            let mut hit = !self.buckets[k].is_empty();
+            let mut hit = self.starts[k + 1] > self.starts[k];
             if hit && view.is_some_and(|v| !v.simulates(&node.bounds)) {
                 hit = false;
                 out.skipped_tiles += node.tiles;
@@ -325,7 +335,8 @@ impl CoarsePhase {
             match self.states[k] {
                 NodeState::PossiblyColliding => {
                     out.colliding_tiles += tiles;
-                    out.push_colliding(node.clumps.clone(), &self.buckets[k]);
+                    let list = &self.ids[self.starts[k] as usize..self.starts[k + 1] as usize];
+                    out.push_colliding(node.clumps.clone(), list);
                 }
                 NodeState::Recovering => {
                     out.recovering_tiles += tiles;

@@ -332,13 +332,17 @@ fn resting_shapes_leave_no_vertex_inside_and_far_clumps_alone() {
                 -db
             );
         }
-        // Only clumps whose bounding sphere meets a collider's may deform.
-        let centre = (q[0] + q[1] + q[2] + q[3]) * 0.25;
-        let radius = q.iter().map(|p| p.distance(centre)).fold(0.0, f32::max);
-        let near = records
-            .iter()
-            .any(|r| centre.distance(Vec3::from_slice(&r.sphere[..3])) < radius + r.sphere[3]);
-        assert!(near, "clump {i} deformed away from every collider");
+        // Only clumps whose bounding sphere met a collider's in some step
+        // may deform (the wind moves the spheres from step to step).
+        let near = (0..20).any(|f| {
+            let q = c.wind_corners(&scene.wind.uniform(f as f32 * dt));
+            let centre = (q[0] + q[1] + q[2] + q[3]) * 0.25;
+            let radius = q.iter().map(|p| p.distance(centre)).fold(0.0, f32::max);
+            records
+                .iter()
+                .any(|r| centre.distance(Vec3::from_slice(&r.sphere[..3])) < radius + r.sphere[3])
+        });
+        assert!(near, "clump {i} deformed away from every collider (seed {seed})");
     }
 }
 

@@ -189,7 +189,7 @@ fn hierarchical_coarse_phase_matches_testing_every_leaf() {
         for (k, &leaf) in coarse.leaves().iter().enumerate() {
             let r = &overlaps.lists[leaf as usize];
             assert_eq!(
-                coarse.leaf_colliders()[k],
+                coarse.leaf_colliders(k),
                 &overlaps.ids[r.start as usize..r.end as usize],
                 "case {case} (seed {seed}): leaf {leaf}'s colliders from the grid"
             );
