@@ -32,4 +32,8 @@ frame flat --camera tracks --frames 1 --lighting flat
 frame lit --camera tracks --frames 1
 pair docs/lighting.png "$tmp/flat/frame_0000.png" "$tmp/lit/frame_0000.png"
 "$bin" render --frames 120 --fps 15 --size 960x540 --camera trail --no-save --apng docs/collisions.png --apng-step 3 >/dev/null
+# The herd at t = 8.5 s (frame 34 at 4 fps), 960x540: its 600 colliders make
+# lavapipe slow (about 10 s a frame).
+"$bin" render --scene scenes/herd.toml --camera herd --frames 35 --fps 4 --size 960x540 --out "$tmp/herd" >/dev/null
+cp "$tmp/herd/frame_0034.png" docs/herd.png
 echo "pictures written under docs/"

@@ -481,8 +481,9 @@ fn add_scene_colliders(scene: &Scene, layer: &mut GrassLayer, sc: &SimConfig) ->
         layer.add_collider(c.shape.mesh()?)?;
     }
     let gpu = layer.simulation().map_or(0, |s| s.gpu_bytes());
+    let maps = layer.simulation().map_or(0, |s| s.shape_count());
     println!(
-        "collisions: {} colliders, {}x{} refined meshes, pool of {} ({:.1} MB GPU), {} texel cube maps",
+        "collisions: {} colliders, {}x{} refined meshes, pool of {} ({:.1} MB GPU), {maps} {} texel cube maps (one per distinct mesh)",
         scene.colliders.len(),
         sc.rows,
         sc.cols,
