@@ -142,6 +142,50 @@ fn meshes_by_clump(clumps: &[Clump], pool: &sward::sim::PoolSnapshot, verts: usi
     out
 }
 
+/// Replays the last step on the CPU from the clumps and refined meshes
+/// before it (the collision pass over its colliding ranges, against every
+/// collider in `colliders`, then the recover pass over its recover ranges)
+/// and compares every refined mesh with the GPU's: (compared, mismatched).
+fn replay_and_compare(
+    ctx: &GpuContext,
+    field: &Field,
+    sim: &Simulation,
+    clumps_before: &[Clump],
+    mut cpu_meshes: HashMap<u32, RefinedMesh>,
+    colliders: &[CpuCollider],
+    verts: usize,
+) -> (usize, usize) {
+    let (colliding, recovering, params) = sim.last_work();
+    for range in colliding {
+        for i in range.clone() {
+            let c = &clumps_before[i as usize];
+            if let Some(m) = cpu::collide_clump(&params, c, cpu_meshes.get(&i), colliders) {
+                cpu_meshes.insert(i, m);
+            }
+        }
+    }
+    for range in recovering {
+        for i in range.clone() {
+            if let Some(m) = cpu_meshes.get_mut(&i) {
+                if !cpu::recover_clump(&params, &clumps_before[i as usize], m) {
+                    cpu_meshes.remove(&i);
+                }
+            }
+        }
+    }
+    let clumps_after = field.read_clumps(ctx).unwrap();
+    let gpu_meshes = meshes_by_clump(&clumps_after, &sim.read_pool(ctx).unwrap(), verts);
+    let keys: std::collections::HashSet<u32> = cpu_meshes.keys().chain(gpu_meshes.keys()).copied().collect();
+    let mismatched = keys
+        .iter()
+        .filter(|k| match (cpu_meshes.get(k), gpu_meshes.get(k)) {
+            (Some(a), Some(b)) => !a.vertices.iter().zip(&b.vertices).all(|(x, y)| x.distance(*y) < 1e-3),
+            _ => true,
+        })
+        .count();
+    (keys.len(), mismatched)
+}
+
 #[test]
 fn collision_and_recover_passes_match_cpu() {
     let Some(ctx) = common::gpu() else { return };
@@ -208,39 +252,13 @@ fn collision_and_recover_passes_match_cpu() {
             }
             let clumps_before = field.read_clumps(&ctx).unwrap();
             let pool_before = sim.read_pool(&ctx).unwrap();
-            let mut cpu_meshes = meshes_by_clump(&clumps_before, &pool_before, verts);
+            let cpu_meshes = meshes_by_clump(&clumps_before, &pool_before, verts);
             let stats = sim.step(&ctx, &field, &scene.wind, t, dt).unwrap();
             contacts += stats.contacts;
             let colliders = cpu_colliders(&ctx, &sim, &ids);
-            let (colliding, recovering, params) = sim.last_work();
-            for range in colliding {
-                for i in range.clone() {
-                    let c = &clumps_before[i as usize];
-                    if let Some(m) = cpu::collide_clump(&params, c, cpu_meshes.get(&i), &colliders) {
-                        cpu_meshes.insert(i, m);
-                    }
-                }
-            }
-            for range in recovering {
-                for i in range.clone() {
-                    if let Some(m) = cpu_meshes.get_mut(&i) {
-                        if !cpu::recover_clump(&params, &clumps_before[i as usize], m) {
-                            cpu_meshes.remove(&i);
-                        }
-                    }
-                }
-            }
-            let clumps_after = field.read_clumps(&ctx).unwrap();
-            let gpu_meshes = meshes_by_clump(&clumps_after, &sim.read_pool(&ctx).unwrap(), verts);
-            let keys: std::collections::HashSet<u32> = cpu_meshes.keys().chain(gpu_meshes.keys()).copied().collect();
-            for k in keys {
-                compared += 1;
-                let same = match (cpu_meshes.get(&k), gpu_meshes.get(&k)) {
-                    (Some(a), Some(b)) => a.vertices.iter().zip(&b.vertices).all(|(x, y)| x.distance(*y) < 1e-3),
-                    _ => false,
-                };
-                mismatched += !same as usize;
-            }
+            let (c, m) = replay_and_compare(&ctx, &field, &sim, &clumps_before, cpu_meshes, &colliders, verts);
+            compared += c;
+            mismatched += m;
         }
         eprintln!("{mode:?} {model:?}: {contacts} contacts, {mismatched} of {compared} refined meshes differ");
         assert!(
@@ -1012,7 +1030,7 @@ fn a_crowd_shares_cube_maps_and_matches_the_cpu_port() {
             sim.set_transform(id, tr).unwrap();
         }
         let clumps_before = field.read_clumps(&ctx).unwrap();
-        let mut cpu_meshes = meshes_by_clump(&clumps_before, &sim.read_pool(&ctx).unwrap(), verts);
+        let cpu_meshes = meshes_by_clump(&clumps_before, &sim.read_pool(&ctx).unwrap(), verts);
         let stats = sim.step(&ctx, &field, &scene.wind, t, dt).unwrap();
         if frame == 0 {
             assert_eq!(stats.cube_maps_rendered, 2, "one map per shape");
@@ -1039,34 +1057,9 @@ fn a_crowd_shares_cube_maps_and_matches_the_cpu_port() {
             }
         }
         contacts += stats.contacts;
-        let (colliding, recovering, params) = sim.last_work();
-        for range in colliding {
-            for i in range.clone() {
-                if let Some(m) = cpu::collide_clump(&params, &clumps_before[i as usize], cpu_meshes.get(&i), &cpu) {
-                    cpu_meshes.insert(i, m);
-                }
-            }
-        }
-        for range in recovering {
-            for i in range.clone() {
-                if let Some(m) = cpu_meshes.get_mut(&i) {
-                    if !cpu::recover_clump(&params, &clumps_before[i as usize], m) {
-                        cpu_meshes.remove(&i);
-                    }
-                }
-            }
-        }
-        let clumps_after = field.read_clumps(&ctx).unwrap();
-        let gpu_meshes = meshes_by_clump(&clumps_after, &sim.read_pool(&ctx).unwrap(), verts);
-        let keys: std::collections::HashSet<u32> = cpu_meshes.keys().chain(gpu_meshes.keys()).copied().collect();
-        for k in keys {
-            compared += 1;
-            let same = match (cpu_meshes.get(&k), gpu_meshes.get(&k)) {
-                (Some(a), Some(b)) => a.vertices.iter().zip(&b.vertices).all(|(x, y)| x.distance(*y) < 1e-3),
-                _ => false,
-            };
-            mismatched += !same as usize;
-        }
+        let (c, m) = replay_and_compare(&ctx, &field, &sim, &clumps_before, cpu_meshes, &cpu, verts);
+        compared += c;
+        mismatched += m;
     }
     eprintln!("crowd of {n}: {contacts} contacts, {mismatched} of {compared} refined meshes differ");
     assert!(compared > 500, "compared {compared} meshes; the test needs contacts");
