@@ -50,6 +50,27 @@ pub struct GenParams {
 
 pub use crate::base::rng::{pcg, rand01};
 
+/// The key of global cell `g` that its random numbers hash from (row-major
+/// index, wrapping: on a terrain of more than 65,536 cells a side, cells
+/// 2^32 indices apart, over ten kilometres at the default density, share
+/// them). Mirrors the key in `candidate` of `shaders/generate.wgsl`.
+pub fn cell_key(p: &GenParams, g: UVec2) -> u32 {
+    g.y.wrapping_mul(p.cells[0]).wrapping_add(g.x)
+}
+
+/// The hash of global cell `g` (its random numbers are `pcg(hash + k)`).
+pub fn cell_hash(p: &GenParams, g: UVec2) -> u32 {
+    pcg(p.seed ^ pcg(cell_key(p, g)))
+}
+
+/// Whether a candidate whose first random hash is `h` survives the extent (the low byte of
+/// the packed layout word): `rand01(h) < extent / 255`, in integers so the
+/// CPU's count of a tile is exactly the GPU's. Mirrors `accepts` in
+/// `shaders/generate.wgsl`.
+pub fn accepts(h: u32, layout_word: u32) -> bool {
+    (h >> 8).wrapping_mul(255) < (layout_word & 0xff) << 24
+}
+
 /// CPU port of `shaders/generate.wgsl`.
 pub mod cpu {
     use super::*;
@@ -73,10 +94,9 @@ pub mod cpu {
         let messiness = unorm8(lay[0], 8);
         let dir = Vec3::new(unorm8(lay[1], 0), unorm8(lay[1], 8), unorm8(lay[1], 16)) * 2.0 - 1.0;
 
-        let h = p.seed ^ pcg(g.y.wrapping_mul(cells.x).wrapping_add(g.x));
-        let h = pcg(h);
+        let h = cell_hash(p, g);
         let r = |k: u32| rand01(pcg(h.wrapping_add(k)));
-        let accepted = r(0) < extent;
+        let accepted = accepts(pcg(h), lay[0]);
 
         let cell_size = Vec2::from(p.world_size) / cells.as_vec2();
         let jitter = (Vec2::new(r(1), r(2)) - 0.5) * (0.15 + 0.85 * messiness);
@@ -100,6 +120,35 @@ pub mod cpu {
             slot: NO_SLOT,
         };
         (accepted, clump)
+    }
+
+    /// The clumps tile `tile` (index z * tiles.x + x) holds: its accepted
+    /// candidates, counted without placing them (a streamed field sizes a
+    /// tile's range from this before the GPU fills it).
+    pub fn tile_clump_count(p: &GenParams, layout: &[[u32; 2]], tile: u32) -> u32 {
+        let tile = UVec2::new(tile % p.tiles[0], tile / p.tiles[0]);
+        let first = first_cell(p, tile);
+        let span = first_cell(p, tile + 1) - first;
+        let cells = UVec2::from(p.cells);
+        let mut n = 0;
+        for y in first.y..first.y + span.y {
+            for x in first.x..first.x + span.x {
+                let g = UVec2::new(x, y);
+                let texel = g * UVec2::from(p.layout_res) / cells;
+                let lay = layout[(texel.y * p.layout_res[0] + texel.x) as usize];
+                n += accepts(pcg(cell_hash(p, g)), lay[0]) as u32;
+            }
+        }
+        n
+    }
+
+    /// The most candidate cells one tile holds (the capacity of a
+    /// streamed field's tile slot).
+    pub fn max_tile_cells(p: &GenParams) -> u32 {
+        let (cells, tiles) = (UVec2::from(p.cells), UVec2::from(p.tiles));
+        // Tiles split the cells as evenly as integer steps allow.
+        let span = (cells + tiles - 1) / tiles;
+        span.x * span.y
     }
 
     /// All clumps, tile slot by tile slot in `tile_order`; returns the clump
@@ -171,6 +220,16 @@ impl GeneratePass {
             });
             Self { pipeline, layout }
         })
+    }
+
+    /// The kernel's pipeline (a streamed field records it itself).
+    pub fn pipeline(&self) -> &wgpu::ComputePipeline {
+        &self.pipeline
+    }
+
+    /// The kernel's bind group layout (bindings 0-6).
+    pub fn layout(&self) -> &GroupLayout {
+        &self.layout
     }
 
     /// Runs count and emit; returns the clump count of each tile slot and the
@@ -285,7 +344,7 @@ impl GeneratePass {
 pub fn check_params(p: &GenParams) -> Result<()> {
     for axis in 0..2 {
         let (c, r, t) = (p.cells[axis] as u64, p.layout_res[axis] as u64, p.tiles[axis] as u64);
-        if c * r >= 1 << 32 || c * c >= 1 << 32 || c * t >= 1 << 32 {
+        if c * r >= 1 << 32 || c * t >= 1 << 32 || c >= 1 << 31 {
             return Err(Error::invalid(
                 "density",
                 format!("{c} candidate cells along axis {axis} with a {r}-texel map and {t} tiles overflow the generator; lower the density, the map resolution or the tile count"),

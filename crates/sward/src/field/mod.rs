@@ -3,6 +3,7 @@
 pub mod clump;
 pub mod generate;
 pub mod octree;
+pub mod stream;
 pub mod tiles;
 
 pub use clump::Clump;
@@ -26,6 +27,9 @@ pub struct FieldConfig {
     pub max_lean: f32,
     /// Random seed.
     pub seed: u32,
+    /// Stream the tiles around the camera instead of generating the whole
+    /// terrain ([`stream`]); `None`: the whole field up front.
+    pub stream: Option<stream::StreamConfig>,
 }
 
 impl Default for FieldConfig {
@@ -36,6 +40,7 @@ impl Default for FieldConfig {
             clump_size: Vec2::new(0.6, 0.45),
             max_lean: 0.6,
             seed: 1,
+            stream: None,
         }
     }
 }
@@ -60,7 +65,8 @@ impl FieldConfig {
         check_range("tile size", self.tile_size, Self::TILE_SIZE, "m")?;
         check_range("clump width", self.clump_size.x, Self::CLUMP_SIZE, "m")?;
         check_range("clump height", self.clump_size.y, Self::CLUMP_SIZE, "m")?;
-        check_range("max lean", self.max_lean, Self::MAX_LEAN, "")
+        check_range("max lean", self.max_lean, Self::MAX_LEAN, "")?;
+        self.stream.as_ref().map_or(Ok(()), |s| s.validate())
     }
 
     /// Tiles and the most clumps (every candidate cell kept) a terrain of
@@ -156,6 +162,14 @@ pub struct Field {
     pub params: GenParams,
     /// The configuration.
     pub config: FieldConfig,
+    /// A streamed field's residency and generator.
+    stream: Option<Streamed>,
+}
+
+/// The two halves of streaming.
+struct Streamed {
+    residency: stream::TileStream,
+    generator: stream::StreamGenerator,
 }
 
 impl Field {
@@ -166,20 +180,40 @@ impl Field {
         texture_count: u32,
     ) -> Result<(GenParams, TileGrid, Vec<Aabb>, Octree)> {
         config.capacity(scene.terrain.size)?;
+        let (params, tiles, reach) = Self::gen_params(scene, config, texture_count)?;
+        let tile_bounds: Vec<Aabb> = (0..tiles.len() as u32)
+            .map(|i| tiles.bounds(&scene.terrain, i, reach))
+            .collect();
+        let octree = Octree::build(&tile_bounds, 1);
+        Ok((params, tiles, tile_bounds, octree))
+    }
+
+    /// The generator's parameters, the tile grid and the reach of a clump
+    /// beyond its tile (whole or streamed fields alike).
+    fn gen_params(
+        scene: &Scene,
+        config: &FieldConfig,
+        texture_count: u32,
+    ) -> Result<(GenParams, TileGrid, ClumpReach)> {
         if texture_count == 0 || texture_count > 255 {
             return Err(Error::invalid("texture count", format!("{texture_count} (1..=255)")));
         }
         let terrain = &scene.terrain;
         let tiles = TileGrid::new(terrain, config.tile_size);
+        if tiles.count.x as u64 * tiles.count.y as u64 >= 1 << 32 {
+            return Err(Error::invalid(
+                "tile size",
+                format!(
+                    "{} m on a {} m terrain gives 2^32 tiles or more",
+                    config.tile_size, terrain.size
+                ),
+            ));
+        }
         let cells = config.cells(terrain.size);
         let mut reach = config.reach();
         // A tile holds the cells whose lower edge lies in it: a root can lie
         // up to one cell beyond the tile's far edge.
         reach.root_slack = (terrain.size / cells.as_vec2()).max_element();
-        let tile_bounds: Vec<Aabb> = (0..tiles.len() as u32)
-            .map(|i| tiles.bounds(terrain, i, reach))
-            .collect();
-        let octree = Octree::build(&tile_bounds, 1);
         let params = GenParams {
             world_min: terrain.origin.to_array(),
             world_size: terrain.size.to_array(),
@@ -194,11 +228,16 @@ impl Field {
             ..Default::default()
         };
         generate::check_params(&params)?;
-        Ok((params, tiles, tile_bounds, octree))
+        Ok((params, tiles, reach))
     }
 
     /// Generates the field on the GPU (§4).
+    /// With `config.stream` the field starts empty and fills around the
+    /// eye of each [`Field::stream_to`].
     pub fn generate(ctx: &GpuContext, scene: &Scene, config: &FieldConfig, texture_count: u32) -> Result<Self> {
+        if let Some(sc) = config.stream {
+            return Self::streamed(ctx, scene, config, texture_count, sc);
+        }
         config.check_fits(ctx, scene.terrain.size)?;
         let (params, tiles, tile_bounds, mut octree) = Self::plan(scene, config, texture_count)?;
         let pass = GeneratePass::new(ctx)?;
@@ -222,7 +261,92 @@ impl Field {
             octree,
             params,
             config: *config,
+            stream: None,
         })
+    }
+
+    /// An empty streamed field: a pool of tile slots, each of the most
+    /// clumps a tile has, and the generator that fills them.
+    fn streamed(
+        ctx: &GpuContext,
+        scene: &Scene,
+        config: &FieldConfig,
+        texture_count: u32,
+        sc: stream::StreamConfig,
+    ) -> Result<Self> {
+        config.validate()?;
+        let (params, tiles, reach) = Self::gen_params(scene, config, texture_count)?;
+        let residency = stream::TileStream::new(sc, tiles, params, reach, &scene.terrain, &scene.maps)?;
+        let (slots, capacity) = (residency.slots(), residency.capacity());
+        let total = slots as u64 * capacity as u64;
+        let bytes = total.max(1) * std::mem::size_of::<Clump>() as u64;
+        ctx.check_buffer_size(
+            &format!("the clump buffer of a streamed field ({slots} tile slots of {capacity} clumps)"),
+            bytes,
+        )?;
+        let clumps = ctx.allocate("the streamed clump buffer", bytes, || {
+            ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("sward clumps (streamed)"),
+                size: bytes,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        })?;
+        let generator = stream::StreamGenerator::new(ctx, slots, &scene.terrain, &scene.maps, &clumps)?;
+        log::info!(
+            "field: streamed, {} x {} tiles, {slots} tile slots of {capacity} clumps ({:.1} MB), tiles within {} m of the eye",
+            tiles.count.x,
+            tiles.count.y,
+            bytes as f64 / 1e6,
+            sc.radius
+        );
+        Ok(Self {
+            clumps,
+            clump_count: total as u32,
+            tiles,
+            tile_bounds: Vec::new(),
+            octree: Octree::flat(slots),
+            params,
+            config: *config,
+            stream: Some(Streamed { residency, generator }),
+        })
+    }
+
+    /// A streamed field's residency (`None` for a whole field).
+    pub fn stream(&self) -> Option<&stream::TileStream> {
+        self.stream.as_ref().map(|s| &s.residency)
+    }
+
+    /// Moves a streamed field's resident tiles to `eye` (nothing for a
+    /// whole field): fills slots with the tiles near it, written to the
+    /// queue for [`Field::record_stream`], and empties the idle ones far
+    /// from it (`busy(slot)`: deformed or recovering clumps, kept). Returns
+    /// the slots changed, whose octree leaves are new.
+    pub fn stream_to(&mut self, queue: &wgpu::Queue, eye: glam::Vec3, busy: impl Fn(u32) -> bool) -> Result<Vec<u32>> {
+        let Some(s) = &mut self.stream else {
+            return Ok(Vec::new());
+        };
+        if !eye.is_finite() {
+            return Err(Error::invalid("eye", format!("{eye} is not finite")));
+        }
+        let fills = s.residency.update(Vec2::new(eye.x, eye.z), busy, &mut self.octree)?;
+        s.generator.write(queue, self.params, s.residency.capacity(), &fills);
+        Ok(fills.iter().map(|f| f.slot).collect())
+    }
+
+    /// Records the generation of the tiles [`Field::stream_to`] filled.
+    pub fn record_stream(&mut self, encoder: &mut wgpu::CommandEncoder, timer: &mut crate::gpu::GpuTimer) -> u32 {
+        self.stream.as_mut().map_or(0, |s| s.generator.record(encoder, timer))
+    }
+
+    /// Clumps in the field (a streamed field's resident tiles).
+    pub fn resident_clumps(&self) -> u64 {
+        self.stream().map_or(self.clump_count as u64, |s| s.resident_clumps())
+    }
+
+    /// Tiles in the field (a streamed field's resident tiles).
+    pub fn resident_tiles(&self) -> usize {
+        self.stream().map_or(self.tiles.len(), |s| s.resident_tiles())
     }
 
     /// Reads the clumps back (tests, tools).

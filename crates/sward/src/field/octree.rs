@@ -88,6 +88,51 @@ impl Octree {
         index
     }
 
+    /// The octree of a streamed field ([`crate::field::stream`]): a root
+    /// over `slots` leaves, leaf `k` (node `k + 1`) being tile slot `k`,
+    /// all empty until [`Octree::set_leaf`] fills them. The root's clump
+    /// range stays empty: slots are not contiguous, so the root is never
+    /// taken whole.
+    pub fn flat(slots: u32) -> Self {
+        let leaf = |k: u32| OctreeNode {
+            bounds: Aabb::EMPTY,
+            children: Vec::new(),
+            tiles: k..k,
+            clumps: 0..0,
+        };
+        let mut nodes = vec![OctreeNode {
+            bounds: Aabb::EMPTY,
+            children: (1..=slots).collect(),
+            tiles: 0..slots,
+            clumps: 0..0,
+        }];
+        nodes.extend((0..slots).map(leaf));
+        Self {
+            nodes,
+            tile_order: vec![u32::MAX; slots as usize],
+        }
+    }
+
+    /// Puts tile `tile` (`None`: none) in leaf `slot` of a [`Octree::flat`]
+    /// tree with its bounds and clump range; [`Octree::fit_root`] after the
+    /// last one.
+    pub fn set_leaf(&mut self, slot: u32, tile: Option<u32>, bounds: Aabb, clumps: Range<u32>) {
+        let n = &mut self.nodes[slot as usize + 1];
+        n.tiles = slot..slot + tile.is_some() as u32;
+        n.bounds = if tile.is_some() { bounds } else { Aabb::EMPTY };
+        n.clumps = clumps;
+        self.tile_order[slot as usize] = tile.unwrap_or(u32::MAX);
+    }
+
+    /// Sets a [`Octree::flat`] tree's root bounds to its filled leaves'.
+    pub fn fit_root(&mut self) {
+        let root = self.nodes[1..]
+            .iter()
+            .filter(|n| !n.tiles.is_empty())
+            .fold(Aabb::EMPTY, |b, n| b.union(&n.bounds));
+        self.nodes[0].bounds = root;
+    }
+
     /// Sets every node's clump range from the clump count of each tile slot.
     pub fn assign_clumps(&mut self, slot_counts: &[u32]) {
         let mut prefix = Vec::with_capacity(slot_counts.len() + 1);
@@ -114,7 +159,9 @@ impl Octree {
             if !frustum.intersects(&n.bounds) {
                 continue;
             }
-            if n.is_leaf() || frustum.contains(&n.bounds) {
+            // A node with no range of its own (a streamed field's root) is
+            // never taken whole.
+            if n.is_leaf() || (frustum.contains(&n.bounds) && !n.clumps.is_empty()) {
                 tiles += n.tiles.len() as u32;
                 push_merged(&mut ranges, n.clumps.clone());
             } else {

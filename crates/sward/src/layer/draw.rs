@@ -131,6 +131,13 @@ impl GrassDraw {
         self.lighting.set_shadow_frame(frame);
     }
 
+    /// Takes a streamed field's refilled tile slots into the GPU culling.
+    pub fn refresh_tiles(&mut self, queue: &wgpu::Queue, field: &Field, changed: &[u32]) {
+        if let Some(v) = &mut self.visibility {
+            v.refresh_tiles(queue, field, changed);
+        }
+    }
+
     pub fn visibility(&self) -> Option<&VisibilityPass> {
         self.visibility.as_ref()
     }

@@ -202,14 +202,16 @@ impl FrameInput {
 /// What one frame drew and simulated, read back a frame or more later.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct FrameStats {
-    /// Clumps in the field.
+    /// Clumps in the field (a streamed field's resident tiles).
     pub clumps: u32,
     /// Clumps drawn as quads.
     pub drawn_clumps: u32,
     /// Tiles that passed view (and occlusion) culling.
     pub visible_tiles: u32,
-    /// Tiles in the field.
+    /// Tiles in the field (a streamed field's resident tiles).
     pub total_tiles: u32,
+    /// Tiles a streamed field generated this frame.
+    pub tiles_generated: u32,
     /// Draws issued for the quads.
     pub grass_draws: u32,
     /// GPU milliseconds per pass: the layer's and those the host timed
@@ -516,6 +518,7 @@ impl GrassLayer {
         self.pending = None;
         input.validate()?;
         self.collect_readbacks();
+        let tiles_generated = self.stream_tiles(input.eye)?;
         self.timer.begin_frame();
         let vp = input.proj * input.view;
         let mut sim_stats = None;
@@ -543,8 +546,9 @@ impl GrassLayer {
         self.pending = Some(PendingFrame {
             index: self.frames,
             stats: FrameStats {
-                clumps: self.field.clump_count,
-                total_tiles: self.field.tiles.len() as u32,
+                clumps: self.field.resident_clumps() as u32,
+                total_tiles: self.field.resident_tiles() as u32,
+                tiles_generated,
                 sim: sim_stats,
                 ..Default::default()
             },
@@ -554,12 +558,36 @@ impl GrassLayer {
         Ok(())
     }
 
-    /// Records the simulation's GPU work into the host's encoder: cube
-    /// maps of new colliders, the collision and the recover pass.
+    /// A streamed field's tiles follow the eye: the simulation and the
+    /// culling take the refilled slots. Returns the tiles to generate.
+    fn stream_tiles(&mut self, eye: Vec3) -> Result<u32> {
+        let sim = self.sim.as_ref();
+        let changed = self
+            .field
+            .stream_to(&self.ctx.queue, eye, |slot| sim.is_some_and(|s| s.leaf_busy(slot)))?;
+        if changed.is_empty() {
+            return Ok(0);
+        }
+        if let Some(sim) = &mut self.sim {
+            sim.refresh_tiles(&self.field, &changed);
+        }
+        self.draw.refresh_tiles(&self.ctx.queue, &self.field, &changed);
+        for d in self.views.each_mut() {
+            d.refresh_tiles(&self.ctx.queue, &self.field, &changed);
+        }
+        let stream = self.field.stream().expect("only a streamed field changes");
+        Ok(changed.iter().filter(|&&s| stream.slot_tile(s).is_some()).count() as u32)
+    }
+
+    /// Records the layer's compute work into the host's encoder: a
+    /// streamed field's new tiles, then the simulation's cube maps of new
+    /// colliders, the collision and the recover pass. Call it every frame,
+    /// before [`GrassLayer::record_occlusion`].
     pub fn record_compute(&mut self, encoder: &mut wgpu::CommandEncoder) {
         if self.pending.is_none() {
             return;
         }
+        self.field.record_stream(encoder, &mut self.timer);
         if let Some(sim) = &mut self.sim {
             let stats = sim.record_step(&self.ctx, &self.field, encoder, &mut self.timer);
             // Paused frames (no step prepared) report no simulation.

@@ -21,6 +21,9 @@ pub const OUTLINE_VERTICES: u32 = 8;
 pub const EMPTY_TEXEL: f32 = 1e9;
 /// Sentinel for "no refined mesh" in a clump's slot.
 pub const NO_SLOT: u32 = u32::MAX;
+/// `TileRecord::first` of a streamed field's vacant tile slot: the cull
+/// kernel skips it (no state written, nothing counted).
+pub const VACANT_TILE: u32 = u32::MAX;
 /// Width of the distance LOD's dithered fade in threshold units.
 pub const LOD_FADE_BAND: f32 = 0.15;
 
@@ -61,6 +64,7 @@ pub fn all() -> Vec<(&'static str, Value)> {
         ("EMPTY_TEXEL", F32(EMPTY_TEXEL)),
         ("NO_SLOT", U32(NO_SLOT)),
         ("LOD_FADE_BAND", F32(LOD_FADE_BAND)),
+        ("VACANT_TILE", U32(VACANT_TILE)),
         ("CULL_TILE_FRUSTUM", U32(stage::TILE_FRUSTUM)),
         ("CULL_OCCLUSION", U32(stage::OCCLUSION)),
         ("CULL_CLUMP_FRUSTUM", U32(stage::CLUMP_FRUSTUM)),

@@ -142,7 +142,7 @@ fn main(
     }
     if lid == 0u {
         var n = 0u;
-        if wi < cull.tile_count {
+        if wi < cull.tile_count && tiles[ti].first != VACANT_TILE {
             let t = tiles[ti];
             let s = tile_visibility(t);
             tile_state[ti] = s;

@@ -67,9 +67,11 @@ fn candidate(g: vec2<u32>) -> Candidate {
     let messiness = unorm8(lay.x, 8u);
     let dir = vec3<f32>(unorm8(lay.y, 0u), unorm8(lay.y, 8u), unorm8(lay.y, 16u)) * 2.0 - 1.0;
 
+    // Rust: generate::cell_key (row-major, wrapping) and generate::accepts.
     let h = pcg(params.seed ^ pcg(g.y * cells.x + g.x));
     var out: Candidate;
-    out.accepted = rand01(pcg(h)) < extent;
+    // rand01(h) < extent in integers: the CPU counts a streamed tile exactly.
+    out.accepted = (pcg(h) >> 8u) * 255u < (lay.x & 0xffu) << 24u;
 
     let cell_size = params.world_size / vec2<f32>(cells);
     let jitter = (vec2<f32>(rand01(pcg(h + 1u)), rand01(pcg(h + 2u))) - 0.5) * (0.15 + 0.85 * messiness);

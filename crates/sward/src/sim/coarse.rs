@@ -131,11 +131,15 @@ struct LeafGrid {
 }
 
 impl LeafGrid {
-    /// Cells about a leaf's footprint in size, at most 2048 a side.
-    fn new(boxes: &[Aabb]) -> Self {
+    /// Cells about a leaf's footprint in size, at most 2048 a side. Empty
+    /// boxes (a streamed field's vacant slots) are not filed.
+    fn new(all: &[Aabb]) -> Self {
         let xz = |v: Vec3| Vec2::new(v.x, v.z);
+        let filed = |b: &Aabb| b.min.is_finite() && b.max.is_finite() && b.min.cmple(b.max).all();
+        let boxes: Vec<(u32, &Aabb)> = (0..all.len() as u32).zip(all).filter(|(_, b)| filed(b)).collect();
         let (lo, hi) = boxes
             .iter()
+            .map(|(_, b)| *b)
             .fold((Vec2::splat(f32::MAX), Vec2::splat(f32::MIN)), |(lo, hi), b| {
                 (lo.min(xz(b.min)), hi.max(xz(b.max)))
             });
@@ -149,11 +153,15 @@ impl LeafGrid {
                 items: Vec::new(),
             };
         }
-        let mean = boxes.iter().map(|b| (xz(b.max) - xz(b.min)).max_element()).sum::<f32>() / boxes.len() as f32;
+        let mean = boxes
+            .iter()
+            .map(|(_, b)| (xz(b.max) - xz(b.min)).max_element())
+            .sum::<f32>()
+            / boxes.len() as f32;
         let span = (hi - lo).max(Vec2::splat(1e-3));
         let cell = mean.max(span.max_element() / 2048.0).max(1e-3);
         let dims = (span / cell).ceil().as_uvec2().clamp(UVec2::ONE, UVec2::splat(2048));
-        let reach = boxes.iter().fold(Vec2::ZERO, |m, b| m.max(xz(b.max) - xz(b.min)));
+        let reach = boxes.iter().fold(Vec2::ZERO, |m, (_, b)| m.max(xz(b.max) - xz(b.min)));
         let mut grid = Self {
             origin: lo,
             cell,
@@ -164,8 +172,8 @@ impl LeafGrid {
         };
         // Counting sort of (cell, leaf) pairs into the cells' runs.
         let mut pairs = Vec::new();
-        for (k, b) in boxes.iter().enumerate() {
-            grid.for_cells(xz(b.min), xz(b.min), |c| pairs.push((c, k as u32)));
+        for &(k, b) in &boxes {
+            grid.for_cells(xz(b.min), xz(b.min), |c| pairs.push((c, k)));
         }
         for &(c, _) in &pairs {
             grid.starts[c as usize + 1] += 1;
@@ -257,6 +265,26 @@ impl CoarsePhase {
             starts: vec![0; leaves.len() + 1],
             pairs: Vec::new(),
             leaves,
+        }
+    }
+
+    /// Takes the new bounds and clump ranges of leaves `changed` (a
+    /// streamed field's refilled tile slots) from `octree`, forgets their
+    /// contacts and files the leaves in the grid again.
+    pub fn refresh(&mut self, octree: &Octree, changed: &[u32]) {
+        for &k in changed {
+            let n = &octree.nodes[self.leaves[k as usize] as usize];
+            self.info[k as usize] = LeafInfo {
+                bounds: n.bounds,
+                clumps: n.clumps.clone(),
+                tiles: n.tiles.len() as u32,
+            };
+            self.last_contact[k as usize] = f64::NEG_INFINITY;
+            self.states[k as usize] = NodeState::NonColliding;
+        }
+        if !changed.is_empty() {
+            let boxes: Vec<Aabb> = self.info.iter().map(|l| l.bounds).collect();
+            self.grid = LeafGrid::new(&boxes);
         }
     }
 

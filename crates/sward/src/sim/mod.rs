@@ -510,6 +510,23 @@ impl Simulation {
             .zip(self.coarse.states.iter().copied())
     }
 
+    /// Takes the refilled tile slots `changed` of a streamed field
+    /// ([`Field::stream_to`]): their contacts are forgotten (a slot is
+    /// refilled only once its old tile is idle).
+    pub fn refresh_tiles(&mut self, field: &Field, changed: &[u32]) {
+        self.coarse.refresh(&field.octree, changed);
+    }
+
+    /// Whether leaf `k` (tile slot `k` of a streamed field) is colliding or
+    /// recovering after the last step: its clumps may hold refined meshes
+    /// and must keep their state.
+    pub fn leaf_busy(&self, k: u32) -> bool {
+        self.coarse
+            .states
+            .get(k as usize)
+            .is_some_and(|s| *s != NodeState::NonColliding)
+    }
+
     /// The distance cube maps (6 layers per collider shape).
     pub fn cube_maps(&self) -> &wgpu::Texture {
         &self.cube_maps
@@ -656,11 +673,12 @@ impl Simulation {
             r.collider_ids.iter_mut().for_each(|i| *i = ids[*i as usize]);
             r
         } else {
-            let mut r = CoarseResult {
-                colliding_tiles: field.tiles.len() as u32,
-                ..Default::default()
-            };
-            r.push_colliding(0..field.clump_count, &ids);
+            // Every filled leaf (a streamed field's slots are not contiguous).
+            let mut r = CoarseResult::default();
+            for leaf in field.octree.leaves().filter(|n| !n.tiles.is_empty()) {
+                r.colliding_tiles += leaf.tiles.len() as u32;
+                r.push_colliding(leaf.clumps.clone(), &ids);
+            }
             r
         };
         let coarse_ms = coarse_start.elapsed().as_secs_f64() * 1e3;

@@ -135,6 +135,11 @@ pub fn cull_clumps(
     let c = &mut out.counters;
     let vp = frame.view_proj();
     for t in tiles {
+        if t.first == crate::shaders::constants::VACANT_TILE {
+            // Not written by the kernel: a vacant slot keeps its last state.
+            out.tile_state.push(tile_state::CULLED_FRUSTUM);
+            continue;
+        }
         let (lo, hi) = (Vec3::from_array(t.bounds_min), Vec3::from_array(t.bounds_max));
         let state = if p.stages & stage::TILE_FRUSTUM != 0 && !box_in_planes(&planes(p), lo, hi) {
             c.tiles_frustum += 1;

@@ -231,16 +231,24 @@ fn cull_group(
 
 /// The tile records of `field`: its octree leaves in buffer order.
 pub fn tile_records(field: &Field) -> Vec<TileRecord> {
-    field
-        .octree
-        .leaves()
-        .map(|n| TileRecord {
-            bounds_min: n.bounds.min.to_array(),
-            first: n.clumps.start,
-            bounds_max: n.bounds.max.to_array(),
-            count: n.clumps.len() as u32,
-        })
-        .collect()
+    field.octree.leaves().map(tile_record).collect()
+}
+
+/// The record of one leaf; an empty leaf of a streamed field (a vacant
+/// tile slot) is marked [`crate::shaders::constants::VACANT_TILE`].
+fn tile_record(n: &crate::field::octree::OctreeNode) -> TileRecord {
+    if n.tiles.is_empty() {
+        return TileRecord {
+            first: crate::shaders::constants::VACANT_TILE,
+            ..Default::default()
+        };
+    }
+    TileRecord {
+        bounds_min: n.bounds.min.to_array(),
+        first: n.clumps.start,
+        bounds_max: n.bounds.max.to_array(),
+        count: n.clumps.len() as u32,
+    }
 }
 
 /// Bind group layouts of the clump cull kernel (uniforms and inputs at
@@ -292,7 +300,7 @@ fn tile_buffers(device: &wgpu::Device, records: &[TileRecord]) -> [wgpu::Buffer;
         } else {
             bytemuck::cast_slice(records)
         },
-        usage: wgpu::BufferUsages::STORAGE,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
     });
     let none = wgpu::BufferUsages::empty();
     let tile_state = storage_buffer(device, "sward tile states", records.len() as u64 * 4, none);
@@ -433,6 +441,24 @@ impl VisibilityPass {
             &self.counters,
         ]);
         self.refined_group = Some(self.refined_layout.group(device, &resources));
+    }
+
+    /// Takes the refilled tile slots `changed` of a streamed field
+    /// ([`Field::stream_to`]): their records, a fresh state (outside the
+    /// view, so occlusion starts over) and their centres for the draw order.
+    pub fn refresh_tiles(&mut self, queue: &wgpu::Queue, field: &Field, changed: &[u32]) {
+        let size = std::mem::size_of::<TileRecord>() as u64;
+        for &k in changed {
+            let n = &field.octree.nodes[k as usize + 1];
+            let r = tile_record(n);
+            queue.write_buffer(&self.tiles, k as u64 * size, bytemuck::bytes_of(&r));
+            queue.write_buffer(&self.tile_state, k as u64 * 4, bytemuck::bytes_of(&0u32));
+            self.centers[k as usize] = if n.tiles.is_empty() {
+                glam::Vec3::splat(f32::MAX)
+            } else {
+                n.bounds.center()
+            };
+        }
     }
 
     /// Tile indices by distance of their centres from `eye`, nearest first.

@@ -39,6 +39,7 @@ fn render_ramp(ctx: &sward::GpuContext, alpha_to_coverage: bool) -> (Vec<u8>, u3
         clump_size: Vec2::new(60.0, 40.0),
         max_lean: 0.0,
         seed: 3,
+        stream: None,
     };
     let field = Field::generate(ctx, &scene, &config, 1).unwrap();
     let clumps = field.read_clumps(ctx).unwrap();

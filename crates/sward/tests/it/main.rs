@@ -19,6 +19,7 @@ mod scene_files;
 mod shaders;
 mod shadow;
 mod soak;
+mod stream;
 mod views;
 mod visibility;
 mod wind;

@@ -1,0 +1,327 @@
+//! Streaming open worlds (issue 17): tiles generated around the eye into
+//! recycled slots, identical each time, kept while trampled, never missing.
+
+use crate::common;
+use glam::{Vec2, Vec3};
+use sward::field::generate::{cpu, GenParams};
+use sward::field::stream::StreamConfig;
+use sward::gpu::GpuTimer;
+use sward::{Clump, Field, FieldConfig, GpuContext, Scene, Terrain};
+
+fn stream_config(radius: f32) -> StreamConfig {
+    StreamConfig {
+        radius,
+        prefetch: 8.0,
+        prefetch_per_frame: 16,
+        slots: 0,
+    }
+}
+
+/// A streamed field over hilly ground of `size` metres with random maps.
+fn streamed(ctx: &GpuContext, seed: u32, size: f32, radius: f32) -> (Scene, Field) {
+    let terrain = Terrain::rolling_hills(Vec2::splat(size), 6.0, 129, seed).unwrap();
+    let scene = common::scene_with(terrain, common::random_maps(seed, 64));
+    let config = FieldConfig {
+        density: 8.0,
+        seed,
+        stream: Some(stream_config(radius)),
+        ..Default::default()
+    };
+    let field = Field::generate(ctx, &scene, &config, 4).unwrap();
+    (scene, field)
+}
+
+/// Streams to `eye` with nothing busy and runs the generation.
+fn stream_to(ctx: &GpuContext, field: &mut Field, eye: Vec3) -> Vec<u32> {
+    let changed = field.stream_to(&ctx.queue, eye, |_| false).unwrap();
+    let mut enc = ctx.device.create_command_encoder(&Default::default());
+    field.record_stream(&mut enc, &mut GpuTimer::inert());
+    ctx.queue.submit([enc.finish()]);
+    ctx.wait_idle().unwrap();
+    changed
+}
+
+/// The clumps of the slot holding `tile`.
+fn tile_clumps(field: &Field, clumps: &[Clump], tile: u32) -> Vec<Clump> {
+    let slot = field.stream().unwrap().slot_of(tile).expect("tile resident");
+    let leaf = &field.octree.nodes[slot as usize + 1];
+    clumps[leaf.clumps.start as usize..leaf.clumps.end as usize].to_vec()
+}
+
+/// GPU clumps against the CPU port's: the same clumps, in the same order,
+/// within float rounding (the tolerances of the generation test).
+fn assert_matches_cpu(gpu: &[Clump], cpu: &[Clump], what: &str) {
+    assert_eq!(gpu.len(), cpu.len(), "{what}: the CPU's count is the GPU's");
+    for (i, (g, c)) in gpu.iter().zip(cpu).enumerate() {
+        let m = format!("{what}, clump {i}: gpu {g:?} cpu {c:?}");
+        assert!(g.root().distance(c.root()) < 1e-3, "{m}");
+        assert!((g.yaw - c.yaw).abs() < 1e-4, "{m}");
+        assert!((g.size() - c.size()).abs().max_element() < 2e-3, "{m}");
+        assert!((g.lean() - c.lean()).abs().max_element() < 2e-3, "{m}");
+        assert_eq!((g.info, g.slot), (c.info, c.slot), "{m}");
+    }
+}
+
+/// The CPU port's clumps of one tile.
+fn cpu_tile(p: &GenParams, scene: &Scene, tile: u32) -> Vec<Clump> {
+    cpu::generate(p, &scene.terrain, &scene.maps, &[tile]).1
+}
+
+#[test]
+fn a_tile_generated_twice_is_byte_identical_and_matches_the_cpu_port() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("stream identical");
+    let (scene, mut field) = streamed(&ctx, seed, 400.0, 20.0);
+    let a = Vec3::new(60.0, 0.0, 70.0);
+    let first = stream_to(&ctx, &mut field, a);
+    assert!(!first.is_empty());
+    let stream = field.stream().unwrap();
+    let near = stream.tiles_near(Vec2::new(a.x, a.z), 20.0);
+    let clumps = field.read_clumps(&ctx).unwrap();
+    let mut before = Vec::new();
+    for &t in &near {
+        let got = tile_clumps(&field, &clumps, t);
+        assert_matches_cpu(&got, &cpu_tile(&field.params, &scene, t), &format!("tile {t}"));
+        before.push((t, field.stream().unwrap().slot_of(t).unwrap(), got));
+    }
+    assert!(
+        before.iter().map(|b| b.2.len()).sum::<usize>() > 100,
+        "enough clumps to compare"
+    );
+
+    // Far away: the tiles leave (nothing is busy), other tiles take slots.
+    stream_to(&ctx, &mut field, Vec3::new(-150.0, 0.0, -140.0));
+    assert!(near.iter().all(|&t| field.stream().unwrap().slot_of(t).is_none()));
+    // Back: generated again, mostly into other slots, byte for byte the same.
+    stream_to(&ctx, &mut field, a);
+    let clumps = field.read_clumps(&ctx).unwrap();
+    let mut moved = 0;
+    for (t, slot, old) in &before {
+        let again = tile_clumps(&field, &clumps, *t);
+        assert!(
+            bytemuck::cast_slice::<Clump, u8>(&again) == bytemuck::cast_slice::<Clump, u8>(old),
+            "tile {t} generated again differs"
+        );
+        moved += (field.stream().unwrap().slot_of(*t) != Some(*slot)) as usize;
+    }
+    assert!(moved > 0, "some tile came back in another slot");
+}
+
+#[test]
+fn flying_over_a_large_world_never_leaves_a_hole() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("stream flight");
+    let radius = 24.0;
+    let (scene, mut field) = streamed(&ctx, seed, 2048.0, radius);
+    let slots = field.stream().unwrap().slots();
+    // 20 m/s at 30 frames a second along a curve over the world.
+    let mut generated = 0;
+    for frame in 0..240 {
+        let t = frame as f32 / 30.0;
+        let eye = Vec3::new(200.0 + 20.0 * t, 3.0, 300.0 + 400.0 * (t * 0.05).sin());
+        let changed = stream_to(&ctx, &mut field, eye);
+        generated += changed.len();
+        let stream = field.stream().unwrap();
+        for tile in stream.tiles_near(Vec2::new(eye.x, eye.z), radius) {
+            let slot = stream
+                .slot_of(tile)
+                .unwrap_or_else(|| panic!("frame {frame}: tile {tile} not resident"));
+            let leaf = &field.octree.nodes[slot as usize + 1];
+            assert_eq!(field.octree.tile_order[slot as usize], tile);
+            let want = cpu::tile_clump_count(&field.params, &scene.maps.packed(), tile);
+            assert_eq!(leaf.clumps.len() as u32, want, "frame {frame}: tile {tile}'s range");
+        }
+        assert!(stream.resident_tiles() as u32 <= slots);
+        if frame % 60 == 59 {
+            // What the GPU wrote is what the CPU port makes, for a random resident tile.
+            let clumps = field.read_clumps(&ctx).unwrap();
+            let near = stream.tiles_near(Vec2::new(eye.x, eye.z), radius);
+            let t = near[(sward::field::generate::pcg(seed + frame) as usize) % near.len()];
+            let got = tile_clumps(&field, &clumps, t);
+            assert_matches_cpu(
+                &got,
+                &cpu_tile(&field.params, &scene, t),
+                &format!("frame {frame}, tile {t}"),
+            );
+        }
+    }
+    assert!(generated > 200, "the flight streamed tiles in ({generated})");
+    // The pool did not grow with the world: the clump buffer is the pool's.
+    let s = field.stream().unwrap();
+    assert_eq!(field.clumps.size(), s.slots() as u64 * s.capacity() as u64 * 32);
+}
+
+#[test]
+fn a_pool_too_small_for_the_ring_asks_for_a_larger_one() {
+    let Some(ctx) = common::gpu() else { return };
+    let terrain = Terrain::flat(Vec2::splat(1000.0)).unwrap();
+    let scene = common::scene_with(terrain, sward::LayoutMaps::uniform((8, 8), 1.0, Vec3::Y, 0.5));
+    let config = FieldConfig {
+        stream: Some(StreamConfig {
+            slots: 40,
+            ..stream_config(30.0)
+        }),
+        ..Default::default()
+    };
+    let err = Field::generate(&ctx, &scene, &config, 4)
+        .err()
+        .expect("40 slots cannot hold a 30 m disc");
+    let msg = err.to_string();
+    assert!(msg.contains("40 slots") && msg.contains("use at least"), "{msg}");
+
+    // Enough for the disc, but not once tiles are kept while they recover.
+    let need = StreamConfig::tiles_within(30.0, Vec2::splat(4.0));
+    let config = FieldConfig {
+        stream: Some(StreamConfig {
+            slots: need,
+            prefetch: 0.0,
+            ..stream_config(30.0)
+        }),
+        ..Default::default()
+    };
+    let mut field = Field::generate(&ctx, &scene, &config, 4).unwrap();
+    field
+        .stream_to(&ctx.queue, Vec3::new(100.0, 0.0, 100.0), |_| true)
+        .unwrap();
+    let resident = field.stream().unwrap().resident_tiles();
+    let err = field
+        .stream_to(&ctx.queue, Vec3::new(-300.0, 0.0, -300.0), |_| true)
+        .expect_err("every slot busy");
+    let msg = err.to_string();
+    assert!(
+        msg.contains(&format!("{need} slots in the pool")) && msg.contains("kept"),
+        "{msg}"
+    );
+    assert_eq!(field.stream().unwrap().resident_tiles(), resident, "nothing changed");
+    // Bad configuration values name themselves.
+    for (bad, name) in [
+        (
+            StreamConfig {
+                radius: f32::NAN,
+                ..Default::default()
+            },
+            "stream radius",
+        ),
+        (
+            StreamConfig {
+                prefetch: -1.0,
+                ..Default::default()
+            },
+            "stream prefetch",
+        ),
+        (
+            StreamConfig {
+                slots: 70_000,
+                ..Default::default()
+            },
+            "stream slots",
+        ),
+    ] {
+        let c = FieldConfig {
+            stream: Some(bad),
+            ..Default::default()
+        };
+        let msg = Field::generate(&ctx, &scene, &c, 4).err().unwrap().to_string();
+        assert!(msg.contains(name), "{msg}");
+    }
+}
+
+#[test]
+fn a_trampled_tile_left_and_reentered_within_its_recover_time_is_still_trampled() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("stream trampled");
+    let terrain = Terrain::flat(Vec2::splat(512.0)).unwrap();
+    let scene = common::scene_with(terrain, sward::LayoutMaps::uniform((8, 8), 1.0, Vec3::Y, 0.3));
+    let field_config = FieldConfig {
+        density: 10.0,
+        seed,
+        stream: Some(stream_config(16.0)),
+        ..Default::default()
+    };
+    let textures = sward::render::GrassImages::procedural(32, 2, seed)
+        .unwrap()
+        .upload(&ctx);
+    let field = Field::generate(&ctx, &scene, &field_config, textures.layers).unwrap();
+    let rc = sward::RendererConfig {
+        width: 64,
+        height: 36,
+        msaa: 1,
+    };
+    let lc = sward::LayerConfig {
+        shadows: None,
+        ..Default::default()
+    };
+    let (mut r, mut layer) = common::host(&ctx, &scene, field, textures, rc, lc);
+    let ball = layer
+        .add_collider(sward::base::collider::ColliderMesh::sphere(0.6, 16).unwrap())
+        .unwrap();
+    let p = Vec3::new(102.0, 0.3, 102.0);
+    layer.set_transform(ball, glam::Mat4::from_translation(p)).unwrap();
+    let mut time = 0.0;
+    let mut frame = |layer: &mut sward::GrassLayer, r: &mut sward::Renderer, eye: Vec3, dt: f32| {
+        time += dt;
+        let camera = sward::Camera::look_at(eye, eye + Vec3::new(0.0, -0.3, -1.0));
+        r.render_frame(&ctx, &scene, layer, &camera, time, dt, Default::default())
+            .unwrap();
+        layer.wait_for_stats().unwrap().1
+    };
+    let near = Vec3::new(102.0, 2.0, 108.0);
+    for _ in 0..4 {
+        frame(&mut layer, &mut r, near, 1.0 / 30.0);
+    }
+    let tile = |layer: &sward::GrassLayer| {
+        let g = &layer.field().tiles;
+        let t = ((Vec2::new(p.x, p.z) - g.origin) / g.tile_size).floor().as_uvec2();
+        t.y * g.count.x + t.x
+    };
+    let t = tile(&layer);
+    let deformed = |layer: &sward::GrassLayer| {
+        let field = layer.field();
+        let clumps = field.read_clumps(&ctx).unwrap();
+        let slot = field.stream().unwrap().slot_of(t)?;
+        let leaf = &field.octree.nodes[slot as usize + 1];
+        Some((
+            slot,
+            clumps[leaf.clumps.start as usize..leaf.clumps.end as usize]
+                .iter()
+                .filter(|c| c.slot != sward::field::clump::NO_SLOT)
+                .count(),
+        ))
+    };
+    let (slot, trampled) = deformed(&layer).expect("the ball's tile is resident");
+    assert!(trampled > 0, "the ball deformed clumps of its tile");
+    // An untouched tile as near: it will leave, the trampled one stays.
+    let untouched = t + 3;
+    assert!(layer.field().stream().unwrap().slot_of(untouched).is_some());
+
+    // The ball lifts away and the camera flies 300 m off, well within the
+    // recover time (10 s).
+    layer
+        .set_transform(ball, glam::Mat4::from_translation(Vec3::new(-150.0, 50.0, -150.0)))
+        .unwrap();
+    let far = Vec3::new(-150.0, 2.0, -140.0);
+    for _ in 0..6 {
+        let stats = frame(&mut layer, &mut r, far, 0.2);
+        assert!(stats.total_tiles > 0);
+    }
+    let stream = layer.field().stream().unwrap();
+    assert!(stream.slot_of(untouched).is_none(), "an idle tile out of range leaves");
+    let (kept, still) = deformed(&layer).expect("the trampled tile is kept while it recovers");
+    assert_eq!(kept, slot, "it keeps its slot");
+    assert!(still > 0, "and its deformation");
+
+    // Back within the recover time: the same clumps, still trampled.
+    frame(&mut layer, &mut r, near, 0.2);
+    let (back, again) = deformed(&layer).unwrap();
+    assert_eq!(back, slot);
+    assert!(again > 0, "still trampled on return");
+
+    // Away for longer than the recover time: recovered, then gone.
+    for _ in 0..4 {
+        frame(&mut layer, &mut r, far, 4.0);
+    }
+    assert!(
+        deformed(&layer).is_none(),
+        "a recovered tile out of range leaves its slot"
+    );
+}
