@@ -71,6 +71,9 @@ struct RenderArgs {
     /// A debug view of the frame.
     #[arg(long, value_enum)]
     debug_view: Option<DebugViewArg>,
+    /// Fly the camera over the terrain at this speed (m/s) instead of the preset: 3 m up, out across the terrain and back (with --world, a flight over a streamed world).
+    #[arg(long, conflicts_with = "camera")]
+    fly: Option<f32>,
 }
 
 /// `--debug-view`.
@@ -172,6 +175,11 @@ fn check_render_args(args: &RenderArgs) -> Result<()> {
     if args.frames == 0 {
         bail!("--frames must be at least 1");
     }
+    if let Some(v) = args.fly {
+        if !(v.is_finite() && v > 0.0 && v <= 10_000.0) {
+            bail!("--fly {v} must be a speed in m/s in (0, 10000]");
+        }
+    }
     if !args.no_save {
         std::fs::create_dir_all(&args.out)
             .with_context(|| format!("cannot create the output folder {}", args.out.display()))?;
@@ -203,6 +211,9 @@ fn render_frames(
     for n in 0..args.frames {
         let time = n as f32 * dt;
         world.move_scene_colliders(time)?;
+        if let Some(speed) = args.fly {
+            world.camera = world.scene.flight_camera(speed, time);
+        }
         let w = &mut *world;
         w.renderer
             .render_frame(ctx, &w.scene, &mut w.layer, &w.camera, time, dt, options)?;

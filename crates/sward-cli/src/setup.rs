@@ -74,8 +74,14 @@ pub struct SceneArgs {
     #[arg(long)]
     pub scene: Option<PathBuf>,
     /// Edge of the square terrain in metres, replacing the scene's (the scene stretched).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "world")]
     pub terrain_size: Option<f32>,
+    /// A streamed open world of this edge in metres (up to 65536): the scene stretched to it, the grass generated around the camera as it moves.
+    #[arg(long)]
+    pub world: Option<f32>,
+    /// Metres about the camera within which a streamed world's grass is resident (default: the scene's, else 96).
+    #[arg(long)]
+    pub stream_radius: Option<f32>,
     /// Extra balls rolling on seeded paths, besides the scene's own colliders.
     #[arg(long, default_value_t = 0)]
     pub extra_colliders: u32,
@@ -330,7 +336,8 @@ fn lighting_config(a: &SceneArgs) -> Result<LightingConfig> {
 fn load_scene(ctx: &GpuContext, a: &SceneArgs) -> Result<sward::scene::file::LoadedScene> {
     let limits = ctx.device.limits();
     let overrides = sward::scene::file::Overrides {
-        terrain_size: a.terrain_size,
+        terrain_size: a.world.or(a.terrain_size),
+        stream: a.world.is_some(),
         seed: a.seed,
         density: a.density,
         max_clump_buffer_bytes: Some(limits.max_storage_buffer_binding_size.min(limits.max_buffer_size)),
@@ -429,7 +436,18 @@ pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World>
         None => scene_textures(&loaded.textures, seed, !a.look_off.contains(&LookFeature::Variety))?,
     };
     let textures = images.upload(ctx);
-    let config = FieldConfig { seed, ..loaded.field };
+    let stream = match (loaded.field.stream, a.stream_radius) {
+        (Some(s), Some(radius)) => Some(sward::field::stream::StreamConfig { radius, ..s }),
+        (None, Some(_)) => anyhow::bail!(
+            "--stream-radius needs a streamed world (--world SIZE, or stream = true in the scene's [terrain])"
+        ),
+        (s, None) => s,
+    };
+    let config = FieldConfig {
+        seed,
+        stream,
+        ..loaded.field
+    };
     let field = generate_field(ctx, &scene, &config, textures.layers)?;
     let mut renderer = Renderer::new(ctx, &scene, rc)?;
     let layer_config = LayerConfig {
@@ -462,6 +480,20 @@ pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World>
 fn generate_field(ctx: &GpuContext, scene: &Scene, config: &FieldConfig, layers: u32) -> Result<Field> {
     let t0 = std::time::Instant::now();
     let field = Field::generate(ctx, scene, config, layers)?;
+    if let Some(s) = field.stream() {
+        println!(
+            "field: streamed over {} x {} m ({} x {} tiles), tiles within {} m of the camera: a pool of {} tile slots of {} clumps, {:.1} MB clump buffer",
+            scene.terrain.size.x,
+            scene.terrain.size.y,
+            field.tiles.count.x,
+            field.tiles.count.y,
+            s.config().radius,
+            s.slots(),
+            s.capacity(),
+            field.clump_bytes() as f64 / 1e6
+        );
+        return Ok(field);
+    }
     println!(
         "field: {} clumps, {} tiles ({} x {}), {} octree nodes, {:.1} MB clump buffer, generated in {:.0} ms",
         field.clump_count,

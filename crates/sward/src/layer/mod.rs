@@ -232,6 +232,9 @@ impl std::fmt::Display for FrameStats {
             "clumps {}/{} drawn in {} draws, tiles {}/{} visible",
             self.drawn_clumps, self.clumps, self.grass_draws, self.visible_tiles, self.total_tiles
         )?;
+        if self.tiles_generated > 0 {
+            write!(f, ", {} tiles streamed in", self.tiles_generated)?;
+        }
         for (i, p) in self.passes.iter().enumerate() {
             write!(f, "{}{} {:.3} ms", if i == 0 { ", GPU " } else { ", " }, p.pass, p.ms)?;
         }

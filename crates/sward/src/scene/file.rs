@@ -69,6 +69,16 @@ pub struct TerrainSection {
     /// Height of a white heightfield pixel, metres.
     #[serde(default = "default_height_scale")]
     pub height_scale: f32,
+    /// Stream the grass around the camera instead of generating the whole
+    /// terrain (open worlds, up to 65,536 m a side).
+    #[serde(default)]
+    pub stream: bool,
+    /// Metres about the camera within which every tile is resident (streamed).
+    #[serde(default = "default_stream_radius")]
+    pub stream_radius: f32,
+    /// Tile slots of the streamed pool; 0 sizes it from the radius.
+    #[serde(default)]
+    pub stream_slots: u32,
 }
 
 /// `[maps]`: PNG paths; a missing one is procedural.
@@ -372,6 +382,10 @@ fn one() -> u32 {
 fn unit() -> f32 {
     1.0
 }
+fn default_stream_radius() -> f32 {
+    crate::field::stream::StreamConfig::default().radius
+}
+
 fn default_hills() -> f32 {
     3.0
 }
@@ -457,10 +471,15 @@ pub struct Overrides<'a> {
     /// The largest clump buffer the device holds, in bytes: when given, a
     /// field that cannot fit is an error before the terrain is built.
     pub max_clump_buffer_bytes: Option<u64>,
+    /// Stream the grass around the camera (replaces `terrain.stream`).
+    pub stream: bool,
 }
 
 /// The terrain edges a scene may have, metres.
 pub const TERRAIN_SIZE: std::ops::RangeInclusive<f32> = 8.0..=8192.0;
+/// The terrain edges of a streamed scene (`terrain.stream`), metres: the
+/// heightfield and the maps keep at most 4,097 and 4,096 samples a side.
+pub const STREAMED_TERRAIN_SIZE: std::ops::RangeInclusive<f32> = 8.0..=65_536.0;
 /// Amplitude of the procedural hills, metres.
 pub const HILLS: std::ops::RangeInclusive<f32> = 0.0..=1000.0;
 /// Height of a white heightfield pixel, metres.
@@ -612,8 +631,9 @@ pub fn parse(text: &str, name: &str, base: &Path, overrides: &Overrides) -> Resu
             field,
         }
     })?;
+    file.terrain.stream |= overrides.stream;
     if let Some(size) = overrides.terrain_size {
-        crate::error::check_range("terrain size", size, TERRAIN_SIZE, "m")?;
+        crate::error::check_range("terrain size", size, terrain_sizes(&file.terrain), "m")?;
         file.terrain.size = size;
     }
     if let Some(seed) = overrides.seed {
@@ -716,13 +736,16 @@ fn build(f: &SceneFile, base: &Path, overrides: &Overrides) -> Checked<LoadedSce
     let rel = |p: &Path| if p.is_absolute() { p.to_path_buf() } else { base.join(p) };
     let (field, sim) = generation(f)?;
     let t = &f.terrain;
-    let size = Vec2::splat(ranged(At::new("terrain", "size"), t.size, TERRAIN_SIZE, "m")?);
+    let size = Vec2::splat(ranged(At::new("terrain", "size"), t.size, terrain_sizes(t), "m")?);
     // Before the terrain and the maps are built (seconds at 8 km): the tile
-    // count and, given the device, the clump buffer.
-    let capacity_at = At::new("grass", "tile_size");
-    field.capacity(size).at(capacity_at.clone())?;
-    if let Some(limit) = overrides.max_clump_buffer_bytes {
-        field.check_clump_buffer(size, limit).at(At::new("grass", "density"))?;
+    // count and, given the device, the clump buffer (a streamed field's
+    // pool is checked when it is made).
+    if field.stream.is_none() {
+        let capacity_at = At::new("grass", "tile_size");
+        field.capacity(size).at(capacity_at.clone())?;
+        if let Some(limit) = overrides.max_clump_buffer_bytes {
+            field.check_clump_buffer(size, limit).at(At::new("grass", "density"))?;
+        }
     }
     let terrain = match overrides.heightfield {
         Some((path, scale)) => {
@@ -810,6 +833,7 @@ fn generation(f: &SceneFile) -> Checked<(FieldConfig, SimConfig)> {
             "m",
         )?),
         seed: g.seed,
+        stream: stream_config(&f.terrain)?,
         ..Default::default()
     };
     field.validate().at(At::new("grass", ""))?;
@@ -827,6 +851,34 @@ fn generation(f: &SceneFile) -> Checked<(FieldConfig, SimConfig)> {
     }
     sim.validate().at(At::new("simulation", "pool"))?;
     Ok((field, sim))
+}
+
+/// The terrain edges `t` may have.
+fn terrain_sizes(t: &TerrainSection) -> std::ops::RangeInclusive<f32> {
+    if t.stream {
+        STREAMED_TERRAIN_SIZE
+    } else {
+        TERRAIN_SIZE
+    }
+}
+
+/// `terrain.stream`, `stream_radius` and `stream_slots`.
+fn stream_config(t: &TerrainSection) -> Checked<Option<crate::field::stream::StreamConfig>> {
+    if !t.stream {
+        return Ok(None);
+    }
+    let c = crate::field::stream::StreamConfig {
+        radius: ranged(
+            At::new("terrain", "stream_radius"),
+            t.stream_radius,
+            1.0..=100_000.0,
+            "m",
+        )?,
+        slots: t.stream_slots,
+        ..Default::default()
+    };
+    c.validate().at(At::new("terrain", "stream_slots"))?;
+    Ok(Some(c))
 }
 
 fn terrain(t: &TerrainSection, size: Vec2, rel: &dyn Fn(&Path) -> PathBuf) -> Checked<Terrain> {

@@ -209,6 +209,29 @@ impl Scene {
             })
     }
 
+    /// The camera of a flight over the terrain at `speed` m/s, `t` seconds
+    /// in: 3 m above the ground, looking ahead and a little down, along a
+    /// gentle S-curve from one side of the terrain to the other and back
+    /// (within the middle 80 %), so a streamed field keeps moving its tiles.
+    pub fn flight_camera(&self, speed: f32, t: f32) -> Camera {
+        let (o, size) = (self.terrain.origin, self.terrain.size);
+        let span = 0.8 * size.x;
+        // Out and back: a triangle wave of the distance flown.
+        let d = (speed * t).rem_euclid(2.0 * span);
+        let (x, heading) = if d < span { (d, 1.0) } else { (2.0 * span - d, -1.0) };
+        let at = |x: f32| {
+            let z = 0.5 * size.y + 0.25 * size.y * (x / span * std::f32::consts::TAU).sin();
+            Vec2::new(o.x + 0.1 * size.x + x, o.y + z)
+        };
+        let (p, ahead) = (at(x), at(x + heading * 20.0));
+        let eye = Vec3::new(p.x, self.terrain.height(p) + 3.0, p.y);
+        let target = Vec3::new(ahead.x, self.terrain.height(ahead) + 1.0, ahead.y);
+        Camera {
+            far: 2000.0,
+            ..Camera::look_at(eye, target)
+        }
+    }
+
     /// Extent at a world ground position.
     pub fn extent_at(&self, p: Vec2) -> f32 {
         self.maps.extent_at((p - self.terrain.origin) / self.terrain.size)
