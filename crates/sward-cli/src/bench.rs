@@ -29,6 +29,7 @@ pub const SWEEPS: &[&str] = &[
     "culling",
     "loop",
     "ceilings",
+    "stream",
 ];
 
 #[derive(clap::Args)]
@@ -52,7 +53,13 @@ pub struct BenchArgs {
     /// Clump counts of the culling-stage comparison (ground-level camera).
     #[arg(long, value_delimiter = ',', default_value = "4000000,16000000")]
     culling_clumps: Vec<u64>,
-    /// Sweeps to run (default: all): clumps, colliders, resolution, msaa, baselines, culling, ceilings.
+    /// World edges (m) of the streamed-world sweep, flown over at --fly-speed.
+    #[arg(long, value_delimiter = ',', default_value = "1024,4096,16384")]
+    worlds: Vec<f32>,
+    /// Flight speed (m/s) of the streamed-world sweep.
+    #[arg(long, default_value_t = 20.0)]
+    fly_speed: f32,
+    /// Sweeps to run (default: all): clumps, colliders, resolution, msaa, baselines, culling, loop, ceilings, stream.
     #[arg(long, value_delimiter = ',')]
     only: Vec<String>,
     /// Frame size WIDTHxHEIGHT of every sweep but the resolution sweep.
@@ -617,6 +624,7 @@ impl BenchArgs {
         self.size = (160, 90);
         self.frames = 3;
         self.warmup = 1;
+        self.worlds = vec![256.0];
     }
 }
 
@@ -645,6 +653,16 @@ pub fn bench(mut a: BenchArgs) -> Result<()> {
     }
     if a.quick {
         a.shrink_for_quick();
+    }
+    if let Some(w) = a
+        .worlds
+        .iter()
+        .find(|w| !sward::scene::file::STREAMED_TERRAIN_SIZE.contains(*w))
+    {
+        anyhow::bail!("--worlds {w}: a streamed world is 8 to 65536 m a side");
+    }
+    if !(a.fly_speed.is_finite() && a.fly_speed > 0.0) {
+        anyhow::bail!("--fly-speed {} must be a positive speed in m/s", a.fly_speed);
     }
     let ctx = GpuContext::new_headless()?;
     println!("adapter: {}", ctx.describe());
@@ -675,6 +693,19 @@ pub fn bench(mut a: BenchArgs) -> Result<()> {
         }
     };
     let rows = run_variants(&ctx, &a, &list)?;
+    let stream_args = crate::bench_stream::StreamArgs {
+        worlds: a.worlds.clone(),
+        speed: a.fly_speed,
+        size: a.size,
+        msaa: a.msaa,
+        frames: a.frames.max(if a.quick { 3 } else { 120 }),
+        warmup: a.warmup,
+    };
+    let picked = |s: &str| a.only.is_empty() || a.only.iter().any(|o| o == s);
+    let streamed = match picked("stream") {
+        true => crate::bench_stream::run(&ctx, &stream_args)?,
+        false => Vec::new(),
+    };
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let header = report::Header {
         adapter: ctx.describe(),
@@ -683,7 +714,10 @@ pub fn bench(mut a: BenchArgs) -> Result<()> {
         frames: a.frames,
         warmup: a.warmup,
     };
-    let md = report::markdown(&header, &rows, &ceilings);
+    let mut md = report::markdown(&header, &rows, &ceilings);
+    if !streamed.is_empty() {
+        md.push_str(&crate::bench_stream::markdown(&stream_args, &streamed));
+    }
     std::fs::write(a.out.join("bench.md"), &md)?;
     std::fs::write(a.out.join("bench.json"), report::json(&header, &rows, &ceilings))?;
     for (file, plot) in report::plots(&rows) {

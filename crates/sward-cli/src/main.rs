@@ -2,6 +2,7 @@
 
 mod bench;
 mod bench_report;
+mod bench_stream;
 mod ceilings;
 mod cull_args;
 mod plot;

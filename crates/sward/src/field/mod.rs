@@ -361,4 +361,10 @@ impl Field {
     pub fn clump_bytes(&self) -> u64 {
         self.clumps.size()
     }
+
+    /// Bytes of GPU memory of a streamed field's generator (its copy of the
+    /// heightfield and the layout maps, its tile lists); 0 for a whole field.
+    pub fn stream_bytes(&self) -> u64 {
+        self.stream.as_ref().map_or(0, |s| s.generator.gpu_bytes())
+    }
 }

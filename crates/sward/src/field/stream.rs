@@ -320,6 +320,8 @@ pub struct StreamGenerator {
     order: wgpu::Buffer,
     offsets: wgpu::Buffer,
     group: wgpu::BindGroup,
+    /// Bytes of its own buffers (heightfield, layout maps, tile lists).
+    bytes: u64,
     /// Fills since the last record, and the tiles among them.
     queued: Vec<SlotFill>,
     pending: u32,
@@ -374,7 +376,12 @@ impl StreamGenerator {
                 clumps,
             ]));
             let group = pass.layout().group(device, &resources);
+            let bytes = [&heights, &layout_buf, &order, &offsets, &counts, &params]
+                .iter()
+                .map(|b| b.size())
+                .sum();
             Self {
+                bytes,
                 pass,
                 params,
                 order,
@@ -384,6 +391,12 @@ impl StreamGenerator {
                 pending: 0,
             }
         })
+    }
+
+    /// Bytes of GPU memory of its own buffers (the heightfield and layout
+    /// maps it samples, its tile lists), besides the clump buffer.
+    pub fn gpu_bytes(&self) -> u64 {
+        self.bytes
     }
 
     /// Queues the filled slots of `fills` and writes every queued tile
