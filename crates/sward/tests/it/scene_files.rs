@@ -371,3 +371,31 @@ fn herds_expand_to_seeded_walks_inside_their_area() {
         .iter()
         .all(|c| matches!(c.shape, sward::scene::motion::Shape::Capsule { .. }) && c.keys.len() > 2));
 }
+
+#[test]
+fn streamed_worlds_load_large_and_their_bad_values_name_the_field() {
+    let s = file::load(&scenes_dir().join("open-world.toml")).unwrap();
+    let stream = s.field.stream.expect("open-world.toml streams");
+    assert_eq!(stream.radius, 96.0);
+    assert_eq!(s.scene.terrain.size.x, 4096.0);
+    // A whole field of that size would be an error before any work; streamed it is not.
+    let big = "[terrain]\nsize = 20000.0\nstream = true\n";
+    let loaded = file::parse(big, "big.toml", std::path::Path::new("."), &Overrides::default()).unwrap();
+    assert!(loaded.field.stream.is_some());
+    let e = error_of("[terrain]\nsize = 20000.0\n");
+    assert!(e.contains("terrain.size") && e.contains("8192"), "{e}");
+    let e = error_of("[terrain]\nsize = 70000.0\nstream = true\n");
+    assert!(e.contains("terrain.size") && e.contains("65536"), "{e}");
+    let e = error_of("[terrain]\nsize = 512.0\nstream = true\nstream_radius = -3.0\n");
+    assert!(e.contains("terrain.stream_radius") && e.contains("test.toml:4"), "{e}");
+    let e = error_of("[terrain]\nsize = 512.0\nstream = true\nstream_slots = 100000\n");
+    assert!(e.contains("terrain.stream_slots") && e.contains("65535"), "{e}");
+    // --world: the override turns streaming on and takes the larger sizes.
+    let o = Overrides {
+        terrain_size: Some(16384.0),
+        stream: true,
+        ..Default::default()
+    };
+    let w = file::parse(file::DEFAULT_SCENE, "default", std::path::Path::new("."), &o).unwrap();
+    assert_eq!((w.scene.terrain.size.x, w.field.stream.is_some()), (16384.0, true));
+}
