@@ -38,6 +38,9 @@ pub struct StreamRow {
     pub tiles_max: u32,
     /// Worst frame with tiles generated, minus the median frame.
     pub worst_over_median: f64,
+    /// CPU ms of a frame's prepare (the streaming update among it): median, max.
+    pub prepare_ms: f64,
+    pub prepare_max: f64,
     pub setup_s: f64,
 }
 
@@ -86,11 +89,14 @@ fn world(ctx: &GpuContext, a: &StreamArgs, size: f32) -> Result<StreamRow> {
     let mut layer = GrassLayer::from_parts(ctx, &scene, field, textures, renderer.layer_targets(), config)?;
     let setup_s = t0.elapsed().as_secs_f64();
     let fps = 60.0;
-    let mut stats = Vec::new();
+    let (mut stats, mut prepare) = (Vec::new(), Vec::new());
     for n in 0..a.frames + a.warmup {
         let t = n as f32 / fps;
         let camera = scene.flight_camera(a.speed, t);
         renderer.render_frame(ctx, &scene, &mut layer, &camera, t, 1.0 / fps, FrameOptions::default())?;
+        if n >= a.warmup {
+            prepare.push(renderer.last_cpu_times().prepare_ms);
+        }
         renderer.limit_frames_in_flight(ctx, 2)?;
         stats.extend(layer.drain_stats());
     }
@@ -133,6 +139,8 @@ fn world(ctx: &GpuContext, a: &StreamArgs, size: f32) -> Result<StreamRow> {
         tiles_per_frame: median_u32(&tiles),
         tiles_max: tiles.iter().copied().max().unwrap_or(0),
         worst_over_median: generating.iter().map(|g| g.0).fold(frame_ms, f64::max) - frame_ms,
+        prepare_ms: median_p95(&prepare).0,
+        prepare_max: prepare.iter().copied().fold(0.0, f64::max),
         setup_s,
     })
 }
@@ -143,11 +151,11 @@ pub fn markdown(a: &StreamArgs, rows: &[StreamRow]) -> String {
         "\n## Streamed worlds (flight at {} m/s, {}x{} {}x MSAA, flat lighting, {} frames after {} warm-up)\n\n",
         a.speed, a.size.0, a.size.1, a.msaa, a.frames, a.warmup
     );
-    md.push_str("| world (m) | tile slots x clumps | resident tiles / clumps | clump pool MB | generator MB | frame GPU ms median / p95 / max | stream pass ms median / max | tiles per frame median / max | worst generating frame − median (ms) | set-up s |\n");
-    md.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
+    md.push_str("| world (m) | tile slots x clumps | resident tiles / clumps | clump pool MB | generator MB | frame GPU ms median / p95 / max | stream pass ms median / max | tiles per frame median / max | worst generating frame − median (ms) | CPU prepare ms median / max | set-up s |\n");
+    md.push_str("|---|---|---|---|---|---|---|---|---|---|---|\n");
     for r in rows {
         md.push_str(&format!(
-            "| {} | {} x {} | {} / {} | {:.1} | {:.1} | {:.3} / {:.3} / {:.3} | {:.3} / {:.3} | {} / {} | {:.3} | {:.1} |\n",
+            "| {} | {} x {} | {} / {} | {:.1} | {:.1} | {:.3} / {:.3} / {:.3} | {:.3} / {:.3} | {} / {} | {:.3} | {:.3} / {:.3} | {:.1} |\n",
             r.world,
             r.slots,
             r.capacity,
@@ -163,6 +171,8 @@ pub fn markdown(a: &StreamArgs, rows: &[StreamRow]) -> String {
             r.tiles_per_frame,
             r.tiles_max,
             r.worst_over_median,
+            r.prepare_ms,
+            r.prepare_max,
             r.setup_s
         ));
     }

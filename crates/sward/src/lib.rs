@@ -50,7 +50,7 @@ pub use base::camera::Camera;
 pub use base::wind::Wind;
 pub use demo::{FrameCpuTimes, FrameOptions, Renderer, RendererConfig};
 pub use error::{Error, Result};
-pub use field::{Clump, Field, FieldConfig};
+pub use field::{stream::StreamConfig, Clump, Field, FieldConfig};
 pub use gpu::GpuContext;
 pub use layer::{DepthConvention, FrameInput, FrameStats, GrassLayer, LayerConfig, Targets, ViewId};
 pub use scene::{LayoutMaps, Scene, Terrain};

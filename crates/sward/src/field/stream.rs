@@ -136,6 +136,22 @@ impl TileStream {
         maps: &LayoutMaps,
     ) -> Result<Self> {
         config.validate()?;
+        // Before counting tiles one by one: a disc far larger than any pool.
+        let outer = config.radius + config.prefetch;
+        let approx = std::f32::consts::PI * (outer / grid.tile_size.min_element() + 1.0).powi(2);
+        if approx > 2.0 * StreamConfig::MAX_SLOTS as f32 {
+            return Err(Error::TooLarge {
+                what: format!(
+                    "the tiles within {outer} m of the eye ({}x{} m tiles) of a streamed field",
+                    grid.tile_size.x, grid.tile_size.y
+                ),
+                requested: format!("about {approx:.0} tile slots"),
+                limit: format!(
+                    "{} slots (lower the stream radius or raise the tile size)",
+                    StreamConfig::MAX_SLOTS
+                ),
+            });
+        }
         let slots = config.pool_slots(grid.tile_size);
         let needed = StreamConfig::tiles_within(config.radius, grid.tile_size).min(grid.len() as u32);
         if slots < needed {
@@ -281,10 +297,11 @@ impl TileStream {
             );
             changed.push(SlotFill { slot: s, tile: None });
         }
+        let wanted: std::collections::HashSet<u32> = needed.iter().copied().collect();
         let ahead: Vec<u32> = self
             .tiles_near(eye, outer)
             .into_iter()
-            .filter(|t| !self.resident.contains_key(t) && !needed.contains(t))
+            .filter(|t| !self.resident.contains_key(t) && !wanted.contains(t))
             .take(self.config.prefetch_per_frame as usize)
             .collect();
         for t in needed.into_iter().chain(ahead) {

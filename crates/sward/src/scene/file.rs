@@ -383,7 +383,7 @@ fn unit() -> f32 {
     1.0
 }
 fn default_stream_radius() -> f32 {
-    crate::field::stream::StreamConfig::default().radius
+    crate::StreamConfig::default().radius
 }
 
 fn default_hills() -> f32 {
@@ -863,11 +863,11 @@ fn terrain_sizes(t: &TerrainSection) -> std::ops::RangeInclusive<f32> {
 }
 
 /// `terrain.stream`, `stream_radius` and `stream_slots`.
-fn stream_config(t: &TerrainSection) -> Checked<Option<crate::field::stream::StreamConfig>> {
+fn stream_config(t: &TerrainSection) -> Checked<Option<crate::StreamConfig>> {
     if !t.stream {
         return Ok(None);
     }
-    let c = crate::field::stream::StreamConfig {
+    let c = crate::StreamConfig {
         radius: ranged(
             At::new("terrain", "stream_radius"),
             t.stream_radius,
