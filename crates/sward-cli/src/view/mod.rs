@@ -51,10 +51,18 @@ pub struct ViewArgs {
     /// Start with vsync off (V toggles it).
     #[arg(long)]
     pub no_vsync: bool,
+    /// Fly the camera along the scene's flight path at this speed (m/s), as `render --fly` (the keys no longer steer it).
+    #[arg(long, conflicts_with = "camera")]
+    pub fly: Option<f32>,
 }
 
 /// Runs the viewer until Esc, the window closes or the script ends.
 pub fn view(args: ViewArgs) -> Result<()> {
+    if let Some(v) = args.fly {
+        if !(v.is_finite() && v > 0.0 && v <= 10_000.0) {
+            anyhow::bail!("--fly {v} must be a speed in m/s in (0, 10000]");
+        }
+    }
     if !(args.ball_radius.is_finite() && args.ball_radius > 0.05 && args.ball_radius < 20.0) {
         anyhow::bail!("--ball-radius {} must be between 0.05 and 20 m", args.ball_radius);
     }

@@ -47,6 +47,8 @@ pub struct Viewer {
     message: String,
     /// Esc was pressed.
     pub quit: bool,
+    /// `--fly`: the camera follows the scene's flight path at this speed.
+    fly_speed: Option<f32>,
 }
 
 impl Viewer {
@@ -94,6 +96,7 @@ impl Viewer {
             history: History::default(),
             message: String::new(),
             quit: false,
+            fly_speed: args.fly,
         };
         if !scripted {
             let (w, h) = v.surface.size();
@@ -126,8 +129,11 @@ impl Viewer {
         };
         self.last_frame = Some(start);
         self.apply_held(dt);
-        let camera = self.fly.camera();
         let (step_dt, paused) = self.advance(dt)?;
+        if let Some(speed) = self.fly_speed {
+            self.fly = FlyCamera::from_camera(&self.world.scene.flight_camera(speed, self.time));
+        }
+        let camera = self.fly.camera();
         let options = FrameOptions {
             pause_simulation: paused,
             ..self.options
