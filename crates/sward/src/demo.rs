@@ -231,6 +231,7 @@ impl Renderer {
         let prepared = std::time::Instant::now();
         let index = layer.frames() - 1;
         self.write_uniform(ctx, scene, camera, time, options.bare_ground);
+        self.terrain.follow(&ctx.queue, scene, camera.eye);
         let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("sward demo frame"),
         });

@@ -1,20 +1,84 @@
-//! The terrain pass: the heightfield mesh.
+//! The terrain pass: the heightfield mesh, and near the eye, where that
+//! mesh is coarser than the heightfield (a large terrain), a patch at the
+//! heightfield's own spacing, so the ground under the grass is the ground
+//! the grass stands on.
 
+use crate::gpu::layout::{GroupLayout, Slot};
 use crate::render::common::{self, TargetState};
 use crate::scene::terrain::TerrainVertex;
 use crate::Scene;
+use glam::{UVec2, Vec2};
 use wgpu::util::DeviceExt;
 
-/// Largest number of quads per side of the terrain mesh.
+/// Largest number of quads per side of the whole-terrain mesh.
 const MAX_QUADS: u32 = 256;
+/// Quads per side of the detail patch about the eye.
+const PATCH_QUADS: u32 = 512;
 
-/// Pipeline, mesh and bind group of the terrain.
-pub struct TerrainPass {
-    pipeline: wgpu::RenderPipeline,
-    bind_group: wgpu::BindGroup,
+/// One mesh and the bind group it is drawn with (its hole rectangle).
+struct Mesh {
     vertices: wgpu::Buffer,
     indices: wgpu::Buffer,
     index_count: u32,
+    hole: wgpu::Buffer,
+    group: wgpu::BindGroup,
+}
+
+/// The patch about the eye, rebuilt when the eye has moved a fifth of its
+/// side from the centre.
+struct Detail {
+    mesh: Mesh,
+    /// Sample index of its lower corner; `None` until first placed.
+    corner: Option<UVec2>,
+    rect: (Vec2, Vec2),
+}
+
+/// Pipeline, meshes and bind groups of the terrain.
+pub struct TerrainPass {
+    pipeline: wgpu::RenderPipeline,
+    whole: Mesh,
+    detail: Option<Detail>,
+}
+
+/// A hole rectangle (min x, min z, max x, max z) the fragment stage drops;
+/// this one is empty.
+const NO_HOLE: [f32; 4] = [1.0, 1.0, -1.0, -1.0];
+
+fn mesh(
+    device: &wgpu::Device,
+    layout: &GroupLayout,
+    frame: &wgpu::Buffer,
+    verts: &[TerrainVertex],
+    idx: &[u32],
+) -> Mesh {
+    let init = |label, contents: &[u8], usage| {
+        device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(label),
+            contents,
+            usage: usage | wgpu::BufferUsages::COPY_DST,
+        })
+    };
+    let hole = init(
+        "sward terrain hole",
+        bytemuck::bytes_of(&NO_HOLE),
+        wgpu::BufferUsages::UNIFORM,
+    );
+    let group = layout.group(device, &[frame.as_entire_binding(), hole.as_entire_binding()]);
+    Mesh {
+        vertices: init(
+            "sward terrain vertices",
+            bytemuck::cast_slice(verts),
+            wgpu::BufferUsages::VERTEX,
+        ),
+        indices: init(
+            "sward terrain indices",
+            bytemuck::cast_slice(idx),
+            wgpu::BufferUsages::INDEX,
+        ),
+        index_count: idx.len() as u32,
+        hole,
+        group,
+    }
 }
 
 impl TerrainPass {
@@ -26,19 +90,21 @@ impl TerrainPass {
         scene: &Scene,
         samples: u32,
     ) -> Self {
+        let slots = [common::frame_slot(), Slot::uniform::<[f32; 4]>()];
+        let group = GroupLayout::new(device, "sward terrain", wgpu::ShaderStages::VERTEX_FRAGMENT, &slots);
         let (verts, idx) = scene.terrain.mesh(MAX_QUADS, |p| scene.extent_at(p));
-        let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("sward terrain vertices"),
-            contents: bytemuck::cast_slice(&verts),
-            usage: wgpu::BufferUsages::VERTEX,
+        let whole = mesh(device, &group, frame, &verts, &idx);
+        let t = &scene.terrain;
+        let coarse = t.resolution.0 - 1 > MAX_QUADS || t.resolution.1 - 1 > MAX_QUADS;
+        let detail = coarse.then(|| {
+            // A placeholder of the right size, placed at the first frame.
+            let (v, i, rect) = t.mesh_patch(UVec2::ZERO, PATCH_QUADS, 0.0, |_| 0.0);
+            Detail {
+                mesh: mesh(device, &group, frame, &v, &i),
+                corner: None,
+                rect,
+            }
         });
-        let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("sward terrain indices"),
-            contents: bytemuck::cast_slice(&idx),
-            usage: wgpu::BufferUsages::INDEX,
-        });
-        let (group, bind_group) =
-            common::frame_group(device, "sward terrain", wgpu::ShaderStages::VERTEX_FRAGMENT, frame);
         let layout = common::lit_layout(device, "sward terrain pipeline layout", &group.layout, lighting);
         let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32];
         let buffers = [Some(common::vertex_layout::<TerrainVertex>(&attributes))];
@@ -53,20 +119,62 @@ impl TerrainPass {
         );
         Self {
             pipeline,
-            bind_group,
-            vertices,
-            indices,
-            index_count: idx.len() as u32,
+            whole,
+            detail,
         }
     }
 
-    /// Draws the terrain.
+    /// Moves the detail patch (when there is one) to `eye`: rebuilt once the
+    /// eye is a fifth of its side from its centre, and the whole-terrain
+    /// mesh drops its fragments over it.
+    pub fn follow(&mut self, queue: &wgpu::Queue, scene: &Scene, eye: glam::Vec3) {
+        let Some(d) = &mut self.detail else { return };
+        let t = &scene.terrain;
+        let cell = t.cell_size();
+        let eye = Vec2::new(eye.x, eye.z);
+        let half = cell * (PATCH_QUADS / 2) as f32;
+        let centre = (d.rect.0 + d.rect.1) * 0.5;
+        if d.corner.is_some() && ((eye - centre).abs() / half).max_element() < 0.4 {
+            return;
+        }
+        let max = UVec2::new(t.resolution.0 - 1, t.resolution.1 - 1).as_vec2();
+        let corner = ((eye - t.origin) / cell - (PATCH_QUADS / 2) as f32)
+            .round()
+            .clamp(Vec2::ZERO, max)
+            .as_uvec2();
+        if d.corner == Some(corner) {
+            return;
+        }
+        // Deep enough to hide where the coarse mesh lies below the patch.
+        let (lo, hi) = t.height_range(t.origin, t.origin + t.size);
+        let skirt = ((hi - lo) * 0.1).clamp(0.5, 20.0);
+        let (v, i, rect) = t.mesh_patch(corner, PATCH_QUADS, skirt, |p| scene.extent_at(p));
+        queue.write_buffer(&d.mesh.vertices, 0, bytemuck::cast_slice(&v));
+        queue.write_buffer(&d.mesh.indices, 0, bytemuck::cast_slice(&i));
+        // The whole mesh stops two of its quads inside the patch: where the
+        // two overlap, a ray cannot pass between them to the sky.
+        let band = 2.0 * t.size / MAX_QUADS as f32;
+        let hole = [
+            rect.0.x + band.x,
+            rect.0.y + band.y,
+            rect.1.x - band.x,
+            rect.1.y - band.y,
+        ];
+        queue.write_buffer(&self.whole.hole, 0, bytemuck::bytes_of(&hole));
+        d.corner = Some(corner);
+        d.rect = rect;
+    }
+
+    /// Draws the terrain (and the patch about the eye, once placed).
     pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, lighting: &wgpu::BindGroup) {
         pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, &self.bind_group, &[]);
         pass.set_bind_group(1, lighting, &[]);
-        pass.set_vertex_buffer(0, self.vertices.slice(..));
-        pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
-        pass.draw_indexed(0..self.index_count, 0, 0..1);
+        let placed = self.detail.as_ref().filter(|d| d.corner.is_some()).map(|d| &d.mesh);
+        for m in std::iter::once(&self.whole).chain(placed) {
+            pass.set_bind_group(0, &m.group, &[]);
+            pass.set_vertex_buffer(0, m.vertices.slice(..));
+            pass.set_index_buffer(m.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..m.index_count, 0, 0..1);
+        }
     }
 }

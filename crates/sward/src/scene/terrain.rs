@@ -205,6 +205,65 @@ impl Terrain {
     }
 }
 
+impl Terrain {
+    /// A square patch of `quads` x `quads` quads at the heightfield's own
+    /// spacing, its lower corner at sample `corner` (clamped to the
+    /// terrain), for a renderer that draws the ground near the eye finer
+    /// than a whole-terrain mesh can. A skirt hangs `skirt` metres down from
+    /// its border, so a coarser mesh around it leaves no crack. Returns the
+    /// mesh and the patch's ground rectangle.
+    pub fn mesh_patch(
+        &self,
+        corner: glam::UVec2,
+        quads: u32,
+        skirt: f32,
+        extent: impl Fn(Vec2) -> f32,
+    ) -> (Vec<TerrainVertex>, Vec<u32>, (Vec2, Vec2)) {
+        let max = glam::UVec2::new(self.resolution.0 - 1, self.resolution.1 - 1);
+        let n = glam::UVec2::splat(quads).min(max).max(glam::UVec2::ONE);
+        let corner = corner.min(max - n);
+        let cell = self.cell_size();
+        let at = |i: u32, j: u32| self.origin + (corner + glam::UVec2::new(i, j)).as_vec2() * cell;
+        let vertex = |p: Vec2, drop: f32| TerrainVertex {
+            position: [p.x, self.height(p) - drop, p.y],
+            normal: self.normal(p).to_array(),
+            extent: extent(p),
+        };
+        let mut vertices = Vec::with_capacity(((n.x + 1) * (n.y + 1) + 4 * (n.x + n.y)) as usize);
+        for j in 0..=n.y {
+            for i in 0..=n.x {
+                vertices.push(vertex(at(i, j), 0.0));
+            }
+        }
+        let mut indices = Vec::with_capacity((n.x * n.y * 6 + 12 * (n.x + n.y)) as usize);
+        for j in 0..n.y {
+            for i in 0..n.x {
+                let a = j * (n.x + 1) + i;
+                let b = a + n.x + 1;
+                indices.extend_from_slice(&[a, b, a + 1, a + 1, b, b + 1]);
+            }
+        }
+        // The border, once around, and a dropped copy of it.
+        let mut ring: Vec<(u32, u32)> = (0..n.x).map(|i| (i, 0)).collect();
+        ring.extend((0..n.y).map(|j| (n.x, j)));
+        ring.extend((1..=n.x).rev().map(|i| (i, n.y)));
+        ring.extend((1..=n.y).rev().map(|j| (0, j)));
+        let first = vertices.len() as u32;
+        for &(i, j) in &ring {
+            vertices.push(vertex(at(i, j), skirt));
+        }
+        let k = ring.len() as u32;
+        for r in 0..k {
+            let (i0, j0) = ring[r as usize];
+            let (i1, j1) = ring[((r + 1) % k) as usize];
+            let (a, b) = (j0 * (n.x + 1) + i0, j1 * (n.x + 1) + i1);
+            let (c, d) = (first + r, first + (r + 1) % k);
+            indices.extend_from_slice(&[a, c, b, b, c, d]);
+        }
+        (vertices, indices, (at(0, 0), at(n.x, n.y)))
+    }
+}
+
 fn lerp(a: f32, b: f32, t: f32) -> f32 {
     a + (b - a) * t
 }

@@ -6,6 +6,9 @@
 #import look.wgsl
 
 @group(0) @binding(0) var<uniform> frame: Frame;
+// Ground rectangle (min x, min z, max x, max z) drawn by a finer patch:
+// the whole-terrain mesh drops its fragments there. Rust: render::terrain.
+@group(0) @binding(1) var<uniform> hole: vec4<f32>;
 
 struct VsIn {
     @location(0) position: vec3<f32>,
@@ -35,6 +38,9 @@ fn vs_main(v: VsIn) -> VsOut {
 
 @fragment
 fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
+    if all(in.world.xz > hole.xy) && all(in.world.xz < hole.zw) {
+        discard;
+    }
     if frame.bare_ground == 1u {
         // Debug view: every visible terrain pixel, to measure the gaps.
         return vec4<f32>(1.0, 0.0, 1.0, 1.0);

@@ -325,3 +325,40 @@ fn a_trampled_tile_left_and_reentered_within_its_recover_time_is_still_trampled(
         "a recovered tile out of range leaves its slot"
     );
 }
+
+#[test]
+fn the_detail_patch_lies_on_the_heightfield_and_its_skirt_below_it() {
+    let seed = common::fresh_seed("detail patch");
+    let t = Terrain::rolling_hills(Vec2::splat(2048.0), 14.0, 1025, seed).unwrap();
+    let corner = glam::UVec2::new(pcg_in(seed, 900), pcg_in(seed ^ 5, 900));
+    let (v, idx, (lo, hi)) = t.mesh_patch(corner, 64, 3.0, |_| 1.0);
+    let cell = t.cell_size();
+    assert!(
+        (hi - lo - cell * 64.0).abs().max_element() < 1e-2,
+        "64 quads at the heightfield's spacing"
+    );
+    assert!(lo.cmpge(t.origin).all() && hi.cmple(t.origin + t.size).all());
+    let grid = 65 * 65;
+    for (k, p) in v.iter().enumerate() {
+        let g = Vec2::new(p.position[0], p.position[2]);
+        let ground = t.height(g);
+        if k < grid {
+            // A sample of the heightfield: exactly its height.
+            let s = (g - t.origin) / cell;
+            assert!((s - s.round()).abs().max_element() < 1e-3, "vertex {k} off the samples");
+            assert!((p.position[1] - ground).abs() < 1e-4);
+        } else {
+            assert!((ground - p.position[1] - 3.0).abs() < 1e-4, "skirt vertex {k} 3 m down");
+        }
+    }
+    assert_eq!(v.len(), grid + 4 * 64, "one skirt vertex per border vertex");
+    assert!(idx.iter().all(|&i| (i as usize) < v.len()));
+    assert_eq!(idx.len(), 64 * 64 * 6 + 4 * 64 * 6);
+    // Clamped to the terrain: a corner past the far edge still fits.
+    let (_, _, (lo, hi)) = t.mesh_patch(glam::UVec2::splat(5000), 64, 3.0, |_| 1.0);
+    assert!(hi.cmple(t.origin + t.size + 1e-3).all() && (hi - lo - cell * 64.0).abs().max_element() < 1e-2);
+}
+
+fn pcg_in(seed: u32, n: u32) -> u32 {
+    sward::field::generate::pcg(seed) % n
+}
