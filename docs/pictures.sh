@@ -36,4 +36,8 @@ pair docs/lighting.png "$tmp/flat/frame_0000.png" "$tmp/lit/frame_0000.png"
 # lavapipe slow (about 10 s a frame).
 "$bin" render --scene scenes/herd.toml --camera herd --frames 35 --fps 4 --size 960x540 --out "$tmp/herd" >/dev/null
 cp "$tmp/herd/frame_0034.png" docs/herd.png
+# The streamed 4 km world from 60 m up, flat lighting (the volumes of a 4 km
+# world take lavapipe over ten minutes to bake).
+"$bin" render --scene scenes/open-world.toml --camera high --lighting flat --frames 1 --size 960x540 --out "$tmp/open" >/dev/null
+cp "$tmp/open/frame_0000.png" docs/open-world.png
 echo "pictures written under docs/"
