@@ -147,8 +147,9 @@ pub mod cpu {
     pub fn max_tile_cells(p: &GenParams) -> u32 {
         let (cells, tiles) = (UVec2::from(p.cells), UVec2::from(p.tiles));
         // Tiles split the cells as evenly as integer steps allow.
-        let span = (cells + tiles - 1) / tiles;
-        span.x * span.y
+        let span = ((cells + tiles - 1) / tiles).as_u64vec2();
+        // Saturated: a slot that large fails the clump buffer's size check.
+        (span.x * span.y).min(u32::MAX as u64) as u32
     }
 
     /// All clumps, tile slot by tile slot in `tile_order`; returns the clump
@@ -344,7 +345,8 @@ impl GeneratePass {
 pub fn check_params(p: &GenParams) -> Result<()> {
     for axis in 0..2 {
         let (c, r, t) = (p.cells[axis] as u64, p.layout_res[axis] as u64, p.tiles[axis] as u64);
-        if c * r >= 1 << 32 || c * t >= 1 << 32 || c >= 1 << 31 {
+        // first_cell computes t * c + t - 1.
+        if c * r >= 1 << 32 || c * t + t >= 1 << 32 || c >= 1 << 31 {
             return Err(Error::invalid(
                 "density",
                 format!("{c} candidate cells along axis {axis} with a {r}-texel map and {t} tiles overflow the generator; lower the density, the map resolution or the tile count"),

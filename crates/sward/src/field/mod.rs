@@ -321,7 +321,9 @@ impl Field {
     /// whole field): fills slots with the tiles near it, written to the
     /// queue for [`Field::record_stream`], and empties the idle ones far
     /// from it (`busy(slot)`: deformed or recovering clumps, kept). Returns
-    /// the slots changed, whose octree leaves are new.
+    /// the slots changed, whose octree leaves are new; a pool too small for
+    /// the tiles near the eye leaves the farthest of them out and says so in
+    /// [`stream::TileStream::shortfall`]. A non-finite eye is an error.
     pub fn stream_to(&mut self, queue: &wgpu::Queue, eye: glam::Vec3, busy: impl Fn(u32) -> bool) -> Result<Vec<u32>> {
         let Some(s) = &mut self.stream else {
             return Ok(Vec::new());
@@ -329,7 +331,7 @@ impl Field {
         if !eye.is_finite() {
             return Err(Error::invalid("eye", format!("{eye} is not finite")));
         }
-        let fills = s.residency.update(Vec2::new(eye.x, eye.z), busy, &mut self.octree)?;
+        let fills = s.residency.update(Vec2::new(eye.x, eye.z), busy, &mut self.octree);
         s.generator.write(queue, self.params, s.residency.capacity(), &fills);
         Ok(fills.iter().map(|f| f.slot).collect())
     }

@@ -107,6 +107,38 @@ pub struct SlotFill {
     pub tile: Option<u32>,
 }
 
+/// Tiles within the radius the pool could not hold in one update.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Shortfall {
+    /// Tiles within the radius left out (0: none, the usual case).
+    pub missing: u32,
+    /// Tiles that were missing before the update.
+    pub needed: u32,
+    /// Resident tiles kept while their clumps recover.
+    pub kept: u32,
+}
+
+impl Shortfall {
+    /// The error a host may raise or log for it (`None` without one),
+    /// asking for a pool large enough, with the numbers.
+    pub fn error(&self, slots: u32, radius: f32) -> Option<Error> {
+        (self.missing > 0).then(|| Error::TooLarge {
+            what: format!(
+                "the tiles of a streamed field within {radius} m of the eye, with those kept while they recover ({} tiles left out)",
+                self.missing
+            ),
+            requested: format!(
+                "{} more tile slots ({} tiles to generate, {} kept while they recover)",
+                self.missing, self.needed, self.kept
+            ),
+            limit: format!(
+                "{slots} slots in the pool (StreamConfig::slots; use at least {})",
+                (slots + self.missing) * 5 / 4
+            ),
+        })
+    }
+}
+
 /// The residency of a streamed field: which tile is in which slot.
 #[derive(Clone, Debug)]
 pub struct TileStream {
@@ -123,6 +155,7 @@ pub struct TileStream {
     terrain: Terrain,
     /// Tiles generated since the start.
     pub generated: u64,
+    shortfall: Shortfall,
 }
 
 impl TileStream {
@@ -179,6 +212,7 @@ impl TileStream {
             layout: maps.packed(),
             terrain: terrain.clone(),
             generated: 0,
+            shortfall: Shortfall::default(),
         })
     }
 
@@ -249,43 +283,39 @@ impl TileStream {
 
     /// Moves the resident set to `eye`: empties the idle slots outside the
     /// outer disc, then fills slots with the missing tiles within `radius`
-    /// (all of them) and of the ring beyond (nearest first, at most
-    /// `prefetch_per_frame`). `busy(slot)`: the slot's clumps are deformed or
-    /// recovering. Writes each refilled leaf of `octree` and returns the
-    /// slots changed. An error (the pool is too small for the tiles needed
-    /// and the tiles kept) changes nothing.
-    pub fn update(&mut self, eye: Vec2, busy: impl Fn(u32) -> bool, octree: &mut Octree) -> Result<Vec<SlotFill>> {
+    /// (all of them, nearest first) and of the ring beyond (nearest first,
+    /// at most `prefetch_per_frame`). When the free slots are too few for
+    /// the tiles within `radius`, idle tiles of the ring beyond give theirs
+    /// up, farthest first. `busy(slot)`: the slot's clumps are deformed or
+    /// recovering, so it keeps its tile. Writes each changed leaf of
+    /// `octree` and returns the slots changed. When even then the pool is
+    /// short (too many tiles kept while they recover), the nearest tiles
+    /// are filled and [`TileStream::shortfall`] says what is missing.
+    pub fn update(&mut self, eye: Vec2, busy: impl Fn(u32) -> bool, octree: &mut Octree) -> Vec<SlotFill> {
         let outer = self.config.radius + self.config.prefetch;
         let needed: Vec<u32> = self
             .tiles_near(eye, self.config.radius)
             .into_iter()
             .filter(|t| !self.resident.contains_key(t))
             .collect();
-        let leaving: Vec<u32> = (0..self.slots())
-            .filter(|&s| self.slot_tile[s as usize].is_some_and(|t| self.distance(t, eye) > outer) && !busy(s))
+        // Idle tiles, farthest first: those beyond the outer disc all leave,
+        // those of the ring beyond `radius` only when slots are short.
+        let mut idle: Vec<(f32, u32)> = (0..self.slots())
+            .filter_map(|s| {
+                let d = self.distance(self.slot_tile[s as usize]?, eye);
+                (d > self.config.radius && !busy(s)).then_some((d, s))
+            })
             .collect();
-        if needed.len() > self.free.len() + leaving.len() {
-            let kept = self.resident.len() - leaving.len();
-            return Err(Error::TooLarge {
-                what: format!(
-                    "the tiles of a streamed field within {} m of the eye at ({:.1}, {:.1}) and those kept while they recover",
-                    self.config.radius, eye.x, eye.y
-                ),
-                requested: format!(
-                    "{} tile slots ({} to generate, {kept} resident and kept)",
-                    needed.len() + kept,
-                    needed.len()
-                ),
-                limit: format!(
-                    "{} slots in the pool (StreamConfig::slots; use at least {})",
-                    self.slots(),
-                    (needed.len() + kept) * 5 / 4
-                ),
-            });
-        }
-        let mut changed = Vec::new();
-        for s in leaving {
-            let t = self.slot_tile[s as usize].take().expect("a leaving slot holds a tile");
+        idle.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        let short = needed.len().saturating_sub(self.free.len());
+        let leaving = idle
+            .iter()
+            .enumerate()
+            .take_while(|(i, (d, _))| *d > outer || *i < short)
+            .map(|(_, &(_, s))| s);
+        let mut changed: Vec<SlotFill> = Vec::new();
+        for s in leaving.collect::<Vec<_>>() {
+            let t = self.slot_tile[s as usize].take().expect("an idle slot holds a tile");
             self.resident.remove(&t);
             self.slot_count[s as usize] = 0;
             self.free.push(s);
@@ -297,6 +327,13 @@ impl TileStream {
             );
             changed.push(SlotFill { slot: s, tile: None });
         }
+        self.shortfall = Shortfall {
+            missing: needed.len().saturating_sub(self.free.len()) as u32,
+            kept: (0..self.slots())
+                .filter(|&s| self.slot_tile[s as usize].is_some() && busy(s))
+                .count() as u32,
+            needed: needed.len() as u32,
+        };
         let wanted: std::collections::HashSet<u32> = needed.iter().copied().collect();
         let ahead: Vec<u32> = self
             .tiles_near(eye, outer)
@@ -304,17 +341,28 @@ impl TileStream {
             .filter(|t| !self.resident.contains_key(t) && !wanted.contains(t))
             .take(self.config.prefetch_per_frame as usize)
             .collect();
+        let mut index: HashMap<u32, usize> = changed.iter().enumerate().map(|(i, c)| (c.slot, i)).collect();
         for t in needed.into_iter().chain(ahead) {
             let Some(s) = self.free.pop() else { break };
             self.fill(s, t, octree);
             // A slot emptied and refilled in one update is one change.
-            changed.retain(|c| c.slot != s);
-            changed.push(SlotFill { slot: s, tile: Some(t) });
+            match index.get(&s) {
+                Some(&i) => changed[i].tile = Some(t),
+                None => {
+                    index.insert(s, changed.len());
+                    changed.push(SlotFill { slot: s, tile: Some(t) });
+                }
+            }
         }
         if !changed.is_empty() {
             octree.fit_root();
         }
-        Ok(changed)
+        changed
+    }
+
+    /// What the last [`TileStream::update`] could not make resident.
+    pub fn shortfall(&self) -> Shortfall {
+        self.shortfall
     }
 
     fn fill(&mut self, s: u32, t: u32, octree: &mut Octree) {
@@ -341,6 +389,8 @@ pub struct StreamGenerator {
     bytes: u64,
     /// Fills since the last record, and the tiles among them.
     queued: Vec<SlotFill>,
+    /// Where each queued slot is in `queued`.
+    queued_at: HashMap<u32, usize>,
     pending: u32,
 }
 
@@ -405,6 +455,7 @@ impl StreamGenerator {
                 offsets,
                 group,
                 queued: Vec::new(),
+                queued_at: HashMap::new(),
                 pending: 0,
             }
         })
@@ -425,8 +476,13 @@ impl StreamGenerator {
             return;
         }
         for f in fills {
-            self.queued.retain(|q| q.slot != f.slot);
-            self.queued.push(*f);
+            match self.queued_at.get(&f.slot) {
+                Some(&i) => self.queued[i] = *f,
+                None => {
+                    self.queued_at.insert(f.slot, self.queued.len());
+                    self.queued.push(*f);
+                }
+            }
         }
         let (tiles, offsets): (Vec<u32>, Vec<u32>) = self
             .queued
@@ -452,6 +508,7 @@ impl StreamGenerator {
     pub fn record(&mut self, encoder: &mut wgpu::CommandEncoder, timer: &mut crate::gpu::GpuTimer) -> u32 {
         let n = self.pending;
         self.queued.clear();
+        self.queued_at.clear();
         self.pending = 0;
         if n == 0 {
             return 0;

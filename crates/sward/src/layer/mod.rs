@@ -212,6 +212,10 @@ pub struct FrameStats {
     pub total_tiles: u32,
     /// Tiles a streamed field generated this frame.
     pub tiles_generated: u32,
+    /// Tiles near the eye a streamed field's pool could not hold this
+    /// frame (0 unless too many tiles are kept while they recover; a
+    /// warning names the pool size to ask for).
+    pub tiles_missing: u32,
     /// Draws issued for the quads.
     pub grass_draws: u32,
     /// GPU milliseconds per pass: the layer's and those the host timed
@@ -234,6 +238,9 @@ impl std::fmt::Display for FrameStats {
         )?;
         if self.tiles_generated > 0 {
             write!(f, ", {} tiles streamed in", self.tiles_generated)?;
+        }
+        if self.tiles_missing > 0 {
+            write!(f, ", {} tiles missing (the stream pool is full)", self.tiles_missing)?;
         }
         for (i, p) in self.passes.iter().enumerate() {
             write!(f, "{}{} {:.3} ms", if i == 0 { ", GPU " } else { ", " }, p.pass, p.ms)?;
@@ -299,6 +306,8 @@ pub struct GrassLayer {
     /// More cameras on the same field and simulation, each culled on its own.
     views: views::ExtraViews,
     frames: u64,
+    /// The frame from which a stream pool shortfall is logged again.
+    shortfall_logged: u64,
 }
 
 impl GrassLayer {
@@ -374,6 +383,7 @@ impl GrassLayer {
             depth: None,
             views: Default::default(),
             frames: 0,
+            shortfall_logged: 0,
         })
     }
 
@@ -522,6 +532,7 @@ impl GrassLayer {
         input.validate()?;
         self.collect_readbacks();
         let tiles_generated = self.stream_tiles(input.eye)?;
+        let tiles_missing = self.stream_shortfall();
         self.timer.begin_frame();
         let vp = input.proj * input.view;
         let mut sim_stats = None;
@@ -552,6 +563,7 @@ impl GrassLayer {
                 clumps: self.field.resident_clumps() as u32,
                 total_tiles: self.field.resident_tiles() as u32,
                 tiles_generated,
+                tiles_missing,
                 sim: sim_stats,
                 ..Default::default()
             },
@@ -580,6 +592,20 @@ impl GrassLayer {
         }
         let stream = self.field.stream().expect("only a streamed field changes");
         Ok(changed.iter().filter(|&&s| stream.slot_tile(s).is_some()).count() as u32)
+    }
+
+    /// Tiles near the eye a streamed field's pool could not hold this
+    /// frame, logged (once a second at most) with the pool size to ask for.
+    fn stream_shortfall(&mut self) -> u32 {
+        let Some(s) = self.field.stream() else { return 0 };
+        let short = s.shortfall();
+        if let Some(e) = short.error(s.slots(), s.config().radius) {
+            if self.frames >= self.shortfall_logged {
+                log::warn!("{e}");
+                self.shortfall_logged = self.frames + 60;
+            }
+        }
+        short.missing
     }
 
     /// Records the layer's compute work into the host's encoder: a

@@ -31,6 +31,8 @@ struct Detail {
     /// Sample index of its lower corner; `None` until first placed.
     corner: Option<UVec2>,
     rect: (Vec2, Vec2),
+    /// Metres its skirt hangs down.
+    skirt: f32,
 }
 
 /// Pipeline, meshes and bind groups of the terrain.
@@ -99,10 +101,13 @@ impl TerrainPass {
         let detail = coarse.then(|| {
             // A placeholder of the right size, placed at the first frame.
             let (v, i, rect) = t.mesh_patch(UVec2::ZERO, PATCH_QUADS, 0.0, |_| 0.0);
+            // Deep enough to hide where the coarse mesh lies below the patch.
+            let (lo, hi) = t.height_range(t.origin, t.origin + t.size);
             Detail {
                 mesh: mesh(device, &group, frame, &v, &i),
                 corner: None,
                 rect,
+                skirt: ((hi - lo) * 0.1).clamp(0.5, 20.0),
             }
         });
         let layout = common::lit_layout(device, "sward terrain pipeline layout", &group.layout, lighting);
@@ -137,7 +142,9 @@ impl TerrainPass {
         if d.corner.is_some() && ((eye - centre).abs() / half).max_element() < 0.4 {
             return;
         }
-        let max = UVec2::new(t.resolution.0 - 1, t.resolution.1 - 1).as_vec2();
+        // The corner mesh_patch would use: the patch stays inside the terrain.
+        let samples = UVec2::new(t.resolution.0 - 1, t.resolution.1 - 1);
+        let max = (samples - UVec2::splat(PATCH_QUADS).min(samples)).as_vec2();
         let corner = ((eye - t.origin) / cell - (PATCH_QUADS / 2) as f32)
             .round()
             .clamp(Vec2::ZERO, max)
@@ -145,10 +152,7 @@ impl TerrainPass {
         if d.corner == Some(corner) {
             return;
         }
-        // Deep enough to hide where the coarse mesh lies below the patch.
-        let (lo, hi) = t.height_range(t.origin, t.origin + t.size);
-        let skirt = ((hi - lo) * 0.1).clamp(0.5, 20.0);
-        let (v, i, rect) = t.mesh_patch(corner, PATCH_QUADS, skirt, |p| scene.extent_at(p));
+        let (v, i, rect) = t.mesh_patch(corner, PATCH_QUADS, d.skirt, |p| scene.extent_at(p));
         queue.write_buffer(&d.mesh.vertices, 0, bytemuck::cast_slice(&v));
         queue.write_buffer(&d.mesh.indices, 0, bytemuck::cast_slice(&i));
         // The whole mesh stops two of its quads inside the patch: where the

@@ -92,6 +92,8 @@ pub struct CoarsePhase {
     leaves: Vec<u32>,
     /// Time of the last contact of each leaf (−∞ = never).
     last_contact: Vec<f64>,
+    /// Time of the previous update (−∞ before the first).
+    last_time: f64,
     /// State of each leaf after the last update.
     pub states: Vec<NodeState>,
     /// Each leaf's box, clumps and tile count (copied from the octree: the
@@ -259,6 +261,7 @@ impl CoarsePhase {
         Self {
             info,
             last_contact: vec![f64::NEG_INFINITY; leaves.len()],
+            last_time: f64::NEG_INFINITY,
             states: vec![NodeState::NonColliding; leaves.len()],
             grid: LeafGrid::new(&boxes),
             ids: Vec::new(),
@@ -351,10 +354,15 @@ impl CoarsePhase {
                 hit = false;
                 out.skipped_tiles += node.tiles;
             }
+            // Recovering for every step that *starts* within the window
+            // after the last contact, so the last recover step always
+            // takes the clumps past the recover time, however long the
+            // steps (a leaf left at the window's end with clumps still
+            // deformed would keep them, and their pool slots, for good).
             self.states[k] = if hit {
                 self.last_contact[k] = time;
                 NodeState::PossiblyColliding
-            } else if time - self.last_contact[k] <= recover_window {
+            } else if self.last_time.max(self.last_contact[k]) - self.last_contact[k] <= recover_window {
                 NodeState::Recovering
             } else {
                 NodeState::NonColliding
@@ -373,6 +381,7 @@ impl CoarsePhase {
                 NodeState::NonColliding => {}
             }
         }
+        self.last_time = time;
         out
     }
 }

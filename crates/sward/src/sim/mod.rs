@@ -673,6 +673,11 @@ impl Simulation {
             r.collider_ids.iter_mut().for_each(|i| *i = ids[*i as usize]);
             r
         } else {
+            if field.stream().is_some() {
+                // The leaf states still say which tiles a streamed field
+                // must keep (`leaf_busy`); the work is every clump.
+                self.coarse.update(&spheres, self.clock, window, None);
+            }
             // Every filled leaf (a streamed field's slots are not contiguous).
             let mut r = CoarseResult::default();
             for leaf in field.octree.leaves().filter(|n| !n.tiles.is_empty()) {

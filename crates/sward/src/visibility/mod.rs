@@ -385,7 +385,11 @@ impl VisibilityPass {
                 tile_order,
                 centers: records
                     .iter()
-                    .map(|r| (glam::Vec3::from(r.bounds_min) + glam::Vec3::from(r.bounds_max)) * 0.5)
+                    .map(|r| match r.first == crate::shaders::constants::VACANT_TILE {
+                        // Vacant slots (a streamed field's) last in the draw order.
+                        true => glam::Vec3::splat(f32::MAX),
+                        false => (glam::Vec3::from(r.bounds_min) + glam::Vec3::from(r.bounds_max)) * 0.5,
+                    })
                     .collect(),
                 hiz_pipes,
                 hiz,

@@ -211,3 +211,60 @@ fn hierarchical_coarse_phase_matches_testing_every_leaf() {
         }
     }
 }
+
+/// A leaf recovers in every step that starts within the recover window
+/// after its last contact, so its last recover step always takes the
+/// clumps past the recover time, however long the steps; a step of any
+/// length after that finds it non-colliding.
+#[test]
+fn a_leaf_recovers_through_the_step_that_crosses_its_window() {
+    use sward::field::octree::{Aabb, Octree};
+    use sward::sim::coarse::{BoundingSphere, CoarsePhase, NodeState};
+    let tiles: Vec<Aabb> = (0..4)
+        .map(|t| {
+            let min = Vec3::new(t as f32 * 4.0, 0.0, 0.0);
+            Aabb {
+                min,
+                max: min + Vec3::new(4.0, 1.0, 4.0),
+            }
+        })
+        .collect();
+    let mut octree = Octree::build(&tiles, 1);
+    octree.assign_clumps(&[10, 10, 10, 10]);
+    let leaf_of = |coarse: &CoarsePhase, tile_box: &Aabb| {
+        coarse
+            .leaves()
+            .iter()
+            .position(|&n| octree.nodes[n as usize].bounds == *tile_box)
+            .unwrap()
+    };
+    let ball = [BoundingSphere {
+        center: Vec3::new(2.0, 0.5, 2.0),
+        radius: 0.5,
+    }];
+    for (step, window) in [(4.0, 10.6), (0.5, 10.6), (11.0, 10.6), (3.0, 1.0)] {
+        let mut coarse = CoarsePhase::new(&octree);
+        let k = leaf_of(&coarse, &tiles[0]);
+        coarse.update(&ball, 0.0, window, None);
+        assert_eq!(coarse.states[k], NodeState::PossiblyColliding);
+        let mut t = 0.0;
+        let mut recovered = 0.0;
+        loop {
+            t += step;
+            let result = coarse.update(&[], t, window, None);
+            if coarse.states[k] == NodeState::NonColliding {
+                break;
+            }
+            assert_eq!(coarse.states[k], NodeState::Recovering);
+            assert!(!result.recovering.is_empty());
+            recovered += step;
+        }
+        // The recover steps add up past the window, and the step before the
+        // leaf went idle started within it.
+        assert!(
+            recovered >= window,
+            "steps of {step} s, window {window} s: {recovered} s recovered"
+        );
+        assert!(recovered - step <= window, "steps of {step} s: one step too many");
+    }
+}

@@ -184,15 +184,57 @@ fn a_pool_too_small_for_the_ring_asks_for_a_larger_one() {
         .stream_to(&ctx.queue, Vec3::new(100.0, 0.0, 100.0), |_| true)
         .unwrap();
     let resident = field.stream().unwrap().resident_tiles();
-    let err = field
-        .stream_to(&ctx.queue, Vec3::new(-300.0, 0.0, -300.0), |_| true)
-        .expect_err("every slot busy");
-    let msg = err.to_string();
+    assert_eq!(field.stream().unwrap().shortfall().missing, 0);
+    // Far off with every tile busy: the free slots take the nearest tiles,
+    // the rest are missing, and the shortfall asks for a larger pool.
+    let far = Vec3::new(-300.0, 0.0, -300.0);
+    field.stream_to(&ctx.queue, far, |_| true).unwrap();
+    let s = field.stream().unwrap();
+    let short = s.shortfall();
+    assert_eq!(short.kept as usize, resident, "the busy tiles stay");
+    assert_eq!(s.resident_tiles(), need as usize, "every slot in use");
+    assert!(short.missing > 0 && short.missing < short.needed, "{short:?}");
+    let near = s.tiles_near(Vec2::new(far.x, far.z), 30.0);
+    let (held, left): (Vec<u32>, Vec<u32>) = near.iter().partition(|&&t| s.slot_of(t).is_some());
+    assert_eq!(left.len() as u32, short.missing);
+    assert_eq!(
+        held.len() as u32,
+        need - resident as u32,
+        "the free slots took the nearest tiles"
+    );
+    assert!(near.iter().position(|t| left.contains(t)) > near.iter().rposition(|t| held.contains(t)));
+    let msg = short.error(s.slots(), 30.0).unwrap().to_string();
     assert!(
-        msg.contains(&format!("{need} slots in the pool")) && msg.contains("kept"),
+        msg.contains(&format!("{need} slots in the pool")) && msg.contains("kept") && msg.contains("use at least"),
         "{msg}"
     );
-    assert_eq!(field.stream().unwrap().resident_tiles(), resident, "nothing changed");
+    // Once idle, the old tiles make room.
+    field.stream_to(&ctx.queue, far, |_| false).unwrap();
+    let s = field.stream().unwrap();
+    assert_eq!(s.shortfall().missing, 0);
+    assert!(near.iter().all(|&t| s.slot_of(t).is_some()));
+
+    // A pool of exactly the disc's worst case: the ring ahead gives its
+    // idle tiles back whenever the disc needs their slots.
+    let config = FieldConfig {
+        stream: Some(StreamConfig {
+            slots: need,
+            prefetch: 12.0,
+            ..stream_config(30.0)
+        }),
+        ..Default::default()
+    };
+    let mut field = Field::generate(&ctx, &scene, &config, 4).unwrap();
+    for frame in 0..120 {
+        let eye = Vec3::new(-200.0 + 1.5 * frame as f32, 0.0, 40.0 * (frame as f32 * 0.05).sin());
+        field.stream_to(&ctx.queue, eye, |_| false).unwrap();
+        let s = field.stream().unwrap();
+        assert_eq!(s.shortfall().missing, 0, "frame {frame}");
+        assert!(s
+            .tiles_near(Vec2::new(eye.x, eye.z), 30.0)
+            .iter()
+            .all(|&t| s.slot_of(t).is_some()));
+    }
     // Bad configuration values name themselves.
     for (bad, name) in [
         (
@@ -316,14 +358,19 @@ fn a_trampled_tile_left_and_reentered_within_its_recover_time_is_still_trampled(
     assert_eq!(back, slot);
     assert!(again > 0, "still trampled on return");
 
-    // Away for longer than the recover time: recovered, then gone.
-    for _ in 0..4 {
-        frame(&mut layer, &mut r, far, 4.0);
+    // Away for longer than the recover time, in steps of 4 s (the recover
+    // window of 10.6 s closes between two steps): the last step the tile
+    // recovers in frees every pool slot, and the frame after it leaves.
+    let mut last = None;
+    for _ in 0..5 {
+        last = Some(frame(&mut layer, &mut r, far, 4.0));
     }
     assert!(
         deformed(&layer).is_none(),
         "a recovered tile out of range leaves its slot"
     );
+    let sim = last.unwrap().sim.unwrap();
+    assert_eq!(sim.deformed, 0, "no refined mesh is left behind: {sim:?}");
 }
 
 #[test]
