@@ -137,6 +137,19 @@ pub enum Error {
         /// The device limit (with unit).
         limit: String,
     },
+    /// A streamed field's pool of tile slots cannot hold the tiles near
+    /// the eye (with those kept while they recover).
+    #[error("the stream pool of {slots} slots cannot hold {what}: {needed} tiles are needed; use at least {suggest} slots (StreamConfig::slots, or stream_slots in the scene's [terrain])")]
+    StreamPoolTooSmall {
+        /// The tiles asked for.
+        what: String,
+        /// Slots in the pool.
+        slots: u32,
+        /// Tiles that had to be resident at once.
+        needed: u64,
+        /// A pool size that would hold them.
+        suggest: u64,
+    },
     /// The GPU reported a validation or out-of-memory error for an operation.
     #[error("GPU error during {during}: {message}")]
     Gpu {

@@ -122,19 +122,14 @@ impl Shortfall {
     /// The error a host may raise or log for it (`None` without one),
     /// asking for a pool large enough, with the numbers.
     pub fn error(&self, slots: u32, radius: f32) -> Option<Error> {
-        (self.missing > 0).then(|| Error::TooLarge {
+        (self.missing > 0).then(|| Error::StreamPoolTooSmall {
             what: format!(
-                "the tiles of a streamed field within {radius} m of the eye, with those kept while they recover ({} tiles left out)",
-                self.missing
+                "the tiles within {radius} m of the eye and the {} kept while they recover ({} of {} new tiles left out)",
+                self.kept, self.missing, self.needed
             ),
-            requested: format!(
-                "{} more tile slots ({} tiles to generate, {} kept while they recover)",
-                self.missing, self.needed, self.kept
-            ),
-            limit: format!(
-                "{slots} slots in the pool (StreamConfig::slots; use at least {})",
-                (slots + self.missing) * 5 / 4
-            ),
+            slots,
+            needed: slots as u64 + self.missing as u64,
+            suggest: (slots as u64 + self.missing as u64) * 5 / 4,
         })
     }
 }
@@ -173,30 +168,28 @@ impl TileStream {
         let outer = config.radius + config.prefetch;
         let approx = std::f32::consts::PI * (outer / grid.tile_size.min_element() + 1.0).powi(2);
         if approx > 2.0 * StreamConfig::MAX_SLOTS as f32 {
-            return Err(Error::TooLarge {
-                what: format!(
-                    "the tiles within {outer} m of the eye ({}x{} m tiles) of a streamed field",
-                    grid.tile_size.x, grid.tile_size.y
-                ),
-                requested: format!("about {approx:.0} tile slots"),
-                limit: format!(
-                    "{} slots (lower the stream radius or raise the tile size)",
+            return Err(Error::invalid(
+                "stream radius",
+                format!(
+                    "{} m (+{} m ahead) with {} m tiles would need about {approx:.0} tile slots; a pool holds at most {} slots: lower the radius or raise the tile size",
+                    config.radius,
+                    config.prefetch,
+                    grid.tile_size.min_element(),
                     StreamConfig::MAX_SLOTS
                 ),
-            });
+            ));
         }
         let slots = config.pool_slots(grid.tile_size);
         let needed = StreamConfig::tiles_within(config.radius, grid.tile_size).min(grid.len() as u32);
         if slots < needed {
-            return Err(Error::TooLarge {
+            return Err(Error::StreamPoolTooSmall {
                 what: format!(
-                    "the tiles within {} m of the eye ({}x{} m tiles) of a streamed field",
+                    "the tiles within {} m of the eye ({}x{} m tiles)",
                     config.radius, grid.tile_size.x, grid.tile_size.y
                 ),
-                requested: format!("{needed} tile slots"),
-                limit: format!(
-                    "{slots} slots in the pool (StreamConfig::slots; use at least {needed}, or 0 to size it from the radius)"
-                ),
+                slots,
+                needed: needed as u64,
+                suggest: needed as u64,
             });
         }
         Ok(Self {

@@ -205,7 +205,7 @@ fn a_pool_too_small_for_the_ring_asks_for_a_larger_one() {
     assert!(near.iter().position(|t| left.contains(t)) > near.iter().rposition(|t| held.contains(t)));
     let msg = short.error(s.slots(), 30.0).unwrap().to_string();
     assert!(
-        msg.contains(&format!("{need} slots in the pool")) && msg.contains("kept") && msg.contains("use at least"),
+        msg.contains(&format!("pool of {need} slots")) && msg.contains("kept") && msg.contains("use at least"),
         "{msg}"
     );
     // Once idle, the old tiles make room.
@@ -257,6 +257,14 @@ fn a_pool_too_small_for_the_ring_asks_for_a_larger_one() {
                 ..Default::default()
             },
             "stream slots",
+        ),
+        // Far more tiles than any pool: refused at once, not counted tile by tile.
+        (
+            StreamConfig {
+                radius: 90_000.0,
+                ..Default::default()
+            },
+            "65535 slots",
         ),
     ] {
         let c = FieldConfig {
