@@ -85,11 +85,16 @@ pub mod cpu {
         (tile * cells + tiles - 1) / tiles
     }
 
+    /// The packed layout texel under global cell `g` (integer lookup, as the kernel's).
+    fn layout_at(p: &GenParams, layout: &[[u32; 2]], g: UVec2) -> [u32; 2] {
+        let texel = g * UVec2::from(p.layout_res) / UVec2::from(p.cells);
+        layout[(texel.y * p.layout_res[0] + texel.x) as usize]
+    }
+
     /// The candidate of global cell `g`, and whether it survives the extent test.
     pub fn candidate(p: &GenParams, terrain: &Terrain, layout: &[[u32; 2]], g: UVec2) -> (bool, Clump) {
         let cells = UVec2::from(p.cells);
-        let texel = g * UVec2::from(p.layout_res) / cells;
-        let lay = layout[(texel.y * p.layout_res[0] + texel.x) as usize];
+        let lay = layout_at(p, layout, g);
         let extent = unorm8(lay[0], 0);
         let messiness = unorm8(lay[0], 8);
         let dir = Vec3::new(unorm8(lay[1], 0), unorm8(lay[1], 8), unorm8(lay[1], 16)) * 2.0 - 1.0;
@@ -129,14 +134,11 @@ pub mod cpu {
         let tile = UVec2::new(tile % p.tiles[0], tile / p.tiles[0]);
         let first = first_cell(p, tile);
         let span = first_cell(p, tile + 1) - first;
-        let cells = UVec2::from(p.cells);
         let mut n = 0;
         for y in first.y..first.y + span.y {
             for x in first.x..first.x + span.x {
                 let g = UVec2::new(x, y);
-                let texel = g * UVec2::from(p.layout_res) / cells;
-                let lay = layout[(texel.y * p.layout_res[0] + texel.x) as usize];
-                n += accepts(pcg(cell_hash(p, g)), lay[0]) as u32;
+                n += accepts(pcg(cell_hash(p, g)), layout_at(p, layout, g)[0]) as u32;
             }
         }
         n
