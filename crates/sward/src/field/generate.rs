@@ -9,7 +9,7 @@
 //! number is a PCG hash of the seed and the candidate's global cell, so a
 //! field holds the same clumps for a seed whatever the tile size.
 
-use crate::field::clump::{pack2x16float, Clump, NO_SLOT};
+use crate::field::clump::{pack2x16float, pack_orientation, Clump, NO_SLOT};
 use crate::gpu::layout::{self, GroupLayout, Slot};
 use crate::scene::{LayoutMaps, Terrain};
 use crate::{gpu::readback, Error, GpuContext, Result};
@@ -118,7 +118,7 @@ pub mod cpu {
         let phase = pcg(h.wrapping_add(9)) >> 24;
         let clump = Clump {
             position: [xz.x, terrain.height(xz), xz.y],
-            yaw,
+            orientation: pack_orientation(Vec3::Y, yaw),
             size: pack2x16float(Vec2::new(w, ht)),
             lean: pack2x16float(lean),
             info: layer | (phase << 8),

@@ -97,8 +97,9 @@ fn eq4_5_push_out(p: vec3<f32>, d: f32, scale: f32, n: vec3<f32>) -> vec3<f32> {
 
 // Pushes every free vertex out of every touching collider; a collider
 // reaching below the ground cannot push blades under it, so vertices stay
-// GROUND_CLEARANCE above the clump's root.
-fn push_out_all(mesh: ptr<function, array<vec3<f32>, MAX_VERTS>>, touching: Touching, ground: f32) -> bool {
+// GROUND_CLEARANCE above the clump's root along its up vector (the ground
+// surface's normal).
+fn push_out_all(mesh: ptr<function, array<vec3<f32>, MAX_VERTS>>, touching: Touching, root: vec3<f32>, up: vec3<f32>) -> bool {
     var hit = false;
     let n = params.rows * params.cols;
     // Ground vertices (row 0) are fixed.
@@ -108,7 +109,8 @@ fn push_out_all(mesh: ptr<function, array<vec3<f32>, MAX_VERTS>>, touching: Touc
             // Only a pushed vertex is clamped (as the CPU port does): one the
             // springs left lower, outside every collider, stays where it is.
             if r.w > 0.0 {
-                (*mesh)[k] = vec3<f32>(r.x, max(r.y, ground + GROUND_CLEARANCE), r.z);
+                let below = GROUND_CLEARANCE - dot(r.xyz - root, up);
+                (*mesh)[k] = r.xyz + up * max(below, 0.0);
                 hit = true;
             }
         }
@@ -215,12 +217,12 @@ fn main(
             }
         }
     }
-    if !push_out_all(&mesh, touching, c.position.y) {
+    if !push_out_all(&mesh, touching, c.position, clump_up(c)) {
         return;
     }
     preserve_shape(&mesh, clump_rest_corners(c));
     // Springs may pull a vertex back in: project once more.
-    push_out_all(&mesh, touching, c.position.y);
+    push_out_all(&mesh, touching, c.position, clump_up(c));
 
     if c.slot == NO_SLOT {
         let top = atomicSub(&counters.free_count, 1) - 1;

@@ -77,7 +77,8 @@ fn candidate(g: vec2<u32>) -> Candidate {
     let jitter = (vec2<f32>(rand01(pcg(h + 1u)), rand01(pcg(h + 2u))) - 0.5) * (0.15 + 0.85 * messiness);
     let xz = params.world_min + (vec2<f32>(g) + 0.5 + jitter) * cell_size;
     out.clump.position = vec3<f32>(xz.x, terrain_height(xz), xz.y);
-    out.clump.yaw = (rand01(pcg(h + 3u)) - 0.5) * TAU * (0.25 + 0.75 * messiness);
+    let yaw = (rand01(pcg(h + 3u)) - 0.5) * TAU * (0.25 + 0.75 * messiness);
+    out.clump.orientation = pack_orientation(vec3<f32>(0.0, 1.0, 0.0), yaw);
     let w = params.clump_size.x * (1.0 + (rand01(pcg(h + 4u)) - 0.5) * (0.1 + 0.5 * messiness));
     let ht = params.clump_size.y * (0.55 + 0.45 * extent)
         * (1.0 + (rand01(pcg(h + 5u)) - 0.5) * (0.1 + 0.6 * messiness));

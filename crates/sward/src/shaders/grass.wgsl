@@ -95,7 +95,7 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> 
             out.clip = vec4<f32>(0.0, 0.0, -1.0, 1.0);
             return out;
         }
-        c.yaw += f32(quad) * (TAU * 0.5) / f32(frame.crossed_quads);
+        c = clump_turned(c, f32(quad) * (TAU * 0.5) / f32(frame.crossed_quads));
         c.info = (c.info & ~0xffu) | ((clump_texture(c) + quad * 3u) % frame.texture_layers);
     }
     var q = clump_wind_corners(c, frame.wind);

@@ -8,8 +8,9 @@ const TAU: f32 = 6.28318530718;
 struct Clump {
     // Root on the terrain, metres.
     position: vec3<f32>,
-    // Rotation of the billboard about the up axis, radians.
-    yaw: f32,
+    // Up vector (octahedral, bits 0..19) and yaw about it (bits 20..31):
+    // pack_orientation / clump_up / clump_yaw.
+    orientation: u32,
     // pack2x16float(width, height), metres.
     size: u32,
     // pack2x16float(lean x, lean z): horizontal offset of the top per metre of height.
@@ -115,6 +116,53 @@ fn pcg(v: u32) -> u32 {
 // Uniform float in [0, 1) from the top 24 bits of a hash.
 fn rand01(h: u32) -> f32 {
     return f32(h >> 8u) * (1.0 / 16777216.0);
+}
+
+// Octahedral code of a unit vector about +y, 10 bits an axis with an exact
+// centre (+y is stored exactly), and the yaw in 12 bits of a turn.
+// Rust: field::clump::pack_orientation (same arithmetic).
+const OCT_HALF: f32 = 511.0;
+const YAW_STEPS: f32 = 4096.0;
+
+fn sign_not_zero(v: vec2<f32>) -> vec2<f32> {
+    return select(vec2<f32>(-1.0), vec2<f32>(1.0), v >= vec2<f32>(0.0));
+}
+
+fn pack_orientation(up: vec3<f32>, yaw: f32) -> u32 {
+    var p = up.xz / (abs(up.x) + abs(up.y) + abs(up.z));
+    if up.y < 0.0 {
+        p = (1.0 - abs(p.yx)) * sign_not_zero(p);
+    }
+    let q = vec2<u32>(floor(clamp(p, vec2<f32>(-1.0), vec2<f32>(1.0)) * OCT_HALF + OCT_HALF + 0.5));
+    let turn = yaw / TAU;
+    let steps = u32(floor((turn - floor(turn)) * YAW_STEPS + 0.5)) & 0xfffu;
+    return q.x | (q.y << 10u) | (steps << 20u);
+}
+
+// The unit vector a clump stands along (the surface normal at its root).
+fn clump_up(c: Clump) -> vec3<f32> {
+    let q = vec2<u32>(c.orientation & 0x3ffu, (c.orientation >> 10u) & 0x3ffu);
+    let p = (vec2<f32>(q) - OCT_HALF) / OCT_HALF;
+    let y = 1.0 - abs(p.x) - abs(p.y);
+    var xz = p;
+    if y < 0.0 {
+        xz = (1.0 - abs(p.yx)) * sign_not_zero(p);
+    }
+    return normalize(vec3<f32>(xz.x, y, xz.y));
+}
+
+// Rotation of the billboard about its up vector, radians in [0, TAU).
+fn clump_yaw(c: Clump) -> f32 {
+    return f32(c.orientation >> 20u) * (TAU / YAW_STEPS);
+}
+
+// The surface's tangent t for an up vector: world x projected onto the
+// tangent plane (world z where up is near x); with b = cross(t, up) the
+// frame (t, up, b) is (x, y, z) for up = +y, so on a heightfield the lean
+// and the direction map keep their world axes.
+fn surface_tangent(up: vec3<f32>) -> vec3<f32> {
+    let axis = select(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 0.0, 1.0), abs(up.x) > 0.9);
+    return normalize(axis - up * dot(axis, up));
 }
 
 fn clump_texture(c: Clump) -> u32 {

@@ -103,7 +103,7 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> 
     out.variety = clump_variety(clump);
     // Self-occlusion follows the vertex's height in the grass layer, so
     // stamped-down blades darken like the base of a clump.
-    let height01 = clamp((pp.p.y - clump.position.y) / unpack2x16float(clump.size).y, 0.0, 1.0);
+    let height01 = clamp(dot(pp.p - clump.position, clump_up(clump)) / unpack2x16float(clump.size).y, 0.0, 1.0);
     out.light = light_vertex(pp.p, n, height01);
     out.fog = exp(-frame.fog_density * length(frame.camera_pos.xyz - pp.p));
     return out;

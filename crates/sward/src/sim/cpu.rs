@@ -71,12 +71,15 @@ pub use crate::shaders::constants::SPHERE_SKIN;
 /// Vertices stay this far above the clump's root when pushed down.
 pub use crate::shaders::constants::GROUND_CLEARANCE;
 
-fn push_out_all(mesh: &mut [Vec3], cols: u32, colliders: &[&CpuCollider], ground: f32) -> bool {
+/// Pushes the free vertices out of the colliders; a pushed vertex stays
+/// `GROUND_CLEARANCE` above the root along the clump's up vector.
+fn push_out_all(mesh: &mut [Vec3], cols: u32, colliders: &[&CpuCollider], root: Vec3, up: Vec3) -> bool {
     let mut hit = false;
     for v in mesh.iter_mut().skip(cols as usize) {
         for c in colliders {
             if let Some(p) = push_out(*v, c) {
-                *v = Vec3::new(p.x, p.y.max(ground + GROUND_CLEARANCE), p.z);
+                let below = GROUND_CLEARANCE - (p - root).dot(up);
+                *v = p + up * below.max(0.0);
                 hit = true;
             }
         }
@@ -161,11 +164,11 @@ pub fn collide_clump(
         Some(m) => m.vertices.clone(),
         None => wind_grid(&q, p.rows, p.cols),
     };
-    if !push_out_all(&mut v, p.cols, &touching, clump.position[1]) {
+    if !push_out_all(&mut v, p.cols, &touching, clump.root(), clump.up()) {
         return None;
     }
     preserve_shape(&mut v, &clump.rest_corners(), p);
-    push_out_all(&mut v, p.cols, &touching, clump.position[1]);
+    push_out_all(&mut v, p.cols, &touching, clump.root(), clump.up());
     Some(RefinedMesh {
         contact: v.clone(),
         vertices: v,

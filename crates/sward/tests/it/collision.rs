@@ -430,7 +430,7 @@ fn displaced_mesh(c: &Clump, p: &sward::sim::gpu_types::SimParams) -> RefinedMes
 fn recover_at(fps: u32, mode: u32, samples: &[f32]) -> Vec<Vec<Vec3>> {
     let clump = Clump {
         position: [0.3, 0.0, -0.2],
-        yaw: 0.4,
+        orientation: sward::field::clump::pack_orientation(Vec3::Y, 0.4),
         size: sward::field::clump::pack2x16float(Vec2::new(0.6, 0.5)),
         lean: 0,
         info: 77 << 8,
@@ -494,7 +494,7 @@ fn recovered_vertices_reach_the_wind_pose() {
     let v = recover_at(60, 0, &samples).pop().unwrap();
     let clump = Clump {
         position: [0.3, 0.0, -0.2],
-        yaw: 0.4,
+        orientation: sward::field::clump::pack_orientation(Vec3::Y, 0.4),
         size: sward::field::clump::pack2x16float(Vec2::new(0.6, 0.5)),
         lean: 0,
         info: 77 << 8,

@@ -135,3 +135,11 @@ pub fn render(
     assert_eq!(i, n, "the statistics are the frame's own");
     stats
 }
+
+/// Whether two clumps stand and turn alike: up vectors within 0.1 degree,
+/// yaw within one step of its 12 bits (a GPU's rounding can cross a step).
+pub fn same_orientation(a: &sward::field::Clump, b: &sward::field::Clump) -> bool {
+    let turn = (a.yaw() - b.yaw()).abs();
+    let turn = turn.min(std::f32::consts::TAU - turn);
+    a.up().dot(b.up()) > 0.99999 && turn < 2e-3
+}

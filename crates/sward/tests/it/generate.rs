@@ -28,7 +28,7 @@ fn gpu_generation_matches_cpu_reference() {
         for (i, (g, c)) in gpu.iter().zip(&cpu).enumerate() {
             let ctx_msg = format!("seed {seed}, clump {i}: gpu {g:?} cpu {c:?}");
             assert!(g.root().distance(c.root()) < 1e-3, "{ctx_msg}");
-            assert!((g.yaw - c.yaw).abs() < 1e-4, "{ctx_msg}");
+            assert!(common::same_orientation(g, c), "{ctx_msg}");
             assert!((g.size() - c.size()).abs().max_element() < 2e-3, "{ctx_msg}");
             assert!((g.lean() - c.lean()).abs().max_element() < 2e-3, "{ctx_msg}");
             assert_eq!(g.info, c.info, "{ctx_msg}");

@@ -95,7 +95,11 @@ fn messiness_scales_randomness() {
                 u - u.floor() - 0.5
             })
             .collect();
-        let yaw: Vec<f32> = clumps.iter().map(|c| c.yaw).collect();
+        // Yaw about 0 (stored in [0, 2pi)).
+        let yaw: Vec<f32> = clumps
+            .iter()
+            .map(|c| (c.yaw() + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU) - std::f32::consts::PI)
+            .collect();
         let height: Vec<f32> = clumps.iter().map(|c| c.size().y).collect();
         let lean: Vec<f32> = clumps.iter().map(|c| c.lean().x).collect();
         [std_dev(&jitter), std_dev(&yaw), std_dev(&height), std_dev(&lean)]

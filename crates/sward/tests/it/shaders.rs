@@ -163,7 +163,7 @@ fn rust_mirrors_match_wgsl_layouts() {
         size_of::<Clump>(),
         &[
             ("position", offset_of!(Clump, position)),
-            ("yaw", offset_of!(Clump, yaw)),
+            ("orientation", offset_of!(Clump, orientation)),
             ("size", offset_of!(Clump, size)),
             ("lean", offset_of!(Clump, lean)),
             ("info", offset_of!(Clump, info)),

@@ -23,7 +23,7 @@ fn check_state(step: u32, clumps: &[Clump], pool: &PoolSnapshot) {
         let size = sward::field::clump::unpack2x16float(c.size);
         let lean = sward::field::clump::unpack2x16float(c.lean);
         assert!(
-            c.position.iter().all(|v| v.is_finite()) && c.yaw.is_finite() && size.is_finite() && lean.is_finite(),
+            c.position.iter().all(|v| v.is_finite()) && c.yaw().is_finite() && size.is_finite() && lean.is_finite(),
             "step {step}: clump {i} is not finite: {c:?}"
         );
     }

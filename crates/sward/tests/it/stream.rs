@@ -55,7 +55,7 @@ fn assert_matches_cpu(gpu: &[Clump], cpu: &[Clump], what: &str) {
     for (i, (g, c)) in gpu.iter().zip(cpu).enumerate() {
         let m = format!("{what}, clump {i}: gpu {g:?} cpu {c:?}");
         assert!(g.root().distance(c.root()) < 1e-3, "{m}");
-        assert!((g.yaw - c.yaw).abs() < 1e-4, "{m}");
+        assert!(common::same_orientation(g, c), "{m}");
         assert!((g.size() - c.size()).abs().max_element() < 2e-3, "{m}");
         assert!((g.lean() - c.lean()).abs().max_element() < 2e-3, "{m}");
         assert_eq!((g.info, g.slot), (c.info, c.slot), "{m}");

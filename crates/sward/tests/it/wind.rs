@@ -1,8 +1,8 @@
 //! The shared WGSL wind and clump pose against their Rust mirrors.
 
 use crate::common;
-use glam::Vec2;
-use sward::field::clump::pack2x16float;
+use glam::{Vec2, Vec3};
+use sward::field::clump::{pack2x16float, pack_orientation};
 use sward::field::generate::{pcg, rand01};
 use sward::{Clump, GpuContext, Wind};
 use wgpu::util::DeviceExt;
@@ -46,7 +46,8 @@ fn wind_pose_gpu_matches_cpu() {
     let clumps: Vec<Clump> = (0..2000)
         .map(|_| Clump {
             position: [r() * 200.0 - 100.0, r() * 10.0, r() * 200.0 - 100.0],
-            yaw: r() * std::f32::consts::TAU,
+            // Any up vector: clumps on a mesh stand along its normal.
+            orientation: pack_orientation(Vec3::new(r() - 0.5, r() - 0.3, r() - 0.5).normalize(), r() * std::f32::consts::TAU),
             size: pack2x16float(Vec2::new(0.2 + r(), 0.2 + r())),
             lean: pack2x16float(Vec2::new(r() - 0.5, r() - 0.5)),
             info: (r() * 4.0) as u32 | (((r() * 256.0) as u32) << 8),
@@ -79,7 +80,7 @@ fn wind_moves_only_the_upper_vertices_and_keeps_length() {
     let seed = common::fresh_seed("wind_moves_only_the_upper_vertices");
     let c = Clump {
         position: [1.0, 0.5, -2.0],
-        yaw: 0.3,
+        orientation: pack_orientation(Vec3::Y, 0.3),
         size: pack2x16float(Vec2::new(0.6, 0.5)),
         lean: pack2x16float(Vec2::new(0.1, 0.0)),
         info: (seed & 0xff) << 8,
