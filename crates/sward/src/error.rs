@@ -107,6 +107,14 @@ pub enum Error {
         /// What is wrong with it.
         reason: String,
     },
+    /// A ground mesh (`[terrain] mesh`) cannot be grown on: no triangles, degenerate or non-finite triangles, no texture coordinates for `mapping = "uv"`, OBJ syntax.
+    #[error("ground mesh {mesh}: {reason}")]
+    InvalidGroundMesh {
+        /// The mesh (file path or built-in name).
+        mesh: String,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// The lighting cache file cannot be used (corrupt, other version or other inputs).
     #[error("lighting cache {path}: {reason}")]
     Cache {

@@ -79,6 +79,19 @@ pub mod cpu {
         ((v >> shift) & 0xff) as f32 / 255.0
     }
 
+    /// A candidate's attributes from [`attributes`].
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    pub struct Attributes {
+        /// Rotation about the up vector, radians.
+        pub yaw: f32,
+        /// `pack2x16float(width, height)`.
+        pub size: u32,
+        /// Lean per metre of height in the direction map's frame.
+        pub lean: Vec2,
+        /// Texture layer | wind phase << 8.
+        pub info: u32,
+    }
+
     /// The first global cell of `tile` (along x and z); mirrors `first_cell`.
     pub fn first_cell(p: &GenParams, tile: UVec2) -> UVec2 {
         let (cells, tiles) = (UVec2::from(p.cells), UVec2::from(p.tiles));
@@ -91,21 +104,14 @@ pub mod cpu {
         layout[(texel.y * p.layout_res[0] + texel.x) as usize]
     }
 
-    /// The candidate of global cell `g`, and whether it survives the extent test.
-    pub fn candidate(p: &GenParams, terrain: &Terrain, layout: &[[u32; 2]], g: UVec2) -> (bool, Clump) {
-        let cells = UVec2::from(p.cells);
-        let lay = layout_at(p, layout, g);
+    /// Yaw, size, lean (in the direction map's frame) and info word of a
+    /// candidate with hash `h` over packed layout texel `lay`. Mirrors
+    /// `clump_attributes` in `shaders/clump_gen.wgsl`.
+    pub fn attributes(p: &GenParams, h: u32, lay: [u32; 2]) -> Attributes {
         let extent = unorm8(lay[0], 0);
         let messiness = unorm8(lay[0], 8);
         let dir = Vec3::new(unorm8(lay[1], 0), unorm8(lay[1], 8), unorm8(lay[1], 16)) * 2.0 - 1.0;
-
-        let h = cell_hash(p, g);
         let r = |k: u32| rand01(pcg(h.wrapping_add(k)));
-        let accepted = accepts(pcg(h), lay[0]);
-
-        let cell_size = Vec2::from(p.world_size) / cells.as_vec2();
-        let jitter = (Vec2::new(r(1), r(2)) - 0.5) * (0.15 + 0.85 * messiness);
-        let xz = Vec2::from(p.world_min) + (g.as_vec2() + 0.5 + jitter) * cell_size;
         let yaw = (r(3) - 0.5) * std::f32::consts::TAU * (0.25 + 0.75 * messiness);
         let w = p.clump_size[0] * (1.0 + (r(4) - 0.5) * (0.1 + 0.5 * messiness));
         let ht = p.clump_size[1] * (0.55 + 0.45 * extent) * (1.0 + (r(5) - 0.5) * (0.1 + 0.6 * messiness));
@@ -116,12 +122,33 @@ pub mod cpu {
         }
         let layer = pcg(h.wrapping_add(8)) % p.texture_count;
         let phase = pcg(h.wrapping_add(9)) >> 24;
+        Attributes {
+            yaw,
+            size: pack2x16float(Vec2::new(w, ht)),
+            lean,
+            info: layer | (phase << 8),
+        }
+    }
+
+    /// The candidate of global cell `g`, and whether it survives the extent test.
+    pub fn candidate(p: &GenParams, terrain: &Terrain, layout: &[[u32; 2]], g: UVec2) -> (bool, Clump) {
+        let cells = UVec2::from(p.cells);
+        let lay = layout_at(p, layout, g);
+        let messiness = unorm8(lay[0], 8);
+        let h = cell_hash(p, g);
+        let r = |k: u32| rand01(pcg(h.wrapping_add(k)));
+        let accepted = accepts(pcg(h), lay[0]);
+
+        let cell_size = Vec2::from(p.world_size) / cells.as_vec2();
+        let jitter = (Vec2::new(r(1), r(2)) - 0.5) * (0.15 + 0.85 * messiness);
+        let xz = Vec2::from(p.world_min) + (g.as_vec2() + 0.5 + jitter) * cell_size;
+        let a = attributes(p, h, lay);
         let clump = Clump {
             position: [xz.x, terrain.height(xz), xz.y],
-            orientation: pack_orientation(Vec3::Y, yaw),
-            size: pack2x16float(Vec2::new(w, ht)),
-            lean: pack2x16float(lean),
-            info: layer | (phase << 8),
+            orientation: pack_orientation(Vec3::Y, a.yaw),
+            size: a.size,
+            lean: pack2x16float(a.lean),
+            info: a.info,
             slot: NO_SLOT,
         };
         (accepted, clump)
@@ -178,50 +205,71 @@ pub mod cpu {
     }
 }
 
-/// GPU resources of the generation pass.
+/// GPU resources of a generation pass: the heightfield's
+/// (`shaders/generate.wgsl`) or a ground mesh's (`shaders/generate_mesh.wgsl`).
 pub struct GeneratePass {
     pipeline: wgpu::ComputePipeline,
     layout: GroupLayout,
+    label: &'static str,
 }
 
-/// Bindings 0-6 of `generate.wgsl`: params, heights, layout maps, tile
-/// order, tile offsets, tile clump counts, clumps.
-fn slots() -> [Slot; 7] {
-    [
+/// Bindings of `generate.wgsl`: params, heights, layout maps, tile order,
+/// tile offsets, tile clump counts, clumps; `generate_mesh.wgsl` reads its
+/// triangles at 1 and adds the tiles' triangle ranges at 7.
+fn slots(mesh: bool) -> Vec<Slot> {
+    let mut s = vec![
         Slot::uniform::<GenParams>(),
-        Slot::storage::<f32>(true),
+        if mesh {
+            Slot::storage::<crate::field::mesh::MeshTriangle>(true)
+        } else {
+            Slot::storage::<f32>(true)
+        },
         Slot::storage::<[u32; 2]>(true),
         Slot::storage::<u32>(true),
         Slot::storage::<u32>(true),
         Slot::storage::<u32>(false),
         Slot::storage::<Clump>(false),
-    ]
+    ];
+    if mesh {
+        s.push(Slot::storage::<[u32; 2]>(true));
+    }
+    s
 }
 
 /// Largest dispatch along one dimension that every backend accepts.
 const MAX_GROUPS: u32 = 65535;
 
 impl GeneratePass {
-    /// Compiles the kernel.
+    /// Compiles the heightfield's kernel.
     pub fn new(ctx: &GpuContext) -> Result<Self> {
+        Self::build(ctx, &crate::shaders::GENERATE, "sward generate")
+    }
+
+    /// Compiles the ground mesh's kernel.
+    pub fn for_mesh(ctx: &GpuContext) -> Result<Self> {
+        Self::build(ctx, &crate::shaders::GENERATE_MESH, "sward generate (mesh)")
+    }
+
+    fn build(ctx: &GpuContext, kernel: &crate::shaders::Kernel, label: &'static str) -> Result<Self> {
+        let mesh = kernel.name == crate::shaders::GENERATE_MESH.name;
         ctx.checked("creating the generation pipeline", || {
             let device = &ctx.device;
-            let layout = GroupLayout::new(device, "sward generate", wgpu::ShaderStages::COMPUTE, &slots());
+            let layout = GroupLayout::new(device, label, wgpu::ShaderStages::COMPUTE, &slots(mesh));
             let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some("sward generate pipeline layout"),
+                label: Some(&format!("{label} pipeline layout")),
                 bind_group_layouts: &[Some(&layout.layout)],
                 immediate_size: 0,
             });
-            let module = crate::shaders::GENERATE.module(device);
+            let module = kernel.module(device);
             let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("sward generate pipeline"),
+                label: Some(&format!("{label} pipeline")),
                 layout: Some(&pl),
                 module: &module,
                 entry_point: Some("main"),
                 compilation_options: Default::default(),
                 cache: None,
             });
-            Self { pipeline, layout }
+            Self { pipeline, layout, label }
         })
     }
 
@@ -235,8 +283,9 @@ impl GeneratePass {
         &self.layout
     }
 
-    /// Runs count and emit; returns the clump count of each tile slot and the
-    /// clump buffer (`STORAGE | COPY_SRC`, at least one element long).
+    /// Runs count and emit over a heightfield; returns the clump count of
+    /// each tile slot and the clump buffer (`STORAGE | COPY_SRC`, at least
+    /// one element long).
     pub fn run(
         &self,
         ctx: &GpuContext,
@@ -245,30 +294,48 @@ impl GeneratePass {
         maps: &LayoutMaps,
         tile_order: &[u32],
     ) -> Result<(Vec<u32>, wgpu::Buffer)> {
+        let heights = storage(ctx, "sward heightfield", bytemuck::cast_slice(&terrain.heights));
+        self.run_over(ctx, params, &heights, None, maps, tile_order)
+    }
+
+    /// Runs count and emit over a ground mesh's plan (a pass from
+    /// [`GeneratePass::for_mesh`]), returning what [`GeneratePass::run`] does.
+    pub fn run_mesh(
+        &self,
+        ctx: &GpuContext,
+        params: GenParams,
+        plan: &crate::field::mesh::MeshPlan,
+        maps: &LayoutMaps,
+        tile_order: &[u32],
+    ) -> Result<(Vec<u32>, wgpu::Buffer)> {
+        let one = [crate::field::mesh::MeshTriangle::default()];
+        let tris = if plan.triangles.is_empty() { &one[..] } else { &plan.triangles };
+        let triangles = storage(ctx, "sward ground mesh triangles", bytemuck::cast_slice(tris));
+        let ranges = storage(ctx, "sward tile triangles", bytemuck::cast_slice(&plan.tile_triangles));
+        self.run_over(ctx, params, &triangles, Some(&ranges), maps, tile_order)
+    }
+
+    fn run_over(
+        &self,
+        ctx: &GpuContext,
+        params: GenParams,
+        ground: &wgpu::Buffer,
+        ranges: Option<&wgpu::Buffer>,
+        maps: &LayoutMaps,
+        tile_order: &[u32],
+    ) -> Result<(Vec<u32>, wgpu::Buffer)> {
         let device = &ctx.device;
-        let storage = |label: &str, bytes: &[u8]| {
-            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents: bytes,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-            })
-        };
-        let heights = storage("sward heightfield", bytemuck::cast_slice(&terrain.heights));
-        let layout = storage("sward layout maps", bytemuck::cast_slice(&maps.packed()));
-        let order = storage("sward tile order", bytemuck::cast_slice(tile_order));
+        let layout = storage(ctx, "sward layout maps", bytemuck::cast_slice(&maps.packed()));
+        let order = storage(ctx, "sward tile order", bytemuck::cast_slice(tile_order));
         let slots = tile_order.len();
         let zeros = vec![0u32; slots];
-        let counts_buf = storage("sward tile clump counts", bytemuck::cast_slice(&zeros));
+        let counts_buf = storage(ctx, "sward tile clump counts", bytemuck::cast_slice(&zeros));
 
-        let dummy = storage("sward clumps (count pass)", &[0u8; std::mem::size_of::<Clump>()]);
-        let offsets0 = storage("sward tile offsets (count pass)", bytemuck::cast_slice(&zeros));
-        self.dispatch(
-            ctx,
-            params,
-            0,
-            [&heights, &layout, &order, &offsets0, &counts_buf, &dummy],
-            slots,
-        )?;
+        let dummy = storage(ctx, "sward clumps (count pass)", &[0u8; std::mem::size_of::<Clump>()]);
+        let offsets0 = storage(ctx, "sward tile offsets (count pass)", bytemuck::cast_slice(&zeros));
+        let mut buffers = vec![ground, &layout, &order, &offsets0, &counts_buf, &dummy];
+        buffers.extend(ranges);
+        self.dispatch(ctx, params, 0, &buffers, slots)?;
         let counts: Vec<u32> = readback::read_pod(ctx, &counts_buf, slots)?;
 
         let mut offsets = Vec::with_capacity(slots);
@@ -287,14 +354,10 @@ impl GeneratePass {
                 mapped_at_creation: false,
             })
         })?;
-        let offsets_buf = storage("sward tile offsets", bytemuck::cast_slice(&offsets));
-        self.dispatch(
-            ctx,
-            params,
-            1,
-            [&heights, &layout, &order, &offsets_buf, &counts_buf, &clumps],
-            slots,
-        )?;
+        let offsets_buf = storage(ctx, "sward tile offsets", bytemuck::cast_slice(&offsets));
+        buffers[3] = &offsets_buf;
+        buffers[5] = &clumps;
+        self.dispatch(ctx, params, 1, &buffers, slots)?;
         Ok((counts, clumps))
     }
 
@@ -303,13 +366,13 @@ impl GeneratePass {
         ctx: &GpuContext,
         params: GenParams,
         mode: u32,
-        buffers: [&wgpu::Buffer; 6],
+        buffers: &[&wgpu::Buffer],
         slots: usize,
     ) -> Result<()> {
         ctx.checked("generating clumps", || {
             let device = &ctx.device;
             let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("sward generate"),
+                label: Some(self.label),
             });
             for base in (0..slots as u32).step_by(MAX_GROUPS as usize) {
                 let p = GenParams {
@@ -323,7 +386,7 @@ impl GeneratePass {
                     usage: wgpu::BufferUsages::UNIFORM,
                 });
                 let mut resources = vec![uniform.as_entire_binding()];
-                resources.extend(layout::buffers(&buffers));
+                resources.extend(layout::buffers(buffers));
                 let bind = self.layout.group(device, &resources);
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some(if mode == 0 {
@@ -341,6 +404,15 @@ impl GeneratePass {
         })?;
         ctx.wait_idle()
     }
+}
+
+/// A read-only storage buffer of `bytes` (`STORAGE | COPY_SRC`).
+fn storage(ctx: &GpuContext, label: &str, bytes: &[u8]) -> wgpu::Buffer {
+    ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: bytes,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+    })
 }
 
 /// Validates the generation inputs that could overflow the kernel's integer math.

@@ -2,6 +2,7 @@
 
 pub mod clump;
 pub mod generate;
+pub mod mesh;
 pub mod octree;
 pub mod stream;
 pub mod tiles;
@@ -164,6 +165,8 @@ pub struct Field {
     pub config: FieldConfig,
     /// A streamed field's residency and generator.
     stream: Option<Streamed>,
+    /// A ground mesh field's triangles and tiles.
+    mesh: Option<mesh::MeshPlan>,
 }
 
 /// The two halves of streaming.
@@ -235,6 +238,15 @@ impl Field {
     /// With `config.stream` the field starts empty and fills around the
     /// eye of each [`Field::stream_to`].
     pub fn generate(ctx: &GpuContext, scene: &Scene, config: &FieldConfig, texture_count: u32) -> Result<Self> {
+        if let Some(ground) = &scene.ground {
+            if config.stream.is_some() {
+                return Err(Error::invalid(
+                    "stream",
+                    "a field on a ground mesh is generated whole; streaming is for heightfields",
+                ));
+            }
+            return Self::on_mesh(ctx, scene, ground, config, texture_count);
+        }
         if let Some(sc) = config.stream {
             return Self::streamed(ctx, scene, config, texture_count, sc);
         }
@@ -262,7 +274,54 @@ impl Field {
             params,
             config: *config,
             stream: None,
+            mesh: None,
         })
+    }
+
+    /// The field of a ground mesh (§4 over its triangles, [`mesh`]).
+    fn on_mesh(
+        ctx: &GpuContext,
+        scene: &Scene,
+        ground: &crate::scene::Ground,
+        config: &FieldConfig,
+        texture_count: u32,
+    ) -> Result<Self> {
+        config.validate()?;
+        if texture_count == 0 || texture_count > 255 {
+            return Err(Error::invalid("texture count", format!("{texture_count} (1..=255)")));
+        }
+        let plan = mesh::MeshPlan::new(&ground.mesh, ground.mapping, scene.maps.resolution, config)?;
+        let bytes = plan.candidates.max(1) * std::mem::size_of::<Clump>() as u64;
+        ctx.check_buffer_size(&format!("the clump buffer of the ground mesh {}", ground.mesh.name), bytes)?;
+        let params = mesh::gen_params(&plan, scene.maps.resolution, config, texture_count);
+        let mut octree = Octree::build(&plan.tile_bounds, 1);
+        let pass = GeneratePass::for_mesh(ctx)?;
+        let (counts, clumps) = pass.run_mesh(ctx, params, &plan, &scene.maps, &octree.tile_order)?;
+        octree.assign_clumps(&counts);
+        let clump_count = counts.iter().sum::<u32>();
+        log::info!(
+            "field: {clump_count} clumps on the ground mesh {} ({} triangles after splitting) in {} tiles, {} octree nodes",
+            ground.mesh.name,
+            plan.triangles.len(),
+            plan.tiles.len(),
+            octree.nodes.len()
+        );
+        Ok(Self {
+            clumps,
+            clump_count,
+            tiles: plan.tiles,
+            tile_bounds: plan.tile_bounds.clone(),
+            octree,
+            params,
+            config: *config,
+            stream: None,
+            mesh: Some(plan),
+        })
+    }
+
+    /// A ground mesh field's plan (`None` over a heightfield).
+    pub fn mesh_plan(&self) -> Option<&mesh::MeshPlan> {
+        self.mesh.as_ref()
     }
 
     /// An empty streamed field: a pool of tile slots, each of the most
@@ -309,6 +368,7 @@ impl Field {
             params,
             config: *config,
             stream: Some(Streamed { residency, generator }),
+            mesh: None,
         })
     }
 

@@ -19,12 +19,24 @@ pub struct TileGrid {
 impl TileGrid {
     /// Tiles of about `tile_size` metres over the terrain.
     pub fn new(terrain: &Terrain, tile_size: f32) -> Self {
-        let count = (terrain.size / tile_size).round().max(Vec2::ONE).as_uvec2();
+        Self::over(terrain.origin, terrain.size, tile_size)
+    }
+
+    /// Tiles of about `tile_size` metres over the rectangle at `origin` of `size`.
+    pub fn over(origin: Vec2, size: Vec2, tile_size: f32) -> Self {
+        let count = (size / tile_size).round().max(Vec2::ONE).as_uvec2();
         Self {
-            origin: terrain.origin,
-            tile_size: terrain.size / count.as_vec2(),
+            origin,
+            tile_size: size / count.as_vec2(),
             count,
         }
+    }
+
+    /// Index of the tile under `p` (x, z), the nearest one outside the grid.
+    pub fn index_at(&self, p: Vec2) -> u32 {
+        let t = ((p - self.origin) / self.tile_size).floor().max(Vec2::ZERO).as_uvec2();
+        let t = t.min(self.count - 1);
+        t.y * self.count.x + t.x
     }
 
     /// Number of tiles.

@@ -804,6 +804,7 @@ fn build(f: &SceneFile, base: &Path, overrides: &Overrides) -> Checked<LoadedSce
         cameras,
         colliders,
         statics,
+        ground: None,
     };
     scene.clear_extent_under_statics();
     Ok(LoadedScene {

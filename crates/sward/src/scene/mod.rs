@@ -1,6 +1,7 @@
 //! Scene data: terrain, layout maps, wind, sun and sky, cameras.
 
 pub mod file;
+pub mod ground_mesh;
 pub mod herd;
 pub mod image_io;
 pub mod look;
@@ -77,6 +78,18 @@ pub struct Scene {
     pub colliders: Vec<motion::ScriptedCollider>,
     /// Static meshes (rocks, walls): drawn, and occluders of the lighting bake.
     pub statics: Vec<StaticMesh>,
+    /// A mesh grass grows on instead of the heightfield (`[terrain] mesh`);
+    /// the heightfield then stays flat under it, for cameras and colliders.
+    pub ground: Option<Ground>,
+}
+
+/// A triangle mesh the field grows on, and how the layout maps lie on it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Ground {
+    /// The mesh, in world space.
+    pub mesh: ground_mesh::GroundMesh,
+    /// How the extent, direction and messiness maps are read on it.
+    pub mapping: ground_mesh::LayoutMapping,
 }
 
 /// A mesh that never moves: drawn, and an occluder of the lighting volumes.

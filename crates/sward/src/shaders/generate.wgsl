@@ -7,23 +7,7 @@
 // to the CPU reference sward::field::generate::cpu.
 #import layout.wgsl
 #import heightfield.wgsl
-
-// Rust: sward::field::generate::GenParams.
-struct GenParams {
-    world_min: vec2<f32>,
-    world_size: vec2<f32>,
-    tiles: vec2<u32>,
-    height_res: vec2<u32>,
-    layout_res: vec2<u32>,
-    cells: vec2<u32>,
-    clump_size: vec2<f32>,
-    seed: u32,
-    max_lean: f32,
-    texture_count: u32,
-    mode: u32,
-    slot_base: u32,
-    _pad: u32,
-}
+#import clump_gen.wgsl
 
 @group(0) @binding(0) var<uniform> params: GenParams;
 @group(0) @binding(1) var<storage, read> heights: array<f32>;
@@ -35,15 +19,8 @@ struct GenParams {
 @group(0) @binding(5) var<storage, read_write> tile_counts: array<u32>;
 @group(0) @binding(6) var<storage, read_write> clumps: array<Clump>;
 
-const GROUP: u32 = 64u;
-var<workgroup> scan: array<u32, GROUP>;
-
 fn terrain_height(p: vec2<f32>) -> f32 {
     return heightfield_at(p, params.world_min, params.world_size, params.height_res);
-}
-
-fn unorm8(v: u32, shift: u32) -> f32 {
-    return f32((v >> shift) & 0xffu) / 255.0;
 }
 
 struct Candidate {
@@ -63,9 +40,7 @@ fn candidate(g: vec2<u32>) -> Candidate {
     // Integer texel lookup: the accept decision never depends on float rounding.
     let texel = g * params.layout_res / cells;
     let lay = layout_maps[texel.y * params.layout_res.x + texel.x];
-    let extent = unorm8(lay.x, 0u);
     let messiness = unorm8(lay.x, 8u);
-    let dir = vec3<f32>(unorm8(lay.y, 0u), unorm8(lay.y, 8u), unorm8(lay.y, 16u)) * 2.0 - 1.0;
 
     // Rust: generate::cell_key (row-major, wrapping) and generate::accepts.
     let h = pcg(params.seed ^ pcg(g.y * cells.x + g.x));
@@ -76,23 +51,12 @@ fn candidate(g: vec2<u32>) -> Candidate {
     let cell_size = params.world_size / vec2<f32>(cells);
     let jitter = (vec2<f32>(rand01(pcg(h + 1u)), rand01(pcg(h + 2u))) - 0.5) * (0.15 + 0.85 * messiness);
     let xz = params.world_min + (vec2<f32>(g) + 0.5 + jitter) * cell_size;
+    let a = clump_attributes(h, lay, params);
     out.clump.position = vec3<f32>(xz.x, terrain_height(xz), xz.y);
-    let yaw = (rand01(pcg(h + 3u)) - 0.5) * TAU * (0.25 + 0.75 * messiness);
-    out.clump.orientation = pack_orientation(vec3<f32>(0.0, 1.0, 0.0), yaw);
-    let w = params.clump_size.x * (1.0 + (rand01(pcg(h + 4u)) - 0.5) * (0.1 + 0.5 * messiness));
-    let ht = params.clump_size.y * (0.55 + 0.45 * extent)
-        * (1.0 + (rand01(pcg(h + 5u)) - 0.5) * (0.1 + 0.6 * messiness));
-    out.clump.size = pack2x16float(vec2<f32>(w, ht));
-    var lean = dir.xz / max(dir.y, 0.25)
-        + (vec2<f32>(rand01(pcg(h + 6u)), rand01(pcg(h + 7u))) - 0.5) * (0.8 * messiness);
-    let len = length(lean);
-    if len > params.max_lean {
-        lean = lean * (params.max_lean / len);
-    }
-    out.clump.lean = pack2x16float(lean);
-    let layer = pcg(h + 8u) % params.texture_count;
-    let phase = pcg(h + 9u) >> 24u;
-    out.clump.info = layer | (phase << 8u);
+    out.clump.orientation = pack_orientation(vec3<f32>(0.0, 1.0, 0.0), a.yaw);
+    out.clump.size = a.size;
+    out.clump.lean = pack2x16float(a.lean);
+    out.clump.info = a.info;
     out.clump.slot = NO_SLOT;
     return out;
 }
@@ -114,23 +78,11 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) l
             cand = candidate(first + vec2<u32>(cell % span.x, cell / span.x));
             flag = select(0u, 1u, cand.accepted);
         }
-        // Inclusive Hillis-Steele scan of the accept flags.
-        scan[lid] = flag;
-        workgroupBarrier();
-        for (var step = 1u; step < GROUP; step <<= 1u) {
-            var add = 0u;
-            if lid >= step {
-                add = scan[lid - step];
-            }
-            workgroupBarrier();
-            scan[lid] += add;
-            workgroupBarrier();
-        }
+        let rank = accepted_rank(lid, flag);
         if params.mode == 1u && flag == 1u {
-            clumps[tile_offsets[slot] + written + scan[lid] - 1u] = cand.clump;
+            clumps[tile_offsets[slot] + written + rank.x - 1u] = cand.clump;
         }
-        written += scan[GROUP - 1u];
-        workgroupBarrier();
+        written += rank.y;
     }
     if params.mode == 0u && lid == 0u {
         tile_counts[slot] = written;

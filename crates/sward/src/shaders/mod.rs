@@ -28,6 +28,8 @@ pub const GRASS_SHADING: &str = include_str!("grass_shading.wgsl");
 pub const LOD: &str = include_str!("lod.wgsl");
 /// Structs of the GPU visibility passes.
 pub const CULL: &str = include_str!("cull.wgsl");
+/// The generation kernels' parameters, candidate attributes and accept scan.
+pub const CLUMP_GEN: &str = include_str!("clump_gen.wgsl");
 
 /// A WGSL entry file; its `#import` lines name the shared modules it uses.
 #[derive(Clone, Copy, Debug)]
@@ -59,6 +61,11 @@ impl Kernel {
 pub const GENERATE: Kernel = Kernel {
     name: "generate.wgsl",
     body: include_str!("generate.wgsl"),
+};
+/// §4 on a ground mesh: clumps placed over its triangles by area.
+pub const GENERATE_MESH: Kernel = Kernel {
+    name: "generate_mesh.wgsl",
+    body: include_str!("generate_mesh.wgsl"),
 };
 /// The sun shadow map of colliders and static meshes (depth only).
 pub const SHADOW: Kernel = Kernel {
@@ -207,12 +214,14 @@ pub const MODULES: &[(&str, &str)] = &[
     ("grass_shading.wgsl", GRASS_SHADING),
     ("lod.wgsl", LOD),
     ("cull.wgsl", CULL),
+    ("clump_gen.wgsl", CLUMP_GEN),
 ];
 
 /// Every kernel, for validation tests (a test checks that every `.wgsl`
 /// file of this folder is a kernel here or a module in [`MODULES`]).
 pub const ALL: &[Kernel] = &[
     GENERATE,
+    GENERATE_MESH,
     GRASS,
     SHADOW,
     TERRAIN,

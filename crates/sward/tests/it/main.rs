@@ -10,6 +10,7 @@ mod coverage;
 mod embed;
 mod fuzz_replay;
 mod generate;
+mod ground_mesh;
 mod image;
 mod lighting;
 mod maps;

@@ -1,0 +1,299 @@
+//! Paper §4 on a ground mesh (`shaders/generate_mesh.wgsl`) and its CPU
+//! port ([`cpu`]): grass on any triangle mesh instead of the heightfield.
+//!
+//! The mesh is split until no edge is longer than half a tile, and each
+//! triangle joins the tile (of a grid over the mesh's x-z rectangle) under
+//! its centroid. Candidates are spread by area: triangle `i` holds the
+//! candidates `floor(A<i * density)` up to `floor(A<=i * density)` of the
+//! whole mesh (`A` the running area), so every triangle gets its share and
+//! a candidate's random key is its index in the whole mesh, whatever the
+//! tiles. The extent, direction and messiness maps are read at the point
+//! through the mesh's texture coordinates or from above
+//! ([`LayoutMapping`]); each clump stands along its triangle's normal.
+
+use crate::base::geom::Aabb;
+use crate::field::clump::{pack2x16float, pack_orientation, surface_tangent, Clump, NO_SLOT};
+use crate::field::generate::{cpu::attributes, pcg, GenParams};
+use crate::field::tiles::{ClumpReach, TileGrid};
+use crate::field::FieldConfig;
+use crate::scene::ground_mesh::{GroundMesh, LayoutMapping};
+use crate::{Error, Result};
+use glam::{IVec2, UVec2, Vec2, Vec3};
+
+/// Sub-texel steps of [`MeshTriangle`]'s map coordinates (`MAP_SUBTEXELS`).
+pub const MAP_SUBTEXELS: i32 = 16;
+/// Steps of a candidate's barycentric coordinates (`BARY_STEPS`).
+pub const BARY_STEPS: u32 = 4096;
+
+/// A triangle of the split ground mesh. Mirrors `struct MeshTriangle` in
+/// `shaders/generate_mesh.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct MeshTriangle {
+    /// First vertex.
+    pub a: [f32; 3],
+    /// Index of its first candidate in the whole mesh (the random key).
+    pub first: u32,
+    /// Second vertex.
+    pub b: [f32; 3],
+    /// Its candidates.
+    pub count: u32,
+    /// Third vertex.
+    pub c: [f32; 3],
+    /// Index of its first candidate within its tile.
+    pub tile_first: u32,
+    /// Unit normal: the up vector of its clumps.
+    pub normal: [f32; 3],
+    /// Padding.
+    pub _pad0: u32,
+    /// Unit tangent along the direction map's x axis.
+    pub tangent: [f32; 3],
+    /// Padding.
+    pub _pad1: u32,
+    /// Layout-map coordinates of a, b and c in 1/[`MAP_SUBTEXELS`] texels.
+    pub map: [[i32; 2]; 3],
+    /// Padding.
+    pub _pad2: [u32; 2],
+}
+
+/// The triangles, tiles and bounds a ground mesh's field is generated from.
+#[derive(Clone, Debug)]
+pub struct MeshPlan {
+    /// The split triangles, tile by tile (tile index order), each tile's in
+    /// mesh order.
+    pub triangles: Vec<MeshTriangle>,
+    /// First triangle and triangle count of each tile (by tile index).
+    pub tile_triangles: Vec<[u32; 2]>,
+    /// The tile grid over the mesh's x-z rectangle.
+    pub tiles: TileGrid,
+    /// Bounds of everything each tile's clumps can cover.
+    pub tile_bounds: Vec<Aabb>,
+    /// Candidates over the whole mesh.
+    pub candidates: u64,
+}
+
+impl MeshPlan {
+    /// Splits `ground`, spreads `config.density` candidates a square metre
+    /// over it and sorts its triangles into tiles of `config.tile_size`.
+    pub fn new(ground: &GroundMesh, mapping: LayoutMapping, layout_res: (u32, u32), config: &FieldConfig) -> Result<Self> {
+        ground.validate_mapping(mapping)?;
+        let mesh = ground.subdivided(0.5 * config.tile_size);
+        let bounds = mesh.bounds();
+        let origin = Vec2::new(bounds.min.x, bounds.min.z);
+        let size = (Vec2::new(bounds.max.x, bounds.max.z) - origin).max(Vec2::splat(1e-3));
+        let tiles = TileGrid::over(origin, size, config.tile_size);
+        if tiles.len() as u64 >= 1 << 31 {
+            return Err(Error::invalid(
+                "tile size",
+                format!("{} m over a {size} m ground mesh gives 2^31 tiles or more", config.tile_size),
+            ));
+        }
+        let n = mesh.triangle_count();
+        let mut running = 0.0f64;
+        let mut per_tile: Vec<Vec<u32>> = vec![Vec::new(); tiles.len()];
+        let mut spans = Vec::with_capacity(n);
+        for t in 0..n {
+            let first = (running * config.density as f64).floor() as u64;
+            running += mesh.area(t) as f64;
+            let last = (running * config.density as f64).floor() as u64;
+            spans.push((first, last - first));
+            per_tile[tiles.index_at(centroid(&mesh, t)) as usize].push(t as u32);
+        }
+        let candidates = spans.last().map_or(0, |&(f, c)| f + c);
+        if candidates >= 1 << 32 {
+            return Err(Error::invalid(
+                "density",
+                format!("{candidates} candidates over the ground mesh {} exceed 2^32", ground.name),
+            ));
+        }
+        let res = Vec2::new(layout_res.0 as f32, layout_res.1 as f32);
+        let reach = config.reach();
+        let mut triangles = Vec::with_capacity(n);
+        let mut tile_triangles = Vec::with_capacity(tiles.len());
+        let mut tile_bounds = Vec::with_capacity(tiles.len());
+        for (tile, list) in per_tile.iter().enumerate() {
+            tile_triangles.push([triangles.len() as u32, list.len() as u32]);
+            let mut in_tile = 0u64;
+            let mut b: Option<Aabb> = None;
+            for &t in list {
+                let (first, count) = spans[t as usize];
+                let tri = triangle_record(&mesh, t as usize, mapping, &bounds, res);
+                triangles.push(MeshTriangle {
+                    first: first as u32,
+                    count: count as u32,
+                    tile_first: in_tile as u32,
+                    ..tri
+                });
+                in_tile += count;
+                let p = mesh.triangle(t as usize);
+                let tb = Aabb {
+                    min: p[0].min(p[1]).min(p[2]),
+                    max: p[0].max(p[1]).max(p[2]),
+                };
+                b = Some(b.map_or(tb, |b| b.union(&tb)));
+            }
+            tile_bounds.push(grown(b, &tiles, tile as u32, bounds.min.y, reach));
+        }
+        Ok(Self {
+            triangles,
+            tile_triangles,
+            tiles,
+            tile_bounds,
+            candidates,
+        })
+    }
+
+    /// The most candidates one tile holds.
+    pub fn max_tile_candidates(&self) -> u32 {
+        self.tile_triangles
+            .iter()
+            .map(|&[s, n]| {
+                let last = n.checked_sub(1).map(|k| self.triangles[(s + k) as usize]);
+                last.map_or(0, |t| t.tile_first + t.count)
+            })
+            .max()
+            .unwrap_or(0)
+    }
+}
+
+fn centroid(mesh: &GroundMesh, t: usize) -> Vec2 {
+    let p = mesh.triangle(t);
+    let c = (p[0] + p[1] + p[2]) / 3.0;
+    Vec2::new(c.x, c.z)
+}
+
+/// A tile's triangles' box grown by the farthest a clump reaches from its
+/// root in any direction (it stands along its triangle's normal); an empty
+/// tile is a point under its rectangle's centre.
+fn grown(b: Option<Aabb>, tiles: &TileGrid, tile: u32, floor: f32, reach: ClumpReach) -> Aabb {
+    let Some(b) = b else {
+        let (lo, hi) = tiles.rect(tile);
+        let c = 0.5 * (lo + hi);
+        let p = Vec3::new(c.x, floor, c.y);
+        return Aabb { min: p, max: p };
+    };
+    // A millimetre of slack covers float rounding in the GPU pose.
+    let side = Vec3::splat(reach.half_width + reach.length.max(reach.sink) + 1e-3);
+    Aabb {
+        min: b.min - side,
+        max: b.max + side,
+    }
+}
+
+/// Triangle `t`'s vertices, normal, map tangent and map coordinates.
+fn triangle_record(mesh: &GroundMesh, t: usize, mapping: LayoutMapping, bounds: &Aabb, res: Vec2) -> MeshTriangle {
+    let p = mesh.triangle(t);
+    let normal = mesh.normal(t);
+    let corner = |k: usize| {
+        let mut bary = Vec3::ZERO;
+        bary[k] = 1.0;
+        mesh.map_coord_in(t, bary, mapping, bounds).clamp(Vec2::ZERO, Vec2::ONE)
+    };
+    let uv = [corner(0), corner(1), corner(2)];
+    let to_fixed = |m: Vec2| -> [i32; 2] {
+        let f = (m * res * MAP_SUBTEXELS as f32).round();
+        [f.x as i32, f.y as i32]
+    };
+    MeshTriangle {
+        a: p[0].to_array(),
+        b: p[1].to_array(),
+        c: p[2].to_array(),
+        normal: normal.to_array(),
+        tangent: map_tangent(p, uv, normal, mapping).to_array(),
+        map: [to_fixed(uv[0]), to_fixed(uv[1]), to_fixed(uv[2])],
+        ..Default::default()
+    }
+}
+
+/// The direction map's x axis on the triangle: the surface direction in
+/// which the map's u grows (through uvs), or world x projected onto it
+/// (from above, and where the uvs are degenerate).
+fn map_tangent(p: [Vec3; 3], uv: [Vec2; 3], n: Vec3, mapping: LayoutMapping) -> Vec3 {
+    let fallback = surface_tangent(n);
+    if mapping != LayoutMapping::Uv {
+        return fallback;
+    }
+    let (e1, e2) = (p[1] - p[0], p[2] - p[0]);
+    let (d1, d2) = (uv[1] - uv[0], uv[2] - uv[0]);
+    let det = d1.x * d2.y - d2.x * d1.y;
+    let t = (e1 * d2.y - e2 * d1.y) / det;
+    let t = t - n * t.dot(n);
+    let t = t.normalize_or_zero();
+    if det.abs() < 1e-12 || t == Vec3::ZERO || !t.is_finite() {
+        fallback
+    } else {
+        t
+    }
+}
+
+/// Generation parameters of a mesh field (the fields of a heightfield's
+/// grid stay zero but `tiles`).
+pub fn gen_params(plan: &MeshPlan, layout_res: (u32, u32), config: &FieldConfig, texture_count: u32) -> GenParams {
+    GenParams {
+        tiles: plan.tiles.count.to_array(),
+        layout_res: [layout_res.0, layout_res.1],
+        clump_size: config.clump_size.to_array(),
+        seed: config.seed,
+        max_lean: config.max_lean,
+        texture_count,
+        ..Default::default()
+    }
+}
+
+/// CPU port of `shaders/generate_mesh.wgsl`.
+pub mod cpu {
+    use super::*;
+
+    /// Candidate `k` of triangle `t`, and whether it survives the extent test.
+    pub fn candidate(p: &GenParams, layout: &[[u32; 2]], t: &MeshTriangle, k: u32) -> (bool, Clump) {
+        let h = pcg(p.seed ^ pcg(t.first.wrapping_add(k)));
+        let (mut u, mut v) = (pcg(h.wrapping_add(1)) >> 20, pcg(h.wrapping_add(2)) >> 20);
+        if u + v > BARY_STEPS - 1 {
+            (u, v) = (BARY_STEPS - 1 - u, BARY_STEPS - 1 - v);
+        }
+        let [ma, mb, mc] = t.map.map(IVec2::from);
+        let m = ma * BARY_STEPS as i32 + (mb - ma) * u as i32 + (mc - ma) * v as i32;
+        let texel = (m / (BARY_STEPS as i32 * MAP_SUBTEXELS)).max(IVec2::ZERO).as_uvec2();
+        let texel = texel.min(UVec2::from(p.layout_res) - 1);
+        let lay = layout[(texel.y * p.layout_res[0] + texel.x) as usize];
+        let accepted = crate::field::generate::accepts(pcg(h), lay[0]);
+
+        let w = (Vec2::new(u as f32, v as f32) + 0.5) / BARY_STEPS as f32;
+        let (a, b, c) = (Vec3::from(t.a), Vec3::from(t.b), Vec3::from(t.c));
+        let position = a + (b - a) * w.x + (c - a) * w.y;
+        let at = attributes(p, h, lay);
+        let (n, tangent) = (Vec3::from(t.normal), Vec3::from(t.tangent));
+        let lean = tangent * at.lean.x + tangent.cross(n) * at.lean.y;
+        let st = surface_tangent(n);
+        let clump = Clump {
+            position: position.to_array(),
+            orientation: pack_orientation(n, at.yaw),
+            size: at.size,
+            lean: pack2x16float(Vec2::new(lean.dot(st), lean.dot(st.cross(n)))),
+            info: at.info,
+            slot: NO_SLOT,
+        };
+        (accepted, clump)
+    }
+
+    /// All clumps, tile slot by tile slot in `tile_order`; returns the clump
+    /// count of each slot and the clumps.
+    pub fn generate(p: &GenParams, plan: &MeshPlan, layout: &[[u32; 2]], tile_order: &[u32]) -> (Vec<u32>, Vec<Clump>) {
+        let mut counts = Vec::with_capacity(tile_order.len());
+        let mut clumps = Vec::new();
+        for &tile in tile_order {
+            let [s, n] = plan.tile_triangles[tile as usize];
+            let before = clumps.len();
+            for t in &plan.triangles[s as usize..(s + n) as usize] {
+                for k in 0..t.count {
+                    let (ok, c) = candidate(p, layout, t, k);
+                    if ok {
+                        clumps.push(c);
+                    }
+                }
+            }
+            counts.push((clumps.len() - before) as u32);
+        }
+        (counts, clumps)
+    }
+}

@@ -1,0 +1,871 @@
+//! A ground mesh: the triangle mesh grass grows on in place of the heightfield.
+
+use crate::base::geom::Aabb;
+use crate::error::{Error, Result};
+use glam::{Vec2, Vec3};
+use std::collections::HashMap;
+use std::f32::consts::{PI, TAU};
+use std::path::Path;
+
+/// Smallest triangle area (m²) grass can be spread over; below it the normal is noise.
+const MIN_AREA: f64 = 1e-10;
+
+/// How the layout maps (extent, direction, messiness) are read on a ground mesh.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum LayoutMapping {
+    /// Through the mesh's texture coordinates as stored in [`GroundMesh::uvs`]:
+    /// (0, 0) is the map's first texel (top-left of the image), u runs along a
+    /// row and v down the rows. OBJ's `vt` v points up, so the loader stores 1 - v.
+    Uv,
+    /// Projected from above: the map spans the mesh's bounding rectangle in x and z
+    /// (u along +x, v along +z).
+    #[default]
+    WorldXz,
+}
+
+/// A triangle mesh grass grows on.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GroundMesh {
+    /// Names the mesh in errors: the file path or a built-in name.
+    pub name: String,
+    /// Vertex positions (m).
+    pub positions: Vec<Vec3>,
+    /// One map coordinate per position when present, with (0, 0) at the map's
+    /// first texel row and column (see [`LayoutMapping::Uv`]).
+    pub uvs: Option<Vec<Vec2>>,
+    /// Triangles, three indices each, counter-clockwise seen from the side grass
+    /// grows on: the front normal is `(b - a) × (c - a)` normalized.
+    pub indices: Vec<u32>,
+}
+
+/// `(x, y, z)` with the shortest round-tripping digits, for messages.
+fn fmt3(p: Vec3) -> String {
+    format!("({}, {}, {})", p.x, p.y, p.z)
+}
+
+impl GroundMesh {
+    /// Checks the mesh can be grown on and builds it; errors name the first
+    /// vertex or triangle that is wrong.
+    pub fn new(name: &str, positions: Vec<Vec3>, uvs: Option<Vec<Vec2>>, indices: Vec<u32>) -> Result<Self> {
+        let mesh = Self {
+            name: name.to_string(),
+            positions,
+            uvs,
+            indices,
+        };
+        mesh.check().map_err(|reason| Error::InvalidGroundMesh {
+            mesh: name.to_string(),
+            reason,
+        })?;
+        Ok(mesh)
+    }
+
+    fn check(&self) -> std::result::Result<(), String> {
+        self.check_counts()?;
+        self.check_vertices()?;
+        self.check_indices()?;
+        (0..self.triangle_count()).try_for_each(|t| self.check_triangle(t))
+    }
+
+    fn check_counts(&self) -> std::result::Result<(), String> {
+        let n = self.indices.len();
+        if n == 0 {
+            return Err("has no triangles".into());
+        }
+        if !n.is_multiple_of(3) {
+            return Err(format!("index count {n} is not a multiple of 3"));
+        }
+        if n / 3 > (u32::MAX / 2) as usize {
+            return Err(format!(
+                "has {} triangles, more than the {} allowed",
+                n / 3,
+                u32::MAX / 2
+            ));
+        }
+        match &self.uvs {
+            Some(uv) if uv.len() != self.positions.len() => Err(format!(
+                "has {} texture coordinates for {} vertices (needs one per vertex)",
+                uv.len(),
+                self.positions.len()
+            )),
+            _ => Ok(()),
+        }
+    }
+
+    fn check_vertices(&self) -> std::result::Result<(), String> {
+        if let Some(i) = self.positions.iter().position(|p| !p.is_finite()) {
+            return Err(format!("vertex {i} is not finite: {}", fmt3(self.positions[i])));
+        }
+        let uvs = self.uvs.as_deref().unwrap_or(&[]);
+        match uvs.iter().position(|uv| !uv.is_finite()) {
+            Some(i) => Err(format!(
+                "texture coordinate of vertex {i} is not finite: ({}, {})",
+                uvs[i].x, uvs[i].y
+            )),
+            None => Ok(()),
+        }
+    }
+
+    fn check_indices(&self) -> std::result::Result<(), String> {
+        let n = self.positions.len();
+        match self.indices.iter().position(|&i| i as usize >= n) {
+            Some(k) => Err(format!(
+                "triangle {} uses vertex {}, out of range ({n} vertices)",
+                k / 3,
+                self.indices[k]
+            )),
+            None => Ok(()),
+        }
+    }
+
+    fn check_triangle(&self, t: usize) -> std::result::Result<(), String> {
+        let [a, b, c] = self.triangle(t);
+        // In f64 so that huge but finite coordinates do not overflow the test itself.
+        let (da, db, dc) = (a.as_dvec3(), b.as_dvec3(), c.as_dvec3());
+        let area = 0.5 * (db - da).cross(dc - da).length();
+        let corners = format!("{}, {}, {}", fmt3(a), fmt3(b), fmt3(c));
+        if area < MIN_AREA {
+            return Err(format!("triangle {t} is degenerate (area {area} m²): {corners}"));
+        }
+        if !self.normal(t).is_finite() {
+            return Err(format!("triangle {t} has a non-finite normal: {corners}"));
+        }
+        Ok(())
+    }
+
+    /// Loads a Wavefront OBJ file like [`GroundMesh::parse_obj`].
+    pub fn from_obj(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            reason: source,
+        })?;
+        Self::parse_obj(&text, &path.display().to_string())
+    }
+
+    /// Parses Wavefront OBJ text: `v`, `vt` and `f` lines (corners `v`, `v/vt`,
+    /// `v//vn`, `v/vt/vn`, negative indices relative); polygons are fanned,
+    /// other lines ignored. Each distinct (v, vt) pair becomes one vertex, and
+    /// `vt` is stored as (u, 1 - v) so (0, 0) is the map's top-left texel.
+    /// `name` names the mesh in errors.
+    pub fn parse_obj(text: &str, name: &str) -> Result<Self> {
+        let mut obj = ObjReader::default();
+        for (n, line) in text.lines().enumerate() {
+            obj.line(line).map_err(|what| Error::InvalidGroundMesh {
+                mesh: name.to_string(),
+                reason: format!("line {}: {what}", n + 1),
+            })?;
+        }
+        let uvs = (obj.has_vt == Some(true)).then_some(obj.out_uvs);
+        Self::new(name, obj.out_positions, uvs, obj.indices)
+    }
+
+    /// Checks the mesh carries what `mapping` reads.
+    pub fn validate_mapping(&self, mapping: LayoutMapping) -> Result<()> {
+        if mapping == LayoutMapping::Uv && self.uvs.is_none() {
+            return Err(Error::InvalidGroundMesh {
+                mesh: self.name.clone(),
+                reason: "has no texture coordinates (vt), which mapping = \"uv\" needs; \
+                         use mapping = \"world-xz\" or add them"
+                    .into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Number of triangles.
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len() / 3
+    }
+
+    /// Corners of triangle `t`, in winding order.
+    pub fn triangle(&self, t: usize) -> [Vec3; 3] {
+        let i = &self.indices[3 * t..3 * t + 3];
+        [0, 1, 2].map(|k| self.positions[i[k] as usize])
+    }
+
+    /// Unit front normal of triangle `t`: `(b - a) × (c - a)` normalized.
+    pub fn normal(&self, t: usize) -> Vec3 {
+        let [a, b, c] = self.triangle(t);
+        (b - a).cross(c - a).normalize()
+    }
+
+    /// Area of triangle `t` (m²).
+    pub fn area(&self, t: usize) -> f32 {
+        let [a, b, c] = self.triangle(t);
+        0.5 * (b - a).cross(c - a).length()
+    }
+
+    /// Sum of the triangle areas (m²), summed in f64 so large meshes keep precision.
+    pub fn total_area(&self) -> f64 {
+        (0..self.triangle_count())
+            .map(|t| {
+                let [a, b, c] = self.triangle(t).map(Vec3::as_dvec3);
+                0.5 * (b - a).cross(c - a).length()
+            })
+            .sum()
+    }
+
+    /// Bounding box of all vertices.
+    pub fn bounds(&self) -> Aabb {
+        self.positions.iter().fold(Aabb::EMPTY, |b, &p| Aabb {
+            min: b.min.min(p),
+            max: b.max.max(p),
+        })
+    }
+
+    /// Layout-map coordinate (nominally in [0, 1]², not clamped) of the point
+    /// with barycentric weights `bary` (of a, b, c) on triangle `t`.
+    /// `WorldXz` computes the bounds on every call; loops should use
+    /// [`GroundMesh::map_coord_in`] with [`GroundMesh::bounds`] computed once.
+    pub fn map_coord(&self, t: usize, bary: Vec3, mapping: LayoutMapping) -> Vec2 {
+        let bounds = match mapping {
+            LayoutMapping::WorldXz => self.bounds(),
+            LayoutMapping::Uv => Aabb::EMPTY,
+        };
+        self.map_coord_in(t, bary, mapping, &bounds)
+    }
+
+    /// [`GroundMesh::map_coord`] with the mesh's bounds given (only `WorldXz` reads them).
+    /// `Uv` on a mesh without uvs is a caller bug ([`GroundMesh::validate_mapping`]):
+    /// it asserts in debug builds and falls back to `WorldXz` in release.
+    pub fn map_coord_in(&self, t: usize, bary: Vec3, mapping: LayoutMapping, bounds: &Aabb) -> Vec2 {
+        let i = &self.indices[3 * t..3 * t + 3];
+        match (mapping, &self.uvs) {
+            (LayoutMapping::Uv, Some(uv)) => {
+                uv[i[0] as usize] * bary.x + uv[i[1] as usize] * bary.y + uv[i[2] as usize] * bary.z
+            }
+            // validate_mapping rejects this; falling back keeps release builds drawing.
+            (LayoutMapping::Uv, None) => {
+                debug_assert!(false, "mapping = uv on a mesh without uvs");
+                self.map_coord_in(t, bary, LayoutMapping::WorldXz, &self.bounds())
+            }
+            (LayoutMapping::WorldXz, _) => {
+                let [a, b, c] = self.triangle(t);
+                let p = a * bary.x + b * bary.y + c * bary.z;
+                let min = Vec2::new(bounds.min.x, bounds.min.z);
+                let ext = Vec2::new(bounds.max.x, bounds.max.z) - min;
+                // A mesh flat in x or z (a wall) still gets a defined coordinate.
+                let ext = Vec2::select(ext.cmpgt(Vec2::ZERO), ext, Vec2::ONE);
+                (Vec2::new(p.x, p.z) - min) / ext
+            }
+        }
+    }
+
+    /// Splits every triangle at the midpoint of its longest edge, recursively,
+    /// until no edge is longer than `max_edge` (m). Children of triangle i come
+    /// before those of i + 1, winding and normals are kept, uvs interpolated;
+    /// midpoints are not shared between neighbours. A `max_edge` that is not a
+    /// positive number returns a clone.
+    pub fn subdivided(&self, max_edge: f32) -> GroundMesh {
+        if !(max_edge.is_finite() && max_edge > 0.0) {
+            return self.clone();
+        }
+        let mut out = self.clone();
+        out.indices.clear();
+        for tri in self.indices.chunks_exact(3) {
+            out.split_into(max_edge, [tri[0], tri[1], tri[2]]);
+        }
+        out
+    }
+
+    /// Appends triangle `tri` (indices into `self`), split until short enough.
+    fn split_into(&mut self, max_edge: f32, tri: [u32; 3]) {
+        let p = tri.map(|i| self.positions[i as usize]);
+        let len = [0, 1, 2].map(|k| p[k].distance(p[(k + 1) % 3]));
+        // Ties go to the first edge (ab, bc, ca) so the result is deterministic.
+        let e = (0..3).fold(0, |m, k| if len[k] > len[m] { k } else { m });
+        if len[e] <= max_edge {
+            self.indices.extend(tri);
+            return;
+        }
+        let (i, j) = (tri[e], tri[(e + 1) % 3]);
+        let m = self.push_midpoint(i, j);
+        // Replacing the edge's end, then its start, by m keeps the winding.
+        let mut first = tri;
+        first[(e + 1) % 3] = m;
+        let mut second = tri;
+        second[e] = m;
+        self.split_into(max_edge, first);
+        self.split_into(max_edge, second);
+    }
+
+    fn push_midpoint(&mut self, i: u32, j: u32) -> u32 {
+        let (i, j) = (i as usize, j as usize);
+        let m = self.positions.len() as u32;
+        self.positions.push((self.positions[i] + self.positions[j]) * 0.5);
+        if let Some(uv) = &mut self.uvs {
+            uv.push((uv[i] + uv[j]) * 0.5);
+        }
+        m
+    }
+
+    /// The mesh moved by `offset`.
+    pub fn translated(&self, offset: Vec3) -> Self {
+        self.with_positions(|p| p + offset)
+    }
+
+    /// The mesh scaled by `s` about the origin; `s` should be positive, since a
+    /// negative one turns the front faces inside.
+    pub fn scaled(&self, s: f32) -> Self {
+        self.with_positions(|p| p * s)
+    }
+
+    fn with_positions(&self, f: impl Fn(Vec3) -> Vec3) -> Self {
+        Self {
+            positions: self.positions.iter().map(|&p| f(p)).collect(),
+            ..self.clone()
+        }
+    }
+
+    /// A sphere: an icosahedron split `subdivisions` times (each triangle into 4,
+    /// midpoints pushed onto the sphere), facing outward, with equirectangular
+    /// uvs u = atan2(z, x) / τ + 0.5, v = acos(y / r) / π (v = 0 at the north
+    /// pole, the map's first row; the seam at -x is not split).
+    pub fn icosphere(name: &str, center: Vec3, radius: f32, subdivisions: u32) -> Self {
+        let (mut dirs, mut tris) = icosahedron();
+        for _ in 0..subdivisions {
+            tris = split_sphere(&mut dirs, &tris);
+        }
+        let uvs = dirs
+            .iter()
+            .map(|d| Vec2::new(d.z.atan2(d.x) / TAU + 0.5, d.y.clamp(-1.0, 1.0).acos() / PI))
+            .collect();
+        Self {
+            name: name.to_string(),
+            positions: dirs.iter().map(|&d| center + d * radius).collect(),
+            uvs: Some(uvs),
+            indices: tris.into_iter().flatten().collect(),
+        }
+    }
+
+    /// A flat grid facing up (+y) at `y = height` over x in [min.x, min.x + size.x]
+    /// and z in [min.y, min.y + size.y], `quads` squares per side (at least 1),
+    /// with uvs ((x - min.x) / size.x, (z - min.y) / size.y).
+    pub fn grid(name: &str, min: Vec2, size: Vec2, height: f32, quads: u32) -> Self {
+        let n = quads.max(1);
+        let row = n + 1;
+        let mut positions = Vec::with_capacity((row * row) as usize);
+        let mut uvs = Vec::with_capacity((row * row) as usize);
+        for j in 0..row {
+            for i in 0..row {
+                let uv = Vec2::new(i as f32, j as f32) / n as f32;
+                let xz = min + uv * size;
+                positions.push(Vec3::new(xz.x, height, xz.y));
+                uvs.push(uv);
+            }
+        }
+        let mut indices = Vec::with_capacity((6 * n * n) as usize);
+        for j in 0..n {
+            for i in 0..n {
+                let (a, c) = (j * row + i, j * row + i + 1);
+                let (b, d) = (a + row, c + row);
+                // (x0,z0), (x0,z1), (x1,z0): (0,0,dz) × (dx,0,0) = (0, dx·dz, 0), up.
+                indices.extend([a, b, c, c, b, d]);
+            }
+        }
+        Self {
+            name: name.to_string(),
+            positions,
+            uvs: Some(uvs),
+            indices,
+        }
+    }
+
+    /// A closed box house: a `size` square centred on `center` (x, z), from
+    /// `y = ground` to `ground + wall`; walls face out, the roof up (+y) and the
+    /// floor down (-y), so grass grown on front faces lands on the roof, not under
+    /// the house. Four vertices per face, no uvs (use `mapping = "world-xz"`).
+    pub fn house(name: &str, center: Vec2, ground: f32, size: f32, wall: f32) -> Self {
+        let h = size * 0.5;
+        let (x0, x1, z0, z1) = (center.x - h, center.x + h, center.y - h, center.y + h);
+        let (y0, y1) = (ground, ground + wall);
+        let corner = |x, y, z| Vec3::new(x, y, z);
+        let faces = [
+            (
+                [
+                    corner(x0, y1, z0),
+                    corner(x1, y1, z0),
+                    corner(x1, y1, z1),
+                    corner(x0, y1, z1),
+                ],
+                Vec3::Y,
+            ),
+            (
+                [
+                    corner(x0, y0, z0),
+                    corner(x1, y0, z0),
+                    corner(x1, y0, z1),
+                    corner(x0, y0, z1),
+                ],
+                Vec3::NEG_Y,
+            ),
+            (
+                [
+                    corner(x0, y0, z0),
+                    corner(x1, y0, z0),
+                    corner(x1, y1, z0),
+                    corner(x0, y1, z0),
+                ],
+                Vec3::NEG_Z,
+            ),
+            (
+                [
+                    corner(x0, y0, z1),
+                    corner(x1, y0, z1),
+                    corner(x1, y1, z1),
+                    corner(x0, y1, z1),
+                ],
+                Vec3::Z,
+            ),
+            (
+                [
+                    corner(x0, y0, z0),
+                    corner(x0, y0, z1),
+                    corner(x0, y1, z1),
+                    corner(x0, y1, z0),
+                ],
+                Vec3::NEG_X,
+            ),
+            (
+                [
+                    corner(x1, y0, z0),
+                    corner(x1, y0, z1),
+                    corner(x1, y1, z1),
+                    corner(x1, y1, z0),
+                ],
+                Vec3::X,
+            ),
+        ];
+        let mut mesh = Self {
+            name: name.to_string(),
+            positions: Vec::with_capacity(24),
+            uvs: None,
+            indices: Vec::with_capacity(36),
+        };
+        for (quad, out) in faces {
+            mesh.push_quad(quad, out);
+        }
+        mesh
+    }
+
+    /// Appends the convex quad `q` (corners in order around it) as two
+    /// triangles, wound to face `outward` whichever way round `q` was listed.
+    fn push_quad(&mut self, q: [Vec3; 4], outward: Vec3) {
+        let q = if (q[1] - q[0]).cross(q[2] - q[0]).dot(outward) < 0.0 {
+            [q[0], q[3], q[2], q[1]]
+        } else {
+            q
+        };
+        let base = self.positions.len() as u32;
+        self.positions.extend(q);
+        self.indices.extend([0, 1, 2, 0, 2, 3].map(|k| base + k));
+    }
+}
+
+/// The 12 unit vertices and 20 outward (counter-clockwise from outside) faces.
+fn icosahedron() -> (Vec<Vec3>, Vec<[u32; 3]>) {
+    let t = (1.0 + 5f32.sqrt()) * 0.5;
+    let v = [
+        (-1.0, t, 0.0),
+        (1.0, t, 0.0),
+        (-1.0, -t, 0.0),
+        (1.0, -t, 0.0),
+        (0.0, -1.0, t),
+        (0.0, 1.0, t),
+        (0.0, -1.0, -t),
+        (0.0, 1.0, -t),
+        (t, 0.0, -1.0),
+        (t, 0.0, 1.0),
+        (-t, 0.0, -1.0),
+        (-t, 0.0, 1.0),
+    ];
+    let faces = vec![
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    let dirs = v.iter().map(|&(x, y, z)| Vec3::new(x, y, z).normalize()).collect();
+    (dirs, faces)
+}
+
+/// Splits each triangle into 4 with midpoints on the unit sphere, shared
+/// between neighbours so the sphere stays closed.
+fn split_sphere(dirs: &mut Vec<Vec3>, tris: &[[u32; 3]]) -> Vec<[u32; 3]> {
+    let mut mid = HashMap::new();
+    let mut midpoint = |a: u32, b: u32| {
+        *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
+            dirs.push((dirs[a as usize] + dirs[b as usize]).normalize());
+            dirs.len() as u32 - 1
+        })
+    };
+    let mut out = Vec::with_capacity(tris.len() * 4);
+    for &[a, b, c] in tris {
+        let (ab, bc, ca) = (midpoint(a, b), midpoint(b, c), midpoint(c, a));
+        out.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+    }
+    out
+}
+
+/// Parsing state of [`GroundMesh::parse_obj`]: OBJ's separate position and
+/// texture indices, and the de-indexed output built from them.
+#[derive(Default)]
+struct ObjReader {
+    positions: Vec<Vec3>,
+    texcoords: Vec<Vec2>,
+    corners: HashMap<(u32, Option<u32>), u32>,
+    out_positions: Vec<Vec3>,
+    out_uvs: Vec<Vec2>,
+    indices: Vec<u32>,
+    /// Whether the face corners seen so far have `vt`; `None` before the first.
+    has_vt: Option<bool>,
+}
+
+impl ObjReader {
+    fn line(&mut self, line: &str) -> std::result::Result<(), String> {
+        let line = line.split('#').next().unwrap_or("");
+        let mut it = line.split_whitespace();
+        match it.next() {
+            Some("v") => {
+                let v = floats(it, 3, 3, "a vertex needs x y z")?;
+                self.positions.push(Vec3::new(v[0], v[1], v[2]));
+            }
+            Some("vt") => {
+                let t = floats(it, 1, 2, "a texture coordinate needs u [v]")?;
+                // OBJ's v points up the image; maps count rows down from the top.
+                self.texcoords
+                    .push(Vec2::new(t[0], 1.0 - t.get(1).copied().unwrap_or(0.0)));
+            }
+            Some("f") => self.face(it)?,
+            _ => {}
+        }
+        Ok(())
+    }
+
+    fn face<'a>(&mut self, tokens: impl Iterator<Item = &'a str>) -> std::result::Result<(), String> {
+        let face = tokens
+            .map(|tok| self.corner(tok))
+            .collect::<std::result::Result<Vec<u32>, String>>()?;
+        if face.len() < 3 {
+            return Err(format!("a face needs at least 3 corners, this one has {}", face.len()));
+        }
+        for k in 1..face.len() - 1 {
+            self.indices.extend([face[0], face[k], face[k + 1]]);
+        }
+        Ok(())
+    }
+
+    /// The output vertex of one face corner `v[/vt[/vn]]`.
+    fn corner(&mut self, tok: &str) -> std::result::Result<u32, String> {
+        let parts: Vec<&str> = tok.split('/').collect();
+        if parts.len() > 3 {
+            return Err(format!("bad face corner {tok:?}: expected v, v/vt, v//vn or v/vt/vn"));
+        }
+        let v = resolve(parts[0], self.positions.len(), "vertex", tok)?;
+        let vt = match parts.get(1) {
+            Some(s) if !s.is_empty() => Some(resolve(s, self.texcoords.len(), "texture coordinate", tok)?),
+            _ => None,
+        };
+        if *self.has_vt.get_or_insert(vt.is_some()) != vt.is_some() {
+            return Err("face corners without texture coordinates beside ones with them".into());
+        }
+        let next = self.out_positions.len() as u32;
+        let id = *self.corners.entry((v, vt)).or_insert(next);
+        if id == next {
+            self.out_positions.push(self.positions[v as usize]);
+            if let Some(t) = vt {
+                self.out_uvs.push(self.texcoords[t as usize]);
+            }
+        }
+        Ok(id)
+    }
+}
+
+/// Parses between `min` and `max` floats (extra values such as `w` are ignored).
+fn floats<'a>(
+    it: impl Iterator<Item = &'a str>,
+    min: usize,
+    max: usize,
+    need: &str,
+) -> std::result::Result<Vec<f32>, String> {
+    let v = it
+        .take(max)
+        .map(|s| s.parse::<f32>().map_err(|e| format!("bad number {s:?}: {e}")))
+        .collect::<std::result::Result<Vec<f32>, String>>()?;
+    if v.len() < min {
+        return Err(need.to_string());
+    }
+    Ok(v)
+}
+
+/// Resolves a 1-based or negative (relative to the end) OBJ index among `count` so far.
+fn resolve(s: &str, count: usize, what: &str, tok: &str) -> std::result::Result<u32, String> {
+    let i: i64 = s
+        .parse()
+        .map_err(|e| format!("bad {what} index in face corner {tok:?}: {e}"))?;
+    let k = if i < 0 { count as i64 + i } else { i - 1 };
+    if i == 0 || k < 0 || k >= count as i64 {
+        return Err(format!(
+            "{what} index {i} in face corner {tok:?} out of range ({count} so far)"
+        ));
+    }
+    Ok(k as u32)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn reason(r: Result<GroundMesh>) -> String {
+        match r {
+            Err(Error::InvalidGroundMesh { reason, .. }) => reason,
+            other => panic!("expected InvalidGroundMesh, got {other:?}"),
+        }
+    }
+
+    fn tri(a: Vec3, b: Vec3, c: Vec3) -> Result<GroundMesh> {
+        GroundMesh::new("t", vec![a, b, c], None, vec![0, 1, 2])
+    }
+
+    #[test]
+    fn obj_corner_forms_and_deindexing() {
+        let text = "# a quad and a triangle\no quad\nv 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\n\
+                    vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 1 0\ns off\nusemtl grass\n\
+                    f 1/1/1 4/4/1 3/3/1 2/2/1\nf -4/-4 -1/-1 -2/2\n";
+        let m = GroundMesh::parse_obj(text, "q").unwrap();
+        // The second face reuses (1,1), (4,4), (3,3) and adds (3,2).
+        assert_eq!(m.positions.len(), 5);
+        assert_eq!(m.triangle_count(), 3);
+        assert_eq!(&m.indices[..6], &[0, 1, 2, 0, 2, 3]);
+        assert_eq!(&m.indices[6..], &[0, 1, 4]);
+        let uvs = m.uvs.as_ref().unwrap();
+        assert_eq!(uvs[0], Vec2::new(0.0, 1.0));
+        assert_eq!(uvs[2], Vec2::new(1.0, 0.0));
+        assert_eq!(uvs[4], Vec2::new(1.0, 1.0));
+        assert!((0..3).all(|t| m.normal(t).abs_diff_eq(Vec3::Y, 1e-6)));
+    }
+
+    #[test]
+    fn obj_without_texture_coordinates() {
+        let text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1//1 2//1 3//1\nf -4 -1 -3\n";
+        let m = GroundMesh::parse_obj(text, "n").unwrap();
+        assert!(m.uvs.is_none());
+        assert_eq!(m.positions.len(), 4);
+        assert_eq!(m.indices, vec![0, 1, 2, 0, 3, 1]);
+    }
+
+    #[test]
+    fn obj_syntax_errors_name_the_line() {
+        let r = reason(GroundMesh::parse_obj("v 0 0 0\nv 1 x 0\n", "s"));
+        assert!(r.starts_with("line 2: bad number \"x\""), "{r}");
+        let r = reason(GroundMesh::parse_obj("v 0 0 0\nv 1 0 0\nf 1 2 3\n", "s"));
+        assert!(r.contains("line 3") && r.contains("vertex index 3"), "{r}");
+        let r = reason(GroundMesh::parse_obj("v 0 0 0\nv 1 0 0\nf 1 2\n", "s"));
+        assert!(r.contains("line 3: a face needs at least 3 corners"), "{r}");
+    }
+
+    #[test]
+    fn obj_mixed_texture_coordinates() {
+        let text = "v 0 0 0\nv 1 0 0\nv 0 0 1\nvt 0 0\nf 1/1 3/1 2/1\nf 1 3 2\n";
+        let r = reason(GroundMesh::parse_obj(text, "mix"));
+        assert_eq!(
+            r,
+            "line 6: face corners without texture coordinates beside ones with them"
+        );
+    }
+
+    #[test]
+    fn empty_mesh() {
+        let r = reason(GroundMesh::parse_obj("# nothing\n", "e"));
+        assert_eq!(r, "has no triangles");
+        let r = reason(GroundMesh::new("e", vec![Vec3::ZERO], None, vec![0, 0]));
+        assert!(r.contains("not a multiple of 3"), "{r}");
+    }
+
+    #[test]
+    fn degenerate_triangle() {
+        let r = reason(tri(Vec3::ZERO, Vec3::X, Vec3::X * 2.0));
+        assert_eq!(
+            r,
+            "triangle 0 is degenerate (area 0 m²): (0, 0, 0), (1, 0, 0), (2, 0, 0)"
+        );
+    }
+
+    #[test]
+    fn nan_vertex_and_bad_index() {
+        let r = reason(tri(Vec3::ZERO, Vec3::new(1.0, f32::NAN, 0.0), Vec3::Z));
+        assert_eq!(r, "vertex 1 is not finite: (1, NaN, 0)");
+        let r = reason(GroundMesh::new(
+            "i",
+            vec![Vec3::ZERO, Vec3::X, Vec3::Z],
+            None,
+            vec![0, 1, 7],
+        ));
+        assert_eq!(r, "triangle 0 uses vertex 7, out of range (3 vertices)");
+        let uvs = Some(vec![Vec2::ZERO; 2]);
+        let r = reason(GroundMesh::new(
+            "u",
+            vec![Vec3::ZERO, Vec3::X, Vec3::Z],
+            uvs,
+            vec![0, 1, 2],
+        ));
+        assert!(r.contains("2 texture coordinates for 3 vertices"), "{r}");
+    }
+
+    #[test]
+    fn uv_mapping_needs_uvs() {
+        let m = GroundMesh::house("house", Vec2::ZERO, 0.0, 4.0, 3.0);
+        assert!(m.validate_mapping(LayoutMapping::WorldXz).is_ok());
+        match m.validate_mapping(LayoutMapping::Uv) {
+            Err(e @ Error::InvalidGroundMesh { .. }) => {
+                let s = e.to_string();
+                assert!(
+                    s.starts_with("ground mesh house: has no texture coordinates (vt)"),
+                    "{s}"
+                );
+                assert!(s.contains("mapping = \"world-xz\""), "{s}");
+            }
+            other => panic!("{other:?}"),
+        }
+        let g = GroundMesh::grid("g", Vec2::ZERO, Vec2::ONE, 0.0, 2);
+        assert!(g.validate_mapping(LayoutMapping::Uv).is_ok());
+    }
+
+    #[test]
+    fn icosphere_faces_out_and_has_sphere_area() {
+        let (c, r) = (Vec3::new(1.0, -2.0, 3.0), 5.0);
+        let m = GroundMesh::icosphere("ico", c, r, 3);
+        assert_eq!(m.triangle_count(), 20 * 64);
+        for t in 0..m.triangle_count() {
+            let [a, b, cc] = m.triangle(t);
+            assert!(m.normal(t).dot((a + b + cc) / 3.0 - c) > 0.0, "triangle {t}");
+        }
+        let want = 4.0 * std::f64::consts::PI * (r as f64).powi(2);
+        assert!((m.total_area() / want - 1.0).abs() < 0.02, "{}", m.total_area());
+        let m = GroundMesh::new(&m.name, m.positions, m.uvs, m.indices).unwrap();
+        assert!(m
+            .uvs
+            .unwrap()
+            .iter()
+            .all(|uv| (0.0..=1.0).contains(&uv.x) && (0.0..=1.0).contains(&uv.y)));
+    }
+
+    #[test]
+    fn grid_faces_up() {
+        let (min, size) = (Vec2::new(-3.0, 2.0), Vec2::new(6.0, 4.0));
+        let m = GroundMesh::grid("g", min, size, 1.5, 5);
+        assert_eq!(m.triangle_count(), 50);
+        assert!((0..50).all(|t| m.normal(t).abs_diff_eq(Vec3::Y, 1e-6)));
+        assert!((m.total_area() - 24.0).abs() < 1e-4);
+        let b = m.bounds();
+        assert_eq!((b.min, b.max), (Vec3::new(-3.0, 1.5, 2.0), Vec3::new(3.0, 1.5, 6.0)));
+        assert!(GroundMesh::new("g", m.positions, m.uvs, m.indices).is_ok());
+    }
+
+    #[test]
+    fn house_roof_up_floor_down() {
+        let m = GroundMesh::house("h", Vec2::new(10.0, -4.0), 2.0, 4.0, 3.0);
+        let m = GroundMesh::new("h", m.positions, m.uvs, m.indices).unwrap();
+        assert_eq!(m.triangle_count(), 12);
+        let (mut roof, mut floor, mut walls) = (0, 0, 0);
+        for t in 0..12 {
+            let [a, b, c] = m.triangle(t);
+            let (n, y) = (m.normal(t), (a.y + b.y + c.y) / 3.0);
+            if (y - 5.0).abs() < 1e-6 {
+                assert!(n.abs_diff_eq(Vec3::Y, 1e-6), "roof {t}: {n}");
+                roof += 1;
+            } else if (y - 2.0).abs() < 1e-6 {
+                assert!(n.abs_diff_eq(Vec3::NEG_Y, 1e-6), "floor {t}: {n}");
+                floor += 1;
+            } else {
+                let out = (a + b + c) / 3.0 - Vec3::new(10.0, 3.5, -4.0);
+                assert!(n.y.abs() < 1e-6 && n.dot(out) > 0.0, "wall {t}: {n}");
+                walls += 1;
+            }
+        }
+        assert_eq!((roof, floor, walls), (2, 2, 8));
+        assert!((m.total_area() - (2.0 * 16.0 + 4.0 * 12.0)).abs() < 1e-4);
+    }
+
+    #[test]
+    fn subdivided_keeps_area_normals_and_order() {
+        let base = GroundMesh::icosphere("s", Vec3::ZERO, 3.0, 1);
+        let max_edge = 0.4;
+        let m = base.subdivided(max_edge);
+        assert!(m.triangle_count() > base.triangle_count());
+        let rel = (m.total_area() - base.total_area()).abs() / base.total_area();
+        assert!(rel < 1e-5, "{rel}");
+        // Children follow their parent's order, so each run of children shares its normal.
+        let mut parent = 0;
+        for t in 0..m.triangle_count() {
+            let [a, b, c] = m.triangle(t);
+            assert!(a.distance(b) <= max_edge && b.distance(c) <= max_edge && c.distance(a) <= max_edge);
+            while !m.normal(t).abs_diff_eq(base.normal(parent), 1e-4) {
+                parent += 1;
+                assert!(parent < base.triangle_count(), "triangle {t} out of order or turned");
+            }
+        }
+        assert_eq!(parent, base.triangle_count() - 1);
+        assert_eq!(m.uvs.as_ref().unwrap().len(), m.positions.len());
+        assert_eq!(m, base.subdivided(max_edge));
+        assert_eq!(base.subdivided(f32::NAN), base);
+        assert_eq!(base.subdivided(0.0), base);
+    }
+
+    #[test]
+    fn subdivided_interpolates_uvs() {
+        let g = GroundMesh::grid("g", Vec2::new(2.0, 1.0), Vec2::new(4.0, 8.0), 0.0, 1);
+        let m = g.subdivided(1.0);
+        let uvs = m.uvs.as_ref().unwrap();
+        for (p, uv) in m.positions.iter().zip(uvs) {
+            let want = Vec2::new((p.x - 2.0) / 4.0, (p.z - 1.0) / 8.0);
+            assert!(uv.abs_diff_eq(want, 1e-6), "{p} {uv}");
+        }
+    }
+
+    #[test]
+    fn map_coord_world_xz_and_uv() {
+        let g = GroundMesh::grid("g", Vec2::new(-2.0, 4.0), Vec2::new(4.0, 2.0), 7.0, 1);
+        let bary = Vec3::new(0.2, 0.3, 0.5);
+        let [a, b, c] = g.triangle(0);
+        let p = a * bary.x + b * bary.y + c * bary.z;
+        let want = Vec2::new((p.x + 2.0) / 4.0, (p.z - 4.0) / 2.0);
+        assert!(g.map_coord(0, bary, LayoutMapping::WorldXz).abs_diff_eq(want, 1e-6));
+        assert!(g.map_coord(0, bary, LayoutMapping::Uv).abs_diff_eq(want, 1e-6));
+        // Uv reads the stored coordinates, not the position.
+        let mut odd = g.clone();
+        odd.uvs = Some(vec![Vec2::new(0.5, 0.5); 4]);
+        assert_eq!(odd.map_coord(1, bary, LayoutMapping::Uv), Vec2::new(0.5, 0.5));
+        // A mesh with no extent in z still maps to finite coordinates.
+        let wall = tri(Vec3::ZERO, Vec3::X, Vec3::Y).unwrap();
+        let uv = wall.map_coord(0, Vec3::new(0.0, 1.0, 0.0), LayoutMapping::WorldXz);
+        assert_eq!(uv, Vec2::new(1.0, 0.0));
+    }
+
+    #[test]
+    fn translated_and_scaled() {
+        let g = GroundMesh::grid("g", Vec2::ZERO, Vec2::ONE, 0.0, 2);
+        let t = g.translated(Vec3::new(1.0, 2.0, 3.0));
+        assert_eq!((t.name.as_str(), &t.uvs, &t.indices), ("g", &g.uvs, &g.indices));
+        assert_eq!(t.bounds().min, Vec3::new(1.0, 2.0, 3.0));
+        let s = g.scaled(3.0);
+        assert!((s.total_area() - 9.0).abs() < 1e-5);
+        assert!(s.normal(0).abs_diff_eq(Vec3::Y, 1e-6));
+    }
+}

@@ -1,0 +1,133 @@
+// Paper §4 on a ground mesh: the clumps of one tile per workgroup, placed
+// over the tile's triangles by area. Triangle i holds the candidates
+// floor(A_<i * density) .. floor(A_<=i * density) of the whole mesh (A the
+// running area), each at a random point of it; the extent map, read at the
+// point through the mesh's map coordinates, decides which survive. A clump
+// stands along its triangle's normal; the direction map's lean is in the
+// triangle's map tangent frame. mode 0 counts, mode 1 writes, in candidate
+// order, as generate.wgsl does. CPU port: sward::field::mesh::cpu.
+#import layout.wgsl
+#import clump_gen.wgsl
+
+// A triangle of the (subdivided) ground mesh. Rust: sward::field::mesh::MeshTriangle.
+struct MeshTriangle {
+    a: vec3<f32>,
+    // Index of its first candidate in the whole mesh (the random key).
+    first: u32,
+    b: vec3<f32>,
+    // Its candidates.
+    count: u32,
+    c: vec3<f32>,
+    // Index of its first candidate within its tile.
+    tile_first: u32,
+    // Unit normal: the up vector of its clumps.
+    normal: vec3<f32>,
+    _pad0: u32,
+    // Unit tangent along the direction map's x axis.
+    tangent: vec3<f32>,
+    _pad1: u32,
+    // Layout-map coordinates of a, b, c in 1/MAP_SUBTEXELS texels.
+    map_a: vec2<i32>,
+    map_b: vec2<i32>,
+    map_c: vec2<i32>,
+    _pad2: vec2<u32>,
+}
+
+// Sub-texel steps of MeshTriangle's map coordinates.
+const MAP_SUBTEXELS: i32 = 16;
+// Steps of a candidate's barycentric coordinates.
+const BARY_STEPS: u32 = 4096u;
+
+@group(0) @binding(0) var<uniform> params: GenParams;
+@group(0) @binding(1) var<storage, read> triangles: array<MeshTriangle>;
+// x: extent | messiness << 8; y: direction r | g << 8 | b << 16.
+@group(0) @binding(2) var<storage, read> layout_maps: array<vec2<u32>>;
+// Tile index of each octree-ordered tile slot.
+@group(0) @binding(3) var<storage, read> tile_order: array<u32>;
+@group(0) @binding(4) var<storage, read> tile_offsets: array<u32>;
+@group(0) @binding(5) var<storage, read_write> tile_counts: array<u32>;
+@group(0) @binding(6) var<storage, read_write> clumps: array<Clump>;
+// First triangle and triangle count of each tile (by tile index).
+@group(0) @binding(7) var<storage, read> tile_triangles: array<vec2<u32>>;
+
+struct Candidate {
+    accepted: bool,
+    clump: Clump,
+}
+
+// The triangle of tile-local candidate j: the last of the tile's
+// triangles whose first candidate is at most j.
+fn triangle_of(range: vec2<u32>, j: u32) -> u32 {
+    var lo = range.x;
+    var hi = range.x + range.y - 1u;
+    while lo < hi {
+        let mid = (lo + hi + 1u) / 2u;
+        if triangles[mid].tile_first <= j {
+            lo = mid;
+        } else {
+            hi = mid - 1u;
+        }
+    }
+    return lo;
+}
+
+fn candidate(t: MeshTriangle, k: u32) -> Candidate {
+    let h = pcg(params.seed ^ pcg(t.first + k));
+    // A point of the triangle from two 12-bit numbers, folded into it; in
+    // integers, so the texel under it is the CPU's exactly.
+    var u = pcg(h + 1u) >> 20u;
+    var v = pcg(h + 2u) >> 20u;
+    if u + v > BARY_STEPS - 1u {
+        u = BARY_STEPS - 1u - u;
+        v = BARY_STEPS - 1u - v;
+    }
+    let m = t.map_a * i32(BARY_STEPS) + (t.map_b - t.map_a) * i32(u) + (t.map_c - t.map_a) * i32(v);
+    let texel = min(vec2<u32>(max(m / (i32(BARY_STEPS) * MAP_SUBTEXELS), vec2<i32>(0))), params.layout_res - 1u);
+    let lay = layout_maps[texel.y * params.layout_res.x + texel.x];
+
+    var out: Candidate;
+    out.accepted = (pcg(h) >> 8u) * 255u < (lay.x & 0xffu) << 24u;
+    let w = (vec2<f32>(f32(u), f32(v)) + 0.5) / f32(BARY_STEPS);
+    out.clump.position = t.a + (t.b - t.a) * w.x + (t.c - t.a) * w.y;
+    let a = clump_attributes(h, lay, params);
+    // The lean from the map's frame (tangent, cross(tangent, normal)) into
+    // the clump's (surface_tangent): the same vector on the surface.
+    let lean = t.tangent * a.lean.x + cross(t.tangent, t.normal) * a.lean.y;
+    let st = surface_tangent(t.normal);
+    out.clump.orientation = pack_orientation(t.normal, a.yaw);
+    out.clump.size = a.size;
+    out.clump.lean = pack2x16float(vec2<f32>(dot(lean, st), dot(lean, cross(st, t.normal))));
+    out.clump.info = a.info;
+    out.clump.slot = NO_SLOT;
+    return out;
+}
+
+@compute @workgroup_size(64)
+fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
+    let slot = params.slot_base + wg.x;
+    let range = tile_triangles[tile_order[slot]];
+    var n = 0u;
+    if range.y > 0u {
+        let last = triangles[range.x + range.y - 1u];
+        n = last.tile_first + last.count;
+    }
+    var written = 0u;
+    for (var base = 0u; base < n; base += GROUP) {
+        let j = base + lid;
+        var cand: Candidate;
+        var flag = 0u;
+        if j < n {
+            let t = triangles[triangle_of(range, j)];
+            cand = candidate(t, j - t.tile_first);
+            flag = select(0u, 1u, cand.accepted);
+        }
+        let rank = accepted_rank(lid, flag);
+        if params.mode == 1u && flag == 1u {
+            clumps[tile_offsets[slot] + written + rank.x - 1u] = cand.clump;
+        }
+        written += rank.y;
+    }
+    if params.mode == 0u && lid == 0u {
+        tile_counts[slot] = written;
+    }
+}

@@ -1,0 +1,121 @@
+//! Grass on a ground mesh (issue 17 item 1): GPU generation against its CPU
+//! port, clumps along the normal of a sphere planet, a roof with grass on
+//! top and none under it.
+
+use crate::common;
+use glam::{Vec2, Vec3};
+use sward::field::generate::{pcg, rand01};
+use sward::field::mesh::cpu;
+use sward::scene::ground_mesh::{GroundMesh, LayoutMapping};
+use sward::scene::Ground;
+use sward::{Clump, Field, FieldConfig, GpuContext, LayoutMaps, Scene, Terrain};
+
+/// A scene whose grass grows on `mesh` (flat heightfield beneath it).
+fn scene_on(mesh: GroundMesh, mapping: LayoutMapping, maps: LayoutMaps) -> Scene {
+    let mut s = common::scene_with(Terrain::flat(Vec2::splat(16.0)).unwrap(), maps);
+    s.statics.clear();
+    s.ground = Some(Ground { mesh, mapping });
+    s
+}
+
+/// A bumpy grid: every vertex raised by a random height (uvs kept).
+fn bumpy_grid(seed: u32) -> GroundMesh {
+    let mut g = GroundMesh::grid("bumpy grid", Vec2::splat(-10.0), Vec2::new(20.0, 16.0), 0.0, 12);
+    let mut h = seed;
+    for p in &mut g.positions {
+        h = pcg(h);
+        p.y += rand01(h) * 1.5;
+    }
+    GroundMesh::new("bumpy grid", g.positions, g.uvs, g.indices).unwrap()
+}
+
+fn gpu_and_cpu(ctx: &GpuContext, scene: &Scene, config: &FieldConfig) -> (Field, Vec<Clump>, Vec<Clump>) {
+    let field = Field::generate(ctx, scene, config, 4).unwrap();
+    let gpu = field.read_clumps(ctx).unwrap();
+    let plan = field.mesh_plan().expect("a ground mesh field has a plan");
+    let (counts, cpu) = cpu::generate(&field.params, plan, &scene.maps.packed(), &field.octree.tile_order);
+    assert_eq!(counts.iter().sum::<u32>(), field.clump_count);
+    (field, gpu, cpu)
+}
+
+#[test]
+fn gpu_generation_on_a_mesh_matches_the_cpu_port() {
+    let Some(ctx) = common::gpu() else { return };
+    for (round, mapping) in [LayoutMapping::Uv, LayoutMapping::WorldXz].into_iter().enumerate() {
+        let seed = common::fresh_seed("gpu_generation_on_a_mesh").wrapping_add(round as u32);
+        let mut mesh = bumpy_grid(seed);
+        // A sphere beside it: every direction of normal.
+        let ball = GroundMesh::icosphere("ball", Vec3::new(4.0, 3.0, 2.0), 2.5, 2);
+        let base = mesh.positions.len() as u32;
+        mesh.positions.extend(&ball.positions);
+        mesh.uvs.as_mut().unwrap().extend(ball.uvs.as_ref().unwrap());
+        mesh.indices.extend(ball.indices.iter().map(|i| i + base));
+        let mesh = GroundMesh::new("grid and ball", mesh.positions, mesh.uvs, mesh.indices).unwrap();
+        let scene = scene_on(mesh, mapping, common::random_maps(seed ^ 0x5a, 48 + 17 * round as u32));
+        let config = FieldConfig {
+            density: 5.0 + (seed % 5) as f32,
+            tile_size: 2.5 + round as f32,
+            seed,
+            ..Default::default()
+        };
+        let (field, gpu, cpu) = gpu_and_cpu(&ctx, &scene, &config);
+        assert!(gpu.len() > 200, "seed {seed}: only {} clumps", gpu.len());
+        assert_eq!(gpu.len(), cpu.len(), "seed {seed}, {mapping:?}: clump count");
+        for (i, (g, c)) in gpu.iter().zip(&cpu).enumerate() {
+            let m = format!("seed {seed}, {mapping:?}, clump {i}: gpu {g:?} cpu {c:?}");
+            assert!(g.root().distance(c.root()) < 1e-3, "{m}");
+            assert!(common::same_orientation(g, c), "{m}");
+            assert!((g.size() - c.size()).abs().max_element() < 2e-3, "{m}");
+            assert!((g.lean() - c.lean()).abs().max_element() < 2e-3, "{m}");
+            assert_eq!((g.info, g.slot), (c.info, c.slot), "{m}");
+        }
+        // Every clump's quad lies in its tile's bounds, whatever its normal.
+        let wind = scene.wind.uniform(1.7);
+        for leaf in field.octree.leaves() {
+            let b = leaf.bounds;
+            for c in &gpu[leaf.clumps.start as usize..leaf.clumps.end as usize] {
+                for p in c.rest_corners().into_iter().chain(c.wind_corners(&wind)) {
+                    assert!(b.contains_point(p), "seed {seed}: corner {p} outside its leaf {b:?}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn clumps_on_a_sphere_planet_stand_along_its_normal() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("clumps_on_a_sphere_planet");
+    let (centre, radius) = (Vec3::new(1.0, 30.0, -2.0), 12.0);
+    let planet = GroundMesh::icosphere("planet", centre, radius, 4);
+    let maps = LayoutMaps::uniform((8, 8), 1.0, Vec3::Y, 0.3);
+    let scene = scene_on(planet, LayoutMapping::Uv, maps);
+    let config = FieldConfig {
+        density: 3.0,
+        seed,
+        ..Default::default()
+    };
+    let field = Field::generate(&ctx, &scene, &config, 4).unwrap();
+    let clumps = field.read_clumps(&ctx).unwrap();
+    // 4 pi r^2 * density candidates, all accepted at full extent.
+    let expected = 4.0 * std::f32::consts::PI * radius * radius * config.density;
+    assert!(
+        (clumps.len() as f32 / expected - 1.0).abs() < 0.03,
+        "{} clumps for {expected}",
+        clumps.len()
+    );
+    let mut below = 0;
+    for (i, c) in clumps.iter().enumerate() {
+        let radial = (c.root() - centre).normalize();
+        // Facets of a 4-times split icosahedron are within 3 degrees of the sphere.
+        assert!(c.up().dot(radial) > 0.998, "clump {i}: up {} radial {radial}", c.up());
+        assert!((c.root().distance(centre) - radius).abs() < 0.05, "clump {i} off the surface");
+        let q = c.rest_corners();
+        let height = (0.5 * (q[2] + q[3]) - c.root()).dot(radial);
+        assert!(height > 0.5 * c.size().y, "clump {i} does not stand out of the planet");
+        below += (c.root().y < centre.y) as usize;
+    }
+    // Grass all round, the underside too.
+    let share = below as f32 / clumps.len() as f32;
+    assert!((share - 0.5).abs() < 0.05, "{share} of the clumps below the equator");
+}
