@@ -10,6 +10,10 @@
 //! tiles. The extent, direction and messiness maps are read at the point
 //! through the mesh's texture coordinates or from above
 //! ([`LayoutMapping`]); each clump stands along its triangle's normal.
+//!
+//! Grass grows where it sees the sky: a triangle whose normal meets the
+//! mesh again (the ground under a roof or an overhang, inside a closed
+//! shape) grows none, nor does one steeper than the ground's `max_slope`.
 
 use crate::base::geom::Aabb;
 use crate::field::clump::{pack2x16float, pack_orientation, surface_tangent, Clump, NO_SLOT};
@@ -17,6 +21,7 @@ use crate::field::generate::{cpu::attributes, pcg, GenParams};
 use crate::field::tiles::{ClumpReach, TileGrid};
 use crate::field::FieldConfig;
 use crate::scene::ground_mesh::{GroundMesh, LayoutMapping};
+use crate::scene::Ground;
 use crate::{Error, Result};
 use glam::{IVec2, UVec2, Vec2, Vec3};
 
@@ -75,9 +80,18 @@ pub struct MeshPlan {
 impl MeshPlan {
     /// Splits `ground`, spreads `config.density` candidates a square metre
     /// over it and sorts its triangles into tiles of `config.tile_size`.
-    pub fn new(ground: &GroundMesh, mapping: LayoutMapping, layout_res: (u32, u32), config: &FieldConfig) -> Result<Self> {
-        ground.validate_mapping(mapping)?;
-        let mesh = ground.subdivided(0.5 * config.tile_size);
+    pub fn new(ground: &Ground, layout_res: (u32, u32), config: &FieldConfig) -> Result<Self> {
+        let mapping = ground.mapping;
+        ground.mesh.validate_mapping(mapping)?;
+        if !(0.0..=180.0).contains(&ground.max_slope) {
+            return Err(Error::invalid(
+                "max slope",
+                format!("{} degrees (0 to 180)", ground.max_slope),
+            ));
+        }
+        let mesh = ground.mesh.subdivided(0.5 * config.tile_size);
+        let mut cover = Cover::new(&ground.mesh);
+        let min_up = ground.max_slope.to_radians().cos() - 1e-6;
         let bounds = mesh.bounds();
         let origin = Vec2::new(bounds.min.x, bounds.min.z);
         let size = (Vec2::new(bounds.max.x, bounds.max.z) - origin).max(Vec2::splat(1e-3));
@@ -96,14 +110,15 @@ impl MeshPlan {
             let first = (running * config.density as f64).floor() as u64;
             running += mesh.area(t) as f64;
             let last = (running * config.density as f64).floor() as u64;
-            spans.push((first, last - first));
+            let grows = mesh.normal(t).y >= min_up && !cover.covers(&mesh, t);
+            spans.push((first, if grows { last - first } else { 0 }));
             per_tile[tiles.index_at(centroid(&mesh, t)) as usize].push(t as u32);
         }
-        let candidates = spans.last().map_or(0, |&(f, c)| f + c);
+        let candidates = (running * config.density as f64).floor() as u64;
         if candidates >= 1 << 32 {
             return Err(Error::invalid(
                 "density",
-                format!("{candidates} candidates over the ground mesh {} exceed 2^32", ground.name),
+                format!("{candidates} candidates over the ground mesh {} exceed 2^32", ground.mesh.name),
             ));
         }
         let res = Vec2::new(layout_res.0 as f32, layout_res.1 as f32);
@@ -153,6 +168,89 @@ impl MeshPlan {
             })
             .max()
             .unwrap_or(0)
+    }
+}
+
+/// The mesh's triangles binned in x-z cells, to ask whether a triangle's
+/// normal sees the sky.
+struct Cover {
+    origin: Vec2,
+    cell: f32,
+    cells: UVec2,
+    bins: Vec<Vec<u32>>,
+    mesh: GroundMesh,
+    reach: f32,
+    /// Per triangle, the last query that tested it.
+    tested: Vec<u32>,
+    query: u32,
+}
+
+impl Cover {
+    fn new(mesh: &GroundMesh) -> Self {
+        let b = mesh.bounds();
+        let origin = Vec2::new(b.min.x, b.min.z);
+        let size = Vec2::new(b.max.x, b.max.z) - origin;
+        // At most 256 cells a side.
+        let cell = (size.max_element() / 256.0).max(0.25);
+        let cells = (size / cell).floor().as_uvec2() + 1;
+        let mut bins = vec![Vec::new(); (cells.x * cells.y) as usize];
+        for t in 0..mesh.triangle_count() {
+            let p = mesh.triangle(t);
+            let (lo, hi) = (p[0].min(p[1]).min(p[2]), p[0].max(p[1]).max(p[2]));
+            let (a, z) = (Self::cell_of(origin, cell, cells, lo), Self::cell_of(origin, cell, cells, hi));
+            for y in a.y..=z.y {
+                for x in a.x..=z.x {
+                    bins[(y * cells.x + x) as usize].push(t as u32);
+                }
+            }
+        }
+        Self {
+            origin,
+            cell,
+            cells,
+            bins,
+            mesh: mesh.clone(),
+            reach: (b.max - b.min).length() + 1.0,
+            tested: vec![0; mesh.triangle_count()],
+            query: 0,
+        }
+    }
+
+    fn cell_of(origin: Vec2, cell: f32, cells: UVec2, p: Vec3) -> UVec2 {
+        let c = ((Vec2::new(p.x, p.z) - origin) / cell).floor().max(Vec2::ZERO).as_uvec2();
+        c.min(cells - 1)
+    }
+
+    /// Whether the ray along triangle `t`'s normal from its centroid meets
+    /// the mesh (either face): then the triangle is under a roof, an
+    /// overhang or inside a closed shape. The ray is walked through the
+    /// cells in steps of at most a cell in x-z.
+    fn covers(&mut self, split: &GroundMesh, t: usize) -> bool {
+        let p = split.triangle(t);
+        let n = split.normal(t);
+        let o = (p[0] + p[1] + p[2]) / 3.0 + n * 1e-3;
+        let end = o + n * self.reach;
+        let steps = ((Vec2::new(n.x, n.z).length() * self.reach / self.cell).ceil() as u32).clamp(1, 4096);
+        self.query += 1;
+        for i in 0..steps {
+            let (s0, s1) = (o.lerp(end, i as f32 / steps as f32), o.lerp(end, (i + 1) as f32 / steps as f32));
+            let a = Self::cell_of(self.origin, self.cell, self.cells, s0.min(s1));
+            let z = Self::cell_of(self.origin, self.cell, self.cells, s0.max(s1));
+            for y in a.y..=z.y {
+                for x in a.x..=z.x {
+                    for &k in &self.bins[(y * self.cells.x + x) as usize] {
+                        if std::mem::replace(&mut self.tested[k as usize], self.query) == self.query {
+                            continue;
+                        }
+                        let q = self.mesh.triangle(k as usize);
+                        if crate::base::geom::ray_triangle(o, n, q[0], q[1], q[2]).is_some_and(|(d, _, _)| d > 1e-4) {
+                            return true;
+                        }
+                    }
+                }
+            }
+        }
+        false
     }
 }
 

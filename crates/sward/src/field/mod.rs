@@ -290,7 +290,7 @@ impl Field {
         if texture_count == 0 || texture_count > 255 {
             return Err(Error::invalid("texture count", format!("{texture_count} (1..=255)")));
         }
-        let plan = mesh::MeshPlan::new(&ground.mesh, ground.mapping, scene.maps.resolution, config)?;
+        let plan = mesh::MeshPlan::new(ground, scene.maps.resolution, config)?;
         let bytes = plan.candidates.max(1) * std::mem::size_of::<Clump>() as u64;
         ctx.check_buffer_size(&format!("the clump buffer of the ground mesh {}", ground.mesh.name), bytes)?;
         let params = mesh::gen_params(&plan, scene.maps.resolution, config, texture_count);

@@ -90,6 +90,21 @@ pub struct Ground {
     pub mesh: ground_mesh::GroundMesh,
     /// How the extent, direction and messiness maps are read on it.
     pub mapping: ground_mesh::LayoutMapping,
+    /// Steepest surface grass grows on, degrees from +y (180: any facing,
+    /// as on a planet; 90: no overhangs).
+    pub max_slope: f32,
+}
+
+impl Ground {
+    /// Grass on every face of `mesh` with room above it, the maps read
+    /// from above.
+    pub fn new(mesh: ground_mesh::GroundMesh) -> Self {
+        Self {
+            mesh,
+            mapping: ground_mesh::LayoutMapping::WorldXz,
+            max_slope: 180.0,
+        }
+    }
 }
 
 /// A mesh that never moves: drawn, and an occluder of the lighting volumes.

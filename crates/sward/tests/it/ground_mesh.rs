@@ -14,7 +14,10 @@ use sward::{Clump, Field, FieldConfig, GpuContext, LayoutMaps, Scene, Terrain};
 fn scene_on(mesh: GroundMesh, mapping: LayoutMapping, maps: LayoutMaps) -> Scene {
     let mut s = common::scene_with(Terrain::flat(Vec2::splat(16.0)).unwrap(), maps);
     s.statics.clear();
-    s.ground = Some(Ground { mesh, mapping });
+    s.ground = Some(Ground {
+        mapping,
+        ..Ground::new(mesh)
+    });
     s
 }
 
@@ -118,4 +121,59 @@ fn clumps_on_a_sphere_planet_stand_along_its_normal() {
     // Grass all round, the underside too.
     let share = below as f32 / clumps.len() as f32;
     assert!((share - 0.5).abs() < 0.05, "{share} of the clumps below the equator");
+}
+
+/// Clumps whose root lies over the house's footprint (inside its walls).
+fn over_footprint(c: &Clump, half: f32) -> bool {
+    c.position[0].abs() < half - 0.01 && c.position[2].abs() < half - 0.01
+}
+
+#[test]
+fn grass_grows_on_a_roof_and_not_under_it() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("grass_grows_on_a_roof");
+    // A 6 m house, 3 m high, standing on a 20 m grid; its floor faces down.
+    let (half, wall) = (3.0, 3.0);
+    let mut mesh = GroundMesh::grid("ground", Vec2::splat(-10.0), Vec2::splat(20.0), 0.0, 20);
+    mesh.uvs = None;
+    let house = GroundMesh::house("house", Vec2::ZERO, 0.0, 2.0 * half, wall);
+    let base = mesh.positions.len() as u32;
+    mesh.positions.extend(&house.positions);
+    mesh.indices.extend(house.indices.iter().map(|i| i + base));
+    let mesh = GroundMesh::new("ground and house", mesh.positions, None, mesh.indices).unwrap();
+    let maps = LayoutMaps::uniform((8, 8), 1.0, Vec3::Y, 0.2);
+    let config = FieldConfig {
+        density: 6.0,
+        seed,
+        ..Default::default()
+    };
+    for max_slope in [90.0, 45.0] {
+        let mut scene = scene_on(mesh.clone(), LayoutMapping::WorldXz, maps.clone());
+        scene.ground.as_mut().unwrap().max_slope = max_slope;
+        let field = Field::generate(&ctx, &scene, &config, 4).unwrap();
+        let clumps = field.read_clumps(&ctx).unwrap();
+        let on_roof = clumps.iter().filter(|c| (c.position[1] - wall).abs() < 1e-3).count();
+        let roof = 4.0 * half * half * config.density;
+        assert!(
+            (on_roof as f32 / roof - 1.0).abs() < 0.15,
+            "max slope {max_slope}: {on_roof} clumps on the roof for {roof}"
+        );
+        assert!(clumps.iter().filter(|c| (c.position[1] - wall).abs() < 1e-3).all(|c| c.up().y > 0.9999));
+        let under: Vec<_> = clumps
+            .iter()
+            .filter(|c| over_footprint(c, half) && c.position[1] < wall - 1e-3)
+            .collect();
+        assert!(under.is_empty(), "max slope {max_slope}: {} clumps under the roof: {:?}", under.len(), under[0]);
+        let on_walls = clumps.iter().filter(|c| c.up().y.abs() < 0.01).count();
+        if max_slope == 90.0 {
+            assert!(on_walls > 100, "{on_walls} clumps on the walls");
+        } else {
+            assert_eq!(on_walls, 0, "clumps on walls steeper than {max_slope} degrees");
+        }
+        assert!(clumps.iter().all(|c| c.up().y > -1e-3), "no clump hangs from an overhang");
+        // Outside the house the ground is grown as usual.
+        let outside = clumps.iter().filter(|c| c.position[1].abs() < 1e-3 && !over_footprint(c, half + 0.02)).count();
+        let expected = (400.0 - 36.0) * config.density;
+        assert!((outside as f32 / expected - 1.0).abs() < 0.1, "{outside} clumps around the house for {expected}");
+    }
 }
