@@ -100,7 +100,10 @@ impl Clump {
     /// The unit vector the clump stands along (the ground's normal at its
     /// root). Mirrors `clump_up` in `shaders/layout.wgsl`.
     pub fn up(&self) -> Vec3 {
-        let q = Vec2::new((self.orientation & 0x3ff) as f32, ((self.orientation >> 10) & 0x3ff) as f32);
+        let q = Vec2::new(
+            (self.orientation & 0x3ff) as f32,
+            ((self.orientation >> 10) & 0x3ff) as f32,
+        );
         let p = (q - OCT_HALF) / OCT_HALF;
         let y = 1.0 - p.x.abs() - p.y.abs();
         let xz = if y < 0.0 {

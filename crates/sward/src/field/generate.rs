@@ -269,7 +269,11 @@ impl GeneratePass {
                 compilation_options: Default::default(),
                 cache: None,
             });
-            Self { pipeline, layout, label }
+            Self {
+                pipeline,
+                layout,
+                label,
+            }
         })
     }
 
@@ -309,7 +313,11 @@ impl GeneratePass {
         tile_order: &[u32],
     ) -> Result<(Vec<u32>, wgpu::Buffer)> {
         let one = [crate::field::mesh::MeshTriangle::default()];
-        let tris = if plan.triangles.is_empty() { &one[..] } else { &plan.triangles };
+        let tris = if plan.triangles.is_empty() {
+            &one[..]
+        } else {
+            &plan.triangles
+        };
         let triangles = storage(ctx, "sward ground mesh triangles", bytemuck::cast_slice(tris));
         let ranges = storage(ctx, "sward tile triangles", bytemuck::cast_slice(&plan.tile_triangles));
         self.run_over(ctx, params, &triangles, Some(&ranges), maps, tile_order)

@@ -99,7 +99,10 @@ impl MeshPlan {
         if tiles.len() as u64 >= 1 << 31 {
             return Err(Error::invalid(
                 "tile size",
-                format!("{} m over a {size} m ground mesh gives 2^31 tiles or more", config.tile_size),
+                format!(
+                    "{} m over a {size} m ground mesh gives 2^31 tiles or more",
+                    config.tile_size
+                ),
             ));
         }
         let n = mesh.triangle_count();
@@ -118,7 +121,10 @@ impl MeshPlan {
         if candidates >= 1 << 32 {
             return Err(Error::invalid(
                 "density",
-                format!("{candidates} candidates over the ground mesh {} exceed 2^32", ground.mesh.name),
+                format!(
+                    "{candidates} candidates over the ground mesh {} exceed 2^32",
+                    ground.mesh.name
+                ),
             ));
         }
         let res = Vec2::new(layout_res.0 as f32, layout_res.1 as f32);
@@ -197,7 +203,10 @@ impl Cover {
         for t in 0..mesh.triangle_count() {
             let p = mesh.triangle(t);
             let (lo, hi) = (p[0].min(p[1]).min(p[2]), p[0].max(p[1]).max(p[2]));
-            let (a, z) = (Self::cell_of(origin, cell, cells, lo), Self::cell_of(origin, cell, cells, hi));
+            let (a, z) = (
+                Self::cell_of(origin, cell, cells, lo),
+                Self::cell_of(origin, cell, cells, hi),
+            );
             for y in a.y..=z.y {
                 for x in a.x..=z.x {
                     bins[(y * cells.x + x) as usize].push(t as u32);
@@ -217,7 +226,10 @@ impl Cover {
     }
 
     fn cell_of(origin: Vec2, cell: f32, cells: UVec2, p: Vec3) -> UVec2 {
-        let c = ((Vec2::new(p.x, p.z) - origin) / cell).floor().max(Vec2::ZERO).as_uvec2();
+        let c = ((Vec2::new(p.x, p.z) - origin) / cell)
+            .floor()
+            .max(Vec2::ZERO)
+            .as_uvec2();
         c.min(cells - 1)
     }
 
@@ -233,7 +245,10 @@ impl Cover {
         let steps = ((Vec2::new(n.x, n.z).length() * self.reach / self.cell).ceil() as u32).clamp(1, 4096);
         self.query += 1;
         for i in 0..steps {
-            let (s0, s1) = (o.lerp(end, i as f32 / steps as f32), o.lerp(end, (i + 1) as f32 / steps as f32));
+            let (s0, s1) = (
+                o.lerp(end, i as f32 / steps as f32),
+                o.lerp(end, (i + 1) as f32 / steps as f32),
+            );
             let a = Self::cell_of(self.origin, self.cell, self.cells, s0.min(s1));
             let z = Self::cell_of(self.origin, self.cell, self.cells, s0.max(s1));
             for y in a.y..=z.y {

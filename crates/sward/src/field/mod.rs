@@ -292,7 +292,10 @@ impl Field {
         }
         let plan = mesh::MeshPlan::new(ground, scene.maps.resolution, config)?;
         let bytes = plan.candidates.max(1) * std::mem::size_of::<Clump>() as u64;
-        ctx.check_buffer_size(&format!("the clump buffer of the ground mesh {}", ground.mesh.name), bytes)?;
+        ctx.check_buffer_size(
+            &format!("the clump buffer of the ground mesh {}", ground.mesh.name),
+            bytes,
+        )?;
         let params = mesh::gen_params(&plan, scene.maps.resolution, config, texture_count);
         let mut octree = Octree::build(&plan.tile_bounds, 1);
         let pass = GeneratePass::for_mesh(ctx)?;

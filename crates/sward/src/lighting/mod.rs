@@ -182,8 +182,15 @@ pub fn bake_params(scene: &Scene, config: &LightingConfig) -> Result<BakeParams>
             s.transform.matrix().transform_point3(c).y + r * s.transform.scale
         })
         .fold(hmax + 4.0, f32::max);
-    let min = Vec3::new(t.origin.x, hmin - 0.5, t.origin.y);
-    let size = Vec3::new(t.size.x, top - hmin + 0.5, t.size.y);
+    let mut min = Vec3::new(t.origin.x, hmin - 0.5, t.origin.y);
+    let mut max = Vec3::new(t.origin.x + t.size.x, top, t.origin.y + t.size.y);
+    if let Some(g) = &scene.ground {
+        // The volumes span the ground mesh and the air above it too.
+        let b = g.mesh.bounds();
+        min = min.min(b.min - Vec3::new(0.0, 0.5, 0.0));
+        max = max.max(b.max + Vec3::new(0.0, 4.0, 0.0));
+    }
+    let size = max - min;
     let res = config.resolution.unwrap_or_else(|| {
         UVec3::new(size.x.ceil() as u32, (size.y * 2.0).ceil() as u32, size.z.ceil() as u32)
             .clamp(UVec3::splat(2), UVec3::splat(256))
@@ -196,9 +203,13 @@ pub fn bake_params(scene: &Scene, config: &LightingConfig) -> Result<BakeParams>
         terrain_size: t.size.to_array(),
         height_res: [t.resolution.0, t.resolution.1],
         env_res: [env::ENV_WIDTH, env::ENV_WIDTH / 2],
-        mesh_count: scene.statics.len() as u32,
+        mesh_count: occluders(scene).ranges.len() as u32,
         row_texels: readback::padded_row_bytes(res.x, 8) / 8,
-        max_distance: t.size.length() * 1.5,
+        max_distance: if scene.ground.is_some() {
+            size.length() * 1.5
+        } else {
+            t.size.length() * 1.5
+        },
         surface_offset: 0.1,
         sun_dir: scene.lighting.sun_direction.normalize().extend(0.0).to_array(),
     })

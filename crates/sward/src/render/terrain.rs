@@ -94,10 +94,13 @@ impl TerrainPass {
     ) -> Self {
         let slots = [common::frame_slot(), Slot::uniform::<[f32; 4]>()];
         let group = GroupLayout::new(device, "sward terrain", wgpu::ShaderStages::VERTEX_FRAGMENT, &slots);
-        let (verts, idx) = scene.terrain.mesh(MAX_QUADS, |p| scene.extent_at(p));
+        let (verts, idx) = match &scene.ground {
+            Some(g) => ground_vertices(g, &scene.maps),
+            None => scene.terrain.mesh(MAX_QUADS, |p| scene.extent_at(p)),
+        };
         let whole = mesh(device, &group, frame, &verts, &idx);
         let t = &scene.terrain;
-        let coarse = t.resolution.0 - 1 > MAX_QUADS || t.resolution.1 - 1 > MAX_QUADS;
+        let coarse = scene.ground.is_none() && (t.resolution.0 - 1 > MAX_QUADS || t.resolution.1 - 1 > MAX_QUADS);
         let detail = coarse.then(|| {
             // A placeholder of the right size, placed at the first frame.
             let (v, i, rect) = t.mesh_patch(UVec2::ZERO, PATCH_QUADS, 0.0, |_| 0.0);
@@ -181,4 +184,35 @@ impl TerrainPass {
             pass.draw_indexed(0..m.index_count, 0, 0..1);
         }
     }
+}
+
+/// A ground mesh as terrain vertices: each triangle's corners with the
+/// area-weighted normal of the vertex (smooth where the mesh shares
+/// vertices) and the extent map at the corner's map coordinate.
+fn ground_vertices(g: &crate::scene::Ground, maps: &crate::scene::LayoutMaps) -> (Vec<TerrainVertex>, Vec<u32>) {
+    let m = &g.mesh;
+    let mut normals = vec![glam::Vec3::ZERO; m.positions.len()];
+    for t in 0..m.triangle_count() {
+        let n = m.normal(t) * m.area(t);
+        for k in 0..3 {
+            normals[m.indices[3 * t + k] as usize] += n;
+        }
+    }
+    let bounds = m.bounds();
+    let mut verts = Vec::with_capacity(m.indices.len());
+    for t in 0..m.triangle_count() {
+        for k in 0..3 {
+            let i = m.indices[3 * t + k] as usize;
+            let mut bary = glam::Vec3::ZERO;
+            bary[k] = 1.0;
+            let uv = m.map_coord_in(t, bary, g.mapping, &bounds).clamp(Vec2::ZERO, Vec2::ONE);
+            verts.push(TerrainVertex {
+                position: m.positions[i].to_array(),
+                normal: normals[i].normalize_or(m.normal(t)).to_array(),
+                extent: maps.extent_at(uv),
+            });
+        }
+    }
+    let idx = (0..verts.len() as u32).collect();
+    (verts, idx)
 }

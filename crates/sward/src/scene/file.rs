@@ -79,6 +79,39 @@ pub struct TerrainSection {
     /// Tile slots of the streamed pool; 0 sizes it from the radius.
     #[serde(default)]
     pub stream_slots: u32,
+    /// A triangle mesh (Wavefront OBJ) the grass grows on instead of the
+    /// heightfield, which then lies flat under it (at its lowest point).
+    pub mesh: Option<PathBuf>,
+    /// How the layout maps lie on the mesh: `"world-xz"` (from above, over
+    /// its x-z bounds) or `"uv"` (through its texture coordinates).
+    #[serde(default)]
+    pub mapping: MappingName,
+    /// Metres per unit of the mesh file.
+    #[serde(default = "one_f32")]
+    pub mesh_scale: f32,
+    /// Steepest face of the mesh grass grows on, degrees from up (180: any
+    /// facing, as on a planet; 90: no overhangs).
+    #[serde(default = "default_max_slope")]
+    pub max_slope: f32,
+}
+
+/// `terrain.mapping`.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum MappingName {
+    /// From above.
+    #[default]
+    WorldXz,
+    /// Through the mesh's uvs.
+    Uv,
+}
+
+fn one_f32() -> f32 {
+    1.0
+}
+
+fn default_max_slope() -> f32 {
+    180.0
 }
 
 /// `[maps]`: PNG paths; a missing one is procedural.
@@ -756,6 +789,13 @@ fn build(f: &SceneFile, base: &Path, overrides: &Overrides) -> Checked<LoadedSce
         None => terrain(t, size, &rel)?,
     };
     let maps = maps(&f.maps, t, &rel)?;
+    let (terrain, ground) = match &t.mesh {
+        Some(p) => {
+            let g = ground_mesh(t, &rel(p))?;
+            (flat_under(&g, size)?, Some(g))
+        }
+        None => (terrain, None),
+    };
     let lighting = lighting(&f.lighting)?;
     let look = look(&f.look)?;
     let wind = Wind {
@@ -804,7 +844,7 @@ fn build(f: &SceneFile, base: &Path, overrides: &Overrides) -> Checked<LoadedSce
         cameras,
         colliders,
         statics,
-        ground: None,
+        ground,
     };
     scene.clear_extent_under_statics();
     Ok(LoadedScene {
@@ -880,6 +920,38 @@ fn stream_config(t: &TerrainSection) -> Checked<Option<crate::StreamConfig>> {
     };
     c.validate().at(At::new("terrain", "stream_slots"))?;
     Ok(Some(c))
+}
+
+/// `terrain.mesh`, `mapping`, `mesh_scale` and `max_slope`.
+fn ground_mesh(t: &TerrainSection, path: &Path) -> Checked<crate::scene::Ground> {
+    use crate::scene::ground_mesh::{GroundMesh, LayoutMapping};
+    if t.stream {
+        return fail(
+            At::new("terrain", "stream"),
+            "a ground mesh's field is generated whole; streaming is for heightfields",
+        );
+    }
+    let scale = ranged(At::new("terrain", "mesh_scale"), t.mesh_scale, 1e-4..=1e4, "")?;
+    let max_slope = ranged(At::new("terrain", "max_slope"), t.max_slope, 0.0..=180.0, "degrees")?;
+    let mesh = GroundMesh::from_obj(path).at(At::new("terrain", "mesh"))?;
+    let mesh = if scale == 1.0 { mesh } else { mesh.scaled(scale) };
+    let mapping = match t.mapping {
+        MappingName::WorldXz => LayoutMapping::WorldXz,
+        MappingName::Uv => LayoutMapping::Uv,
+    };
+    mesh.validate_mapping(mapping).at(At::new("terrain", "mapping"))?;
+    Ok(crate::scene::Ground {
+        mesh,
+        mapping,
+        max_slope,
+    })
+}
+
+/// The heightfield under a ground mesh: flat at its lowest point over the
+/// terrain's square (cameras and colliders placed on the ground use it).
+fn flat_under(g: &crate::scene::Ground, size: Vec2) -> Checked<Terrain> {
+    let low = g.mesh.bounds().min.y;
+    Terrain::from_heights(-size / 2.0, size, (2, 2), vec![low; 4]).at(At::new("terrain", "mesh"))
 }
 
 fn terrain(t: &TerrainSection, size: Vec2, rel: &dyn Fn(&Path) -> PathBuf) -> Checked<Terrain> {

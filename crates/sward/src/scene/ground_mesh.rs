@@ -628,6 +628,37 @@ fn resolve(s: &str, count: usize, what: &str, tok: &str) -> std::result::Result<
     Ok(k as u32)
 }
 
+impl GroundMesh {
+    /// Appends the mesh to `occ` in chunks of the triangles whose centroids
+    /// share a `chunk`-metre x-z cell, each with its bounding sphere, so a
+    /// ray tests only the chunks it passes near.
+    pub fn push_chunks(&self, occ: &mut crate::base::geom::Occluders, chunk: f32) {
+        let mut cells: std::collections::BTreeMap<(i64, i64), Vec<usize>> = Default::default();
+        for t in 0..self.triangle_count() {
+            let p = self.triangle(t);
+            let c = (p[0] + p[1] + p[2]) / 3.0;
+            let key = ((c.x / chunk).floor() as i64, (c.z / chunk).floor() as i64);
+            cells.entry(key).or_default().push(t);
+        }
+        for list in cells.values() {
+            let first = occ.triangles.len() as u32 / 3;
+            let mut b: Option<Aabb> = None;
+            for &t in list {
+                let p = self.triangle(t);
+                occ.triangles.extend(p);
+                let tb = Aabb {
+                    min: p[0].min(p[1]).min(p[2]),
+                    max: p[0].max(p[1]).max(p[2]),
+                };
+                b = Some(b.map_or(tb, |b| b.union(&tb)));
+            }
+            let b = b.expect("a chunk holds a triangle");
+            occ.spheres.push((b.center(), 0.5 * (b.max - b.min).length() + 1e-3));
+            occ.ranges.push((first, list.len() as u32));
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -144,8 +144,18 @@ impl Scene {
         .scene)
     }
 
-    /// Its static meshes as occluders of rays (world triangles, bounding spheres).
+    /// Its static meshes, and the ground mesh in chunks of about 8 m, as
+    /// occluders of rays (world triangles, bounding spheres).
     pub fn occluders(&self) -> crate::base::geom::Occluders {
+        let mut occ = self.static_occluders();
+        if let Some(g) = &self.ground {
+            g.mesh.push_chunks(&mut occ, 8.0);
+        }
+        occ
+    }
+
+    /// Its static meshes alone as occluders (see [`Scene::occluders`]).
+    pub fn static_occluders(&self) -> crate::base::geom::Occluders {
         let mut occ = crate::base::geom::Occluders::default();
         for s in &self.statics {
             let m = s.transform.matrix();
@@ -162,9 +172,13 @@ impl Scene {
 
     /// Sets the extent map to 0 wherever a point 15 cm above the terrain
     /// lies inside a static mesh, so no clump grows through a rock.
+    /// (On a ground mesh the generator leaves out what statics cover.)
     pub fn clear_extent_under_statics(&mut self) {
         use crate::base::geom::hits_meshes;
-        let occ = self.occluders();
+        if self.ground.is_some() {
+            return;
+        }
+        let occ = self.static_occluders();
         if occ.ranges.is_empty() {
             return;
         }

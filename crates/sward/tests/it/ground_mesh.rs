@@ -112,7 +112,10 @@ fn clumps_on_a_sphere_planet_stand_along_its_normal() {
         let radial = (c.root() - centre).normalize();
         // Facets of a 4-times split icosahedron are within 3 degrees of the sphere.
         assert!(c.up().dot(radial) > 0.998, "clump {i}: up {} radial {radial}", c.up());
-        assert!((c.root().distance(centre) - radius).abs() < 0.05, "clump {i} off the surface");
+        assert!(
+            (c.root().distance(centre) - radius).abs() < 0.05,
+            "clump {i} off the surface"
+        );
         let q = c.rest_corners();
         let height = (0.5 * (q[2] + q[3]) - c.root()).dot(radial);
         assert!(height > 0.5 * c.size().y, "clump {i} does not stand out of the planet");
@@ -158,22 +161,39 @@ fn grass_grows_on_a_roof_and_not_under_it() {
             (on_roof as f32 / roof - 1.0).abs() < 0.15,
             "max slope {max_slope}: {on_roof} clumps on the roof for {roof}"
         );
-        assert!(clumps.iter().filter(|c| (c.position[1] - wall).abs() < 1e-3).all(|c| c.up().y > 0.9999));
+        assert!(clumps
+            .iter()
+            .filter(|c| (c.position[1] - wall).abs() < 1e-3)
+            .all(|c| c.up().y > 0.9999));
         let under: Vec<_> = clumps
             .iter()
             .filter(|c| over_footprint(c, half) && c.position[1] < wall - 1e-3)
             .collect();
-        assert!(under.is_empty(), "max slope {max_slope}: {} clumps under the roof: {:?}", under.len(), under[0]);
+        assert!(
+            under.is_empty(),
+            "max slope {max_slope}: {} clumps under the roof: {:?}",
+            under.len(),
+            under[0]
+        );
         let on_walls = clumps.iter().filter(|c| c.up().y.abs() < 0.01).count();
         if max_slope == 90.0 {
             assert!(on_walls > 100, "{on_walls} clumps on the walls");
         } else {
             assert_eq!(on_walls, 0, "clumps on walls steeper than {max_slope} degrees");
         }
-        assert!(clumps.iter().all(|c| c.up().y > -1e-3), "no clump hangs from an overhang");
+        assert!(
+            clumps.iter().all(|c| c.up().y > -1e-3),
+            "no clump hangs from an overhang"
+        );
         // Outside the house the ground is grown as usual.
-        let outside = clumps.iter().filter(|c| c.position[1].abs() < 1e-3 && !over_footprint(c, half + 0.02)).count();
+        let outside = clumps
+            .iter()
+            .filter(|c| c.position[1].abs() < 1e-3 && !over_footprint(c, half + 0.02))
+            .count();
         let expected = (400.0 - 36.0) * config.density;
-        assert!((outside as f32 / expected - 1.0).abs() < 0.1, "{outside} clumps around the house for {expected}");
+        assert!(
+            (outside as f32 / expected - 1.0).abs() < 0.1,
+            "{outside} clumps around the house for {expected}"
+        );
     }
 }

@@ -47,7 +47,10 @@ fn wind_pose_gpu_matches_cpu() {
         .map(|_| Clump {
             position: [r() * 200.0 - 100.0, r() * 10.0, r() * 200.0 - 100.0],
             // Any up vector: clumps on a mesh stand along its normal.
-            orientation: pack_orientation(Vec3::new(r() - 0.5, r() - 0.3, r() - 0.5).normalize(), r() * std::f32::consts::TAU),
+            orientation: pack_orientation(
+                Vec3::new(r() - 0.5, r() - 0.3, r() - 0.5).normalize(),
+                r() * std::f32::consts::TAU,
+            ),
             size: pack2x16float(Vec2::new(0.2 + r(), 0.2 + r())),
             lean: pack2x16float(Vec2::new(r() - 0.5, r() - 0.5)),
             info: (r() * 4.0) as u32 | (((r() * 256.0) as u32) << 8),
