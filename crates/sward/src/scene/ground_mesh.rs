@@ -544,10 +544,17 @@ impl ObjReader {
         match it.next() {
             Some("v") => {
                 let v = floats(it, 3, 3, "a vertex needs x y z")?;
-                self.positions.push(Vec3::new(v[0], v[1], v[2]));
+                let p = Vec3::new(v[0], v[1], v[2]);
+                if !p.is_finite() {
+                    return Err(format!("vertex {} is not finite: {p}", self.positions.len() + 1));
+                }
+                self.positions.push(p);
             }
             Some("vt") => {
                 let t = floats(it, 1, 2, "a texture coordinate needs u [v]")?;
+                if !t.iter().all(|x| x.is_finite()) {
+                    return Err(format!("texture coordinate {} is not finite: {t:?}", self.texcoords.len() + 1));
+                }
                 // OBJ's v points up the image; maps count rows down from the top.
                 self.texcoords
                     .push(Vec2::new(t[0], 1.0 - t.get(1).copied().unwrap_or(0.0)));

@@ -155,7 +155,8 @@ fn grass_grows_on_a_roof_and_not_under_it() {
         scene.ground.as_mut().unwrap().max_slope = max_slope;
         let field = Field::generate(&ctx, &scene, &config, 4).unwrap();
         let clumps = field.read_clumps(&ctx).unwrap();
-        let on_roof = clumps.iter().filter(|c| (c.position[1] - wall).abs() < 1e-3).count();
+        let roof_clump = |c: &&Clump| (c.position[1] - wall).abs() < 1e-3 && over_footprint(c, half);
+        let on_roof = clumps.iter().filter(roof_clump).count();
         let roof = 4.0 * half * half * config.density;
         assert!(
             (on_roof as f32 / roof - 1.0).abs() < 0.15,
@@ -196,4 +197,67 @@ fn grass_grows_on_a_roof_and_not_under_it() {
             "{outside} clumps around the house for {expected}"
         );
     }
+}
+
+/// The error of a scene file in `dir` (its meshes beside it).
+fn scene_error(dir: &std::path::Path, text: &str) -> String {
+    use sward::scene::file::{parse, Overrides};
+    match parse(text, "test.toml", dir, &Overrides::default()) {
+        Ok(_) => panic!("{text:?} should not load"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn bad_ground_meshes_are_errors_naming_the_file_and_what_is_wrong() {
+    let dir = std::env::temp_dir().join(format!("sward-ground-mesh-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let write = |name: &str, text: &str| std::fs::write(dir.join(name), text).unwrap();
+    write("empty.obj", "# nothing here\nv 0 0 0\n");
+    write("line.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 0 1\nf 1 2 4\nf 1 2 3\n");
+    write("nan.obj", "v 0 0 0\nv 1 nan 0\nv 0 0 1\nf 1 3 2\n");
+    write("plain.obj", "v 0 0 0\nv 1 0 0\nv 0 0 1\nf 1 3 2\n");
+    let scene = |mesh: &str, extra: &str| format!("[terrain]\nsize = 16.0\nmesh = \"{mesh}\"\n{extra}");
+    let cases = [
+        (scene("missing.obj", ""), &["terrain.mesh", "missing.obj"][..]),
+        (scene("empty.obj", ""), &["terrain.mesh", "empty.obj", "no triangles"]),
+        (scene("line.obj", ""), &["terrain.mesh", "line.obj", "triangle 1", "degenerate"]),
+        (scene("nan.obj", ""), &["terrain.mesh", "nan.obj", "line 2", "vertex 2", "not finite"]),
+        (
+            scene("plain.obj", "mapping = \"uv\"\n"),
+            &["terrain.mapping", "plain.obj", "texture coordinates"],
+        ),
+        (scene("plain.obj", "stream = true\n"), &["terrain.stream", "heightfields"]),
+        (scene("plain.obj", "max_slope = 200.0\n"), &["terrain.max_slope", "200"]),
+        (scene("plain.obj", "mapping = \"sideways\"\n"), &["mapping", "sideways"]),
+    ];
+    for (text, words) in cases {
+        let e = scene_error(&dir, &text);
+        for w in words {
+            assert!(e.contains(w), "{text:?}: {e:?} should name {w:?}");
+        }
+    }
+    // A good one loads, the heightfield flat at its lowest point.
+    let ok = sward::scene::file::parse(
+        &scene("plain.obj", "mesh_scale = 2.0\n"),
+        "ok.toml",
+        &dir,
+        &Default::default(),
+    )
+    .unwrap();
+    let g = ok.scene.ground.as_ref().expect("a ground mesh");
+    assert_eq!((g.mesh.triangle_count(), g.mapping), (1, LayoutMapping::WorldXz));
+    assert_eq!(g.mesh.bounds().max, Vec3::new(2.0, 0.0, 2.0));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn the_shipped_planet_loads_with_its_ground_mesh() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/planet.toml");
+    let s = sward::scene::file::load(&path).unwrap();
+    let g = s.scene.ground.as_ref().expect("planet.toml grows on a mesh");
+    assert_eq!(g.mesh.triangle_count(), 5120);
+    let low = g.mesh.bounds().min.y;
+    assert!((s.scene.terrain.height(Vec2::ZERO) - low).abs() < 1e-5);
+    assert!(s.field.stream.is_none());
 }
