@@ -29,7 +29,7 @@ fn meadow(ctx: &GpuContext, seed: u32, wind: f32) -> (Scene, Field) {
     (scene, field)
 }
 
-fn sim_with(
+pub(crate) fn sim_with(
     ctx: &GpuContext,
     field: &Field,
     config: SimConfig,
@@ -100,7 +100,7 @@ fn cube_maps_match_ray_casting() {
     }
 }
 
-fn cpu_colliders(ctx: &GpuContext, sim: &Simulation, ids: &[ColliderId]) -> Vec<CpuCollider> {
+pub(crate) fn cpu_colliders(ctx: &GpuContext, sim: &Simulation, ids: &[ColliderId]) -> Vec<CpuCollider> {
     let sphere_only = sim.config().collider_model == ColliderModel::BoundingSphere;
     sim.collider_records()
         .into_iter()
@@ -114,7 +114,7 @@ fn cpu_colliders(ctx: &GpuContext, sim: &Simulation, ids: &[ColliderId]) -> Vec<
 }
 
 /// Refined meshes by clump index, from a pool snapshot.
-fn meshes_by_clump(clumps: &[Clump], pool: &sward::sim::PoolSnapshot, verts: usize) -> HashMap<u32, RefinedMesh> {
+pub(crate) fn meshes_by_clump(clumps: &[Clump], pool: &sward::sim::PoolSnapshot, verts: usize) -> HashMap<u32, RefinedMesh> {
     let mut out = HashMap::new();
     for (i, c) in clumps.iter().enumerate() {
         if c.slot == NO_SLOT {
@@ -146,7 +146,7 @@ fn meshes_by_clump(clumps: &[Clump], pool: &sward::sim::PoolSnapshot, verts: usi
 /// before it (the collision pass over its colliding ranges, against every
 /// collider in `colliders`, then the recover pass over its recover ranges)
 /// and compares every refined mesh with the GPU's: (compared, mismatched).
-fn replay_and_compare(
+pub(crate) fn replay_and_compare(
     ctx: &GpuContext,
     field: &Field,
     sim: &Simulation,

@@ -261,3 +261,82 @@ fn the_shipped_planet_loads_with_its_ground_mesh() {
     assert!((s.scene.terrain.height(Vec2::ZERO) - low).abs() < 1e-5);
     assert!(s.field.stream.is_none());
 }
+
+#[test]
+fn collisions_on_a_slope_match_the_cpu_port_and_keep_blades_above_the_surface() {
+    use crate::collision::{cpu_colliders, meshes_by_clump, replay_and_compare, sim_with};
+    use glam::Quat;
+    use sward::base::collider::{ColliderMesh, RigidTransform};
+    use sward::SimConfig;
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("collisions_on_a_slope");
+    // A 12 m plane tilted 35 degrees about z: every clump stands off the vertical.
+    let tilt = Quat::from_rotation_z(35f32.to_radians());
+    let mut plane = GroundMesh::grid("slope", Vec2::splat(-6.0), Vec2::splat(12.0), 0.0, 6);
+    for p in &mut plane.positions {
+        *p = tilt * *p;
+    }
+    let up = tilt * Vec3::Y;
+    let scene = scene_on(plane, LayoutMapping::Uv, LayoutMaps::uniform((16, 16), 1.0, Vec3::Y, 0.5));
+    let config = FieldConfig {
+        density: 20.0,
+        tile_size: 2.0,
+        seed,
+        ..Default::default()
+    };
+    let field = Field::generate(&ctx, &scene, &config, 4).unwrap();
+    let sim_config = SimConfig {
+        recover_duration: 0.3,
+        ..Default::default()
+    };
+    // A ball rolling down the slope, sunk 0.3 m into it, and a box lying on it.
+    let shapes = vec![
+        (ColliderMesh::sphere(0.6, 12).unwrap(), RigidTransform::default()),
+        (ColliderMesh::cuboid(Vec3::new(0.7, 0.3, 0.5)).unwrap(), RigidTransform::default()),
+    ];
+    let (mut sim, ids) = sim_with(&ctx, &field, sim_config, shapes);
+    let verts = (sim_config.rows * sim_config.cols) as usize;
+    let (mut compared, mut mismatched, mut contacts) = (0, 0, 0);
+    let dt = 1.0 / 30.0;
+    for frame in 0..20 {
+        let t = frame as f32 * dt;
+        let along = tilt * Vec3::new(-3.0 + 4.0 * t, 0.0, -1.0);
+        let ball = RigidTransform {
+            translation: along + up * 0.3,
+            ..Default::default()
+        };
+        let lying = RigidTransform {
+            rotation: tilt,
+            translation: tilt * Vec3::new(1.5, 0.0, 2.0 - 2.0 * t) + up * 0.1,
+            ..Default::default()
+        };
+        sim.set_transform(ids[0], ball).unwrap();
+        sim.set_transform(ids[1], lying).unwrap();
+        let before = field.read_clumps(&ctx).unwrap();
+        let cpu_meshes = meshes_by_clump(&before, &sim.read_pool(&ctx).unwrap(), verts);
+        contacts += sim.step(&ctx, &field, &scene.wind, t, dt).unwrap().contacts;
+        let colliders = cpu_colliders(&ctx, &sim, &ids);
+        let (c, m) = replay_and_compare(&ctx, &field, &sim, &before, cpu_meshes, &colliders, verts);
+        compared += c;
+        mismatched += m;
+    }
+    assert!(contacts > 100 && compared > 100, "{contacts} contacts, {compared} meshes compared");
+    assert!(
+        mismatched as f32 <= 0.005 * compared as f32,
+        "{mismatched} of {compared} refined meshes differ from the CPU port"
+    );
+    // Pushed blades stay above the slope along its normal, not above the
+    // root's height: no refined vertex is more than the quad's sink below it.
+    let clumps = field.read_clumps(&ctx).unwrap();
+    let meshes = meshes_by_clump(&clumps, &sim.read_pool(&ctx).unwrap(), verts);
+    assert!(meshes.len() > 20, "{} deformed clumps", meshes.len());
+    for (i, m) in &meshes {
+        let c = &clumps[*i as usize];
+        assert!(c.up().dot(up) > 0.9999, "clump {i} stands along the slope's normal");
+        let sink = sward::shaders::constants::ROOT_SINK * c.size().y;
+        for (k, v) in m.vertices.iter().enumerate().skip(sim_config.cols as usize) {
+            let h = (*v - c.root()).dot(c.up());
+            assert!(h > -sink - 1e-3, "clump {i} vertex {k}: {h} m below the slope");
+        }
+    }
+}
