@@ -553,7 +553,10 @@ impl ObjReader {
             Some("vt") => {
                 let t = floats(it, 1, 2, "a texture coordinate needs u [v]")?;
                 if !t.iter().all(|x| x.is_finite()) {
-                    return Err(format!("texture coordinate {} is not finite: {t:?}", self.texcoords.len() + 1));
+                    return Err(format!(
+                        "texture coordinate {} is not finite: {t:?}",
+                        self.texcoords.len() + 1
+                    ));
                 }
                 // OBJ's v points up the image; maps count rows down from the top.
                 self.texcoords

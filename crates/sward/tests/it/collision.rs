@@ -114,7 +114,11 @@ pub(crate) fn cpu_colliders(ctx: &GpuContext, sim: &Simulation, ids: &[ColliderI
 }
 
 /// Refined meshes by clump index, from a pool snapshot.
-pub(crate) fn meshes_by_clump(clumps: &[Clump], pool: &sward::sim::PoolSnapshot, verts: usize) -> HashMap<u32, RefinedMesh> {
+pub(crate) fn meshes_by_clump(
+    clumps: &[Clump],
+    pool: &sward::sim::PoolSnapshot,
+    verts: usize,
+) -> HashMap<u32, RefinedMesh> {
     let mut out = HashMap::new();
     for (i, c) in clumps.iter().enumerate() {
         if c.slot == NO_SLOT {

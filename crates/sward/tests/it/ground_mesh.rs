@@ -221,13 +221,22 @@ fn bad_ground_meshes_are_errors_naming_the_file_and_what_is_wrong() {
     let cases = [
         (scene("missing.obj", ""), &["terrain.mesh", "missing.obj"][..]),
         (scene("empty.obj", ""), &["terrain.mesh", "empty.obj", "no triangles"]),
-        (scene("line.obj", ""), &["terrain.mesh", "line.obj", "triangle 1", "degenerate"]),
-        (scene("nan.obj", ""), &["terrain.mesh", "nan.obj", "line 2", "vertex 2", "not finite"]),
+        (
+            scene("line.obj", ""),
+            &["terrain.mesh", "line.obj", "triangle 1", "degenerate"],
+        ),
+        (
+            scene("nan.obj", ""),
+            &["terrain.mesh", "nan.obj", "line 2", "vertex 2", "not finite"],
+        ),
         (
             scene("plain.obj", "mapping = \"uv\"\n"),
             &["terrain.mapping", "plain.obj", "texture coordinates"],
         ),
-        (scene("plain.obj", "stream = true\n"), &["terrain.stream", "heightfields"]),
+        (
+            scene("plain.obj", "stream = true\n"),
+            &["terrain.stream", "heightfields"],
+        ),
         (scene("plain.obj", "max_slope = 200.0\n"), &["terrain.max_slope", "200"]),
         (scene("plain.obj", "mapping = \"sideways\"\n"), &["mapping", "sideways"]),
     ];
@@ -277,7 +286,11 @@ fn collisions_on_a_slope_match_the_cpu_port_and_keep_blades_above_the_surface() 
         *p = tilt * *p;
     }
     let up = tilt * Vec3::Y;
-    let scene = scene_on(plane, LayoutMapping::Uv, LayoutMaps::uniform((16, 16), 1.0, Vec3::Y, 0.5));
+    let scene = scene_on(
+        plane,
+        LayoutMapping::Uv,
+        LayoutMaps::uniform((16, 16), 1.0, Vec3::Y, 0.5),
+    );
     let config = FieldConfig {
         density: 20.0,
         tile_size: 2.0,
@@ -292,7 +305,10 @@ fn collisions_on_a_slope_match_the_cpu_port_and_keep_blades_above_the_surface() 
     // A ball rolling down the slope, sunk 0.3 m into it, and a box lying on it.
     let shapes = vec![
         (ColliderMesh::sphere(0.6, 12).unwrap(), RigidTransform::default()),
-        (ColliderMesh::cuboid(Vec3::new(0.7, 0.3, 0.5)).unwrap(), RigidTransform::default()),
+        (
+            ColliderMesh::cuboid(Vec3::new(0.7, 0.3, 0.5)).unwrap(),
+            RigidTransform::default(),
+        ),
     ];
     let (mut sim, ids) = sim_with(&ctx, &field, sim_config, shapes);
     let verts = (sim_config.rows * sim_config.cols) as usize;
@@ -320,7 +336,10 @@ fn collisions_on_a_slope_match_the_cpu_port_and_keep_blades_above_the_surface() 
         compared += c;
         mismatched += m;
     }
-    assert!(contacts > 100 && compared > 100, "{contacts} contacts, {compared} meshes compared");
+    assert!(
+        contacts > 100 && compared > 100,
+        "{contacts} contacts, {compared} meshes compared"
+    );
     assert!(
         mismatched as f32 <= 0.005 * compared as f32,
         "{mismatched} of {compared} refined meshes differ from the CPU port"
