@@ -89,7 +89,9 @@ impl MeshPlan {
                 format!("{} degrees (0 to 180)", ground.max_slope),
             ));
         }
-        let mesh = ground.mesh.subdivided(0.5 * config.tile_size);
+        let max_edge = 0.5 * config.tile_size;
+        check_split(&ground.mesh, max_edge, config.tile_size)?;
+        let mesh = ground.mesh.subdivided(max_edge);
         let mut cover = Cover::new(&ground.mesh);
         let min_up = ground.max_slope.to_radians().cos() - 1e-6;
         let bounds = mesh.bounds();
@@ -175,6 +177,31 @@ impl MeshPlan {
             .max()
             .unwrap_or(0)
     }
+}
+
+/// Most triangles a ground mesh may be split into.
+pub const MAX_SPLIT_TRIANGLES: u64 = 1 << 24;
+
+/// Refuses, before splitting, a mesh whose split would pass
+/// [`MAX_SPLIT_TRIANGLES`] (each triangle splits into at most about twice
+/// its longest edge over `max_edge`, squared).
+fn check_split(mesh: &GroundMesh, max_edge: f32, tile_size: f32) -> Result<()> {
+    let estimate: f64 = (0..mesh.triangle_count())
+        .map(|t| {
+            let p = mesh.triangle(t);
+            let longest = p[0].distance(p[1]).max(p[1].distance(p[2])).max(p[2].distance(p[0]));
+            (2.0 * (longest / max_edge) as f64).powi(2).max(1.0)
+        })
+        .sum();
+    if estimate > MAX_SPLIT_TRIANGLES as f64 {
+        return Err(Error::InvalidGroundMesh {
+            mesh: mesh.name.clone(),
+            reason: format!(
+                "split to triangles of at most half a tile ({tile_size} m tiles) it would have about {estimate:.0} triangles (at most {MAX_SPLIT_TRIANGLES}); use larger tiles or a smaller mesh"
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// The mesh's triangles binned in x-z cells, to ask whether a triangle's

@@ -258,6 +258,17 @@ fn bad_ground_meshes_are_errors_naming_the_file_and_what_is_wrong() {
     assert_eq!((g.mesh.triangle_count(), g.mapping), (1, LayoutMapping::WorldXz));
     assert_eq!(g.mesh.bounds().max, Vec3::new(2.0, 0.0, 2.0));
     std::fs::remove_dir_all(&dir).ok();
+    // A mesh that would split into too many triangles is refused before splitting.
+    let huge = GroundMesh::grid("huge", Vec2::splat(-5000.0), Vec2::splat(10000.0), 0.0, 1);
+    let small_tiles = FieldConfig {
+        tile_size: 0.5,
+        ..Default::default()
+    };
+    let e = sward::field::mesh::MeshPlan::new(&Ground::new(huge), (8, 8), &small_tiles).unwrap_err();
+    assert!(
+        e.to_string().contains("huge") && e.to_string().contains("larger tiles"),
+        "{e}"
+    );
 }
 
 #[test]
