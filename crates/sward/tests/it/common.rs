@@ -143,3 +143,17 @@ pub fn same_orientation(a: &sward::field::Clump, b: &sward::field::Clump) -> boo
     let turn = turn.min(std::f32::consts::TAU - turn);
     a.up().dot(b.up()) > 0.99999 && turn < 2e-3
 }
+
+/// GPU clumps against the CPU port's: the same clumps, in the same order,
+/// within float rounding (the tolerances of the generation test).
+pub fn assert_matches_cpu(gpu: &[sward::Clump], cpu: &[sward::Clump], what: &str) {
+    assert_eq!(gpu.len(), cpu.len(), "{what}: the CPU's count is the GPU's");
+    for (i, (g, c)) in gpu.iter().zip(cpu).enumerate() {
+        let m = format!("{what}, clump {i}: gpu {g:?} cpu {c:?}");
+        assert!(g.root().distance(c.root()) < 1e-3, "{m}");
+        assert!(same_orientation(g, c), "{m}");
+        assert!((g.size() - c.size()).abs().max_element() < 2e-3, "{m}");
+        assert!((g.lean() - c.lean()).abs().max_element() < 2e-3, "{m}");
+        assert_eq!((g.info, g.slot), (c.info, c.slot), "{m}");
+    }
+}

@@ -23,17 +23,8 @@ fn gpu_generation_matches_cpu_reference() {
         let gpu = field.read_clumps(&ctx).unwrap();
         let (counts, cpu) = cpu::generate(&field.params, &scene.terrain, &scene.maps, &field.octree.tile_order);
         assert!(gpu.len() > 100, "seed {seed}: only {} clumps", gpu.len());
-        assert_eq!(gpu.len(), cpu.len(), "seed {seed}: clump count");
+        common::assert_matches_cpu(&gpu, &cpu, &format!("seed {seed}"));
         assert_eq!(counts.iter().sum::<u32>(), field.clump_count);
-        for (i, (g, c)) in gpu.iter().zip(&cpu).enumerate() {
-            let ctx_msg = format!("seed {seed}, clump {i}: gpu {g:?} cpu {c:?}");
-            assert!(g.root().distance(c.root()) < 1e-3, "{ctx_msg}");
-            assert!(common::same_orientation(g, c), "{ctx_msg}");
-            assert!((g.size() - c.size()).abs().max_element() < 2e-3, "{ctx_msg}");
-            assert!((g.lean() - c.lean()).abs().max_element() < 2e-3, "{ctx_msg}");
-            assert_eq!(g.info, c.info, "{ctx_msg}");
-            assert_eq!(g.slot, c.slot, "{ctx_msg}");
-        }
     }
 }
 

@@ -63,15 +63,7 @@ fn gpu_generation_on_a_mesh_matches_the_cpu_port() {
         };
         let (field, gpu, cpu) = gpu_and_cpu(&ctx, &scene, &config);
         assert!(gpu.len() > 200, "seed {seed}: only {} clumps", gpu.len());
-        assert_eq!(gpu.len(), cpu.len(), "seed {seed}, {mapping:?}: clump count");
-        for (i, (g, c)) in gpu.iter().zip(&cpu).enumerate() {
-            let m = format!("seed {seed}, {mapping:?}, clump {i}: gpu {g:?} cpu {c:?}");
-            assert!(g.root().distance(c.root()) < 1e-3, "{m}");
-            assert!(common::same_orientation(g, c), "{m}");
-            assert!((g.size() - c.size()).abs().max_element() < 2e-3, "{m}");
-            assert!((g.lean() - c.lean()).abs().max_element() < 2e-3, "{m}");
-            assert_eq!((g.info, g.slot), (c.info, c.slot), "{m}");
-        }
+        common::assert_matches_cpu(&gpu, &cpu, &format!("seed {seed}, {mapping:?}"));
         // Every clump's quad lies in its tile's bounds, whatever its normal.
         let wind = scene.wind.uniform(1.7);
         for leaf in field.octree.leaves() {

@@ -48,20 +48,6 @@ fn tile_clumps(field: &Field, clumps: &[Clump], tile: u32) -> Vec<Clump> {
     clumps[leaf.clumps.start as usize..leaf.clumps.end as usize].to_vec()
 }
 
-/// GPU clumps against the CPU port's: the same clumps, in the same order,
-/// within float rounding (the tolerances of the generation test).
-fn assert_matches_cpu(gpu: &[Clump], cpu: &[Clump], what: &str) {
-    assert_eq!(gpu.len(), cpu.len(), "{what}: the CPU's count is the GPU's");
-    for (i, (g, c)) in gpu.iter().zip(cpu).enumerate() {
-        let m = format!("{what}, clump {i}: gpu {g:?} cpu {c:?}");
-        assert!(g.root().distance(c.root()) < 1e-3, "{m}");
-        assert!(common::same_orientation(g, c), "{m}");
-        assert!((g.size() - c.size()).abs().max_element() < 2e-3, "{m}");
-        assert!((g.lean() - c.lean()).abs().max_element() < 2e-3, "{m}");
-        assert_eq!((g.info, g.slot), (c.info, c.slot), "{m}");
-    }
-}
-
 /// The CPU port's clumps of one tile.
 fn cpu_tile(p: &GenParams, scene: &Scene, tile: u32) -> Vec<Clump> {
     cpu::generate(p, &scene.terrain, &scene.maps, &[tile]).1
@@ -81,7 +67,7 @@ fn a_tile_generated_twice_is_byte_identical_and_matches_the_cpu_port() {
     let mut before = Vec::new();
     for &t in &near {
         let got = tile_clumps(&field, &clumps, t);
-        assert_matches_cpu(&got, &cpu_tile(&field.params, &scene, t), &format!("tile {t}"));
+        common::assert_matches_cpu(&got, &cpu_tile(&field.params, &scene, t), &format!("tile {t}"));
         before.push((t, field.stream().unwrap().slot_of(t).unwrap(), got));
     }
     assert!(
@@ -138,7 +124,7 @@ fn flying_over_a_large_world_never_leaves_a_hole() {
             let near = stream.tiles_near(Vec2::new(eye.x, eye.z), radius);
             let t = near[(sward::field::generate::pcg(seed + frame) as usize) % near.len()];
             let got = tile_clumps(&field, &clumps, t);
-            assert_matches_cpu(
+            common::assert_matches_cpu(
                 &got,
                 &cpu_tile(&field.params, &scene, t),
                 &format!("frame {frame}, tile {t}"),
