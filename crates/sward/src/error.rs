@@ -5,6 +5,14 @@ use std::path::PathBuf;
 /// Result alias for sward.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
+/// Reads a text file; a failure is [`Error::Io`] naming it.
+pub(crate) fn read_text(path: &std::path::Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|reason| Error::Io {
+        path: path.to_path_buf(),
+        reason,
+    })
+}
+
 /// Everything that can go wrong in sward.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]

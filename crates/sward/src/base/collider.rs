@@ -277,10 +277,7 @@ impl ColliderMesh {
     /// Loads a Wavefront OBJ (`v` and `f` lines; polygons are fanned,
     /// negative indices allowed, texture and normal indices ignored).
     pub fn from_obj(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            reason: source,
-        })?;
+        let text = crate::error::read_text(path)?;
         Self::parse_obj(&text, &path.display().to_string())
     }
 

@@ -36,6 +36,14 @@ impl Aabb {
         max: Vec3::splat(f32::NEG_INFINITY),
     };
 
+    /// Smallest box holding the points (EMPTY for none).
+    pub fn of_points(points: &[Vec3]) -> Aabb {
+        points.iter().fold(Aabb::EMPTY, |b, &p| Aabb {
+            min: b.min.min(p),
+            max: b.max.max(p),
+        })
+    }
+
     /// Smallest box holding both.
     pub fn union(&self, o: &Aabb) -> Aabb {
         Aabb {

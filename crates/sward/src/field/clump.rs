@@ -32,8 +32,7 @@ pub fn pack2x16float(v: Vec2) -> u32 {
     lo | (hi << 16)
 }
 
-const OCT_HALF: f32 = 511.0;
-const YAW_STEPS: f32 = 4096.0;
+use crate::shaders::constants::{OCT_HALF, YAW_STEPS};
 
 fn sign_not_zero(v: Vec2) -> Vec2 {
     Vec2::new(if v.x >= 0.0 { 1.0 } else { -1.0 }, if v.y >= 0.0 { 1.0 } else { -1.0 })
@@ -123,9 +122,13 @@ impl Clump {
     /// clump stands along [`Clump::up`], its lean is along the tangent frame
     /// of [`surface_tangent`]. Mirrors `clump_rest_corners` in `shaders/pose.wgsl`.
     pub fn rest_corners(&self) -> [Vec3; 4] {
+        self.rest_corners_along(self.up())
+    }
+
+    /// The rest quad for the decoded up vector `n`.
+    fn rest_corners_along(&self, n: Vec3) -> [Vec3; 4] {
         let size = self.size();
         let lean = self.lean();
-        let n = self.up();
         let t = surface_tangent(n);
         let b = t.cross(n);
         let yaw = self.yaw();
@@ -142,10 +145,10 @@ impl Clump {
     /// blade length; the wind's push is projected onto the tangent plane.
     /// Mirrors `clump_wind_corners` in `shaders/pose.wgsl`.
     pub fn wind_corners(&self, wind: &WindUniform) -> [Vec3; 4] {
-        let mut q = self.rest_corners();
+        let n = self.up();
+        let mut q = self.rest_corners_along(n);
         let size = self.size();
         let sway = wind.sway(Vec2::new(self.position[0], self.position[2]), self.phase()) * size.y;
-        let n = self.up();
         let mut push = Vec3::new(sway.x, 0.0, sway.y);
         push -= n * push.dot(n);
         let rest = q[2] - q[0];

@@ -242,19 +242,23 @@ const MAX_GROUPS: u32 = 65535;
 impl GeneratePass {
     /// Compiles the heightfield's kernel.
     pub fn new(ctx: &GpuContext) -> Result<Self> {
-        Self::build(ctx, &crate::shaders::GENERATE, "sward generate")
+        Self::build(ctx, &crate::shaders::GENERATE, "sward generate", &slots(false))
     }
 
     /// Compiles the ground mesh's kernel.
     pub fn for_mesh(ctx: &GpuContext) -> Result<Self> {
-        Self::build(ctx, &crate::shaders::GENERATE_MESH, "sward generate (mesh)")
+        Self::build(
+            ctx,
+            &crate::shaders::GENERATE_MESH,
+            "sward generate (mesh)",
+            &slots(true),
+        )
     }
 
-    fn build(ctx: &GpuContext, kernel: &crate::shaders::Kernel, label: &'static str) -> Result<Self> {
-        let mesh = kernel.name == crate::shaders::GENERATE_MESH.name;
+    fn build(ctx: &GpuContext, kernel: &crate::shaders::Kernel, label: &'static str, slots: &[Slot]) -> Result<Self> {
         ctx.checked("creating the generation pipeline", || {
             let device = &ctx.device;
-            let layout = GroupLayout::new(device, label, wgpu::ShaderStages::COMPUTE, &slots(mesh));
+            let layout = GroupLayout::new(device, label, wgpu::ShaderStages::COMPUTE, slots);
             let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some(&format!("{label} pipeline layout")),
                 bind_group_layouts: &[Some(&layout.layout)],

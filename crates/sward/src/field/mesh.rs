@@ -25,10 +25,7 @@ use crate::scene::Ground;
 use crate::{Error, Result};
 use glam::{IVec2, UVec2, Vec2, Vec3};
 
-/// Sub-texel steps of [`MeshTriangle`]'s map coordinates (`MAP_SUBTEXELS`).
-pub const MAP_SUBTEXELS: i32 = 16;
-/// Steps of a candidate's barycentric coordinates (`BARY_STEPS`).
-pub const BARY_STEPS: u32 = 4096;
+pub use crate::shaders::constants::{BARY_STEPS, MAP_SUBTEXELS};
 
 /// A triangle of the split ground mesh. Mirrors `struct MeshTriangle` in
 /// `shaders/generate_mesh.wgsl`.
@@ -98,12 +95,15 @@ impl MeshPlan {
         let origin = Vec2::new(bounds.min.x, bounds.min.z);
         let size = (Vec2::new(bounds.max.x, bounds.max.z) - origin).max(Vec2::splat(1e-3));
         let tiles = TileGrid::over(origin, size, config.tile_size);
-        if tiles.len() as u64 >= 1 << 31 {
+        if tiles.len() as u64 > FieldConfig::MAX_TILES {
             return Err(Error::invalid(
                 "tile size",
                 format!(
-                    "{} m over a {size} m ground mesh gives 2^31 tiles or more",
-                    config.tile_size
+                    "{} m over the {size} m x-z bounds of the ground mesh {} gives {} tiles (at most {})",
+                    config.tile_size,
+                    ground.mesh.name,
+                    tiles.len(),
+                    FieldConfig::MAX_TILES
                 ),
             ));
         }
@@ -137,7 +137,7 @@ impl MeshPlan {
         for (tile, list) in per_tile.iter().enumerate() {
             tile_triangles.push([triangles.len() as u32, list.len() as u32]);
             let mut in_tile = 0u64;
-            let mut b: Option<Aabb> = None;
+            let mut b = Aabb::EMPTY;
             for &t in list {
                 let (first, count) = spans[t as usize];
                 let tri = triangle_record(&mesh, t as usize, mapping, &bounds, res);
@@ -148,14 +148,15 @@ impl MeshPlan {
                     ..tri
                 });
                 in_tile += count;
-                let p = mesh.triangle(t as usize);
-                let tb = Aabb {
-                    min: p[0].min(p[1]).min(p[2]),
-                    max: p[0].max(p[1]).max(p[2]),
-                };
-                b = Some(b.map_or(tb, |b| b.union(&tb)));
+                b = b.union(&Aabb::of_points(&mesh.triangle(t as usize)));
             }
-            tile_bounds.push(grown(b, &tiles, tile as u32, bounds.min.y, reach));
+            tile_bounds.push(grown(
+                (!list.is_empty()).then_some(b),
+                &tiles,
+                tile as u32,
+                bounds.min.y,
+                reach,
+            ));
         }
         Ok(Self {
             triangles,
@@ -164,18 +165,6 @@ impl MeshPlan {
             tile_bounds,
             candidates,
         })
-    }
-
-    /// The most candidates one tile holds.
-    pub fn max_tile_candidates(&self) -> u32 {
-        self.tile_triangles
-            .iter()
-            .map(|&[s, n]| {
-                let last = n.checked_sub(1).map(|k| self.triangles[(s + k) as usize]);
-                last.map_or(0, |t| t.tile_first + t.count)
-            })
-            .max()
-            .unwrap_or(0)
     }
 }
 
@@ -206,20 +195,20 @@ fn check_split(mesh: &GroundMesh, max_edge: f32, tile_size: f32) -> Result<()> {
 
 /// The mesh's triangles binned in x-z cells, to ask whether a triangle's
 /// normal sees the sky.
-struct Cover {
+struct Cover<'a> {
     origin: Vec2,
     cell: f32,
     cells: UVec2,
     bins: Vec<Vec<u32>>,
-    mesh: GroundMesh,
+    mesh: &'a GroundMesh,
     reach: f32,
     /// Per triangle, the last query that tested it.
     tested: Vec<u32>,
     query: u32,
 }
 
-impl Cover {
-    fn new(mesh: &GroundMesh) -> Self {
+impl<'a> Cover<'a> {
+    fn new(mesh: &'a GroundMesh) -> Self {
         let b = mesh.bounds();
         let origin = Vec2::new(b.min.x, b.min.z);
         let size = Vec2::new(b.max.x, b.max.z) - origin;
@@ -228,11 +217,10 @@ impl Cover {
         let cells = (size / cell).floor().as_uvec2() + 1;
         let mut bins = vec![Vec::new(); (cells.x * cells.y) as usize];
         for t in 0..mesh.triangle_count() {
-            let p = mesh.triangle(t);
-            let (lo, hi) = (p[0].min(p[1]).min(p[2]), p[0].max(p[1]).max(p[2]));
+            let tb = Aabb::of_points(&mesh.triangle(t));
             let (a, z) = (
-                Self::cell_of(origin, cell, cells, lo),
-                Self::cell_of(origin, cell, cells, hi),
+                Self::cell_of(origin, cell, cells, tb.min),
+                Self::cell_of(origin, cell, cells, tb.max),
             );
             for y in a.y..=z.y {
                 for x in a.x..=z.x {
@@ -245,7 +233,7 @@ impl Cover {
             cell,
             cells,
             bins,
-            mesh: mesh.clone(),
+            mesh,
             reach: (b.max - b.min).length() + 1.0,
             tested: vec![0; mesh.triangle_count()],
             query: 0,
@@ -393,7 +381,7 @@ pub mod cpu {
         }
         let [ma, mb, mc] = t.map.map(IVec2::from);
         let m = ma * BARY_STEPS as i32 + (mb - ma) * u as i32 + (mc - ma) * v as i32;
-        let texel = (m / (BARY_STEPS as i32 * MAP_SUBTEXELS)).max(IVec2::ZERO).as_uvec2();
+        let texel = (m / (BARY_STEPS * MAP_SUBTEXELS) as i32).max(IVec2::ZERO).as_uvec2();
         let texel = texel.min(UVec2::from(p.layout_res) - 1);
         let lay = layout[(texel.y * p.layout_res[0] + texel.x) as usize];
         let accepted = crate::field::generate::accepts(pcg(h), lay[0]);

@@ -198,9 +198,7 @@ impl Field {
         config: &FieldConfig,
         texture_count: u32,
     ) -> Result<(GenParams, TileGrid, ClumpReach)> {
-        if texture_count == 0 || texture_count > 255 {
-            return Err(Error::invalid("texture count", format!("{texture_count} (1..=255)")));
-        }
+        check_texture_count(texture_count)?;
         let terrain = &scene.terrain;
         let tiles = TileGrid::new(terrain, config.tile_size);
         if tiles.count.x as u64 * tiles.count.y as u64 >= 1 << 32 {
@@ -287,9 +285,7 @@ impl Field {
         texture_count: u32,
     ) -> Result<Self> {
         config.validate()?;
-        if texture_count == 0 || texture_count > 255 {
-            return Err(Error::invalid("texture count", format!("{texture_count} (1..=255)")));
-        }
+        check_texture_count(texture_count)?;
         let plan = mesh::MeshPlan::new(ground, scene.maps.resolution, config)?;
         let bytes = plan.candidates.max(1) * std::mem::size_of::<Clump>() as u64;
         ctx.check_buffer_size(
@@ -432,4 +428,12 @@ impl Field {
     pub fn stream_bytes(&self) -> u64 {
         self.stream.as_ref().map_or(0, |s| s.generator.gpu_bytes())
     }
+}
+
+/// The generators pack the texture layer in 8 bits.
+fn check_texture_count(texture_count: u32) -> Result<()> {
+    if texture_count == 0 || texture_count > 255 {
+        return Err(Error::invalid("texture count", format!("{texture_count} (1..=255)")));
+    }
+    Ok(())
 }

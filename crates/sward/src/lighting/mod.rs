@@ -171,6 +171,11 @@ pub fn occluders(scene: &Scene) -> Occluders {
 
 /// The bake parameters for `scene`.
 pub fn bake_params(scene: &Scene, config: &LightingConfig) -> Result<BakeParams> {
+    bake_params_with(scene, config, &occluders(scene))
+}
+
+/// [`bake_params`] for the scene's occluders `occ`, already gathered.
+fn bake_params_with(scene: &Scene, config: &LightingConfig, occ: &Occluders) -> Result<BakeParams> {
     config.validate()?;
     let t = &scene.terrain;
     let (hmin, hmax) = t.height_range(t.origin, t.origin + t.size);
@@ -203,7 +208,7 @@ pub fn bake_params(scene: &Scene, config: &LightingConfig) -> Result<BakeParams>
         terrain_size: t.size.to_array(),
         height_res: [t.resolution.0, t.resolution.1],
         env_res: [env::ENV_WIDTH, env::ENV_WIDTH / 2],
-        mesh_count: occluders(scene).ranges.len() as u32,
+        mesh_count: occ.ranges.len() as u32,
         row_texels: readback::padded_row_bytes(res.x, 8) / 8,
         max_distance: if scene.ground.is_some() {
             size.length() * 1.5
@@ -217,12 +222,12 @@ pub fn bake_params(scene: &Scene, config: &LightingConfig) -> Result<BakeParams>
 
 /// Bakes (or loads from the cache) the volumes of `scene`.
 pub fn bake(ctx: &GpuContext, scene: &Scene, config: &LightingConfig) -> Result<LightingVolumes> {
-    let params = bake_params(scene, config)?;
+    let occ = occluders(scene);
+    let params = bake_params_with(scene, config, &occ)?;
     let env = config
         .environment
         .clone()
         .unwrap_or_else(|| EnvMap::sky(&scene.lighting));
-    let occ = occluders(scene);
     let key = cache::key(&params, scene, &env, &occ);
     let t0 = std::time::Instant::now();
     let (planes, from_cache) = match config.cache.as_deref().map(|p| cache::load(p, key, &params)) {

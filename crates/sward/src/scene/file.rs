@@ -466,10 +466,7 @@ pub fn load(path: &Path) -> Result<LoadedScene> {
 
 /// Loads a scene file with overrides.
 pub fn load_with(path: &Path, overrides: &Overrides) -> Result<LoadedScene> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        reason: source,
-    })?;
+    let text = crate::error::read_text(path)?;
     parse(
         &text,
         &path.display().to_string(),
@@ -780,22 +777,18 @@ fn build(f: &SceneFile, base: &Path, overrides: &Overrides) -> Checked<LoadedSce
             field.check_clump_buffer(size, limit).at(At::new("grass", "density"))?;
         }
     }
-    let terrain = match overrides.heightfield {
-        Some((path, scale)) => {
+    // A ground mesh replaces the heightfield: it lies flat under the mesh.
+    let ground = t.mesh.as_ref().map(|p| ground_mesh(t, &rel(p))).transpose()?;
+    let terrain = match (&ground, overrides.heightfield) {
+        (Some(g), _) => flat_under(g, size)?,
+        (None, Some((path, scale))) => {
             crate::error::check_range("height scale", scale, HEIGHT_SCALE, "m")
                 .at(At::new("terrain", "height_scale"))?;
             Terrain::from_png(path, size, scale).at(At::new("terrain", "heightfield"))?
         }
-        None => terrain(t, size, &rel)?,
+        (None, None) => terrain(t, size, &rel)?,
     };
     let maps = maps(&f.maps, t, &rel)?;
-    let (terrain, ground) = match &t.mesh {
-        Some(p) => {
-            let g = ground_mesh(t, &rel(p))?;
-            (flat_under(&g, size)?, Some(g))
-        }
-        None => (terrain, None),
-    };
     let lighting = lighting(&f.lighting)?;
     let look = look(&f.look)?;
     let wind = Wind {

@@ -135,10 +135,7 @@ impl GroundMesh {
 
     /// Loads a Wavefront OBJ file like [`GroundMesh::parse_obj`].
     pub fn from_obj(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            reason: source,
-        })?;
+        let text = crate::error::read_text(path)?;
         Self::parse_obj(&text, &path.display().to_string())
     }
 
@@ -207,10 +204,7 @@ impl GroundMesh {
 
     /// Bounding box of all vertices.
     pub fn bounds(&self) -> Aabb {
-        self.positions.iter().fold(Aabb::EMPTY, |b, &p| Aabb {
-            min: b.min.min(p),
-            max: b.max.max(p),
-        })
+        Aabb::of_points(&self.positions)
     }
 
     /// Layout-map coordinate (nominally in [0, 1]², not clamped) of the point
@@ -652,17 +646,12 @@ impl GroundMesh {
         }
         for list in cells.values() {
             let first = occ.triangles.len() as u32 / 3;
-            let mut b: Option<Aabb> = None;
+            let mut b = Aabb::EMPTY;
             for &t in list {
                 let p = self.triangle(t);
                 occ.triangles.extend(p);
-                let tb = Aabb {
-                    min: p[0].min(p[1]).min(p[2]),
-                    max: p[0].max(p[1]).max(p[2]),
-                };
-                b = Some(b.map_or(tb, |b| b.union(&tb)));
+                b = b.union(&Aabb::of_points(&p));
             }
-            let b = b.expect("a chunk holds a triangle");
             occ.spheres.push((b.center(), 0.5 * (b.max - b.min).length() + 1e-3));
             occ.ranges.push((first, list.len() as u32));
         }

@@ -26,6 +26,15 @@ pub const NO_SLOT: u32 = u32::MAX;
 pub const VACANT_TILE: u32 = u32::MAX;
 /// Width of the distance LOD's dithered fade in threshold units.
 pub const LOD_FADE_BAND: f32 = 0.15;
+/// Half the levels of a clump's octahedral up-vector code per axis (an odd
+/// number of levels, 2 * 511 + 1, so +y is exact).
+pub const OCT_HALF: f32 = 511.0;
+/// Steps of a clump's yaw in a turn (12 bits).
+pub const YAW_STEPS: f32 = 4096.0;
+/// Steps of a ground-mesh candidate's barycentric coordinates (12 bits).
+pub const BARY_STEPS: u32 = 4096;
+/// Sub-texel steps of a ground-mesh triangle's map coordinates.
+pub const MAP_SUBTEXELS: u32 = 16;
 
 /// Stage bits of the cull kernel (`CullParams::stages`).
 pub mod stage {
@@ -65,6 +74,10 @@ pub fn all() -> Vec<(&'static str, Value)> {
         ("NO_SLOT", U32(NO_SLOT)),
         ("LOD_FADE_BAND", F32(LOD_FADE_BAND)),
         ("VACANT_TILE", U32(VACANT_TILE)),
+        ("OCT_HALF", F32(OCT_HALF)),
+        ("YAW_STEPS", F32(YAW_STEPS)),
+        ("BARY_STEPS", U32(BARY_STEPS)),
+        ("MAP_SUBTEXELS", U32(MAP_SUBTEXELS)),
         ("CULL_TILE_FRUSTUM", U32(stage::TILE_FRUSTUM)),
         ("CULL_OCCLUSION", U32(stage::OCCLUSION)),
         ("CULL_CLUMP_FRUSTUM", U32(stage::CLUMP_FRUSTUM)),

@@ -33,10 +33,6 @@ struct MeshTriangle {
     _pad2: vec2<u32>,
 }
 
-// Sub-texel steps of MeshTriangle's map coordinates.
-const MAP_SUBTEXELS: i32 = 16;
-// Steps of a candidate's barycentric coordinates.
-const BARY_STEPS: u32 = 4096u;
 
 @group(0) @binding(0) var<uniform> params: GenParams;
 @group(0) @binding(1) var<storage, read> triangles: array<MeshTriangle>;
@@ -82,7 +78,7 @@ fn candidate(t: MeshTriangle, k: u32) -> Candidate {
         v = BARY_STEPS - 1u - v;
     }
     let m = t.map_a * i32(BARY_STEPS) + (t.map_b - t.map_a) * i32(u) + (t.map_c - t.map_a) * i32(v);
-    let texel = min(vec2<u32>(max(m / (i32(BARY_STEPS) * MAP_SUBTEXELS), vec2<i32>(0))), params.layout_res - 1u);
+    let texel = min(vec2<u32>(max(m / i32(BARY_STEPS * MAP_SUBTEXELS), vec2<i32>(0))), params.layout_res - 1u);
     let lay = layout_maps[texel.y * params.layout_res.x + texel.x];
 
     var out: Candidate;

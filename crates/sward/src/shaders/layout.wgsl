@@ -120,9 +120,8 @@ fn rand01(h: u32) -> f32 {
 
 // Octahedral code of a unit vector about +y, 10 bits an axis with an exact
 // centre (+y is stored exactly), and the yaw in 12 bits of a turn.
-// Rust: field::clump::pack_orientation (same arithmetic).
-const OCT_HALF: f32 = 511.0;
-const YAW_STEPS: f32 = 4096.0;
+// Rust: field::clump::pack_orientation (same arithmetic); OCT_HALF and
+// YAW_STEPS come from constants.wgsl.
 
 fn sign_not_zero(v: vec2<f32>) -> vec2<f32> {
     return select(vec2<f32>(-1.0), vec2<f32>(1.0), v >= vec2<f32>(0.0));

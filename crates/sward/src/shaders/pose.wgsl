@@ -6,9 +6,13 @@
 // its lean is per metre of height along the tangent frame (t, b) about it
 // (surface_tangent), which on a heightfield is the world's (x, z).
 fn clump_rest_corners(c: Clump) -> array<vec3<f32>, 4> {
+    return clump_rest_corners_along(c, clump_up(c));
+}
+
+// The rest quad for the clump's decoded up vector n.
+fn clump_rest_corners_along(c: Clump, n: vec3<f32>) -> array<vec3<f32>, 4> {
     let size = unpack2x16float(c.size);
     let lean = unpack2x16float(c.lean);
-    let n = clump_up(c);
     let t = surface_tangent(n);
     let b = cross(t, n);
     let yaw = clump_yaw(c);
@@ -33,10 +37,10 @@ fn clump_turned(c: Clump, angle: f32) -> Clump {
 // The wind blows along the ground: its push is projected onto the tangent
 // plane (no change on a heightfield).
 fn clump_wind_corners(c: Clump, wind: Wind) -> array<vec3<f32>, 4> {
-    var q = clump_rest_corners(c);
+    let n = clump_up(c);
+    var q = clump_rest_corners_along(c, n);
     let size = unpack2x16float(c.size);
     let sway = wind_sway(c.position.xz, clump_phase(c), wind) * size.y;
-    let n = clump_up(c);
     var push = vec3<f32>(sway.x, 0.0, sway.y);
     push -= n * dot(push, n);
     let rest = q[2] - q[0];
