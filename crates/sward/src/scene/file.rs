@@ -79,7 +79,7 @@ pub struct TerrainSection {
     /// Tile slots of the streamed pool; 0 sizes it from the radius.
     #[serde(default)]
     pub stream_slots: u32,
-    /// A triangle mesh (Wavefront OBJ) the grass grows on instead of the
+    /// A triangle mesh (Wavefront OBJ, glTF 2.0) the grass grows on instead of the
     /// heightfield, which then lies flat under it (at its lowest point).
     pub mesh: Option<PathBuf>,
     /// How the layout maps lie on the mesh: `"world-xz"` (from above, over
@@ -926,7 +926,7 @@ fn ground_mesh(t: &TerrainSection, path: &Path) -> Checked<crate::scene::Ground>
     }
     let scale = ranged(At::new("terrain", "mesh_scale"), t.mesh_scale, 1e-4..=1e4, "")?;
     let max_slope = ranged(At::new("terrain", "max_slope"), t.max_slope, 0.0..=180.0, "degrees")?;
-    let mesh = GroundMesh::from_obj(path).at(At::new("terrain", "mesh"))?;
+    let mesh = GroundMesh::from_file(path).at(At::new("terrain", "mesh"))?;
     let mesh = if scale == 1.0 { mesh } else { mesh.scaled(scale) };
     let mapping = match t.mapping {
         MappingName::WorldXz => LayoutMapping::WorldXz,

@@ -133,6 +133,21 @@ impl GroundMesh {
         Ok(())
     }
 
+    /// Loads a mesh file by its extension: Wavefront OBJ (`.obj`, see
+    /// [`GroundMesh::parse_obj`]) or glTF 2.0 (`.gltf`, `.glb`: every
+    /// triangle primitive of the default scene, placed by its nodes).
+    pub fn from_file(path: &Path) -> Result<Self> {
+        let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("obj") => Self::from_obj(path),
+            Some("gltf" | "glb") => super::gltf_ground::load(path),
+            _ => Err(Error::InvalidGroundMesh {
+                mesh: path.display().to_string(),
+                reason: "unknown format: use a .obj, .gltf or .glb file".into(),
+            }),
+        }
+    }
+
     /// Loads a Wavefront OBJ file like [`GroundMesh::parse_obj`].
     pub fn from_obj(path: &Path) -> Result<Self> {
         let text = crate::error::read_text(path)?;

@@ -1,6 +1,7 @@
 //! Scene data: terrain, layout maps, wind, sun and sky, cameras.
 
 pub mod file;
+mod gltf_ground;
 pub mod ground_mesh;
 pub mod herd;
 pub mod image_io;

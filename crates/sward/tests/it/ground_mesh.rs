@@ -362,3 +362,98 @@ fn collisions_on_a_slope_match_the_cpu_port_and_keep_blades_above_the_surface() 
         }
     }
 }
+
+/// A unit quad facing +y (positions, uvs, u16 indices) as one glTF buffer.
+fn quad_buffer() -> Vec<u8> {
+    let p: [[f32; 3]; 4] = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 0.0, 1.0], [0.0, 0.0, 1.0]];
+    let uv: [[f32; 2]; 4] = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+    let idx: [u16; 6] = [0, 3, 1, 1, 3, 2];
+    let mut b: Vec<u8> = bytemuck::cast_slice(&p).to_vec();
+    b.extend_from_slice(bytemuck::cast_slice(&uv));
+    b.extend_from_slice(bytemuck::cast_slice(&idx));
+    b
+}
+
+/// The quad's glTF JSON: drawn by a node moved 10 m along x and by a node
+/// mirrored in x (its faces must stay facing up); `uri` for the buffer.
+fn quad_json(uri: Option<String>) -> String {
+    let uri = uri.map_or(String::new(), |u| format!("\"uri\": \"{u}\", "));
+    format!(
+        r#"{{"asset": {{"version": "2.0"}}, "scene": 0,
+  "scenes": [{{"nodes": [0, 1]}}],
+  "nodes": [{{"mesh": 0, "translation": [10, 0, 0]}}, {{"mesh": 0, "scale": [-1, 1, 1]}}],
+  "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0, "TEXCOORD_0": 1}}, "indices": 2}}]}}],
+  "buffers": [{{{uri}"byteLength": 92}}],
+  "bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": 48}},
+    {{"buffer": 0, "byteOffset": 48, "byteLength": 32}},
+    {{"buffer": 0, "byteOffset": 80, "byteLength": 12}}],
+  "accessors": [
+    {{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [0, 0, 0], "max": [1, 0, 1]}},
+    {{"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"}},
+    {{"bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR"}}]}}"#
+    )
+}
+
+/// A binary glTF: the JSON chunk and the BIN chunk, each padded to 4 bytes.
+fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
+    let mut j = json.as_bytes().to_vec();
+    j.resize(j.len().div_ceil(4) * 4, b' ');
+    let mut b = bin.to_vec();
+    b.resize(b.len().div_ceil(4) * 4, 0);
+    let total = 12 + 8 + j.len() + 8 + b.len();
+    let mut out = Vec::new();
+    for w in [0x4654_6c67u32, 2, total as u32, j.len() as u32, 0x4E4F_534A] {
+        out.extend_from_slice(&w.to_le_bytes());
+    }
+    out.extend_from_slice(&j);
+    out.extend_from_slice(&(b.len() as u32).to_le_bytes());
+    out.extend_from_slice(&0x004E_4942u32.to_le_bytes());
+    out.extend_from_slice(&b);
+    out
+}
+
+#[test]
+fn gltf_ground_meshes_load_placed_by_their_nodes() {
+    use base64::Engine;
+    let dir = std::env::temp_dir().join(format!("sward-gltf-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bin = quad_buffer();
+    let data = format!(
+        "data:application/octet-stream;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(&bin)
+    );
+    std::fs::write(dir.join("embedded.gltf"), quad_json(Some(data))).unwrap();
+    std::fs::write(dir.join("quad.bin"), &bin).unwrap();
+    std::fs::write(dir.join("external.gltf"), quad_json(Some("quad.bin".into()))).unwrap();
+    std::fs::write(dir.join("binary.glb"), glb(&quad_json(None), &bin)).unwrap();
+    for name in ["embedded.gltf", "external.gltf", "binary.glb"] {
+        let m = GroundMesh::from_file(&dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(m.triangle_count(), 4, "{name}");
+        assert!(
+            (0..4).all(|t| m.normal(t).y > 0.9999),
+            "{name}: every face up, the mirrored ones too"
+        );
+        let b = m.bounds();
+        assert_eq!(
+            (b.min, b.max),
+            (Vec3::new(-1.0, 0.0, 0.0), Vec3::new(11.0, 0.0, 1.0)),
+            "{name}"
+        );
+        assert!((m.total_area() - 2.0).abs() < 1e-6, "{name}");
+        let uvs = m.uvs.as_ref().expect("TEXCOORD_0 kept");
+        assert_eq!(uvs[2], Vec2::new(1.0, 1.0), "{name}: glTF uvs as they are");
+    }
+    // Bad files name themselves and the fault.
+    std::fs::write(dir.join("broken.gltf"), "{\"asset\": ").unwrap();
+    std::fs::write(dir.join("nobin.gltf"), quad_json(Some("missing.bin".into()))).unwrap();
+    std::fs::write(dir.join("mesh.stl"), "solid").unwrap();
+    for (name, words) in [
+        ("broken.gltf", &["broken.gltf", "not valid glTF"][..]),
+        ("nobin.gltf", &["nobin.gltf", "missing.bin"]),
+        ("mesh.stl", &["mesh.stl", ".obj, .gltf or .glb"]),
+    ] {
+        let e = GroundMesh::from_file(&dir.join(name)).unwrap_err().to_string();
+        assert!(words.iter().all(|w| e.contains(w)), "{name}: {e}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
