@@ -11,9 +11,11 @@
 //! through the mesh's texture coordinates or from above
 //! ([`LayoutMapping`]); each clump stands along its triangle's normal.
 //!
-//! Grass grows where it sees the sky: a triangle whose normal meets the
-//! mesh again (the ground under a roof or an overhang, inside a closed
-//! shape) grows none, nor does one steeper than the ground's `max_slope`.
+//! Grass grows where it sees the sky: a part of a triangle whose normal
+//! meets the mesh or a blocker (a static mesh) again (the ground under a
+//! roof, an overhang or a rock, inside a closed shape) grows none; the
+//! test is made for 16 sub-triangles of each ([`sub_triangle`]). Nor does
+//! a triangle steeper than the ground's `max_slope` grow any.
 
 use crate::base::geom::Aabb;
 use crate::field::clump::{pack2x16float, pack_orientation, surface_tangent, Clump, NO_SLOT};
@@ -46,8 +48,8 @@ pub struct MeshTriangle {
     pub tile_first: u32,
     /// Unit normal: the up vector of its clumps.
     pub normal: [f32; 3],
-    /// Padding.
-    pub _pad0: u32,
+    /// Bit k: [`sub_triangle`] k does not see the sky and grows nothing.
+    pub covered: u32,
     /// Unit tangent along the direction map's x axis.
     pub tangent: [f32; 3],
     /// Padding.
@@ -77,7 +79,9 @@ pub struct MeshPlan {
 impl MeshPlan {
     /// Splits `ground`, spreads `config.density` candidates a square metre
     /// over it and sorts its triangles into tiles of `config.tile_size`.
-    pub fn new(ground: &Ground, layout_res: (u32, u32), config: &FieldConfig) -> Result<Self> {
+    /// `blockers` (world triangles, three corners each: the scene's static
+    /// meshes) keep the grass from under and inside them.
+    pub fn new(ground: &Ground, blockers: &[Vec3], layout_res: (u32, u32), config: &FieldConfig) -> Result<Self> {
         let mapping = ground.mapping;
         ground.mesh.validate_mapping(mapping)?;
         if !(0.0..=180.0).contains(&ground.max_slope) {
@@ -89,7 +93,7 @@ impl MeshPlan {
         let max_edge = 0.5 * config.tile_size;
         check_split(&ground.mesh, max_edge, config.tile_size)?;
         let mesh = ground.mesh.subdivided(max_edge);
-        let mut cover = Cover::new(&ground.mesh);
+        let mut cover = Cover::new(&ground.mesh, blockers);
         let min_up = ground.max_slope.to_radians().cos() - 1e-6;
         let bounds = mesh.bounds();
         let origin = Vec2::new(bounds.min.x, bounds.min.z);
@@ -115,8 +119,13 @@ impl MeshPlan {
             let first = (running * config.density as f64).floor() as u64;
             running += mesh.area(t) as f64;
             let last = (running * config.density as f64).floor() as u64;
-            let grows = mesh.normal(t).y >= min_up && !cover.covers(&mesh, t);
-            spans.push((first, if grows { last - first } else { 0 }));
+            let covered = if mesh.normal(t).y >= min_up {
+                cover.covered(&mesh, t)
+            } else {
+                u16::MAX as u32
+            };
+            let count = if covered == u16::MAX as u32 { 0 } else { last - first };
+            spans.push((first, count, covered));
             per_tile[tiles.index_at(centroid(&mesh, t)) as usize].push(t as u32);
         }
         let candidates = (running * config.density as f64).floor() as u64;
@@ -139,11 +148,12 @@ impl MeshPlan {
             let mut in_tile = 0u64;
             let mut b = Aabb::EMPTY;
             for &t in list {
-                let (first, count) = spans[t as usize];
+                let (first, count, covered) = spans[t as usize];
                 let tri = triangle_record(&mesh, t as usize, mapping, &bounds, res);
                 triangles.push(MeshTriangle {
                     first: first as u32,
                     count: count as u32,
+                    covered,
                     tile_first: in_tile as u32,
                     ..tri
                 });
@@ -193,14 +203,56 @@ fn check_split(mesh: &GroundMesh, max_edge: f32, tile_size: f32) -> Result<()> {
     Ok(())
 }
 
-/// The mesh's triangles binned in x-z cells, to ask whether a triangle's
-/// normal sees the sky.
+/// Which of 16 sub-triangles holds the point of integer barycentric
+/// weights `(u, v)` of b and c (`u + v < BARY_STEPS`): two levels of
+/// midpoint splits, each into the corners at a, b and c (0, 1, 2) and the
+/// middle (3). Mirrors `sub_triangle` in `shaders/generate_mesh.wgsl`.
+pub fn sub_triangle(mut u: u32, mut v: u32) -> u32 {
+    let half = BARY_STEPS / 2;
+    let mut index = 0;
+    for _ in 0..2 {
+        let r = if u >= half {
+            (u, v) = (2 * (u - half), 2 * v);
+            1
+        } else if v >= half {
+            (u, v) = (2 * u, 2 * (v - half));
+            2
+        } else if u + v < half {
+            (u, v) = (2 * u, 2 * v);
+            0
+        } else {
+            (u, v) = (BARY_STEPS - 1 - 2 * u, BARY_STEPS - 1 - 2 * v);
+            3
+        };
+        index = index * 4 + r;
+    }
+    index
+}
+
+/// The (u, v) barycentric centroid of [`sub_triangle`] `k`.
+fn sub_triangle_centroid(k: u32) -> Vec2 {
+    let mut q = [Vec2::ZERO, Vec2::X, Vec2::Y];
+    for r in [k / 4, k % 4] {
+        let (ab, bc, ca) = ((q[0] + q[1]) * 0.5, (q[1] + q[2]) * 0.5, (q[2] + q[0]) * 0.5);
+        q = match r {
+            0 => [q[0], ab, ca],
+            1 => [ab, q[1], bc],
+            2 => [ca, bc, q[2]],
+            _ => [bc, ca, ab],
+        };
+    }
+    (q[0] + q[1] + q[2]) / 3.0
+}
+
+/// The ground mesh's and the blockers' triangles binned in x-z cells, to
+/// ask whether a point's normal ray sees the sky.
 struct Cover<'a> {
     origin: Vec2,
     cell: f32,
     cells: UVec2,
     bins: Vec<Vec<u32>>,
     mesh: &'a GroundMesh,
+    blockers: &'a [Vec3],
     reach: f32,
     /// Per triangle, the last query that tested it.
     tested: Vec<u32>,
@@ -208,54 +260,78 @@ struct Cover<'a> {
 }
 
 impl<'a> Cover<'a> {
-    fn new(mesh: &'a GroundMesh) -> Self {
-        let b = mesh.bounds();
-        let origin = Vec2::new(b.min.x, b.min.z);
-        let size = Vec2::new(b.max.x, b.max.z) - origin;
+    fn new(mesh: &'a GroundMesh, blockers: &'a [Vec3]) -> Self {
+        let all = Aabb::of_points(blockers).union(&mesh.bounds());
+        let origin = Vec2::new(all.min.x, all.min.z);
+        let size = Vec2::new(all.max.x, all.max.z) - origin;
         // At most 256 cells a side.
         let cell = (size.max_element() / 256.0).max(0.25);
         let cells = (size / cell).floor().as_uvec2() + 1;
-        let mut bins = vec![Vec::new(); (cells.x * cells.y) as usize];
-        for t in 0..mesh.triangle_count() {
-            let tb = Aabb::of_points(&mesh.triangle(t));
-            let (a, z) = (
-                Self::cell_of(origin, cell, cells, tb.min),
-                Self::cell_of(origin, cell, cells, tb.max),
-            );
-            for y in a.y..=z.y {
-                for x in a.x..=z.x {
-                    bins[(y * cells.x + x) as usize].push(t as u32);
-                }
-            }
-        }
-        Self {
+        let mut cover = Self {
             origin,
             cell,
             cells,
-            bins,
+            bins: vec![Vec::new(); (cells.x * cells.y) as usize],
             mesh,
-            reach: (b.max - b.min).length() + 1.0,
-            tested: vec![0; mesh.triangle_count()],
+            blockers,
+            reach: (all.max - all.min).length() + 1.0,
+            tested: vec![0; mesh.triangle_count() + blockers.len() / 3],
             query: 0,
+        };
+        for k in 0..cover.tested.len() {
+            let tb = Aabb::of_points(&cover.triangle(k));
+            let (a, z) = (cover.cell_of(tb.min), cover.cell_of(tb.max));
+            for y in a.y..=z.y {
+                for x in a.x..=z.x {
+                    cover.bins[(y * cells.x + x) as usize].push(k as u32);
+                }
+            }
+        }
+        cover
+    }
+
+    /// Triangle `k`: the mesh's, then the blockers'.
+    fn triangle(&self, k: usize) -> [Vec3; 3] {
+        let n = self.mesh.triangle_count();
+        if k < n {
+            self.mesh.triangle(k)
+        } else {
+            let b = &self.blockers[3 * (k - n)..3 * (k - n) + 3];
+            [b[0], b[1], b[2]]
         }
     }
 
-    fn cell_of(origin: Vec2, cell: f32, cells: UVec2, p: Vec3) -> UVec2 {
-        let c = ((Vec2::new(p.x, p.z) - origin) / cell)
+    fn cell_of(&self, p: Vec3) -> UVec2 {
+        let c = ((Vec2::new(p.x, p.z) - self.origin) / self.cell)
             .floor()
             .max(Vec2::ZERO)
             .as_uvec2();
-        c.min(cells - 1)
+        c.min(self.cells - 1)
     }
 
-    /// Whether the ray along triangle `t`'s normal from its centroid meets
-    /// the mesh (either face): then the triangle is under a roof, an
-    /// overhang or inside a closed shape. The ray is walked through the
-    /// cells in steps of at most a cell in x-z.
-    fn covers(&mut self, split: &GroundMesh, t: usize) -> bool {
+    /// The covered bits of split triangle `t`'s 16 sub-triangles: the four
+    /// of the first level are asked, and where they differ all sixteen.
+    fn covered(&mut self, split: &GroundMesh, t: usize) -> u32 {
         let p = split.triangle(t);
         let n = split.normal(t);
-        let o = (p[0] + p[1] + p[2]) / 3.0 + n * 1e-3;
+        let mut ask = |k: u32| {
+            let w = sub_triangle_centroid(k);
+            self.hits(p[0] + (p[1] - p[0]) * w.x + (p[2] - p[0]) * w.y, n)
+        };
+        // Level-1 sub-triangle r holds the level-2 ones 4r..4r+4; 4r+3 is its middle.
+        let first: Vec<bool> = (0..4).map(|r| ask(4 * r + 3)).collect();
+        if first.iter().all(|&c| c == first[0]) {
+            return if first[0] { u16::MAX as u32 } else { 0 };
+        }
+        (0..16).filter(|&k| ask(k)).fold(0, |m, k| m | 1 << k)
+    }
+
+    /// Whether the ray from `p` along `n` meets a triangle (either face):
+    /// then `p` is under a roof, an overhang, a blocker or inside a closed
+    /// shape. The ray is walked through the cells in steps of at most a
+    /// cell in x-z.
+    fn hits(&mut self, p: Vec3, n: Vec3) -> bool {
+        let o = p + n * 1e-3;
         let end = o + n * self.reach;
         let steps = ((Vec2::new(n.x, n.z).length() * self.reach / self.cell).ceil() as u32).clamp(1, 4096);
         self.query += 1;
@@ -264,15 +340,15 @@ impl<'a> Cover<'a> {
                 o.lerp(end, i as f32 / steps as f32),
                 o.lerp(end, (i + 1) as f32 / steps as f32),
             );
-            let a = Self::cell_of(self.origin, self.cell, self.cells, s0.min(s1));
-            let z = Self::cell_of(self.origin, self.cell, self.cells, s0.max(s1));
+            let (a, z) = (self.cell_of(s0.min(s1)), self.cell_of(s0.max(s1)));
             for y in a.y..=z.y {
                 for x in a.x..=z.x {
-                    for &k in &self.bins[(y * self.cells.x + x) as usize] {
-                        if std::mem::replace(&mut self.tested[k as usize], self.query) == self.query {
+                    for b in 0..self.bins[(y * self.cells.x + x) as usize].len() {
+                        let k = self.bins[(y * self.cells.x + x) as usize][b] as usize;
+                        if std::mem::replace(&mut self.tested[k], self.query) == self.query {
                             continue;
                         }
-                        let q = self.mesh.triangle(k as usize);
+                        let q = self.triangle(k);
                         if crate::base::geom::ray_triangle(o, n, q[0], q[1], q[2]).is_some_and(|(d, _, _)| d > 1e-4) {
                             return true;
                         }
@@ -384,7 +460,7 @@ pub mod cpu {
         let texel = (m / (BARY_STEPS * MAP_SUBTEXELS) as i32).max(IVec2::ZERO).as_uvec2();
         let texel = texel.min(UVec2::from(p.layout_res) - 1);
         let lay = layout[(texel.y * p.layout_res[0] + texel.x) as usize];
-        let accepted = crate::field::generate::accepts(pcg(h), lay[0]);
+        let accepted = crate::field::generate::accepts(pcg(h), lay[0]) && (t.covered >> sub_triangle(u, v)) & 1 == 0;
 
         let w = (Vec2::new(u as f32, v as f32) + 0.5) / BARY_STEPS as f32;
         let (a, b, c) = (Vec3::from(t.a), Vec3::from(t.b), Vec3::from(t.c));
@@ -423,5 +499,28 @@ pub mod cpu {
             counts.push((clumps.len() - before) as u32);
         }
         (counts, clumps)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every sub-triangle's centroid lies in it, and the 16 split the
+    /// triangle evenly.
+    #[test]
+    fn sub_triangles_hold_their_centroids_and_split_evenly() {
+        for k in 0..16 {
+            let w = sub_triangle_centroid(k) * BARY_STEPS as f32;
+            assert_eq!(sub_triangle(w.x as u32, w.y as u32), k, "centroid {w}");
+        }
+        let mut count = [0u32; 16];
+        for u in (0..BARY_STEPS).step_by(7) {
+            for v in (0..BARY_STEPS - u).step_by(7) {
+                count[sub_triangle(u, v) as usize] += 1;
+            }
+        }
+        let mean = count.iter().sum::<u32>() as f32 / 16.0;
+        assert!(count.iter().all(|&c| (c as f32 / mean - 1.0).abs() < 0.03), "{count:?}");
     }
 }

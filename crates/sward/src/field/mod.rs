@@ -286,7 +286,8 @@ impl Field {
     ) -> Result<Self> {
         config.validate()?;
         check_texture_count(texture_count)?;
-        let plan = mesh::MeshPlan::new(ground, scene.maps.resolution, config)?;
+        let blockers = scene.static_occluders().triangles;
+        let plan = mesh::MeshPlan::new(ground, &blockers, scene.maps.resolution, config)?;
         let bytes = plan.candidates.max(1) * std::mem::size_of::<Clump>() as u64;
         ctx.check_buffer_size(
             &format!("the clump buffer of the ground mesh {}", ground.mesh.name),

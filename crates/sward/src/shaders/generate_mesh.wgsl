@@ -4,7 +4,8 @@
 // running area), each at a random point of it; the extent map, read at the
 // point through the mesh's map coordinates, decides which survive. A clump
 // stands along its triangle's normal; the direction map's lean is in the
-// triangle's map tangent frame. mode 0 counts, mode 1 writes, in candidate
+// triangle's map tangent frame; none grows on the parts of it that do not
+// see the sky (MeshTriangle::covered). mode 0 counts, mode 1 writes, in candidate
 // order, as generate.wgsl does. CPU port: sward::field::mesh::cpu.
 #import layout.wgsl
 #import clump_gen.wgsl
@@ -22,7 +23,8 @@ struct MeshTriangle {
     tile_first: u32,
     // Unit normal: the up vector of its clumps.
     normal: vec3<f32>,
-    _pad0: u32,
+    // Bit k: sub-triangle k (sub_triangle) is covered, grows nothing.
+    covered: u32,
     // Unit tangent along the direction map's x axis.
     tangent: vec3<f32>,
     _pad1: u32,
@@ -67,6 +69,37 @@ fn triangle_of(range: vec2<u32>, j: u32) -> u32 {
     return lo;
 }
 
+// Which of 16 sub-triangles (two levels of midpoint splits: corner a, b, c,
+// then the middle one) holds the point of integer barycentric weights
+// (u, v) of b and c, u + v < BARY_STEPS. Rust: field::mesh::sub_triangle.
+fn sub_triangle(u0: u32, v0: u32) -> u32 {
+    var u = u0;
+    var v = v0;
+    var index = 0u;
+    let half = BARY_STEPS / 2u;
+    for (var level = 0u; level < 2u; level++) {
+        var r = 3u;
+        if u >= half {
+            r = 1u;
+            u = 2u * (u - half);
+            v = 2u * v;
+        } else if v >= half {
+            r = 2u;
+            u = 2u * u;
+            v = 2u * (v - half);
+        } else if u + v < half {
+            r = 0u;
+            u = 2u * u;
+            v = 2u * v;
+        } else {
+            u = BARY_STEPS - 1u - 2u * u;
+            v = BARY_STEPS - 1u - 2u * v;
+        }
+        index = index * 4u + r;
+    }
+    return index;
+}
+
 fn candidate(t: MeshTriangle, k: u32) -> Candidate {
     let h = pcg(params.seed ^ pcg(t.first + k));
     // A point of the triangle from two 12-bit numbers, folded into it; in
@@ -82,7 +115,8 @@ fn candidate(t: MeshTriangle, k: u32) -> Candidate {
     let lay = layout_maps[texel.y * params.layout_res.x + texel.x];
 
     var out: Candidate;
-    out.accepted = (pcg(h) >> 8u) * 255u < (lay.x & 0xffu) << 24u;
+    out.accepted = (pcg(h) >> 8u) * 255u < (lay.x & 0xffu) << 24u
+        && ((t.covered >> sub_triangle(u, v)) & 1u) == 0u;
     let w = (vec2<f32>(f32(u), f32(v)) + 0.5) / f32(BARY_STEPS);
     out.clump.position = t.a + (t.b - t.a) * w.x + (t.c - t.a) * w.y;
     let a = clump_attributes(h, lay, params);

@@ -256,7 +256,7 @@ fn bad_ground_meshes_are_errors_naming_the_file_and_what_is_wrong() {
         tile_size: 0.5,
         ..Default::default()
     };
-    let e = sward::field::mesh::MeshPlan::new(&Ground::new(huge), (8, 8), &small_tiles).unwrap_err();
+    let e = sward::field::mesh::MeshPlan::new(&Ground::new(huge), &[], (8, 8), &small_tiles).unwrap_err();
     assert!(
         e.to_string().contains("huge") && e.to_string().contains("larger tiles"),
         "{e}"
@@ -456,4 +456,57 @@ fn gltf_ground_meshes_load_placed_by_their_nodes() {
         assert!(words.iter().all(|w| e.contains(w)), "{name}: {e}");
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn no_grass_grows_under_a_static_mesh_on_a_ground_mesh() {
+    use sward::base::collider::{ColliderMesh, RigidTransform};
+    use sward::scene::StaticMesh;
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("no_grass_under_a_static_on_a_mesh");
+    let ground = GroundMesh::grid("ground", Vec2::splat(-8.0), Vec2::splat(16.0), 0.0, 4);
+    let mut scene = scene_on(
+        ground,
+        LayoutMapping::WorldXz,
+        LayoutMaps::uniform((8, 8), 1.0, Vec3::Y, 0.3),
+    );
+    // A 3 m x 2 m slab 0.5 m thick lying on the ground, off the triangles' edges.
+    let (centre, half) = (Vec3::new(1.3, 0.25, -0.7), Vec3::new(1.5, 0.25, 1.0));
+    scene.statics.push(StaticMesh {
+        name: "slab".into(),
+        mesh: ColliderMesh::cuboid(half).unwrap(),
+        transform: RigidTransform {
+            translation: centre,
+            ..Default::default()
+        },
+    });
+    let config = FieldConfig {
+        density: 12.0,
+        seed,
+        ..Default::default()
+    };
+    let field = Field::generate(&ctx, &scene, &config, 4).unwrap();
+    let clumps = field.read_clumps(&ctx).unwrap();
+    let offset = |c: &Clump| (Vec2::new(c.position[0] - centre.x, c.position[2] - centre.z)).abs();
+    // Sub-triangles of the 2 m triangles are 0.5 m across: within half a
+    // metre of the slab's border either may happen.
+    let inside = clumps
+        .iter()
+        .filter(|c| offset(c).cmplt(Vec2::new(half.x, half.z) - 0.55).all())
+        .count();
+    assert_eq!(inside, 0, "clumps under the slab");
+    let border = clumps
+        .iter()
+        .filter(|c| {
+            let o = offset(c);
+            o.cmplt(Vec2::new(half.x, half.z) + 0.6).all() && !o.cmplt(Vec2::new(half.x, half.z) + 0.05).all()
+        })
+        .count();
+    assert!(border > 30, "{border} clumps just outside the slab");
+    let expected = (256.0 - 4.0 * half.x * half.z) * config.density;
+    assert!(
+        (clumps.len() as f32 / expected - 1.0).abs() < 0.1,
+        "{} clumps for {expected}",
+        clumps.len()
+    );
 }
