@@ -82,7 +82,7 @@ pub struct ShadowMap {
 }
 
 impl ShadowMap {
-    /// A map for `config` with the scene's static meshes as casters, room
+    /// A map for `config` with the scene's static meshes (and ground mesh) as casters, room
     /// for `colliders` more.
     pub fn new(device: &wgpu::Device, config: ShadowConfig, scene: &crate::Scene, colliders: u32) -> Self {
         let texture = device.create_texture(&wgpu::TextureDescriptor {
@@ -100,7 +100,7 @@ impl ShadowMap {
             view_formats: &[],
         });
         let view = texture.create_view(&Default::default());
-        let statics: Vec<_> = scene
+        let mut statics: Vec<_> = scene
             .statics
             .iter()
             .map(|s| {
@@ -108,6 +108,21 @@ impl ShadowMap {
                 (s.transform.matrix(), v, i, s.mesh.indices.len() as u32)
             })
             .collect();
+        // A ground mesh shades itself (a planet's night side, the ground
+        // under a roof); the shadow pass reads positions only.
+        if let Some(g) = &scene.ground {
+            let vertices: Vec<_> = g
+                .mesh
+                .positions
+                .iter()
+                .map(|p| crate::base::collider::ColliderVertex {
+                    position: p.to_array(),
+                    normal: [0.0; 3],
+                })
+                .collect();
+            let (v, i) = crate::sim::upload_vertex_buffers(device, &vertices, &g.mesh.indices);
+            statics.push((Mat4::IDENTITY, v, i, g.mesh.indices.len() as u32));
+        }
         let capacity = statics.len() as u32 + colliders.max(1);
         let light_view_proj = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("sward shadow light view-projection"),

@@ -899,14 +899,23 @@ impl Simulation {
 
 /// Vertex and index buffers of a mesh (for the cube maps and for drawing).
 pub fn upload_mesh_buffers(device: &wgpu::Device, mesh: &ColliderMesh) -> (wgpu::Buffer, wgpu::Buffer) {
+    upload_vertex_buffers(device, &mesh.vertices(), &mesh.indices)
+}
+
+/// Vertex and index buffers of any triangle mesh in the collider vertex layout.
+pub fn upload_vertex_buffers(
+    device: &wgpu::Device,
+    vertices: &[crate::base::collider::ColliderVertex],
+    indices: &[u32],
+) -> (wgpu::Buffer, wgpu::Buffer) {
     let v = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("sward collider vertices"),
-        contents: bytemuck::cast_slice(&mesh.vertices()),
+        contents: bytemuck::cast_slice(vertices),
         usage: wgpu::BufferUsages::VERTEX,
     });
     let i = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("sward collider indices"),
-        contents: bytemuck::cast_slice(&mesh.indices),
+        contents: bytemuck::cast_slice(indices),
         usage: wgpu::BufferUsages::INDEX,
     });
     (v, i)

@@ -55,6 +55,35 @@ fn middle_luminance(rgba: &[u8], w: u32, h: u32) -> f64 {
 
 /// A sphere hanging over a flat meadow shades the grass and ground where
 /// the shadow map says its shadow falls; without shadows that spot is lit.
+/// Mean luminance of the middle of a 48x48 frame of `scene` from `camera`.
+fn spot_luminance(
+    ctx: &sward::GpuContext,
+    scene: &sward::Scene,
+    camera: &sward::Camera,
+    shadows: Option<sward::render::shadow::ShadowConfig>,
+) -> f64 {
+    let (w, h) = (48, 48);
+    let images = sward::render::GrassImages::procedural(32, 4, 1).unwrap();
+    let textures = images.upload(ctx);
+    let fc = sward::FieldConfig {
+        density: 12.0,
+        ..Default::default()
+    };
+    let field = sward::Field::generate(ctx, scene, &fc, textures.layers).unwrap();
+    let rc = sward::RendererConfig {
+        width: w,
+        height: h,
+        msaa: 1,
+    };
+    let lc = sward::LayerConfig {
+        shadows,
+        ..crate::common::no_sim()
+    };
+    let (mut r, mut layer) = crate::common::host(ctx, scene, field, textures, rc, lc);
+    crate::common::render(ctx, scene, &mut r, &mut layer, camera, 0.0, Default::default());
+    middle_luminance(&r.read_rgba(ctx).unwrap(), w, h)
+}
+
 #[test]
 fn a_mesh_shadows_the_grass_and_ground_beneath_it() {
     let Some(ctx) = crate::common::gpu() else { return };
@@ -74,33 +103,40 @@ fn a_mesh_shadows_the_grass_and_ground_beneath_it() {
     // Where the sphere's centre casts on the ground, looked at from above.
     let spot = centre - scene.lighting.sun_direction * (centre.y / 0.8);
     let camera = sward::Camera::look_at(spot + Vec3::new(0.0, 2.5, 0.01), spot);
-    let (w, h) = (48, 48);
-    let frame = |shadows| {
-        let images = sward::render::GrassImages::procedural(32, 4, 1).unwrap();
-        let textures = images.upload(&ctx);
-        let fc = sward::FieldConfig {
-            density: 12.0,
-            ..Default::default()
-        };
-        let field = sward::Field::generate(&ctx, &scene, &fc, textures.layers).unwrap();
-        let rc = sward::RendererConfig {
-            width: w,
-            height: h,
-            msaa: 1,
-        };
-        let lc = sward::LayerConfig {
-            shadows,
-            ..crate::common::no_sim()
-        };
-        let (mut r, mut layer) = crate::common::host(&ctx, &scene, field, textures, rc, lc);
-        crate::common::render(&ctx, &scene, &mut r, &mut layer, &camera, 0.0, Default::default());
-        middle_luminance(&r.read_rgba(&ctx).unwrap(), w, h)
-    };
-    let lit = frame(None);
-    let shadowed = frame(Some(Default::default()));
+    let lit = spot_luminance(&ctx, &scene, &camera, None);
+    let shadowed = spot_luminance(&ctx, &scene, &camera, Some(Default::default()));
     eprintln!("spot under the sphere: {shadowed:.1} with shadows, {lit:.1} without");
     assert!(
         shadowed < 0.75 * lit,
         "the shadow darkens the spot only to {shadowed:.1} of {lit:.1}"
+    );
+}
+
+#[test]
+fn a_ground_mesh_shadows_itself() {
+    use sward::scene::ground_mesh::GroundMesh;
+    let Some(ctx) = crate::common::gpu() else { return };
+    let mut scene = sward::Scene::default_scene(1);
+    scene.terrain = sward::Terrain::flat(glam::Vec2::splat(16.0)).unwrap();
+    scene.maps = sward::LayoutMaps::uniform((8, 8), 1.0, Vec3::Y, 0.5);
+    scene.lighting.sun_direction = Vec3::new(0.6, 0.8, 0.0);
+    scene.statics.clear();
+    // A meadow and, 3 m above it, a 2 m roof (grass on top): part of one ground mesh.
+    let mut mesh = GroundMesh::grid("meadow", glam::Vec2::splat(-8.0), glam::Vec2::splat(16.0), 0.0, 8);
+    let roof = GroundMesh::grid("roof", glam::Vec2::splat(-1.0), glam::Vec2::splat(2.0), 3.0, 1);
+    let base = mesh.positions.len() as u32;
+    mesh.positions.extend(&roof.positions);
+    mesh.uvs.as_mut().unwrap().extend(roof.uvs.as_ref().unwrap());
+    mesh.indices.extend(roof.indices.iter().map(|i| i + base));
+    scene.ground = Some(sward::scene::Ground::new(mesh));
+    // The roof's shadow on the meadow, beside the ground under the roof.
+    let spot = Vec3::new(0.0, 3.0, 0.0) - scene.lighting.sun_direction * (3.0 / 0.8);
+    let camera = sward::Camera::look_at(spot + Vec3::new(0.0, 1.2, 0.01), spot);
+    let lit = spot_luminance(&ctx, &scene, &camera, None);
+    let shadowed = spot_luminance(&ctx, &scene, &camera, Some(Default::default()));
+    eprintln!("spot in the roof's shadow: {shadowed:.1} with shadows, {lit:.1} without");
+    assert!(
+        shadowed < 0.75 * lit,
+        "the roof's shadow darkens the spot only to {shadowed:.1} of {lit:.1}"
     );
 }
