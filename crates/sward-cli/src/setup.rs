@@ -363,7 +363,7 @@ fn adapt_scene(a: &SceneArgs, o: &SetupOptions, mut scene: Scene, seed: u32) -> 
             a.messiness.as_deref(),
             &scene.maps,
         )?;
-        scene.clear_extent_under_statics();
+        scene.apply_keep_out()?;
     }
     if !o.scene_colliders {
         scene.colliders.clear();

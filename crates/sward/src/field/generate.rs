@@ -114,7 +114,12 @@ pub mod cpu {
         let r = |k: u32| rand01(pcg(h.wrapping_add(k)));
         let yaw = (r(3) - 0.5) * std::f32::consts::TAU * (0.25 + 0.75 * messiness);
         let w = p.clump_size[0] * (1.0 + (r(4) - 0.5) * (0.1 + 0.5 * messiness));
-        let ht = p.clump_size[1] * (0.55 + 0.45 * extent) * (1.0 + (r(5) - 0.5) * (0.1 + 0.6 * messiness));
+        let mut ht = p.clump_size[1] * (0.55 + 0.45 * extent) * (1.0 + (r(5) - 0.5) * (0.1 + 0.6 * messiness));
+        // A mowed texel caps the height (scene::edits).
+        let mow = lay[0] >> 16;
+        if mow != 0 {
+            ht = ht.min((mow - 1) as f32 * crate::shaders::constants::MOW_STEP);
+        }
         let mut lean = Vec2::new(dir.x, dir.z) / dir.y.max(0.25) + (Vec2::new(r(6), r(7)) - 0.5) * (0.8 * messiness);
         let len = lean.length();
         if len > p.max_lean {

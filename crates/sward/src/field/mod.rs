@@ -1,6 +1,8 @@
 //! The grass field: clump generation (§4), tiles and the tile octree (§3).
 
 pub mod clump;
+mod editing;
+pub use editing::tiles_reading;
 pub mod generate;
 pub mod mesh;
 pub mod octree;
@@ -31,6 +33,11 @@ pub struct FieldConfig {
     /// Stream the tiles around the camera instead of generating the whole
     /// terrain ([`stream`]); `None`: the whole field up front.
     pub stream: Option<stream::StreamConfig>,
+    /// Generate a whole heightfield field into one tile slot per tile, so
+    /// runtime edits ([`Field::apply_edit`]) can grow or shrink any tile.
+    /// Costs the clump memory of every candidate cell (the densest tile's
+    /// cells in every slot). A streamed field is always editable.
+    pub editable: bool,
 }
 
 impl Default for FieldConfig {
@@ -42,6 +49,7 @@ impl Default for FieldConfig {
             max_lean: 0.6,
             seed: 1,
             stream: None,
+            editable: false,
         }
     }
 }
@@ -169,10 +177,14 @@ pub struct Field {
     mesh: Option<mesh::MeshPlan>,
 }
 
-/// The two halves of streaming.
+/// The two halves of streaming, and the maps the tiles are generated from.
 struct Streamed {
     residency: stream::TileStream,
     generator: stream::StreamGenerator,
+    /// The layout maps with their edits (a streamed or editable field's own copy).
+    maps: crate::LayoutMaps,
+    /// Every tile is resident and stays so (an editable whole field).
+    whole: bool,
 }
 
 impl Field {
@@ -248,6 +260,9 @@ impl Field {
         if let Some(sc) = config.stream {
             return Self::streamed(ctx, scene, config, texture_count, sc);
         }
+        if config.editable {
+            return Self::editable(ctx, scene, config, texture_count);
+        }
         config.check_fits(ctx, scene.terrain.size)?;
         let (params, tiles, tile_bounds, mut octree) = Self::plan(scene, config, texture_count)?;
         let pass = GeneratePass::new(ctx)?;
@@ -286,7 +301,10 @@ impl Field {
     ) -> Result<Self> {
         config.validate()?;
         check_texture_count(texture_count)?;
-        let blockers = scene.static_occluders().triangles;
+        let mut blockers = Vec::new();
+        for v in scene.keep_out_volumes()? {
+            blockers.extend(v.triangles()?);
+        }
         let plan = mesh::MeshPlan::new(ground, &blockers, scene.maps.resolution, config)?;
         let bytes = plan.candidates.max(1) * std::mem::size_of::<Clump>() as u64;
         ctx.check_buffer_size(
@@ -367,7 +385,12 @@ impl Field {
             octree: Octree::flat(slots),
             params,
             config: *config,
-            stream: Some(Streamed { residency, generator }),
+            stream: Some(Streamed {
+                residency,
+                generator,
+                maps: scene.maps.clone(),
+                whole: false,
+            }),
             mesh: None,
         })
     }
@@ -385,7 +408,7 @@ impl Field {
     /// the tiles near the eye leaves the farthest of them out and says so in
     /// [`stream::TileStream::shortfall`]. A non-finite eye is an error.
     pub fn stream_to(&mut self, queue: &wgpu::Queue, eye: glam::Vec3, busy: impl Fn(u32) -> bool) -> Result<Vec<u32>> {
-        let Some(s) = &mut self.stream else {
+        let Some(s) = self.stream.as_mut().filter(|s| !s.whole) else {
             return Ok(Vec::new());
         };
         if !eye.is_finite() {

@@ -214,6 +214,11 @@ impl TileStream {
         self.capacity
     }
 
+    /// The terrain its tiles lie on.
+    pub fn terrain(&self) -> &Terrain {
+        &self.terrain
+    }
+
     /// Slots in the pool.
     pub fn slots(&self) -> u32 {
         self.slot_tile.len() as u32
@@ -353,6 +358,34 @@ impl TileStream {
         changed
     }
 
+    /// Replaces the packed layout texels of `rect` (row by row, `words`
+    /// holding the rect's texels) after an edit.
+    pub fn set_layout(&mut self, rect: &crate::scene::edits::TexelRect, words: &[[u32; 2]]) {
+        let w = self.params.layout_res[0] as usize;
+        let row = (rect.max.x - rect.min.x) as usize;
+        for (j, chunk) in (rect.min.y..rect.max.y).zip(words.chunks_exact(row)) {
+            let at = j as usize * w + rect.min.x as usize;
+            self.layout[at..at + row].copy_from_slice(chunk);
+        }
+    }
+
+    /// Generates the resident tiles among `tiles` again in their slots (an
+    /// edit changed what they read): each leaf of `octree` gets its new
+    /// count. Returns the fills; tiles not resident are left to stream in.
+    pub fn refill(&mut self, tiles: impl Iterator<Item = u32>, octree: &mut Octree) -> Vec<SlotFill> {
+        let mut fills = Vec::new();
+        for t in tiles {
+            if let Some(&s) = self.resident.get(&t) {
+                self.fill(s, t, octree);
+                fills.push(SlotFill { slot: s, tile: Some(t) });
+            }
+        }
+        if !fills.is_empty() {
+            octree.fit_root();
+        }
+        fills
+    }
+
     /// What the last [`TileStream::update`] could not make resident.
     pub fn shortfall(&self) -> Shortfall {
         self.shortfall
@@ -375,6 +408,7 @@ impl TileStream {
 pub struct StreamGenerator {
     pass: GeneratePass,
     params: wgpu::Buffer,
+    layout: wgpu::Buffer,
     order: wgpu::Buffer,
     offsets: wgpu::Buffer,
     group: wgpu::BindGroup,
@@ -444,6 +478,7 @@ impl StreamGenerator {
                 bytes,
                 pass,
                 params,
+                layout: layout_buf,
                 order,
                 offsets,
                 group,
@@ -452,6 +487,16 @@ impl StreamGenerator {
                 pending: 0,
             }
         })
+    }
+
+    /// Writes the packed layout texels of `rect` (its rows, `words` holding
+    /// the rect's texels) to the generator's copy of the maps.
+    pub fn write_layout(&self, queue: &wgpu::Queue, layout_width: u32, rect: &crate::scene::edits::TexelRect, words: &[[u32; 2]]) {
+        let row = (rect.max.x - rect.min.x) as usize;
+        for (j, chunk) in (rect.min.y..rect.max.y).zip(words.chunks_exact(row)) {
+            let at = (j as u64 * layout_width as u64 + rect.min.x as u64) * 8;
+            queue.write_buffer(&self.layout, at, bytemuck::cast_slice(chunk));
+        }
     }
 
     /// Bytes of GPU memory of its own buffers (the heightfield and layout

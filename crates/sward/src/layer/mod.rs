@@ -19,11 +19,14 @@
 //! [`GrassLayer::prepare`].
 
 mod draw;
+mod edit;
+mod query;
 mod targets;
 mod views;
 
 pub use draw::DebugView;
 pub use targets::{DepthConvention, Targets};
+pub use query::GrassQuery;
 pub use views::ViewId;
 
 use crate::base::collider::{ColliderMesh, RigidTransform};
@@ -308,6 +311,8 @@ pub struct GrassLayer {
     frames: u64,
     /// The frame from which a stream pool shortfall is logged again.
     shortfall_logged: u64,
+    /// What grass queries read besides the field.
+    query: query::QueryMaps,
 }
 
 impl GrassLayer {
@@ -367,7 +372,6 @@ impl GrassLayer {
             ctx: ctx.clone(),
             targets,
             config,
-            field,
             textures,
             lighting: scene.lighting,
             look: scene.look,
@@ -384,6 +388,8 @@ impl GrassLayer {
             views: Default::default(),
             frames: 0,
             shortfall_logged: 0,
+            query: query::QueryMaps::new(scene, &field),
+            field,
         })
     }
 
@@ -616,6 +622,10 @@ impl GrassLayer {
         if self.pending.is_none() {
             return;
         }
+        if let Some(sim) = &mut self.sim {
+            // Edited tiles' refined meshes go back before the tiles are made again.
+            sim.record_release(&self.ctx.queue, encoder, &self.field);
+        }
         self.field.record_stream(encoder, &mut self.timer);
         if let Some(sim) = &mut self.sim {
             let stats = sim.record_step(&self.ctx, &self.field, encoder, &mut self.timer);
@@ -774,6 +784,9 @@ impl GrassLayer {
 
     /// Maps the slots of frames submitted since, and takes finished ones.
     fn collect_readbacks(&mut self) {
+        if let Some(sim) = &mut self.sim {
+            sim.collect_deformed(&self.ctx.device);
+        }
         self.ring.map_submitted();
         let _ = self.ctx.device.poll(wgpu::PollType::Poll);
         self.harvest();

@@ -4,6 +4,7 @@
 //! Relative paths inside a file are relative to the file's folder.
 
 use crate::base::collider::{ColliderMesh, RigidTransform};
+use crate::scene::edits::EditMaps;
 use crate::scene::motion::{Motion, ScriptedCollider, Shape};
 use crate::scene::{CameraPreset, Lighting, Scene, StaticMesh};
 use crate::{Camera, Error, FieldConfig, LayoutMaps, Result, SimConfig, Terrain, Wind};
@@ -47,6 +48,9 @@ pub struct SceneFile {
     /// Static meshes.
     #[serde(default, rename = "static")]
     pub statics: Vec<StaticSection>,
+    /// Volumes no grass grows in.
+    #[serde(default, rename = "keep_out")]
+    pub keep_out: Vec<KeepOutSection>,
     /// Camera presets (the first is the default).
     #[serde(default, rename = "camera")]
     pub cameras: Vec<CameraSection>,
@@ -126,6 +130,10 @@ pub struct MapsSection {
     pub messiness: Option<PathBuf>,
     /// Uniform maps instead of the procedural meadow: extent, messiness.
     pub uniform: Option<[f32; 2]>,
+    /// Folder of edit maps (paint, erase, mow) saved by
+    /// [`crate::GrassLayer::save_edits`]; without it, a folder named like
+    /// the scene file with `.edits` for `.toml` is read when it exists.
+    pub edits: Option<PathBuf>,
 }
 
 /// `[grass]`.
@@ -144,6 +152,10 @@ pub struct GrassSection {
     /// Tile edge, metres.
     #[serde(default = "default_tile")]
     pub tile_size: f32,
+    /// Keep every tile in a slot of its own, so edits can change any tile
+    /// at run time (see [`FieldConfig::editable`]).
+    #[serde(default)]
+    pub editable: bool,
     /// Clump images (RGBA PNGs); empty = procedural.
     #[serde(default)]
     pub textures: Vec<PathBuf>,
@@ -156,6 +168,7 @@ impl Default for GrassSection {
             seed: 1,
             clump_size: default_clump_size(),
             tile_size: default_tile(),
+            editable: false,
             textures: Vec::new(),
         }
     }
@@ -327,6 +340,44 @@ pub struct StaticSection {
     pub yaw: f32,
 }
 
+/// `[[keep_out]]`: a volume no grass grows in (not drawn, no occluder).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KeepOutSection {
+    /// `box`, `capsule` or `obj`.
+    pub shape: KeepOutShape,
+    /// Box half extents.
+    pub half: Option<[f32; 3]>,
+    /// Capsule radius.
+    pub radius: Option<f32>,
+    /// Capsule half length of the axis.
+    pub length: Option<f32>,
+    /// Capsule axis direction (default up), turned by `yaw`.
+    pub axis: Option<[f32; 3]>,
+    /// OBJ file of a closed mesh.
+    pub mesh: Option<PathBuf>,
+    /// Ground position (x, z).
+    pub position: [f32; 2],
+    /// Height of the centre (the mesh's origin) above the terrain.
+    #[serde(default)]
+    pub lift: f32,
+    /// Rotation about y, degrees.
+    #[serde(default)]
+    pub yaw: f32,
+}
+
+/// `shape` of a `[[keep_out]]`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(rename_all = "lowercase")]
+pub enum KeepOutShape {
+    /// `half` extents.
+    Box,
+    /// `radius`, half `length`, `axis`.
+    Capsule,
+    /// An OBJ file, `mesh`.
+    Obj,
+}
+
 /// `shape` of a `[[collider]]`.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
 #[serde(rename_all = "lowercase")]
@@ -467,12 +518,30 @@ pub fn load(path: &Path) -> Result<LoadedScene> {
 /// Loads a scene file with overrides.
 pub fn load_with(path: &Path, overrides: &Overrides) -> Result<LoadedScene> {
     let text = crate::error::read_text(path)?;
-    parse(
+    let mut loaded = parse(
         &text,
         &path.display().to_string(),
         path.parent().unwrap_or(Path::new(".")),
         overrides,
-    )
+    )?;
+    let dir = edits_dir(path);
+    if loaded.scene.maps.edits.is_empty() && dir.is_dir() {
+        let res = loaded.scene.maps.resolution;
+        loaded.scene.maps.edits = EditMaps::load(&dir, res).map_err(|error| Error::SceneFile {
+            path: path.display().to_string(),
+            line: None,
+            message: format!("the edits beside it ({}): {error}", dir.display()),
+            field: None,
+        })?;
+        log::info!("scene {}: edits read from {}", path.display(), dir.display());
+    }
+    Ok(loaded)
+}
+
+/// The folder of edit maps read with the scene file `path` when its
+/// `[maps] edits` is not given: `meadow.toml` → `meadow.edits`.
+pub fn edits_dir(path: &Path) -> PathBuf {
+    path.with_extension("edits")
 }
 
 /// The embedded default scene.
@@ -828,6 +897,12 @@ fn build(f: &SceneFile, base: &Path, overrides: &Overrides) -> Checked<LoadedSce
         .enumerate()
         .map(|(i, s)| static_mesh(s, i, &terrain, &rel))
         .collect::<Checked<Vec<_>>>()?;
+    let keep_out = f
+        .keep_out
+        .iter()
+        .enumerate()
+        .map(|(i, k)| keep_out_volume(k, i, &terrain, &rel))
+        .collect::<Checked<Vec<_>>>()?;
     let mut scene = Scene {
         terrain,
         maps,
@@ -837,9 +912,10 @@ fn build(f: &SceneFile, base: &Path, overrides: &Overrides) -> Checked<LoadedSce
         cameras,
         colliders,
         statics,
+        keep_out,
         ground,
     };
-    scene.clear_extent_under_statics();
+    scene.apply_keep_out().at(At::new("keep_out", ""))?;
     Ok(LoadedScene {
         scene,
         field,
@@ -868,6 +944,7 @@ fn generation(f: &SceneFile) -> Checked<(FieldConfig, SimConfig)> {
         )?),
         seed: g.seed,
         stream: stream_config(&f.terrain)?,
+        editable: g.editable,
         ..Default::default()
     };
     field.validate().at(At::new("grass", ""))?;
@@ -970,11 +1047,19 @@ fn maps(m: &MapsSection, t: &TerrainSection, rel: &dyn Fn(&Path) -> PathBuf) -> 
         None => LayoutMaps::procedural_default((t.size * 4.0).clamp(16.0, 4096.0) as u32, t.seed),
     };
     let paths = [&m.extent, &m.direction, &m.messiness].map(|p| p.as_deref().map(rel));
+    let mut maps = base_maps(&paths, &procedural)?;
+    if let Some(dir) = &m.edits {
+        maps.edits = EditMaps::load(&rel(dir), maps.resolution).at(At::new("maps", "edits"))?;
+    }
+    Ok(maps)
+}
+
+fn base_maps(paths: &[Option<PathBuf>; 3], procedural: &LayoutMaps) -> Checked<LayoutMaps> {
     LayoutMaps::from_pngs(
         paths[0].as_deref(),
         paths[1].as_deref(),
         paths[2].as_deref(),
-        &procedural,
+        procedural,
     )
     .map_err(|error| {
         // The field of the file that failed.
@@ -1311,4 +1396,56 @@ fn static_mesh(
             scale: 1.0,
         },
     })
+}
+
+fn keep_out_volume(
+    k: &KeepOutSection,
+    index: usize,
+    terrain: &Terrain,
+    rel: &dyn Fn(&Path) -> PathBuf,
+) -> Checked<crate::scene::keep_out::KeepOut> {
+    use crate::scene::keep_out::KeepOut;
+    let e = Entry {
+        section: "keep_out",
+        index,
+        name: String::new(),
+    };
+    let p = ground(e.at("position"), k.position, terrain)?;
+    let lift = ranged(e.at("lift"), k.lift, LIFT, "m")?;
+    let yaw = ranged(e.at("yaw"), k.yaw, YAW, "degrees")?.to_radians();
+    let center = Vec3::new(p.x, terrain.height(p) + lift, p.y);
+    let volume = match k.shape {
+        KeepOutShape::Box => KeepOut::Box {
+            center,
+            half_extents: half_extents(e.at("half"), k.half)?,
+            yaw,
+        },
+        KeepOutShape::Capsule => {
+            let radius = dim(e.at("radius"), k.radius, "a capsule")?;
+            let half = dim(e.at("length"), k.length, "a capsule")?;
+            let axis = Vec3::from(ranged_n(e.at("axis"), k.axis.unwrap_or([0.0, 1.0, 0.0]), -1e3..=1e3, "")?);
+            if axis.length() < 1e-6 {
+                return fail(e.at("axis"), format!("{axis} has no direction"));
+            }
+            let d = Quat::from_rotation_y(yaw) * axis.normalize() * half;
+            KeepOut::Capsule {
+                a: center - d,
+                b: center + d,
+                radius,
+            }
+        }
+        KeepOutShape::Obj => {
+            let mesh = match k.mesh.as_deref() {
+                Some(path) => ColliderMesh::from_obj(&rel(path)).at(e.at("mesh"))?,
+                None => return fail(e.at("mesh"), "missing for an obj"),
+            };
+            let t = RigidTransform {
+                rotation: Quat::from_rotation_y(yaw),
+                translation: center,
+                scale: 1.0,
+            };
+            KeepOut::mesh(&format!("keep_out[{index}] obj"), &mesh, &t).at(e.at("mesh"))?
+        }
+    };
+    Ok(volume)
 }

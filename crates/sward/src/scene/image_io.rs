@@ -65,6 +65,19 @@ pub fn read_png(path: &Path) -> Result<Image> {
 /// pixel buffer is allocated, so a tiny file that claims a huge image is an
 /// error, not an allocation failure.
 pub fn decode_png(bytes: &[u8], path: &Path) -> Result<Image> {
+    decode_png_with_depth(bytes, path).map(|(image, _)| image)
+}
+
+/// Reads a PNG as [`read_png`] does, with its bits per sample (8 or 16).
+pub fn read_png_with_depth(path: &Path) -> Result<(Image, u8)> {
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        reason: source,
+    })?;
+    decode_png_with_depth(&bytes, path)
+}
+
+fn decode_png_with_depth(bytes: &[u8], path: &Path) -> Result<(Image, u8)> {
     let bad = |reason: String| Error::Image {
         path: path.to_path_buf(),
         reason,
@@ -109,12 +122,16 @@ pub fn decode_png(bytes: &[u8], path: &Path) -> Result<Image> {
             .collect(),
         d => return Err(bad(format!("unsupported bit depth {d:?} (use 8 or 16 bits)"))),
     };
-    Ok(Image {
-        width,
-        height,
-        channels,
-        data,
-    })
+    let depth = if info.bit_depth == png::BitDepth::Sixteen { 16 } else { 8 };
+    Ok((
+        Image {
+            width,
+            height,
+            channels,
+            data,
+        },
+        depth,
+    ))
 }
 
 /// The size check every image decoder applies before it allocates.
@@ -132,6 +149,16 @@ pub(crate) fn check_image_size(width: u32, height: u32) -> std::result::Result<(
 
 /// Writes tightly packed RGBA8 pixels as a PNG.
 pub fn write_png_rgba(path: &Path, width: u32, height: u32, rgba: &[u8]) -> Result<()> {
+    write_png(path, (width, height), png::ColorType::Rgba, png::BitDepth::Eight, rgba)
+}
+
+/// Writes 16-bit grayscale samples as a PNG (edit maps: exact round trip).
+pub fn write_png_gray16(path: &Path, width: u32, height: u32, gray: &[u16]) -> Result<()> {
+    let bytes: Vec<u8> = gray.iter().flat_map(|g| g.to_be_bytes()).collect();
+    write_png(path, (width, height), png::ColorType::Grayscale, png::BitDepth::Sixteen, &bytes)
+}
+
+fn write_png(path: &Path, (width, height): (u32, u32), color: png::ColorType, depth: png::BitDepth, data: &[u8]) -> Result<()> {
     let io = |source| Error::Write {
         path: path.to_path_buf(),
         reason: source,
@@ -143,21 +170,20 @@ pub fn write_png_rgba(path: &Path, width: u32, height: u32, rgba: &[u8]) -> Resu
     }
     let file = std::fs::File::create(path).map_err(io)?;
     let mut enc = png::Encoder::new(std::io::BufWriter::new(file), width, height);
-    enc.set_color(png::ColorType::Rgba);
-    enc.set_depth(png::BitDepth::Eight);
+    enc.set_color(color);
+    enc.set_depth(depth);
     let to_err = |e: png::EncodingError| Error::Image {
         path: path.to_path_buf(),
         reason: format!("cannot write PNG: {e}"),
     };
     let mut w = enc.write_header().map_err(to_err)?;
-    w.write_image_data(rgba).map_err(to_err)?;
+    w.write_image_data(data).map_err(to_err)?;
     w.finish().map_err(to_err)
 }
 
 /// Writes 8-bit grayscale samples as a PNG (maps, for docs and tests).
 pub fn write_png_gray(path: &Path, width: u32, height: u32, gray: &[u8]) -> Result<()> {
-    let rgba: Vec<u8> = gray.iter().flat_map(|&g| [g, g, g, 255]).collect();
-    write_png_rgba(path, width, height, &rgba)
+    write_png(path, (width, height), png::ColorType::Grayscale, png::BitDepth::Eight, gray)
 }
 
 /// Writes RGBA8 frames as an animated PNG (APNG) at `fps`, looping forever.

@@ -10,6 +10,7 @@
 //! for the GPU as two `u32` per texel.
 
 use crate::base::smoothstep;
+use crate::scene::edits::EditMaps;
 use crate::scene::{image_io, noise};
 use crate::{Error, Result};
 use glam::{Vec2, Vec3};
@@ -27,6 +28,8 @@ pub struct LayoutMaps {
     pub messiness: Vec<u8>,
     /// Direction, RGB.
     pub direction: Vec<[u8; 3]>,
+    /// Paint, erase and mow edits over the maps (issue 18; empty: none).
+    pub edits: EditMaps,
 }
 
 /// Encodes a growth direction (y up) as an RGB texel.
@@ -58,6 +61,7 @@ impl LayoutMaps {
             extent: vec![to_u8(extent); n],
             messiness: vec![to_u8(messiness); n],
             direction: vec![encode_direction(direction); n],
+            edits: EditMaps::new(resolution),
         }
     }
 
@@ -140,7 +144,8 @@ impl LayoutMaps {
         }))
     }
 
-    /// These maps at another resolution (nearest texel).
+    /// These maps at another resolution (nearest texel); edits are kept
+    /// only at the same resolution.
     pub fn resampled(&self, res: (u32, u32)) -> Self {
         if res == self.resolution {
             return self.clone();
@@ -157,27 +162,41 @@ impl LayoutMaps {
                 out.direction[d] = self.direction[s];
             }
         }
+        out.edits = EditMaps::new(res);
         out
     }
 
     /// GPU packing, as `layout_maps` in `shaders/generate.wgsl`:
-    /// x = extent | messiness << 8, y = r | g << 8 | b << 16.
+    /// x = extent | messiness << 8 | mow cap << 16, y = r | g << 8 | b << 16,
+    /// with the edits applied.
     pub fn packed(&self) -> Vec<[u32; 2]> {
-        (0..self.texels())
-            .map(|k| {
-                let d = self.direction[k];
-                [
-                    self.extent[k] as u32 | (self.messiness[k] as u32) << 8,
-                    d[0] as u32 | (d[1] as u32) << 8 | (d[2] as u32) << 16,
-                ]
-            })
-            .collect()
+        (0..self.texels()).map(|k| self.packed_texel(k)).collect()
     }
 
-    /// Extent in [0, 1] at normalised position `uv` (nearest texel).
-    pub fn extent_at(&self, uv: Vec2) -> f32 {
+    /// [`LayoutMaps::packed`] of texel `k` alone.
+    pub fn packed_texel(&self, k: usize) -> [u32; 2] {
+        let d = self.direction[k];
+        let base = [
+            self.extent[k] as u32 | (self.messiness[k] as u32) << 8,
+            d[0] as u32 | (d[1] as u32) << 8 | (d[2] as u32) << 16,
+        ];
+        self.edits.packed(k, base)
+    }
+
+    /// The extent byte of texel `k` with the edits applied.
+    pub fn edited_extent(&self, k: usize) -> u8 {
+        self.edits.extent(k, self.extent[k])
+    }
+
+    /// The texel (row-major index) at normalised position `uv` (nearest).
+    pub fn texel_at(&self, uv: Vec2) -> usize {
         let x = ((uv.x.clamp(0.0, 1.0) * self.resolution.0 as f32) as u32).min(self.resolution.0 - 1);
         let y = ((uv.y.clamp(0.0, 1.0) * self.resolution.1 as f32) as u32).min(self.resolution.1 - 1);
-        self.extent[(y * self.resolution.0 + x) as usize] as f32 / 255.0
+        (y * self.resolution.0 + x) as usize
+    }
+
+    /// Extent in [0, 1] at normalised position `uv` (nearest texel), edits applied.
+    pub fn extent_at(&self, uv: Vec2) -> f32 {
+        self.edited_extent(self.texel_at(uv)) as f32 / 255.0
     }
 }

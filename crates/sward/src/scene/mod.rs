@@ -1,10 +1,12 @@
 //! Scene data: terrain, layout maps, wind, sun and sky, cameras.
 
+pub mod edits;
 pub mod file;
 mod gltf_ground;
 pub mod ground_mesh;
 pub mod herd;
 pub mod image_io;
+pub mod keep_out;
 pub mod look;
 pub mod maps;
 pub mod motion;
@@ -77,8 +79,11 @@ pub struct Scene {
     pub cameras: Vec<CameraPreset>,
     /// Colliders moving on scripted paths.
     pub colliders: Vec<motion::ScriptedCollider>,
-    /// Static meshes (rocks, walls): drawn, and occluders of the lighting bake.
+    /// Static meshes (rocks, walls): drawn, occluders of the lighting bake,
+    /// and keep-out volumes of the grass.
     pub statics: Vec<StaticMesh>,
+    /// More volumes no grass grows in (`[[keep_out]]`), besides the statics.
+    pub keep_out: Vec<keep_out::KeepOut>,
     /// A mesh grass grows on instead of the heightfield (`[terrain] mesh`);
     /// the heightfield then stays flat under it, for cameras and colliders.
     pub ground: Option<Ground>,
@@ -109,7 +114,7 @@ impl Ground {
 }
 
 /// A mesh that never moves: drawn, and an occluder of the lighting volumes.
-/// Grass does not grow inside it (see [`Scene::clear_extent_under_statics`]).
+/// Grass does not grow inside it (see [`Scene::keep_out_volumes`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct StaticMesh {
     /// Name, for logs.
@@ -171,33 +176,47 @@ impl Scene {
         occ
     }
 
-    /// Sets the extent map to 0 wherever a point 15 cm above the terrain
-    /// lies inside a static mesh, so no clump grows through a rock.
-    /// (On a ground mesh the generator leaves out what statics cover.)
-    pub fn clear_extent_under_statics(&mut self) {
-        use crate::base::geom::hits_meshes;
+    /// Every volume no grass grows in: the static meshes, then
+    /// [`Scene::keep_out`].
+    pub fn keep_out_volumes(&self) -> crate::Result<Vec<keep_out::KeepOut>> {
+        let mut v = self
+            .statics
+            .iter()
+            .map(|s| keep_out::KeepOut::mesh(&s.name, &s.mesh, &s.transform))
+            .collect::<crate::Result<Vec<_>>>()?;
+        v.extend(self.keep_out.iter().cloned());
+        Ok(v)
+    }
+
+    /// Sets the extent map to 0 wherever a point
+    /// [`keep_out::TEST_HEIGHT`] above the terrain lies inside a keep-out
+    /// volume ([`Scene::keep_out_volumes`]), so no clump grows through a
+    /// rock or inside a building. On a ground mesh the generator leaves out
+    /// what the volumes cover instead.
+    pub fn apply_keep_out(&mut self) -> crate::Result<()> {
         if self.ground.is_some() {
-            return;
-        }
-        let occ = self.static_occluders();
-        if occ.ranges.is_empty() {
-            return;
+            return Ok(());
         }
         let (w, h) = self.maps.resolution;
-        for j in 0..h {
-            for i in 0..w {
-                let uv = (Vec2::new(i as f32, j as f32) + 0.5) / Vec2::new(w as f32, h as f32);
-                let p = self.terrain.origin + uv * self.terrain.size;
-                let q = Vec3::new(p.x, self.terrain.height(p) + 0.15, p.y);
-                // Inside a closed mesh every direction hits it; test a few.
-                let inside = [Vec3::X, Vec3::NEG_X, Vec3::Z, Vec3::NEG_Z, Vec3::Y]
-                    .iter()
-                    .all(|&d| hits_meshes(&occ, q, d));
-                if inside {
-                    self.maps.extent[(j * w + i) as usize] = 0;
+        let res = Vec2::new(w as f32, h as f32);
+        for v in self.keep_out_volumes()? {
+            v.validate()?;
+            let b = v.bounds();
+            let to_texel = |p: Vec2| (p - self.terrain.origin) / self.terrain.size * res - 0.5;
+            let lo = to_texel(Vec2::new(b.min.x, b.min.z)).ceil().max(Vec2::ZERO).as_uvec2();
+            let hi = (to_texel(Vec2::new(b.max.x, b.max.z)).floor() + 1.0).min(res).max(Vec2::ZERO).as_uvec2();
+            for j in lo.y..hi.y {
+                for i in lo.x..hi.x {
+                    let uv = (Vec2::new(i as f32, j as f32) + 0.5) / res;
+                    let p = self.terrain.origin + uv * self.terrain.size;
+                    let q = Vec3::new(p.x, self.terrain.height(p) + keep_out::TEST_HEIGHT, p.y);
+                    if v.contains(q) {
+                        self.maps.extent[(j * w + i) as usize] = 0;
+                    }
                 }
             }
         }
+        Ok(())
     }
 
     /// Adds `n` balls rolling on seeded straight paths across the middle of

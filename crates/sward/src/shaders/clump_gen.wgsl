@@ -33,7 +33,7 @@ struct ClumpAttributes {
     info: u32,
 }
 
-// lay: x extent | messiness << 8; y direction r | g << 8 | b << 16.
+// lay: x extent | messiness << 8 | mow cap << 16; y direction r | g << 8 | b << 16.
 fn clump_attributes(h: u32, lay: vec2<u32>, p: GenParams) -> ClumpAttributes {
     let extent = unorm8(lay.x, 0u);
     let messiness = unorm8(lay.x, 8u);
@@ -41,8 +41,13 @@ fn clump_attributes(h: u32, lay: vec2<u32>, p: GenParams) -> ClumpAttributes {
     var a: ClumpAttributes;
     a.yaw = (rand01(pcg(h + 3u)) - 0.5) * TAU * (0.25 + 0.75 * messiness);
     let w = p.clump_size.x * (1.0 + (rand01(pcg(h + 4u)) - 0.5) * (0.1 + 0.5 * messiness));
-    let ht = p.clump_size.y * (0.55 + 0.45 * extent)
+    var ht = p.clump_size.y * (0.55 + 0.45 * extent)
         * (1.0 + (rand01(pcg(h + 5u)) - 0.5) * (0.1 + 0.6 * messiness));
+    // A mowed texel caps the height (scene::edits).
+    let mow = lay.x >> 16u;
+    if mow != 0u {
+        ht = min(ht, f32(mow - 1u) * MOW_STEP);
+    }
     a.size = pack2x16float(vec2<f32>(w, ht));
     var lean = dir.xz / max(dir.y, 0.25)
         + (vec2<f32>(rand01(pcg(h + 6u)), rand01(pcg(h + 7u))) - 0.5) * (0.8 * messiness);

@@ -11,7 +11,7 @@
 
 @group(0) @binding(0) var<uniform> params: GenParams;
 @group(0) @binding(1) var<storage, read> heights: array<f32>;
-// x: extent | messiness << 8; y: direction r | g << 8 | b << 16.
+// x: extent | messiness << 8 | mow cap << 16; y: direction r | g << 8 | b << 16.
 @group(0) @binding(2) var<storage, read> layout_maps: array<vec2<u32>>;
 // Tile index (z * tiles.x + x) of each octree-ordered tile slot.
 @group(0) @binding(3) var<storage, read> tile_order: array<u32>;

@@ -108,6 +108,16 @@ pub const RECOVER: Kernel = Kernel {
     name: "recover.wgsl",
     body: include_str!("recover.wgsl"),
 };
+/// Runtime edits: refined meshes of regenerated tiles back to the pool.
+pub const RELEASE_SLOTS: Kernel = Kernel {
+    name: "release_slots.wgsl",
+    body: include_str!("release_slots.wgsl"),
+};
+/// Grass queries: deformed clumps per octree leaf.
+pub const COUNT_DEFORMED: Kernel = Kernel {
+    name: "count_deformed.wgsl",
+    body: include_str!("count_deformed.wgsl"),
+};
 /// §6 refined meshes of deformed clumps.
 pub const REFINED: Kernel = Kernel {
     name: "refined.wgsl",
@@ -230,6 +240,8 @@ pub const ALL: &[Kernel] = &[
     CUBEMAP,
     COLLIDE,
     RECOVER,
+    RELEASE_SLOTS,
+    COUNT_DEFORMED,
     REFINED,
     COLLIDER,
     DEBUG_LINES,

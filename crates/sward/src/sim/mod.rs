@@ -4,9 +4,11 @@
 pub mod coarse;
 pub mod cpu;
 pub mod cubemap;
+pub mod deformed;
 pub mod gpu_types;
 pub mod passes;
 pub mod pool;
+pub mod release;
 pub mod shapes;
 
 use crate::base::collider::{ColliderMesh, RigidTransform};
@@ -252,6 +254,10 @@ pub struct Simulation {
     view: Option<SimView>,
     /// The step [`Simulation::prepare_step`] made ready for [`Simulation::record_step`].
     planned: Option<PlannedStep>,
+    /// An editable field's release of the refined meshes of regenerated tiles.
+    release: Option<release::ReleasePass>,
+    /// Deformed clumps per octree leaf, read back for grass queries.
+    deformed: deformed::DeformedCounts,
 }
 
 /// A prepared step: chunk counts of the two passes and its CPU statistics.
@@ -293,6 +299,10 @@ impl Simulation {
     pub fn new(ctx: &GpuContext, field: &Field, config: SimConfig) -> Result<Self> {
         config.validate()?;
         let pool = pool::SlotPool::new(ctx, config.pool_capacity, config.rows * config.cols)?;
+        let release = match field.stream() {
+            Some(s) => Some(release::ReleasePass::new(ctx, &pool, s.slots())?),
+            None => None,
+        };
         let layers = crate::gpu::array_layers(6 * config.max_shapes);
         let max_layers = ctx.device.limits().max_texture_array_layers;
         if layers > max_layers {
@@ -333,7 +343,6 @@ impl Simulation {
                 cube_pass: cubemap::CubeMapPass::new(device, res),
                 cube_maps,
                 cube_view,
-                pool,
                 coarse: CoarsePhase::new(&field.octree),
                 last: CoarseResult::default(),
                 last_recover: Vec::new(),
@@ -347,8 +356,41 @@ impl Simulation {
                 clock: 0.0,
                 view: None,
                 planned: None,
+                release,
+                deformed: deformed::DeformedCounts::new(ctx, &pool, field),
+                pool,
             }
         })
+    }
+
+    /// Tile slots whose clumps an edit is about to generate again: their
+    /// refined meshes go back to the pool ([`Simulation::record_release`])
+    /// and their octree leaves forget their contacts.
+    pub fn release_tiles(&mut self, field: &Field, slots: &[u32]) {
+        if let Some(r) = &mut self.release {
+            r.queue(slots);
+        }
+        self.refresh_tiles(field, slots);
+    }
+
+    /// Takes the per-leaf counts of deformed clumps that have arrived
+    /// (never waits; the layer calls it with its other readbacks).
+    pub fn collect_deformed(&mut self, device: &wgpu::Device) {
+        self.deformed.collect(device);
+    }
+
+    /// Deformed clumps per octree leaf (leaf order) of the newest step whose
+    /// count has arrived, with that step's number.
+    pub fn deformed_per_leaf(&self) -> Option<(u64, &[u32])> {
+        self.deformed.latest()
+    }
+
+    /// Records the release of [`Simulation::release_tiles`]; call it before
+    /// the field's generation of those tiles, in the same encoder.
+    pub fn record_release(&mut self, queue: &wgpu::Queue, encoder: &mut wgpu::CommandEncoder, field: &Field) {
+        if let (Some(r), Some(s)) = (&mut self.release, field.stream()) {
+            r.record(queue, encoder, s.capacity());
+        }
     }
 
     /// The configuration.
@@ -804,6 +846,7 @@ impl Simulation {
         }
         // Instance count of the refined-mesh draw = high-water mark of the pool.
         enc.copy_buffer_to_buffer(&self.pool.counters, 8, &self.draw_args, 4, 4);
+        self.deformed.record(enc, self.frame as u64);
         SimStats {
             cube_maps_rendered: rendered as u32,
             ..plan.stats

@@ -40,6 +40,7 @@ fn render_ramp(ctx: &sward::GpuContext, alpha_to_coverage: bool) -> (Vec<u8>, u3
         max_lean: 0.0,
         seed: 3,
         stream: None,
+        editable: false,
     };
     let field = Field::generate(ctx, &scene, &config, 1).unwrap();
     let clumps = field.read_clumps(ctx).unwrap();

@@ -7,6 +7,7 @@ mod bad_input;
 mod collision;
 mod common;
 mod coverage;
+mod edits;
 mod embed;
 mod fuzz_replay;
 mod generate;

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# One device call for the measurements issues 16 and 17 wait on (H100/H200):
+# orientation cost (fd001a8 vs HEAD), the look's gaps sweep against the
+# binary before the look, the streamed worlds, the crowd sweep, mesh scenes.
+# Usage: bench/session_runs.sh HEAD_BIN PRE_ORIENTATION_BIN BEFORE_LOOK_BIN
+set -u
+head=$1 pre=$2 old=$3
+out=${OUT:-/tmp/out}
+work=/tmp/o
+mkdir -p "$out" "$work"
+nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv | tee "$out/info.txt"
+"$head" info 2>&1 | tee -a "$out/info.txt"
+r() { # label binary args...
+  local label=$1 b=$2
+  shift 2
+  echo "== $label" | tee -a "$out/orient.txt"
+  "$b" render --no-save --frames 300 --fps 60 --size 1920x1080 --msaa 4 "$@" >"$work/r.txt" 2>&1 || { echo FAILED; tail -5 "$work/r.txt"; }
+  { grep '^field:' "$work/r.txt"; sed -n '/GPU ms per pass/,/all passes/p' "$work/r.txt"; } | tee -a "$out/orient.txt"
+}
+r "fd001a8 (before the clump orientation word)" "$pre"
+r "HEAD" "$head"
+r "fd001a8 again" "$pre"
+r "HEAD again" "$head"
+r "HEAD planet (ground mesh)" "$head" --scene scenes/planet.toml
+r "HEAD rooftops (ground mesh)" "$head" --scene scenes/rooftops.toml
+OUT=$work SWEEP=gaps timeout 200 bash bench/look_run.sh "$head" "$old" >/dev/null 2>&1; cp "$work/look.txt" "$out/look.txt"
+timeout 150 "$head" bench --only stream --worlds 1024,4096,16384 --fly-speed 20 --frames 300 --warmup 10 --out "$work/stream" >"$work/stream.txt" 2>&1
+{ tail -40 "$work/stream.txt"; cat "$work/stream/bench.md"; } >"$out/stream.txt" 2>&1
+OUT=$work timeout 170 bash bench/crowd_run.sh "$head" >/dev/null 2>&1; cp "$work/crowd.txt" "$out/crowd.txt"
+ls -la "$out"

@@ -1,0 +1,428 @@
+//! Runtime edits (issue 18): mow, paint, erase and keep-out volumes, each
+//! regenerating only the tiles it touches; grass queries.
+
+use crate::common;
+use glam::{Mat4, Vec2, Vec3};
+use sward::field::clump::NO_SLOT;
+use sward::field::generate::cpu;
+use sward::scene::edits::{Edit, EditShape};
+use sward::scene::keep_out::KeepOut;
+use sward::{Clump, Field, FieldConfig, GpuContext, GrassLayer, Renderer, Scene};
+
+/// An editable field on hills of 24 m with random maps, a layer with the
+/// simulation, and a host at 64x36.
+fn editable(ctx: &GpuContext, seed: u32, scene: &Scene) -> (Renderer, GrassLayer) {
+    let config = FieldConfig {
+        density: 12.0,
+        tile_size: 3.0,
+        seed,
+        editable: true,
+        ..Default::default()
+    };
+    let textures = sward::render::GrassImages::procedural(32, 2, seed)
+        .unwrap()
+        .upload(ctx);
+    let field = Field::generate(ctx, scene, &config, textures.layers).unwrap();
+    let rc = sward::RendererConfig {
+        width: 64,
+        height: 36,
+        msaa: 1,
+    };
+    let lc = sward::LayerConfig {
+        shadows: None,
+        ..Default::default()
+    };
+    common::host(ctx, scene, field, textures, rc, lc)
+}
+
+fn frame(ctx: &GpuContext, scene: &Scene, r: &mut Renderer, layer: &mut GrassLayer, time: f32, pause: bool) {
+    let camera = sward::Camera::look_at(Vec3::new(12.0, 8.0, -4.0), Vec3::new(12.0, 0.0, 12.0));
+    let options = sward::FrameOptions {
+        pause_simulation: pause,
+        ..Default::default()
+    };
+    common::render(ctx, scene, r, layer, &camera, time, options);
+}
+
+/// Every tile's clumps (by tile index), from the slots of an editable field.
+fn by_tile(ctx: &GpuContext, field: &Field) -> Vec<Vec<Clump>> {
+    let clumps = field.read_clumps(ctx).unwrap();
+    let stream = field.stream().unwrap();
+    (0..field.tiles.len() as u32)
+        .map(|t| {
+            let slot = stream.slot_of(t).expect("an editable field holds every tile");
+            let leaf = &field.octree.nodes[slot as usize + 1];
+            clumps[leaf.clumps.start as usize..leaf.clumps.end as usize].to_vec()
+        })
+        .collect()
+}
+
+fn hills(seed: u32) -> Scene {
+    let mut scene = common::scene_with(common::random_terrain(seed), common::random_maps(seed, 48));
+    scene.statics.clear();
+    scene.colliders.clear();
+    scene
+}
+
+/// A point `(x, z)` metres from the terrain's smallest corner.
+fn at(scene: &Scene, x: f32, z: f32) -> Vec2 {
+    scene.terrain.origin + Vec2::new(x, z)
+}
+
+fn tile_of(field: &Field, p: Vec2) -> u32 {
+    let g = &field.tiles;
+    let t = ((p - g.origin) / g.tile_size).floor().as_uvec2();
+    t.y * g.count.x + t.x
+}
+
+#[test]
+fn a_mowed_strip_is_at_most_the_mow_height_and_other_tiles_keep_their_clumps_and_state() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("edits mow");
+    let scene = hills(seed);
+    let (mut r, mut layer) = editable(&ctx, seed, &scene);
+    // A ball tramples a tile far from the strip.
+    let ball = layer
+        .add_collider(sward::base::collider::ColliderMesh::sphere(0.7, 16).unwrap())
+        .unwrap();
+    let ball_at = at(&scene, 4.5, 19.5);
+    let ground = scene.terrain.height(ball_at);
+    layer
+        .set_transform(ball, Mat4::from_translation(Vec3::new(ball_at.x, ground + 0.4, ball_at.y)))
+        .unwrap();
+    for i in 0..3 {
+        frame(&ctx, &scene, &mut r, &mut layer, i as f32 / 60.0, false);
+    }
+    let before = by_tile(&ctx, layer.field());
+    let trampled = tile_of(layer.field(), ball_at);
+    assert!(
+        before[trampled as usize].iter().any(|c| c.slot != NO_SLOT),
+        "the ball deformed clumps of its tile"
+    );
+
+    let (min, max) = (at(&scene, 14.0, 2.0), at(&scene, 17.0, 22.0));
+    let height = 0.12;
+    let mow = Edit::Mow {
+        shape: EditShape::Rect { min, max },
+        height,
+    };
+    // The texels it edits, on a copy of the edit maps: the tiles reading them.
+    let rect = layer
+        .field()
+        .edit_maps()
+        .unwrap()
+        .clone()
+        .apply(&mow, &scene.terrain)
+        .unwrap()
+        .unwrap();
+    let expected: Vec<u32> = sward::field::tiles_reading(&layer.field().params, &rect).collect();
+    let regenerated = layer.edit(&mow).unwrap();
+    assert_eq!(regenerated, expected.len());
+    assert!(!expected.contains(&trampled), "the trampled tile lies outside the strip");
+    // The next frame, with the simulation paused so nothing else moves.
+    frame(&ctx, &scene, &mut r, &mut layer, 3.0 / 60.0, true);
+    let after = by_tile(&ctx, layer.field());
+    let field = layer.field();
+    let maps = field.layout_maps().unwrap();
+    let mut mowed = 0;
+    for t in 0..field.tiles.len() as u32 {
+        if !expected.contains(&t) {
+            assert!(after[t as usize] == before[t as usize], "tile {t} outside the strip is byte-identical");
+            continue;
+        }
+        // A regenerated tile is the CPU port's over the edited maps.
+        let cpu_clumps = cpu::generate(&field.params, &scene.terrain, maps, &[t]).1;
+        common::assert_matches_cpu(&after[t as usize], &cpu_clumps, &format!("mowed tile {t}"));
+        for c in &after[t as usize] {
+            let p = Vec2::new(c.root().x, c.root().z);
+            // Roots lie within a cell of the texel they read: well inside
+            // the strip every clump is capped.
+            if p.cmpgt(min + 0.6).all() && p.cmplt(max - 0.6).all() {
+                assert!(c.size().y <= height + 1e-3, "clump at {p} is {} m tall", c.size().y);
+                mowed += 1;
+            }
+        }
+    }
+    assert!(mowed > 20, "{mowed} clumps inside the strip");
+    assert!(expected.len() * 2 < field.tiles.len(), "most tiles are untouched");
+    assert!(
+        after[trampled as usize].iter().any(|c| c.slot != NO_SLOT),
+        "the trampled tile outside the strip keeps its state"
+    );
+}
+
+#[test]
+fn paint_then_erase_restores_the_original_tiles_exactly_and_undo_does_too() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("edits paint erase");
+    let mut scene = hills(seed);
+    // A bare band across the middle: paint grows grass there, erase removes it.
+    let (w, h) = scene.maps.resolution;
+    for j in 0..h {
+        for i in 0..w {
+            if (20..28).contains(&j) {
+                scene.maps.extent[(j * w + i) as usize] = 0;
+            }
+        }
+    }
+    let (mut r, mut layer) = editable(&ctx, seed, &scene);
+    frame(&ctx, &scene, &mut r, &mut layer, 0.0, true);
+    let original = by_tile(&ctx, layer.field());
+    let count = |t: &[Vec<Clump>]| t.iter().map(|c| c.len()).sum::<usize>();
+
+    let band = EditShape::Rect {
+        min: at(&scene, 0.0, 10.0),
+        max: at(&scene, 24.0, 14.0),
+    };
+    let paint = Edit::Paint {
+        center: at(&scene, 11.0, 12.0),
+        radius: 1.8,
+        strength: 1.0,
+    };
+    layer.edit(&paint).unwrap();
+    frame(&ctx, &scene, &mut r, &mut layer, 0.0, true);
+    let painted = by_tile(&ctx, layer.field());
+    assert!(
+        count(&painted) > count(&original) + 20,
+        "paint grows grass on the bare band: {} -> {}",
+        count(&original),
+        count(&painted)
+    );
+    layer.edit(&Edit::Erase(band.clone())).unwrap();
+    frame(&ctx, &scene, &mut r, &mut layer, 0.0, true);
+    assert!(by_tile(&ctx, layer.field()) == original, "erasing the band restores the original tiles");
+
+    // Undo both, then paint and paint back: the original each time.
+    layer.undo_edit().unwrap().unwrap();
+    frame(&ctx, &scene, &mut r, &mut layer, 0.0, true);
+    assert!(by_tile(&ctx, layer.field()) == painted, "undoing the erase brings the paint back");
+    layer.undo_edit().unwrap().unwrap();
+    frame(&ctx, &scene, &mut r, &mut layer, 0.0, true);
+    assert!(by_tile(&ctx, layer.field()) == original, "undoing the paint restores the original");
+    let thin = |s: f32| Edit::Paint {
+        center: at(&scene, 6.0, 5.0),
+        radius: 2.5,
+        strength: s,
+    };
+    layer.edit(&thin(-0.6)).unwrap();
+    frame(&ctx, &scene, &mut r, &mut layer, 0.0, true);
+    assert!(count(&by_tile(&ctx, layer.field())) < count(&original), "negative paint thins the grass");
+    layer.edit(&thin(0.6)).unwrap();
+    frame(&ctx, &scene, &mut r, &mut layer, 0.0, true);
+    assert!(by_tile(&ctx, layer.field()) == original, "painting back restores the original");
+    assert_eq!(layer.undo_edit().unwrap().is_some(), true);
+}
+
+#[test]
+fn an_edit_over_trampled_grass_returns_its_refined_meshes_to_the_pool() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("edits release");
+    let scene = hills(seed);
+    let (mut r, mut layer) = editable(&ctx, seed, &scene);
+    let ball = layer
+        .add_collider(sward::base::collider::ColliderMesh::sphere(0.8, 16).unwrap())
+        .unwrap();
+    let ball_at = at(&scene, 10.0, 10.0);
+    let y = scene.terrain.height(ball_at);
+    layer
+        .set_transform(ball, Mat4::from_translation(Vec3::new(ball_at.x, y + 0.4, ball_at.y)))
+        .unwrap();
+    for i in 0..3 {
+        frame(&ctx, &scene, &mut r, &mut layer, i as f32 / 60.0, false);
+    }
+    // A paused frame takes the last step's counts; the pool stays as it left it.
+    frame(&ctx, &scene, &mut r, &mut layer, 3.0 / 60.0, true);
+    let sim = layer.simulation().unwrap();
+    let before = sim.read_pool(&ctx).unwrap();
+    let held = before.info.iter().filter(|s| s.clump != NO_SLOT).count();
+    assert!(held > 3, "the ball holds refined meshes ({held})");
+    // The counts per leaf match the CPU port of the count kernel.
+    let first = sward::sim::deformed::leaf_first(layer.field());
+    let (_, counts) = layer.simulation().unwrap().deformed_per_leaf().expect("counts arrived");
+    assert_eq!(counts, sward::sim::deformed::cpu::count(&before.info, &first).as_slice());
+    let q = layer.grass_at(ball_at, 0.5).unwrap();
+    assert!(q.deformed > 0.0, "the query sees the trampled grass: {q:?}");
+
+    // Erase under the ball, the ball lifted away; the release runs before
+    // the regeneration, the simulation paused.
+    layer
+        .set_transform(ball, Mat4::from_translation(Vec3::new(ball_at.x, y + 50.0, ball_at.y)))
+        .unwrap();
+    let shape = EditShape::Circle { center: ball_at, radius: 1.0 };
+    let regenerated_tiles: Vec<u32> = {
+        let changed = layer.edit(&Edit::Erase(shape)).unwrap();
+        assert!(changed > 0);
+        (0..layer.field().tiles.len() as u32)
+            .filter(|&t| {
+                let (lo, hi) = layer.field().tiles.rect(t);
+                ball_at.clamp(lo, hi).distance(ball_at) < 1.0
+            })
+            .collect()
+    };
+    frame(&ctx, &scene, &mut r, &mut layer, 3.0 / 60.0, true);
+    let sim = layer.simulation().unwrap();
+    let after = sim.read_pool(&ctx).unwrap();
+    let stream = layer.field().stream().unwrap();
+    let cap = stream.capacity();
+    let slots: Vec<u32> = regenerated_tiles.iter().map(|&t| stream.slot_of(t).unwrap()).collect();
+    // The CPU port over the pool before: the same owners after.
+    let mut info = before.info.clone();
+    let mut free = vec![0u32; info.len()];
+    let mut counters = sward::sim::gpu_types::PoolCounters {
+        free_count: before.counters.free_count,
+        ..Default::default()
+    };
+    let p = sward::sim::release::ReleaseParams {
+        tile_capacity: cap,
+        pool_capacity: info.len() as u32,
+        _pad: [0; 2],
+    };
+    let mask = sward::sim::release::cpu::mask(&slots, (stream.slots() as usize).div_ceil(32));
+    sward::sim::release::cpu::release(&p, &mask, &mut info, &mut free, &mut counters);
+    let owners = |v: &[sward::sim::gpu_types::SlotInfo]| v.iter().map(|s| s.clump).collect::<Vec<_>>();
+    assert_eq!(owners(&after.info), owners(&info), "the GPU releases what the CPU port does");
+    assert_eq!(after.counters.free_count, counters.free_count);
+    for s in &after.info {
+        if s.clump != NO_SLOT {
+            assert!(!slots.contains(&(s.clump / cap)), "no slot is owned inside a regenerated tile");
+        }
+    }
+    let still = after.info.iter().filter(|s| s.clump != NO_SLOT).count();
+    assert_eq!(
+        still as i32 + after.counters.free_count,
+        after.info.len() as i32,
+        "every pool slot is held or free: none leaked"
+    );
+}
+
+#[test]
+fn a_keep_out_box_has_no_clump_inside_from_the_scene_and_at_run_time() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("edits keep out");
+    let mut scene = hills(seed);
+    scene.maps = sward::LayoutMaps::uniform((48, 48), 1.0, Vec3::Y, 0.5);
+    let c = at(&scene, 8.0, 15.0);
+    let boxed = KeepOut::Box {
+        center: Vec3::new(c.x, scene.terrain.height(c), c.y),
+        half_extents: Vec3::new(2.0, 1.5, 1.2),
+        yaw: 0.6,
+    };
+    scene.keep_out.push(boxed.clone());
+    scene.apply_keep_out().unwrap();
+    let (pa, pb) = (at(&scene, 16.0, 6.0), at(&scene, 20.0, 8.0));
+    let capsule = KeepOut::Capsule {
+        a: Vec3::new(pa.x, scene.terrain.height(pa), pa.y),
+        b: Vec3::new(pb.x, scene.terrain.height(pb), pb.y),
+        radius: 1.0,
+    };
+    let (mut r, mut layer) = editable(&ctx, seed, &scene);
+    layer.edit(&Edit::Erase(EditShape::Volume(capsule.clone()))).unwrap();
+    frame(&ctx, &scene, &mut r, &mut layer, 0.0, true);
+    let clumps = layer.field().read_clumps(&ctx).unwrap();
+    let field = layer.field();
+    let live: Vec<&Clump> = field
+        .octree
+        .leaves()
+        .flat_map(|l| &clumps[l.clumps.start as usize..l.clumps.end as usize])
+        .collect();
+    // A clump's root lies within a cell (0.29 m) of the texel (0.5 m) it
+    // reads: no root inside the volumes once that margin in.
+    let margin = 0.29 + 0.5;
+    let shrunk_box = KeepOut::Box {
+        center: Vec3::new(c.x, scene.terrain.height(c), c.y),
+        half_extents: Vec3::new(2.0 - margin, 1.5, 1.2 - margin),
+        yaw: 0.6,
+    };
+    let thin_capsule = match &capsule {
+        KeepOut::Capsule { a, b, radius } => KeepOut::Capsule {
+            a: *a,
+            b: *b,
+            radius: radius - margin,
+        },
+        _ => unreachable!(),
+    };
+    let lifted = |c: &Clump| {
+        let p = c.root();
+        p + Vec3::Y * sward::scene::keep_out::TEST_HEIGHT
+    };
+    for c in &live {
+        assert!(!shrunk_box.contains(lifted(c)), "clump at {} inside the box", c.root());
+        assert!(!thin_capsule.contains(lifted(c)), "clump at {} inside the capsule", c.root());
+    }
+    // Grass grows right around them.
+    let around = live
+        .iter()
+        .filter(|c| Vec2::new(c.root().x, c.root().z).distance(c_xz(&boxed)) < 4.0)
+        .count();
+    assert!(around > 10, "grass grows around the box ({around})");
+    let q = layer.grass_at(c, 0.6).unwrap();
+    assert_eq!(q.density, 0.0, "the query sees no grass in the box: {q:?}");
+}
+
+fn c_xz(k: &KeepOut) -> Vec2 {
+    let c = k.bounds().center();
+    Vec2::new(c.x, c.z)
+}
+
+#[test]
+fn edits_saved_as_pngs_load_back_with_the_scene_bit_for_bit() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("edits save");
+    let dir = std::env::temp_dir().join(format!("sward-edits-{seed}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let toml = dir.join("meadow.toml");
+    std::fs::write(
+        &toml,
+        "[terrain]\nsize = 24.0\nseed = 3\n[grass]\ndensity = 10.0\ntile_size = 3.0\neditable = true\n",
+    )
+    .unwrap();
+    let loaded = sward::scene::file::load(&toml).unwrap();
+    let scene = loaded.scene;
+    assert!(loaded.field.editable, "[grass] editable reaches the field");
+    let textures = sward::render::GrassImages::procedural(32, 2, seed)
+        .unwrap()
+        .upload(&ctx);
+    let field = Field::generate(&ctx, &scene, &loaded.field, textures.layers).unwrap();
+    let rc = sward::RendererConfig {
+        width: 64,
+        height: 36,
+        msaa: 1,
+    };
+    let (mut r, mut layer) = common::host(&ctx, &scene, field, textures, rc, common::no_sim());
+    layer
+        .edit(&Edit::Mow {
+            shape: EditShape::Circle {
+                center: at(&scene, 5.0, 5.0),
+                radius: 3.0,
+            },
+            height: 0.1,
+        })
+        .unwrap();
+    layer
+        .edit(&Edit::Paint {
+            center: at(&scene, 15.0, 12.0),
+            radius: 4.0,
+            strength: -0.7,
+        })
+        .unwrap();
+    layer
+        .edit(&Edit::Erase(EditShape::Rect {
+            min: at(&scene, 2.0, 18.0),
+            max: at(&scene, 9.0, 20.0),
+        }))
+        .unwrap();
+    frame(&ctx, &scene, &mut r, &mut layer, 0.0, true);
+    let edited = by_tile(&ctx, layer.field());
+    layer.save_edits(&sward::scene::file::edits_dir(&toml)).unwrap();
+
+    // The scene file again: its .edits folder is read, and the field is the edited one.
+    let again = sward::scene::file::load(&toml).unwrap();
+    assert_eq!(&again.scene.maps.edits.resolution(), &scene.maps.resolution);
+    let textures = sward::render::GrassImages::procedural(32, 2, seed)
+        .unwrap()
+        .upload(&ctx);
+    let field = Field::generate(&ctx, &again.scene, &again.field, textures.layers).unwrap();
+    assert!(by_tile(&ctx, &field) == edited, "the saved edits give the same clumps");
+    let _ = std::fs::remove_dir_all(&dir);
+}
