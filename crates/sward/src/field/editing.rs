@@ -143,7 +143,7 @@ pub fn tiles_reading(p: &super::generate::GenParams, rect: &TexelRect) -> impl I
     let count_x = p.tiles[0];
     let empty = g_hi.x <= g_lo.x || g_hi.y <= g_lo.y;
     let (ys, xs) = if empty {
-        (1..0, 1..0)
+        (0..0, 0..0)
     } else {
         (t_lo.y as u32..t_hi.y as u32 + 1, t_lo.x as u32..t_hi.x as u32 + 1)
     };

@@ -491,7 +491,13 @@ impl StreamGenerator {
 
     /// Writes the packed layout texels of `rect` (its rows, `words` holding
     /// the rect's texels) to the generator's copy of the maps.
-    pub fn write_layout(&self, queue: &wgpu::Queue, layout_width: u32, rect: &crate::scene::edits::TexelRect, words: &[[u32; 2]]) {
+    pub fn write_layout(
+        &self,
+        queue: &wgpu::Queue,
+        layout_width: u32,
+        rect: &crate::scene::edits::TexelRect,
+        words: &[[u32; 2]],
+    ) {
         let row = (rect.max.x - rect.min.x) as usize;
         for (j, chunk) in (rect.min.y..rect.max.y).zip(words.chunks_exact(row)) {
             let at = (j as u64 * layout_width as u64 + rect.min.x as u64) * 8;

@@ -1,9 +1,9 @@
 //! The layer's runtime edits and grass queries (issue 18).
 
+use super::query::GrassQuery;
 use super::GrassLayer;
 use crate::scene::edits::Edit;
 use crate::{Error, Result};
-use super::query::GrassQuery;
 use glam::Vec2;
 
 impl GrassLayer {
@@ -40,7 +40,10 @@ impl GrassLayer {
     pub fn save_edits(&self, dir: &std::path::Path) -> Result<()> {
         match self.field.edit_maps() {
             Some(e) => e.save(dir),
-            None => Err(Error::invalid("edits", "the field is not editable, so it has no edit maps")),
+            None => Err(Error::invalid(
+                "edits",
+                "the field is not editable, so it has no edit maps",
+            )),
         }
     }
 
@@ -88,4 +91,3 @@ impl GrassLayer {
         Ok(q)
     }
 }
-

@@ -25,8 +25,8 @@ mod targets;
 mod views;
 
 pub use draw::DebugView;
-pub use targets::{DepthConvention, Targets};
 pub use query::GrassQuery;
+pub use targets::{DepthConvention, Targets};
 pub use views::ViewId;
 
 use crate::base::collider::{ColliderMesh, RigidTransform};

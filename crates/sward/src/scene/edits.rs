@@ -183,10 +183,7 @@ impl Edit {
             Edit::Erase(s) => s.validate(),
             Edit::Mow { shape, height } => {
                 if !(height.is_finite() && (0.0..=600.0).contains(height)) {
-                    return Err(Error::invalid(
-                        "mow height",
-                        format!("{height} m must be in 0..=600 m"),
-                    ));
+                    return Err(Error::invalid("mow height", format!("{height} m must be in 0..=600 m")));
                 }
                 shape.validate()
             }

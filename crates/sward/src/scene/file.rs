@@ -1423,7 +1423,12 @@ fn keep_out_volume(
         KeepOutShape::Capsule => {
             let radius = dim(e.at("radius"), k.radius, "a capsule")?;
             let half = dim(e.at("length"), k.length, "a capsule")?;
-            let axis = Vec3::from(ranged_n(e.at("axis"), k.axis.unwrap_or([0.0, 1.0, 0.0]), -1e3..=1e3, "")?);
+            let axis = Vec3::from(ranged_n(
+                e.at("axis"),
+                k.axis.unwrap_or([0.0, 1.0, 0.0]),
+                -1e3..=1e3,
+                "",
+            )?);
             if axis.length() < 1e-6 {
                 return fail(e.at("axis"), format!("{axis} has no direction"));
             }

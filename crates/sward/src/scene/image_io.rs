@@ -122,7 +122,11 @@ fn decode_png_with_depth(bytes: &[u8], path: &Path) -> Result<(Image, u8)> {
             .collect(),
         d => return Err(bad(format!("unsupported bit depth {d:?} (use 8 or 16 bits)"))),
     };
-    let depth = if info.bit_depth == png::BitDepth::Sixteen { 16 } else { 8 };
+    let depth = if info.bit_depth == png::BitDepth::Sixteen {
+        16
+    } else {
+        8
+    };
     Ok((
         Image {
             width,
@@ -155,10 +159,22 @@ pub fn write_png_rgba(path: &Path, width: u32, height: u32, rgba: &[u8]) -> Resu
 /// Writes 16-bit grayscale samples as a PNG (edit maps: exact round trip).
 pub fn write_png_gray16(path: &Path, width: u32, height: u32, gray: &[u16]) -> Result<()> {
     let bytes: Vec<u8> = gray.iter().flat_map(|g| g.to_be_bytes()).collect();
-    write_png(path, (width, height), png::ColorType::Grayscale, png::BitDepth::Sixteen, &bytes)
+    write_png(
+        path,
+        (width, height),
+        png::ColorType::Grayscale,
+        png::BitDepth::Sixteen,
+        &bytes,
+    )
 }
 
-fn write_png(path: &Path, (width, height): (u32, u32), color: png::ColorType, depth: png::BitDepth, data: &[u8]) -> Result<()> {
+fn write_png(
+    path: &Path,
+    (width, height): (u32, u32),
+    color: png::ColorType,
+    depth: png::BitDepth,
+    data: &[u8],
+) -> Result<()> {
     let io = |source| Error::Write {
         path: path.to_path_buf(),
         reason: source,
@@ -183,7 +199,13 @@ fn write_png(path: &Path, (width, height): (u32, u32), color: png::ColorType, de
 
 /// Writes 8-bit grayscale samples as a PNG (maps, for docs and tests).
 pub fn write_png_gray(path: &Path, width: u32, height: u32, gray: &[u8]) -> Result<()> {
-    write_png(path, (width, height), png::ColorType::Grayscale, png::BitDepth::Eight, gray)
+    write_png(
+        path,
+        (width, height),
+        png::ColorType::Grayscale,
+        png::BitDepth::Eight,
+        gray,
+    )
 }
 
 /// Writes RGBA8 frames as an animated PNG (APNG) at `fps`, looping forever.

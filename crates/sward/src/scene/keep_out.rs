@@ -186,6 +186,10 @@ impl KeepOut {
             }
             KeepOut::Mesh(v) => return Ok(v.occluders.triangles.clone()),
         };
-        Ok(mesh.indices.iter().map(|&i| m.transform_point3(mesh.positions[i as usize])).collect())
+        Ok(mesh
+            .indices
+            .iter()
+            .map(|&i| m.transform_point3(mesh.positions[i as usize]))
+            .collect())
     }
 }

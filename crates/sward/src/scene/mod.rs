@@ -204,7 +204,10 @@ impl Scene {
             let b = v.bounds();
             let to_texel = |p: Vec2| (p - self.terrain.origin) / self.terrain.size * res - 0.5;
             let lo = to_texel(Vec2::new(b.min.x, b.min.z)).ceil().max(Vec2::ZERO).as_uvec2();
-            let hi = (to_texel(Vec2::new(b.max.x, b.max.z)).floor() + 1.0).min(res).max(Vec2::ZERO).as_uvec2();
+            let hi = (to_texel(Vec2::new(b.max.x, b.max.z)).floor() + 1.0)
+                .min(res)
+                .max(Vec2::ZERO)
+                .as_uvec2();
             for j in lo.y..hi.y {
                 for i in lo.x..hi.x {
                     let uv = (Vec2::new(i as f32, j as f32) + 0.5) / res;

@@ -148,7 +148,10 @@ pub mod cpu {
                 continue;
             }
             let tile = clump / p.tile_capacity;
-            if mask.get((tile / 32) as usize).is_some_and(|w| w & (1 << (tile % 32)) != 0) {
+            if mask
+                .get((tile / 32) as usize)
+                .is_some_and(|w| w & (1 << (tile % 32)) != 0)
+            {
                 info[slot as usize].clump = NO_SLOT;
                 free[counters.free_count as usize] = slot;
                 counters.free_count += 1;

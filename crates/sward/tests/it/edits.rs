@@ -19,9 +19,7 @@ fn editable(ctx: &GpuContext, seed: u32, scene: &Scene) -> (Renderer, GrassLayer
         editable: true,
         ..Default::default()
     };
-    let textures = sward::render::GrassImages::procedural(32, 2, seed)
-        .unwrap()
-        .upload(ctx);
+    let textures = sward::render::GrassImages::procedural(32, 2, seed).unwrap().upload(ctx);
     let field = Field::generate(ctx, scene, &config, textures.layers).unwrap();
     let rc = sward::RendererConfig {
         width: 64,
@@ -88,7 +86,10 @@ fn a_mowed_strip_is_at_most_the_mow_height_and_other_tiles_keep_their_clumps_and
     let ball_at = at(&scene, 4.5, 19.5);
     let ground = scene.terrain.height(ball_at);
     layer
-        .set_transform(ball, Mat4::from_translation(Vec3::new(ball_at.x, ground + 0.4, ball_at.y)))
+        .set_transform(
+            ball,
+            Mat4::from_translation(Vec3::new(ball_at.x, ground + 0.4, ball_at.y)),
+        )
         .unwrap();
     for i in 0..3 {
         frame(&ctx, &scene, &mut r, &mut layer, i as f32 / 60.0, false);
@@ -118,7 +119,10 @@ fn a_mowed_strip_is_at_most_the_mow_height_and_other_tiles_keep_their_clumps_and
     let expected: Vec<u32> = sward::field::tiles_reading(&layer.field().params, &rect).collect();
     let regenerated = layer.edit(&mow).unwrap();
     assert_eq!(regenerated, expected.len());
-    assert!(!expected.contains(&trampled), "the trampled tile lies outside the strip");
+    assert!(
+        !expected.contains(&trampled),
+        "the trampled tile lies outside the strip"
+    );
     // The next frame, with the simulation paused so nothing else moves.
     frame(&ctx, &scene, &mut r, &mut layer, 3.0 / 60.0, true);
     let after = by_tile(&ctx, layer.field());
@@ -127,7 +131,10 @@ fn a_mowed_strip_is_at_most_the_mow_height_and_other_tiles_keep_their_clumps_and
     let mut mowed = 0;
     for t in 0..field.tiles.len() as u32 {
         if !expected.contains(&t) {
-            assert!(after[t as usize] == before[t as usize], "tile {t} outside the strip is byte-identical");
+            assert!(
+                after[t as usize] == before[t as usize],
+                "tile {t} outside the strip is byte-identical"
+            );
             continue;
         }
         // A regenerated tile is the CPU port's over the edited maps.
@@ -190,15 +197,24 @@ fn paint_then_erase_restores_the_original_tiles_exactly_and_undo_does_too() {
     );
     layer.edit(&Edit::Erase(band.clone())).unwrap();
     frame(&ctx, &scene, &mut r, &mut layer, 0.0, true);
-    assert!(by_tile(&ctx, layer.field()) == original, "erasing the band restores the original tiles");
+    assert!(
+        by_tile(&ctx, layer.field()) == original,
+        "erasing the band restores the original tiles"
+    );
 
     // Undo both, then paint and paint back: the original each time.
     layer.undo_edit().unwrap().unwrap();
     frame(&ctx, &scene, &mut r, &mut layer, 0.0, true);
-    assert!(by_tile(&ctx, layer.field()) == painted, "undoing the erase brings the paint back");
+    assert!(
+        by_tile(&ctx, layer.field()) == painted,
+        "undoing the erase brings the paint back"
+    );
     layer.undo_edit().unwrap().unwrap();
     frame(&ctx, &scene, &mut r, &mut layer, 0.0, true);
-    assert!(by_tile(&ctx, layer.field()) == original, "undoing the paint restores the original");
+    assert!(
+        by_tile(&ctx, layer.field()) == original,
+        "undoing the paint restores the original"
+    );
     let thin = |s: f32| Edit::Paint {
         center: at(&scene, 6.0, 5.0),
         radius: 2.5,
@@ -206,11 +222,17 @@ fn paint_then_erase_restores_the_original_tiles_exactly_and_undo_does_too() {
     };
     layer.edit(&thin(-0.6)).unwrap();
     frame(&ctx, &scene, &mut r, &mut layer, 0.0, true);
-    assert!(count(&by_tile(&ctx, layer.field())) < count(&original), "negative paint thins the grass");
+    assert!(
+        count(&by_tile(&ctx, layer.field())) < count(&original),
+        "negative paint thins the grass"
+    );
     layer.edit(&thin(0.6)).unwrap();
     frame(&ctx, &scene, &mut r, &mut layer, 0.0, true);
-    assert!(by_tile(&ctx, layer.field()) == original, "painting back restores the original");
-    assert_eq!(layer.undo_edit().unwrap().is_some(), true);
+    assert!(
+        by_tile(&ctx, layer.field()) == original,
+        "painting back restores the original"
+    );
+    assert!(layer.undo_edit().unwrap().is_some(), "the last paint can be undone");
 }
 
 #[test]
@@ -239,7 +261,10 @@ fn an_edit_over_trampled_grass_returns_its_refined_meshes_to_the_pool() {
     // The counts per leaf match the CPU port of the count kernel.
     let first = sward::sim::deformed::leaf_first(layer.field());
     let (_, counts) = layer.simulation().unwrap().deformed_per_leaf().expect("counts arrived");
-    assert_eq!(counts, sward::sim::deformed::cpu::count(&before.info, &first).as_slice());
+    assert_eq!(
+        counts,
+        sward::sim::deformed::cpu::count(&before.info, &first).as_slice()
+    );
     let q = layer.grass_at(ball_at, 0.5).unwrap();
     assert!(q.deformed > 0.0, "the query sees the trampled grass: {q:?}");
 
@@ -248,7 +273,10 @@ fn an_edit_over_trampled_grass_returns_its_refined_meshes_to_the_pool() {
     layer
         .set_transform(ball, Mat4::from_translation(Vec3::new(ball_at.x, y + 50.0, ball_at.y)))
         .unwrap();
-    let shape = EditShape::Circle { center: ball_at, radius: 1.0 };
+    let shape = EditShape::Circle {
+        center: ball_at,
+        radius: 1.0,
+    };
     let regenerated_tiles: Vec<u32> = {
         let changed = layer.edit(&Edit::Erase(shape)).unwrap();
         assert!(changed > 0);
@@ -280,11 +308,18 @@ fn an_edit_over_trampled_grass_returns_its_refined_meshes_to_the_pool() {
     let mask = sward::sim::release::cpu::mask(&slots, (stream.slots() as usize).div_ceil(32));
     sward::sim::release::cpu::release(&p, &mask, &mut info, &mut free, &mut counters);
     let owners = |v: &[sward::sim::gpu_types::SlotInfo]| v.iter().map(|s| s.clump).collect::<Vec<_>>();
-    assert_eq!(owners(&after.info), owners(&info), "the GPU releases what the CPU port does");
+    assert_eq!(
+        owners(&after.info),
+        owners(&info),
+        "the GPU releases what the CPU port does"
+    );
     assert_eq!(after.counters.free_count, counters.free_count);
     for s in &after.info {
         if s.clump != NO_SLOT {
-            assert!(!slots.contains(&(s.clump / cap)), "no slot is owned inside a regenerated tile");
+            assert!(
+                !slots.contains(&(s.clump / cap)),
+                "no slot is owned inside a regenerated tile"
+            );
         }
     }
     let still = after.info.iter().filter(|s| s.clump != NO_SLOT).count();
@@ -347,7 +382,11 @@ fn a_keep_out_box_has_no_clump_inside_from_the_scene_and_at_run_time() {
     };
     for c in &live {
         assert!(!shrunk_box.contains(lifted(c)), "clump at {} inside the box", c.root());
-        assert!(!thin_capsule.contains(lifted(c)), "clump at {} inside the capsule", c.root());
+        assert!(
+            !thin_capsule.contains(lifted(c)),
+            "clump at {} inside the capsule",
+            c.root()
+        );
     }
     // Grass grows right around them.
     let around = live
