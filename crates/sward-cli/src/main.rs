@@ -133,6 +133,7 @@ fn render(args: RenderArgs) -> Result<()> {
         duration: args.frames as f32 / args.fps,
         own_colliders: 0,
         scene_colliders: true,
+        editable: false,
     };
     let mut world = setup::build(&ctx, &args.scene, &opts)?;
     let bar = (args.frames > 1).then(|| {

@@ -82,6 +82,9 @@ pub struct SceneArgs {
     /// Metres about the camera within which a streamed world's grass is resident (default: the scene's, else 96).
     #[arg(long)]
     pub stream_radius: Option<f32>,
+    /// Keep every tile of the field in a slot of its own so edits (the viewer's brush) can change it; the viewer does so by itself where it can.
+    #[arg(long)]
+    pub editable: bool,
     /// Extra balls rolling on seeded paths, besides the scene's own colliders.
     #[arg(long, default_value_t = 0)]
     pub extra_colliders: u32,
@@ -192,6 +195,9 @@ pub struct SetupOptions {
     pub own_colliders: u32,
     /// Whether the scene's scripted colliders take part.
     pub scene_colliders: bool,
+    /// Make a heightfield's whole field editable when it can be (the
+    /// viewer's brush); `--editable` asks for it anywhere.
+    pub editable: bool,
 }
 
 /// Everything a frame needs besides the GPU context.
@@ -443,9 +449,12 @@ pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World>
         ),
         (s, None) => s,
     };
+    let tiles = sward::field::tiles::TileGrid::new(&scene.terrain, loaded.field.tile_size).len();
+    let can_edit = scene.ground.is_none() && tiles <= sward::field::stream::StreamConfig::MAX_SLOTS as usize;
     let config = FieldConfig {
         seed,
         stream,
+        editable: loaded.field.editable || a.editable || (o.editable && can_edit),
         ..loaded.field
     };
     let field = generate_field(ctx, &scene, &config, textures.layers)?;
@@ -480,6 +489,17 @@ pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World>
 fn generate_field(ctx: &GpuContext, scene: &Scene, config: &FieldConfig, layers: u32) -> Result<Field> {
     let t0 = std::time::Instant::now();
     let field = Field::generate(ctx, scene, config, layers)?;
+    if let (true, Some(s)) = (config.editable && config.stream.is_none(), field.stream()) {
+        println!(
+            "field: {} clumps, editable: {} tiles in slots of {} clumps, {:.1} MB clump buffer, generated in {:.0} ms",
+            field.resident_clumps(),
+            field.tiles.len(),
+            s.capacity(),
+            field.clump_bytes() as f64 / 1e6,
+            t0.elapsed().as_secs_f64() * 1e3
+        );
+        return Ok(field);
+    }
     if let Some(s) = field.stream() {
         println!(
             "field: streamed over {} x {} m ({} x {} tiles), tiles within {} m of the camera: a pool of {} tile slots of {} clumps, {:.1} MB clump buffer",

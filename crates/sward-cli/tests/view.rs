@@ -242,3 +242,64 @@ fn script_errors_name_the_file_and_line() {
     assert!(err.contains(&format!("{}:3:", script.display())), "{err}");
     assert!(err.contains("unknown key \"space\""), "{err}");
 }
+
+/// The brush (issue 18): with the simulation paused (so the wind stands
+/// still), a mowed strip in front of the `trail` camera changes the
+/// picture, the query over it reports the mow height, the edits are saved,
+/// and undoing the stroke gives the first picture back exactly.
+#[test]
+fn brush_mows_a_strip_and_undo_restores_the_picture() {
+    let Some((display, _xvfb)) = display() else {
+        return;
+    };
+    let dir = out_dir("view-test-brush");
+    let file = |name: &str| dir.join(name).display().to_string();
+    let edits = dir.join("mowed.edits");
+    let _ = std::fs::remove_dir_all(&edits);
+    let text = format!(
+        "toggle pause\n\
+         wait 2\n\
+         screenshot {}\n\
+         brush mow\n\
+         stroke -18 9.5 -6 9.5\n\
+         wait 2\n\
+         screenshot {}\n\
+         query -12 9.5\n\
+         save-edits {}\n\
+         undo\n\
+         wait 2\n\
+         screenshot {}\n\
+         quit\n",
+        file("before.png"),
+        file("mowed.png"),
+        edits.display(),
+        file("undone.png")
+    );
+    let mut args = ARGS.to_vec();
+    args.push("--no-driven-collider");
+    let out = run_view(&display, &dir, "brush", &text, &args);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let before = read(&dir.join("before.png"));
+    let mowed = read(&dir.join("mowed.png"));
+    let undone = read(&dir.join("undone.png"));
+    let pixels = 256 * 144;
+    let changed = changed_pixels(&before, &mowed);
+    assert!(
+        changed > pixels / 200,
+        "the mowed strip changes {changed} of {pixels} pixels"
+    );
+    assert_eq!(changed_pixels(&before, &undone), 0, "undo gives the first picture back");
+    let query = stdout
+        .lines()
+        .find(|l| l.starts_with("grass at -12.0, 9.5"))
+        .unwrap_or_else(|| panic!("no query line in:\n{stdout}"));
+    let tall: f32 = query
+        .split(", ")
+        .find_map(|p| p.strip_suffix(" m tall"))
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no height in {query:?}"));
+    assert!(tall <= 0.08 + 1e-3, "{query}");
+    for f in sward::scene::edits::EditMaps::FILES {
+        assert!(edits.join(f).is_file(), "{f} saved in {}", edits.display());
+    }
+}

@@ -122,7 +122,10 @@ impl App {
                     MouseButton::Left => {
                         self.dragging = down && free;
                         if let (true, Some(p)) = (self.dragging, self.cursor) {
-                            v.drag_to_pixel(p);
+                            v.drag_to_pixel(p)?;
+                        }
+                        if !down {
+                            v.end_stroke();
                         }
                     }
                     _ => {}
@@ -137,11 +140,15 @@ impl App {
                     }
                 }
                 if self.dragging {
-                    v.drag_to_pixel(p);
+                    v.drag_to_pixel(p)?;
                 }
                 self.cursor = Some(p);
+                v.hover(self.cursor);
             }
-            WindowEvent::CursorLeft { .. } => self.cursor = None,
+            WindowEvent::CursorLeft { .. } => {
+                self.cursor = None;
+                v.hover(None);
+            }
             WindowEvent::MouseWheel { delta, .. } if !egui_took => {
                 let lines = match delta {
                     MouseScrollDelta::LineDelta(_, y) => *y,

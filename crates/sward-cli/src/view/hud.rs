@@ -19,6 +19,10 @@ pub struct Hud<'a> {
     pub message: &'a str,
     /// Whether a script drives the viewer.
     pub scripted: bool,
+    /// The brush's tool ("off", "mow", "paint", "erase").
+    pub brush: &'static str,
+    /// The grass query under the cursor, when it points at the terrain.
+    pub query: Option<String>,
 }
 
 fn on(b: bool) -> &'static str {
@@ -123,11 +127,15 @@ pub fn lines(h: &Hud) -> Vec<String> {
         r.present_mode
     ));
     out.push(format!(
-        "tiles {}, wireframe {}, lighting {}",
+        "tiles {}, wireframe {}, lighting {}, brush {} (B)",
         on(h.tiles),
         on(h.wireframe),
-        lighting_name(h.lighting)
+        lighting_name(h.lighting),
+        h.brush
     ));
+    if let Some(q) = &h.query {
+        out.push(q.clone());
+    }
     out.push(format!(
         "{}x{} frame, {}x{} window{}",
         r.frame_size[0],
@@ -211,10 +219,14 @@ mod tests {
             lighting: LightingView::Occlusion,
             message: "vsync off",
             scripted: false,
+            brush: "mow",
+            query: Some("grass at 1.0, 2.0: 24.0 clumps/m², 0.40 m tall, 3 % deformed".into()),
         };
         let text = lines(&hud).join("\n");
         for want in [
             "345 deformed",
+            "brush mow (B)",
+            "24.0 clumps/m²",
             "pool 345 / 1000 (34.50 %)",
             "GPU ms 1.75: terrain 0.50, grass quads 1.25\n",
             "sim GPU ms 0.25: collision 0.25\n",

@@ -56,6 +56,12 @@ pub enum Key {
     Quit,
     /// Camera preset 1..=9 of the scene (index 0..=8).
     Camera(u8),
+    /// Cycle the grass brush: off, mow, paint, erase.
+    Brush,
+    /// Undo the last brush stroke.
+    Undo,
+    /// Save the edits next to the scene file.
+    SaveEdits,
 }
 
 /// Script names of the keys, in key-list order (camera digits are "1".."9").
@@ -82,6 +88,9 @@ const NAMES: &[(&str, Key)] = &[
     ("c", Key::Coverage),
     ("v", Key::Vsync),
     ("h", Key::Hud),
+    ("b", Key::Brush),
+    ("u", Key::Undo),
+    ("g", Key::SaveEdits),
     ("esc", Key::Quit),
 ];
 
@@ -104,7 +113,7 @@ pub const KEY_LIST: &str = "  W A S D      fly forward / left / back / right
   right mouse  hold and move the mouse: look around
   scroll       flying speed
   arrows       roll the ball over the terrain (up = away from the camera)
-  left mouse   drag: put the ball where the mouse points on the terrain
+  left mouse   drag: put the ball where the mouse points on the terrain (with a brush: apply it)
   P            pause / resume the simulation
   N            one simulation step while paused
   [ ]          time scale / 2, x 2 (1/8 .. 8)
@@ -116,6 +125,9 @@ pub const KEY_LIST: &str = "  W A S D      fly forward / left / back / right
   V            vsync on / off
   H            hide / show the HUD
   1 .. 9       camera preset of the scene
+  B            grass brush: off, mow, paint, erase (the HUD shows the grass under the cursor)
+  U            undo the last brush stroke
+  G            save the edits next to the scene file (read back with it)
   Esc          quit";
 
 impl Key {
@@ -164,6 +176,9 @@ impl Key {
             KeyCode::KeyV => Key::Vsync,
             KeyCode::KeyH => Key::Hud,
             KeyCode::Escape => Key::Quit,
+            KeyCode::KeyB => Key::Brush,
+            KeyCode::KeyU => Key::Undo,
+            KeyCode::KeyG => Key::SaveEdits,
             KeyCode::Digit1 => Key::Camera(0),
             KeyCode::Digit2 => Key::Camera(1),
             KeyCode::Digit3 => Key::Camera(2),

@@ -12,6 +12,11 @@
 //! drag X Z            put the driven ball at terrain position X, Z (metres)
 //! look YAW PITCH      turn the camera by degrees (yaw to the right, pitch up)
 //! camera PRESET       jump to a camera preset of the scene, by name
+//! brush TOOL          mow, paint, erase or off (the grass brush, as B)
+//! stroke X0 Z0 X1 Z1  a brush stroke along the ground from X0, Z0 to X1, Z1
+//! undo                undo the last brush stroke (as U)
+//! save-edits DIR      write the edit maps into DIR (G writes them beside the scene)
+//! query X Z           print the grass query at ground X, Z (and show it on the HUD)
 //! screenshot FILE.png write the last rendered frame (without the HUD)
 //! stats FILE.json     write the last frame's statistics
 //! quit                stop here (exit status 0)
@@ -44,6 +49,16 @@ pub enum Command {
     Stats(PathBuf),
     /// End the run.
     Quit,
+    /// Pick the brush's tool (by name, checked).
+    Brush(String),
+    /// A brush stroke from one ground point to another.
+    Stroke(glam::Vec2, glam::Vec2),
+    /// Undo the last stroke.
+    Undo,
+    /// Save the edit maps in a folder.
+    SaveEdits(PathBuf),
+    /// Print the grass query at a ground point.
+    Query(f32, f32),
 }
 
 /// A parsed script.
@@ -66,11 +81,17 @@ pub const SUMMARY: &str = "  wait N               render N frames (1/60 s of sim
   drag X Z             put the driven ball at terrain position X, Z (metres)
   look YAW PITCH       turn the camera by degrees (right, up)
   camera PRESET        jump to a camera preset of the scene
+  brush TOOL           grass brush: mow, paint, erase or off
+  stroke X0 Z0 X1 Z1   a brush stroke along the ground (metres)
+  undo                 undo the last brush stroke
+  save-edits DIR       write the edit maps into DIR
+  query X Z            print the grass query at ground X, Z
   screenshot FILE.png  write the last rendered frame (without the HUD)
   stats FILE.json      write the last frame's statistics
   quit                 stop (exit status 0; so does the end of the script)";
 
-const COMMANDS: &str = "wait, hold, release, press, toggle, drag, look, camera, screenshot, stats, quit";
+const COMMANDS: &str =
+    "wait, hold, release, press, toggle, drag, look, camera, brush, stroke, undo, save-edits, query, screenshot, stats, quit";
 
 impl Script {
     /// Reads and parses `path`.
@@ -151,6 +172,27 @@ fn parse_line(line: &str) -> Result<Command> {
         "quit" => {
             want(0, "no arguments")?;
             Command::Quit
+        }
+        "brush" => {
+            let t = want(1, "a tool (mow, paint, erase, off)")?[0];
+            if super::viewer::Tool::from_name(t).is_none() {
+                bail!("unknown brush tool {t:?} (tools: mow, paint, erase, off)");
+            }
+            Command::Brush(t.to_string())
+        }
+        "stroke" => {
+            let v = want(4, "X0 Z0 X1 Z1")?;
+            let n = v.iter().map(|s| number(s)).collect::<Result<Vec<_>>>()?;
+            Command::Stroke(glam::Vec2::new(n[0], n[1]), glam::Vec2::new(n[2], n[3]))
+        }
+        "undo" => {
+            want(0, "no arguments")?;
+            Command::Undo
+        }
+        "save-edits" => Command::SaveEdits(PathBuf::from(want(1, "a folder")?[0])),
+        "query" => {
+            let xz = want(2, "X Z")?;
+            Command::Query(number(xz[0])?, number(xz[1])?)
         }
         other => bail!("unknown command {other:?} (commands: {COMMANDS})"),
     })

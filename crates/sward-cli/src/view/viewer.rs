@@ -10,10 +10,12 @@ use super::stats::History;
 use super::surface::{self, Overlay, Surface};
 use super::ViewArgs;
 
+mod brush;
 mod controls;
 use crate::setup::FrameConfig;
 use crate::setup::{self, World};
 use anyhow::Result;
+pub use brush::Tool;
 use glam::{Vec2, Vec3};
 use std::time::Instant;
 use sward::sim::ColliderId;
@@ -49,6 +51,12 @@ pub struct Viewer {
     pub quit: bool,
     /// `--fly`: the camera follows the scene's flight path at this speed.
     fly_speed: Option<f32>,
+    /// The grass brush (B, left mouse, U).
+    brush: brush::Brush,
+    /// The ground point under the cursor (the HUD's grass query).
+    cursor_ground: Option<Vec2>,
+    /// Where G saves the edits: beside the scene file.
+    edits_dir: std::path::PathBuf,
 }
 
 impl Viewer {
@@ -61,6 +69,7 @@ impl Viewer {
             duration: 600.0,
             own_colliders: own,
             scene_colliders: !args.no_colliders,
+            editable: true,
         };
         let mut world = setup::build(&ctx, &args.scene, &opts)?;
         let fly = FlyCamera::from_camera(&world.camera);
@@ -97,6 +106,13 @@ impl Viewer {
             message: String::new(),
             quit: false,
             fly_speed: args.fly,
+            brush: Default::default(),
+            cursor_ground: None,
+            edits_dir: args
+                .scene
+                .scene
+                .as_deref()
+                .map_or_else(|| "sward.edits".into(), sward::scene::file::edits_dir),
         };
         if !scripted {
             let (w, h) = v.surface.size();
@@ -198,6 +214,8 @@ impl Viewer {
             lighting: self.options.lighting_view,
             message: &self.message,
             scripted: self.scripted,
+            brush: self.brush.tool.name(),
+            query: self.query_line(),
         };
         let show = self.show_hud;
         let out = self.egui.run_pass(raw, |ctx| {

@@ -41,6 +41,9 @@ impl Viewer {
                 "quit".into()
             }
             Key::Camera(i) => self.camera_preset(i),
+            Key::Brush => self.next_tool(),
+            Key::Undo => self.undo_stroke(),
+            Key::SaveEdits => self.save_edits(None),
             _ => return Ok(()),
         };
         Ok(())
@@ -148,16 +151,34 @@ impl Viewer {
         Ok(())
     }
 
-    /// Puts the ball where the window pixel `px` points on the terrain.
-    pub fn drag_to_pixel(&mut self, px: Vec2) {
+    /// The terrain point (x, z) the window pixel `px` points at.
+    fn ground_at_pixel(&self, px: Vec2) -> Option<Vec2> {
         let (w, h) = self.surface.size();
         let ndc = Vec2::new(px.x / w as f32 * 2.0 - 1.0, 1.0 - px.y / h as f32 * 2.0);
         let aspect = self.config.renderer.width as f32 / self.config.renderer.height as f32;
         let (o, d) = self.fly.ray(ndc, aspect);
-        let terrain = &self.world.scene.terrain;
-        if let (Some((_, ball)), Some(p)) = (self.ball.as_mut(), ray_terrain(terrain, o, d, 500.0)) {
-            ball.roll_to(terrain, Vec2::new(p.x, p.z));
+        ray_terrain(&self.world.scene.terrain, o, d, 500.0).map(|p| Vec2::new(p.x, p.z))
+    }
+
+    /// The left mouse at window pixel `px` (pressed, or dragged): a dab of
+    /// the brush when it is on, else the ball put where it points.
+    pub fn drag_to_pixel(&mut self, px: Vec2) -> Result<()> {
+        let Some(p) = self.ground_at_pixel(px) else {
+            return Ok(());
+        };
+        if self.brushing() {
+            return self.dab(p);
         }
+        let terrain = &self.world.scene.terrain;
+        if let Some((_, ball)) = self.ball.as_mut() {
+            ball.roll_to(terrain, p);
+        }
+        Ok(())
+    }
+
+    /// The cursor moved to `px` (`None`: it left the window).
+    pub fn hover(&mut self, px: Option<Vec2>) {
+        self.cursor_ground = px.and_then(|p| self.ground_at_pixel(p));
     }
 
     /// Runs a script command (not `wait`, which the runner handles).
@@ -205,6 +226,30 @@ impl Viewer {
                 println!("stats -> {}", path.display());
             }
             Command::Quit => self.quit = true,
+            Command::Brush(tool) => {
+                let tool = super::Tool::from_name(tool).context("checked when parsed")?;
+                self.message = self.set_tool(tool);
+                println!("{}", self.message);
+            }
+            Command::Stroke(a, b) => {
+                if !self.brushing() {
+                    bail!("`stroke` needs a brush: put `brush mow` (or paint, erase) before it");
+                }
+                self.stroke(*a, *b)?;
+                println!("{}", self.message);
+            }
+            Command::Undo => {
+                self.message = self.undo_stroke();
+                println!("{}", self.message);
+            }
+            Command::SaveEdits(dir) => {
+                self.message = self.save_edits(Some(dir));
+                println!("{}", self.message);
+            }
+            Command::Query(x, z) => {
+                self.cursor_ground = Some(Vec2::new(*x, *z));
+                println!("{}", self.query_line().unwrap_or_else(|| "no grass query here".into()));
+            }
         }
         Ok(())
     }
