@@ -30,6 +30,7 @@ pub const SWEEPS: &[&str] = &[
     "loop",
     "ceilings",
     "stream",
+    "edits",
 ];
 
 #[derive(clap::Args)]
@@ -59,7 +60,7 @@ pub struct BenchArgs {
     /// Flight speed (m/s) of the streamed-world sweep.
     #[arg(long, default_value_t = 20.0)]
     fly_speed: f32,
-    /// Sweeps to run (default: all): clumps, colliders, resolution, msaa, baselines, culling, loop, ceilings, stream.
+    /// Sweeps to run (default: all): clumps, colliders, resolution, msaa, baselines, culling, loop, ceilings, stream, edits.
     #[arg(long, value_delimiter = ',')]
     only: Vec<String>,
     /// Frame size WIDTHxHEIGHT of every sweep but the resolution sweep.
@@ -706,6 +707,10 @@ pub fn bench(mut a: BenchArgs) -> Result<()> {
         true => crate::bench_stream::run(&ctx, &stream_args)?,
         false => Vec::new(),
     };
+    let edits = match picked("edits") {
+        true => Some(crate::bench_edits::run(&ctx, a.size, a.msaa, a.warmup)?),
+        false => None,
+    };
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let header = report::Header {
         adapter: ctx.describe(),
@@ -717,6 +722,9 @@ pub fn bench(mut a: BenchArgs) -> Result<()> {
     let mut md = report::markdown(&header, &rows, &ceilings);
     if !streamed.is_empty() {
         md.push_str(&crate::bench_stream::markdown(&stream_args, &streamed));
+    }
+    if let Some(e) = &edits {
+        md.push_str(&crate::bench_edits::markdown(e));
     }
     std::fs::write(a.out.join("bench.md"), &md)?;
     std::fs::write(a.out.join("bench.json"), report::json(&header, &rows, &ceilings))?;

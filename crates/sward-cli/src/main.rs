@@ -1,6 +1,7 @@
 //! `sward`: render the responsive grass layer headless, list adapters.
 
 mod bench;
+mod bench_edits;
 mod bench_report;
 mod bench_stream;
 mod ceilings;

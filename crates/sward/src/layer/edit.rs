@@ -86,7 +86,7 @@ impl GrassLayer {
         };
         let mut q = super::query::from_maps(maps, &self.query.rect, &self.field.config, at, radius)?;
         if let Some((_, counts)) = self.sim.as_ref().and_then(|s| s.deformed_per_leaf()) {
-            q.deformed = super::query::deformed_fraction(&self.field, counts, at, radius);
+            q.deformed = super::query::deformed_fraction(&self.field, counts, &self.query.leaf_of, at, radius);
         }
         Ok(q)
     }

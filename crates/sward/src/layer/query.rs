@@ -33,18 +33,24 @@ pub struct MapRect {
 /// Samples of the height jitter's uniform random number (midpoints): the
 /// cap makes the mean of a mowed texel's heights non-linear in it.
 const HEIGHT_SAMPLES: usize = 8;
+/// The most texels a query reads: a larger disc is read on a coarser,
+/// evenly strided grid of its texels (an estimate, cheap at any radius).
+const MAX_TEXELS: f32 = 256.0;
 
 /// Mean height of the clumps of a texel of extent byte `e`, messiness byte
 /// `m` and mow cap `cap`, as the generator's `clump_attributes` draws them.
 fn mean_height(config: &FieldConfig, e: u8, m: u8, cap: Option<f32>) -> f32 {
     let (extent, messiness) = (e as f32 / 255.0, m as f32 / 255.0);
     let base = config.clump_size.y * (0.55 + 0.45 * extent);
+    let Some(cap) = cap else {
+        // The jitter is symmetric about 1: the mean is the base height.
+        return base;
+    };
     let spread = 0.1 + 0.6 * messiness;
     let sum: f32 = (0..HEIGHT_SAMPLES)
         .map(|i| {
             let u = (i as f32 + 0.5) / HEIGHT_SAMPLES as f32;
-            let h = base * (1.0 + (u - 0.5) * spread);
-            cap.map_or(h, |c| h.min(c))
+            (base * (1.0 + (u - 0.5) * spread)).min(cap)
         })
         .sum();
     sum / HEIGHT_SAMPLES as f32
@@ -68,11 +74,13 @@ pub fn from_maps(maps: &LayoutMaps, rect: &MapRect, config: &FieldConfig, at: Ve
     let to_texel = |p: Vec2| (p - rect.origin) / texel - 0.5;
     let lo = to_texel(at - radius).ceil().max(Vec2::ZERO);
     let hi = (to_texel(at + radius).floor() + 1.0).min(res);
-    let mut texels = Vec::new();
+    let mut texels = Vec::with_capacity(MAX_TEXELS as usize * 2);
     let r2 = radius * radius;
     if lo.x < hi.x && lo.y < hi.y {
-        for j in lo.y as u32..hi.y as u32 {
-            for i in lo.x as u32..hi.x as u32 {
+        let area = (hi - lo).x * (hi - lo).y * std::f32::consts::FRAC_PI_4;
+        let stride = (area / MAX_TEXELS).sqrt().ceil().max(1.0) as usize;
+        for j in (lo.y as u32..hi.y as u32).step_by(stride) {
+            for i in (lo.x as u32..hi.x as u32).step_by(stride) {
                 let c = rect.origin + (Vec2::new(i as f32, j as f32) + 0.5) * texel;
                 if c.distance_squared(at) <= r2 {
                     texels.push((j * w + i) as usize);
@@ -111,6 +119,8 @@ pub struct QueryMaps {
     pub maps: Option<LayoutMaps>,
     /// Where the maps lie.
     pub rect: MapRect,
+    /// Each octree node's index among the leaves (the per-leaf counts' order).
+    pub leaf_of: Vec<u32>,
 }
 
 impl QueryMaps {
@@ -123,25 +133,67 @@ impl QueryMaps {
                 origin: scene.terrain.origin,
                 size: scene.terrain.size,
             },
+            leaf_of: field
+                .octree
+                .nodes
+                .iter()
+                .scan(0u32, |k, n| {
+                    let i = *k;
+                    *k += n.is_leaf() as u32;
+                    Some(i)
+                })
+                .collect(),
         }
     }
 }
 
 /// Deformed share of the clumps of the leaves whose bounds meet the disc
-/// of `radius` about `at` (x, z), from per-leaf `counts` (leaf order).
-pub fn deformed_fraction(field: &crate::Field, counts: &[u32], at: Vec2, radius: f32) -> f32 {
+/// of `radius` about `at` (x, z), from per-leaf `counts` (leaf order). A
+/// streamed or editable field finds its tiles on the tile grid (leaf `k` is
+/// slot `k`), a whole field descends its octree: a query costs the leaves
+/// near it, not all of them.
+pub fn deformed_fraction(field: &crate::Field, counts: &[u32], leaf_of: &[u32], at: Vec2, radius: f32) -> f32 {
+    let meets = |b: &crate::base::geom::Aabb| {
+        let (lo, hi) = (Vec2::new(b.min.x, b.min.z), Vec2::new(b.max.x, b.max.z));
+        lo.cmple(hi).all() && at.clamp(lo, hi).distance_squared(at) <= radius * radius
+    };
     let (mut deformed, mut clumps) = (0u64, 0u64);
-    for (leaf, &c) in field.octree.leaves().zip(counts) {
-        if leaf.clumps.is_empty() {
-            continue;
+    let mut add = |leaf: usize, n: &crate::field::octree::OctreeNode| {
+        if !n.clumps.is_empty() && meets(&n.bounds) {
+            deformed += counts.get(leaf).copied().unwrap_or(0) as u64;
+            clumps += n.clumps.len() as u64;
         }
+    };
+    if let Some(stream) = field.stream() {
+        // Tiles reach past their rectangles by a clump's size: a tile one beyond.
+        let g = &field.tiles;
+        let lo = ((at - radius - g.origin) / g.tile_size).floor() - 1.0;
+        let hi = ((at + radius - g.origin) / g.tile_size).floor() + 1.0;
+        let max = (g.count - 1).as_vec2();
         let (lo, hi) = (
-            Vec2::new(leaf.bounds.min.x, leaf.bounds.min.z),
-            Vec2::new(leaf.bounds.max.x, leaf.bounds.max.z),
+            lo.clamp(Vec2::ZERO, max).as_uvec2(),
+            hi.clamp(Vec2::ZERO, max).as_uvec2(),
         );
-        if at.clamp(lo, hi).distance_squared(at) <= radius * radius {
-            deformed += c as u64;
-            clumps += leaf.clumps.len() as u64;
+        for y in lo.y..=hi.y {
+            for x in lo.x..=hi.x {
+                if let Some(slot) = stream.slot_of(y * g.count.x + x) {
+                    add(slot as usize, &field.octree.nodes[slot as usize + 1]);
+                }
+            }
+        }
+    } else {
+        let nodes = &field.octree.nodes;
+        let mut stack = vec![0usize];
+        while let Some(i) = stack.pop() {
+            let n = &nodes[i];
+            if !meets(&n.bounds) {
+                continue;
+            }
+            if n.is_leaf() {
+                add(leaf_of.get(i).copied().unwrap_or(u32::MAX) as usize, n);
+            } else {
+                stack.extend(n.children.iter().map(|&c| c as usize));
+            }
         }
     }
     if clumps == 0 {

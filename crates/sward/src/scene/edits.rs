@@ -450,3 +450,147 @@ impl EditMaps {
         Ok(out)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec2;
+
+    fn terrain() -> Terrain {
+        Terrain::flat(Vec2::splat(16.0)).unwrap()
+    }
+
+    fn err(maps: &mut EditMaps, e: Edit) -> String {
+        let before = maps.clone();
+        let msg = maps.apply(&e, &terrain()).unwrap_err().to_string();
+        assert_eq!(*maps, before, "a refused edit changes nothing: {msg}");
+        msg
+    }
+
+    #[test]
+    fn bad_brushes_and_edits_outside_the_terrain_are_refused_whole() {
+        let mut m = EditMaps::new((32, 32));
+        let c = |center: Vec2, radius: f32| EditShape::Circle { center, radius };
+        let nan = Vec2::new(f32::NAN, 0.0);
+        for (e, want) in [
+            (
+                Edit::Paint {
+                    center: nan,
+                    radius: 1.0,
+                    strength: 0.5,
+                },
+                "paint brush: centre",
+            ),
+            (
+                Edit::Paint {
+                    center: Vec2::ZERO,
+                    radius: -1.0,
+                    strength: 0.5,
+                },
+                "radius -1 must be finite and > 0",
+            ),
+            (
+                Edit::Paint {
+                    center: Vec2::ZERO,
+                    radius: 1.0,
+                    strength: 2.0,
+                },
+                "strength 2 must be in -1..=1",
+            ),
+            (Edit::Erase(c(Vec2::ZERO, f32::INFINITY)), "circle radius inf"),
+            (
+                Edit::Erase(EditShape::Rect {
+                    min: Vec2::ONE,
+                    max: Vec2::ZERO,
+                }),
+                "has no area",
+            ),
+            (
+                Edit::Mow {
+                    shape: c(Vec2::ZERO, 1.0),
+                    height: -0.1,
+                },
+                "mow height: -0.1 m",
+            ),
+            (
+                Edit::Mow {
+                    shape: c(Vec2::ZERO, 1.0),
+                    height: f32::NAN,
+                },
+                "mow height: NaN",
+            ),
+            (Edit::Erase(c(Vec2::new(30.0, 0.0), 2.0)), "lies outside the terrain"),
+            (
+                Edit::Erase(EditShape::Volume(KeepOut::Capsule {
+                    a: Vec3::ZERO,
+                    b: Vec3::X,
+                    radius: 0.0,
+                })),
+                "capsule radius 0 must be finite and > 0",
+            ),
+        ] {
+            let msg = err(&mut m, e);
+            assert!(msg.contains(want), "{msg:?} should say {want:?}");
+        }
+        assert!(m.is_empty() && m.undo_depth() == 0);
+    }
+
+    #[test]
+    fn edit_maps_round_trip_and_bad_files_are_named() {
+        let dir = std::env::temp_dir().join(format!("sward-edit-maps-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let mut m = EditMaps::new((20, 12));
+        let t = Terrain::flat(Vec2::new(20.0, 12.0)).unwrap();
+        let p = |x: f32, z: f32| t.origin + Vec2::new(x, z);
+        m.apply(
+            &Edit::Paint {
+                center: p(5.0, 5.0),
+                radius: 4.0,
+                strength: -0.8,
+            },
+            &t,
+        )
+        .unwrap();
+        m.apply(
+            &Edit::Mow {
+                shape: EditShape::Circle {
+                    center: p(12.0, 6.0),
+                    radius: 3.0,
+                },
+                height: 0.25,
+            },
+            &t,
+        )
+        .unwrap();
+        m.apply(
+            &Edit::Erase(EditShape::Rect {
+                min: p(15.0, 1.0),
+                max: p(19.0, 4.0),
+            }),
+            &t,
+        )
+        .unwrap();
+        m.save(&dir).unwrap();
+        let back = EditMaps::load(&dir, (20, 12)).unwrap();
+        for k in 0..240 {
+            assert_eq!(back.packed(k, [0x80ff, 0]), m.packed(k, [0x80ff, 0]), "texel {k}");
+            assert_eq!(back.packed(k, [0x8000, 0]), m.packed(k, [0x8000, 0]), "texel {k}");
+        }
+        assert!(m.mow_cap(6 * 20 + 12).is_some_and(|c| (c - 0.25).abs() < 1e-6));
+        // The wrong size, and an 8-bit extent map.
+        let e = EditMaps::load(&dir, (40, 24)).unwrap_err().to_string();
+        assert!(
+            e.contains("extent.png") && e.contains("20x12") && e.contains("40x24"),
+            "{e}"
+        );
+        image_io::write_png_gray(&dir.join("extent.png"), 20, 12, &[128; 240]).unwrap();
+        let e = EditMaps::load(&dir, (20, 12)).unwrap_err().to_string();
+        assert!(e.contains("extent.png") && e.contains("16-bit gray"), "{e}");
+        std::fs::remove_file(dir.join("mow.png")).unwrap();
+        m.save(&dir).unwrap();
+        std::fs::remove_file(dir.join("mow.png")).unwrap();
+        let e = EditMaps::load(&dir, (20, 12)).unwrap_err().to_string();
+        assert!(e.contains("mow.png"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

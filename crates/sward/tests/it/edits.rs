@@ -465,3 +465,57 @@ fn edits_saved_as_pngs_load_back_with_the_scene_bit_for_bit() {
     assert!(by_tile(&ctx, &field) == edited, "the saved edits give the same clumps");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_whole_field_answers_queries_and_refuses_edits_clearly() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("edits whole field");
+    let mut scene = hills(seed);
+    scene.maps = sward::LayoutMaps::uniform((48, 48), 1.0, Vec3::Y, 0.5);
+    let config = FieldConfig {
+        density: 12.0,
+        tile_size: 3.0,
+        seed,
+        ..Default::default()
+    };
+    let textures = sward::render::GrassImages::procedural(32, 2, seed)
+        .unwrap()
+        .upload(&ctx);
+    let field = Field::generate(&ctx, &scene, &config, textures.layers).unwrap();
+    assert!(!field.is_editable());
+    let rc = sward::RendererConfig {
+        width: 64,
+        height: 36,
+        msaa: 1,
+    };
+    let lc = sward::LayerConfig {
+        shadows: None,
+        ..Default::default()
+    };
+    let (mut r, mut layer) = common::host(&ctx, &scene, field, textures, rc, lc);
+    let ball = layer
+        .add_collider(sward::base::collider::ColliderMesh::sphere(0.8, 16).unwrap())
+        .unwrap();
+    let p = at(&scene, 12.0, 12.0);
+    let y = scene.terrain.height(p);
+    layer
+        .set_transform(ball, Mat4::from_translation(Vec3::new(p.x, y + 0.4, p.y)))
+        .unwrap();
+    for i in 0..3 {
+        frame(&ctx, &scene, &mut r, &mut layer, i as f32 / 60.0, false);
+    }
+    frame(&ctx, &scene, &mut r, &mut layer, 3.0 / 60.0, true);
+    let near = layer.grass_at(p, 0.5).unwrap();
+    let far = layer.grass_at(at(&scene, 2.0, 2.0), 0.5).unwrap();
+    assert!(near.deformed > 0.0, "{near:?}");
+    assert_eq!(far.deformed, 0.0, "{far:?}");
+    // Full extent everywhere: 12 clumps/m², the mean height of the maps.
+    assert!((near.density - 12.0).abs() < 1e-3, "{near:?}");
+    assert!((far.standing_height - 0.45).abs() < 1e-3, "{far:?}");
+    assert!(layer.grass_at(p, f32::NAN).is_err());
+    let e = layer
+        .edit(&Edit::Erase(EditShape::Circle { center: p, radius: 1.0 }))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("not editable") && e.contains("FieldConfig::editable"), "{e}");
+}
