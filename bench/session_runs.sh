@@ -2,9 +2,11 @@
 # One device call for the measurements issues 16 and 17 wait on (H100/H200):
 # orientation cost (fd001a8 vs HEAD), the look's gaps sweep against the
 # binary before the look, the streamed worlds, the crowd sweep, mesh scenes.
-# Usage: bench/session_runs.sh HEAD_BIN PRE_ORIENTATION_BIN BEFORE_LOOK_BIN
+# Usage: bench/session_runs.sh HEAD_BIN PRE_ORIENTATION_BIN BEFORE_LOOK_BIN [EDITS_BIN]
+# (EDITS_BIN: a build with runtime edits, issue 18: the default scene whole
+# and editable, and `bench --only edits`.)
 set -u
-head=$1 pre=$2 old=$3
+head=$1 pre=$2 old=$3 edits=${4:-}
 out=${OUT:-/tmp/out}
 work=/tmp/o
 mkdir -p "$out" "$work"
@@ -21,6 +23,13 @@ r "fd001a8 (before the clump orientation word)" "$pre"
 r "HEAD" "$head"
 r "fd001a8 again" "$pre"
 r "HEAD again" "$head"
+if [ -n "$edits" ]; then
+  r "edits build, whole field" "$edits"
+  r "edits build, --editable" "$edits" --editable
+  r "edits build, whole field again" "$edits"
+  timeout 120 "$edits" bench --only edits --warmup 30 --out "$work/edits" >"$work/edits.txt" 2>&1
+  sed -n '/## Grass/,$p' "$work/edits/bench.md" >"$out/edits.txt" 2>&1 || tail -20 "$work/edits.txt" >"$out/edits.txt"
+fi
 r "HEAD planet (ground mesh)" "$head" --scene scenes/planet.toml
 r "HEAD rooftops (ground mesh)" "$head" --scene scenes/rooftops.toml
 OUT=$work SWEEP=gaps timeout 200 bash bench/look_run.sh "$head" "$old" >/dev/null 2>&1; cp "$work/look.txt" "$out/look.txt"

@@ -76,7 +76,7 @@ pub struct Script {
 pub const SUMMARY: &str = "  wait N               render N frames (1/60 s of simulation each)
   hold KEY             keep a movement key down (w a s d q e shift up down left right)
   release KEY          let it go
-  press KEY            press a key once (p n [ ] t f l m c v h esc 1..9)
+  press KEY            press a key once (p n [ ] t f l m c v h b u g esc 1..9)
   toggle NAME          tiles, wireframe, lighting, msaa, a2c, vsync, hud or pause
   drag X Z             put the driven ball at terrain position X, Z (metres)
   look YAW PITCH       turn the camera by degrees (right, up)
