@@ -708,7 +708,10 @@ pub fn bench(mut a: BenchArgs) -> Result<()> {
         false => Vec::new(),
     };
     let edits = match picked("edits") {
-        true => Some(crate::bench_edits::run(&ctx, a.size, a.msaa, a.warmup)?),
+        true => {
+            let (frames, dabs) = if a.quick { (8, 5) } else { (a.warmup.max(20), 40) };
+            Some(crate::bench_edits::run(&ctx, a.size, a.msaa, frames, dabs)?)
+        }
         false => None,
     };
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;

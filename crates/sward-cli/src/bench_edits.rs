@@ -33,7 +33,7 @@ pub struct EditsRow {
     pub dabs: usize,
 }
 
-pub fn run(ctx: &GpuContext, size: (u32, u32), msaa: u32, frames: u32) -> Result<EditsRow> {
+pub fn run(ctx: &GpuContext, size: (u32, u32), msaa: u32, frames: u32, dabs: usize) -> Result<EditsRow> {
     let loaded = sward::scene::file::default_scene()?;
     let mut scene = loaded.scene;
     scene.colliders.clear();
@@ -70,8 +70,8 @@ pub fn run(ctx: &GpuContext, size: (u32, u32), msaa: u32, frames: u32) -> Result
         renderer.render_frame(ctx, &scene, layer, &camera, t, 1.0 / 60.0, FrameOptions::default())?;
         Ok(layer.wait_for_stats()?.1)
     };
-    // The ball rolls 20 frames across the middle: trampled grass to ask about.
-    for i in 0..frames.max(20) {
+    // The ball rolls across the middle: trampled grass to ask about.
+    for i in 0..frames {
         step(&mut layer, &mut renderer, centre + Vec2::new(i as f32 * 0.1 - 1.0, 0.0))?;
     }
     let mut rng = 0x9e37_79b9u32;
@@ -109,7 +109,6 @@ pub fn run(ctx: &GpuContext, size: (u32, u32), msaa: u32, frames: u32) -> Result
     }
     // Mow dabs along a line, one per frame.
     let (mut dab_us, mut dab_tiles, mut stream_ms) = (Vec::new(), Vec::new(), Vec::new());
-    let dabs = 40;
     for i in 0..dabs {
         let p = centre + Vec2::new(i as f32 * 0.5 - 10.0, 6.0);
         let edit = Edit::Mow {
