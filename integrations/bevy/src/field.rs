@@ -32,6 +32,9 @@ pub struct GrassField {
     pub density: Option<f32>,
     /// Colliders the simulation holds at most (sward's default: 32).
     pub max_colliders: Option<u32>,
+    /// Every tile in a slot of its own, so [`crate::GrassEdits`] can mow,
+    /// paint and erase it (a scene file's `[grass] editable` also does).
+    pub editable: bool,
 }
 
 impl GrassField {
@@ -51,7 +54,13 @@ impl GrassField {
             seed: None,
             density: None,
             max_colliders: None,
+            editable: false,
         }
+    }
+
+    /// This field, editable at run time ([`crate::GrassEdits`]).
+    pub fn editable(self) -> Self {
+        Self { editable: true, ..self }
     }
 
     /// Loads the scene with this field's overrides.
@@ -95,6 +104,10 @@ impl GrassField {
         if let Some(n) = self.max_colliders {
             sim.max_colliders = n;
         }
+        let field = sward::FieldConfig {
+            editable: field.editable || self.editable,
+            ..field
+        };
         let config = sward::LayerConfig {
             field,
             sim: Some(sim),

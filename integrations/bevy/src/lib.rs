@@ -28,10 +28,12 @@
 #![allow(clippy::type_complexity)]
 
 mod collider;
+mod edit;
 mod field;
 mod render;
 
 pub use collider::{collider_mesh, GrassCollider};
+pub use edit::{Edit, EditShape, GrassCommand, GrassEdits, GrassProbe, GrassQuery};
 pub use field::{ground_mesh, terrain_mesh, FieldSource, GrassField, GrassScene};
 pub use sward;
 
@@ -77,6 +79,7 @@ impl Plugin for SwardPlugin {
             .insert_resource(shared.clone());
         field::build(app);
         collider::build(app);
+        edit::build(app);
         app.add_systems(First, publish_stats);
         render::build(app, shared);
     }

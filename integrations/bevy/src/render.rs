@@ -15,6 +15,7 @@
 //!    readback, the newest arrived ones published to the main world.
 
 use crate::collider::ColliderFrame;
+use crate::edit::{GrassEdits, GrassProbe, ProbeAnswers};
 use crate::field::GrassScene;
 use crate::{GrassWind, NoGrass, SharedStats};
 use bevy::core_pipeline::core_3d::{main_opaque_pass_3d, main_transparent_pass_3d, CORE_3D_DEPTH_FORMAT};
@@ -39,11 +40,15 @@ use sward::{DepthConvention, FrameInput, GrassLayer, Targets, ViewId};
 pub(crate) fn build(app: &mut App, shared: SharedStats) {
     // The depth must be sampleable for occlusion culling.
     app.add_systems(PostUpdate, sampleable_depth);
+    let edits = app.world().resource::<GrassEdits>().clone();
+    let answers = app.world().resource::<ProbeAnswers>().clone();
     let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
         return;
     };
     render_app
         .insert_resource(shared)
+        .insert_resource(edits)
+        .insert_resource(answers)
         .init_resource::<GrassRender>()
         .add_systems(ExtractSchedule, extract)
         .add_systems(Render, prepare.in_set(RenderSystems::PrepareResources))
@@ -95,6 +100,8 @@ struct GrassRender {
     names: HashMap<Entity, String>,
     views: HashMap<Entity, View>,
     no_grass: HashSet<Entity>,
+    /// Grass probes: entity, ground position (x, z), radius.
+    probes: Vec<(Entity, Vec2, f32)>,
     frame: FrameData,
     prepared: bool,
     /// CPU time of this frame's systems so far.
@@ -121,7 +128,15 @@ fn extract(
     suns: Extract<Query<(&DirectionalLight, &GlobalTransform)>>,
     ambient: Extract<Option<Res<GlobalAmbientLight>>>,
     no_grass: Extract<Query<RenderEntity, With<NoGrass>>>,
+    probes: Extract<Query<(Entity, &GrassProbe, &GlobalTransform)>>,
 ) {
+    render.probes = probes
+        .iter()
+        .map(|(e, p, t)| {
+            let at = t.translation();
+            (e, Vec2::new(at.x, at.z), p.radius)
+        })
+        .collect();
     render.field = field.as_deref().cloned();
     for (e, name, mesh) in &colliders.added {
         render.colliders.insert(*e, (mesh.clone(), Mat4::IDENTITY));
@@ -191,10 +206,20 @@ fn prepare(
     adapter: Res<RenderAdapter>,
     cameras: Query<CameraItem>,
     shared: Res<SharedStats>,
+    edits: Res<GrassEdits>,
+    answers: Res<ProbeAnswers>,
 ) {
     let start = std::time::Instant::now();
     render.cpu = std::time::Duration::ZERO;
-    prepare_views(&mut render, &device, &queue, &adapter, &cameras, &shared);
+    prepare_views(
+        &mut render,
+        &device,
+        &queue,
+        &adapter,
+        &cameras,
+        &shared,
+        (&edits, &answers),
+    );
     render.cpu += start.elapsed();
 }
 
@@ -205,6 +230,7 @@ fn prepare_views(
     adapter: &RenderAdapter,
     cameras: &Query<CameraItem>,
     shared: &SharedStats,
+    (edits, answers): (&GrassEdits, &ProbeAnswers),
 ) {
     render.prepared = false;
     let core3d = Core3d.intern();
@@ -230,6 +256,8 @@ fn prepare_views(
     let Some(layer) = state.layer.as_mut() else {
         return;
     };
+    // Between the layer's frames: edits, then the probes' answers.
+    crate::edit::apply_and_answer(layer, edits, answers, &state.probes);
     layer.set_wind(frame.wind);
     layer.set_sun_and_sky(lighting(&frame, main_camera.exposure));
     if let Err(e) = layer.prepare(&frame_input(main_view, &frame)) {

@@ -12,7 +12,7 @@ mod scene;
 
 use bevy::prelude::*;
 use scene::{MainCamera, Options};
-use sward_bevy::{GrassCollider, GrassField, GrassScene, GrassStats};
+use sward_bevy::{Edit, EditShape, GrassCollider, GrassEdits, GrassField, GrassProbe, GrassScene, GrassStats};
 
 /// A headless app of the example, finished and ready to update; `None`
 /// (skipped) when no adapter exists, unless `SWARD_REQUIRE_GPU=1`.
@@ -259,4 +259,63 @@ fn each_camera_is_culled_on_its_own() {
         let grass = green_fraction(image);
         assert!(grass > 0.3, "the {name} camera's lower half is {grass} grass");
     }
+}
+
+/// Issue 18 in Bevy: a probe entity reads the grass under it, a mow queued
+/// on `GrassEdits` caps it, and an edit of a field that is not editable is
+/// refused with a reason (the app keeps running).
+#[test]
+fn a_probe_reads_the_grass_and_a_queued_mow_caps_it() {
+    let Some(mut app) = headless(Options {
+        no_colliders: true,
+        ..Options::default()
+    }) else {
+        return;
+    };
+    app.insert_resource(GrassField::default_meadow().editable());
+    update_until(&mut app, 400, "the field loads and the first statistics arrive", |w| {
+        stats(w).stats.is_some()
+    });
+    let (terrain, maps) = {
+        let s = app.world().resource::<GrassScene>();
+        assert!(s.config.field.editable, "GrassField::editable reaches the field");
+        (s.scene.terrain.clone(), s.scene.maps.clone())
+    };
+    let p = (-8..=8)
+        .flat_map(|x| (-8..=8).map(move |z| Vec2::new(x as f32, z as f32)))
+        .max_by(|a, b| {
+            let e = |p: &Vec2| maps.extent_at((*p - terrain.origin) / terrain.size);
+            e(a).total_cmp(&e(b))
+        })
+        .unwrap();
+    let probe = app
+        .world_mut()
+        .spawn((Transform::from_xyz(p.x, terrain.height(p), p.y), GrassProbe::new(0.5)))
+        .id();
+    let answer = |w: &World| w.get::<GrassProbe>(probe).and_then(|p| p.grass);
+    update_until(&mut app, 10, "the probe's first answer", |w| answer(w).is_some());
+    let before = answer(app.world()).unwrap();
+    assert!(before.density > 10.0 && before.standing_height > 0.2, "{before:?}");
+
+    let edits = app.world().resource::<GrassEdits>().clone();
+    edits.edit(Edit::Mow {
+        shape: EditShape::Circle { center: p, radius: 2.0 },
+        height: 0.1,
+    });
+    update_until(&mut app, 10, "the mow is applied and the probe sees it", |w| {
+        answer(w).is_some_and(|q| q.standing_height <= 0.1 + 1e-3)
+    });
+    assert_eq!(edits.applied(), 1);
+    assert!(edits.last_error().is_none(), "{:?}", edits.last_error());
+    edits.edit(Edit::Paint {
+        center: p,
+        radius: -1.0,
+        strength: 0.5,
+    });
+    update_until(&mut app, 10, "the bad brush is refused", |_| {
+        edits.last_error().is_some()
+    });
+    let e = edits.last_error().unwrap();
+    assert!(e.contains("radius -1"), "{e}");
+    assert!(stats(app.world()).error.is_none(), "the app keeps its grass");
 }

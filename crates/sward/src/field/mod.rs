@@ -370,13 +370,15 @@ impl Field {
             })
         })?;
         let generator = stream::StreamGenerator::new(ctx, slots, &scene.terrain, &scene.maps, &clumps)?;
-        log::info!(
-            "field: streamed, {} x {} tiles, {slots} tile slots of {capacity} clumps ({:.1} MB), tiles within {} m of the eye",
-            tiles.count.x,
-            tiles.count.y,
-            bytes as f64 / 1e6,
-            sc.radius
-        );
+        if !config.editable || config.stream.is_some() {
+            log::info!(
+                "field: streamed, {} x {} tiles, {slots} tile slots of {capacity} clumps ({:.1} MB), tiles within {} m of the eye",
+                tiles.count.x,
+                tiles.count.y,
+                bytes as f64 / 1e6,
+                sc.radius
+            );
+        }
         Ok(Self {
             clumps,
             clump_count: total as u32,
