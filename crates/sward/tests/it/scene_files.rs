@@ -399,3 +399,36 @@ fn streamed_worlds_load_large_and_their_bad_values_name_the_field() {
     let w = file::parse(file::DEFAULT_SCENE, "default", std::path::Path::new("."), &o).unwrap();
     assert_eq!((w.scene.terrain.size.x, w.field.stream.is_some()), (16384.0, true));
 }
+
+#[test]
+fn keep_out_volumes_and_edit_folders_load_and_bad_ones_name_the_field() {
+    let text = "[terrain]\nsize = 32.0\n[maps]\nuniform = [1.0, 0.5]\n\
+                [[keep_out]]\nshape = \"box\"\nhalf = [3.0, 2.0, 1.0]\nposition = [4.0, -2.0]\nyaw = 30.0\n\
+                [[keep_out]]\nshape = \"capsule\"\nradius = 0.8\nlength = 2.5\naxis = [1.0, 0.0, 0.0]\nposition = [-6.0, 5.0]\n";
+    let s = file::parse(text, "test.toml", std::path::Path::new("."), &Overrides::default())
+        .unwrap()
+        .scene;
+    assert_eq!(s.keep_out.len(), 2);
+    // The extent map is cleared inside both, not beside them.
+    let at = |x: f32, z: f32| s.extent_at(glam::Vec2::new(x, z));
+    assert_eq!(at(4.0, -2.0), 0.0, "inside the box");
+    assert_eq!(at(-6.0, 5.0), 0.0, "inside the capsule");
+    assert_eq!(at(-7.5, 5.0), 0.0, "along the capsule's axis");
+    assert_eq!(at(10.0, 10.0), 1.0, "outside both");
+    assert_eq!(at(-6.0, 7.0), 1.0, "beside the capsule");
+
+    let e =
+        error_of("[terrain]\nsize = 32.0\n[[keep_out]]\nshape = \"capsule\"\nlength = 1.0\nposition = [0.0, 0.0]\n");
+    assert!(
+        e.contains("keep_out[0].radius") && e.contains("missing for a capsule"),
+        "{e}"
+    );
+    let e = error_of("[terrain]\nsize = 32.0\n[[keep_out]]\nshape = \"cone\"\nposition = [0.0, 0.0]\n");
+    assert!(e.contains("keep_out[0].shape") && e.contains("cone"), "{e}");
+    let e = error_of(
+        "[terrain]\nsize = 32.0\n[[keep_out]]\nshape = \"box\"\nhalf = [1.0, -1.0, 1.0]\nposition = [0.0, 0.0]\n",
+    );
+    assert!(e.contains("keep_out[0].half"), "{e}");
+    let e = error_of("[terrain]\nsize = 32.0\n[maps]\nedits = \"no-such.edits\"\n");
+    assert!(e.contains("maps.edits") && e.contains("no-such.edits"), "{e}");
+}
