@@ -369,7 +369,7 @@ fn adapt_scene(a: &SceneArgs, o: &SetupOptions, mut scene: Scene, seed: u32) -> 
             a.messiness.as_deref(),
             &scene.maps,
         )?;
-        scene.apply_keep_out()?;
+        scene.apply_keep_out(1.0 / a.density.unwrap_or(24.0).sqrt())?;
     }
     if !o.scene_colliders {
         scene.colliders.clear();

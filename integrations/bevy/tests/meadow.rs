@@ -58,6 +58,17 @@ fn stats(world: &World) -> &GrassStats {
     world.resource::<GrassStats>()
 }
 
+/// The densest grass near the middle of the meadow (a metre grid).
+fn densest_near_the_middle(terrain: &sward::Terrain, maps: &sward::LayoutMaps) -> Vec2 {
+    (-8..=8)
+        .flat_map(|x| (-8..=8).map(move |z| Vec2::new(x as f32, z as f32)))
+        .max_by(|a, b| {
+            let e = |p: &Vec2| maps.extent_at((*p - terrain.origin) / terrain.size);
+            e(a).total_cmp(&e(b))
+        })
+        .unwrap()
+}
+
 fn deformed(world: &World) -> u32 {
     stats(world)
         .stats
@@ -124,14 +135,7 @@ fn a_collider_deforms_clumps_and_they_recover_after_it_is_despawned() {
         let recover = s.config.sim.map_or(2.0, |c| c.recover_duration);
         (s.scene.terrain.clone(), s.scene.maps.clone(), recover)
     };
-    // The densest grass near the middle of the meadow.
-    let p = (-8..=8)
-        .flat_map(|x| (-8..=8).map(move |z| Vec2::new(x as f32, z as f32)))
-        .max_by(|a, b| {
-            let e = |p: &Vec2| maps.extent_at((*p - terrain.origin) / terrain.size);
-            e(a).total_cmp(&e(b))
-        })
-        .unwrap();
+    let p = densest_near_the_middle(&terrain, &maps);
     let ground = Vec3::new(p.x, terrain.height(p), p.y);
     let cube = {
         let mut meshes = app.world_mut().resource_mut::<Assets<Mesh>>();
@@ -281,13 +285,7 @@ fn a_probe_reads_the_grass_and_a_queued_mow_caps_it() {
         assert!(s.config.field.editable, "GrassField::editable reaches the field");
         (s.scene.terrain.clone(), s.scene.maps.clone())
     };
-    let p = (-8..=8)
-        .flat_map(|x| (-8..=8).map(move |z| Vec2::new(x as f32, z as f32)))
-        .max_by(|a, b| {
-            let e = |p: &Vec2| maps.extent_at((*p - terrain.origin) / terrain.size);
-            e(a).total_cmp(&e(b))
-        })
-        .unwrap();
+    let p = densest_near_the_middle(&terrain, &maps);
     let probe = app
         .world_mut()
         .spawn((Transform::from_xyz(p.x, terrain.height(p), p.y), GrassProbe::new(0.5)))

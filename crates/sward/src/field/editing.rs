@@ -78,8 +78,9 @@ impl Field {
     /// editable, is an error and changes nothing.
     pub fn apply_edit(&mut self, queue: &wgpu::Queue, edit: &Edit) -> Result<Vec<u32>> {
         let terrain = self.editable_terrain()?;
+        let edit = self.grown_volumes(edit);
         let s = self.stream.as_mut().expect("checked editable");
-        match s.maps.edits.apply(edit, &terrain)? {
+        match s.maps.edits.apply(&edit, &terrain)? {
             Some(rect) => Ok(self.relayout(queue, rect)),
             None => Ok(Vec::new()),
         }
@@ -91,6 +92,31 @@ impl Field {
         self.editable_terrain()?;
         let s = self.stream.as_mut().expect("checked editable");
         Ok(s.maps.edits.undo().map(|rect| self.relayout(queue, rect)))
+    }
+
+    /// `edit` with its keep-out volume grown by the reach of a clump's root
+    /// from its texel ([`crate::scene::keep_out::root_reach`]), so no root
+    /// lies inside a box or capsule it erases.
+    fn grown_volumes(&self, edit: &Edit) -> Edit {
+        use crate::scene::edits::EditShape;
+        let grow = |shape: &EditShape| match shape {
+            EditShape::Volume(v) => {
+                let p = &self.params;
+                let size = glam::Vec2::from(p.world_size);
+                let texel = size / UVec2::from(p.layout_res).as_vec2();
+                let cell = size / UVec2::from(p.cells).as_vec2();
+                EditShape::Volume(v.grown(crate::scene::keep_out::root_reach(texel, cell)))
+            }
+            other => other.clone(),
+        };
+        match edit {
+            Edit::Erase(shape) => Edit::Erase(grow(shape)),
+            Edit::Mow { shape, height } => Edit::Mow {
+                shape: grow(shape),
+                height: *height,
+            },
+            paint => paint.clone(),
+        }
     }
 
     fn editable_terrain(&self) -> Result<crate::Terrain> {

@@ -915,7 +915,9 @@ fn build(f: &SceneFile, base: &Path, overrides: &Overrides) -> Checked<LoadedSce
         keep_out,
         ground,
     };
-    scene.apply_keep_out().at(At::new("keep_out", ""))?;
+    scene
+        .apply_keep_out(1.0 / field.density.sqrt())
+        .at(At::new("keep_out", ""))?;
     Ok(LoadedScene {
         scene,
         field,
@@ -1384,17 +1386,23 @@ fn static_mesh(
             None => return fail(e.at("mesh"), "missing for an obj"),
         },
     };
-    let p = ground(e.at("position"), s.position, terrain)?;
-    let lift = ranged(e.at("lift"), s.lift, LIFT, "m")?;
-    let yaw = ranged(e.at("yaw"), s.yaw, YAW, "degrees")?;
     Ok(StaticMesh {
         name: format!("static[{index}] {}", s.shape.name()),
         mesh,
-        transform: RigidTransform {
-            rotation: Quat::from_rotation_y(yaw.to_radians()),
-            translation: Vec3::new(p.x, terrain.height(p) + lift, p.y),
-            scale: 1.0,
-        },
+        transform: placement(&e, s.position, s.lift, s.yaw, terrain)?,
+    })
+}
+
+/// An object's `position` on the ground, `lift` above it and `yaw`
+/// (degrees) as a rigid transform, each checked against its range.
+fn placement(e: &Entry, position: [f32; 2], lift: f32, yaw: f32, terrain: &Terrain) -> Checked<RigidTransform> {
+    let p = ground(e.at("position"), position, terrain)?;
+    let lift = ranged(e.at("lift"), lift, LIFT, "m")?;
+    let yaw = ranged(e.at("yaw"), yaw, YAW, "degrees")?;
+    Ok(RigidTransform {
+        rotation: Quat::from_rotation_y(yaw.to_radians()),
+        translation: Vec3::new(p.x, terrain.height(p) + lift, p.y),
+        scale: 1.0,
     })
 }
 
@@ -1410,10 +1418,8 @@ fn keep_out_volume(
         index,
         name: String::new(),
     };
-    let p = ground(e.at("position"), k.position, terrain)?;
-    let lift = ranged(e.at("lift"), k.lift, LIFT, "m")?;
-    let yaw = ranged(e.at("yaw"), k.yaw, YAW, "degrees")?.to_radians();
-    let center = Vec3::new(p.x, terrain.height(p) + lift, p.y);
+    let t = placement(&e, k.position, k.lift, k.yaw, terrain)?;
+    let (center, yaw) = (t.translation, t.rotation.to_euler(glam::EulerRot::YXZ).0);
     let volume = match k.shape {
         KeepOutShape::Box => KeepOut::Box {
             center,
@@ -1443,11 +1449,6 @@ fn keep_out_volume(
             let mesh = match k.mesh.as_deref() {
                 Some(path) => ColliderMesh::from_obj(&rel(path)).at(e.at("mesh"))?,
                 None => return fail(e.at("mesh"), "missing for an obj"),
-            };
-            let t = RigidTransform {
-                rotation: Quat::from_rotation_y(yaw),
-                translation: center,
-                scale: 1.0,
             };
             KeepOut::mesh(&format!("keep_out[{index}] obj"), &mesh, &t).at(e.at("mesh"))?
         }

@@ -16,6 +16,14 @@ use glam::{Quat, Vec3};
 /// its rim, high enough that a volume merely touching the ground does not.
 pub const TEST_HEIGHT: f32 = 0.15;
 
+/// How far a clump's root may lie from the centre of the map texel its
+/// candidate cell reads: half the texel's diagonal plus the cell's (a cell
+/// reads the texel under its lower corner; its root lies in the cell).
+/// Boxes and capsules grown by it keep every root out.
+pub fn root_reach(texel: glam::Vec2, cell: glam::Vec2) -> f32 {
+    0.5 * texel.length() + cell.length()
+}
+
 /// A volume no grass grows in.
 #[derive(Clone, Debug, PartialEq)]
 pub enum KeepOut {
@@ -72,6 +80,29 @@ impl KeepOut {
             occluders,
             bounds,
         }))
+    }
+
+    /// The volume grown by `margin` metres on every side (boxes and
+    /// capsules; a mesh stays as it is: its texels are tested at their
+    /// centres).
+    pub fn grown(&self, margin: f32) -> KeepOut {
+        match self {
+            KeepOut::Box {
+                center,
+                half_extents,
+                yaw,
+            } => KeepOut::Box {
+                center: *center,
+                half_extents: *half_extents + margin,
+                yaw: *yaw,
+            },
+            KeepOut::Capsule { a, b, radius } => KeepOut::Capsule {
+                a: *a,
+                b: *b,
+                radius: radius + margin,
+            },
+            KeepOut::Mesh(m) => KeepOut::Mesh(m.clone()),
+        }
     }
 
     /// Rejects non-finite numbers and sizes that are not positive.

@@ -191,16 +191,21 @@ impl Scene {
     /// Sets the extent map to 0 wherever a point
     /// [`keep_out::TEST_HEIGHT`] above the terrain lies inside a keep-out
     /// volume ([`Scene::keep_out_volumes`]), so no clump grows through a
-    /// rock or inside a building. On a ground mesh the generator leaves out
-    /// what the volumes cover instead.
-    pub fn apply_keep_out(&mut self) -> crate::Result<()> {
+    /// rock or inside a building. Boxes and capsules are grown by
+    /// [`keep_out::root_reach`] for candidate cells of `cell` metres (the
+    /// field's `1 / sqrt(density)`), so no clump's root lies inside them;
+    /// meshes (the statics among them) are tested at texel centres. On a
+    /// ground mesh the generator leaves out what the volumes cover instead.
+    pub fn apply_keep_out(&mut self, cell: f32) -> crate::Result<()> {
         if self.ground.is_some() {
             return Ok(());
         }
         let (w, h) = self.maps.resolution;
         let res = Vec2::new(w as f32, h as f32);
+        let reach = keep_out::root_reach(self.terrain.size / res, Vec2::splat(cell));
         for v in self.keep_out_volumes()? {
             v.validate()?;
+            let v = v.grown(reach);
             let b = v.bounds();
             let to_texel = |p: Vec2| (p - self.terrain.origin) / self.terrain.size * res - 0.5;
             let lo = to_texel(Vec2::new(b.min.x, b.min.z)).ceil().max(Vec2::ZERO).as_uvec2();

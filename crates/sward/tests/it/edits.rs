@@ -67,6 +67,28 @@ fn at(scene: &Scene, x: f32, z: f32) -> Vec2 {
     scene.terrain.origin + Vec2::new(x, z)
 }
 
+/// A ball of `radius` centred 0.4 m above the ground at `p`, pressing into
+/// the grass for 3 frames: trampled grass under it.
+fn trample(
+    ctx: &GpuContext,
+    scene: &Scene,
+    (r, layer): (&mut Renderer, &mut GrassLayer),
+    p: Vec2,
+    radius: f32,
+) -> sward::sim::ColliderId {
+    let ball = layer
+        .add_collider(sward::base::collider::ColliderMesh::sphere(radius, 16).unwrap())
+        .unwrap();
+    let y = scene.terrain.height(p);
+    layer
+        .set_transform(ball, Mat4::from_translation(Vec3::new(p.x, y + 0.4, p.y)))
+        .unwrap();
+    for i in 0..3 {
+        frame(ctx, scene, r, layer, i as f32 / 60.0, false);
+    }
+    ball
+}
+
 fn tile_of(field: &Field, p: Vec2) -> u32 {
     let g = &field.tiles;
     let t = ((p - g.origin) / g.tile_size).floor().as_uvec2();
@@ -80,20 +102,8 @@ fn a_mowed_strip_is_at_most_the_mow_height_and_other_tiles_keep_their_clumps_and
     let scene = hills(seed);
     let (mut r, mut layer) = editable(&ctx, seed, &scene);
     // A ball tramples a tile far from the strip.
-    let ball = layer
-        .add_collider(sward::base::collider::ColliderMesh::sphere(0.7, 16).unwrap())
-        .unwrap();
     let ball_at = at(&scene, 4.5, 19.5);
-    let ground = scene.terrain.height(ball_at);
-    layer
-        .set_transform(
-            ball,
-            Mat4::from_translation(Vec3::new(ball_at.x, ground + 0.4, ball_at.y)),
-        )
-        .unwrap();
-    for i in 0..3 {
-        frame(&ctx, &scene, &mut r, &mut layer, i as f32 / 60.0, false);
-    }
+    trample(&ctx, &scene, (&mut r, &mut layer), ball_at, 0.7);
     let before = by_tile(&ctx, layer.field());
     let trampled = tile_of(layer.field(), ball_at);
     assert!(
@@ -241,17 +251,9 @@ fn an_edit_over_trampled_grass_returns_its_refined_meshes_to_the_pool() {
     let seed = common::fresh_seed("edits release");
     let scene = hills(seed);
     let (mut r, mut layer) = editable(&ctx, seed, &scene);
-    let ball = layer
-        .add_collider(sward::base::collider::ColliderMesh::sphere(0.8, 16).unwrap())
-        .unwrap();
     let ball_at = at(&scene, 10.0, 10.0);
     let y = scene.terrain.height(ball_at);
-    layer
-        .set_transform(ball, Mat4::from_translation(Vec3::new(ball_at.x, y + 0.4, ball_at.y)))
-        .unwrap();
-    for i in 0..3 {
-        frame(&ctx, &scene, &mut r, &mut layer, i as f32 / 60.0, false);
-    }
+    let ball = trample(&ctx, &scene, (&mut r, &mut layer), ball_at, 0.8);
     // A paused frame takes the last step's counts; the pool stays as it left it.
     frame(&ctx, &scene, &mut r, &mut layer, 3.0 / 60.0, true);
     let sim = layer.simulation().unwrap();
@@ -343,7 +345,7 @@ fn a_keep_out_box_has_no_clump_inside_from_the_scene_and_at_run_time() {
         yaw: 0.6,
     };
     scene.keep_out.push(boxed.clone());
-    scene.apply_keep_out().unwrap();
+    scene.apply_keep_out(1.0 / 12f32.sqrt()).unwrap();
     let (pa, pb) = (at(&scene, 16.0, 6.0), at(&scene, 20.0, 8.0));
     let capsule = KeepOut::Capsule {
         a: Vec3::new(pa.x, scene.terrain.height(pa), pa.y),
@@ -360,33 +362,12 @@ fn a_keep_out_box_has_no_clump_inside_from_the_scene_and_at_run_time() {
         .leaves()
         .flat_map(|l| &clumps[l.clumps.start as usize..l.clumps.end as usize])
         .collect();
-    // A clump's root lies within a cell (0.29 m) of the texel (0.5 m) it
-    // reads: no root inside the volumes once that margin in.
-    let margin = 0.29 + 0.5;
-    let shrunk_box = KeepOut::Box {
-        center: Vec3::new(c.x, scene.terrain.height(c), c.y),
-        half_extents: Vec3::new(2.0 - margin, 1.5, 1.2 - margin),
-        yaw: 0.6,
-    };
-    let thin_capsule = match &capsule {
-        KeepOut::Capsule { a, b, radius } => KeepOut::Capsule {
-            a: *a,
-            b: *b,
-            radius: radius - margin,
-        },
-        _ => unreachable!(),
-    };
-    let lifted = |c: &Clump| {
-        let p = c.root();
-        p + Vec3::Y * sward::scene::keep_out::TEST_HEIGHT
-    };
+    // Boxes and capsules are grown by a root's reach from its texel: no
+    // root lies inside them.
+    let lifted = |c: &Clump| c.root() + Vec3::Y * sward::scene::keep_out::TEST_HEIGHT;
     for c in &live {
-        assert!(!shrunk_box.contains(lifted(c)), "clump at {} inside the box", c.root());
-        assert!(
-            !thin_capsule.contains(lifted(c)),
-            "clump at {} inside the capsule",
-            c.root()
-        );
+        assert!(!boxed.contains(lifted(c)), "clump at {} inside the box", c.root());
+        assert!(!capsule.contains(lifted(c)), "clump at {} inside the capsule", c.root());
     }
     // Grass grows right around them.
     let around = live
@@ -493,17 +474,8 @@ fn a_whole_field_answers_queries_and_refuses_edits_clearly() {
         ..Default::default()
     };
     let (mut r, mut layer) = common::host(&ctx, &scene, field, textures, rc, lc);
-    let ball = layer
-        .add_collider(sward::base::collider::ColliderMesh::sphere(0.8, 16).unwrap())
-        .unwrap();
     let p = at(&scene, 12.0, 12.0);
-    let y = scene.terrain.height(p);
-    layer
-        .set_transform(ball, Mat4::from_translation(Vec3::new(p.x, y + 0.4, p.y)))
-        .unwrap();
-    for i in 0..3 {
-        frame(&ctx, &scene, &mut r, &mut layer, i as f32 / 60.0, false);
-    }
+    trample(&ctx, &scene, (&mut r, &mut layer), p, 0.8);
     frame(&ctx, &scene, &mut r, &mut layer, 3.0 / 60.0, true);
     let near = layer.grass_at(p, 0.5).unwrap();
     let far = layer.grass_at(at(&scene, 2.0, 2.0), 0.5).unwrap();
