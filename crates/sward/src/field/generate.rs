@@ -115,10 +115,14 @@ pub mod cpu {
         let yaw = (r(3) - 0.5) * std::f32::consts::TAU * (0.25 + 0.75 * messiness);
         let w = p.clump_size[0] * (1.0 + (r(4) - 0.5) * (0.1 + 0.5 * messiness));
         let mut ht = p.clump_size[1] * (0.55 + 0.45 * extent) * (1.0 + (r(5) - 0.5) * (0.1 + 0.6 * messiness));
-        // A mowed texel caps the height (scene::edits).
+        // A mowed texel caps the height (scene::edits); the width shrinks by
+        // the square root of the height's ratio.
+        let mut w_cut = w;
         let mow = lay[0] >> 16;
         if mow != 0 {
-            ht = ht.min((mow - 1) as f32 * crate::shaders::constants::MOW_STEP);
+            let cut = ht.min((mow - 1) as f32 * crate::shaders::constants::MOW_STEP);
+            w_cut = w * (cut / ht.max(1e-6)).sqrt();
+            ht = cut;
         }
         let mut lean = Vec2::new(dir.x, dir.z) / dir.y.max(0.25) + (Vec2::new(r(6), r(7)) - 0.5) * (0.8 * messiness);
         let len = lean.length();
@@ -129,7 +133,7 @@ pub mod cpu {
         let phase = pcg(h.wrapping_add(9)) >> 24;
         Attributes {
             yaw,
-            size: pack2x16float(Vec2::new(w, ht)),
+            size: pack2x16float(Vec2::new(w_cut, ht)),
             lean,
             info: layer | (phase << 8),
         }

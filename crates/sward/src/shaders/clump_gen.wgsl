@@ -43,12 +43,17 @@ fn clump_attributes(h: u32, lay: vec2<u32>, p: GenParams) -> ClumpAttributes {
     let w = p.clump_size.x * (1.0 + (rand01(pcg(h + 4u)) - 0.5) * (0.1 + 0.5 * messiness));
     var ht = p.clump_size.y * (0.55 + 0.45 * extent)
         * (1.0 + (rand01(pcg(h + 5u)) - 0.5) * (0.1 + 0.6 * messiness));
-    // A mowed texel caps the height (scene::edits).
+    // A mowed texel caps the height (scene::edits); the width shrinks by
+    // the square root of the height's ratio, so a cut clump is a smaller,
+    // flatter tuft rather than a squashed card.
+    var w_cut = w;
     let mow = lay.x >> 16u;
     if mow != 0u {
-        ht = min(ht, f32(mow - 1u) * MOW_STEP);
+        let cut = min(ht, f32(mow - 1u) * MOW_STEP);
+        w_cut = w * sqrt(cut / max(ht, 1e-6));
+        ht = cut;
     }
-    a.size = pack2x16float(vec2<f32>(w, ht));
+    a.size = pack2x16float(vec2<f32>(w_cut, ht));
     var lean = dir.xz / max(dir.y, 0.25)
         + (vec2<f32>(rand01(pcg(h + 6u)), rand01(pcg(h + 7u))) - 0.5) * (0.8 * messiness);
     let len = length(lean);
