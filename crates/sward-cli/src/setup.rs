@@ -363,12 +363,25 @@ fn load_scene(ctx: &GpuContext, a: &SceneArgs) -> Result<sward::scene::file::Loa
 /// The scene with the options' layout maps, colliders and rolling balls.
 fn adapt_scene(a: &SceneArgs, o: &SetupOptions, mut scene: Scene, seed: u32) -> Result<Scene> {
     if a.extent.is_some() || a.direction.is_some() || a.messiness.is_some() {
+        let edits = std::mem::take(&mut scene.maps.edits);
         scene.maps = sward::LayoutMaps::from_pngs(
             a.extent.as_deref(),
             a.direction.as_deref(),
             a.messiness.as_deref(),
             &scene.maps,
         )?;
+        if !edits.is_empty() {
+            if edits.resolution() != scene.maps.resolution {
+                anyhow::bail!(
+                    "the scene's edit maps are {}x{} texels, the layout maps from --extent/--direction/--messiness {}x{}: the edits would not line up",
+                    edits.resolution().0,
+                    edits.resolution().1,
+                    scene.maps.resolution.0,
+                    scene.maps.resolution.1
+                );
+            }
+            scene.maps.edits = edits;
+        }
         scene.apply_keep_out(1.0 / a.density.unwrap_or(24.0).sqrt())?;
     }
     if !o.scene_colliders {
