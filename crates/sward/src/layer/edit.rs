@@ -63,6 +63,7 @@ impl GrassLayer {
         if changed.is_empty() {
             return;
         }
+        self.tiles_edited += changed.len() as u32;
         if let Some(sim) = &mut self.sim {
             sim.release_tiles(&self.field, changed);
         }

@@ -215,6 +215,9 @@ pub struct FrameStats {
     pub total_tiles: u32,
     /// Tiles a streamed field generated this frame.
     pub tiles_generated: u32,
+    /// Tiles generated again this frame for the edits made since the last
+    /// frame ([`GrassLayer::edit`], [`GrassLayer::undo_edit`]).
+    pub tiles_edited: u32,
     /// Tiles near the eye a streamed field's pool could not hold this
     /// frame (0 unless too many tiles are kept while they recover; a
     /// warning names the pool size to ask for).
@@ -241,6 +244,9 @@ impl std::fmt::Display for FrameStats {
         )?;
         if self.tiles_generated > 0 {
             write!(f, ", {} tiles streamed in", self.tiles_generated)?;
+        }
+        if self.tiles_edited > 0 {
+            write!(f, ", {} tiles edited", self.tiles_edited)?;
         }
         if self.tiles_missing > 0 {
             write!(f, ", {} tiles missing (the stream pool is full)", self.tiles_missing)?;
@@ -313,6 +319,8 @@ pub struct GrassLayer {
     shortfall_logged: u64,
     /// What grass queries read besides the field.
     query: query::QueryMaps,
+    /// Tiles the edits since the last frame regenerate.
+    tiles_edited: u32,
 }
 
 impl GrassLayer {
@@ -389,6 +397,7 @@ impl GrassLayer {
             frames: 0,
             shortfall_logged: 0,
             query: query::QueryMaps::new(scene, &field),
+            tiles_edited: 0,
             field,
         })
     }
@@ -569,6 +578,7 @@ impl GrassLayer {
                 clumps: self.field.resident_clumps() as u32,
                 total_tiles: self.field.resident_tiles() as u32,
                 tiles_generated,
+                tiles_edited: std::mem::take(&mut self.tiles_edited),
                 tiles_missing,
                 sim: sim_stats,
                 ..Default::default()

@@ -33,13 +33,20 @@ fn editable(ctx: &GpuContext, seed: u32, scene: &Scene) -> (Renderer, GrassLayer
     common::host(ctx, scene, field, textures, rc, lc)
 }
 
-fn frame(ctx: &GpuContext, scene: &Scene, r: &mut Renderer, layer: &mut GrassLayer, time: f32, pause: bool) {
+fn frame(
+    ctx: &GpuContext,
+    scene: &Scene,
+    r: &mut Renderer,
+    layer: &mut GrassLayer,
+    time: f32,
+    pause: bool,
+) -> sward::FrameStats {
     let camera = sward::Camera::look_at(Vec3::new(12.0, 8.0, -4.0), Vec3::new(12.0, 0.0, 12.0));
     let options = sward::FrameOptions {
         pause_simulation: pause,
         ..Default::default()
     };
-    common::render(ctx, scene, r, layer, &camera, time, options);
+    common::render(ctx, scene, r, layer, &camera, time, options)
 }
 
 /// Every tile's clumps (by tile index), from the slots of an editable field.
@@ -134,7 +141,8 @@ fn a_mowed_strip_is_at_most_the_mow_height_and_other_tiles_keep_their_clumps_and
         "the trampled tile lies outside the strip"
     );
     // The next frame, with the simulation paused so nothing else moves.
-    frame(&ctx, &scene, &mut r, &mut layer, 3.0 / 60.0, true);
+    let stats = frame(&ctx, &scene, &mut r, &mut layer, 3.0 / 60.0, true);
+    assert_eq!(stats.tiles_edited as usize, regenerated, "{stats}");
     let after = by_tile(&ctx, layer.field());
     let field = layer.field();
     let maps = field.layout_maps().unwrap();
