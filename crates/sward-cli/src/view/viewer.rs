@@ -57,6 +57,8 @@ pub struct Viewer {
     cursor_ground: Option<Vec2>,
     /// Where G saves the edits: beside the scene file.
     edits_dir: std::path::PathBuf,
+    /// The scene file (`None`: the embedded default scene).
+    scene_file: Option<std::path::PathBuf>,
 }
 
 impl Viewer {
@@ -113,6 +115,7 @@ impl Viewer {
                 .scene
                 .as_deref()
                 .map_or_else(|| "sward.edits".into(), sward::scene::file::edits_dir),
+            scene_file: args.scene.scene.clone(),
         };
         if !scripted {
             let (w, h) = v.surface.size();

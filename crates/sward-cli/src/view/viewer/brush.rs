@@ -195,9 +195,15 @@ impl Viewer {
 
     /// G: writes the edit maps where the scene file reads them back.
     pub(super) fn save_edits(&mut self, dir: Option<&std::path::Path>) -> String {
+        let given = dir.is_some();
         let dir = dir.map(|d| d.to_path_buf()).unwrap_or_else(|| self.edits_dir.clone());
+        let hint = if self.scene_file.is_none() && !given {
+            " (the embedded default scene has no file to read them: use a copy of scenes/default.toml with [maps] edits = \"sward.edits\")"
+        } else {
+            ""
+        };
         match self.world.layer.save_edits(&dir) {
-            Ok(()) => format!("edits saved in {}", dir.display()),
+            Ok(()) => format!("edits saved in {}{hint}", dir.display()),
             Err(e) => format!("saving the edits: {e}"),
         }
     }
