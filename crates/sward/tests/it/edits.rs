@@ -7,7 +7,7 @@ use sward::field::clump::NO_SLOT;
 use sward::field::generate::cpu;
 use sward::scene::edits::{Edit, EditShape};
 use sward::scene::keep_out::KeepOut;
-use sward::{Clump, Field, FieldConfig, GpuContext, GrassLayer, Renderer, Scene};
+use sward::{Clump, Field, FieldConfig, GpuContext, GrassLayer, Renderer, Scene, Terrain};
 
 /// An editable field on hills of 24 m with random maps, a layer with the
 /// simulation, and a host at 64x36.
@@ -498,4 +498,80 @@ fn a_whole_field_answers_queries_and_refuses_edits_clearly() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("not editable") && e.contains("FieldConfig::editable"), "{e}");
+}
+
+#[test]
+fn a_streamed_field_takes_edits_now_where_resident_and_later_where_not() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("edits streamed");
+    let terrain = Terrain::rolling_hills(Vec2::splat(400.0), 6.0, 129, seed).unwrap();
+    let scene = common::scene_with(terrain, common::random_maps(seed, 64));
+    let config = FieldConfig {
+        density: 8.0,
+        seed,
+        stream: Some(sward::field::stream::StreamConfig {
+            radius: 20.0,
+            prefetch: 4.0,
+            prefetch_per_frame: 16,
+            slots: 0,
+        }),
+        ..Default::default()
+    };
+    let mut field = Field::generate(&ctx, &scene, &config, 4).unwrap();
+    let run = |field: &mut Field| {
+        let mut enc = ctx.device.create_command_encoder(&Default::default());
+        field.record_stream(&mut enc, &mut sward::gpu::GpuTimer::inert());
+        ctx.queue.submit([enc.finish()]);
+        ctx.wait_idle().unwrap();
+    };
+    let near = at(&scene, 100.0, 100.0);
+    let far = at(&scene, 300.0, 300.0);
+    field
+        .stream_to(&ctx.queue, Vec3::new(near.x, 0.0, near.y), |_| false)
+        .unwrap();
+    run(&mut field);
+    // A mow where the eye is and an erase where no tile is resident yet
+    // (the maps' texels are 6.25 m: rectangles well over a tile).
+    let around = |c: Vec2| EditShape::Rect {
+        min: c - 12.0,
+        max: c + 12.0,
+    };
+    let mow = Edit::Mow {
+        shape: around(near),
+        height: 0.05,
+    };
+    let now = field.apply_edit(&ctx.queue, &mow).unwrap();
+    assert!(!now.is_empty(), "the mow regenerates resident tiles");
+    let erase = Edit::Erase(around(far));
+    assert!(
+        field.apply_edit(&ctx.queue, &erase).unwrap().is_empty(),
+        "nothing is resident there yet"
+    );
+    run(&mut field);
+    let check = |field: &Field, p: Vec2| -> Vec<Clump> {
+        let t = tile_of(field, p);
+        let slot = field.stream().unwrap().slot_of(t).expect("the tile is resident");
+        let leaf = &field.octree.nodes[slot as usize + 1];
+        let clumps = field.read_clumps(&ctx).unwrap();
+        let gpu = clumps[leaf.clumps.start as usize..leaf.clumps.end as usize].to_vec();
+        let maps = field.layout_maps().unwrap();
+        let cpu_clumps = cpu::generate(&field.params, &scene.terrain, maps, &[t]).1;
+        common::assert_matches_cpu(&gpu, &cpu_clumps, &format!("tile {t} at {p}"));
+        gpu
+    };
+    let mowed = check(&field, near);
+    assert!(
+        !mowed.is_empty() && mowed.iter().all(|c| c.size().y <= 0.05 + 1e-3),
+        "the resident tile is mowed now"
+    );
+    field
+        .stream_to(&ctx.queue, Vec3::new(far.x, 0.0, far.y), |_| false)
+        .unwrap();
+    run(&mut field);
+    let erased = check(&field, far);
+    assert!(
+        erased.is_empty(),
+        "the tile streamed in later is erased ({} clumps)",
+        erased.len()
+    );
 }
