@@ -137,7 +137,30 @@ const STYLES: [Style; 8] = [
 /// Number of procedural clump images by default.
 pub const DEFAULT_LAYERS: u32 = STYLES.len() as u32;
 
+/// A clump image of `style` whose blades all stay off its sides: a seed
+/// whose blades would reach a side column (alpha at or above one half)
+/// draws again from the next hash of it, so no blade is cut into a straight
+/// edge by the border. Most seeds keep their first image.
 fn draw_layer(size: u32, style: Style, seed: u32) -> Vec<u8> {
+    let mut seed = seed;
+    let mut image = draw_blades(size, style, seed);
+    for _ in 0..32 {
+        if !touches_sides(&image, size) {
+            break;
+        }
+        seed = crate::base::rng::pcg(seed ^ 0x51de);
+        image = draw_blades(size, style, seed);
+    }
+    image
+}
+
+/// Whether any texel of the first or last column is half opaque or more.
+fn touches_sides(rgba: &[u8], size: u32) -> bool {
+    let s = size as usize;
+    (0..s).any(|y| [0, s - 1].iter().any(|&x| rgba[(y * s + x) * 4 + 3] >= 128))
+}
+
+fn draw_blades(size: u32, style: Style, seed: u32) -> Vec<u8> {
     let s = size as f32;
     let mut rng = seed;
     let mut next = || {
