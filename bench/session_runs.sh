@@ -4,9 +4,11 @@
 # binary before the look, the streamed worlds, the crowd sweep, mesh scenes.
 # Usage: bench/session_runs.sh HEAD_BIN PRE_ORIENTATION_BIN BEFORE_LOOK_BIN [EDITS_BIN]
 # (EDITS_BIN: a build with runtime edits, issue 18: the default scene whole
-# and editable, and `bench --only edits`.)
+# and editable, and `bench --only edits`; it also runs the look, the streamed
+# worlds, the crowds and the mesh scenes when given, HEAD_BIN otherwise.)
 set -u
 head=$1 pre=$2 old=$3 edits=${4:-}
+latest=${edits:-$head}
 out=${OUT:-/tmp/out}
 work=/tmp/o
 mkdir -p "$out" "$work"
@@ -19,6 +21,11 @@ r() { # label binary args...
   "$b" render --no-save --frames 300 --fps 60 --size 1920x1080 --msaa 4 "$@" >"$work/r.txt" 2>&1 || { echo FAILED; tail -5 "$work/r.txt"; }
   { grep '^field:' "$work/r.txt"; sed -n '/GPU ms per pass/,/all passes/p' "$work/r.txt"; } | tee -a "$out/orient.txt"
 }
+# Most wanted first: a run cut short still brings back what it measured.
+OUT=$out SWEEP=gaps timeout 200 bash bench/look_run.sh "$latest" "$old" >/dev/null 2>&1
+timeout 150 "$latest" bench --only stream --worlds 1024,4096,16384 --fly-speed 20 --frames 300 --warmup 10 --out "$work/stream" >"$work/stream.txt" 2>&1
+{ tail -40 "$work/stream.txt"; cat "$work/stream/bench.md"; } >"$out/stream.txt" 2>&1
+OUT=$out timeout 170 bash bench/crowd_run.sh "$latest" >/dev/null 2>&1
 r "fd001a8 (before the clump orientation word)" "$pre"
 r "HEAD" "$head"
 r "fd001a8 again" "$pre"
@@ -30,10 +37,6 @@ if [ -n "$edits" ]; then
   timeout 120 "$edits" bench --only edits --warmup 30 --out "$work/edits" >"$work/edits.txt" 2>&1
   sed -n '/## Grass/,$p' "$work/edits/bench.md" >"$out/edits.txt" 2>&1 || tail -20 "$work/edits.txt" >"$out/edits.txt"
 fi
-r "HEAD planet (ground mesh)" "$head" --scene scenes/planet.toml
-r "HEAD rooftops (ground mesh)" "$head" --scene scenes/rooftops.toml
-OUT=$work SWEEP=gaps timeout 200 bash bench/look_run.sh "$head" "$old" >/dev/null 2>&1; cp "$work/look.txt" "$out/look.txt"
-timeout 150 "$head" bench --only stream --worlds 1024,4096,16384 --fly-speed 20 --frames 300 --warmup 10 --out "$work/stream" >"$work/stream.txt" 2>&1
-{ tail -40 "$work/stream.txt"; cat "$work/stream/bench.md"; } >"$out/stream.txt" 2>&1
-OUT=$work timeout 170 bash bench/crowd_run.sh "$head" >/dev/null 2>&1; cp "$work/crowd.txt" "$out/crowd.txt"
+r "HEAD planet (ground mesh)" "$latest" --scene scenes/planet.toml
+r "HEAD rooftops (ground mesh)" "$latest" --scene scenes/rooftops.toml
 ls -la "$out"
