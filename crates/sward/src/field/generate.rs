@@ -16,7 +16,7 @@ use crate::{gpu::readback, Error, GpuContext, Result};
 use glam::{UVec2, Vec2, Vec3};
 use wgpu::util::DeviceExt;
 
-/// Uniforms of the generation pass. Mirrors `struct GenParams` in `shaders/generate.wgsl`.
+/// Uniforms of the generation pass. Mirrors `struct GenParams` in `shaders/clump_gen.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct GenParams {
@@ -66,7 +66,7 @@ pub fn cell_hash(p: &GenParams, g: UVec2) -> u32 {
 /// Whether a candidate whose first random hash is `h` survives the extent (the low byte of
 /// the packed layout word): `rand01(h) < extent / 255`, in integers so the
 /// CPU's count of a tile is exactly the GPU's. Mirrors `accepts` in
-/// `shaders/generate.wgsl`.
+/// `shaders/clump_gen.wgsl`.
 pub fn accepts(h: u32, layout_word: u32) -> bool {
     (h >> 8).wrapping_mul(255) < (layout_word & 0xff) << 24
 }

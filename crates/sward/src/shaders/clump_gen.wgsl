@@ -1,6 +1,12 @@
-// Shared by the generation kernels (§4): their parameters and the
-// attributes of a candidate clump from its hash and layout texel.
-// Rust: sward::field::generate (GenParams, cpu::attributes).
+// Shared by the generation kernels (§4): their parameters, the attributes
+// of a candidate clump from its hash and layout texel, and the loop that
+// tests a tile's candidates and writes the survivors in candidate order.
+// Rust: sward::field::generate (GenParams, accepts, cpu::attributes).
+//
+// A kernel that imports this module declares `params`, `tile_offsets`,
+// `tile_counts` and `clumps` (bindings 0, 4, 5, 6) and defines
+// `tile_candidate_count(slot) -> u32` and `tile_candidate(slot, j) -> Candidate`,
+// the j-th candidate of the tile in octree-ordered slot `slot`.
 
 // Rust: sward::field::generate::GenParams.
 struct GenParams {
@@ -67,6 +73,19 @@ fn clump_attributes(h: u32, lay: vec2<u32>, p: GenParams) -> ClumpAttributes {
     return a;
 }
 
+// A candidate clump and whether it survives.
+struct Candidate {
+    accepted: bool,
+    clump: Clump,
+}
+
+// Whether a candidate whose first random hash is `h` survives the extent
+// (the layout word's low byte): rand01(h) < extent / 255 in integers, so the
+// CPU counts a tile exactly. Rust: generate::accepts.
+fn accepts(h: u32, layout_word: u32) -> bool {
+    return (h >> 8u) * 255u < (layout_word & 0xffu) << 24u;
+}
+
 // Candidates a workgroup tests at once.
 const GROUP: u32 = 64u;
 var<workgroup> scan: array<u32, GROUP>;
@@ -89,4 +108,29 @@ fn accepted_rank(lid: u32, flag: u32) -> vec2<u32> {
     let rank = vec2<u32>(scan[lid], scan[GROUP - 1u]);
     workgroupBarrier();
     return rank;
+}
+
+// One workgroup's tile: its candidates GROUP at a time; mode 0 stores how
+// many survive, mode 1 writes the survivors from the slot's offset (the
+// counts' prefix sum), in candidate order, as the CPU port does.
+fn emit_tile_clumps(slot: u32, lid: u32) {
+    let n = tile_candidate_count(slot);
+    var written = 0u;
+    for (var base = 0u; base < n; base += GROUP) {
+        let j = base + lid;
+        var cand: Candidate;
+        var flag = 0u;
+        if j < n {
+            cand = tile_candidate(slot, j);
+            flag = select(0u, 1u, cand.accepted);
+        }
+        let rank = accepted_rank(lid, flag);
+        if params.mode == 1u && flag == 1u {
+            clumps[tile_offsets[slot] + written + rank.x - 1u] = cand.clump;
+        }
+        written += rank.y;
+    }
+    if params.mode == 0u && lid == 0u {
+        tile_counts[slot] = written;
+    }
 }

@@ -4,7 +4,8 @@
 // the direction map sets the lean, the messiness map scales the randomness.
 // mode 0 counts the clumps of each tile; mode 1 writes them, in candidate
 // order, at the tile's offset (from the counts), so the output is identical
-// to the CPU reference sward::field::generate::cpu.
+// to the CPU reference sward::field::generate::cpu (clump_gen.wgsl's
+// emit_tile_clumps, shared with generate_mesh.wgsl).
 #import layout.wgsl
 #import heightfield.wgsl
 #import clump_gen.wgsl
@@ -21,11 +22,6 @@
 
 fn terrain_height(p: vec2<f32>) -> f32 {
     return heightfield_at(p, params.world_min, params.world_size, params.height_res);
-}
-
-struct Candidate {
-    accepted: bool,
-    clump: Clump,
 }
 
 // One grid of candidate cells over the whole terrain, whatever the tiles:
@@ -45,8 +41,7 @@ fn candidate(g: vec2<u32>) -> Candidate {
     // Rust: generate::cell_key (row-major, wrapping) and generate::accepts.
     let h = pcg(params.seed ^ pcg(g.y * cells.x + g.x));
     var out: Candidate;
-    // rand01(h) < extent in integers: the CPU counts a streamed tile exactly.
-    out.accepted = (pcg(h) >> 8u) * 255u < (lay.x & 0xffu) << 24u;
+    out.accepted = accepts(pcg(h), lay.x);
 
     let cell_size = params.world_size / vec2<f32>(cells);
     let jitter = (vec2<f32>(rand01(pcg(h + 1u)), rand01(pcg(h + 2u))) - 0.5) * (0.15 + 0.85 * messiness);
@@ -61,30 +56,26 @@ fn candidate(g: vec2<u32>) -> Candidate {
     return out;
 }
 
-@compute @workgroup_size(64)
-fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
-    let slot = params.slot_base + wg.x;
+fn tile_of(slot: u32) -> vec2<u32> {
     let tile_index = tile_order[slot];
-    let tile = vec2<u32>(tile_index % params.tiles.x, tile_index / params.tiles.x);
+    return vec2<u32>(tile_index % params.tiles.x, tile_index / params.tiles.x);
+}
+
+fn tile_candidate_count(slot: u32) -> u32 {
+    let tile = tile_of(slot);
+    let span = first_cell(tile + 1u) - first_cell(tile);
+    return span.x * span.y;
+}
+
+// The tile's cells in row-major order.
+fn tile_candidate(slot: u32, j: u32) -> Candidate {
+    let tile = tile_of(slot);
     let first = first_cell(tile);
     let span = first_cell(tile + 1u) - first;
-    let n = span.x * span.y;
-    var written = 0u;
-    for (var base = 0u; base < n; base += GROUP) {
-        let cell = base + lid;
-        var cand: Candidate;
-        var flag = 0u;
-        if cell < n {
-            cand = candidate(first + vec2<u32>(cell % span.x, cell / span.x));
-            flag = select(0u, 1u, cand.accepted);
-        }
-        let rank = accepted_rank(lid, flag);
-        if params.mode == 1u && flag == 1u {
-            clumps[tile_offsets[slot] + written + rank.x - 1u] = cand.clump;
-        }
-        written += rank.y;
-    }
-    if params.mode == 0u && lid == 0u {
-        tile_counts[slot] = written;
-    }
+    return candidate(first + vec2<u32>(j % span.x, j / span.x));
+}
+
+@compute @workgroup_size(64)
+fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
+    emit_tile_clumps(params.slot_base + wg.x, lid);
 }

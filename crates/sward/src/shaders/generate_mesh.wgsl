@@ -48,11 +48,6 @@ struct MeshTriangle {
 // First triangle and triangle count of each tile (by tile index).
 @group(0) @binding(7) var<storage, read> tile_triangles: array<vec2<u32>>;
 
-struct Candidate {
-    accepted: bool,
-    clump: Clump,
-}
-
 // The triangle of tile-local candidate j: the last of the tile's
 // triangles whose first candidate is at most j.
 fn triangle_of(range: vec2<u32>, j: u32) -> u32 {
@@ -115,7 +110,7 @@ fn candidate(t: MeshTriangle, k: u32) -> Candidate {
     let lay = layout_maps[texel.y * params.layout_res.x + texel.x];
 
     var out: Candidate;
-    out.accepted = (pcg(h) >> 8u) * 255u < (lay.x & 0xffu) << 24u
+    out.accepted = accepts(pcg(h), lay.x)
         && ((t.covered >> sub_triangle(u, v)) & 1u) == 0u;
     let w = (vec2<f32>(f32(u), f32(v)) + 0.5) / f32(BARY_STEPS);
     out.clump.position = t.a + (t.b - t.a) * w.x + (t.c - t.a) * w.y;
@@ -132,32 +127,21 @@ fn candidate(t: MeshTriangle, k: u32) -> Candidate {
     return out;
 }
 
+fn tile_candidate_count(slot: u32) -> u32 {
+    let range = tile_triangles[tile_order[slot]];
+    if range.y == 0u {
+        return 0u;
+    }
+    let last = triangles[range.x + range.y - 1u];
+    return last.tile_first + last.count;
+}
+
+fn tile_candidate(slot: u32, j: u32) -> Candidate {
+    let t = triangles[triangle_of(tile_triangles[tile_order[slot]], j)];
+    return candidate(t, j - t.tile_first);
+}
+
 @compute @workgroup_size(64)
 fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
-    let slot = params.slot_base + wg.x;
-    let range = tile_triangles[tile_order[slot]];
-    var n = 0u;
-    if range.y > 0u {
-        let last = triangles[range.x + range.y - 1u];
-        n = last.tile_first + last.count;
-    }
-    var written = 0u;
-    for (var base = 0u; base < n; base += GROUP) {
-        let j = base + lid;
-        var cand: Candidate;
-        var flag = 0u;
-        if j < n {
-            let t = triangles[triangle_of(range, j)];
-            cand = candidate(t, j - t.tile_first);
-            flag = select(0u, 1u, cand.accepted);
-        }
-        let rank = accepted_rank(lid, flag);
-        if params.mode == 1u && flag == 1u {
-            clumps[tile_offsets[slot] + written + rank.x - 1u] = cand.clump;
-        }
-        written += rank.y;
-    }
-    if params.mode == 0u && lid == 0u {
-        tile_counts[slot] = written;
-    }
+    emit_tile_clumps(params.slot_base + wg.x, lid);
 }

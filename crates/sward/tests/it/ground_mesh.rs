@@ -154,10 +154,9 @@ fn grass_grows_on_a_roof_and_not_under_it() {
             (on_roof as f32 / roof - 1.0).abs() < 0.15,
             "max slope {max_slope}: {on_roof} clumps on the roof for {roof}"
         );
-        assert!(clumps
-            .iter()
-            .filter(|c| (c.position[1] - wall).abs() < 1e-3)
-            .all(|c| c.up().y > 0.9999));
+        // Over the footprint only: a wall clump may root within a millimetre
+        // of the wall's top edge (seed 1678712400 has one) and stands sideways.
+        assert!(clumps.iter().filter(roof_clump).all(|c| c.up().y > 0.9999));
         let under: Vec<_> = clumps
             .iter()
             .filter(|c| over_footprint(c, half) && c.position[1] < wall - 1e-3)
