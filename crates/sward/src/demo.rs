@@ -84,6 +84,8 @@ pub struct Renderer {
     /// Submissions of the frames the GPU may not have finished, oldest first.
     in_flight: std::collections::VecDeque<wgpu::SubmissionIndex>,
     cpu: FrameCpuTimes,
+    /// The layer's edit revision the terrain's ground colour was made for.
+    edit_revision: u64,
 }
 
 /// CPU milliseconds of the last [`Renderer::render_frame`], by phase.
@@ -136,6 +138,7 @@ impl Renderer {
                 shadow_bound: None,
                 in_flight: Default::default(),
                 cpu: FrameCpuTimes::default(),
+                edit_revision: 0,
                 frame,
                 targets,
                 config,
@@ -231,7 +234,12 @@ impl Renderer {
         let prepared = std::time::Instant::now();
         let index = layer.frames() - 1;
         self.write_uniform(ctx, scene, camera, time, options.bare_ground);
-        self.terrain.follow(&ctx.queue, scene, camera.eye);
+        let maps = layer.layout_maps().unwrap_or(&scene.maps);
+        if layer.edit_revision() != self.edit_revision {
+            self.terrain.refresh_extent(&ctx.queue, scene, maps);
+            self.edit_revision = layer.edit_revision();
+        }
+        self.terrain.follow(&ctx.queue, scene, maps, camera.eye);
         let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("sward demo frame"),
         });

@@ -47,6 +47,20 @@ impl GrassLayer {
         }
     }
 
+    /// Counts the edits and undos that changed tiles: a host that draws
+    /// something from the layout maps (the demo's ground colour) redraws it
+    /// from [`GrassLayer::layout_maps`] when this moves.
+    pub fn edit_revision(&self) -> u64 {
+        self.edit_revision
+    }
+
+    /// The layout maps the field is generated from, edits included: the
+    /// field's own for an editable or streamed field, `None` otherwise (the
+    /// scene's maps, unchanged).
+    pub fn layout_maps(&self) -> Option<&crate::LayoutMaps> {
+        self.field.layout_maps()
+    }
+
     fn check_between_frames(&self) -> Result<()> {
         if self.pending.is_some() {
             return Err(Error::invalid(
@@ -64,6 +78,7 @@ impl GrassLayer {
             return;
         }
         self.tiles_edited += changed.len() as u32;
+        self.edit_revision += 1;
         if let Some(sim) = &mut self.sim {
             sim.release_tiles(&self.field, changed);
         }

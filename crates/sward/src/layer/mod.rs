@@ -321,6 +321,8 @@ pub struct GrassLayer {
     query: query::QueryMaps,
     /// Tiles the edits since the last frame regenerate.
     tiles_edited: u32,
+    /// Edits and undos that changed tiles, since the layer was made.
+    edit_revision: u64,
 }
 
 impl GrassLayer {
@@ -398,6 +400,7 @@ impl GrassLayer {
             shortfall_logged: 0,
             query: query::QueryMaps::new(scene, &field),
             tiles_edited: 0,
+            edit_revision: 0,
             field,
         })
     }

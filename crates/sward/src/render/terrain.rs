@@ -6,7 +6,7 @@
 use crate::gpu::layout::{GroupLayout, Slot};
 use crate::render::common::{self, TargetState};
 use crate::scene::terrain::TerrainVertex;
-use crate::Scene;
+use crate::{LayoutMaps, Scene};
 use glam::{UVec2, Vec2};
 use wgpu::util::DeviceExt;
 
@@ -40,6 +40,12 @@ pub struct TerrainPass {
     pipeline: wgpu::RenderPipeline,
     whole: Mesh,
     detail: Option<Detail>,
+}
+
+/// The extent at a terrain point (x, z) from `maps`, which cover the terrain:
+/// the grass floor's share of the ground colour there.
+fn extent_on<'a>(scene: &'a Scene, maps: &'a LayoutMaps) -> impl Fn(Vec2) -> f32 + 'a {
+    move |p| maps.extent_at((p - scene.terrain.origin) / scene.terrain.size)
 }
 
 /// A hole rectangle (min x, min z, max x, max z) the fragment stage drops;
@@ -132,10 +138,27 @@ impl TerrainPass {
         }
     }
 
+    /// Takes the ground colour's grass-floor share again from `maps` (a
+    /// field's edited layout maps, issue 18), so erased grass leaves soil
+    /// and painted grass a grass floor. A heightfield's meshes only: a
+    /// ground mesh is not edited at run time. The detail patch is rebuilt
+    /// at the next [`TerrainPass::follow`].
+    pub fn refresh_extent(&mut self, queue: &wgpu::Queue, scene: &Scene, maps: &LayoutMaps) {
+        if scene.ground.is_some() {
+            return;
+        }
+        let (verts, _) = scene.terrain.mesh(MAX_QUADS, extent_on(scene, maps));
+        queue.write_buffer(&self.whole.vertices, 0, bytemuck::cast_slice(&verts));
+        if let Some(d) = &mut self.detail {
+            d.corner = None;
+        }
+    }
+
     /// Moves the detail patch (when there is one) to `eye`: rebuilt once the
     /// eye is a fifth of its side from its centre, and the whole-terrain
-    /// mesh drops its fragments over it.
-    pub fn follow(&mut self, queue: &wgpu::Queue, scene: &Scene, eye: glam::Vec3) {
+    /// mesh drops its fragments over it. `maps` give the ground colour (the
+    /// field's edited maps, or the scene's).
+    pub fn follow(&mut self, queue: &wgpu::Queue, scene: &Scene, maps: &LayoutMaps, eye: glam::Vec3) {
         let Some(d) = &mut self.detail else { return };
         let t = &scene.terrain;
         let cell = t.cell_size();
@@ -155,7 +178,7 @@ impl TerrainPass {
         if d.corner == Some(corner) {
             return;
         }
-        let (v, i, rect) = t.mesh_patch(corner, PATCH_QUADS, d.skirt, |p| scene.extent_at(p));
+        let (v, i, rect) = t.mesh_patch(corner, PATCH_QUADS, d.skirt, extent_on(scene, maps));
         queue.write_buffer(&d.mesh.vertices, 0, bytemuck::cast_slice(&v));
         queue.write_buffer(&d.mesh.indices, 0, bytemuck::cast_slice(&i));
         // The whole mesh stops two of its quads inside the patch: where the

@@ -575,3 +575,44 @@ fn a_streamed_field_takes_edits_now_where_resident_and_later_where_not() {
         erased.len()
     );
 }
+
+#[test]
+fn erased_grass_leaves_soil_in_the_demo_ground_and_undo_brings_the_floor_back() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("edits ground colour");
+    let mut scene = hills(seed);
+    scene.maps = sward::LayoutMaps::uniform((48, 48), 1.0, Vec3::Y, 0.3);
+    let (mut r, mut layer) = editable(&ctx, seed, &scene);
+    let centre = at(&scene, 12.0, 12.0);
+    let ground = Vec3::new(centre.x, scene.terrain.height(centre), centre.y);
+    let camera = sward::Camera::look_at(ground + Vec3::new(0.0, 6.0, 0.01), ground);
+    let options = sward::FrameOptions {
+        pause_simulation: true,
+        ..Default::default()
+    };
+    // Mean red minus green of the frame's middle 16x8 pixels (0..=255).
+    let red_over_green = |r: &mut Renderer, layer: &mut GrassLayer| {
+        common::render(&ctx, &scene, r, layer, &camera, 0.0, options);
+        let rgba = r.read_rgba(&ctx).unwrap();
+        let mut sum = 0.0;
+        for y in 14..22 {
+            for x in 24..40 {
+                let p = &rgba[(y * 64 + x) * 4..][..3];
+                sum += p[0] as f32 - p[1] as f32;
+            }
+        }
+        sum / 128.0
+    };
+    let grown = red_over_green(&mut r, &mut layer);
+    assert!(grown < 0.0, "grass and its floor are green: red - green = {grown}");
+    let erase = Edit::Erase(EditShape::Circle {
+        center: centre,
+        radius: 3.0,
+    });
+    assert!(layer.edit(&erase).unwrap() > 0);
+    let erased = red_over_green(&mut r, &mut layer);
+    assert!(erased > 3.0, "erased grass leaves brown soil: red - green = {erased}");
+    layer.undo_edit().unwrap().unwrap();
+    let back = red_over_green(&mut r, &mut layer);
+    assert!(back < 0.0, "undo brings grass and floor back: red - green = {back}");
+}
