@@ -273,7 +273,7 @@ fn run_frames(ctx: &GpuContext, a: &BenchArgs, v: &Variant, b: &mut Bench) -> Re
         }
         out.t = n as f32 / fps;
         for (i, c) in scene.colliders.iter().enumerate() {
-            layer.set_rigid_transform(ColliderId(i as u32), c.transform(&scene.terrain, out.t))?;
+            layer.set_rigid_transform(ColliderId(i as u32), c.transform(scene.rest_terrain(), out.t))?;
         }
         renderer.render_frame(ctx, scene, layer, camera, out.t, 1.0 / fps, FrameOptions::default())?;
         if n >= a.warmup {

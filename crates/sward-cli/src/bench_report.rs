@@ -42,7 +42,7 @@ pub fn penetration(ctx: &GpuContext, scene: &Scene, field: &Field, sim: &Simulat
     let inverse: Vec<_> = scene
         .colliders
         .iter()
-        .map(|c| (&c.shape, c.transform(&scene.terrain, t)))
+        .map(|c| (&c.shape, c.transform(scene.rest_terrain(), t)))
         .map(|(s, tr)| (s, tr.matrix().inverse(), tr.scale))
         .collect();
     let distance = |p: glam::Vec3| {

@@ -244,7 +244,7 @@ impl World {
         }
         for (i, c) in self.scene.colliders.iter().enumerate() {
             self.layer
-                .set_rigid_transform(ColliderId(i as u32), c.transform(&self.scene.terrain, time))?;
+                .set_rigid_transform(ColliderId(i as u32), c.transform(self.scene.rest_terrain(), time))?;
         }
         Ok(())
     }

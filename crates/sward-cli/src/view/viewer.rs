@@ -201,7 +201,7 @@ impl Viewer {
         self.time += dt;
         self.world.move_scene_colliders(self.time)?;
         if let Some((id, ball)) = &self.ball {
-            let t = ball.transform(&self.world.scene.terrain);
+            let t = ball.transform(self.world.scene.rest_terrain());
             self.world.layer.set_rigid_transform(*id, t)?;
         }
         Ok((dt, false))

@@ -870,6 +870,7 @@ fn build(f: &SceneFile, base: &Path, overrides: &Overrides) -> Checked<LoadedSce
         strength: ranged(At::new("wind", "strength"), f.wind.strength, WIND_STRENGTH, "")?,
     };
     wind.validate().at(At::new("wind", "direction"))?;
+    let rest = ground.as_ref().map_or(&terrain, |g| &g.top);
     let cameras = cameras(&f.cameras, &terrain, t.size)?;
     let total = f.colliders.len() as u64 + f.herds.iter().map(|h| h.count as u64).sum::<u64>();
     if total > crate::base::collider::MAX_COLLIDERS as u64 {
@@ -895,13 +896,13 @@ fn build(f: &SceneFile, base: &Path, overrides: &Overrides) -> Checked<LoadedSce
         .statics
         .iter()
         .enumerate()
-        .map(|(i, s)| static_mesh(s, i, &terrain, &rel))
+        .map(|(i, s)| static_mesh(s, i, &terrain, rest, &rel))
         .collect::<Checked<Vec<_>>>()?;
     let keep_out = f
         .keep_out
         .iter()
         .enumerate()
-        .map(|(i, k)| keep_out_volume(k, i, &terrain, &rel))
+        .map(|(i, k)| keep_out_volume(k, i, &terrain, rest, &rel))
         .collect::<Checked<Vec<_>>>()?;
     let mut scene = Scene {
         terrain,
@@ -1013,14 +1014,15 @@ fn ground_mesh(t: &TerrainSection, path: &Path) -> Checked<crate::scene::Ground>
     };
     mesh.validate_mapping(mapping).at(At::new("terrain", "mapping"))?;
     Ok(crate::scene::Ground {
-        mesh,
         mapping,
         max_slope,
+        ..crate::scene::Ground::new(mesh).at(At::new("terrain", "mesh"))?
     })
 }
 
 /// The heightfield under a ground mesh: flat at its lowest point over the
-/// terrain's square (cameras and colliders placed on the ground use it).
+/// terrain's square (the lighting bake's ground; what rests on the ground
+/// rests on the mesh's top surface, `Ground::top`).
 fn flat_under(g: &crate::scene::Ground, size: Vec2) -> Checked<Terrain> {
     let low = g.mesh.bounds().min.y;
     Terrain::from_heights(-size / 2.0, size, (2, 2), vec![low; 4]).at(At::new("terrain", "mesh"))
@@ -1364,6 +1366,7 @@ fn static_mesh(
     s: &StaticSection,
     index: usize,
     terrain: &Terrain,
+    rest: &Terrain,
     rel: &dyn Fn(&Path) -> PathBuf,
 ) -> Checked<StaticMesh> {
     let e = Entry {
@@ -1389,19 +1392,27 @@ fn static_mesh(
     Ok(StaticMesh {
         name: format!("static[{index}] {}", s.shape.name()),
         mesh,
-        transform: placement(&e, s.position, s.lift, s.yaw, terrain)?,
+        transform: placement(&e, s.position, s.lift, s.yaw, terrain, rest)?,
     })
 }
 
-/// An object's `position` on the ground, `lift` above it and `yaw`
-/// (degrees) as a rigid transform, each checked against its range.
-fn placement(e: &Entry, position: [f32; 2], lift: f32, yaw: f32, terrain: &Terrain) -> Checked<RigidTransform> {
+/// An object's `position` on the ground (within `terrain`'s square), `lift`
+/// above `rest` and `yaw` (degrees) as a rigid transform, each checked
+/// against its range.
+fn placement(
+    e: &Entry,
+    position: [f32; 2],
+    lift: f32,
+    yaw: f32,
+    terrain: &Terrain,
+    rest: &Terrain,
+) -> Checked<RigidTransform> {
     let p = ground(e.at("position"), position, terrain)?;
     let lift = ranged(e.at("lift"), lift, LIFT, "m")?;
     let yaw = ranged(e.at("yaw"), yaw, YAW, "degrees")?;
     Ok(RigidTransform {
         rotation: Quat::from_rotation_y(yaw.to_radians()),
-        translation: Vec3::new(p.x, terrain.height(p) + lift, p.y),
+        translation: Vec3::new(p.x, rest.height(p) + lift, p.y),
         scale: 1.0,
     })
 }
@@ -1410,6 +1421,7 @@ fn keep_out_volume(
     k: &KeepOutSection,
     index: usize,
     terrain: &Terrain,
+    rest: &Terrain,
     rel: &dyn Fn(&Path) -> PathBuf,
 ) -> Checked<crate::scene::keep_out::KeepOut> {
     use crate::scene::keep_out::KeepOut;
@@ -1418,7 +1430,7 @@ fn keep_out_volume(
         index,
         name: String::new(),
     };
-    let t = placement(&e, k.position, k.lift, k.yaw, terrain)?;
+    let t = placement(&e, k.position, k.lift, k.yaw, terrain, rest)?;
     let (center, yaw) = (t.translation, t.rotation.to_euler(glam::EulerRot::YXZ).0);
     let volume = match k.shape {
         KeepOutShape::Box => KeepOut::Box {

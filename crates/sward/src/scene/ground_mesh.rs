@@ -222,6 +222,52 @@ impl GroundMesh {
         Aabb::of_points(&self.positions)
     }
 
+    /// The mesh seen from above as a heightfield: at each sample, the
+    /// highest point of the mesh over it, or the mesh's lowest height where
+    /// none lies over it. Samples every `cell` metres (coarser where the
+    /// mesh is wider than 2,048 cells) over its x-z bounds, a cell beyond on
+    /// each side, so past them [`Terrain::height`]'s clamp reads the low
+    /// ground. Where colliders, cameras and statics rest on a ground mesh.
+    pub fn top_surface(&self, cell: f32) -> Result<crate::scene::Terrain> {
+        let b = self.bounds();
+        let (lo, hi) = (Vec2::new(b.min.x, b.min.z), Vec2::new(b.max.x, b.max.z));
+        let cell = cell.max((hi - lo).max_element() / 2048.0).max(1e-3);
+        let origin = lo - cell;
+        let n = ((hi - lo) / cell).ceil().as_uvec2() + 3;
+        let mut heights = vec![f32::NEG_INFINITY; (n.x * n.y) as usize];
+        for t in 0..self.triangle_count() {
+            let [a, b2, c] = self.triangle(t).map(|v| (Vec2::new(v.x, v.z), v.y));
+            let (e1, e2) = (b2.0 - a.0, c.0 - a.0);
+            let det = e1.perp_dot(e2);
+            if det.abs() < 1e-9 {
+                continue; // edge-on from above (a wall): the faces beside it cover it
+            }
+            let tmin = ((a.0.min(b2.0).min(c.0) - origin) / cell)
+                .ceil()
+                .max(Vec2::ZERO)
+                .as_uvec2();
+            let tmax = ((a.0.max(b2.0).max(c.0) - origin) / cell).floor().as_uvec2().min(n - 1);
+            for j in tmin.y..=tmax.y {
+                for i in tmin.x..=tmax.x {
+                    let d = origin + Vec2::new(i as f32, j as f32) * cell - a.0;
+                    let (u, v) = (d.perp_dot(e2) / det, e1.perp_dot(d) / det);
+                    if u >= -1e-5 && v >= -1e-5 && u + v <= 1.0 + 1e-5 {
+                        let y = a.1 + (b2.1 - a.1) * u + (c.1 - a.1) * v;
+                        let h = &mut heights[(j * n.x + i) as usize];
+                        *h = h.max(y);
+                    }
+                }
+            }
+        }
+        for h in &mut heights {
+            if !h.is_finite() {
+                *h = b.min.y;
+            }
+        }
+        let size = (n - 1).as_vec2() * cell;
+        crate::scene::Terrain::from_heights(origin, size, (n.x, n.y), heights)
+    }
+
     /// Layout-map coordinate (nominally in [0, 1]², not clamped) of the point
     /// with barycentric weights `bary` (of a, b, c) on triangle `t`.
     /// `WorldXz` computes the bounds on every call; loops should use
@@ -809,6 +855,30 @@ mod tests {
             .unwrap()
             .iter()
             .all(|uv| (0.0..=1.0).contains(&uv.x) && (0.0..=1.0).contains(&uv.y)));
+    }
+
+    #[test]
+    fn the_top_surface_is_the_highest_point_over_each_sample() {
+        // A 4 m house 3 m high on a 12 m grid, and a sphere floating over it.
+        let mut m = GroundMesh::grid("g", Vec2::splat(-6.0), Vec2::splat(12.0), 0.5, 6);
+        for part in [
+            GroundMesh::house("h", Vec2::new(-2.0, 0.0), 0.5, 4.0, 3.0),
+            GroundMesh::icosphere("s", Vec3::new(3.0, 6.0, 3.0), 1.5, 3),
+        ] {
+            let base = m.positions.len() as u32;
+            m.positions.extend(&part.positions);
+            m.indices.extend(part.indices.iter().map(|i| i + base));
+        }
+        let top = m.top_surface(0.25).unwrap();
+        let h = |x: f32, z: f32| top.height(Vec2::new(x, z));
+        assert!((h(-2.0, 0.0) - 3.5).abs() < 1e-4, "the roof: {}", h(-2.0, 0.0));
+        assert!((h(-2.0, 1.9) - 3.5).abs() < 1e-4, "the roof near its edge");
+        assert!((h(1.0, -4.0) - 0.5).abs() < 1e-4, "the meadow");
+        // The sphere's top: its radius above its centre, less the facets' sag.
+        assert!((h(3.0, 3.0) - 7.5).abs() < 0.02, "the sphere's top: {}", h(3.0, 3.0));
+        // Past the mesh, the clamp reads the meadow's level.
+        assert!((h(40.0, -40.0) - 0.5).abs() < 1e-4);
+        assert!(top.cell_size().max_element() <= 0.25 + 1e-6);
     }
 
     #[test]

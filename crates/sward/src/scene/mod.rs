@@ -85,7 +85,8 @@ pub struct Scene {
     /// More volumes no grass grows in (`[[keep_out]]`), besides the statics.
     pub keep_out: Vec<keep_out::KeepOut>,
     /// A mesh grass grows on instead of the heightfield (`[terrain] mesh`);
-    /// the heightfield then stays flat under it, for cameras and colliders.
+    /// the heightfield then stays flat under it (the lighting bake's ground),
+    /// and what rests on the ground rests on [`Ground::top`].
     pub ground: Option<Ground>,
 }
 
@@ -99,17 +100,27 @@ pub struct Ground {
     /// Steepest surface grass grows on, degrees from +y (180: any facing,
     /// as on a planet; 90: no overhangs).
     pub max_slope: f32,
+    /// The mesh seen from above ([`ground_mesh::GroundMesh::top_surface`]):
+    /// the ground scripted colliders roll on and statics, keep-out volumes
+    /// and the viewer's ball are placed on ([`Scene::rest_terrain`]; camera
+    /// heights stay over the flat heightfield under the mesh). Made by
+    /// [`Ground::new`]; make the ground again after changing the mesh.
+    pub top: Terrain,
 }
+
+/// Sample spacing of [`Ground::top`], metres.
+const TOP_CELL: f32 = 0.25;
 
 impl Ground {
     /// Grass on every face of `mesh` with room above it, the maps read
     /// from above.
-    pub fn new(mesh: ground_mesh::GroundMesh) -> Self {
-        Self {
+    pub fn new(mesh: ground_mesh::GroundMesh) -> crate::Result<Self> {
+        Ok(Self {
+            top: mesh.top_surface(TOP_CELL)?,
             mesh,
             mapping: ground_mesh::LayoutMapping::WorldXz,
             max_slope: 180.0,
-        }
+        })
     }
 }
 
@@ -300,6 +311,13 @@ impl Scene {
             far: 2000.0,
             ..Camera::look_at(eye, target)
         }
+    }
+
+    /// The ground things rest on: the heightfield, or over a ground mesh
+    /// the mesh seen from above ([`Ground::top`]). Scripted colliders and
+    /// the scene file's statics and keep-out volumes rest on it.
+    pub fn rest_terrain(&self) -> &Terrain {
+        self.ground.as_ref().map_or(&self.terrain, |g| &g.top)
     }
 
     /// Extent at a world ground position.

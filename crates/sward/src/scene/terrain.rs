@@ -7,7 +7,7 @@ use std::path::Path;
 
 /// A regular grid of heights. Sample (0, 0) lies at `origin`, sample
 /// (res.0 - 1, res.1 - 1) at `origin + size`.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Terrain {
     /// World position (x, z) of the first sample.
     pub origin: Vec2,

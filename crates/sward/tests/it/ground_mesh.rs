@@ -16,7 +16,7 @@ fn scene_on(mesh: GroundMesh, mapping: LayoutMapping, maps: LayoutMaps) -> Scene
     s.statics.clear();
     s.ground = Some(Ground {
         mapping,
-        ..Ground::new(mesh)
+        ..Ground::new(mesh).unwrap()
     });
     s
 }
@@ -255,7 +255,7 @@ fn bad_ground_meshes_are_errors_naming_the_file_and_what_is_wrong() {
         tile_size: 0.5,
         ..Default::default()
     };
-    let e = sward::field::mesh::MeshPlan::new(&Ground::new(huge), &[], (8, 8), &small_tiles).unwrap_err();
+    let e = sward::field::mesh::MeshPlan::new(&Ground::new(huge).unwrap(), &[], (8, 8), &small_tiles).unwrap_err();
     assert!(
         e.to_string().contains("huge") && e.to_string().contains("larger tiles"),
         "{e}"
@@ -271,6 +271,17 @@ fn the_shipped_planet_loads_with_its_ground_mesh() {
     let low = g.mesh.bounds().min.y;
     assert!((s.scene.terrain.height(Vec2::ZERO) - low).abs() < 1e-5);
     assert!(s.field.stream.is_none());
+    // The ball rolls on the planet's top, pressing into the grass: its
+    // lowest point stays within 0.3 m of the surface all along its path
+    // (on the flat heightfield under the planet it flew 3 m over its side).
+    let ball = &s.scene.colliders[0];
+    for k in 0..=40 {
+        let t = ball.keys.last().unwrap().0 * k as f32 / 40.0;
+        let c = ball.transform(s.scene.rest_terrain(), t).translation;
+        let surface = g.top.height(Vec2::new(c.x, c.z));
+        let gap = c.y - 1.2 - surface;
+        assert!(gap.abs() < 0.3, "at {t} s the ball's bottom is {gap} m off the planet");
+    }
 }
 
 #[test]

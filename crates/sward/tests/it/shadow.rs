@@ -128,7 +128,7 @@ fn a_ground_mesh_shadows_itself() {
     mesh.positions.extend(&roof.positions);
     mesh.uvs.as_mut().unwrap().extend(roof.uvs.as_ref().unwrap());
     mesh.indices.extend(roof.indices.iter().map(|i| i + base));
-    scene.ground = Some(sward::scene::Ground::new(mesh));
+    scene.ground = Some(sward::scene::Ground::new(mesh).unwrap());
     // The roof's shadow on the meadow, beside the ground under the roof.
     let spot = Vec3::new(0.0, 3.0, 0.0) - scene.lighting.sun_direction * (3.0 / 0.8);
     let camera = sward::Camera::look_at(spot + Vec3::new(0.0, 1.2, 0.01), spot);

@@ -157,7 +157,11 @@ impl Viewer {
         let ndc = Vec2::new(px.x / w as f32 * 2.0 - 1.0, 1.0 - px.y / h as f32 * 2.0);
         let aspect = self.config.renderer.width as f32 / self.config.renderer.height as f32;
         let (o, d) = self.fly.ray(ndc, aspect);
-        ray_terrain(&self.world.scene.terrain, o, d, 500.0).map(|p| Vec2::new(p.x, p.z))
+        // Over a ground mesh, its top surface first (a roof, a planet's top).
+        let scene = &self.world.scene;
+        ray_terrain(scene.rest_terrain(), o, d, 500.0)
+            .or_else(|| ray_terrain(&scene.terrain, o, d, 500.0))
+            .map(|p| Vec2::new(p.x, p.z))
     }
 
     /// The left mouse at window pixel `px` (pressed, or dragged): a dab of
