@@ -44,8 +44,9 @@ pub struct GenParams {
     pub mode: u32,
     /// First tile slot of this dispatch.
     pub slot_base: u32,
-    /// Padding to 16 bytes.
-    pub _pad: u32,
+    /// 1: a ground mesh's map coordinates repeat (`LayoutMapping::UvRepeat`);
+    /// 0: they clamp to the maps' edge.
+    pub map_repeat: u32,
 }
 
 pub use crate::base::rng::{pcg, rand01};

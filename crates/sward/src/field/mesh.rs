@@ -391,9 +391,17 @@ fn triangle_record(mesh: &GroundMesh, t: usize, mapping: LayoutMapping, bounds: 
     let corner = |k: usize| {
         let mut bary = Vec3::ZERO;
         bary[k] = 1.0;
-        mesh.map_coord_in(t, bary, mapping, bounds).clamp(Vec2::ZERO, Vec2::ONE)
+        mesh.map_coord_in(t, bary, mapping, bounds)
     };
-    let uv = [corner(0), corner(1), corner(2)];
+    let mut uv = [corner(0), corner(1), corner(2)];
+    if mapping == LayoutMapping::UvRepeat {
+        // Whole repeats off, so the corners are small and at least 0: the
+        // kernel wraps the texel (a triangle may still span a seam).
+        let shift = uv[0].min(uv[1]).min(uv[2]).floor();
+        uv = uv.map(|m| m - shift);
+    } else {
+        uv = uv.map(|m| m.clamp(Vec2::ZERO, Vec2::ONE));
+    }
     let to_fixed = |m: Vec2| -> [i32; 2] {
         let f = (m * res * MAP_SUBTEXELS as f32).round();
         [f.x as i32, f.y as i32]
@@ -414,7 +422,7 @@ fn triangle_record(mesh: &GroundMesh, t: usize, mapping: LayoutMapping, bounds: 
 /// (from above, and where the uvs are degenerate).
 fn map_tangent(p: [Vec3; 3], uv: [Vec2; 3], n: Vec3, mapping: LayoutMapping) -> Vec3 {
     let fallback = surface_tangent(n);
-    if mapping != LayoutMapping::Uv {
+    if !mapping.through_uvs() {
         return fallback;
     }
     let (e1, e2) = (p[1] - p[0], p[2] - p[0]);
@@ -432,8 +440,15 @@ fn map_tangent(p: [Vec3; 3], uv: [Vec2; 3], n: Vec3, mapping: LayoutMapping) -> 
 
 /// Generation parameters of a mesh field (the fields of a heightfield's
 /// grid stay zero but `tiles`).
-pub fn gen_params(plan: &MeshPlan, layout_res: (u32, u32), config: &FieldConfig, texture_count: u32) -> GenParams {
+pub fn gen_params(
+    plan: &MeshPlan,
+    mapping: LayoutMapping,
+    layout_res: (u32, u32),
+    config: &FieldConfig,
+    texture_count: u32,
+) -> GenParams {
     GenParams {
+        map_repeat: (mapping == LayoutMapping::UvRepeat) as u32,
         tiles: plan.tiles.count.to_array(),
         layout_res: [layout_res.0, layout_res.1],
         clump_size: config.clump_size.to_array(),
@@ -458,7 +473,12 @@ pub mod cpu {
         let [ma, mb, mc] = t.map.map(IVec2::from);
         let m = ma * BARY_STEPS as i32 + (mb - ma) * u as i32 + (mc - ma) * v as i32;
         let texel = (m / (BARY_STEPS * MAP_SUBTEXELS) as i32).max(IVec2::ZERO).as_uvec2();
-        let texel = texel.min(UVec2::from(p.layout_res) - 1);
+        let res = UVec2::from(p.layout_res);
+        let texel = if p.map_repeat == 1 {
+            texel % res
+        } else {
+            texel.min(res - 1)
+        };
         let lay = layout[(texel.y * p.layout_res[0] + texel.x) as usize];
         let accepted = crate::field::generate::accepts(pcg(h), lay[0]) && (t.covered >> sub_triangle(u, v)) & 1 == 0;
 

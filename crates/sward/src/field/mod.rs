@@ -311,7 +311,7 @@ impl Field {
             &format!("the clump buffer of the ground mesh {}", ground.mesh.name),
             bytes,
         )?;
-        let params = mesh::gen_params(&plan, scene.maps.resolution, config, texture_count);
+        let params = mesh::gen_params(&plan, ground.mapping, scene.maps.resolution, config, texture_count);
         let mut octree = Octree::build(&plan.tile_bounds, 1);
         let pass = GeneratePass::for_mesh(ctx)?;
         let (counts, clumps) = pass.run_mesh(ctx, params, &plan, &scene.maps, &octree.tile_order)?;

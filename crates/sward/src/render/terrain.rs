@@ -228,7 +228,11 @@ fn ground_vertices(g: &crate::scene::Ground, maps: &crate::scene::LayoutMaps) ->
             let i = m.indices[3 * t + k] as usize;
             let mut bary = glam::Vec3::ZERO;
             bary[k] = 1.0;
-            let uv = m.map_coord_in(t, bary, g.mapping, &bounds).clamp(Vec2::ZERO, Vec2::ONE);
+            let uv = m.map_coord_in(t, bary, g.mapping, &bounds);
+            let uv = match g.mapping {
+                crate::scene::ground_mesh::LayoutMapping::UvRepeat => uv - uv.floor(),
+                _ => uv.clamp(Vec2::ZERO, Vec2::ONE),
+            };
             verts.push(TerrainVertex {
                 position: m.positions[i].to_array(),
                 normal: normals[i].normalize_or(m.normal(t)).to_array(),

@@ -87,7 +87,8 @@ pub struct TerrainSection {
     /// heightfield, which then lies flat under it (at its lowest point).
     pub mesh: Option<PathBuf>,
     /// How the layout maps lie on the mesh: `"world-xz"` (from above, over
-    /// its x-z bounds) or `"uv"` (through its texture coordinates).
+    /// its x-z bounds), `"uv"` (through its texture coordinates, clamped)
+    /// or `"uv-repeat"` (through them, the maps repeating).
     #[serde(default)]
     pub mapping: MappingName,
     /// Metres per unit of the mesh file.
@@ -108,6 +109,8 @@ pub enum MappingName {
     WorldXz,
     /// Through the mesh's uvs.
     Uv,
+    /// Through the mesh's uvs, the maps repeating.
+    UvRepeat,
 }
 
 fn one_f32() -> f32 {
@@ -1011,6 +1014,7 @@ fn ground_mesh(t: &TerrainSection, path: &Path) -> Checked<crate::scene::Ground>
     let mapping = match t.mapping {
         MappingName::WorldXz => LayoutMapping::WorldXz,
         MappingName::Uv => LayoutMapping::Uv,
+        MappingName::UvRepeat => LayoutMapping::UvRepeat,
     };
     mesh.validate_mapping(mapping).at(At::new("terrain", "mapping"))?;
     Ok(crate::scene::Ground {

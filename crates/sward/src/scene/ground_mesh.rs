@@ -17,10 +17,30 @@ pub enum LayoutMapping {
     /// (0, 0) is the map's first texel (top-left of the image), u runs along a
     /// row and v down the rows. OBJ's `vt` v points up, so the loader stores 1 - v.
     Uv,
+    /// Through the texture coordinates as [`LayoutMapping::Uv`], the maps
+    /// repeating every unit of u and v (a terrain mesh whose uvs tile a
+    /// texture many times); `Uv` clamps to the maps' edge.
+    UvRepeat,
     /// Projected from above: the map spans the mesh's bounding rectangle in x and z
     /// (u along +x, v along +z).
     #[default]
     WorldXz,
+}
+
+impl LayoutMapping {
+    /// Whether the maps are read through the mesh's texture coordinates.
+    pub fn through_uvs(self) -> bool {
+        matches!(self, Self::Uv | Self::UvRepeat)
+    }
+
+    /// Its name in a scene file (`[terrain] mapping`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Uv => "uv",
+            Self::UvRepeat => "uv-repeat",
+            Self::WorldXz => "world-xz",
+        }
+    }
 }
 
 /// A triangle mesh grass grows on.
@@ -173,12 +193,14 @@ impl GroundMesh {
 
     /// Checks the mesh carries what `mapping` reads.
     pub fn validate_mapping(&self, mapping: LayoutMapping) -> Result<()> {
-        if mapping == LayoutMapping::Uv && self.uvs.is_none() {
+        if mapping.through_uvs() && self.uvs.is_none() {
             return Err(Error::InvalidGroundMesh {
                 mesh: self.name.clone(),
-                reason: "has no texture coordinates (vt), which mapping = \"uv\" needs; \
-                         use mapping = \"world-xz\" or add them"
-                    .into(),
+                reason: format!(
+                    "has no texture coordinates (vt), which mapping = \"{}\" needs; \
+                     use mapping = \"world-xz\" or add them",
+                    mapping.name()
+                ),
             });
         }
         Ok(())
@@ -275,7 +297,7 @@ impl GroundMesh {
     pub fn map_coord(&self, t: usize, bary: Vec3, mapping: LayoutMapping) -> Vec2 {
         let bounds = match mapping {
             LayoutMapping::WorldXz => self.bounds(),
-            LayoutMapping::Uv => Aabb::EMPTY,
+            LayoutMapping::Uv | LayoutMapping::UvRepeat => Aabb::EMPTY,
         };
         self.map_coord_in(t, bary, mapping, &bounds)
     }
@@ -286,11 +308,11 @@ impl GroundMesh {
     pub fn map_coord_in(&self, t: usize, bary: Vec3, mapping: LayoutMapping, bounds: &Aabb) -> Vec2 {
         let i = &self.indices[3 * t..3 * t + 3];
         match (mapping, &self.uvs) {
-            (LayoutMapping::Uv, Some(uv)) => {
+            (LayoutMapping::Uv | LayoutMapping::UvRepeat, Some(uv)) => {
                 uv[i[0] as usize] * bary.x + uv[i[1] as usize] * bary.y + uv[i[2] as usize] * bary.z
             }
             // validate_mapping rejects this; falling back keeps release builds drawing.
-            (LayoutMapping::Uv, None) => {
+            (LayoutMapping::Uv | LayoutMapping::UvRepeat, None) => {
                 debug_assert!(false, "mapping = uv on a mesh without uvs");
                 self.map_coord_in(t, bary, LayoutMapping::WorldXz, &self.bounds())
             }

@@ -22,7 +22,8 @@ struct GenParams {
     texture_count: u32,
     mode: u32,
     slot_base: u32,
-    _pad: u32,
+    // 1: a ground mesh's map coordinates repeat; 0: they clamp.
+    map_repeat: u32,
 }
 
 fn unorm8(v: u32, shift: u32) -> f32 {

@@ -106,7 +106,12 @@ fn candidate(t: MeshTriangle, k: u32) -> Candidate {
         v = BARY_STEPS - 1u - v;
     }
     let m = t.map_a * i32(BARY_STEPS) + (t.map_b - t.map_a) * i32(u) + (t.map_c - t.map_a) * i32(v);
-    let texel = min(vec2<u32>(max(m / i32(BARY_STEPS * MAP_SUBTEXELS), vec2<i32>(0))), params.layout_res - 1u);
+    var texel = vec2<u32>(max(m / i32(BARY_STEPS * MAP_SUBTEXELS), vec2<i32>(0)));
+    if params.map_repeat == 1u {
+        texel = texel % params.layout_res;
+    } else {
+        texel = min(texel, params.layout_res - 1u);
+    }
     let lay = layout_maps[texel.y * params.layout_res.x + texel.x];
 
     var out: Candidate;

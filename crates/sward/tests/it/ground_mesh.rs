@@ -44,7 +44,8 @@ fn gpu_and_cpu(ctx: &GpuContext, scene: &Scene, config: &FieldConfig) -> (Field,
 #[test]
 fn gpu_generation_on_a_mesh_matches_the_cpu_port() {
     let Some(ctx) = common::gpu() else { return };
-    for (round, mapping) in [LayoutMapping::Uv, LayoutMapping::WorldXz].into_iter().enumerate() {
+    let mappings = [LayoutMapping::Uv, LayoutMapping::WorldXz, LayoutMapping::UvRepeat];
+    for (round, mapping) in mappings.into_iter().enumerate() {
         let seed = common::fresh_seed("gpu_generation_on_a_mesh").wrapping_add(round as u32);
         let mut mesh = bumpy_grid(seed);
         // A sphere beside it: every direction of normal.
@@ -53,8 +54,18 @@ fn gpu_generation_on_a_mesh_matches_the_cpu_port() {
         mesh.positions.extend(&ball.positions);
         mesh.uvs.as_mut().unwrap().extend(ball.uvs.as_ref().unwrap());
         mesh.indices.extend(ball.indices.iter().map(|i| i + base));
+        if mapping == LayoutMapping::UvRepeat {
+            // Uvs over several repeats, negative ones among them.
+            for uv in mesh.uvs.as_mut().unwrap() {
+                *uv = *uv * Vec2::new(4.3, 3.1) - Vec2::new(1.6, 0.7);
+            }
+        }
         let mesh = GroundMesh::new("grid and ball", mesh.positions, mesh.uvs, mesh.indices).unwrap();
-        let scene = scene_on(mesh, mapping, common::random_maps(seed ^ 0x5a, 48 + 17 * round as u32));
+        let scene = scene_on(
+            mesh,
+            mapping,
+            common::random_maps(seed ^ 0x5a, 48 + 17 * (round as u32 % 2)),
+        );
         let config = FieldConfig {
             density: 5.0 + (seed % 5) as f32,
             tile_size: 2.5 + round as f32,
@@ -259,6 +270,57 @@ fn bad_ground_meshes_are_errors_naming_the_file_and_what_is_wrong() {
     assert!(
         e.to_string().contains("huge") && e.to_string().contains("larger tiles"),
         "{e}"
+    );
+}
+
+#[test]
+fn repeating_uvs_tile_the_maps_and_clamped_uvs_do_not() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("repeating_uvs");
+    // A 16 m strip whose u runs 0..4; the maps grow grass on their left half.
+    // Its 3.2 m quads (not split with 8 m tiles) span the seams at u = 1, 2, 3.
+    let mut strip = GroundMesh::grid("strip", Vec2::new(-8.0, -2.0), Vec2::new(16.0, 4.0), 0.0, 5);
+    for uv in strip.uvs.as_mut().unwrap() {
+        uv.x *= 4.0;
+    }
+    let maps = LayoutMaps::from_fn((16, 16), |uv| (if uv.x < 0.5 { 1.0 } else { 0.0 }, Vec3::Y, 0.2));
+    let config = FieldConfig {
+        density: 8.0,
+        tile_size: 8.0,
+        seed,
+        ..Default::default()
+    };
+    // Each clump's distance along the strip (0..16 m); u = d / 4.
+    let along = |mapping| {
+        let scene = scene_on(strip.clone(), mapping, maps.clone());
+        let (_, gpu, cpu) = gpu_and_cpu(&ctx, &scene, &config);
+        common::assert_matches_cpu(&gpu, &cpu, &format!("seed {seed}, {mapping:?}"));
+        gpu.iter().map(|c| c.position[0] + 8.0).collect::<Vec<f32>>()
+    };
+    // Grass where frac(u) < 0.5: d mod 4 in 0..2; 5 cm of margin at the
+    // stripes' edges, where a root and the texel under it may straddle one.
+    let repeat = along(LayoutMapping::UvRepeat);
+    for stripe in 0..4 {
+        let lo = stripe as f32 * 4.0;
+        let n = repeat.iter().filter(|&&d| d > lo + 0.05 && d < lo + 1.95).count();
+        assert!(
+            n > 30,
+            "seed {seed}: repeat: {n} clumps on stripe {stripe} (about 60 expected)"
+        );
+        let bare = repeat.iter().filter(|&&d| d > lo + 2.05 && d < lo + 3.95).count();
+        assert_eq!(
+            bare,
+            0,
+            "seed {seed}: repeat: clumps between stripes {stripe} and {}",
+            stripe + 1
+        );
+    }
+    // Clamped, u > 1 reads the maps' right edge (bare): grass only at d < 2.
+    let clamp = along(LayoutMapping::Uv);
+    assert!(clamp.iter().filter(|&&d| d < 1.95).count() > 30, "seed {seed}: clamp");
+    assert!(
+        clamp.iter().all(|&d| d < 2.05),
+        "seed {seed}: clamped uvs grow past u = 0.5"
     );
 }
 

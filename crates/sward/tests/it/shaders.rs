@@ -247,7 +247,7 @@ fn rust_mirrors_match_wgsl_layouts() {
             ("texture_count", offset_of!(GenParams, texture_count)),
             ("mode", offset_of!(GenParams, mode)),
             ("slot_base", offset_of!(GenParams, slot_base)),
-            ("_pad", offset_of!(GenParams, _pad)),
+            ("map_repeat", offset_of!(GenParams, map_repeat)),
         ],
     );
 }
