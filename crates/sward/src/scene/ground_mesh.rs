@@ -248,7 +248,7 @@ impl GroundMesh {
     /// highest point of the mesh over it, or the mesh's lowest height where
     /// none lies over it. Samples every `cell` metres (coarser where the
     /// mesh is wider than 2,048 cells) over its x-z bounds, a cell beyond on
-    /// each side, so past them [`Terrain::height`]'s clamp reads the low
+    /// each side, so past them [`crate::scene::Terrain::height`]'s clamp reads the low
     /// ground. Where colliders, cameras and statics rest on a ground mesh.
     pub fn top_surface(&self, cell: f32) -> Result<crate::scene::Terrain> {
         let b = self.bounds();
