@@ -150,6 +150,7 @@ impl MeshPlan {
             for &t in list {
                 let (first, count, covered) = spans[t as usize];
                 let tri = triangle_record(&mesh, t as usize, mapping, &bounds, res);
+                check_map_span(&ground.mesh.name, &mesh, t as usize, &tri, res)?;
                 triangles.push(MeshTriangle {
                     first: first as u32,
                     count: count as u32,
@@ -382,6 +383,31 @@ fn grown(b: Option<Aabb>, tiles: &TileGrid, tile: u32, floor: f32, reach: ClumpR
         min: b.min - side,
         max: b.max + side,
     }
+}
+
+/// The kernel interpolates map coordinates in i32 at BARY_STEPS steps: a
+/// triangle may span at most `i32::MAX / BARY_STEPS` sub-texels. Only
+/// `mapping = "uv-repeat"` can reach that (clamped coordinates span one map).
+fn check_map_span(name: &str, mesh: &GroundMesh, t: usize, tri: &MeshTriangle, res: Vec2) -> Result<()> {
+    let limit = (i32::MAX as u32 / BARY_STEPS) as i32;
+    let widest = tri.map.iter().flatten().copied().max().unwrap_or(0);
+    if widest < limit {
+        return Ok(());
+    }
+    let per_map = res.max_element() * MAP_SUBTEXELS as f32;
+    let [a, b, c] = mesh.triangle(t);
+    Err(Error::InvalidGroundMesh {
+        mesh: name.to_string(),
+        reason: format!(
+            "the triangle at {:?} spans {:.0} repeats of the {}x{} layout maps with mapping = \"uv-repeat\"; \
+             a triangle may span at most {:.0}: repeat the uvs less often, or split the mesh finer",
+            ((a + b + c) / 3.0).to_array(),
+            widest as f32 / per_map,
+            res.x,
+            res.y,
+            limit as f32 / per_map
+        ),
+    })
 }
 
 /// Triangle `t`'s vertices, normal, map tangent and map coordinates.

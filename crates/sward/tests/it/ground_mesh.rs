@@ -266,6 +266,20 @@ fn bad_ground_meshes_are_errors_naming_the_file_and_what_is_wrong() {
         tile_size: 0.5,
         ..Default::default()
     };
+    // Uvs repeating so often that a triangle's map coordinates would overflow.
+    let mut dense = GroundMesh::grid("dense uvs", Vec2::splat(-1.0), Vec2::splat(2.0), 0.0, 1);
+    for uv in dense.uvs.as_mut().unwrap() {
+        *uv *= 500.0;
+    }
+    let g = Ground {
+        mapping: LayoutMapping::UvRepeat,
+        ..Ground::new(dense).unwrap()
+    };
+    let e = sward::field::mesh::MeshPlan::new(&g, &[], (256, 256), &FieldConfig::default()).unwrap_err();
+    assert!(
+        e.to_string().contains("dense uvs") && e.to_string().contains("repeats of the 256x256 layout maps"),
+        "{e}"
+    );
     let e = sward::field::mesh::MeshPlan::new(&Ground::new(huge).unwrap(), &[], (8, 8), &small_tiles).unwrap_err();
     assert!(
         e.to_string().contains("huge") && e.to_string().contains("larger tiles"),
