@@ -13,14 +13,8 @@ set -uo pipefail
 bin=${1:?usage: bench/look_run.sh BINARY [OLD_BINARY]} old=${2:-}
 out=${OUT:-/tmp}
 log=$out/look.txt
-run() { # label binary args...
-  local label=$1 b=$2
-  shift 2
-  echo "== $label" | tee -a "$log"
-  "$b" render --no-save --frames 300 --fps 60 --size 1920x1080 --msaa 4 "$@" >"$out/look-run.txt" 2>&1 ||
-    { echo "FAILED"; tail -5 "$out/look-run.txt"; } | tee -a "$log"
-  { grep "^field:" "$out/look-run.txt"; sed -n '/GPU ms per pass/,/all passes/p' "$out/look-run.txt"; } | tee -a "$log"
-}
+. "$(dirname "$0")/lib.sh"
+run() { frames "$log" "$@"; }
 "$bin" info | tee "$log"
 run "default" "$bin"
 if [ -n "$old" ]; then run "before the look (older binary)" "$old"; fi
@@ -37,8 +31,4 @@ else
   run "plain ground and no variety" "$bin" --look-off ground,variety
   run "all off" "$bin" --no-shadows --crossed-quads 1 --look-off ground,variety
 fi
-for cam in closeup trail; do
-  for m in 1 4; do
-    echo "bare ground, $cam, msaa $m: $("$bin" render --no-save --size 1920x1080 --msaa "$m" --camera "$cam" --debug-view bare-ground 2>&1 | grep -o 'bare ground.*')" | tee -a "$log"
-  done
-done
+bare_ground "$log" "$bin"

@@ -19,25 +19,15 @@ work=/tmp/core
 mkdir -p "$out" "$work"
 nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv | tee "$out/info.txt"
 "$cur" info 2>&1 | tee -a "$out/info.txt"
-r() { # label binary args...
-  local label=$1 b=$2
-  shift 2
-  echo "== $label" | tee -a "$out/frames.txt"
-  "$b" render --no-save --frames 300 --fps 60 --size 1920x1080 --msaa 4 "$@" >"$work/r.txt" 2>&1 ||
-    { echo FAILED; tail -5 "$work/r.txt"; } | tee -a "$out/frames.txt"
-  { grep '^field:' "$work/r.txt"; sed -n '/GPU ms per pass/,/all passes/p' "$work/r.txt"; } | tee -a "$out/frames.txt"
-}
+. "$(dirname "$0")/lib.sh"
+r() { frames "$out/frames.txt" "$@"; }
 r "before the look (3d5dac4)" "$old"
 r "today" "$cur"
 if [ -z "$min" ]; then
 r "today, trimmed billboards (--trim)" "$cur" --trim
 r "before the orientation word (fd001a8)" "$pre"
 r "after the orientation word (d3081b2)" "$head"
-for cam in closeup trail; do
-  for m in 1 4; do
-    echo "bare ground, $cam, msaa $m: $("$cur" render --no-save --size 1920x1080 --msaa "$m" --camera "$cam" --debug-view bare-ground 2>&1 | grep -o 'bare ground.*')" | tee -a "$out/frames.txt"
-  done
-done
+bare_ground "$out/frames.txt" "$cur"
 fi
 frames=300 counts=1,64,1024,4096
 if [ -n "$min" ]; then frames=150 counts=1,1024,4096; fi

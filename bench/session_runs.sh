@@ -14,13 +14,8 @@ work=/tmp/o
 mkdir -p "$out" "$work"
 nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv | tee "$out/info.txt"
 "$head" info 2>&1 | tee -a "$out/info.txt"
-r() { # label binary args...
-  local label=$1 b=$2
-  shift 2
-  echo "== $label" | tee -a "$out/orient.txt"
-  "$b" render --no-save --frames 300 --fps 60 --size 1920x1080 --msaa 4 "$@" >"$work/r.txt" 2>&1 || { echo FAILED; tail -5 "$work/r.txt"; }
-  { grep '^field:' "$work/r.txt"; sed -n '/GPU ms per pass/,/all passes/p' "$work/r.txt"; } | tee -a "$out/orient.txt"
-}
+. "$(dirname "$0")/lib.sh"
+r() { frames "$out/orient.txt" "$@"; }
 # Most wanted first: a run cut short still brings back what it measured.
 OUT=$out SWEEP=gaps timeout 200 bash bench/look_run.sh "$latest" "$old" >/dev/null 2>&1
 timeout 150 "$latest" bench --only stream --worlds 1024,4096,16384 --fly-speed 20 --frames 300 --warmup 10 --out "$work/stream" >"$work/stream.txt" 2>&1

@@ -9,13 +9,8 @@ head=$1 pre=$2 old=$3 edits=$4
 out=${OUT:-/tmp/out}
 mkdir -p "$out"
 nvidia-smi --query-gpu=name,driver_version --format=csv | tee "$out/short.txt"
-r() {
-  local label=$1 b=$2
-  shift 2
-  echo "== $label" | tee -a "$out/short.txt"
-  "$b" render --no-save --frames 300 --fps 60 --size 1920x1080 --msaa 4 "$@" 2>&1 |
-    { grep '^field:'; sed -n '/GPU ms per pass/,/all passes/p'; } | tee -a "$out/short.txt"
-}
+. "$(dirname "$0")/lib.sh"
+r() { frames "$out/short.txt" "$@"; }
 r "before the look (3d5dac4)" "$old"
 r "before the orientation word (fd001a8)" "$pre"
 r "d3081b2" "$head"
