@@ -102,7 +102,7 @@ impl TerrainPass {
         let group = GroupLayout::new(device, "sward terrain", wgpu::ShaderStages::VERTEX_FRAGMENT, &slots);
         let (verts, idx) = match &scene.ground {
             Some(g) => ground_vertices(g, &scene.maps),
-            None => scene.terrain.mesh(MAX_QUADS, |p| scene.extent_at(p)),
+            None => scene.terrain.mesh(MAX_QUADS, extent_on(scene, &scene.maps)),
         };
         let whole = mesh(device, &group, frame, &verts, &idx);
         let t = &scene.terrain;
