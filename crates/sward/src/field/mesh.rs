@@ -9,7 +9,10 @@
 //! a candidate's random key is its index in the whole mesh, whatever the
 //! tiles. The extent, direction and messiness maps are read at the point
 //! through the mesh's texture coordinates or from above
-//! ([`LayoutMapping`]); each clump stands along its triangle's normal.
+//! ([`LayoutMapping`]); each clump stands along the mesh's normal at its
+//! root, interpolated from the triangle's corner normals
+//! ([`GroundMesh::corner_normals`]: smooth across facets meeting at less
+//! than the ground's `smooth_angle`).
 //!
 //! Grass grows where it sees the sky: a part of a triangle whose normal
 //! meets the mesh or a blocker (a static mesh) again (the ground under a
@@ -46,18 +49,28 @@ pub struct MeshTriangle {
     pub c: [f32; 3],
     /// Index of its first candidate within its tile.
     pub tile_first: u32,
-    /// Unit normal: the up vector of its clumps.
-    pub normal: [f32; 3],
+    /// Unit normal at a: interpolated with those at b and c, the up vector
+    /// of its clumps.
+    pub normal_a: [f32; 3],
     /// Bit k: [`sub_triangle`] k does not see the sky and grows nothing.
     pub covered: u32,
-    /// Unit tangent along the direction map's x axis.
-    pub tangent: [f32; 3],
+    /// Unit normal at b.
+    pub normal_b: [f32; 3],
+    /// Padding.
+    pub _pad0: u32,
+    /// Unit normal at c.
+    pub normal_c: [f32; 3],
     /// Padding.
     pub _pad1: u32,
+    /// Unit tangent along the direction map's x axis, in the triangle's
+    /// plane (projected onto the clump's tangent plane).
+    pub tangent: [f32; 3],
+    /// Padding.
+    pub _pad2: u32,
     /// Layout-map coordinates of a, b and c in 1/[`MAP_SUBTEXELS`] texels.
     pub map: [[i32; 2]; 3],
     /// Padding.
-    pub _pad2: [u32; 2],
+    pub _pad3: [u32; 2],
 }
 
 /// The triangles, tiles and bounds a ground mesh's field is generated from.
@@ -90,9 +103,13 @@ impl MeshPlan {
                 format!("{} degrees (0 to 180)", ground.max_slope),
             ));
         }
+        ground.mesh.validate()?;
         let max_edge = 0.5 * config.tile_size;
         check_split(&ground.mesh, max_edge, config.tile_size)?;
-        let mesh = ground.mesh.subdivided(max_edge);
+        let mesh = ground
+            .mesh
+            .with_corner_normals(ground.smooth_angle)
+            .subdivided(max_edge);
         let mut cover = Cover::new(&ground.mesh, blockers);
         let min_up = ground.max_slope.to_radians().cos() - 1e-6;
         let bounds = mesh.bounds();
@@ -368,7 +385,7 @@ fn centroid(mesh: &GroundMesh, t: usize) -> Vec2 {
 }
 
 /// A tile's triangles' box grown by the farthest a clump reaches from its
-/// root in any direction (it stands along its triangle's normal); an empty
+/// root in any direction (it stands along the mesh's normal); an empty
 /// tile is a point under its rectangle's centre.
 fn grown(b: Option<Aabb>, tiles: &TileGrid, tile: u32, floor: f32, reach: ClumpReach) -> Aabb {
     let Some(b) = b else {
@@ -410,10 +427,16 @@ fn check_map_span(name: &str, mesh: &GroundMesh, t: usize, tri: &MeshTriangle, r
     })
 }
 
-/// Triangle `t`'s vertices, normal, map tangent and map coordinates.
+/// Triangle `t`'s vertices, corner normals, map tangent and map
+/// coordinates; `mesh` has [`GroundMesh::normals`].
 fn triangle_record(mesh: &GroundMesh, t: usize, mapping: LayoutMapping, bounds: &Aabb, res: Vec2) -> MeshTriangle {
     let p = mesh.triangle(t);
     let normal = mesh.normal(t);
+    let normals = mesh.normals.as_deref().unwrap_or(&[]);
+    let corner_normal = |k: usize| {
+        let i = mesh.indices[3 * t + k] as usize;
+        normals.get(i).copied().unwrap_or(normal).to_array()
+    };
     let corner = |k: usize| {
         let mut bary = Vec3::ZERO;
         bary[k] = 1.0;
@@ -436,7 +459,9 @@ fn triangle_record(mesh: &GroundMesh, t: usize, mapping: LayoutMapping, bounds: 
         a: p[0].to_array(),
         b: p[1].to_array(),
         c: p[2].to_array(),
-        normal: normal.to_array(),
+        normal_a: corner_normal(0),
+        normal_b: corner_normal(1),
+        normal_c: corner_normal(2),
         tangent: map_tangent(p, uv, normal, mapping).to_array(),
         map: [to_fixed(uv[0]), to_fixed(uv[1]), to_fixed(uv[2])],
         ..Default::default()
@@ -489,6 +514,21 @@ pub fn gen_params(
 pub mod cpu {
     use super::*;
 
+    /// The clump's up vector at barycentric weights `w` (of b and c): the
+    /// corner normals interpolated; and the map tangent projected onto
+    /// the plane it is normal to (world x where they are parallel).
+    pub fn surface_frame(t: &MeshTriangle, w: Vec2) -> (Vec3, Vec3) {
+        let [na, nb, nc] = [t.normal_a, t.normal_b, t.normal_c].map(Vec3::from);
+        let n = (na * (1.0 - w.x - w.y) + nb * w.x + nc * w.y).normalize();
+        let tangent = Vec3::from(t.tangent);
+        let projected = tangent - n * tangent.dot(n);
+        if projected.length() > 1e-4 {
+            (n, projected.normalize())
+        } else {
+            (n, surface_tangent(n))
+        }
+    }
+
     /// Candidate `k` of triangle `t`, and whether it survives the extent test.
     pub fn candidate(p: &GenParams, layout: &[[u32; 2]], t: &MeshTriangle, k: u32) -> (bool, Clump) {
         let h = pcg(p.seed ^ pcg(t.first.wrapping_add(k)));
@@ -512,7 +552,7 @@ pub mod cpu {
         let (a, b, c) = (Vec3::from(t.a), Vec3::from(t.b), Vec3::from(t.c));
         let position = a + (b - a) * w.x + (c - a) * w.y;
         let at = attributes(p, h, lay);
-        let (n, tangent) = (Vec3::from(t.normal), Vec3::from(t.tangent));
+        let (n, tangent) = surface_frame(t, w);
         let lean = tangent * at.lean.x + tangent.cross(n) * at.lean.y;
         let st = surface_tangent(n);
         let clump = Clump {

@@ -210,17 +210,11 @@ impl TerrainPass {
 }
 
 /// A ground mesh as terrain vertices: each triangle's corners with the
-/// area-weighted normal of the vertex (smooth where the mesh shares
-/// vertices) and the extent map at the corner's map coordinate.
+/// normal its clumps stand along there ([`crate::scene::ground_mesh::GroundMesh::corner_normals`])
+/// and the extent map at the corner's map coordinate.
 fn ground_vertices(g: &crate::scene::Ground, maps: &crate::scene::LayoutMaps) -> (Vec<TerrainVertex>, Vec<u32>) {
     let m = &g.mesh;
-    let mut normals = vec![glam::Vec3::ZERO; m.positions.len()];
-    for t in 0..m.triangle_count() {
-        let n = m.normal(t) * m.area(t);
-        for k in 0..3 {
-            normals[m.indices[3 * t + k] as usize] += n;
-        }
-    }
+    let normals = m.corner_normals(g.smooth_angle);
     let bounds = m.bounds();
     let mut verts = Vec::with_capacity(m.indices.len());
     for t in 0..m.triangle_count() {
@@ -235,7 +229,7 @@ fn ground_vertices(g: &crate::scene::Ground, maps: &crate::scene::LayoutMaps) ->
             };
             verts.push(TerrainVertex {
                 position: m.positions[i].to_array(),
-                normal: normals[i].normalize_or(m.normal(t)).to_array(),
+                normal: normals[3 * t + k].to_array(),
                 extent: maps.extent_at(uv),
             });
         }

@@ -98,6 +98,10 @@ pub struct TerrainSection {
     /// facing, as on a planet; 90: no overhangs).
     #[serde(default = "default_max_slope")]
     pub max_slope: f32,
+    /// Facets of the mesh meeting at less than this many degrees are
+    /// smoothed: clumps stand along the interpolated normal (0: flat).
+    #[serde(default = "default_smooth_angle")]
+    pub smooth_angle: f32,
 }
 
 /// `terrain.mapping`.
@@ -119,6 +123,10 @@ fn one_f32() -> f32 {
 
 fn default_max_slope() -> f32 {
     180.0
+}
+
+fn default_smooth_angle() -> f32 {
+    crate::scene::DEFAULT_SMOOTH_ANGLE
 }
 
 /// `[maps]`: PNG paths; a missing one is procedural.
@@ -998,7 +1006,7 @@ fn stream_config(t: &TerrainSection) -> Checked<Option<crate::StreamConfig>> {
     Ok(Some(c))
 }
 
-/// `terrain.mesh`, `mapping`, `mesh_scale` and `max_slope`.
+/// `terrain.mesh`, `mapping`, `mesh_scale`, `max_slope` and `smooth_angle`.
 fn ground_mesh(t: &TerrainSection, path: &Path) -> Checked<crate::scene::Ground> {
     use crate::scene::ground_mesh::{GroundMesh, LayoutMapping};
     if t.stream {
@@ -1009,6 +1017,12 @@ fn ground_mesh(t: &TerrainSection, path: &Path) -> Checked<crate::scene::Ground>
     }
     let scale = ranged(At::new("terrain", "mesh_scale"), t.mesh_scale, 1e-4..=1e4, "")?;
     let max_slope = ranged(At::new("terrain", "max_slope"), t.max_slope, 0.0..=180.0, "degrees")?;
+    let smooth_angle = ranged(
+        At::new("terrain", "smooth_angle"),
+        t.smooth_angle,
+        0.0..=180.0,
+        "degrees",
+    )?;
     let mesh = GroundMesh::from_file(path).at(At::new("terrain", "mesh"))?;
     let mesh = if scale == 1.0 { mesh } else { mesh.scaled(scale) };
     let mapping = match t.mapping {
@@ -1020,6 +1034,7 @@ fn ground_mesh(t: &TerrainSection, path: &Path) -> Checked<crate::scene::Ground>
     Ok(crate::scene::Ground {
         mapping,
         max_slope,
+        smooth_angle,
         ..crate::scene::Ground::new(mesh).at(At::new("terrain", "mesh"))?
     })
 }

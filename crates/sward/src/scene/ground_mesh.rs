@@ -53,6 +53,10 @@ pub struct GroundMesh {
     /// One map coordinate per position when present, with (0, 0) at the map's
     /// first texel row and column (see [`LayoutMapping::Uv`]).
     pub uvs: Option<Vec<Vec2>>,
+    /// One unit normal per position when present: clumps stand along it,
+    /// interpolated over each triangle. The loaders leave it `None`;
+    /// [`GroundMesh::with_corner_normals`] sets it.
+    pub normals: Option<Vec<Vec3>>,
     /// Triangles, three indices each, counter-clockwise seen from the side grass
     /// grows on: the front normal is `(b - a) × (c - a)` normalized.
     pub indices: Vec<u32>,
@@ -71,13 +75,20 @@ impl GroundMesh {
             name: name.to_string(),
             positions,
             uvs,
+            normals: None,
             indices,
         };
-        mesh.check().map_err(|reason| Error::InvalidGroundMesh {
-            mesh: name.to_string(),
-            reason,
-        })?;
+        mesh.validate()?;
         Ok(mesh)
+    }
+
+    /// The checks of [`GroundMesh::new`], for a mesh whose fields were
+    /// changed since (given [`GroundMesh::normals`] among them).
+    pub fn validate(&self) -> Result<()> {
+        self.check().map_err(|reason| Error::InvalidGroundMesh {
+            mesh: self.name.clone(),
+            reason,
+        })
     }
 
     fn check(&self) -> std::result::Result<(), String> {
@@ -102,10 +113,15 @@ impl GroundMesh {
                 u32::MAX / 2
             ));
         }
-        match &self.uvs {
-            Some(uv) if uv.len() != self.positions.len() => Err(format!(
+        match (&self.uvs, &self.normals) {
+            (Some(uv), _) if uv.len() != self.positions.len() => Err(format!(
                 "has {} texture coordinates for {} vertices (needs one per vertex)",
                 uv.len(),
+                self.positions.len()
+            )),
+            (_, Some(n)) if n.len() != self.positions.len() => Err(format!(
+                "has {} normals for {} vertices (needs one per vertex)",
+                n.len(),
                 self.positions.len()
             )),
             _ => Ok(()),
@@ -115,6 +131,16 @@ impl GroundMesh {
     fn check_vertices(&self) -> std::result::Result<(), String> {
         if let Some(i) = self.positions.iter().position(|p| !p.is_finite()) {
             return Err(format!("vertex {i} is not finite: {}", fmt3(self.positions[i])));
+        }
+        let normals = self.normals.as_deref().unwrap_or(&[]);
+        if let Some(i) = normals
+            .iter()
+            .position(|n| !(n.is_finite() && (n.length() - 1.0).abs() < 1e-3))
+        {
+            return Err(format!(
+                "normal of vertex {i} is not a finite unit vector: {}",
+                fmt3(normals[i])
+            ));
         }
         let uvs = self.uvs.as_deref().unwrap_or(&[]);
         match uvs.iter().position(|uv| !uv.is_finite()) {
@@ -221,6 +247,76 @@ impl GroundMesh {
     pub fn normal(&self, t: usize) -> Vec3 {
         let [a, b, c] = self.triangle(t);
         (b - a).cross(c - a).normalize()
+    }
+
+    /// The normal clumps stand along at each corner (one per index): the
+    /// given [`GroundMesh::normals`], or else the mean of the normals of
+    /// the triangles meeting at the corner's position whose normal lies
+    /// within `smooth_angle` degrees of this triangle's, each weighted by
+    /// its angle at the corner (so how a face is split into triangles does
+    /// not matter). A curved surface (a planet, rolling ground) is smooth
+    /// across its facets, while a sharper crease (a roof's ridge, a wall's
+    /// foot) keeps each side's own normal; 0 gives the flat normals.
+    /// Corners meet by position, so a seam of split vertices (uvs) is
+    /// smoothed too.
+    pub fn corner_normals(&self, smooth_angle: f32) -> Vec<Vec3> {
+        if let Some(n) = &self.normals {
+            return self.indices.iter().map(|&i| n[i as usize]).collect();
+        }
+        let flat: Vec<Vec3> = (0..self.triangle_count()).map(|t| self.normal(t)).collect();
+        if smooth_angle.is_nan() || smooth_angle <= 0.0 {
+            return (0..self.indices.len()).map(|k| flat[k / 3]).collect();
+        }
+        // -0.0 + 0.0 is +0.0: both zeros are one position.
+        let key = |i: u32| (self.positions[i as usize] + Vec3::ZERO).to_array().map(f32::to_bits);
+        let mut meeting: HashMap<[u32; 3], Vec<u32>> = HashMap::new();
+        for (k, &i) in self.indices.iter().enumerate() {
+            meeting.entry(key(i)).or_default().push(k as u32);
+        }
+        let weighted: Vec<Vec3> = (0..self.indices.len())
+            .map(|k| flat[k / 3] * self.corner_angle(k))
+            .collect();
+        let cos = smooth_angle.min(180.0).to_radians().cos() - 1e-6;
+        self.indices
+            .iter()
+            .enumerate()
+            .map(|(k, &i)| {
+                let own = flat[k / 3];
+                let sum: Vec3 = meeting[&key(i)]
+                    .iter()
+                    .filter(|&&c| flat[c as usize / 3].dot(own) >= cos)
+                    .map(|&c| weighted[c as usize])
+                    .sum();
+                sum.normalize_or(own)
+            })
+            .collect()
+    }
+
+    /// The angle (radians) of corner `k` (an index into `indices`) in its triangle.
+    fn corner_angle(&self, k: usize) -> f32 {
+        let [a, b, c] = self.triangle(k / 3);
+        let (p, q, r) = match k % 3 {
+            0 => (a, b, c),
+            1 => (b, c, a),
+            _ => (c, a, b),
+        };
+        (q - p).angle_between(r - p)
+    }
+
+    /// The mesh with one vertex per corner, each with its
+    /// [`GroundMesh::corner_normals`] as [`GroundMesh::normals`].
+    pub fn with_corner_normals(&self, smooth_angle: f32) -> Self {
+        let corner = |i: &u32| self.positions[*i as usize];
+        Self {
+            name: self.name.clone(),
+            positions: self.indices.iter().map(corner).collect(),
+            uvs: self
+                .uvs
+                .as_ref()
+                .map(|uv| self.indices.iter().map(|&i| uv[i as usize]).collect()),
+            normals: Some(self.corner_normals(smooth_angle)),
+            indices: (0..self.indices.len() as u32).collect(),
+        }
     }
 
     /// Area of triangle `t` (m²).
@@ -330,7 +426,8 @@ impl GroundMesh {
 
     /// Splits every triangle at the midpoint of its longest edge, recursively,
     /// until no edge is longer than `max_edge` (m). Children of triangle i come
-    /// before those of i + 1, winding and normals are kept, uvs interpolated;
+    /// before those of i + 1, winding and normals are kept, uvs (and
+    /// [`GroundMesh::normals`]) interpolated;
     /// midpoints are not shared between neighbours. A `max_edge` that is not a
     /// positive number returns a clone.
     pub fn subdivided(&self, max_edge: f32) -> GroundMesh {
@@ -373,6 +470,9 @@ impl GroundMesh {
         if let Some(uv) = &mut self.uvs {
             uv.push((uv[i] + uv[j]) * 0.5);
         }
+        if let Some(n) = &mut self.normals {
+            n.push((n[i] + n[j]).normalize_or(n[i]));
+        }
         m
     }
 
@@ -411,6 +511,7 @@ impl GroundMesh {
             name: name.to_string(),
             positions: dirs.iter().map(|&d| center + d * radius).collect(),
             uvs: Some(uvs),
+            normals: None,
             indices: tris.into_iter().flatten().collect(),
         }
     }
@@ -444,6 +545,7 @@ impl GroundMesh {
             name: name.to_string(),
             positions,
             uvs: Some(uvs),
+            normals: None,
             indices,
         }
     }
@@ -517,6 +619,7 @@ impl GroundMesh {
             name: name.to_string(),
             positions: Vec::with_capacity(24),
             uvs: None,
+            normals: None,
             indices: Vec::with_capacity(36),
         };
         for (quad, out) in faces {
@@ -963,6 +1066,71 @@ mod tests {
         assert_eq!(m, base.subdivided(max_edge));
         assert_eq!(base.subdivided(f32::NAN), base);
         assert_eq!(base.subdivided(0.0), base);
+    }
+
+    #[test]
+    fn corner_normals_are_smooth_across_gentle_facets_and_sharp_at_creases() {
+        // A sphere's corners meet at about 12 degrees: each gets the sphere's normal.
+        let ball = GroundMesh::icosphere("ball", Vec3::new(1.0, 2.0, 3.0), 2.0, 2);
+        let normals = ball.corner_normals(45.0);
+        for (k, &i) in ball.indices.iter().enumerate() {
+            let radial = (ball.positions[i as usize] - Vec3::new(1.0, 2.0, 3.0)).normalize();
+            assert!(
+                normals[k].dot(radial) > 0.9995,
+                "corner {k}: {} for {radial}",
+                normals[k]
+            );
+            assert!(
+                ball.normal(k / 3).dot(radial) < 0.999,
+                "corner {k}: the facet is not the sphere"
+            );
+        }
+        // 0 degrees: every corner keeps its triangle's normal.
+        let flat = ball.corner_normals(0.0);
+        assert!((0..flat.len()).all(|k| flat[k] == ball.normal(k / 3)));
+        // A box's faces meet at 90 degrees: sharp at 45, rounded at 100.
+        let house = GroundMesh::house("house", Vec2::ZERO, 0.0, 2.0, 1.0);
+        let sharp = house.corner_normals(45.0);
+        assert!((0..sharp.len()).all(|k| sharp[k].abs_diff_eq(house.normal(k / 3), 1e-6)));
+        let round = house.corner_normals(100.0);
+        let top = Vec3::new(1.0, 1.0, 1.0);
+        let k = house
+            .indices
+            .iter()
+            .position(|&i| house.positions[i as usize] == top)
+            .unwrap();
+        // The roof, x and z walls meet there, equal in area: the diagonal.
+        assert!(round[k].abs_diff_eq(top.normalize(), 1e-5), "{}", round[k]);
+    }
+
+    #[test]
+    fn corner_normals_travel_with_the_corners_and_are_interpolated_by_splits() {
+        let ball = GroundMesh::icosphere("ball", Vec3::ZERO, 3.0, 1);
+        let smooth = ball.with_corner_normals(45.0);
+        assert_eq!(smooth.positions.len(), ball.indices.len());
+        assert_eq!(
+            smooth.corner_normals(0.0),
+            ball.corner_normals(45.0),
+            "given normals win"
+        );
+        assert!(smooth.validate().is_ok());
+        let split = smooth.subdivided(0.5);
+        let normals = split.normals.as_ref().unwrap();
+        assert_eq!(normals.len(), split.positions.len());
+        // Midpoints of (nearly) radial normals are nearly radial.
+        for (p, n) in split.positions.iter().zip(normals) {
+            assert!(n.dot(p.normalize()) > 0.9995, "{n} at {p}");
+        }
+        let mut bad = smooth.clone();
+        bad.normals.as_mut().unwrap()[4] = Vec3::new(0.0, 2.0, 0.0);
+        let e = bad.validate().unwrap_err().to_string();
+        assert!(
+            e.contains("ball") && e.contains("normal of vertex 4 is not a finite unit vector"),
+            "{e}"
+        );
+        bad.normals.as_mut().unwrap().pop();
+        let e = bad.validate().unwrap_err().to_string();
+        assert!(e.contains("normals for"), "{e}");
     }
 
     #[test]

@@ -100,6 +100,10 @@ pub struct Ground {
     /// Steepest surface grass grows on, degrees from +y (180: any facing,
     /// as on a planet; 90: no overhangs).
     pub max_slope: f32,
+    /// Facets meeting at less than this many degrees are smoothed: their
+    /// clumps stand along the interpolated normal, not the facet's
+    /// ([`ground_mesh::GroundMesh::corner_normals`]; 0: flat facets).
+    pub smooth_angle: f32,
     /// The mesh seen from above ([`ground_mesh::GroundMesh::top_surface`]):
     /// the ground scripted colliders roll on and statics, keep-out volumes
     /// and the viewer's ball are placed on ([`Scene::rest_terrain`]; camera
@@ -107,6 +111,10 @@ pub struct Ground {
     /// [`Ground::new`]; make the ground again after changing the mesh.
     pub top: Terrain,
 }
+
+/// [`Ground::smooth_angle`] by default, degrees: a planet's or rolling
+/// ground's facets are smooth, a roof's ridge and a wall's foot are not.
+pub const DEFAULT_SMOOTH_ANGLE: f32 = 45.0;
 
 /// Sample spacing of [`Ground::top`], metres.
 const TOP_CELL: f32 = 0.25;
@@ -120,6 +128,7 @@ impl Ground {
             mesh,
             mapping: ground_mesh::LayoutMapping::WorldXz,
             max_slope: 180.0,
+            smooth_angle: DEFAULT_SMOOTH_ANGLE,
         })
     }
 }

@@ -3,8 +3,8 @@
 // floor(A_<i * density) .. floor(A_<=i * density) of the whole mesh (A the
 // running area), each at a random point of it; the extent map, read at the
 // point through the mesh's map coordinates, decides which survive. A clump
-// stands along its triangle's normal; the direction map's lean is in the
-// triangle's map tangent frame; none grows on the parts of it that do not
+// stands along the normal interpolated from its triangle's corners; the
+// direction map's lean is in the map tangent frame there; none grows on the parts of it that do not
 // see the sky (MeshTriangle::covered). mode 0 counts, mode 1 writes, in candidate
 // order, as generate.wgsl does. CPU port: sward::field::mesh::cpu.
 #import layout.wgsl
@@ -21,18 +21,43 @@ struct MeshTriangle {
     c: vec3<f32>,
     // Index of its first candidate within its tile.
     tile_first: u32,
-    // Unit normal: the up vector of its clumps.
-    normal: vec3<f32>,
+    // Unit normal at a: interpolated with those at b and c, the up vector
+    // of its clumps.
+    normal_a: vec3<f32>,
     // Bit k: sub-triangle k (sub_triangle) is covered, grows nothing.
     covered: u32,
-    // Unit tangent along the direction map's x axis.
-    tangent: vec3<f32>,
+    normal_b: vec3<f32>,
+    _pad0: u32,
+    normal_c: vec3<f32>,
     _pad1: u32,
+    // Unit tangent along the direction map's x axis, in the triangle's plane.
+    tangent: vec3<f32>,
+    _pad2: u32,
     // Layout-map coordinates of a, b, c in 1/MAP_SUBTEXELS texels.
     map_a: vec2<i32>,
     map_b: vec2<i32>,
     map_c: vec2<i32>,
-    _pad2: vec2<u32>,
+    _pad3: vec2<u32>,
+}
+
+// A clump's up vector and map tangent at barycentric weights w (of b and
+// c): the corner normals interpolated, the tangent projected onto the
+// plane it is normal to. Rust: field::mesh::cpu::surface_frame.
+struct SurfaceFrame {
+    normal: vec3<f32>,
+    tangent: vec3<f32>,
+}
+
+fn surface_frame(t: MeshTriangle, w: vec2<f32>) -> SurfaceFrame {
+    var f: SurfaceFrame;
+    f.normal = normalize(t.normal_a * (1.0 - w.x - w.y) + t.normal_b * w.x + t.normal_c * w.y);
+    let projected = t.tangent - f.normal * dot(t.tangent, f.normal);
+    if length(projected) > 1e-4 {
+        f.tangent = normalize(projected);
+    } else {
+        f.tangent = surface_tangent(f.normal);
+    }
+    return f;
 }
 
 
@@ -120,13 +145,14 @@ fn candidate(t: MeshTriangle, k: u32) -> Candidate {
     let w = (vec2<f32>(f32(u), f32(v)) + 0.5) / f32(BARY_STEPS);
     out.clump.position = t.a + (t.b - t.a) * w.x + (t.c - t.a) * w.y;
     let a = clump_attributes(h, lay, params);
+    let f = surface_frame(t, w);
     // The lean from the map's frame (tangent, cross(tangent, normal)) into
     // the clump's (surface_tangent): the same vector on the surface.
-    let lean = t.tangent * a.lean.x + cross(t.tangent, t.normal) * a.lean.y;
-    let st = surface_tangent(t.normal);
-    out.clump.orientation = pack_orientation(t.normal, a.yaw);
+    let lean = f.tangent * a.lean.x + cross(f.tangent, f.normal) * a.lean.y;
+    let st = surface_tangent(f.normal);
+    out.clump.orientation = pack_orientation(f.normal, a.yaw);
     out.clump.size = a.size;
-    out.clump.lean = pack2x16float(vec2<f32>(dot(lean, st), dot(lean, cross(st, t.normal))));
+    out.clump.lean = pack2x16float(vec2<f32>(dot(lean, st), dot(lean, cross(st, f.normal))));
     out.clump.info = a.info;
     out.clump.slot = NO_SLOT;
     return out;

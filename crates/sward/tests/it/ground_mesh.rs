@@ -129,6 +129,53 @@ fn clumps_on_a_sphere_planet_stand_along_its_normal() {
     assert!((share - 0.5).abs() < 0.05, "{share} of the clumps below the equator");
 }
 
+#[test]
+fn clumps_on_a_coarse_planet_stand_along_the_sphere_and_on_flat_facets_do_not() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("clumps_on_a_coarse_planet");
+    // Twice split: 320 facets, up to about 10 degrees off the sphere.
+    let (centre, radius) = (Vec3::new(-3.0, 20.0, 1.0), 8.0);
+    let planet = GroundMesh::icosphere("coarse planet", centre, radius, 2);
+    let config = FieldConfig {
+        density: 4.0,
+        seed,
+        ..Default::default()
+    };
+    let worst = |smooth_angle: f32| {
+        let mut scene = scene_on(
+            planet.clone(),
+            LayoutMapping::Uv,
+            LayoutMaps::uniform((8, 8), 1.0, Vec3::Y, 0.3),
+        );
+        scene.ground.as_mut().unwrap().smooth_angle = smooth_angle;
+        let (_, gpu, cpu) = gpu_and_cpu(&ctx, &scene, &config);
+        assert!(gpu.len() > 2000, "seed {seed}: {} clumps", gpu.len());
+        common::assert_matches_cpu(&gpu, &cpu, &format!("seed {seed}, smooth angle {smooth_angle}"));
+        gpu.iter()
+            .map(|c| {
+                c.up()
+                    .dot((c.root() - centre).normalize())
+                    .clamp(-1.0, 1.0)
+                    .acos()
+                    .to_degrees()
+            })
+            .fold(0.0f32, f32::max)
+    };
+    // The corner normals are the sphere's, so the interpolated one is the
+    // radial direction up to the split midpoints' normalization and the
+    // orientation word's precision.
+    let smooth = worst(sward::scene::DEFAULT_SMOOTH_ANGLE);
+    assert!(
+        smooth < 1.0,
+        "seed {seed}: a clump stands {smooth} degrees off the sphere"
+    );
+    let flat = worst(0.0);
+    assert!(
+        flat > 6.0,
+        "seed {seed}: flat facets, yet every clump within {flat} degrees of the sphere"
+    );
+}
+
 /// Clumps whose root lies over the house's footprint (inside its walls).
 fn over_footprint(c: &Clump, half: f32) -> bool {
     c.position[0].abs() < half - 0.01 && c.position[2].abs() < half - 0.01

@@ -4,6 +4,7 @@
 use std::mem::{offset_of, size_of};
 use sward::base::wind::WindUniform;
 use sward::field::generate::GenParams;
+use sward::field::mesh::MeshTriangle;
 use sward::render::FrameUniform;
 use sward::shaders;
 use sward::Clump;
@@ -248,6 +249,32 @@ fn rust_mirrors_match_wgsl_layouts() {
             ("mode", offset_of!(GenParams, mode)),
             ("slot_base", offset_of!(GenParams, slot_base)),
             ("map_repeat", offset_of!(GenParams, map_repeat)),
+        ],
+    );
+    let map = offset_of!(MeshTriangle, map);
+    check(
+        &parse(&shaders::GENERATE_MESH),
+        "MeshTriangle",
+        size_of::<MeshTriangle>(),
+        &[
+            ("a", offset_of!(MeshTriangle, a)),
+            ("first", offset_of!(MeshTriangle, first)),
+            ("b", offset_of!(MeshTriangle, b)),
+            ("count", offset_of!(MeshTriangle, count)),
+            ("c", offset_of!(MeshTriangle, c)),
+            ("tile_first", offset_of!(MeshTriangle, tile_first)),
+            ("normal_a", offset_of!(MeshTriangle, normal_a)),
+            ("covered", offset_of!(MeshTriangle, covered)),
+            ("normal_b", offset_of!(MeshTriangle, normal_b)),
+            ("_pad0", offset_of!(MeshTriangle, _pad0)),
+            ("normal_c", offset_of!(MeshTriangle, normal_c)),
+            ("_pad1", offset_of!(MeshTriangle, _pad1)),
+            ("tangent", offset_of!(MeshTriangle, tangent)),
+            ("_pad2", offset_of!(MeshTriangle, _pad2)),
+            ("map_a", map),
+            ("map_b", map + 8),
+            ("map_c", map + 16),
+            ("_pad3", offset_of!(MeshTriangle, _pad3)),
         ],
     );
 }
