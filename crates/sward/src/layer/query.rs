@@ -116,6 +116,8 @@ pub fn from_maps(maps: &LayoutMaps, rect: &MapRect, config: &FieldConfig, at: Ve
 #[derive(Clone, Debug)]
 pub struct QueryMaps {
     /// `None` when the field keeps its own (editable) or grows on a mesh.
+    /// Only what a query reads: the direction map is left empty (3 of the 5
+    /// bytes a texel, 50 MB of 4096² maps).
     pub maps: Option<LayoutMaps>,
     /// Where the maps lie.
     pub rect: MapRect,
@@ -128,7 +130,13 @@ impl QueryMaps {
     pub fn new(scene: &crate::Scene, field: &crate::Field) -> Self {
         let own = field.layout_maps().is_some() || scene.ground.is_some();
         Self {
-            maps: (!own).then(|| scene.maps.clone()),
+            maps: (!own).then(|| LayoutMaps {
+                resolution: scene.maps.resolution,
+                extent: scene.maps.extent.clone(),
+                messiness: scene.maps.messiness.clone(),
+                direction: Vec::new(),
+                edits: scene.maps.edits.clone(),
+            }),
             rect: MapRect {
                 origin: scene.terrain.origin,
                 size: scene.terrain.size,
