@@ -9,8 +9,9 @@ use glam::{Mat4, Vec2, Vec3};
 use std::path::Path;
 
 /// Loads `path` (`.gltf` or `.glb`) as one ground mesh. Texture
-/// coordinates (`TEXCOORD_0`) are kept when every primitive has them;
-/// glTF's (0, 0) is already the image's top-left, the maps' first texel.
+/// coordinates (`TEXCOORD_0`) and normals (`NORMAL`, placed by the node's
+/// transform) are each kept when every primitive has them; glTF's (0, 0)
+/// is already the image's top-left, the maps' first texel.
 pub fn load(path: &Path) -> Result<GroundMesh> {
     let name = path.display().to_string();
     let bad = |reason: String| Error::InvalidGroundMesh {
@@ -39,8 +40,14 @@ pub fn load(path: &Path) -> Result<GroundMesh> {
             }
         }
     }
-    let uvs = (parts.with_uvs == parts.primitives && parts.primitives > 0).then_some(parts.uvs);
-    GroundMesh::new(&name, parts.positions, uvs, parts.indices)
+    let every = |n: usize| n == parts.primitives && parts.primitives > 0;
+    let uvs = every(parts.with_uvs).then_some(parts.uvs);
+    let normals = every(parts.with_normals).then_some(parts.normals);
+    let mesh = GroundMesh::new(&name, parts.positions, uvs, parts.indices)?;
+    match normals {
+        Some(n) => mesh.with_normals(n),
+        None => Ok(mesh),
+    }
 }
 
 /// A buffer's bytes: the `.glb` blob, a `data:` URI or a file beside `path`.
@@ -79,9 +86,11 @@ fn buffer_data(b: &gltf::Buffer, blob: Option<&[u8]>, path: &Path) -> std::resul
 struct Parts {
     positions: Vec<Vec3>,
     uvs: Vec<Vec2>,
+    normals: Vec<Vec3>,
     indices: Vec<u32>,
     primitives: usize,
     with_uvs: usize,
+    with_normals: usize,
 }
 
 impl Parts {
@@ -113,6 +122,15 @@ impl Parts {
             } else {
                 self.uvs.resize(self.positions.len(), Vec2::ZERO);
             }
+            if let Some(n) = reader.read_normals() {
+                // Normals go by the inverse transpose; a zero one stays zero
+                // and fails the mesh's check, naming the vertex.
+                let to_world = glam::Mat3::from_mat4(world).inverse().transpose();
+                self.normals
+                    .extend(n.map(|n| (to_world * Vec3::from(n)).normalize_or_zero()));
+                self.with_normals += 1;
+            }
+            self.normals.resize(self.positions.len(), Vec3::ZERO);
             let first = self.indices.len();
             match reader.read_indices() {
                 Some(i) => self.indices.extend(i.into_u32().map(|i| base + i)),

@@ -53,9 +53,11 @@ pub struct GroundMesh {
     /// One map coordinate per position when present, with (0, 0) at the map's
     /// first texel row and column (see [`LayoutMapping::Uv`]).
     pub uvs: Option<Vec<Vec2>>,
-    /// One unit normal per position when present: clumps stand along it,
-    /// interpolated over each triangle. The loaders leave it `None`;
-    /// [`GroundMesh::with_corner_normals`] sets it.
+    /// One unit normal per position when present (a file's OBJ `vn` or
+    /// glTF `NORMAL`, [`GroundMesh::with_normals`], or
+    /// [`GroundMesh::with_corner_normals`]): clumps stand along it,
+    /// interpolated over each triangle. `None`: computed from the faces
+    /// ([`GroundMesh::corner_normals`]).
     pub normals: Option<Vec<Vec3>>,
     /// Triangles, three indices each, counter-clockwise seen from the side grass
     /// grows on: the front normal is `(b - a) × (c - a)` normalized.
@@ -77,6 +79,16 @@ impl GroundMesh {
             uvs,
             normals: None,
             indices,
+        };
+        mesh.validate()?;
+        Ok(mesh)
+    }
+
+    /// The mesh with one unit normal per position (a file's), checked.
+    pub fn with_normals(self, normals: Vec<Vec3>) -> Result<Self> {
+        let mesh = Self {
+            normals: Some(normals),
+            ..self
         };
         mesh.validate()?;
         Ok(mesh)
@@ -200,10 +212,11 @@ impl GroundMesh {
         Self::parse_obj(&text, &path.display().to_string())
     }
 
-    /// Parses Wavefront OBJ text: `v`, `vt` and `f` lines (corners `v`, `v/vt`,
-    /// `v//vn`, `v/vt/vn`, negative indices relative); polygons are fanned,
-    /// other lines ignored. Each distinct (v, vt) pair becomes one vertex, and
-    /// `vt` is stored as (u, 1 - v) so (0, 0) is the map's top-left texel.
+    /// Parses Wavefront OBJ text: `v`, `vt`, `vn` and `f` lines (corners `v`,
+    /// `v/vt`, `v//vn`, `v/vt/vn`, negative indices relative); polygons are
+    /// fanned, other lines ignored. Each distinct (v, vt, vn) triple becomes
+    /// one vertex, and `vt` is stored as (u, 1 - v) so (0, 0) is the map's
+    /// top-left texel. The `vn` normals are kept when every corner has one.
     /// `name` names the mesh in errors.
     pub fn parse_obj(text: &str, name: &str) -> Result<Self> {
         let mut obj = ObjReader::default();
@@ -214,7 +227,12 @@ impl GroundMesh {
             })?;
         }
         let uvs = (obj.has_vt == Some(true)).then_some(obj.out_uvs);
-        Self::new(name, obj.out_positions, uvs, obj.indices)
+        let normals = obj.all_vn.then_some(obj.out_normals);
+        let mesh = Self::new(name, obj.out_positions, uvs, obj.indices)?;
+        match normals {
+            Some(n) => mesh.with_normals(n),
+            None => Ok(mesh),
+        }
     }
 
     /// Checks the mesh carries what `mapping` reads.
@@ -258,12 +276,21 @@ impl GroundMesh {
     /// across its facets, while a sharper crease (a roof's ridge, a wall's
     /// foot) keeps each side's own normal; 0 gives the flat normals.
     /// Corners meet by position, so a seam of split vertices (uvs) is
-    /// smoothed too.
+    /// smoothed too. A given normal facing away from its triangle (more
+    /// than 90 degrees off: a flipped normal) gives way to the triangle's.
     pub fn corner_normals(&self, smooth_angle: f32) -> Vec<Vec3> {
-        if let Some(n) = &self.normals {
-            return self.indices.iter().map(|&i| n[i as usize]).collect();
-        }
         let flat: Vec<Vec3> = (0..self.triangle_count()).map(|t| self.normal(t)).collect();
+        if let Some(n) = &self.normals {
+            let given = |(k, &i): (usize, &u32)| {
+                let n = n[i as usize];
+                if n.dot(flat[k / 3]) > 0.0 {
+                    n
+                } else {
+                    flat[k / 3]
+                }
+            };
+            return self.indices.iter().enumerate().map(given).collect();
+        }
         if smooth_angle.is_nan() || smooth_angle <= 0.0 {
             return (0..self.indices.len()).map(|k| flat[k / 3]).collect();
         }
@@ -705,16 +732,37 @@ fn split_sphere(dirs: &mut Vec<Vec3>, tris: &[[u32; 3]]) -> Vec<[u32; 3]> {
 
 /// Parsing state of [`GroundMesh::parse_obj`]: OBJ's separate position and
 /// texture indices, and the de-indexed output built from them.
-#[derive(Default)]
 struct ObjReader {
     positions: Vec<Vec3>,
     texcoords: Vec<Vec2>,
-    corners: HashMap<(u32, Option<u32>), u32>,
+    normals: Vec<Vec3>,
+    corners: HashMap<(u32, Option<u32>, Option<u32>), u32>,
     out_positions: Vec<Vec3>,
     out_uvs: Vec<Vec2>,
+    /// Each output vertex's `vn` (zero where its corner has none).
+    out_normals: Vec<Vec3>,
     indices: Vec<u32>,
     /// Whether the face corners seen so far have `vt`; `None` before the first.
     has_vt: Option<bool>,
+    /// Whether every face corner seen so far has a `vn`.
+    all_vn: bool,
+}
+
+impl Default for ObjReader {
+    fn default() -> Self {
+        Self {
+            positions: Vec::new(),
+            texcoords: Vec::new(),
+            normals: Vec::new(),
+            corners: HashMap::new(),
+            out_positions: Vec::new(),
+            out_uvs: Vec::new(),
+            out_normals: Vec::new(),
+            indices: Vec::new(),
+            has_vt: None,
+            all_vn: true,
+        }
+    }
 }
 
 impl ObjReader {
@@ -741,6 +789,17 @@ impl ObjReader {
                 // OBJ's v points up the image; maps count rows down from the top.
                 self.texcoords
                     .push(Vec2::new(t[0], 1.0 - t.get(1).copied().unwrap_or(0.0)));
+            }
+            Some("vn") => {
+                let n = floats(it, 3, 3, "a normal needs x y z")?;
+                let n = Vec3::new(n[0], n[1], n[2]);
+                if !(n.is_finite() && n.length() > 1e-12) {
+                    return Err(format!(
+                        "normal {} is not a finite, non-zero vector: {n}",
+                        self.normals.len() + 1
+                    ));
+                }
+                self.normals.push(n.normalize());
             }
             Some("f") => self.face(it)?,
             _ => {}
@@ -775,13 +834,20 @@ impl ObjReader {
         if *self.has_vt.get_or_insert(vt.is_some()) != vt.is_some() {
             return Err("face corners without texture coordinates beside ones with them".into());
         }
+        let vn = match parts.get(2) {
+            Some(s) if !s.is_empty() => Some(resolve(s, self.normals.len(), "normal", tok)?),
+            _ => None,
+        };
+        self.all_vn &= vn.is_some();
         let next = self.out_positions.len() as u32;
-        let id = *self.corners.entry((v, vt)).or_insert(next);
+        let id = *self.corners.entry((v, vt, vn)).or_insert(next);
         if id == next {
             self.out_positions.push(self.positions[v as usize]);
             if let Some(t) = vt {
                 self.out_uvs.push(self.texcoords[t as usize]);
             }
+            self.out_normals
+                .push(vn.map_or(Vec3::ZERO, |n| self.normals[n as usize]));
         }
         Ok(id)
     }
@@ -863,7 +929,7 @@ mod tests {
     fn obj_corner_forms_and_deindexing() {
         let text = "# a quad and a triangle\no quad\nv 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\n\
                     vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 1 0\ns off\nusemtl grass\n\
-                    f 1/1/1 4/4/1 3/3/1 2/2/1\nf -4/-4 -1/-1 -2/2\n";
+                    f 1/1/1 4/4/1 3/3/1 2/2/1\nf -4/-4/1 -1/-1/-1 -2/2/1\n";
         let m = GroundMesh::parse_obj(text, "q").unwrap();
         // The second face reuses (1,1), (4,4), (3,3) and adds (3,2).
         assert_eq!(m.positions.len(), 5);
@@ -875,11 +941,46 @@ mod tests {
         assert_eq!(uvs[2], Vec2::new(1.0, 0.0));
         assert_eq!(uvs[4], Vec2::new(1.0, 1.0));
         assert!((0..3).all(|t| m.normal(t).abs_diff_eq(Vec3::Y, 1e-6)));
+        assert_eq!(m.normals, Some(vec![Vec3::Y; 5]), "every corner has its vn");
+    }
+
+    #[test]
+    fn obj_normals_are_kept_when_every_corner_has_one() {
+        // A ridge of two faces, their shared edge's vn along +y: smooth.
+        let ridge = "v 0 0 0\nv 0 0 1\nv 1 1 0\nv 1 1 1\nv 2 0 0\nv 2 0 1\n\
+                     vn -1 1 0\nvn 0 1 0\nvn 1 1 0\n\
+                     f 1//1 2//1 4//2 3//2\nf 3//2 4//2 6//3 5//3\n";
+        let m = GroundMesh::parse_obj(ridge, "ridge").unwrap();
+        let n = m.corner_normals(0.0);
+        let on_ridge = |k: usize| m.positions[m.indices[k] as usize].y == 1.0;
+        // Given normals win over the angle (0 would be flat).
+        assert!((0..n.len()).filter(|&k| on_ridge(k)).all(|k| n[k] == Vec3::Y));
+        let s2 = std::f32::consts::FRAC_1_SQRT_2;
+        assert!((0..n.len())
+            .filter(|&k| !on_ridge(k))
+            .all(|k| (n[k].y - s2).abs() < 1e-6));
+        // A flipped vn (pointing into the ground) gives way to its face's normal.
+        let flipped = ridge.replace("vn 0 1 0", "vn 0 -1 0");
+        let m = GroundMesh::parse_obj(&flipped, "flipped").unwrap();
+        let n = m.corner_normals(45.0);
+        for k in (0..n.len()).filter(|&k| on_ridge(k)) {
+            assert_eq!(n[k], m.normal(k / 3), "corner {k}");
+        }
+        // One face without vn: the file's normals are dropped.
+        let mixed = ridge.replace("f 3//2 4//2 6//3 5//3", "f 3 4 6 5");
+        assert!(GroundMesh::parse_obj(&mixed, "mixed").unwrap().normals.is_none());
+        let e = reason(GroundMesh::parse_obj(&ridge.replace("vn 1 1 0", "vn 0 0 0"), "zero"));
+        assert!(e.contains("line 9: normal 3 is not a finite, non-zero vector"), "{e}");
+        let e = reason(GroundMesh::parse_obj(&ridge.replace("6//3", "6//7"), "range"));
+        assert!(
+            e.contains("normal index 7 in face corner \"6//7\" out of range (3 so far)"),
+            "{e}"
+        );
     }
 
     #[test]
     fn obj_without_texture_coordinates() {
-        let text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1//1 2//1 3//1\nf -4 -1 -3\n";
+        let text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvn 0 0 1\nf 1//1 2//1 3//1\nf -4//1 -1//1 -3//1\n";
         let m = GroundMesh::parse_obj(text, "n").unwrap();
         assert!(m.uvs.is_none());
         assert_eq!(m.positions.len(), 4);

@@ -504,26 +504,31 @@ fn quad_buffer() -> Vec<u8> {
     let mut b: Vec<u8> = bytemuck::cast_slice(&p).to_vec();
     b.extend_from_slice(bytemuck::cast_slice(&uv));
     b.extend_from_slice(bytemuck::cast_slice(&idx));
+    // Normals leaning toward +x, so the mirrored node's lean toward -x.
+    b.extend_from_slice(bytemuck::cast_slice(&[[0.6f32, 0.8, 0.0]; 4]));
     b
 }
 
 /// The quad's glTF JSON: drawn by a node moved 10 m along x and by a node
-/// mirrored in x (its faces must stay facing up); `uri` for the buffer.
+/// mirrored in x (its faces must stay facing up, its normals mirrored);
+/// `uri` for the buffer.
 fn quad_json(uri: Option<String>) -> String {
     let uri = uri.map_or(String::new(), |u| format!("\"uri\": \"{u}\", "));
     format!(
         r#"{{"asset": {{"version": "2.0"}}, "scene": 0,
   "scenes": [{{"nodes": [0, 1]}}],
   "nodes": [{{"mesh": 0, "translation": [10, 0, 0]}}, {{"mesh": 0, "scale": [-1, 1, 1]}}],
-  "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0, "TEXCOORD_0": 1}}, "indices": 2}}]}}],
-  "buffers": [{{{uri}"byteLength": 92}}],
+  "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0, "TEXCOORD_0": 1, "NORMAL": 3}}, "indices": 2}}]}}],
+  "buffers": [{{{uri}"byteLength": 140}}],
   "bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": 48}},
     {{"buffer": 0, "byteOffset": 48, "byteLength": 32}},
-    {{"buffer": 0, "byteOffset": 80, "byteLength": 12}}],
+    {{"buffer": 0, "byteOffset": 80, "byteLength": 12}},
+    {{"buffer": 0, "byteOffset": 92, "byteLength": 48}}],
   "accessors": [
     {{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [0, 0, 0], "max": [1, 0, 1]}},
     {{"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"}},
-    {{"bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR"}}]}}"#
+    {{"bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR"}},
+    {{"bufferView": 3, "componentType": 5126, "count": 4, "type": "VEC3"}}]}}"#
     )
 }
 
@@ -575,6 +580,12 @@ fn gltf_ground_meshes_load_placed_by_their_nodes() {
         assert!((m.total_area() - 2.0).abs() < 1e-6, "{name}");
         let uvs = m.uvs.as_ref().expect("TEXCOORD_0 kept");
         assert_eq!(uvs[2], Vec2::new(1.0, 1.0), "{name}: glTF uvs as they are");
+        // NORMAL kept, placed by the node: the mirrored node's lean the other way.
+        let normals = m.normals.as_ref().expect("NORMAL kept");
+        for (p, n) in m.positions.iter().zip(normals) {
+            let want = Vec3::new(if p.x <= 0.0 { -0.6 } else { 0.6 }, 0.8, 0.0);
+            assert!(n.abs_diff_eq(want, 1e-6), "{name}: normal {n} at {p}");
+        }
     }
     // Bad files name themselves and the fault.
     std::fs::write(dir.join("broken.gltf"), "{\"asset\": ").unwrap();
