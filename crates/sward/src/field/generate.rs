@@ -332,6 +332,7 @@ impl GeneratePass {
         } else {
             &plan.triangles
         };
+        ctx.check_buffer_size("ground mesh triangles", std::mem::size_of_val(tris) as u64)?;
         let triangles = storage(ctx, "sward ground mesh triangles", bytemuck::cast_slice(tris));
         let ranges = storage(ctx, "sward tile triangles", bytemuck::cast_slice(&plan.tile_triangles));
         self.run_over(ctx, params, &triangles, Some(&ranges), maps, tile_order)

@@ -18,7 +18,8 @@
 //! meets the mesh or a blocker (a static mesh) again (the ground under a
 //! roof, an overhang or a rock, inside a closed shape) grows none; the
 //! test is made for 16 sub-triangles of each ([`sub_triangle`]). Nor does
-//! a triangle steeper than the ground's `max_slope` grow any.
+//! a triangle steeper than the ground's `max_slope` grow any (its flat
+//! normal decides; a clump near a smoothed edge may lean a little past it).
 
 use crate::base::geom::Aabb;
 use crate::field::clump::{pack2x16float, pack_orientation, surface_tangent, Clump, NO_SLOT};
@@ -97,11 +98,10 @@ impl MeshPlan {
     pub fn new(ground: &Ground, blockers: &[Vec3], layout_res: (u32, u32), config: &FieldConfig) -> Result<Self> {
         let mapping = ground.mapping;
         ground.mesh.validate_mapping(mapping)?;
-        if !(0.0..=180.0).contains(&ground.max_slope) {
-            return Err(Error::invalid(
-                "max slope",
-                format!("{} degrees (0 to 180)", ground.max_slope),
-            ));
+        for (what, degrees) in [("max slope", ground.max_slope), ("smooth angle", ground.smooth_angle)] {
+            if !(0.0..=180.0).contains(&degrees) {
+                return Err(Error::invalid(what, format!("{degrees} degrees (0 to 180)")));
+            }
         }
         ground.mesh.validate()?;
         let max_edge = 0.5 * config.tile_size;
@@ -591,6 +591,39 @@ pub mod cpu {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The clump frame at a corner is that corner's normal; between them
+    /// the interpolation, normalized; the tangent is always perpendicular
+    /// to it and falls back to world x (or z) where the map tangent is the
+    /// normal itself.
+    #[test]
+    fn surface_frame_interpolates_corner_normals_and_keeps_the_tangent_on_the_surface() {
+        let (na, nb, nc) = (
+            Vec3::Y,
+            Vec3::new(1.0, 1.0, 0.0).normalize(),
+            Vec3::new(0.0, 1.0, 1.0).normalize(),
+        );
+        let t = MeshTriangle {
+            normal_a: na.to_array(),
+            normal_b: nb.to_array(),
+            normal_c: nc.to_array(),
+            tangent: [1.0, 0.0, 0.0],
+            ..Default::default()
+        };
+        for (w, want) in [(Vec2::ZERO, na), (Vec2::X, nb), (Vec2::Y, nc)] {
+            assert!(cpu::surface_frame(&t, w).0.abs_diff_eq(want, 1e-6), "{w}");
+        }
+        let (n, tangent) = cpu::surface_frame(&t, Vec2::new(0.25, 0.5));
+        let want = (na * 0.25 + nb * 0.25 + nc * 0.5).normalize();
+        assert!(n.abs_diff_eq(want, 1e-6) && (tangent.length() - 1.0).abs() < 1e-6);
+        assert!(tangent.dot(n).abs() < 1e-6 && tangent.x > 0.8, "{tangent}");
+        let along = MeshTriangle {
+            tangent: [0.0, 1.0, 0.0],
+            ..t
+        };
+        let (n, tangent) = cpu::surface_frame(&along, Vec2::ZERO);
+        assert_eq!((n, tangent), (Vec3::Y, surface_tangent(Vec3::Y)));
+    }
 
     /// Every sub-triangle's centroid lies in it, and the 16 split the
     /// triangle evenly.

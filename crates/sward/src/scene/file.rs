@@ -99,7 +99,8 @@ pub struct TerrainSection {
     #[serde(default = "default_max_slope")]
     pub max_slope: f32,
     /// Facets of the mesh meeting at less than this many degrees are
-    /// smoothed: clumps stand along the interpolated normal (0: flat).
+    /// smoothed: clumps stand along the interpolated normal (0: flat). A
+    /// file with normals of its own (`vn`, `NORMAL`) uses those instead.
     #[serde(default = "default_smooth_angle")]
     pub smooth_angle: f32,
 }

@@ -10,7 +10,8 @@ use std::path::Path;
 
 /// Loads `path` (`.gltf` or `.glb`) as one ground mesh. Texture
 /// coordinates (`TEXCOORD_0`) and normals (`NORMAL`, placed by the node's
-/// transform) are each kept when every primitive has them; glTF's (0, 0)
+/// transform; all dropped, with a warning, if one is zero) are each kept
+/// when every primitive has them; glTF's (0, 0)
 /// is already the image's top-left, the maps' first texel.
 pub fn load(path: &Path) -> Result<GroundMesh> {
     let name = path.display().to_string();
@@ -42,7 +43,12 @@ pub fn load(path: &Path) -> Result<GroundMesh> {
     }
     let every = |n: usize| n == parts.primitives && parts.primitives > 0;
     let uvs = every(parts.with_uvs).then_some(parts.uvs);
-    let normals = every(parts.with_normals).then_some(parts.normals);
+    let mut normals = every(parts.with_normals).then_some(parts.normals);
+    // A bad normal only costs the file its normals (they are optional).
+    if let Some(i) = normals.as_ref().and_then(|n| n.iter().position(|n| *n == Vec3::ZERO)) {
+        log::warn!("ground mesh {name}: its NORMALs are not used (vertex {i}'s is zero or not finite); they come from the faces");
+        normals = None;
+    }
     let mesh = GroundMesh::new(&name, parts.positions, uvs, parts.indices)?;
     match normals {
         Some(n) => mesh.with_normals(n),
@@ -123,8 +129,8 @@ impl Parts {
                 self.uvs.resize(self.positions.len(), Vec2::ZERO);
             }
             if let Some(n) = reader.read_normals() {
-                // Normals go by the inverse transpose; a zero one stays zero
-                // and fails the mesh's check, naming the vertex.
+                // Normals go by the inverse transpose; a zero or non-finite
+                // one becomes zero, and the file's normals are not used.
                 let to_world = glam::Mat3::from_mat4(world).inverse().transpose();
                 self.normals
                     .extend(n.map(|n| (to_world * Vec3::from(n)).normalize_or_zero()));

@@ -56,7 +56,8 @@ pub struct GroundMesh {
     /// One unit normal per position when present (a file's OBJ `vn` or
     /// glTF `NORMAL`, [`GroundMesh::with_normals`], or
     /// [`GroundMesh::with_corner_normals`]): clumps stand along it,
-    /// interpolated over each triangle. `None`: computed from the faces
+    /// interpolated over each triangle (given normals make the ground's
+    /// smooth angle moot). `None`: computed from the faces
     /// ([`GroundMesh::corner_normals`]).
     pub normals: Option<Vec<Vec3>>,
     /// Triangles, three indices each, counter-clockwise seen from the side grass
@@ -221,17 +222,21 @@ impl GroundMesh {
     pub fn parse_obj(text: &str, name: &str) -> Result<Self> {
         let mut obj = ObjReader::default();
         for (n, line) in text.lines().enumerate() {
+            obj.line_number = n + 1;
             obj.line(line).map_err(|what| Error::InvalidGroundMesh {
                 mesh: name.to_string(),
                 reason: format!("line {}: {what}", n + 1),
             })?;
         }
         let uvs = (obj.has_vt == Some(true)).then_some(obj.out_uvs);
-        let normals = obj.all_vn.then_some(obj.out_normals);
         let mesh = Self::new(name, obj.out_positions, uvs, obj.indices)?;
-        match normals {
-            Some(n) => mesh.with_normals(n),
-            None => Ok(mesh),
+        match (obj.normal_fault, obj.any_vn) {
+            (None, true) => mesh.with_normals(obj.out_normals),
+            (Some(fault), _) => {
+                log::warn!("ground mesh {name}: its vn normals are not used ({fault}); they come from the faces");
+                Ok(mesh)
+            }
+            (None, false) => Ok(mesh),
         }
     }
 
@@ -277,17 +282,15 @@ impl GroundMesh {
     /// foot) keeps each side's own normal; 0 gives the flat normals.
     /// Corners meet by position, so a seam of split vertices (uvs) is
     /// smoothed too. A given normal facing away from its triangle (more
-    /// than 90 degrees off: a flipped normal) gives way to the triangle's.
+    /// than 90 degrees off: a flipped normal) gives way to the triangle's,
+    /// as does a mean facing away (possible past 90 degrees).
     pub fn corner_normals(&self, smooth_angle: f32) -> Vec<Vec3> {
         let flat: Vec<Vec3> = (0..self.triangle_count()).map(|t| self.normal(t)).collect();
         if let Some(n) = &self.normals {
-            let given = |(k, &i): (usize, &u32)| {
-                let n = n[i as usize];
-                if n.dot(flat[k / 3]) > 0.0 {
-                    n
-                } else {
-                    flat[k / 3]
-                }
+            // `get`: a mesh whose normals were changed unchecked does not panic.
+            let given = |(k, &i): (usize, &u32)| match n.get(i as usize) {
+                Some(&n) if n.dot(flat[k / 3]) > 0.0 => n,
+                _ => flat[k / 3],
             };
             return self.indices.iter().enumerate().map(given).collect();
         }
@@ -314,7 +317,12 @@ impl GroundMesh {
                     .filter(|&&c| flat[c as usize / 3].dot(own) >= cos)
                     .map(|&c| weighted[c as usize])
                     .sum();
-                sum.normalize_or(own)
+                // Past 90 degrees the mean may face away (a thin wedge's edge).
+                if sum.dot(own) > 1e-6 {
+                    sum.normalize()
+                } else {
+                    own
+                }
             })
             .collect()
     }
@@ -454,7 +462,7 @@ impl GroundMesh {
     /// Splits every triangle at the midpoint of its longest edge, recursively,
     /// until no edge is longer than `max_edge` (m). Children of triangle i come
     /// before those of i + 1, winding and normals are kept, uvs (and
-    /// [`GroundMesh::normals`]) interpolated;
+    /// [`GroundMesh::normals`], left unnormalized) interpolated;
     /// midpoints are not shared between neighbours. A `max_edge` that is not a
     /// positive number returns a clone.
     pub fn subdivided(&self, max_edge: f32) -> GroundMesh {
@@ -498,7 +506,9 @@ impl GroundMesh {
             uv.push((uv[i] + uv[j]) * 0.5);
         }
         if let Some(n) = &mut self.normals {
-            n.push((n[i] + n[j]).normalize_or(n[i]));
+            // Not normalized: interpolating a split triangle's corners then
+            // gives the parent's interpolation exactly (the kernel normalizes).
+            n.push((n[i] + n[j]) * 0.5);
         }
         m
     }
@@ -732,6 +742,7 @@ fn split_sphere(dirs: &mut Vec<Vec3>, tris: &[[u32; 3]]) -> Vec<[u32; 3]> {
 
 /// Parsing state of [`GroundMesh::parse_obj`]: OBJ's separate position and
 /// texture indices, and the de-indexed output built from them.
+#[derive(Default)]
 struct ObjReader {
     positions: Vec<Vec3>,
     texcoords: Vec<Vec2>,
@@ -744,28 +755,23 @@ struct ObjReader {
     indices: Vec<u32>,
     /// Whether the face corners seen so far have `vt`; `None` before the first.
     has_vt: Option<bool>,
-    /// Whether every face corner seen so far has a `vn`.
-    all_vn: bool,
-}
-
-impl Default for ObjReader {
-    fn default() -> Self {
-        Self {
-            positions: Vec::new(),
-            texcoords: Vec::new(),
-            normals: Vec::new(),
-            corners: HashMap::new(),
-            out_positions: Vec::new(),
-            out_uvs: Vec::new(),
-            out_normals: Vec::new(),
-            indices: Vec::new(),
-            has_vt: None,
-            all_vn: true,
-        }
-    }
+    /// Whether a face corner seen so far has a `vn`.
+    any_vn: bool,
+    /// Whether a face corner seen so far has none.
+    any_missing: bool,
+    /// Why the file's normals cannot be used (the first fault, with its line).
+    normal_fault: Option<String>,
+    /// The line being read (from 1).
+    line_number: usize,
 }
 
 impl ObjReader {
+    /// Notes the first reason the file's normals cannot be used.
+    fn fault(&mut self, why: String) {
+        let line = self.line_number;
+        self.normal_fault.get_or_insert_with(|| format!("line {line}: {why}"));
+    }
+
     fn line(&mut self, line: &str) -> std::result::Result<(), String> {
         let line = line.split('#').next().unwrap_or("");
         let mut it = line.split_whitespace();
@@ -791,15 +797,18 @@ impl ObjReader {
                     .push(Vec2::new(t[0], 1.0 - t.get(1).copied().unwrap_or(0.0)));
             }
             Some("vn") => {
-                let n = floats(it, 3, 3, "a normal needs x y z")?;
-                let n = Vec3::new(n[0], n[1], n[2]);
-                if !(n.is_finite() && n.length() > 1e-12) {
-                    return Err(format!(
-                        "normal {} is not a finite, non-zero vector: {n}",
+                // A bad normal only costs the file's normals (they are optional).
+                let n = floats(it, 3, 3, "a normal needs x y z")
+                    .ok()
+                    .map(|n| Vec3::new(n[0], n[1], n[2]))
+                    .filter(|n| n.is_finite() && n.length() > 1e-12);
+                if n.is_none() {
+                    self.fault(format!(
+                        "normal {} is not a finite, non-zero vector",
                         self.normals.len() + 1
                     ));
                 }
-                self.normals.push(n.normalize());
+                self.normals.push(n.map_or(Vec3::ZERO, Vec3::normalize));
             }
             Some("f") => self.face(it)?,
             _ => {}
@@ -835,10 +844,23 @@ impl ObjReader {
             return Err("face corners without texture coordinates beside ones with them".into());
         }
         let vn = match parts.get(2) {
-            Some(s) if !s.is_empty() => Some(resolve(s, self.normals.len(), "normal", tok)?),
+            Some(s) if !s.is_empty() => match resolve(s, self.normals.len(), "normal", tok) {
+                Ok(n) => Some(n),
+                Err(e) => {
+                    self.fault(e);
+                    None
+                }
+            },
             _ => None,
         };
-        self.all_vn &= vn.is_some();
+        let had = if vn.is_some() { self.any_missing } else { self.any_vn };
+        if had {
+            self.fault(format!(
+                "face corner {tok:?} and an earlier one differ in having a normal"
+            ));
+        }
+        self.any_vn |= vn.is_some();
+        self.any_missing |= vn.is_none();
         let next = self.out_positions.len() as u32;
         let id = *self.corners.entry((v, vt, vn)).or_insert(next);
         if id == next {
@@ -969,18 +991,22 @@ mod tests {
         // One face without vn: the file's normals are dropped.
         let mixed = ridge.replace("f 3//2 4//2 6//3 5//3", "f 3 4 6 5");
         assert!(GroundMesh::parse_obj(&mixed, "mixed").unwrap().normals.is_none());
-        let e = reason(GroundMesh::parse_obj(&ridge.replace("vn 1 1 0", "vn 0 0 0"), "zero"));
-        assert!(e.contains("line 9: normal 3 is not a finite, non-zero vector"), "{e}");
-        let e = reason(GroundMesh::parse_obj(&ridge.replace("6//3", "6//7"), "range"));
-        assert!(
-            e.contains("normal index 7 in face corner \"6//7\" out of range (3 so far)"),
-            "{e}"
-        );
+        // A bad normal or reference costs the file its normals, not its load.
+        for bad in [
+            ridge.replace("vn 1 1 0", "vn 0 0 0"),
+            ridge.replace("vn 1 1 0", "vn 1 nan 0"),
+            ridge.replace("vn 1 1 0", "vn 1"),
+            ridge.replace("6//3", "6//7"),
+            ridge.replace("vn -1 1 0\nvn 0 1 0\nvn 1 1 0\n", ""),
+        ] {
+            let m = GroundMesh::parse_obj(&bad, "bad").unwrap_or_else(|e| panic!("{bad}: {e}"));
+            assert!(m.normals.is_none() && m.triangle_count() == 4, "{bad}");
+        }
     }
 
     #[test]
     fn obj_without_texture_coordinates() {
-        let text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvn 0 0 1\nf 1//1 2//1 3//1\nf -4//1 -1//1 -3//1\n";
+        let text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1//1 2//1 3//1\nf -4 -1 -3\n";
         let m = GroundMesh::parse_obj(text, "n").unwrap();
         assert!(m.uvs.is_none());
         assert_eq!(m.positions.len(), 4);
@@ -1220,7 +1246,7 @@ mod tests {
         assert_eq!(normals.len(), split.positions.len());
         // Midpoints of (nearly) radial normals are nearly radial.
         for (p, n) in split.positions.iter().zip(normals) {
-            assert!(n.dot(p.normalize()) > 0.9995, "{n} at {p}");
+            assert!(n.normalize().dot(p.normalize()) > 0.9995, "{n} at {p}");
         }
         let mut bad = smooth.clone();
         bad.normals.as_mut().unwrap()[4] = Vec3::new(0.0, 2.0, 0.0);

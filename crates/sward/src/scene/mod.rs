@@ -102,7 +102,8 @@ pub struct Ground {
     pub max_slope: f32,
     /// Facets meeting at less than this many degrees are smoothed: their
     /// clumps stand along the interpolated normal, not the facet's
-    /// ([`ground_mesh::GroundMesh::corner_normals`]; 0: flat facets).
+    /// ([`ground_mesh::GroundMesh::corner_normals`]; 0: flat facets). Moot
+    /// for a mesh with normals of its own (a file's `vn` or `NORMAL`).
     pub smooth_angle: f32,
     /// The mesh seen from above ([`ground_mesh::GroundMesh::top_surface`]):
     /// the ground scripted colliders roll on and statics, keep-out volumes

@@ -509,15 +509,15 @@ fn quad_buffer() -> Vec<u8> {
     b
 }
 
-/// The quad's glTF JSON: drawn by a node moved 10 m along x and by a node
-/// mirrored in x (its faces must stay facing up, its normals mirrored);
-/// `uri` for the buffer.
+/// The quad's glTF JSON: drawn by a node moved 10 m along x and stretched
+/// twice along it (its normals lean less), and by a node mirrored in x (its
+/// faces must stay facing up, its normals mirrored); `uri` for the buffer.
 fn quad_json(uri: Option<String>) -> String {
     let uri = uri.map_or(String::new(), |u| format!("\"uri\": \"{u}\", "));
     format!(
         r#"{{"asset": {{"version": "2.0"}}, "scene": 0,
   "scenes": [{{"nodes": [0, 1]}}],
-  "nodes": [{{"mesh": 0, "translation": [10, 0, 0]}}, {{"mesh": 0, "scale": [-1, 1, 1]}}],
+  "nodes": [{{"mesh": 0, "translation": [10, 0, 0], "scale": [2, 1, 1]}}, {{"mesh": 0, "scale": [-1, 1, 1]}}],
   "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0, "TEXCOORD_0": 1, "NORMAL": 3}}, "indices": 2}}]}}],
   "buffers": [{{{uri}"byteLength": 140}}],
   "bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": 48}},
@@ -574,16 +574,22 @@ fn gltf_ground_meshes_load_placed_by_their_nodes() {
         let b = m.bounds();
         assert_eq!(
             (b.min, b.max),
-            (Vec3::new(-1.0, 0.0, 0.0), Vec3::new(11.0, 0.0, 1.0)),
+            (Vec3::new(-1.0, 0.0, 0.0), Vec3::new(12.0, 0.0, 1.0)),
             "{name}"
         );
-        assert!((m.total_area() - 2.0).abs() < 1e-6, "{name}");
+        assert!((m.total_area() - 3.0).abs() < 1e-6, "{name}");
         let uvs = m.uvs.as_ref().expect("TEXCOORD_0 kept");
         assert_eq!(uvs[2], Vec2::new(1.0, 1.0), "{name}: glTF uvs as they are");
-        // NORMAL kept, placed by the node: the mirrored node's lean the other way.
+        // NORMAL kept, placed by the node through the inverse transpose:
+        // the stretched node's lean half as far, the mirrored node's the
+        // other way.
         let normals = m.normals.as_ref().expect("NORMAL kept");
         for (p, n) in m.positions.iter().zip(normals) {
-            let want = Vec3::new(if p.x <= 0.0 { -0.6 } else { 0.6 }, 0.8, 0.0);
+            let want = if p.x <= 0.0 {
+                Vec3::new(-0.6, 0.8, 0.0)
+            } else {
+                Vec3::new(0.3, 0.8, 0.0).normalize()
+            };
             assert!(n.abs_diff_eq(want, 1e-6), "{name}: normal {n} at {p}");
         }
     }
