@@ -299,13 +299,21 @@ impl GroundMesh {
         }
         // -0.0 + 0.0 is +0.0: both zeros are one position.
         let key = |i: u32| (self.positions[i as usize] + Vec3::ZERO).to_array().map(f32::to_bits);
-        let mut meeting: HashMap<[u32; 3], Vec<u32>> = HashMap::new();
+        // The faces at a position, those of one facing (to 1e-5) summed: a
+        // corner then tests each facing once, so a fan of thousands of
+        // coplanar triangles about one vertex costs as much as one.
+        let facing = |n: Vec3| (n * 65536.0).round().as_ivec3().to_array();
+        /// Quantized facing, a face's normal of it, and their weighted sum.
+        type Facing = ([i32; 3], Vec3, Vec3);
+        let mut meeting: HashMap<[u32; 3], Vec<Facing>> = HashMap::new();
         for (k, &i) in self.indices.iter().enumerate() {
-            meeting.entry(key(i)).or_default().push(k as u32);
+            let (n, w) = (flat[k / 3], flat[k / 3] * self.corner_angle(k));
+            let faces = meeting.entry(key(i)).or_default();
+            match faces.iter_mut().find(|f| f.0 == facing(n)) {
+                Some(f) => f.2 += w,
+                None => faces.push((facing(n), n, w)),
+            }
         }
-        let weighted: Vec<Vec3> = (0..self.indices.len())
-            .map(|k| flat[k / 3] * self.corner_angle(k))
-            .collect();
         let cos = smooth_angle.min(180.0).to_radians().cos() - 1e-6;
         self.indices
             .iter()
@@ -314,8 +322,8 @@ impl GroundMesh {
                 let own = flat[k / 3];
                 let sum: Vec3 = meeting[&key(i)]
                     .iter()
-                    .filter(|&&c| flat[c as usize / 3].dot(own) >= cos)
-                    .map(|&c| weighted[c as usize])
+                    .filter(|f| f.1.dot(own) >= cos)
+                    .map(|f| f.2)
                     .sum();
                 // Past 90 degrees the mean may face away (a thin wedge's edge).
                 if sum.dot(own) > 1e-6 {
@@ -1228,6 +1236,22 @@ mod tests {
             .unwrap();
         // The roof, x and z walls meet there, equal in area: the diagonal.
         assert!(round[k].abs_diff_eq(top.normalize(), 1e-5), "{}", round[k]);
+    }
+
+    #[test]
+    fn a_fan_of_coplanar_triangles_about_one_vertex_is_flat() {
+        // An OBJ polygon of 20,000 corners, fanned from its first: the
+        // centre's 20,000 corners share one facing (tested once each).
+        let n = 20_000;
+        let ring = (0..n).map(|k| {
+            let a = k as f32 / n as f32 * TAU;
+            Vec3::new(a.cos(), 0.5, -a.sin()) * 3.0
+        });
+        let positions: Vec<Vec3> = std::iter::once(Vec3::new(0.0, 1.5, 0.0)).chain(ring).collect();
+        let indices = (1..n).flat_map(|k| [0, k, k + 1]).collect();
+        let fan = GroundMesh::new("fan", positions, None, indices).unwrap();
+        let normals = fan.corner_normals(45.0);
+        assert!(normals.iter().all(|m| m.abs_diff_eq(Vec3::Y, 1e-5)));
     }
 
     #[test]
