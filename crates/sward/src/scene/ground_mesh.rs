@@ -308,10 +308,10 @@ impl GroundMesh {
         let mut meeting: HashMap<[u32; 3], Vec<Facing>> = HashMap::new();
         for (k, &i) in self.indices.iter().enumerate() {
             let (n, w) = (flat[k / 3], flat[k / 3] * self.corner_angle(k));
-            let faces = meeting.entry(key(i)).or_default();
-            match faces.iter_mut().find(|f| f.0 == facing(n)) {
+            let (q, faces) = (facing(n), meeting.entry(key(i)).or_default());
+            match faces.iter_mut().find(|f| f.0 == q) {
                 Some(f) => f.2 += w,
-                None => faces.push((facing(n), n, w)),
+                None => faces.push((q, n, w)),
             }
         }
         let cos = smooth_angle.min(180.0).to_radians().cos() - 1e-6;

@@ -4,9 +4,10 @@
 // running area), each at a random point of it; the extent map, read at the
 // point through the mesh's map coordinates, decides which survive. A clump
 // stands along the normal interpolated from its triangle's corners; the
-// direction map's lean is in the map tangent frame there; none grows on the parts of it that do not
-// see the sky (MeshTriangle::covered). mode 0 counts, mode 1 writes, in candidate
-// order, as generate.wgsl does. CPU port: sward::field::mesh::cpu.
+// direction map's lean is in the map tangent frame there; none grows on
+// the parts of it that do not see the sky (MeshTriangle::covered). mode 0
+// counts, mode 1 writes, in candidate order, as generate.wgsl does. CPU
+// port: sward::field::mesh::cpu.
 #import layout.wgsl
 #import clump_gen.wgsl
 
