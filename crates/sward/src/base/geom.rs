@@ -4,7 +4,7 @@ use glam::Vec3;
 
 /// Möller–Trumbore ray-triangle intersection, both faces:
 /// `(t, w1, w2)` with `t >= 0` and the barycentric weights of `b` and `c`.
-/// The same arithmetic as `hits_triangle` in `shaders/bake.wgsl`.
+/// The same arithmetic as `triangle_distance` in `shaders/bake.wgsl`.
 pub fn ray_triangle(o: Vec3, d: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Option<(f32, f32, f32)> {
     let (e1, e2) = (b - a, c - a);
     let p = d.cross(e2);
@@ -80,21 +80,37 @@ pub struct Occluders {
     pub ranges: Vec<(u32, u32)>,
 }
 
+/// Whether the ray from `o` along `d` may meet the sphere (`centre`,
+/// `radius`): it starts inside or the sphere lies ahead and within reach.
+fn may_meet_sphere(centre: Vec3, radius: f32, o: Vec3, d: Vec3) -> bool {
+    let oc = o - centre;
+    let b = oc.dot(d);
+    let cc = oc.dot(oc) - radius * radius;
+    !(cc > 0.0 && (b > 0.0 || b * b < cc))
+}
+
+/// The meshes from `first` on that the ray may meet, as their triangles.
+fn triangles_near<'a>(occ: &'a Occluders, first: usize, o: Vec3, d: Vec3) -> impl Iterator<Item = &'a [Vec3]> + 'a {
+    occ.spheres
+        .iter()
+        .zip(&occ.ranges)
+        .skip(first)
+        .filter(move |(&(c, r), _)| may_meet_sphere(c, r, o, d))
+        .flat_map(move |(_, &(first, count))| {
+            (first..first + count).map(move |k| &occ.triangles[3 * k as usize..3 * k as usize + 3])
+        })
+}
+
 /// Whether the ray from `o` along `d` hits a static mesh.
 pub fn hits_meshes(occ: &Occluders, o: Vec3, d: Vec3) -> bool {
-    for (&(c, r), &(first, count)) in occ.spheres.iter().zip(&occ.ranges) {
-        let oc = o - c;
-        let b = oc.dot(d);
-        let cc = oc.dot(oc) - r * r;
-        if cc > 0.0 && (b > 0.0 || b * b < cc) {
-            continue;
-        }
-        for k in first..first + count {
-            let t = &occ.triangles[3 * k as usize..3 * k as usize + 3];
-            if ray_triangle(o, d, t[0], t[1], t[2]).is_some_and(|(t, _, _)| t > 1e-4) {
-                return true;
-            }
-        }
-    }
-    false
+    triangles_near(occ, 0, o, d).any(|t| ray_triangle(o, d, t[0], t[1], t[2]).is_some_and(|(t, _, _)| t > 1e-4))
+}
+
+/// The farthest the ray from `o` along `d` meets the meshes from `first`
+/// on (0 when it meets none). Mirrors `farthest_ground` in
+/// `shaders/bake.wgsl`.
+pub fn farthest_hit(occ: &Occluders, first: usize, o: Vec3, d: Vec3) -> f32 {
+    triangles_near(occ, first, o, d)
+        .filter_map(|t| ray_triangle(o, d, t[0], t[1], t[2]))
+        .fold(0.0, |far, (t, _, _)| far.max(t))
 }

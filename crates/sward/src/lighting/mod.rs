@@ -10,7 +10,7 @@ pub mod sh;
 
 use crate::gpu::layout::{self, GroupLayout, Slot};
 use crate::gpu::readback;
-use crate::scene::Scene;
+use crate::scene::{Scene, Sky};
 use crate::{Error, GpuContext, Result};
 use cpu::Occluders;
 use env::EnvMap;
@@ -45,6 +45,12 @@ pub struct BakeParams {
     pub surface_offset: f32,
     /// Unit vector toward the sun (w unused).
     pub sun_dir: [f32; 4],
+    /// xyz: the centre the sky surrounds ([`Sky::Around`]); w: 1 then, 0
+    /// for [`Sky::Above`] (world up, the heightfield a ground).
+    pub sky_centre: [f32; 4],
+    /// x: the first of the occluders' meshes that is a chunk of the ground
+    /// mesh ([`Scene::occluders`] puts the statics first); y, z, w unused.
+    pub ground_meshes: [u32; 4],
 }
 
 /// How the sky light of a point comes from the volumes (§6.1).
@@ -217,7 +223,24 @@ fn bake_params_with(scene: &Scene, config: &LightingConfig, occ: &Occluders) -> 
         },
         surface_offset: 0.1,
         sun_dir: scene.lighting.sun_direction.normalize().extend(0.0).to_array(),
+        sky_centre: sky_centre(scene)?,
+        ground_meshes: [scene.statics.len() as u32, 0, 0, 0],
     })
+}
+
+/// [`BakeParams::sky_centre`] of the scene's [`Sky`].
+fn sky_centre(scene: &Scene) -> Result<[f32; 4]> {
+    match scene.lighting.sky {
+        Sky::Above => Ok([0.0; 4]),
+        Sky::Around { .. } if scene.ground.is_none() => Err(Error::invalid(
+            "lighting sky",
+            "Sky::Around needs a ground mesh (Scene::ground): a heightfield's sky is above it",
+        )),
+        Sky::Around { centre } if !centre.is_finite() => {
+            Err(Error::invalid("lighting sky centre", format!("{centre} is not finite")))
+        }
+        Sky::Around { centre } => Ok(centre.extend(1.0).to_array()),
+    }
 }
 
 /// Bakes (or loads from the cache) the volumes of `scene`.

@@ -221,6 +221,24 @@ pub struct LightingSection {
     pub sky_horizon: Option<[f32; 3]>,
     /// Environment map (.hdr or .png) for the irradiance volume.
     pub environment: Option<PathBuf>,
+    /// Where the sky is: `"above"` (world up) or `"around"` the ground
+    /// mesh (a planet: up points away from `sky_centre`).
+    #[serde(default)]
+    pub sky: SkyName,
+    /// The centre an `"around"` sky surrounds (default: the centre of the
+    /// ground mesh's bounds).
+    pub sky_centre: Option<[f32; 3]>,
+}
+
+/// `lighting.sky`.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum SkyName {
+    /// World up is up.
+    #[default]
+    Above,
+    /// Around the ground mesh.
+    Around,
 }
 
 /// `[look]`: what is missing keeps [`crate::scene::Look`]'s default.
@@ -870,7 +888,7 @@ fn build(f: &SceneFile, base: &Path, overrides: &Overrides) -> Checked<LoadedSce
         (None, None) => terrain(t, size, &rel)?,
     };
     let maps = maps(&f.maps, t, &rel)?;
-    let lighting = lighting(&f.lighting)?;
+    let lighting = lighting(&f.lighting, ground.as_ref())?;
     let look = look(&f.look)?;
     let wind = Wind {
         direction: Vec2::from(ranged_n(
@@ -1099,7 +1117,7 @@ fn base_maps(paths: &[Option<PathBuf>; 3], procedural: &LayoutMaps) -> Checked<L
     })
 }
 
-fn lighting(l: &LightingSection) -> Checked<Lighting> {
+fn lighting(l: &LightingSection, ground: Option<&crate::scene::Ground>) -> Checked<Lighting> {
     let mut lighting = Lighting::default();
     let colour = |field, v: Option<[f32; 3]>, dflt: Vec3| -> Checked<Vec3> {
         match v {
@@ -1118,7 +1136,33 @@ fn lighting(l: &LightingSection) -> Checked<Lighting> {
     lighting.sun_color = colour("sun_color", l.sun_color, lighting.sun_color)?;
     lighting.sky_zenith = colour("sky_zenith", l.sky_zenith, lighting.sky_zenith)?;
     lighting.sky_horizon = colour("sky_horizon", l.sky_horizon, lighting.sky_horizon)?;
+    lighting.sky = sky(l, ground)?;
     Ok(lighting)
+}
+
+/// `lighting.sky` and `sky_centre`.
+fn sky(l: &LightingSection, ground: Option<&crate::scene::Ground>) -> Checked<crate::scene::Sky> {
+    match (l.sky, ground) {
+        (SkyName::Above, _) => match l.sky_centre {
+            Some(_) => fail(
+                At::new("lighting", "sky_centre"),
+                "is read only with sky = \"around\"".to_string(),
+            ),
+            None => Ok(crate::scene::Sky::Above),
+        },
+        (SkyName::Around, None) => fail(
+            At::new("lighting", "sky"),
+            "\"around\" needs a ground mesh ([terrain] mesh): a heightfield's sky is above it".to_string(),
+        ),
+        (SkyName::Around, Some(g)) => {
+            let b = g.mesh.bounds();
+            let centre = match l.sky_centre {
+                Some(c) => Vec3::from(ranged_n(At::new("lighting", "sky_centre"), c, -1e5..=1e5, "m")?),
+                None => (b.min + b.max) / 2.0,
+            };
+            Ok(crate::scene::Sky::Around { centre })
+        }
+    }
 }
 
 fn look(l: &LookSection) -> Checked<crate::scene::Look> {

@@ -36,6 +36,27 @@ pub struct Lighting {
     pub sky_horizon: Vec3,
     /// Fog density per metre.
     pub fog_density: f32,
+    /// Where the sky is for the lighting bake (§6.1).
+    pub sky: Sky,
+}
+
+/// Where the sky of the lighting bake (§6.1) lies. It sets each voxel's
+/// "up": the hemisphere its ambient occlusion is weighted over, and how the
+/// environment is turned so that its zenith is overhead.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Sky {
+    /// Above the scene: up is world up everywhere, and the heightfield is a
+    /// ground that goes on past its edges.
+    #[default]
+    Above,
+    /// Around a ground mesh (a planet): a point's up points away from
+    /// `centre`, and the heightfield is no occluder (the mesh and the
+    /// statics are). A voxel inside the ground mesh takes the lighting just
+    /// outside its outermost surface along that up.
+    Around {
+        /// The centre the sky surrounds (a planet's centre).
+        centre: Vec3,
+    },
 }
 
 impl Default for Lighting {
@@ -47,6 +68,7 @@ impl Default for Lighting {
             sky_zenith: Vec3::new(0.16, 0.32, 0.62),
             sky_horizon: Vec3::new(0.62, 0.72, 0.82),
             fog_density: 0.004,
+            sky: Sky::Above,
         }
     }
 }

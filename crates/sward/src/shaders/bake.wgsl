@@ -1,9 +1,11 @@
 // Paper §6.1: bake of the ambient-occlusion and irradiance volumes. One
 // thread per voxel casts `directions` rays (a Fibonacci sphere) against the
 // heightfield (ray marching) and the static meshes (ray-triangle tests).
-// AO is the cosine-weighted unoccluded fraction of the upper hemisphere;
-// irradiance is the visible environment radiance projected into L1
-// spherical harmonics, so it can be evaluated for a normal and its negation.
+// AO is the cosine-weighted unoccluded fraction of the hemisphere about the
+// voxel's up (world up, or away from the centre a planet's sky surrounds);
+// irradiance is the visible environment radiance, its zenith turned to that
+// up, projected into L1 spherical harmonics, so it can be evaluated for a
+// normal and its negation.
 // It also stores the sun's visibility (8 rays in a narrow cone), so the
 // direct sun is shadowed by terrain and static meshes at voxel resolution.
 // Output: four planes of Rgba16Float texels (SH red, green, blue; AO and
@@ -27,6 +29,11 @@ struct BakeParams {
     surface_offset: f32,
     // xyz: unit vector toward the sun.
     sun_dir: vec4<f32>,
+    // xyz: the centre the sky surrounds; w: 1 then (a planet), 0 for world
+    // up with the heightfield as ground.
+    sky_centre: vec4<f32>,
+    // x: the first mesh range that is a chunk of the ground mesh.
+    ground_meshes: vec4<u32>,
 }
 
 @group(0) @binding(0) var<uniform> bake: BakeParams;
@@ -64,6 +71,9 @@ fn terrain_at(p: vec2<f32>) -> f32 {
 }
 
 fn hits_terrain(p: vec3<f32>, d: vec3<f32>) -> bool {
+    if sky_around() {
+        return false;
+    }
     var t = 0.05;
     let lo = bake.terrain_origin;
     let hi = bake.terrain_origin + bake.terrain_size;
@@ -82,40 +92,109 @@ fn hits_terrain(p: vec3<f32>, d: vec3<f32>) -> bool {
     return false;
 }
 
-// Möller-Trumbore, both faces, t > 1e-4.
-fn hits_triangle(o: vec3<f32>, d: vec3<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> bool {
+// Möller-Trumbore, both faces: the ray's distance to the triangle, or -1
+// when it misses. CPU: sward::base::geom::ray_triangle.
+fn triangle_distance(o: vec3<f32>, d: vec3<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> f32 {
     let e1 = b - a;
     let e2 = c - a;
     let pv = cross(d, e2);
     let det = dot(e1, pv);
     if abs(det) < 1e-10 {
-        return false;
+        return -1.0;
     }
     let s = o - a;
     let u = dot(s, pv) / det;
     let qv = cross(s, e1);
     let v = dot(d, qv) / det;
     let t = dot(e2, qv) / det;
-    return u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > 1e-4;
+    return select(-1.0, t, u >= 0.0 && v >= 0.0 && u + v <= 1.0);
+}
+
+// Whether the ray may meet mesh m (its bounding sphere).
+fn near_mesh(m: u32, o: vec3<f32>, d: vec3<f32>) -> bool {
+    let s = mesh_spheres[m];
+    let oc = o - s.xyz;
+    let b = dot(oc, d);
+    let c = dot(oc, oc) - s.w * s.w;
+    return !(c > 0.0 && (b > 0.0 || b * b < c));
 }
 
 fn hits_meshes(o: vec3<f32>, d: vec3<f32>) -> bool {
     for (var m = 0u; m < bake.mesh_count; m++) {
-        let s = mesh_spheres[m];
-        let oc = o - s.xyz;
-        let b = dot(oc, d);
-        let c = dot(oc, oc) - s.w * s.w;
-        if c > 0.0 && (b > 0.0 || b * b < c) {
+        if !near_mesh(m, o, d) {
             continue;
         }
         let r = mesh_ranges[m];
         for (var k = r.x; k < r.x + r.y; k++) {
-            if hits_triangle(o, d, triangles[3u * k].xyz, triangles[3u * k + 1u].xyz, triangles[3u * k + 2u].xyz) {
+            if triangle_distance(o, d, triangles[3u * k].xyz, triangles[3u * k + 1u].xyz, triangles[3u * k + 2u].xyz) > 1e-4 {
                 return true;
             }
         }
     }
     return false;
+}
+
+// The farthest the ray meets the ground mesh (0 when it does not).
+fn farthest_ground(o: vec3<f32>, d: vec3<f32>) -> f32 {
+    var far = 0.0;
+    for (var m = bake.ground_meshes.x; m < bake.mesh_count; m++) {
+        if !near_mesh(m, o, d) {
+            continue;
+        }
+        let r = mesh_ranges[m];
+        for (var k = r.x; k < r.x + r.y; k++) {
+            far = max(far, triangle_distance(o, d, triangles[3u * k].xyz, triangles[3u * k + 1u].xyz, triangles[3u * k + 2u].xyz));
+        }
+    }
+    return far;
+}
+
+fn sky_around() -> bool {
+    return bake.sky_centre.w != 0.0;
+}
+
+// Up at p: world up, or away from the centre the sky surrounds.
+// CPU: sward::lighting::cpu::sky_up.
+fn sky_up(p: vec3<f32>) -> vec3<f32> {
+    let r = p - bake.sky_centre.xyz;
+    if !sky_around() || dot(r, r) < 1e-12 {
+        return vec3<f32>(0.0, 1.0, 0.0);
+    }
+    return normalize(r);
+}
+
+// d turned by the rotation that takes up to world up along their great
+// circle, so the environment's zenith lies overhead.
+// CPU: sward::lighting::cpu::to_sky_frame.
+fn to_sky_frame(d: vec3<f32>, up: vec3<f32>) -> vec3<f32> {
+    let c = up.y;
+    let s = sqrt(up.x * up.x + up.z * up.z);
+    if s < 1e-6 {
+        // Up is world up or straight down: no axis; half a turn about x.
+        return select(vec3<f32>(d.x, -d.y, -d.z), d, c > 0.0);
+    }
+    // Rodrigues about k = up x Y, by the angle whose cosine is c.
+    let k = vec3<f32>(-up.z, 0.0, up.x) / s;
+    return d * c + cross(k, d) * s + k * dot(k, d) * (1.0 - c);
+}
+
+// Where voxel v samples the lighting: a voxel under the ground takes the
+// lighting just above it, so trilinear filtering near the surface does not
+// darken the grass. Under an around sky "above" is out from the centre,
+// past the ground mesh's outermost surface. CPU: cpu::voxel_position.
+fn voxel_position(v: vec3<u32>) -> vec3<f32> {
+    var p = bake.volume_min.xyz + (vec3<f32>(v) + 0.5) / vec3<f32>(bake.res.xyz) * bake.volume_size.xyz;
+    if !sky_around() {
+        p.y = max(p.y, terrain_at(p.xz) + bake.surface_offset);
+        return p;
+    }
+    let up = sky_up(p);
+    let o = bake.sky_centre.xyz;
+    let out = farthest_ground(o, up) + bake.surface_offset;
+    if dot(p - o, up) < out {
+        p = o + up * out;
+    }
+    return p;
 }
 
 @compute @workgroup_size(64)
@@ -127,10 +206,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
         return;
     }
     let v = vec3<u32>(voxel % res.x, (voxel / res.x) % res.y, voxel / (res.x * res.y));
-    var p = bake.volume_min.xyz + (vec3<f32>(v) + 0.5) / vec3<f32>(res) * bake.volume_size.xyz;
-    // Voxels under the ground take the lighting just above it, so trilinear
-    // filtering near the surface does not darken the grass.
-    p.y = max(p.y, terrain_at(p.xz) + bake.surface_offset);
+    let p = voxel_position(v);
+    let up = sky_up(p);
 
     let n = bake.res.w;
     let weight = 4.0 * PI / f32(n);
@@ -142,14 +219,15 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     for (var i = 0u; i < n; i++) {
         let d = fibonacci_dir(i, n);
         let open = !hits_terrain(p, d) && !hits_meshes(p, d);
-        if d.y > 0.0 {
-            ao_all += d.y;
+        let rise = dot(d, up);
+        if rise > 0.0 {
+            ao_all += rise;
             if open {
-                ao_open += d.y;
+                ao_open += rise;
             }
         }
         if open {
-            let l = env_radiance(d) * weight;
+            let l = env_radiance(to_sky_frame(d, up)) * weight;
             let basis = vec4<f32>(0.2820948, 0.4886025 * d.x, 0.4886025 * d.y, 0.4886025 * d.z);
             sh_r += basis * l.r;
             sh_g += basis * l.g;

@@ -7,7 +7,7 @@ use glam::{Vec2, Vec3};
 use sward::field::generate::{pcg, rand01};
 use sward::field::mesh::cpu;
 use sward::scene::ground_mesh::{GroundMesh, LayoutMapping};
-use sward::scene::Ground;
+use sward::scene::{Ground, Sky};
 use sward::{Clump, Field, FieldConfig, GpuContext, LayoutMaps, Scene, Terrain};
 
 /// A scene whose grass grows on `mesh` (flat heightfield beneath it).
@@ -288,6 +288,22 @@ fn bad_ground_meshes_are_errors_naming_the_file_and_what_is_wrong() {
         ),
         (scene("plain.obj", "max_slope = 200.0\n"), &["terrain.max_slope", "200"]),
         (scene("plain.obj", "mapping = \"sideways\"\n"), &["mapping", "sideways"]),
+        (
+            scene("plain.obj", "[lighting]\nsky_centre = [0.0, 1.0, 0.0]\n"),
+            &["lighting.sky_centre", "around"],
+        ),
+        (
+            scene(
+                "plain.obj",
+                "[lighting]\nsky = \"around\"\nsky_centre = [0.0, inf, 0.0]\n",
+            ),
+            &["lighting.sky_centre", "finite"],
+        ),
+        (
+            "[terrain]\nsize = 16.0\n[lighting]\nsky = \"around\"\n".to_string(),
+            &["lighting.sky", "ground mesh"],
+        ),
+        (scene("plain.obj", "[lighting]\nsky = \"inside\"\n"), &["sky", "inside"]),
     ];
     for (text, words) in cases {
         let e = scene_error(&dir, &text);
@@ -306,6 +322,31 @@ fn bad_ground_meshes_are_errors_naming_the_file_and_what_is_wrong() {
     let g = ok.scene.ground.as_ref().expect("a ground mesh");
     assert_eq!((g.mesh.triangle_count(), g.mapping), (1, LayoutMapping::WorldXz));
     assert_eq!(g.mesh.bounds().max, Vec3::new(2.0, 0.0, 2.0));
+    assert_eq!(ok.scene.lighting.sky, Sky::Above);
+    // An around sky surrounds the mesh's centre unless told otherwise.
+    let around = |extra: &str| {
+        let text = scene(
+            "plain.obj",
+            &format!("mesh_scale = 2.0\n[lighting]\nsky = \"around\"\n{extra}"),
+        );
+        sward::scene::file::parse(&text, "around.toml", &dir, &Default::default())
+            .unwrap()
+            .scene
+            .lighting
+            .sky
+    };
+    assert_eq!(
+        around(""),
+        Sky::Around {
+            centre: Vec3::new(1.0, 0.0, 1.0)
+        }
+    );
+    assert_eq!(
+        around("sky_centre = [0.0, -5.0, 2.0]\n"),
+        Sky::Around {
+            centre: Vec3::new(0.0, -5.0, 2.0)
+        }
+    );
     std::fs::remove_dir_all(&dir).ok();
     // A mesh that would split into too many triangles is refused before splitting.
     let huge = GroundMesh::grid("huge", Vec2::splat(-5000.0), Vec2::splat(10000.0), 0.0, 1);

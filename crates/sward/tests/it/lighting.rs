@@ -8,7 +8,8 @@ use sward::field::generate::{pcg, rand01};
 use sward::lighting::env::EnvMap;
 use sward::lighting::sh::{fibonacci_dir, ShRgb};
 use sward::lighting::{self, cpu, LightingConfig};
-use sward::scene::StaticMesh;
+use sward::scene::ground_mesh::GroundMesh;
+use sward::scene::{Ground, Sky, StaticMesh};
 use sward::{LayoutMaps, Scene, Terrain};
 use wgpu::util::DeviceExt;
 
@@ -114,19 +115,29 @@ fn gpu_bake_matches_cpu_reference() {
         mesh: ColliderMesh::cuboid(Vec3::new(1.5, 1.0, 2.0)).unwrap(),
         transform: RigidTransform::at(Vec3::new(1.0, scene.terrain.height(Vec2::new(1.0, 0.0)) + 0.5, 0.0)),
     }];
-    let env = EnvMap::from_fn(64, |d| {
+    assert_bake_matches_cpu(&ctx, &scene, &random_env(seed), UVec3::new(8, 4, 8), 64);
+}
+
+/// An environment of random brightness per direction, brighter above.
+fn random_env(seed: u32) -> EnvMap {
+    EnvMap::from_fn(64, |d| {
         let h = pcg(seed ^ (d.x.to_bits() ^ d.y.to_bits().rotate_left(11)));
         Vec3::new(0.5 + d.y.max(0.0), 0.6, 0.9 - 0.3 * d.x) * (0.8 + 0.4 * rand01(h))
-    });
-    let c = config(UVec3::new(8, 4, 8), 64, env.clone());
-    let (p, planes) = bake(&ctx, &scene, &c);
-    let occ = lighting::occluders(&scene);
+    })
+}
+
+/// Bakes `scene` on the GPU and compares every voxel's AO, SH and sun
+/// visibility with the CPU port.
+fn assert_bake_matches_cpu(ctx: &sward::GpuContext, scene: &Scene, env: &EnvMap, res: UVec3, directions: u32) {
+    let c = config(res, directions, env.clone());
+    let (p, planes) = bake(ctx, scene, &c);
+    let occ = lighting::occluders(scene);
     let (mut worst_ao, mut bad, mut sun_bad) = (0.0f32, 0, 0);
-    for z in 0..8 {
-        for y in 0..4 {
-            for x in 0..8 {
+    for z in 0..res.z {
+        for y in 0..res.y {
+            for x in 0..res.x {
                 let (gao, gsh) = lighting::decode_voxel(&p, &planes, [x, y, z]);
-                let (cao, csh) = cpu::bake_voxel(&p, &scene.terrain, &env, &occ, [x, y, z]);
+                let (cao, csh) = cpu::bake_voxel(&p, &scene.terrain, env, &occ, [x, y, z]);
                 let (gsun, csun) = (
                     lighting::decode_sun(&p, &planes, [x, y, z]),
                     cpu::sun_visibility(&p, &scene.terrain, &occ, [x, y, z]),
@@ -144,10 +155,104 @@ fn gpu_bake_matches_cpu_reference() {
             }
         }
     }
-    assert!(bad <= 4, "{bad} of 256 voxels differ (worst AO difference {worst_ao})");
+    let voxels = res.x * res.y * res.z;
+    // At most one voxel in 64 differs (256 voxels: 4).
+    let allowed = voxels / 64;
     assert!(
-        sun_bad <= 4,
-        "{sun_bad} of 256 voxels differ in sun visibility by more than one ray"
+        bad <= allowed,
+        "{bad} of {voxels} voxels differ (worst AO difference {worst_ao})"
+    );
+    assert!(
+        sun_bad <= allowed,
+        "{sun_bad} of {voxels} voxels differ in sun visibility by more than one ray"
+    );
+}
+
+/// A planet (an icosphere ground mesh) floating over the flat heightfield,
+/// a box resting on its top, its sky `sky`.
+fn planet_scene(centre: Vec3, radius: f32, sky: Sky) -> Scene {
+    let mut scene = flat_scene();
+    scene.ground = Some(Ground::new(GroundMesh::icosphere("planet", centre, radius, 3)).unwrap());
+    scene.statics = vec![StaticMesh {
+        name: "box".into(),
+        mesh: ColliderMesh::cuboid(Vec3::new(1.0, 0.6, 1.2)).unwrap(),
+        transform: RigidTransform::at(centre + Vec3::new(0.0, radius + 0.2, 0.0)),
+    }];
+    scene.lighting.sky = sky;
+    scene
+}
+
+#[test]
+fn gpu_bake_under_an_around_sky_matches_cpu_reference() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("gpu_bake_under_an_around_sky");
+    let mut h = seed;
+    let mut r = || {
+        h = pcg(h);
+        rand01(h) - 0.5
+    };
+    let centre = Vec3::new(r(), 7.0 + r(), r());
+    // The sky's centre a little off the planet's: the bake must read it.
+    let sky = Sky::Around {
+        centre: centre + Vec3::new(r(), r(), r()),
+    };
+    let scene = planet_scene(centre, 4.0, sky);
+    // A random environment that varies smoothly: each ray's direction is
+    // turned into the sky's frame before its texel is chosen, and GPU and
+    // CPU may round a direction on a texel's edge apart; where neighbouring
+    // texels differ by little that costs little.
+    let base = Vec3::new(0.4, 0.5, 0.6) + 0.4 * r();
+    let (up_slope, x_slope) = (Vec3::new(r(), r(), r()) * 0.6, Vec3::new(r(), r(), r()) * 0.3);
+    let env = EnvMap::from_fn(64, |d| base + up_slope * d.y + x_slope * d.x);
+    assert_bake_matches_cpu(&ctx, &scene, &env, UVec3::new(6, 8, 6), 48);
+}
+
+#[test]
+fn an_around_sky_lights_a_planets_underside_as_its_top() {
+    let Some(ctx) = common::gpu() else { return };
+    let (centre, radius) = (Vec3::new(0.0, 8.0, 0.0), 4.0);
+    let env = EnvMap::sky(&Default::default());
+    // (AO, irradiance along the voxel's up) just over the top and just
+    // under the bottom of the planet, on the column through its centre.
+    let top_and_bottom = |sky: Sky| {
+        let scene = planet_scene(centre, radius, sky);
+        let c = config(UVec3::new(5, 40, 5), 256, env.clone());
+        let (p, planes) = bake(&ctx, &scene, &c);
+        let size = Vec3::from_slice(&p.volume_size[..3]);
+        let min = Vec3::from_slice(&p.volume_min[..3]);
+        let voxel_y = |y: u32| min.y + (y as f32 + 0.5) / 40.0 * size.y;
+        let column = |pick: &dyn Fn(f32) -> bool, up: Vec3| {
+            let y = (0..40).filter(|&y| pick(voxel_y(y))).min_by(|&a, &b| {
+                let d = |y: u32| (voxel_y(y) - centre.y).abs();
+                d(a).total_cmp(&d(b))
+            });
+            let (ao, sh) = lighting::decode_voxel(&p, &planes, [2, y.expect("a voxel"), 2]);
+            (ao, sh.irradiance(up).element_sum())
+        };
+        // Over the box on the planet's top, and under the bottom.
+        let top = column(&|y| y > centre.y + radius + 1.2, Vec3::Y);
+        let bottom = column(&|y| y < centre.y - radius - 0.2, Vec3::NEG_Y);
+        (top, bottom)
+    };
+    let (top, bottom) = top_and_bottom(Sky::Above);
+    assert!(
+        bottom.0 < 0.4 && top.0 > 0.8,
+        "world up: AO {} under the planet should be low, {} over it high",
+        bottom.0,
+        top.0
+    );
+    let (top, bottom) = top_and_bottom(Sky::Around { centre });
+    assert!(
+        bottom.0 > 0.9 && top.0 > 0.8,
+        "an around sky: AO {} under the planet and {} over it should both be high",
+        bottom.0,
+        top.0
+    );
+    assert!(
+        (bottom.1 / top.1 - 1.0).abs() < 0.15,
+        "an around sky: irradiance {} toward the sky under the planet should match {} over it",
+        bottom.1,
+        top.1
     );
 }
 

@@ -378,6 +378,8 @@ fn lighting_mirrors_match_wgsl_layouts() {
             ("max_distance", offset_of!(BakeParams, max_distance)),
             ("surface_offset", offset_of!(BakeParams, surface_offset)),
             ("sun_dir", offset_of!(BakeParams, sun_dir)),
+            ("sky_centre", offset_of!(BakeParams, sky_centre)),
+            ("ground_meshes", offset_of!(BakeParams, ground_meshes)),
         ],
     );
     check(
