@@ -118,6 +118,16 @@ fn push_out_all(mesh: ptr<function, array<vec3<f32>, MAX_VERTS>>, touching: Touc
     return hit;
 }
 
+// Lifts every free vertex to GROUND_CLEARANCE above the root along up: the
+// springs may have pulled one no collider touched under the ground (a blade
+// pressed flat drags its middle down). CPU: sim::cpu::keep_above_ground.
+fn keep_above_ground(mesh: ptr<function, array<vec3<f32>, MAX_VERTS>>, root: vec3<f32>, up: vec3<f32>) {
+    for (var k = params.cols; k < params.rows * params.cols; k++) {
+        let below = GROUND_CLEARANCE - dot((*mesh)[k] - root, up);
+        (*mesh)[k] += up * max(below, 0.0);
+    }
+}
+
 // Eq. (6)-(7): one spring between vertices a and b of rest length l0.
 fn eq6_7_spring(mesh: ptr<function, array<vec3<f32>, MAX_VERTS>>, a: u32, b: u32, l0: f32) {
     let fixed_a = a < params.cols;
@@ -223,6 +233,7 @@ fn main(
     preserve_shape(&mesh, clump_rest_corners(c));
     // Springs may pull a vertex back in: project once more.
     push_out_all(&mesh, touching, c.position, clump_up(c));
+    keep_above_ground(&mesh, c.position, clump_up(c));
 
     if c.slot == NO_SLOT {
         let top = atomicSub(&counters.free_count, 1) - 1;

@@ -87,6 +87,17 @@ fn push_out_all(mesh: &mut [Vec3], cols: u32, colliders: &[&CpuCollider], root: 
     hit
 }
 
+/// Lifts every free vertex to at least `GROUND_CLEARANCE` above the root
+/// along the clump's up vector: the springs may have pulled one that no
+/// collider touched under the ground (a blade pressed flat drags its middle
+/// down). Mirrors `keep_above_ground` in `shaders/collide.wgsl`.
+fn keep_above_ground(mesh: &mut [Vec3], cols: u32, root: Vec3, up: Vec3) {
+    for v in mesh.iter_mut().skip(cols as usize) {
+        let below = GROUND_CLEARANCE - (*v - root).dot(up);
+        *v += up * below.max(0.0);
+    }
+}
+
 /// Eq. (6)-(7) for one spring; ground vertices (index < `cols`) are fixed.
 fn eq6_7_spring(mesh: &mut [Vec3], a: usize, b: usize, l0: f32, k: f32, cols: usize) {
     let (fixed_a, fixed_b) = (a < cols, b < cols);
@@ -169,6 +180,7 @@ pub fn collide_clump(
     }
     preserve_shape(&mut v, &clump.rest_corners(), p);
     push_out_all(&mut v, p.cols, &touching, clump.root(), clump.up());
+    keep_above_ground(&mut v, p.cols, clump.root(), clump.up());
     Some(RefinedMesh {
         contact: v.clone(),
         vertices: v,

@@ -521,18 +521,19 @@ fn collisions_on_a_slope_match_the_cpu_port_and_keep_blades_above_the_surface() 
         mismatched as f32 <= 0.005 * compared as f32,
         "{mismatched} of {compared} refined meshes differ from the CPU port"
     );
-    // Pushed blades stay above the slope along its normal, not above the
-    // root's height: no refined vertex is more than the quad's sink below it.
+    // Blades stay above the slope along its normal, not above the root's
+    // height: every free refined vertex lies at least the ground clearance
+    // over it (the springs once dragged unpushed ones under it).
     let clumps = field.read_clumps(&ctx).unwrap();
     let meshes = meshes_by_clump(&clumps, &sim.read_pool(&ctx).unwrap(), verts);
     assert!(meshes.len() > 20, "{} deformed clumps", meshes.len());
     for (i, m) in &meshes {
         let c = &clumps[*i as usize];
         assert!(c.up().dot(up) > 0.9999, "clump {i} stands along the slope's normal");
-        let sink = sward::shaders::constants::ROOT_SINK * c.size().y;
+        let clearance = sward::shaders::constants::GROUND_CLEARANCE;
         for (k, v) in m.vertices.iter().enumerate().skip(sim_config.cols as usize) {
             let h = (*v - c.root()).dot(c.up());
-            assert!(h > -sink - 1e-3, "clump {i} vertex {k}: {h} m below the slope");
+            assert!(h > clearance - 1e-3, "clump {i} vertex {k}: {h} m over the slope");
         }
     }
 }
