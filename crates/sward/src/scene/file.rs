@@ -1144,15 +1144,12 @@ fn lighting(l: &LightingSection, ground: Option<&crate::scene::Ground>) -> Check
 fn sky(l: &LightingSection, ground: Option<&crate::scene::Ground>) -> Checked<crate::scene::Sky> {
     match (l.sky, ground) {
         (SkyName::Above, _) => match l.sky_centre {
-            Some(_) => fail(
-                At::new("lighting", "sky_centre"),
-                "is read only with sky = \"around\"".to_string(),
-            ),
+            Some(_) => fail(At::new("lighting", "sky_centre"), "is read only with sky = \"around\""),
             None => Ok(crate::scene::Sky::Above),
         },
         (SkyName::Around, None) => fail(
             At::new("lighting", "sky"),
-            "\"around\" needs a ground mesh ([terrain] mesh): a heightfield's sky is above it".to_string(),
+            "\"around\" needs a ground mesh ([terrain] mesh): a heightfield's sky is above it",
         ),
         (SkyName::Around, Some(g)) => {
             let b = g.mesh.bounds();

@@ -6,7 +6,6 @@ use glam::{Quat, Vec2, Vec3};
 use std::collections::HashMap;
 use sward::base::collider::{ColliderMesh, RigidTransform};
 use sward::field::clump::NO_SLOT;
-use sward::field::generate::{pcg, rand01};
 use sward::sim::cpu::{self, CpuCollider, RefinedMesh};
 use sward::sim::cubemap::{self, EMPTY_TEXEL};
 use sward::sim::{ColliderId, ColliderModel, RecoverMode};
@@ -194,11 +193,7 @@ pub(crate) fn replay_and_compare(
 fn collision_and_recover_passes_match_cpu() {
     let Some(ctx) = common::gpu() else { return };
     let seed = common::fresh_seed("collision_and_recover_passes_match_cpu");
-    let mut h = seed;
-    let mut r = || {
-        h = pcg(h);
-        rand01(h)
-    };
+    let mut r = common::random_stream(seed);
     // The bounding-sphere model is the baseline of the benchmarks: checked too.
     for (mode, model) in [
         (RecoverMode::FrameRateIndependent, ColliderModel::DistanceCubeMap),
@@ -978,11 +973,7 @@ fn a_removed_collider_touches_nothing_its_clumps_recover_and_its_id_is_reused() 
 fn a_crowd_shares_cube_maps_and_matches_the_cpu_port() {
     let Some(ctx) = common::gpu() else { return };
     let seed = common::fresh_seed("a_crowd_shares_cube_maps");
-    let mut h = seed;
-    let mut r = || {
-        h = pcg(h);
-        rand01(h)
-    };
+    let mut r = common::random_stream(seed);
     let mut scene = common::scene_with(
         Terrain::flat(Vec2::splat(24.0)).unwrap(),
         LayoutMaps::uniform((16, 16), 1.0, Vec3::Y, 0.5),

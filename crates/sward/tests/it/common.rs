@@ -35,6 +35,15 @@ pub fn fresh_seed(test: &str) -> u32 {
     seed
 }
 
+/// Uniform numbers in [0, 1) from `seed`: each the PCG hash of the last.
+pub fn random_stream(seed: u32) -> impl FnMut() -> f32 {
+    let mut h = seed;
+    move || {
+        h = sward::field::generate::pcg(h);
+        sward::field::generate::rand01(h)
+    }
+}
+
 /// A scene over flat or hilly ground with the given maps.
 pub fn scene_with(terrain: Terrain, maps: LayoutMaps) -> Scene {
     let mut scene = Scene::default_scene(1);

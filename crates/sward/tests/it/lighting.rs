@@ -186,11 +186,8 @@ fn planet_scene(centre: Vec3, radius: f32, sky: Sky) -> Scene {
 fn gpu_bake_under_an_around_sky_matches_cpu_reference() {
     let Some(ctx) = common::gpu() else { return };
     let seed = common::fresh_seed("gpu_bake_under_an_around_sky");
-    let mut h = seed;
-    let mut r = || {
-        h = pcg(h);
-        rand01(h) - 0.5
-    };
+    let mut stream = common::random_stream(seed);
+    let mut r = || stream() - 0.5;
     let centre = Vec3::new(r(), 7.0 + r(), r());
     // The sky's centre a little off the planet's: the bake must read it.
     let sky = Sky::Around {
@@ -278,11 +275,8 @@ fn sh_projection_and_gpu_evaluation_match_reference() {
     // Evaluation in WGSL against the Rust mirror on random coefficients.
     let Some(ctx) = common::gpu() else { return };
     let seed = common::fresh_seed("sh_projection_and_gpu_evaluation");
-    let mut h = seed;
-    let mut r = || {
-        h = pcg(h);
-        rand01(h) * 2.0 - 1.0
-    };
+    let mut stream = common::random_stream(seed);
+    let mut r = || stream() * 2.0 - 1.0;
     let cases: Vec<(ShRgb, Vec3)> = (0..256)
         .map(|_| {
             let mut s = ShRgb::default();

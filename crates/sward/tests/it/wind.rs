@@ -3,7 +3,6 @@
 use crate::common;
 use glam::{Vec2, Vec3};
 use sward::field::clump::{pack2x16float, pack_orientation};
-use sward::field::generate::{pcg, rand01};
 use sward::{Clump, GpuContext, Wind};
 use wgpu::util::DeviceExt;
 
@@ -38,11 +37,7 @@ fn gpu_corners(ctx: &GpuContext, clumps: &[Clump], wind: sward::base::wind::Wind
 fn wind_pose_gpu_matches_cpu() {
     let Some(ctx) = common::gpu() else { return };
     let seed = common::fresh_seed("wind_pose_gpu_matches_cpu");
-    let mut h = seed;
-    let mut r = || {
-        h = pcg(h);
-        rand01(h)
-    };
+    let mut r = common::random_stream(seed);
     let clumps: Vec<Clump> = (0..2000)
         .map(|_| Clump {
             position: [r() * 200.0 - 100.0, r() * 10.0, r() * 200.0 - 100.0],
