@@ -2,7 +2,9 @@
 
 use crate::base::geom::Aabb;
 use crate::error::{Error, Result};
+use crate::scene::cap_sums::CapSums;
 use glam::{Vec2, Vec3};
+use std::collections::hash_map::Entry;
 use std::collections::HashMap;
 use std::f32::consts::{PI, TAU};
 use std::path::Path;
@@ -301,30 +303,33 @@ impl GroundMesh {
         let key = |i: u32| (self.positions[i as usize] + Vec3::ZERO).to_array().map(f32::to_bits);
         // The faces at a position, those of one facing (to 1e-5) summed: a
         // corner then tests each facing once, so a fan of thousands of
-        // coplanar triangles about one vertex costs as much as one.
+        // coplanar triangles about one vertex costs as much as one; many
+        // distinct facings (a cone's apex) are summed by a tree (CapSums).
         let facing = |n: Vec3| (n * 65536.0).round().as_ivec3().to_array();
-        /// Quantized facing, a face's normal of it, and their weighted sum.
-        type Facing = ([i32; 3], Vec3, Vec3);
-        let mut meeting: HashMap<[u32; 3], Vec<Facing>> = HashMap::new();
+        let mut meeting: HashMap<[u32; 3], Vec<(Vec3, Vec3)>> = HashMap::new();
+        let mut slot: HashMap<([u32; 3], [i32; 3]), usize> = HashMap::new();
         for (k, &i) in self.indices.iter().enumerate() {
             let (n, w) = (flat[k / 3], flat[k / 3] * self.corner_angle(k));
-            let (q, faces) = (facing(n), meeting.entry(key(i)).or_default());
-            match faces.iter_mut().find(|f| f.0 == q) {
-                Some(f) => f.2 += w,
-                None => faces.push((q, n, w)),
+            let faces = meeting.entry(key(i)).or_default();
+            match slot.entry((key(i), facing(n))) {
+                Entry::Occupied(f) => faces[*f.get()].1 += w,
+                Entry::Vacant(f) => {
+                    f.insert(faces.len());
+                    faces.push((n, w));
+                }
             }
         }
         let cos = smooth_angle.min(180.0).to_radians().cos() - 1e-6;
+        let meeting: HashMap<[u32; 3], CapSums> = meeting
+            .into_iter()
+            .map(|(at, faces)| (at, CapSums::new(faces)))
+            .collect();
         self.indices
             .iter()
             .enumerate()
             .map(|(k, &i)| {
                 let own = flat[k / 3];
-                let sum: Vec3 = meeting[&key(i)]
-                    .iter()
-                    .filter(|f| f.1.dot(own) >= cos)
-                    .map(|f| f.2)
-                    .sum();
+                let sum = meeting[&key(i)].sum(own, cos);
                 // Past 90 degrees the mean may face away (a thin wedge's edge).
                 if sum.dot(own) > 1e-6 {
                     sum.normalize()
@@ -343,7 +348,11 @@ impl GroundMesh {
             1 => (b, c, a),
             _ => (c, a, b),
         };
-        (q - p).angle_between(r - p)
+        // atan2, not acos of the cosine: a thin triangle's angle of 1e-4
+        // rad is lost in f32's acos near 1 (the weights of a fine fan's apex
+        // would be noise and its mean normal tilted).
+        let (u, v) = (q - p, r - p);
+        u.cross(v).length().atan2(u.dot(v))
     }
 
     /// The mesh with one vertex per corner, each with its
@@ -1252,6 +1261,40 @@ mod tests {
         let fan = GroundMesh::new("fan", positions, None, indices).unwrap();
         let normals = fan.corner_normals(45.0);
         assert!(normals.iter().all(|m| m.abs_diff_eq(Vec3::Y, 1e-5)));
+    }
+
+    #[test]
+    fn a_cones_apex_of_many_facings_is_smoothed_toward_its_axis() {
+        // 20,000 sides, each 30 degrees off the axis: 20,000 distinct
+        // facings at the apex (summed by CapSums' tree, not one by one).
+        let n = 20_000;
+        let ring = (0..n).map(|k| {
+            let a = k as f32 / n as f32 * TAU;
+            Vec3::new(a.cos(), -1.0 / 3f32.sqrt(), -a.sin())
+        });
+        let positions: Vec<Vec3> = std::iter::once(Vec3::ZERO).chain(ring).collect();
+        let indices = (1..=n).flat_map(|k| [0, k, k % n + 1]).collect();
+        let cone = GroundMesh::new("cone", positions, None, indices).unwrap();
+        let apex = |normals: Vec<Vec3>| -> Vec<(Vec3, Vec3)> {
+            (0..cone.triangle_count())
+                .map(|t| (cone.normal(t), normals[3 * t]))
+                .collect()
+        };
+        // Every side within 180 degrees: the apex stands on the axis.
+        for (_, m) in apex(cone.corner_normals(180.0)) {
+            assert!(m.abs_diff_eq(Vec3::Y, 1e-4), "{m}");
+        }
+        // Within 45: the sides up to 45 degrees round, a mean nearer the axis than its own.
+        for (own, m) in apex(cone.corner_normals(45.0)) {
+            assert!(
+                own.dot(Vec3::Y) < 0.867 && m.dot(Vec3::Y) > own.dot(Vec3::Y) + 0.01,
+                "{own} {m}"
+            );
+            assert!(
+                m.dot(own.cross(Vec3::Y)).abs() < 1e-4,
+                "{m} leaves the plane of {own} and the axis"
+            );
+        }
     }
 
     #[test]

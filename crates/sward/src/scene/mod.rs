@@ -1,5 +1,6 @@
 //! Scene data: terrain, layout maps, wind, sun and sky, cameras.
 
+mod cap_sums;
 pub mod edits;
 pub mod file;
 mod gltf_ground;
