@@ -35,7 +35,7 @@ fn hits_terrain(p: &BakeParams, terrain: &Terrain, o: Vec3, d: Vec3) -> bool {
 }
 
 /// Up at `q`: world up, or away from the centre the sky surrounds.
-/// Mirrors `sky_up` in `shaders/bake.wgsl`.
+/// Mirrors `sky_up` in `shaders/sky_frame.wgsl`.
 pub fn sky_up(p: &BakeParams, q: Vec3) -> Vec3 {
     let r = q - Vec3::from_slice(&p.sky_centre[..3]);
     if !sky_around(p) || r.length_squared() < 1e-12 {
@@ -46,15 +46,26 @@ pub fn sky_up(p: &BakeParams, q: Vec3) -> Vec3 {
 
 /// `d` turned by the rotation that takes `up` to world up along their
 /// great circle (the environment's zenith overhead). Mirrors
-/// `to_sky_frame` in `shaders/bake.wgsl`.
+/// `to_sky_frame` in `shaders/sky_frame.wgsl`.
 pub fn to_sky_frame(d: Vec3, up: Vec3) -> Vec3 {
+    turn_about_up(d, up, 1.0)
+}
+
+/// The inverse of [`to_sky_frame`]: world up turned to `up`. Mirrors
+/// `from_sky_frame` in `shaders/sky_frame.wgsl`.
+pub fn from_sky_frame(d: Vec3, up: Vec3) -> Vec3 {
+    turn_about_up(d, up, -1.0)
+}
+
+/// Rodrigues about `up` x Y by the angle between them, times `sign`.
+fn turn_about_up(d: Vec3, up: Vec3, sign: f32) -> Vec3 {
     let (c, s) = (up.y, (up.x * up.x + up.z * up.z).sqrt());
     if s < 1e-6 {
         // Up is world up or straight down: no axis; half a turn about x.
         return if c > 0.0 { d } else { Vec3::new(d.x, -d.y, -d.z) };
     }
     let k = Vec3::new(-up.z, 0.0, up.x) / s;
-    d * c + k.cross(d) * s + k * k.dot(d) * (1.0 - c)
+    d * c + k.cross(d) * (s * sign) + k * k.dot(d) * (1.0 - c)
 }
 
 /// World position of voxel `v` as the bake samples it: one under the

@@ -148,6 +148,9 @@ pub struct LightingVolumes {
     pub environment: sh::ShRgb,
     /// How the lit passes form the sky light.
     pub ambient: AmbientModel,
+    /// [`BakeParams::sky_centre`]: where up points under a sky around a
+    /// ground mesh, for [`AmbientModel::OcclusionTimesEnvironment`].
+    pub sky_centre: [f32; 4],
 }
 
 /// The whole environment projected into L1 SH, with the bake's
@@ -421,6 +424,7 @@ fn upload(
         translucency: config.translucency.clamp(0.0, 1.0),
         environment: sh::ShRgb::default(),
         ambient: config.ambient,
+        sky_centre: p.sky_centre,
     })
 }
 

@@ -39,6 +39,20 @@ impl ShRgb {
         let b = basis(n);
         self.coeffs[0] * (A0 * b[0]) + (self.coeffs[1] * b[1] + self.coeffs[2] * b[2] + self.coeffs[3] * b[3]) * A1
     }
+
+    /// This environment as seen under a sky around a ground mesh at a
+    /// point whose up is `up`: its zenith turned to `up`, as the bake turns
+    /// it (each channel's linear band is a vector). Mirrors
+    /// `environment_in_sky_frame` in `shaders/lighting.wgsl`.
+    pub fn in_sky_frame(&self, up: Vec3) -> ShRgb {
+        let mut out = *self;
+        for ch in 0..3 {
+            let v = Vec3::new(self.coeffs[1][ch], self.coeffs[2][ch], self.coeffs[3][ch]);
+            let t = super::cpu::from_sky_frame(v, up);
+            (out.coeffs[1][ch], out.coeffs[2][ch], out.coeffs[3][ch]) = (t.x, t.y, t.z);
+        }
+        out
+    }
 }
 
 /// Direction `i` of `n` on a Fibonacci sphere (uniform, deterministic).

@@ -90,6 +90,9 @@ pub struct FrameUniform {
     pub contacts: [[f32; 4]; crate::render::shadow::MAX_CONTACTS],
     /// The unoccluded environment's L1 SH, red, green, blue.
     pub environment_sh: [[f32; 4]; 3],
+    /// The centre of a sky around a ground mesh (w 1), or world up (w 0):
+    /// `--ambient paper` turns the environment's zenith to the local up.
+    pub sky_centre: [f32; 4],
 }
 
 impl FrameUniform {

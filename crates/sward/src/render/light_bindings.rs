@@ -30,6 +30,7 @@ struct VolumeFields {
     translucency: f32,
     environment: crate::lighting::sh::ShRgb,
     ambient: crate::lighting::AmbientModel,
+    sky_centre: [f32; 4],
 }
 
 impl LightBindings {
@@ -130,6 +131,7 @@ impl LightBindings {
             translucency: volumes.translucency,
             environment: volumes.environment,
             ambient: volumes.ambient,
+            sky_centre: volumes.sky_centre,
         });
     }
 
@@ -146,6 +148,7 @@ impl LightBindings {
             uniform.ambient_model = (l.ambient == crate::lighting::AmbientModel::OcclusionTimesEnvironment) as u32;
             // Per channel the four coefficients [Y00, Y1x, Y1y, Y1z].
             uniform.environment_sh = std::array::from_fn(|ch| l.environment.coeffs.map(|c| c[ch]));
+            uniform.sky_centre = l.sky_centre;
         }
     }
 }

@@ -12,6 +12,7 @@
 // sun visibility).
 // CPU port: sward::lighting::cpu::bake_voxel.
 #import heightfield.wgsl
+#import sky_frame.wgsl
 
 // Rust: sward::lighting::BakeParams.
 struct BakeParams {
@@ -153,31 +154,6 @@ fn sky_around() -> bool {
     return bake.sky_centre.w != 0.0;
 }
 
-// Up at p: world up, or away from the centre the sky surrounds.
-// CPU: sward::lighting::cpu::sky_up.
-fn sky_up(p: vec3<f32>) -> vec3<f32> {
-    let r = p - bake.sky_centre.xyz;
-    if !sky_around() || dot(r, r) < 1e-12 {
-        return vec3<f32>(0.0, 1.0, 0.0);
-    }
-    return normalize(r);
-}
-
-// d turned by the rotation that takes up to world up along their great
-// circle, so the environment's zenith lies overhead.
-// CPU: sward::lighting::cpu::to_sky_frame.
-fn to_sky_frame(d: vec3<f32>, up: vec3<f32>) -> vec3<f32> {
-    let c = up.y;
-    let s = sqrt(up.x * up.x + up.z * up.z);
-    if s < 1e-6 {
-        // Up is world up or straight down: no axis; half a turn about x.
-        return select(vec3<f32>(d.x, -d.y, -d.z), d, c > 0.0);
-    }
-    // Rodrigues about k = up x Y, by the angle whose cosine is c.
-    let k = vec3<f32>(-up.z, 0.0, up.x) / s;
-    return d * c + cross(k, d) * s + k * dot(k, d) * (1.0 - c);
-}
-
 // Where voxel v samples the lighting: a voxel under the ground takes the
 // lighting just above it, so trilinear filtering near the surface does not
 // darken the grass. Under an around sky "above" is out from the centre,
@@ -188,7 +164,7 @@ fn voxel_position(v: vec3<u32>) -> vec3<f32> {
         p.y = max(p.y, terrain_at(p.xz) + bake.surface_offset);
         return p;
     }
-    let up = sky_up(p);
+    let up = sky_up(p, bake.sky_centre);
     let o = bake.sky_centre.xyz;
     let out = farthest_ground(o, up) + bake.surface_offset;
     if dot(p - o, up) < out {
@@ -207,7 +183,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     }
     let v = vec3<u32>(voxel % res.x, (voxel / res.x) % res.y, voxel / (res.x * res.y));
     let p = voxel_position(v);
-    let up = sky_up(p);
+    let up = sky_up(p, bake.sky_centre);
 
     let n = bake.res.w;
     let weight = 4.0 * PI / f32(n);

@@ -104,6 +104,8 @@ struct Frame {
     contacts: array<vec4<f32>, 8>,
     // The unoccluded environment's L1 SH, red, green, blue.
     environment_sh: array<vec4<f32>, 3>,
+    // xyz the centre of a sky around a ground mesh, w 1 then (0: world up).
+    sky_centre: vec4<f32>,
 }
 
 // PCG hash (Jarzynski & Olano 2020). Rust: field::generate::pcg.

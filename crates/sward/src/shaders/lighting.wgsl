@@ -4,6 +4,7 @@
 // direct sun, shadowed by the baked sun visibility. Without volumes (frame.volumes_on == 0) a constant sky ambient
 // stands in. Expects `frame` at group 0, binding 0.
 // Rust mirror: sward::lighting::sh::ShRgb::irradiance.
+#import sky_frame.wgsl
 
 @group(1) @binding(0) var light_sh_r: texture_3d<f32>;
 @group(1) @binding(1) var light_sh_g: texture_3d<f32>;
@@ -73,18 +74,27 @@ fn sample_volumes(p: vec3<f32>) -> VolumeSample {
     return s;
 }
 
-// The sky light's SH at a volume sample: the voxel's visible irradiance,
-// or (frame.ambient_model 1, as §6.1 describes) the voxel's ambient
-// occlusion times the whole environment's irradiance.
-fn sky_sample(s: VolumeSample) -> VolumeSample {
+// The sky light's SH at a volume sample taken at p: the voxel's visible
+// irradiance, or (frame.ambient_model 1, as §6.1 describes) the voxel's
+// ambient occlusion times the whole environment's irradiance, its zenith
+// turned overhead under a sky around a ground mesh (as the bake turns it).
+// CPU: sward::lighting::sh::ShRgb::in_sky_frame (times the AO).
+fn sky_sample(s: VolumeSample, p: vec3<f32>) -> VolumeSample {
     if frame.ambient_model == 0u {
         return s;
     }
+    let up = sky_up(p, frame.sky_centre);
     var e = s;
-    e.sh_r = frame.environment_sh[0] * s.ao;
-    e.sh_g = frame.environment_sh[1] * s.ao;
-    e.sh_b = frame.environment_sh[2] * s.ao;
+    e.sh_r = environment_in_sky_frame(frame.environment_sh[0], up) * s.ao;
+    e.sh_g = environment_in_sky_frame(frame.environment_sh[1], up) * s.ao;
+    e.sh_b = environment_in_sky_frame(frame.environment_sh[2], up) * s.ao;
     return e;
+}
+
+// One channel's L1 SH of the environment seen from under the local up: the
+// linear band is a vector, turned as the sky's frame turns into the world.
+fn environment_in_sky_frame(c: vec4<f32>, up: vec3<f32>) -> vec4<f32> {
+    return vec4<f32>(c.x, from_sky_frame(c.yzw, up));
 }
 
 // Irradiance of the L1 SH for unit normal n: E = pi c0 Y00 + 2pi/3 c1 . Y1(n).
@@ -118,7 +128,7 @@ fn light_surface(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     if frame.volumes_on == 0.0 {
         return frame.ambient.rgb * (0.6 + 0.4 * n.y) * contact + sun;
     }
-    let s = sky_sample(sample_volumes(p));
+    let s = sky_sample(sample_volumes(p), p);
     return sh_irradiance(s, n) / 3.14159265 * contact + sun * s.sun;
 }
 
@@ -144,7 +154,7 @@ fn light_grass(p: vec3<f32>, n_any: vec3<f32>, height01: f32) -> vec3<f32> {
     if frame.volumes_on == 0.0 {
         sky = frame.ambient.rgb;
     } else {
-        let s = sky_sample(sample_volumes(p));
+        let s = sky_sample(sample_volumes(p), p);
         sky = (sh_irradiance(s, n) + t * sh_irradiance(s, -n)) / 3.14159265;
         sun *= s.sun;
     }

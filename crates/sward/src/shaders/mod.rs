@@ -20,6 +20,8 @@ pub const HEIGHTFIELD: &str = include_str!("heightfield.wgsl");
 pub const COLLISION: &str = include_str!("collision.wgsl");
 /// §6.1 volume lighting: AO, irradiance SH, two-sided grass light.
 pub const LIGHTING: &str = include_str!("lighting.wgsl");
+/// Up and the turned environment of a sky around a ground mesh.
+pub const SKY_FRAME: &str = include_str!("sky_frame.wgsl");
 /// Colour field, clump variety and ground albedo (scene `[look]`).
 pub const LOOK: &str = include_str!("look.wgsl");
 /// Two-sided vertex light and clump-texture shading (§6).
@@ -146,6 +148,11 @@ pub const SH_PROBE: Kernel = Kernel {
     name: "sh_probe.wgsl",
     body: include_str!("sh_probe.wgsl"),
 };
+/// Test kernel: the sky light of the ambient models (`sky_sample`).
+pub const SKY_PROBE: Kernel = Kernel {
+    name: "sky_probe.wgsl",
+    body: include_str!("sky_probe.wgsl"),
+};
 
 /// Level 0 of the hierarchical depth pyramid (occlusion culling).
 pub const HIZ_SEED: Kernel = Kernel {
@@ -219,6 +226,7 @@ pub const MODULES: &[(&str, &str)] = &[
     ("chunks.wgsl", CHUNKS),
     ("heightfield.wgsl", HEIGHTFIELD),
     ("collision.wgsl", COLLISION),
+    ("sky_frame.wgsl", SKY_FRAME),
     ("lighting.wgsl", LIGHTING),
     ("look.wgsl", LOOK),
     ("grass_shading.wgsl", GRASS_SHADING),
@@ -251,4 +259,5 @@ pub const ALL: &[Kernel] = &[
     CULL_REFINED,
     BAKE,
     SH_PROBE,
+    SKY_PROBE,
 ];

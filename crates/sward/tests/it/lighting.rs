@@ -317,6 +317,99 @@ fn sh_projection_and_gpu_evaluation_match_reference() {
 }
 
 #[test]
+fn the_papers_ambient_turns_the_environment_under_an_around_sky() {
+    let seed = common::fresh_seed("the_papers_ambient_turns_the_environment");
+    let mut stream = common::random_stream(seed);
+    let mut r = || stream() * 2.0 - 1.0;
+    let mut env = ShRgb::default();
+    for c in &mut env.coeffs {
+        *c = Vec3::new(r(), r(), r()) * 0.5;
+    }
+    env.coeffs[0] += Vec3::splat(2.0);
+    // Looking along its up, every point of a planet sees the environment's
+    // zenith, as a point on flat ground looks up (the sky's frame on the CPU).
+    for _ in 0..64 {
+        let up = Vec3::new(r(), r(), r()).normalize_or(Vec3::NEG_Y);
+        let (seen, zenith) = (env.in_sky_frame(up).irradiance(up), env.irradiance(Vec3::Y));
+        assert!(
+            (seen - zenith).abs().max_element() < 1e-4,
+            "up {up}: {seen} against the zenith's {zenith} (seed {seed})"
+        );
+        let (seen, nadir) = (env.in_sky_frame(up).irradiance(-up), env.irradiance(Vec3::NEG_Y));
+        assert!(
+            (seen - nadir).abs().max_element() < 1e-4,
+            "down from {up}: {seen} against {nadir} (seed {seed})"
+        );
+    }
+    // The lit passes' sky_sample on the GPU against that port, with a sky
+    // around a random centre and with world up.
+    let Some(ctx) = common::gpu() else { return };
+    let centre = Vec3::new(r(), r(), r()) * 10.0;
+    let cases: Vec<(Vec3, f32, Vec3)> = (0..256)
+        .map(|_| {
+            let p = centre + Vec3::new(r(), r(), r()) * 8.0;
+            (p, 0.5 + 0.5 * r().abs(), Vec3::new(r(), r(), r()).normalize_or(Vec3::Y))
+        })
+        .collect();
+    for around in [true, false] {
+        let mut frame = sward::render::FrameUniform {
+            ambient_model: 1,
+            environment_sh: std::array::from_fn(|ch| env.coeffs.map(|c| c[ch])),
+            ..Default::default()
+        };
+        if around {
+            frame.sky_centre = centre.extend(1.0).to_array();
+        }
+        let gpu = sky_probe(&ctx, &frame, &cases);
+        for ((p, ao, n), g) in cases.iter().zip(&gpu) {
+            let up = if around { (*p - centre).normalize() } else { Vec3::Y };
+            let e = (env.in_sky_frame(up).irradiance(*n) * *ao).max(Vec3::ZERO);
+            assert!(
+                (Vec3::from_slice(&g[..3]) - e).abs().max_element() < 1e-4,
+                "around {around}, at {p} normal {n}: gpu {g:?} cpu {e} (seed {seed})"
+            );
+        }
+    }
+}
+
+/// `sky_probe.wgsl` over `cases` (point, AO, normal) under `frame`.
+fn sky_probe(
+    ctx: &sward::GpuContext,
+    frame: &sward::render::FrameUniform,
+    cases: &[(Vec3, f32, Vec3)],
+) -> Vec<[f32; 4]> {
+    let data: Vec<[f32; 4]> = cases
+        .iter()
+        .flat_map(|(p, ao, n)| [p.extend(*ao).to_array(), n.extend(0.0).to_array()])
+        .collect();
+    let device = &ctx.device;
+    let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("sky probe frame"),
+        contents: bytemuck::bytes_of(frame),
+        usage: wgpu::BufferUsages::UNIFORM,
+    });
+    let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("sky probe cases"),
+        contents: bytemuck::cast_slice(&data),
+        usage: wgpu::BufferUsages::STORAGE,
+    });
+    let out = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("sky probe result"),
+        size: cases.len() as u64 * 16,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let groups = (cases.len() as u32).div_ceil(64);
+    common::run_probe(
+        ctx,
+        &sward::shaders::SKY_PROBE,
+        &[(0, &uniform), (1, &input), (2, &out)],
+        groups,
+    );
+    sward::gpu::readback::read_pod(ctx, &out, cases.len()).unwrap()
+}
+
+#[test]
 fn cache_is_reused_and_a_bad_one_is_rebaked() {
     let Some(ctx) = common::gpu() else { return };
     let dir = std::env::temp_dir().join("sward-tests");

@@ -228,6 +228,7 @@ fn rust_mirrors_match_wgsl_layouts() {
             ("shadow", offset_of!(FrameUniform, shadow)),
             ("contacts", offset_of!(FrameUniform, contacts)),
             ("environment_sh", offset_of!(FrameUniform, environment_sh)),
+            ("sky_centre", offset_of!(FrameUniform, sky_centre)),
         ],
     );
     let generate = parse(&shaders::GENERATE);
