@@ -104,6 +104,46 @@ pub fn run_probe(ctx: &GpuContext, kernel: &sward::shaders::Kernel, buffers: &[(
     ctx.wait_idle().unwrap();
 }
 
+/// `kernel` (a test kernel: `main`, 64 threads a group) on `threads`
+/// threads over the bytes `cases` (binding 1), writing `results` `vec4`s
+/// (binding 2), with the uniform `uniform` at binding 0 where given; the
+/// results read back.
+pub fn probe_vec4s(
+    ctx: &GpuContext,
+    kernel: &sward::shaders::Kernel,
+    uniform: Option<&[u8]>,
+    cases: &[u8],
+    threads: usize,
+    results: usize,
+) -> Vec<[f32; 4]> {
+    use wgpu::util::DeviceExt;
+    let device = &ctx.device;
+    let uniform = uniform.map(|bytes| {
+        device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("probe uniform"),
+            contents: bytes,
+            usage: wgpu::BufferUsages::UNIFORM,
+        })
+    });
+    let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("probe cases"),
+        contents: cases,
+        usage: wgpu::BufferUsages::STORAGE,
+    });
+    let out = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("probe results"),
+        size: results as u64 * 16,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let mut buffers = vec![(1, &input), (2, &out)];
+    if let Some(u) = &uniform {
+        buffers.push((0, u));
+    }
+    run_probe(ctx, kernel, &buffers, (threads as u32).div_ceil(64));
+    sward::gpu::readback::read_pod(ctx, &out, results).unwrap()
+}
+
 /// The demo host at `rc` and a grass layer over `field` drawing into it
 /// (`lc`: simulation, culling, alpha-to-coverage).
 pub fn host(

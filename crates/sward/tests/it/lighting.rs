@@ -11,7 +11,6 @@ use sward::lighting::{self, cpu, LightingConfig};
 use sward::scene::ground_mesh::GroundMesh;
 use sward::scene::{Ground, Sky, StaticMesh};
 use sward::{LayoutMaps, Scene, Terrain};
-use wgpu::util::DeviceExt;
 
 fn flat_scene() -> Scene {
     let mut s = common::scene_with(
@@ -293,20 +292,14 @@ fn sh_projection_and_gpu_evaluation_match_reference() {
             [ch(0), ch(1), ch(2), n.extend(0.0).to_array()]
         })
         .collect();
-    let device = &ctx.device;
-    let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("sh probe cases"),
-        contents: bytemuck::cast_slice(&data),
-        usage: wgpu::BufferUsages::STORAGE,
-    });
-    let out = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("sh probe result"),
-        size: cases.len() as u64 * 16,
-        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-        mapped_at_creation: false,
-    });
-    common::run_probe(&ctx, &sward::shaders::SH_PROBE, &[(1, &input), (2, &out)], 4);
-    let gpu: Vec<[f32; 4]> = sward::gpu::readback::read_pod(&ctx, &out, cases.len()).unwrap();
+    let gpu = common::probe_vec4s(
+        &ctx,
+        &sward::shaders::SH_PROBE,
+        None,
+        bytemuck::cast_slice(&data),
+        cases.len(),
+        cases.len(),
+    );
     for ((s, n), g) in cases.iter().zip(&gpu) {
         let e = s.irradiance(*n).max(Vec3::ZERO);
         assert!(
@@ -382,31 +375,14 @@ fn sky_probe(
         .iter()
         .flat_map(|(p, ao, n)| [p.extend(*ao).to_array(), n.extend(0.0).to_array()])
         .collect();
-    let device = &ctx.device;
-    let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("sky probe frame"),
-        contents: bytemuck::bytes_of(frame),
-        usage: wgpu::BufferUsages::UNIFORM,
-    });
-    let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("sky probe cases"),
-        contents: bytemuck::cast_slice(&data),
-        usage: wgpu::BufferUsages::STORAGE,
-    });
-    let out = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("sky probe result"),
-        size: cases.len() as u64 * 16,
-        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-        mapped_at_creation: false,
-    });
-    let groups = (cases.len() as u32).div_ceil(64);
-    common::run_probe(
+    common::probe_vec4s(
         ctx,
         &sward::shaders::SKY_PROBE,
-        &[(0, &uniform), (1, &input), (2, &out)],
-        groups,
-    );
-    sward::gpu::readback::read_pod(ctx, &out, cases.len()).unwrap()
+        Some(bytemuck::bytes_of(frame)),
+        bytemuck::cast_slice(&data),
+        cases.len(),
+        cases.len(),
+    )
 }
 
 #[test]

@@ -4,33 +4,17 @@ use crate::common;
 use glam::{Vec2, Vec3};
 use sward::field::clump::{pack2x16float, pack_orientation};
 use sward::{Clump, GpuContext, Wind};
-use wgpu::util::DeviceExt;
 
 fn gpu_corners(ctx: &GpuContext, clumps: &[Clump], wind: sward::base::wind::WindUniform) -> Vec<[f32; 4]> {
-    let device = &ctx.device;
-    let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("pose probe wind"),
-        contents: bytemuck::bytes_of(&wind),
-        usage: wgpu::BufferUsages::UNIFORM,
-    });
-    let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("pose probe clumps"),
-        contents: bytemuck::cast_slice(clumps),
-        usage: wgpu::BufferUsages::STORAGE,
-    });
-    let out = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("pose probe corners"),
-        size: (clumps.len() * 64) as u64,
-        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-        mapped_at_creation: false,
-    });
-    common::run_probe(
+    let (wind, clump_bytes) = (bytemuck::bytes_of(&wind), bytemuck::cast_slice(clumps));
+    common::probe_vec4s(
         ctx,
         &sward::shaders::POSE_PROBE,
-        &[(0, &uniform), (1, &input), (2, &out)],
-        (clumps.len() as u32).div_ceil(64),
-    );
-    sward::gpu::readback::read_pod(ctx, &out, clumps.len() * 4).unwrap()
+        Some(wind),
+        clump_bytes,
+        clumps.len(),
+        clumps.len() * 4,
+    )
 }
 
 #[test]
