@@ -158,7 +158,8 @@ fn light_grass(p: vec3<f32>, n_any: vec3<f32>, height01: f32) -> vec3<f32> {
         sky = (sh_irradiance(s, n) + t * sh_irradiance(s, -n)) / 3.14159265;
         sun *= s.sun;
     }
-    // Blades take the sky from above: the contact spheres occlude it.
-    sky *= contact_occlusion(p, vec3<f32>(0.0, 1.0, 0.0));
+    // Blades take the sky from overhead (away from the centre of a sky
+    // around a ground mesh): the contact spheres occlude it.
+    sky *= contact_occlusion(p, sky_up(p, frame.sky_centre));
     return (sky + sun) * self_occlusion(height01);
 }
