@@ -91,7 +91,9 @@ pub struct FrameUniform {
     /// The unoccluded environment's L1 SH, red, green, blue.
     pub environment_sh: [[f32; 4]; 3],
     /// The centre of a sky around a ground mesh (w 1), or world up (w 0):
-    /// `--ambient paper` turns the environment's zenith to the local up.
+    /// the flat ambient and the blades' contact occlusion come from the
+    /// local up, and `--ambient paper` turns the environment's zenith to it.
+    /// The scene's sky; bound volumes set their bake's.
     pub sky_centre: [f32; 4],
 }
 
@@ -143,6 +145,7 @@ impl FrameUniform {
             translucency: 0.45,
             alpha_to_coverage: alpha_to_coverage as u32,
             texture_layers: layers,
+            sky_centre: sky_centre(lighting.sky),
             ..Default::default()
         }
     }
@@ -168,5 +171,14 @@ impl FrameUniform {
     /// The view-projection matrix.
     pub fn view_proj(&self) -> Mat4 {
         Mat4::from_cols_array_2d(&self.view_proj)
+    }
+}
+
+/// [`FrameUniform::sky_centre`] of `sky`: world up for [`Sky::Above`] and
+/// for a centre that is not finite (which the lighting bake refuses).
+fn sky_centre(sky: crate::scene::Sky) -> [f32; 4] {
+    match sky {
+        crate::scene::Sky::Around { centre } if centre.is_finite() => centre.extend(1.0).to_array(),
+        _ => [0.0; 4],
     }
 }

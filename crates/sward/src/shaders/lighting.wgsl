@@ -116,6 +116,13 @@ fn view_occlusion(p: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(sample_volumes(p).ao);
 }
 
+// The constant sky ambient on a surface at p with normal n, brighter as n
+// faces up (away from the centre of a sky around a ground mesh).
+// CPU: the sky probe's test (tests/it/lighting.rs).
+fn flat_ambient(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+    return frame.ambient.rgb * (0.6 + 0.4 * dot(n, sky_up(p, frame.sky_centre)));
+}
+
 // Light reaching a surface with normal n, divided by pi (so albedo * light
 // is the outgoing radiance of a Lambertian surface): sky from the volumes
 // (or the constant ambient) plus the sun.
@@ -126,7 +133,7 @@ fn light_surface(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     let sun = frame.sun_color.rgb * max(dot(n, frame.sun_dir.xyz), 0.0) * sun_shadow(p);
     let contact = contact_occlusion(p, n);
     if frame.volumes_on == 0.0 {
-        return frame.ambient.rgb * (0.6 + 0.4 * n.y) * contact + sun;
+        return flat_ambient(p, n) * contact + sun;
     }
     let s = sky_sample(sample_volumes(p), p);
     return sh_irradiance(s, n) / 3.14159265 * contact + sun * s.sun;

@@ -1,6 +1,7 @@
 // Test kernel: the sky light of lighting.wgsl's `sky_sample` (the frame's
 // ambient model, environment and sky centre) for given points, normals and
-// ambient occlusion, to compare with sward::lighting::sh::ShRgb::in_sky_frame.
+// ambient occlusion, to compare with sward::lighting::sh::ShRgb::in_sky_frame,
+// and its `flat_ambient` (two results per case).
 #import layout.wgsl
 #import lighting.wgsl
 
@@ -22,5 +23,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     s.sh_b = vec4<f32>(0.0);
     s.ao = p.w;
     s.sun = 1.0;
-    result[i] = vec4<f32>(sh_irradiance(sky_sample(s, p.xyz), cases[2u * i + 1u].xyz), 0.0);
+    let n = cases[2u * i + 1u].xyz;
+    result[2u * i] = vec4<f32>(sh_irradiance(sky_sample(s, p.xyz), n), 0.0);
+    result[2u * i + 1u] = vec4<f32>(flat_ambient(p.xyz, n), 0.0);
 }

@@ -2,7 +2,7 @@
 //! SH evaluation, the cache.
 
 use crate::common;
-use glam::{UVec3, Vec2, Vec3};
+use glam::{Mat4, UVec3, Vec2, Vec3};
 use sward::base::collider::{ColliderMesh, RigidTransform};
 use sward::field::generate::{pcg, rand01};
 use sward::lighting::env::EnvMap;
@@ -310,8 +310,8 @@ fn sh_projection_and_gpu_evaluation_match_reference() {
 }
 
 #[test]
-fn the_papers_ambient_turns_the_environment_under_an_around_sky() {
-    let seed = common::fresh_seed("the_papers_ambient_turns_the_environment");
+fn an_around_sky_turns_the_ambient_to_the_local_up() {
+    let seed = common::fresh_seed("an_around_sky_turns_the_ambient");
     let mut stream = common::random_stream(seed);
     let mut r = || stream() * 2.0 - 1.0;
     let mut env = ShRgb::default();
@@ -344,28 +344,39 @@ fn the_papers_ambient_turns_the_environment_under_an_around_sky() {
             (p, 0.5 + 0.5 * r().abs(), Vec3::new(r(), r(), r()).normalize_or(Vec3::Y))
         })
         .collect();
+    // The flat ambient (no volumes) turns alike: 0.6 + 0.4 n . up.
     for around in [true, false] {
-        let mut frame = sward::render::FrameUniform {
-            ambient_model: 1,
-            environment_sh: std::array::from_fn(|ch| env.coeffs.map(|c| c[ch])),
+        let lighting = sward::scene::Lighting {
+            ambient: Vec3::new(0.3, 0.5, 0.7),
+            sky: if around { Sky::Around { centre } } else { Sky::Above },
             ..Default::default()
         };
-        if around {
-            frame.sky_centre = centre.extend(1.0).to_array();
-        }
+        let wind = Default::default();
+        let mut frame =
+            sward::render::FrameUniform::from_view_proj(Mat4::IDENTITY, Vec3::ZERO, &lighting, wind, false, 1);
+        frame.ambient_model = 1;
+        frame.environment_sh = std::array::from_fn(|ch| env.coeffs.map(|c| c[ch]));
         let gpu = sky_probe(&ctx, &frame, &cases);
-        for ((p, ao, n), g) in cases.iter().zip(&gpu) {
+        for ((p, ao, n), g) in cases.iter().zip(gpu.chunks(2)) {
             let up = if around { (*p - centre).normalize() } else { Vec3::Y };
             let e = (env.in_sky_frame(up).irradiance(*n) * *ao).max(Vec3::ZERO);
             assert!(
-                (Vec3::from_slice(&g[..3]) - e).abs().max_element() < 1e-4,
-                "around {around}, at {p} normal {n}: gpu {g:?} cpu {e} (seed {seed})"
+                (Vec3::from_slice(&g[0][..3]) - e).abs().max_element() < 1e-4,
+                "around {around}, at {p} normal {n}: gpu {:?} cpu {e} (seed {seed})",
+                g[0]
+            );
+            let flat = lighting.ambient * (0.6 + 0.4 * n.dot(up));
+            assert!(
+                (Vec3::from_slice(&g[1][..3]) - flat).abs().max_element() < 1e-5,
+                "flat, around {around}, at {p} normal {n}: gpu {:?} cpu {flat} (seed {seed})",
+                g[1]
             );
         }
     }
 }
 
-/// `sky_probe.wgsl` over `cases` (point, AO, normal) under `frame`.
+/// `sky_probe.wgsl` over `cases` (point, AO, normal) under `frame`: per
+/// case the sky light and the flat ambient.
 fn sky_probe(
     ctx: &sward::GpuContext,
     frame: &sward::render::FrameUniform,
@@ -381,7 +392,7 @@ fn sky_probe(
         Some(bytemuck::bytes_of(frame)),
         bytemuck::cast_slice(&data),
         cases.len(),
-        cases.len(),
+        2 * cases.len(),
     )
 }
 
