@@ -58,6 +58,9 @@ pub struct SceneArgs {
     /// Turn alpha-to-coverage off (alpha test at 0.5 instead).
     #[arg(long)]
     pub no_alpha_to_coverage: bool,
+    /// Plain alpha-to-coverage (the texels' soft alpha, as the paper) instead of sharpened to a one-pixel ramp at the blades' edges.
+    #[arg(long)]
+    pub soft_coverage: bool,
     /// Samples per cell side of the smooth patch drawn through deformed clumps (1 = faceted, as the paper).
     #[arg(long, default_value_t = LayerConfig::default().refined_tessellation)]
     pub smooth: u32,
@@ -276,6 +279,7 @@ pub fn frame_config(a: &SceneArgs) -> Result<FrameConfig> {
         },
         layer: LayerConfig {
             alpha_to_coverage: !a.no_alpha_to_coverage,
+            sharpened_coverage: !a.soft_coverage,
             refined_tessellation: a.smooth,
             culling: a.cull.config()?,
             trimmed_billboards: a.trim,

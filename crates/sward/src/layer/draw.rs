@@ -179,6 +179,9 @@ impl GrassDraw {
             self.state.alpha_to_coverage,
             self.layers,
         );
+        if self.state.alpha_to_coverage && !config.sharpened_coverage {
+            uniform.alpha_to_coverage = 2;
+        }
         let sim = sim.filter(|_| self.refined.is_some());
         uniform.refined_drawn = sim.is_some() as u32;
         uniform.refined_samples = config.refined_tessellation.clamp(1, 8);

@@ -54,6 +54,13 @@ pub struct LayerConfig {
     /// Alpha-to-coverage for the grass (§6.2); off, or with one sample per
     /// pixel, the fragment stage alpha-tests at one half.
     pub alpha_to_coverage: bool,
+    /// Sharpened coverage: with alpha-to-coverage, the texels' alpha is
+    /// turned into a ramp one pixel wide about the cut-off, so only a
+    /// blade's edge covers part of a pixel's samples. Off gives the plain
+    /// alpha-to-coverage of the paper's §6.2, whose dithered partial
+    /// coverage over most of a blade costs a 4x MSAA target about twice the
+    /// grass time (docs/PERFORMANCE.md).
+    pub sharpened_coverage: bool,
     /// Samples per cell side of the smooth patch through a deformed clump's
     /// refined grid; 1 draws the grid faceted, as the paper.
     pub refined_tessellation: u32,
@@ -112,6 +119,7 @@ impl Default for LayerConfig {
             field: FieldConfig::default(),
             sim: Some(SimConfig::default()),
             alpha_to_coverage: true,
+            sharpened_coverage: true,
             refined_tessellation: 3,
             culling: CullConfig::default(),
             simulation_culling: true,

@@ -42,7 +42,8 @@ pub struct FrameUniform {
     pub translucency: f32,
     /// Padding.
     pub _pad_light: f32,
-    /// 1 when alpha-to-coverage is on (else the alpha test at one half).
+    /// Alpha-to-coverage: 1 with sharpened coverage, 2 plain (the texels'
+    /// alpha), 0 off (the alpha test at one half).
     pub alpha_to_coverage: u32,
     /// Layers of the grass texture array.
     pub texture_layers: u32,

@@ -19,7 +19,17 @@ fn light_vertex(p: vec3<f32>, n_front: vec3<f32>, height01: f32) -> vec3<f32> {
 
 fn shade_grass(in: VsOut) -> vec4<f32> {
     let texel = textureSample(grass_textures, grass_sampler, in.uv, in.layer);
+    // With alpha-to-coverage, alpha becomes a ramp one pixel wide about the
+    // cut-off (one half, which the coverage-keeping mipmaps hold): a pixel
+    // inside a blade covers all its samples and one outside none, so only
+    // the blade's edge dithers. The texels' own soft alpha gave most covered
+    // pixels part of their samples, which costs the 4x MSAA target 2.4x the
+    // grass time of an alpha test (H100, docs/PERFORMANCE.md).
+    let ramp = max(fwidth(texel.a), 1e-4);
     var alpha = texel.a;
+    if frame.alpha_to_coverage == 1u {
+        alpha = clamp((texel.a - 0.5) / ramp + 0.5, 0.0, 1.0);
+    }
     if frame.alpha_to_coverage == 0u {
         // Without alpha-to-coverage: alpha test at one half.
         if alpha < 0.5 {

@@ -56,7 +56,8 @@ struct Frame {
     // Share of light through a blade from behind.
     translucency: f32,
     _pad_light: f32,
-    // 1 when alpha-to-coverage is on (else the alpha test at one half).
+    // Alpha-to-coverage: 1 sharpened, 2 plain (the texels' alpha), 0 off
+    // (the alpha test at one half).
     alpha_to_coverage: u32,
     // Layers of the grass texture array.
     texture_layers: u32,

@@ -10,7 +10,7 @@ use sward::{Camera, Field, FieldConfig, LayoutMaps, RendererConfig, Terrain};
 /// A single huge clump filling the view, textured with a white image whose
 /// alpha ramps from 0 to 1 across it, over a black sky: with no geometric
 /// edge in view, any partially covered pixel comes from the alpha.
-fn render_ramp(ctx: &sward::GpuContext, alpha_to_coverage: bool) -> (Vec<u8>, u32, u32) {
+fn render_ramp(ctx: &sward::GpuContext, alpha_to_coverage: bool, sharpened_coverage: bool) -> (Vec<u8>, u32, u32) {
     let size = 64;
     let ramp: Vec<u8> = (0..size * size)
         .flat_map(|i| [255, 255, 255, ((i % size) * 255 / (size - 1)) as u8])
@@ -57,6 +57,7 @@ fn render_ramp(ctx: &sward::GpuContext, alpha_to_coverage: bool) -> (Vec<u8>, u3
     };
     let lc = sward::LayerConfig {
         alpha_to_coverage,
+        sharpened_coverage,
         ..common::no_sim()
     };
     let (mut r, mut layer) = common::host(ctx, &scene, field, textures, rc, lc);
@@ -78,25 +79,37 @@ fn partial_pixels(rgba: &[u8], w: u32, h: u32) -> usize {
     n
 }
 
+/// Plain alpha-to-coverage covers part of a pixel's samples wherever the
+/// alpha is between 0 and 1; sharpened coverage only at the cut-off, about
+/// one pixel a row (the blade's edge, antialiased); the alpha test never.
 #[test]
 fn alpha_to_coverage_gives_partial_pixels_alpha_test_does_not() {
     let Some(ctx) = common::gpu() else { return };
-    let (a2c, w, h) = render_ramp(&ctx, true);
-    let (test, _, _) = render_ramp(&ctx, false);
+    let (plain, w, h) = render_ramp(&ctx, true, false);
+    let (sharp, _, _) = render_ramp(&ctx, true, true);
+    let (test, _, _) = render_ramp(&ctx, false, true);
     let lit = |img: &[u8]| img.chunks_exact(4).filter(|p| p[1] > 0).count();
     assert!(
         lit(&test) > (w * h / 4) as usize,
         "the clump must fill a good part of the view"
     );
-    let with = partial_pixels(&a2c, w, h);
-    let without = partial_pixels(&test, w, h);
+    let (plain, sharp, test) = (
+        partial_pixels(&plain, w, h),
+        partial_pixels(&sharp, w, h),
+        partial_pixels(&test, w, h),
+    );
+    eprintln!("partial pixels of {w}x{h}: plain {plain}, sharpened {sharp}, alpha test {test}");
     assert!(
-        with > (w * h / 5) as usize,
-        "alpha-to-coverage: only {with} partial pixels"
+        plain > (w * h / 5) as usize,
+        "plain alpha-to-coverage: only {plain} partial pixels"
     );
     assert!(
-        without <= (h * 2) as usize,
-        "alpha test: {without} partial pixels, expected none off the ramp's cut"
+        sharp >= (h / 2) as usize && sharp <= (h * 3) as usize,
+        "sharpened coverage: {sharp} partial pixels, expected about one a row ({h} rows)"
+    );
+    assert!(
+        test <= (h * 2) as usize,
+        "alpha test: {test} partial pixels, expected none off the ramp's cut"
     );
 }
 
