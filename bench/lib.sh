@@ -14,13 +14,15 @@ frames() {
   { grep '^field:' "$log.run"; sed -n '/GPU ms per pass/,/all passes/p' "$log.run"; } | tee -a "$log"
 }
 
-# bare_ground LOG BINARY: the magenta share of the closeup and trail views'
-# lower halves at 1080p, 1 and 4 samples per pixel (`--debug-view bare-ground`).
+# bare_ground LOG BINARY ARGS...: the magenta share of the closeup and trail
+# views' lower halves at 1080p, 1 and 4 samples per pixel
+# (`--debug-view bare-ground`), with the render options ARGS.
 bare_ground() {
   local log=$1 b=$2 cam m
+  shift 2
   for cam in closeup trail; do
     for m in 1 4; do
-      echo "bare ground, $cam, msaa $m: $("$b" render --no-save --size 1920x1080 --msaa "$m" --camera "$cam" --debug-view bare-ground 2>&1 | grep -o 'bare ground.*')" | tee -a "$log"
+      echo "bare ground${*:+ $*}, $cam, msaa $m: $("$b" render --no-save --size 1920x1080 --msaa "$m" --camera "$cam" --debug-view bare-ground "$@" 2>&1 | grep -o 'bare ground.*')" | tee -a "$log"
     done
   done
 }

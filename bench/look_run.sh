@@ -7,7 +7,10 @@
 # SWEEP=gaps runs the short sweep for the denser meadow instead: today,
 # the older binary, --density 21 (about the clump count of the old maps),
 # one quad per clump and trimmed billboards.
-# Usage: [SWEEP=gaps] bench/look_run.sh BINARY [OLD_BINARY]; results in
+# SWEEP=thin: the coverage modes (--soft-coverage, --no-alpha-to-coverage),
+# tiles sorted front to back, and the settings that thin the grass, each
+# with its bare-ground shares.
+# Usage: [SWEEP=gaps|thin] bench/look_run.sh BINARY [OLD_BINARY]; results in
 # $OUT/look.txt.
 set -uo pipefail
 bin=${1:?usage: bench/look_run.sh BINARY [OLD_BINARY]} old=${2:-}
@@ -18,7 +21,23 @@ run() { frames "$log" "$@"; }
 "$bin" info | tee "$log"
 run "default" "$bin"
 if [ -n "$old" ]; then run "before the look (older binary)" "$old"; fi
-if [ "${SWEEP:-}" = gaps ]; then
+if [ "${SWEEP:-}" = thin ]; then
+  run "plain alpha-to-coverage" "$bin" --soft-coverage
+  run "alpha test" "$bin" --no-alpha-to-coverage
+  run "tiles sorted front to back" "$bin" --front-to-back
+  run "original images" "$bin" --look-off variety
+  thin=("--crossed-quads 1" "--crossed-distance 8" "--density 20" "--lod 20,60,0.3,400" "--crossed-distance 8 --density 20")
+  for args in "${thin[@]}"; do
+    # shellcheck disable=SC2086
+    run "$args" "$bin" $args
+  done
+  bare_ground "$log" "$bin"
+  for args in "${thin[@]}"; do
+    # shellcheck disable=SC2086
+    bare_ground "$log" "$bin" $args
+  done
+  exit 0
+elif [ "${SWEEP:-}" = gaps ]; then
   run "--density 21" "$bin" --density 21
   run "one quad per clump" "$bin" --crossed-quads 1
   run "trimmed billboards" "$bin" --trim
