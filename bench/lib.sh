@@ -4,14 +4,14 @@
 # frames LOG LABEL BINARY ARGS...: 300 frames at 60 Hz, 1920x1080 4x MSAA
 # (ARGS may override); the field line and the GPU ms per pass (medians)
 # are appended to LOG under "== LABEL", and the run's own output is kept
-# beside LOG as LOG.run.
+# beside LOG as LOG.run (or in $RUNLOG).
 frames() {
   local log=$1 label=$2 b=$3
   shift 3
   echo "== $label" | tee -a "$log"
-  "$b" render --no-save --frames 300 --fps 60 --size 1920x1080 --msaa 4 "$@" >"$log.run" 2>&1 ||
-    { echo "FAILED"; tail -5 "$log.run"; } | tee -a "$log"
-  { grep '^field:' "$log.run"; sed -n '/GPU ms per pass/,/all passes/p' "$log.run"; } | tee -a "$log"
+  "$b" render --no-save --frames 300 --fps 60 --size 1920x1080 --msaa 4 "$@" >"${RUNLOG:-$log.run}" 2>&1 ||
+    { echo "FAILED"; tail -5 "${RUNLOG:-$log.run}"; } | tee -a "$log"
+  { grep '^field:' "${RUNLOG:-$log.run}"; sed -n '/GPU ms per pass/,/all passes/p' "${RUNLOG:-$log.run}"; } | tee -a "$log"
 }
 
 # bare_ground LOG BINARY ARGS...: the magenta share of the closeup and trail

@@ -64,6 +64,9 @@ pub struct SceneArgs {
     /// Samples per cell side of the smooth patch drawn through deformed clumps (1 = faceted, as the paper).
     #[arg(long, default_value_t = LayerConfig::default().refined_tessellation)]
     pub smooth: u32,
+    /// Refined meshes' level of detail: each deformed clump is drawn with the fewest segments that keep one within this many pixels (from --smooth down to one quad far off; 0 = always the full --smooth patch). Needs GPU culling.
+    #[arg(long, default_value_t = LayerConfig::default().refined_segment_pixels)]
+    pub refined_pixels: f32,
     /// Seed of the terrain, the maps and the clumps, replacing the scene's.
     #[arg(long)]
     pub seed: Option<u32>,
@@ -281,6 +284,7 @@ pub fn frame_config(a: &SceneArgs) -> Result<FrameConfig> {
             alpha_to_coverage: !a.no_alpha_to_coverage,
             sharpened_coverage: !a.soft_coverage,
             refined_tessellation: a.smooth,
+            refined_segment_pixels: a.refined_pixels,
             culling: a.cull.config()?,
             trimmed_billboards: a.trim,
             shadows: (!a.no_shadows).then(Default::default),

@@ -344,29 +344,16 @@ impl Renderer {
             // After the terrain: the depth test skips the sky behind it.
             self.sky.draw(&mut pass);
         }
-        let mut instances: Vec<colliders::MeshInstance> = self
-            .statics
-            .iter()
-            .map(|s| colliders::MeshInstance::new(s.3, STATIC_COLOR))
-            .collect();
-        let mut draws: Vec<colliders::MeshDraw> = self
-            .statics
-            .iter()
-            .map(|s| colliders::MeshDraw {
-                vertices: &s.0,
-                indices: &s.1,
-                index_count: s.2,
-            })
-            .collect();
         let sim = collider_handles(layer.simulation());
-        for (m, v, i, n) in &sim {
-            instances.push(colliders::MeshInstance::new(*m, COLLIDER_COLOR));
-            draws.push(colliders::MeshDraw {
-                vertices: v,
-                indices: i,
-                index_count: *n,
-            });
-        }
+        let statics = self
+            .statics
+            .iter()
+            .map(|s| (&s.0, &s.1, s.2, colliders::MeshInstance::new(s.3, STATIC_COLOR)));
+        let movers = sim
+            .iter()
+            .map(|(m, v, i, n)| (v, i, *n, colliders::MeshInstance::new(*m, COLLIDER_COLOR)));
+        let (mut draws, mut instances) = (Vec::new(), Vec::new());
+        colliders::instanced(statics.chain(movers), &mut draws, &mut instances);
         if !draws.is_empty() {
             self.meshes.update(&ctx.queue, &instances);
             let ts = layer.render_pass_timestamps("meshes");

@@ -6,7 +6,7 @@ use super::{FrameInput, LayerConfig, Targets};
 use crate::render::common::TargetState;
 use crate::render::{grass, light_bindings, refined, FrameUniform, GrassTextures, LightingView};
 use crate::scene::{Frustum, Lighting, Look};
-use crate::visibility::VisibilityPass;
+use crate::visibility::{RefinedLod, VisibilityPass};
 use crate::{Field, GpuContext, Result, Simulation};
 use std::ops::Range;
 
@@ -197,21 +197,32 @@ impl GrassDraw {
         uniform.crossed_distance = config.crossed.distance;
         uniform.trim = config.trimmed_billboards as u32;
         uniform.viewport = input.viewport_size.as_vec2().to_array();
-        let mut refined_vertices = 0;
-        if let Some(sim) = sim {
+        let mut refined_lod = RefinedLod::default();
+        if let (Some(sim), Some(refined)) = (sim, &self.refined) {
             let c = sim.config();
             let s = uniform.refined_samples;
-            refined_vertices = (c.rows - 1) * (c.cols - 1) * 6 * s * s;
-            queue.write_buffer(&sim.draw_args, 0, bytemuck::bytes_of(&refined_vertices));
+            refined_lod = RefinedLod {
+                segment_px: config.refined_segment_pixels,
+                rows: c.rows,
+                cols: c.cols,
+                samples: s,
+                viewport_h: input.viewport_size.y as f32,
+                args: refined.indices.level_args(c.rows, c.cols, s),
+            };
+            // The full level's index count, first index (the instance count
+            // is the collision pass's high-water mark).
+            let full = refined_lod.args[0];
+            queue.write_buffer(&sim.draw_args, 0, bytemuck::bytes_of(&full[0]));
+            queue.write_buffer(&sim.draw_args, 8, bytemuck::bytes_of(&full[2]));
         }
         self.lighting.fill_uniform(&mut uniform);
         queue.write_buffer(&self.frame, 0, bytemuck::bytes_of(&uniform));
         self.last_uniform = uniform;
-        match &self.visibility {
+        match &mut self.visibility {
             Some(v) => {
                 let order = culling.front_to_back.then_some(input.eye);
                 // The cull parameters are written with the depth, in `record_culling`.
-                v.prepare(queue, self.grass.index_count(), refined_vertices, order);
+                v.prepare(queue, self.grass.index_count(), refined_lod, order);
             }
             None => {
                 (self.ranges, self.visible_tiles) = field.octree.visible_ranges(&Frustum::from_view_proj(vp));
@@ -250,8 +261,10 @@ impl GrassDraw {
     /// The deformed clumps' refined meshes (nothing without a simulation).
     pub fn draw_refined(&self, pass: &mut wgpu::RenderPass<'_>, sim: Option<&Simulation>) {
         if let (Some(sim), Some(refined)) = (sim, &self.refined) {
-            let args = self.visibility.as_ref().map_or(&sim.draw_args, |v| &v.refined_args);
-            refined.draw(pass, &self.lighting.group, args);
+            match &self.visibility {
+                Some(v) => refined.draw(pass, &self.lighting.group, &v.refined_args, true),
+                None => refined.draw(pass, &self.lighting.group, &sim.draw_args, false),
+            }
         }
     }
 

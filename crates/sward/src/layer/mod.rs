@@ -64,6 +64,12 @@ pub struct LayerConfig {
     /// Samples per cell side of the smooth patch through a deformed clump's
     /// refined grid; 1 draws the grid faceted, as the paper.
     pub refined_tessellation: u32,
+    /// Levels of detail of the refined meshes (with GPU culling): each is
+    /// drawn with the fewest segments that keep one along its height within
+    /// this many pixels, down to a single quad far off; 0 draws every one
+    /// at the full `refined_tessellation`. Needs [`FrameInput::viewport_size`]
+    /// or a depth for [`GrassLayer::record_occlusion`] to know the frame's size.
+    pub refined_segment_pixels: f32,
     /// GPU-driven culling and distance LOD, or the paper's tiles.
     pub culling: CullConfig,
     /// Collisions are simulated only near the camera and its loosened
@@ -121,6 +127,7 @@ impl Default for LayerConfig {
             alpha_to_coverage: true,
             sharpened_coverage: true,
             refined_tessellation: 3,
+            refined_segment_pixels: crate::visibility::refined_lod::DEFAULT_SEGMENT_PIXELS,
             culling: CullConfig::default(),
             simulation_culling: true,
             crossed: CrossedQuads::default(),
@@ -143,6 +150,13 @@ impl LayerConfig {
             return Err(Error::invalid(
                 "refined tessellation",
                 format!("{} (1..=8)", self.refined_tessellation),
+            ));
+        }
+        let px = self.refined_segment_pixels;
+        if !(px.is_finite() && (0.0..=10_000.0).contains(&px)) {
+            return Err(Error::invalid(
+                "refined segment pixels",
+                format!("{px} (0 for always the full patch, up to 10000)"),
             ));
         }
         self.culling.validate()?;

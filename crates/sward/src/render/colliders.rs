@@ -24,7 +24,8 @@ impl MeshInstance {
     }
 }
 
-/// A mesh to draw: vertices, indices, index count.
+/// A mesh to draw: vertices, indices, index count, and the instances
+/// (indices into the pass's instance list) drawn with it.
 pub struct MeshDraw<'a> {
     /// Vertex buffer ([`ColliderVertex`]).
     pub vertices: &'a wgpu::Buffer,
@@ -32,6 +33,35 @@ pub struct MeshDraw<'a> {
     pub indices: &'a wgpu::Buffer,
     /// Indices to draw.
     pub index_count: u32,
+    /// Its instances.
+    pub instances: std::ops::Range<u32>,
+}
+
+/// Groups `meshes` (each with its instance) by shared vertex buffer: one
+/// instanced draw per distinct mesh, so a herd of one shape is one draw.
+/// Returns the instances reordered to match the draws' ranges.
+pub fn instanced<'a>(
+    meshes: impl IntoIterator<Item = (&'a wgpu::Buffer, &'a wgpu::Buffer, u32, MeshInstance)>,
+    draws: &mut Vec<MeshDraw<'a>>,
+    instances: &mut Vec<MeshInstance>,
+) {
+    let mut groups: Vec<(&'a wgpu::Buffer, &'a wgpu::Buffer, u32, Vec<MeshInstance>)> = Vec::new();
+    for (v, i, n, inst) in meshes {
+        match groups.iter_mut().find(|g| g.0 == v && g.1 == i) {
+            Some(g) => g.3.push(inst),
+            None => groups.push((v, i, n, vec![inst])),
+        }
+    }
+    for (v, i, n, list) in groups {
+        let first = instances.len() as u32;
+        instances.extend(list);
+        draws.push(MeshDraw {
+            vertices: v,
+            indices: i,
+            index_count: n,
+            instances: first..instances.len() as u32,
+        });
+    }
 }
 
 /// Pipeline, instance buffer and bind group of the mesh pass.
@@ -93,15 +123,19 @@ impl MeshPass {
         }
     }
 
-    /// Draws mesh `k` with instance `k`.
+    /// Draws each mesh with its instances (those within the capacity).
     pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, lighting: &wgpu::BindGroup, meshes: &[MeshDraw<'_>]) {
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.bind_group, &[]);
         pass.set_bind_group(1, lighting, &[]);
-        for (j, m) in meshes.iter().enumerate().take(self.capacity as usize) {
+        for m in meshes {
+            let instances = m.instances.start..m.instances.end.min(self.capacity);
+            if instances.is_empty() {
+                continue;
+            }
             pass.set_vertex_buffer(0, m.vertices.slice(..));
             pass.set_index_buffer(m.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..m.index_count, 0, j as u32..j as u32 + 1);
+            pass.draw_indexed(0..m.index_count, 0, instances);
         }
     }
 }

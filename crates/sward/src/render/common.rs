@@ -108,11 +108,12 @@ pub fn render_pipeline(
         layout,
         buffers,
         state,
-        wgpu::PrimitiveTopology::TriangleList,
+        (wgpu::PrimitiveTopology::TriangleList, &[]),
     )
 }
 
-/// [`render_pipeline`] with another primitive topology.
+/// [`render_pipeline`] with another primitive topology and values of the
+/// kernel's pipeline-overridable constants.
 pub fn render_pipeline_with(
     device: &wgpu::Device,
     label: &str,
@@ -120,9 +121,13 @@ pub fn render_pipeline_with(
     layout: &wgpu::PipelineLayout,
     buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
     state: TargetState,
-    topology: wgpu::PrimitiveTopology,
+    (topology, constants): (wgpu::PrimitiveTopology, &[(&str, f64)]),
 ) -> wgpu::RenderPipeline {
     let module = kernel.module(device);
+    let options = wgpu::PipelineCompilationOptions {
+        constants,
+        ..Default::default()
+    };
     let targets = state.color_targets();
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(label),
@@ -130,7 +135,7 @@ pub fn render_pipeline_with(
         vertex: wgpu::VertexState {
             module: &module,
             entry_point: Some("vs_main"),
-            compilation_options: Default::default(),
+            compilation_options: options.clone(),
             buffers,
         },
         primitive: wgpu::PrimitiveState {
@@ -143,7 +148,7 @@ pub fn render_pipeline_with(
         fragment: Some(wgpu::FragmentState {
             module: &module,
             entry_point: Some("fs_main"),
-            compilation_options: Default::default(),
+            compilation_options: options,
             targets: &targets,
         }),
         multiview_mask: None,

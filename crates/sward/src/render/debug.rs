@@ -80,7 +80,7 @@ impl TileOverlay {
             &layout,
             &buffers,
             state,
-            wgpu::PrimitiveTopology::LineList,
+            (wgpu::PrimitiveTopology::LineList, &[]),
         );
         Self { pipeline, bind_group }
     }

@@ -1,6 +1,9 @@
 //! Paper §6: deformed clumps drawn with their refined meshes, one instance
-//! per pool slot up to the pool's high-water mark (an indirect draw whose
-//! instance count the collision pass maintains on the GPU).
+//! per pool slot. With GPU culling each slot is drawn at its level of
+//! detail ([`crate::visibility::refined_lod`]): one indexed indirect draw
+//! per level, its instance count appended by the cull kernel; without it,
+//! every slot up to the pool's high-water mark at the full level (an
+//! indirect draw whose instance count the collision pass maintains).
 
 use crate::gpu::layout::{self, GroupLayout, Slot};
 use crate::render::common::{self, TargetState};
@@ -8,11 +11,17 @@ use crate::render::grass::{grass_resources, grass_sampler, grass_slots};
 use crate::render::textures::GrassTextures;
 use crate::sim::gpu_types::{SimParams, SlotInfo};
 use crate::sim::Simulation;
+use crate::visibility::refined_lod::{LevelIndices, LEVELS};
+use wgpu::util::DeviceExt;
 
-/// Pipeline and bind group of the refined-mesh pass.
+/// Pipelines (one per level of detail), index buffer and bind group of the
+/// refined-mesh pass.
 pub struct RefinedPass {
-    pipeline: wgpu::RenderPipeline,
+    pipelines: Vec<wgpu::RenderPipeline>,
     bind_group: wgpu::BindGroup,
+    index_buffer: wgpu::Buffer,
+    /// The sections of `index_buffer`.
+    pub indices: LevelIndices,
 }
 
 impl RefinedPass {
@@ -43,14 +52,19 @@ impl RefinedPass {
             &slots,
         );
         let layout = common::lit_layout(device, "sward refined mesh pipeline layout", &group, lighting);
-        let pipeline = common::render_pipeline(
-            device,
-            "sward refined mesh pipeline",
-            &crate::shaders::REFINED,
-            &layout,
-            &[],
-            state,
-        );
+        let pipelines = (0..LEVELS)
+            .map(|level| {
+                common::render_pipeline_with(
+                    device,
+                    &format!("sward refined mesh pipeline, level {level}"),
+                    &crate::shaders::REFINED,
+                    &layout,
+                    &[],
+                    state,
+                    (wgpu::PrimitiveTopology::TriangleList, &[("LEVEL", level as f64)]),
+                )
+            })
+            .collect();
         let sampler = grass_sampler(device);
         let mut resources = grass_resources(frame, clumps, textures, &sampler);
         resources.extend(layout::buffers(&[
@@ -60,15 +74,39 @@ impl RefinedPass {
             visible_slots,
         ]));
         let bind_group = group.group(device, &resources);
-        Self { pipeline, bind_group }
+        let config = sim.config();
+        let indices = LevelIndices::new(config.rows, config.cols);
+        let index_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("sward refined mesh indices"),
+            contents: bytemuck::cast_slice(&indices.indices),
+            usage: wgpu::BufferUsages::INDEX,
+        });
+        Self {
+            pipelines,
+            bind_group,
+            index_buffer,
+            indices,
+        }
     }
 
-    /// Draws the refined meshes of `args`: the simulation's draw over every
-    /// slot up to the high-water mark, or the GPU-culled slot list's.
-    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, lighting: &wgpu::BindGroup, args: &wgpu::Buffer) {
-        pass.set_pipeline(&self.pipeline);
+    /// Draws the refined meshes: with `per_level`, the GPU-culled lists of
+    /// every level of detail (`args` holds one indexed indirect draw per
+    /// level, 20 bytes apart); else the simulation's draw of every slot up
+    /// to the high-water mark, at the full level.
+    pub fn draw(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        lighting: &wgpu::BindGroup,
+        args: &wgpu::Buffer,
+        per_level: bool,
+    ) {
         pass.set_bind_group(0, &self.bind_group, &[]);
         pass.set_bind_group(1, lighting, &[]);
-        pass.draw_indirect(args, 0);
+        pass.set_index_buffer(self.index_buffer.slice(..), wgpu::IndexFormat::Uint32);
+        let levels = if per_level { LEVELS } else { 1 };
+        for level in 0..levels {
+            pass.set_pipeline(&self.pipelines[level as usize]);
+            pass.draw_indexed_indirect(args, level as u64 * 20);
+        }
     }
 }

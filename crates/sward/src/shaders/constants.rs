@@ -36,6 +36,9 @@ pub const BARY_STEPS: u32 = 4096;
 /// Sub-texel steps of a ground-mesh triangle's map coordinates.
 pub const MAP_SUBTEXELS: u32 = 16;
 
+/// Levels of detail of a refined mesh (`refined_lod.wgsl`).
+pub const REFINED_LEVELS: u32 = 5;
+
 /// Metres per step of a mow cap (the upper 16 bits of a layout word:
 /// 0 not mowed, else a clump is at most `(code - 1) * MOW_STEP` tall).
 pub const MOW_STEP: f32 = 0.01;
@@ -83,6 +86,7 @@ pub fn all() -> Vec<(&'static str, Value)> {
         ("BARY_STEPS", U32(BARY_STEPS)),
         ("MAP_SUBTEXELS", U32(MAP_SUBTEXELS)),
         ("MOW_STEP", F32(MOW_STEP)),
+        ("REFINED_LEVELS", U32(REFINED_LEVELS)),
         ("CULL_TILE_FRUSTUM", U32(stage::TILE_FRUSTUM)),
         ("CULL_OCCLUSION", U32(stage::OCCLUSION)),
         ("CULL_CLUMP_FRUSTUM", U32(stage::CLUMP_FRUSTUM)),

@@ -29,9 +29,12 @@ struct CullParams {
     // 1: the host's depth is reverse-Z (1 near, 0 far). The pyramid is
     // always stored standard (0 near, 1 far); clip depths are flipped to match.
     reverse_z: u32,
-    _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
+    // Pixels a refined mesh's segment may span (refined_lod.wgsl; 0: the full level).
+    refined_segment_px: f32,
+    // Refined grid: rows (bits 0..7), columns (8..15), patch samples (16..23).
+    refined_grid: u32,
+    // Frame height in pixels.
+    viewport_height: f32,
 }
 
 // What the visibility passes culled, for the statistics.
@@ -48,6 +51,16 @@ struct CullCounters {
     refined_tested: atomic<u32>,
     refined_culled: atomic<u32>,
     refined_drawn: atomic<u32>,
+}
+
+// wgpu's DrawIndexedIndirectArgs (one per refined-mesh level of detail);
+// the instance count is appended to atomically.
+struct IndexedArgs {
+    index_count: u32,
+    instance_count: atomic<u32>,
+    first_index: u32,
+    base_vertex: u32,
+    first_instance: u32,
 }
 
 // wgpu's DrawIndirectArgs; the instance count is appended to atomically.

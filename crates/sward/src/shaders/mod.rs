@@ -30,6 +30,8 @@ pub const GRASS_SHADING: &str = include_str!("grass_shading.wgsl");
 pub const LOD: &str = include_str!("lod.wgsl");
 /// Structs of the GPU visibility passes.
 pub const CULL: &str = include_str!("cull.wgsl");
+/// Levels of detail of the refined meshes (cull and draw).
+pub const REFINED_LOD: &str = include_str!("refined_lod.wgsl");
 /// The generation kernels' parameters, candidate attributes and accept scan.
 pub const CLUMP_GEN: &str = include_str!("clump_gen.wgsl");
 
@@ -232,6 +234,7 @@ pub const MODULES: &[(&str, &str)] = &[
     ("grass_shading.wgsl", GRASS_SHADING),
     ("lod.wgsl", LOD),
     ("cull.wgsl", CULL),
+    ("refined_lod.wgsl", REFINED_LOD),
     ("clump_gen.wgsl", CLUMP_GEN),
 ];
 

@@ -1,11 +1,18 @@
 // Paper §6: deformed clumps drawn with their refined meshes, one instance
 // per pool slot (unused slots emit nothing), lit and shaded like the quads.
+// One pipeline per level of detail (LEVEL, refined_lod.wgsl): an indexed
+// draw over the level's grid of (segments + 1)^2 vertices, its instances
+// the level's part of the GPU-culled slot list.
 #import layout.wgsl
 #import wind.wgsl
 #import collision.wgsl
 #import lighting.wgsl
 #import look.wgsl
 #import grass_shading.wgsl
+#import refined_lod.wgsl
+
+// The level of detail this pipeline draws.
+override LEVEL: u32 = 0u;
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var<storage, read> clumps: array<Clump>;
@@ -64,6 +71,19 @@ fn patch_point(slot: u32, v: f32, u: f32) -> PatchPoint {
     return out;
 }
 
+// The patch at a grid vertex (integer v, u): Catmull-Rom passes through
+// the vertex, and its derivatives there are the central differences of
+// the clamped neighbours, so five fetches give what patch_point's sixteen do.
+fn knot_point(slot: u32, v: f32, u: f32) -> PatchPoint {
+    let i = i32(v);
+    let j = i32(u);
+    var out: PatchPoint;
+    out.p = vertex_at(slot, i, j);
+    out.du = (vertex_at(slot, i, j + 1) - vertex_at(slot, i, j - 1)) * 0.5;
+    out.dv = (vertex_at(slot, i + 1, j) - vertex_at(slot, i - 1, j)) * 0.5;
+    return out;
+}
+
 // VsOut of grass_shading.wgsl plus the refined-grid coordinates, for the
 // wireframe view.
 struct RefinedOut {
@@ -80,20 +100,23 @@ struct RefinedOut {
 @vertex
 fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> RefinedOut {
     var out: RefinedOut;
-    let slot = select(ii, visible_slots[ii], frame.culled_list == 1u);
+    let slot = select(ii, visible_slots[LEVEL * params.capacity + ii], frame.culled_list == 1u);
     let info = slot_info[slot];
     if info.clump == NO_SLOT {
         out.clip = vec4<f32>(0.0, 0.0, -1.0, 1.0);
         return out;
     }
-    // flags.w: patch samples per grid cell side (1 = the faceted grid of the paper).
-    let s = max(frame.refined_samples, 1u);
-    let fine_cols = (params.cols - 1u) * s;
-    let cell = vi / 6u;
-    let corner = array<u32, 6>(0u, 1u, 2u, 2u, 1u, 3u)[vi % 6u];
-    let v = f32(cell / fine_cols + (corner >> 1u)) / f32(s);
-    let u = f32(cell % fine_cols + (corner & 1u)) / f32(s);
-    let pp = patch_point(slot, v, u);
+    // refined_samples: patch samples per grid cell side of the full level
+    // (1 = the faceted grid of the paper).
+    let segments = refined_level_grid(LEVEL, params.rows, params.cols, max(frame.refined_samples, 1u));
+    let v = f32(vi / (segments.y + 1u)) * f32(params.rows - 1u) / f32(segments.x);
+    let u = f32(vi % (segments.y + 1u)) * f32(params.cols - 1u) / f32(segments.y);
+    var pp: PatchPoint;
+    if fract(v) == 0.0 && fract(u) == 0.0 {
+        pp = knot_point(slot, v, u);
+    } else {
+        pp = patch_point(slot, v, u);
+    }
     let n = normalize(cross(pp.du, pp.dv) + vec3<f32>(0.0, 1e-6, 0.0));
     let clump = clumps[info.clump];
     out.clip = frame.view_proj * vec4<f32>(pp.p, 1.0);

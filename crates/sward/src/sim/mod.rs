@@ -325,7 +325,6 @@ impl Simulation {
                 })
             };
             let storage = wgpu::BufferUsages::STORAGE;
-            let verts = (config.rows - 1) * (config.cols - 1) * 6;
             Self {
                 collider_buf: buffer(
                     "sward colliders",
@@ -336,7 +335,10 @@ impl Simulation {
                 recover: passes::WorkPass::new(device, "recover"),
                 draw_args: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("sward refined draw args"),
-                    contents: bytemuck::cast_slice(&[verts, 0u32, 0, 0]),
+                    // wgpu's DrawIndexedIndirectArgs; the index count and
+                    // first index are the draw's, the instances the pool's
+                    // high-water mark (copied in `record`).
+                    contents: bytemuck::cast_slice(&[0u32; 5]),
                     usage: wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::COPY_SRC,
                 }),
                 pipelines: passes::SimPipelines::new(device),

@@ -173,10 +173,19 @@ pub fn cull_clumps(
     out
 }
 
-/// `cull_refined.wgsl`: the drawn slots, ascending, and the counters it adds.
-pub fn cull_refined(p: &CullParams, clumps: &[Clump], slots: &[SlotInfo]) -> (Vec<u32>, CullCounters) {
+/// `cull_refined.wgsl` for a frame seen through `view_proj`: the drawn
+/// slots of each level of detail, ascending, and the counters it adds.
+pub fn cull_refined(
+    p: &CullParams,
+    view_proj: glam::Mat4,
+    clumps: &[Clump],
+    slots: &[SlotInfo],
+) -> (Vec<Vec<u32>>, CullCounters) {
+    use crate::visibility::refined_lod;
     let mut c = CullCounters::default();
-    let mut drawn = Vec::new();
+    let mut drawn = vec![Vec::new(); refined_lod::LEVELS as usize];
+    let g = p.refined_grid;
+    let (rows, cols, samples) = (g & 0xff, (g >> 8) & 0xff, g >> 16);
     let frustum = p.stages & (stage::CLUMP_FRUSTUM | stage::TILE_FRUSTUM) != 0;
     for (slot, info) in slots.iter().enumerate().take(p.capacity as usize) {
         if info.clump == NO_SLOT {
@@ -191,7 +200,9 @@ pub fn cull_refined(p: &CullParams, clumps: &[Clump], slots: &[SlotInfo]) -> (Ve
             continue;
         }
         c.refined_drawn += 1;
-        drawn.push(slot as u32);
+        let pixels = refined_lod::pixels(view_proj, clump.root(), size.y, p.viewport_height);
+        let level = refined_lod::level_for(pixels, p.refined_segment_px, rows, cols, samples);
+        drawn[level as usize].push(slot as u32);
     }
     (drawn, c)
 }

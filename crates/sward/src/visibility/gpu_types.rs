@@ -39,8 +39,14 @@ pub struct CullParams {
     /// 1 when the host's depth is reverse-Z (1 near, 0 far); the pyramid is
     /// stored standard either way.
     pub reverse_z: u32,
-    /// Padding to 16 bytes.
-    pub _pad: [u32; 3],
+    /// Pixels a refined mesh's segment may span (`refined_lod.wgsl`; 0:
+    /// every refined mesh at its full level).
+    pub refined_segment_px: f32,
+    /// The refined grid: rows (bits 0..7), columns (8..15) and the full
+    /// level's patch samples per cell side (16..23).
+    pub refined_grid: u32,
+    /// The frame's height in pixels.
+    pub viewport_height: f32,
 }
 
 /// Mirrors `struct CullCounters` in `shaders/cull.wgsl`.

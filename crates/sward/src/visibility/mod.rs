@@ -16,6 +16,7 @@ pub mod cpu;
 pub mod gpu_types;
 pub mod hiz;
 pub mod lod;
+pub mod refined_lod;
 
 pub use lod::Lod;
 
@@ -159,11 +160,25 @@ fn read_list(ctx: &GpuContext, list: &wgpu::Buffer, count: u32) -> Result<Vec<u3
     crate::gpu::readback::read_pod(ctx, list, count as usize)
 }
 
-fn zeroed_args(vertex_count: u32) -> DrawArgs {
-    DrawArgs {
-        vertex_count,
-        ..Default::default()
-    }
+/// Bytes of the refined meshes' indirect args: one wgpu
+/// `DrawIndexedIndirectArgs` per level of detail.
+pub const REFINED_ARGS_BYTES: u64 = 20 * refined_lod::LEVELS as u64;
+
+/// How the refined meshes' levels of detail are chosen in a frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RefinedLod {
+    /// Pixels a segment may span ([`crate::LayerConfig::refined_segment_pixels`]; 0: always the full patch).
+    pub segment_px: f32,
+    /// The refined grid's rows and columns.
+    pub rows: u32,
+    /// Columns.
+    pub cols: u32,
+    /// Patch samples per cell side of the full level.
+    pub samples: u32,
+    /// The frame's height in pixels (0: the depth pyramid's).
+    pub viewport_h: f32,
+    /// Indexed indirect args of each level, with no instances.
+    pub args: [[u32; 5]; refined_lod::LEVELS as usize],
 }
 
 /// Buffers, pipelines and bind groups of the visibility passes.
@@ -188,8 +203,11 @@ pub struct VisibilityPass {
     centers: Vec<glam::Vec3>,
     /// Instance list of the refined meshes: pool slots.
     pub visible_slots: wgpu::Buffer,
-    /// Indirect args of the refined-mesh draw.
+    /// Indexed indirect args of the refined-mesh draws, one per level of
+    /// detail ([`refined_lod`]), 20 bytes apart.
     pub refined_args: wgpu::Buffer,
+    /// The refined meshes' level selection of this frame.
+    refined_lod: RefinedLod,
     hiz_pipes: HiZPipelines,
     /// Depth pyramid of the occluders.
     pub hiz: HiZ,
@@ -279,7 +297,7 @@ fn cull_layouts(device: &wgpu::Device) -> (GroupLayout, GroupLayout) {
         Slot::storage::<crate::Clump>(true),
         Slot::storage::<SlotInfo>(true),
         Slot::storage::<u32>(false),
-        Slot::storage::<DrawArgs>(false),
+        Slot::storage::<[[u32; 5]; refined_lod::LEVELS as usize]>(false),
         Slot::storage::<CullCounters>(false),
     ];
     let compute = wgpu::ShaderStages::COMPUTE;
@@ -373,7 +391,8 @@ impl VisibilityPass {
                 refined_layout,
                 refined_group: None,
                 visible_slots: storage_buffer(device, "sward culled slot list", 16, none),
-                refined_args: storage_buffer(device, "sward refined draw args", 16, indirect),
+                refined_args: storage_buffer(device, "sward refined draw args", REFINED_ARGS_BYTES, indirect),
+                refined_lod: RefinedLod::default(),
                 tiles,
                 params,
                 frame: frame.clone(),
@@ -432,7 +451,7 @@ impl VisibilityPass {
         self.visible_slots = storage_buffer(
             device,
             "sward culled slot list",
-            self.capacity as u64 * 4,
+            self.capacity as u64 * 4 * refined_lod::LEVELS as u64,
             wgpu::BufferUsages::empty(),
         );
         let resources = layout::buffers(&[
@@ -495,7 +514,13 @@ impl VisibilityPass {
             margin: MARGIN,
             capacity: self.capacity,
             reverse_z: self.reverse_z as u32,
-            _pad: [0; 3],
+            refined_segment_px: self.refined_lod.segment_px,
+            refined_grid: self.refined_lod.rows | self.refined_lod.cols << 8 | self.refined_lod.samples << 16,
+            viewport_height: if self.refined_lod.viewport_h > 0.0 {
+                self.refined_lod.viewport_h
+            } else {
+                h as f32
+            },
         }
     }
 
@@ -503,23 +528,20 @@ impl VisibilityPass {
     /// orders the tiles nearest `eye` first); the cull parameters follow
     /// once the depth is known ([`VisibilityPass::params`]).
     pub fn prepare(
-        &self,
+        &mut self,
         queue: &wgpu::Queue,
         quad_indices: u32,
-        refined_vertices: u32,
+        refined: RefinedLod,
         front_to_back: Option<glam::Vec3>,
     ) {
+        self.refined_lod = refined;
         if let Some(eye) = front_to_back {
             queue.write_buffer(&self.tile_order, 0, bytemuck::cast_slice(&self.order_from(eye)));
         }
         // Index count, instances, first index, base vertex, first instance.
         let indexed = [quad_indices, 0, 0, 0, 0];
         queue.write_buffer(&self.quad_args, 0, bytemuck::cast_slice(&indexed));
-        queue.write_buffer(
-            &self.refined_args,
-            0,
-            bytemuck::bytes_of(&zeroed_args(refined_vertices)),
-        );
+        queue.write_buffer(&self.refined_args, 0, bytemuck::cast_slice(&refined.args));
         queue.write_buffer(&self.counters, 0, bytemuck::bytes_of(&CullCounters::default()));
     }
 
@@ -562,12 +584,22 @@ impl VisibilityPass {
         Ok(v)
     }
 
-    /// The last frame's instance list of the refined meshes, sorted.
-    pub fn read_visible_slots(&self, ctx: &GpuContext) -> Result<Vec<u32>> {
-        let args: Vec<DrawArgs> = crate::gpu::readback::read_pod(ctx, &self.refined_args, 1)?;
-        let mut v = read_list(ctx, &self.visible_slots, args[0].instance_count)?;
-        v.sort_unstable();
-        Ok(v)
+    /// The last frame's instance lists of the refined meshes, one per
+    /// level of detail, each sorted.
+    pub fn read_visible_slots(&self, ctx: &GpuContext) -> Result<Vec<Vec<u32>>> {
+        let args: Vec<[u32; 5]> =
+            crate::gpu::readback::read_pod(ctx, &self.refined_args, refined_lod::LEVELS as usize)?;
+        let all = read_list(ctx, &self.visible_slots, self.capacity * refined_lod::LEVELS)?;
+        Ok(args
+            .iter()
+            .enumerate()
+            .map(|(l, a)| {
+                let base = l * self.capacity as usize;
+                let mut v = all[base..base + a[1] as usize].to_vec();
+                v.sort_unstable();
+                v
+            })
+            .collect())
     }
 
     /// The cull kernels' parameters ([`CullParams`]), written each frame.

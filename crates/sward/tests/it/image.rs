@@ -19,7 +19,7 @@ const MEAN_TOLERANCE: f64 = 1.5;
 const OUTLIER_LEVELS: i32 = 32;
 const OUTLIER_FRACTION: f64 = 0.005;
 
-fn reference_dir() -> PathBuf {
+pub fn reference_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/reference")
 }
 
@@ -179,7 +179,7 @@ fn compare_with(actual: &[u8], w: u32, h: u32, name: &str, suffix: &str, mean_to
 
 /// Mean difference in levels, the fraction of pixels off by more than
 /// OUTLIER_LEVELS in a channel, and a diff image (4x the worst channel).
-fn difference(actual: &[u8], expected: &[u8]) -> (f64, f64, Vec<u8>) {
+pub fn difference(actual: &[u8], expected: &[u8]) -> (f64, f64, Vec<u8>) {
     let mut diff = vec![0u8; actual.len()];
     let (mut sum, mut outliers) = (0f64, 0usize);
     for (i, (a, e)) in actual.chunks_exact(4).zip(expected.chunks_exact(4)).enumerate() {

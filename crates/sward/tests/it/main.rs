@@ -17,6 +17,7 @@ mod lighting;
 mod maps;
 mod octree;
 mod outline;
+mod refined_lod;
 mod scene_files;
 mod shaders;
 mod shadow;

@@ -423,9 +423,9 @@ fn visibility_mirrors_match_wgsl_layouts() {
             ("margin", offset_of!(CullParams, margin)),
             ("capacity", offset_of!(CullParams, capacity)),
             ("reverse_z", offset_of!(CullParams, reverse_z)),
-            ("_pad0", offset_of!(CullParams, _pad)),
-            ("_pad1", offset_of!(CullParams, _pad) + 4),
-            ("_pad2", offset_of!(CullParams, _pad) + 8),
+            ("refined_segment_px", offset_of!(CullParams, refined_segment_px)),
+            ("refined_grid", offset_of!(CullParams, refined_grid)),
+            ("viewport_height", offset_of!(CullParams, viewport_height)),
         ],
     );
     check(

@@ -33,13 +33,26 @@ fn field_for(ctx: &GpuContext, scene: &Scene, density: f32, seed: u32) -> (Field
 }
 
 /// The demo host and a layer over a fresh field of `density` and `seed`
-/// (the same seed gives the same field).
-#[allow(clippy::too_many_arguments)]
+/// (the same seed gives the same field); refined meshes at their full
+/// level, so a culled frame can match the paper's unculled one.
 fn host(
     ctx: &GpuContext,
     scene: &Scene,
-    (density, seed): (f32, u32),
+    field: (f32, u32),
     culling: CullConfig,
+    size: (u32, u32),
+    msaa: u32,
+    sim: Option<SimConfig>,
+) -> (Renderer, GrassLayer) {
+    host_lod(ctx, scene, field, (culling, 0.0), size, msaa, sim)
+}
+
+/// [`host`] with the refined meshes' levels of detail at `segment_px`.
+fn host_lod(
+    ctx: &GpuContext,
+    scene: &Scene,
+    (density, seed): (f32, u32),
+    (culling, segment_px): (CullConfig, f32),
     (width, height): (u32, u32),
     msaa: u32,
     sim: Option<SimConfig>,
@@ -49,6 +62,7 @@ fn host(
     let lc = LayerConfig {
         sim,
         culling,
+        refined_segment_pixels: segment_px,
         // The simulations compared here must not depend on the view.
         simulation_culling: false,
         ..Default::default()
@@ -417,10 +431,13 @@ fn refined_mesh_culling_matches_cpu_port() {
     let seed = common::fresh_seed("refined_mesh_culling_matches_cpu_port");
     let scene = Scene::default_scene_sized(seed, 32.0).unwrap();
     let sim = Some(SimConfig::default());
-    let (mut r, mut layer) = host(&ctx, &scene, (8.0, seed), CullConfig::default(), (128, 72), 1, sim);
+    // 6 px segments (the default): the trail's meshes at 128 x 72 fall into several levels.
+    let lod = (CullConfig::default(), 6.0);
+    let (mut r, mut layer) = host_lod(&ctx, &scene, (8.0, seed), lod, (128, 72), 1, sim);
     let trail = scene.camera("trail").unwrap();
     run_colliders(&ctx, &scene, (&mut r, &mut layer), &trail, 6);
     let mut seen = (0, 0);
+    let mut levels_seen = [0u32; sward::visibility::refined_lod::LEVELS as usize];
     let paused = sward::FrameOptions {
         pause_simulation: true,
         ..Default::default()
@@ -436,9 +453,16 @@ fn refined_mesh_culling_matches_cpu_port() {
         let u = *layer.last_frame_uniform();
         let pool = layer.simulation().unwrap().read_pool(&ctx).unwrap();
         let clumps = layer.field().read_clumps(&ctx).unwrap();
-        let (expected, counters) =
-            cpu::cull_refined(&v.params(&CullConfig::default(), u.view_proj()), &clumps, &pool.info);
-        assert_eq!(v.read_visible_slots(&ctx).unwrap(), expected, "view {k}");
+        let params = v.params(&CullConfig::default(), u.view_proj());
+        let (expected, counters) = cpu::cull_refined(&params, u.view_proj(), &clumps, &pool.info);
+        assert_eq!(
+            v.read_visible_slots(&ctx).unwrap(),
+            expected,
+            "view {k}: slots per level of detail"
+        );
+        for (seen, list) in levels_seen.iter_mut().zip(&expected) {
+            *seen += list.len() as u32;
+        }
         let c = stats.cull.unwrap().counters;
         assert_eq!(
             (c.refined_tested, c.refined_culled, c.refined_drawn),
@@ -447,6 +471,8 @@ fn refined_mesh_culling_matches_cpu_port() {
         seen = (seen.0 + c.refined_drawn, seen.1 + c.refined_culled);
     }
     assert!(seen.0 > 0, "no refined mesh was drawn in any view");
+    let used = levels_seen.iter().filter(|&&n| n > 0).count();
+    assert!(used >= 2, "the views use {used} level of detail: {levels_seen:?}");
 }
 
 const TEST_LOD: [f32; 4] = [4.0, 12.0, 0.25, 40.0];
