@@ -23,6 +23,7 @@ for pair in "$@"; do
   f "$log" "$name: closeup" "$b" --camera closeup
   f "$log" "$name: herd" "$b" --scene scenes/herd.toml
   f "$log" "$name: 923k clumps + 1,000 movers" "$b" --terrain-size 215 --extra-colliders 1000
+  f "$log" "$name: open world, flying 20 m/s" "$b" --scene scenes/open-world.toml --fly 20
   echo "== $name: default 320x180 1x (terrain: $("$b" render --no-save --frames 120 --size 320x180 --msaa 1 2>&1 | grep -E '^  terrain ' | tail -1))" | tee -a "$log"
   if [ -n "${COLLIDERS:-}" ]; then
     "$b" bench --only colliders --colliders "$COLLIDERS" --frames 40 --warmup 10 --out "/tmp/bench-$name" >"/tmp/bench-$name.txt" 2>&1 ||

@@ -148,9 +148,12 @@ pub struct SceneArgs {
     /// Recovery (paper §5.5).
     #[arg(long, value_enum, default_value_t = Recover::Independent)]
     pub recover: Recover,
-    /// Seconds from the last contact until a clump is a quad again, replacing the scene's.
+    /// Seconds from the last contact until a clump is a quad again, replacing the scene's (up to 86400).
     #[arg(long)]
     pub recover_time: Option<f32>,
+    /// No lasting trails: deformed clumps recover in their pool slots, as the paper (by default a clump leaving contact keeps its pose as a bent card without a slot).
+    #[arg(long)]
+    pub no_lasting_trails: bool,
     /// Refined meshes that can exist at once (the slot pool), replacing the scene's.
     #[arg(long)]
     pub pool: Option<u32>,
@@ -317,6 +320,7 @@ fn sim_config(a: &SceneArgs, base: &SimConfig, colliders: u32, shapes: u32) -> R
         max_colliders: colliders.clamp(1, sward::sim::MAX_COLLIDERS),
         max_shapes: shapes.clamp(1, sward::sim::MAX_COLLIDER_SHAPES),
         stiffness: a.stiffness,
+        lasting_trails: base.lasting_trails && !a.no_lasting_trails,
         ..*base
     };
     sc.validate()?;

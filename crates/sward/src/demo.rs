@@ -86,6 +86,8 @@ pub struct Renderer {
     cpu: FrameCpuTimes,
     /// The layer's edit revision the terrain's ground colour was made for.
     edit_revision: u64,
+    /// Clustered draw levels of the collider meshes, by their vertex buffer.
+    mesh_lods: std::collections::HashMap<wgpu::Buffer, colliders::MeshLods>,
 }
 
 /// CPU milliseconds of the last [`Renderer::render_frame`], by phase.
@@ -139,6 +141,7 @@ impl Renderer {
                 in_flight: Default::default(),
                 cpu: FrameCpuTimes::default(),
                 edit_revision: 0,
+                mesh_lods: Default::default(),
                 frame,
                 targets,
                 config,
@@ -244,25 +247,27 @@ impl Renderer {
             label: Some("sward demo frame"),
         });
         layer.record_compute(&mut enc);
-        self.record_opaque(ctx, &mut enc, layer);
+        self.record_meshes(ctx, &mut enc, layer, camera);
+        self.record_ground(&mut enc, layer);
         let depth = self.targets.depth_sampleable.then_some(&self.targets.depth);
         layer.record_occlusion(&mut enc, depth)?;
         let lines = match (options.debug_tiles, layer.simulation()) {
             (true, Some(sim)) => debug::TileOverlay::lines(layer.field(), sim),
             _ => Vec::new(),
         };
-        let second = layer.simulation().is_some() || !lines.is_empty();
         {
             let ts = layer.render_pass_timestamps("grass quads");
-            let mut pass = self.load_pass(&mut enc, "sward grass pass", ts, !second);
+            let mut pass = self.load_pass(&mut enc, "sward grass pass", ts, false);
             layer.draw_quads(&mut pass);
         }
-        if second {
+        if layer.simulation().is_some() || !lines.is_empty() {
             let ts = layer.render_pass_timestamps("refined meshes");
-            let mut pass = self.load_pass(&mut enc, "sward refined mesh pass", ts, true);
+            let mut pass = self.load_pass(&mut enc, "sward refined mesh pass", ts, false);
             layer.draw_refined(&mut pass);
             self.overlay.draw(&ctx.device, &mut pass, &lines);
         }
+        // The frame's last pass resolves the samples.
+        drop(self.load_pass(&mut enc, "sward resolve pass", None, true));
         layer.end_frame(&mut enc);
         let commands = enc.finish();
         let recorded = std::time::Instant::now();
@@ -324,42 +329,75 @@ impl Renderer {
         ctx.queue.write_buffer(&self.frame, 0, bytemuck::bytes_of(&uniform));
     }
 
-    /// Sky, terrain, static meshes and the layer's colliders: the opaque
-    /// geometry the grass is depth-tested and occlusion-culled against.
-    fn record_opaque(&mut self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, layer: &mut GrassLayer) {
-        {
-            let ts = layer.render_pass_timestamps("terrain");
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("sward sky + terrain pass"),
-                color_attachments: &[Some(
-                    self.targets
-                        .color_attachment(wgpu::LoadOp::Clear(wgpu::Color::BLACK), false),
-                )],
-                depth_stencil_attachment: Some(self.targets.depth_attachment(wgpu::LoadOp::Clear(1.0))),
-                timestamp_writes: ts,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            self.terrain.draw(&mut pass, &self.lighting.group);
-            // After the terrain: the depth test skips the sky behind it.
-            self.sky.draw(&mut pass);
+    /// The terrain and the sky, after the meshes (which hide some of it
+    /// from the depth test) and before the occlusion culling, for which the
+    /// terrain is an occluder.
+    fn record_ground(&mut self, enc: &mut wgpu::CommandEncoder, layer: &mut GrassLayer) {
+        let ts = layer.render_pass_timestamps("terrain");
+        let mut pass = self.load_pass(enc, "sward terrain + sky pass", ts, false);
+        self.terrain.draw(&mut pass, &self.lighting.group);
+        // After the terrain: the depth test skips the sky behind it.
+        self.sky.draw(&mut pass);
+    }
+
+    /// Static meshes and the layer's colliders into the cleared targets:
+    /// the opaque geometry the grass is occlusion-culled against.
+    /// Colliders far off are drawn from clustered meshes
+    /// ([`colliders::MeshLods`]), by their size on screen.
+    fn record_meshes(
+        &mut self,
+        ctx: &GpuContext,
+        enc: &mut wgpu::CommandEncoder,
+        layer: &mut GrassLayer,
+        camera: &Camera,
+    ) {
+        if let Some(sim) = layer.simulation() {
+            if self.mesh_lods.len() > 4 * crate::base::collider::MAX_COLLIDER_SHAPES as usize {
+                self.mesh_lods.clear();
+            }
+            for (mesh, _, v, _) in sim.collider_meshes() {
+                if !self.mesh_lods.contains_key(v) {
+                    self.mesh_lods
+                        .insert(v.clone(), colliders::MeshLods::new(&ctx.device, mesh));
+                }
+            }
         }
         let sim = collider_handles(layer.simulation());
+        // Pixels per metre at unit distance.
+        let px = 0.5 * self.config.height as f32 / (0.5 * camera.fov_y).tan();
+        let lods = &self.mesh_lods;
+        let level = |m: &glam::Mat4, v: &'_ wgpu::Buffer| {
+            let lod = lods.get(v)?;
+            let distance = m.w_axis.truncate().distance(camera.eye).max(1e-3);
+            lod.level(lod.radius * m.x_axis.truncate().length() * px / distance)
+        };
         let statics = self
             .statics
             .iter()
             .map(|s| (&s.0, &s.1, s.2, colliders::MeshInstance::new(s.3, STATIC_COLOR)));
-        let movers = sim
-            .iter()
-            .map(|(m, v, i, n)| (v, i, *n, colliders::MeshInstance::new(*m, COLLIDER_COLOR)));
+        let movers = sim.iter().map(|(m, v, i, n)| {
+            let (v, i, n) = level(m, v).map_or((v, i, *n), |l| (&l.0, &l.1, l.2));
+            (v, i, n, colliders::MeshInstance::new(*m, COLLIDER_COLOR))
+        });
         let (mut draws, mut instances) = (Vec::new(), Vec::new());
         colliders::instanced(statics.chain(movers), &mut draws, &mut instances);
-        if !draws.is_empty() {
-            self.meshes.update(&ctx.queue, &instances);
-            let ts = layer.render_pass_timestamps("meshes");
-            let mut pass = self.load_pass(enc, "sward mesh pass", ts, false);
-            self.meshes.draw(&mut pass, &self.lighting.group, &draws);
-        }
+        self.meshes.update(&ctx.queue, &instances);
+        let ts = layer.render_pass_timestamps("meshes");
+        // SAFETY: every sample of the colour target is written before it is
+        // read or resolved: the sky, drawn at the far plane with the depth
+        // test passing at equal depth, covers every sample that no mesh,
+        // clump or terrain did (the depth is cleared to the far plane). A
+        // clear of the 4x MSAA colour would cost a fill-bound GPU time.
+        let dont_care = wgpu::LoadOp::DontCare(unsafe { wgpu::LoadOpDontCare::enabled() });
+        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("sward mesh pass"),
+            color_attachments: &[Some(self.targets.color_attachment(dont_care, false))],
+            depth_stencil_attachment: Some(self.targets.depth_attachment(wgpu::LoadOp::Clear(1.0))),
+            timestamp_writes: ts,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        self.meshes.draw(&mut pass, &self.lighting.group, &draws);
     }
 
     /// A render pass that keeps colour and depth; `resolve` on the frame's last pass.

@@ -157,4 +157,30 @@ impl Clump {
         q[3] = q[1] + bent;
         q
     }
+
+    /// The card as drawn: its wind pose bent toward a lasting trail's
+    /// direction by the trail's weight at `clock` ([`crate::field::trail`]).
+    /// Mirrors `clump_posed_corners` in `shaders/pose.wgsl`.
+    pub fn posed_corners(
+        &self,
+        wind: &WindUniform,
+        trail: crate::field::trail::Trail,
+        clock: f32,
+        duration: f32,
+    ) -> [Vec3; 4] {
+        let mut q = self.wind_corners(wind);
+        let w = trail.weight(clock, duration);
+        if w > 0.0 {
+            use crate::field::trail::{bent_up, unpack_dir, unpack_share};
+            let rest = q[2] - q[0];
+            let up = bent_up(
+                rest,
+                unpack_dir(trail.dir) * (unpack_share(trail.dir) * rest.length()),
+                w,
+            );
+            q[2] = q[0] + up;
+            q[3] = q[1] + up;
+        }
+        q
+    }
 }

@@ -8,6 +8,7 @@ pub mod mesh;
 pub mod octree;
 pub mod stream;
 pub mod tiles;
+pub mod trail;
 
 pub use clump::Clump;
 
@@ -161,6 +162,9 @@ pub struct Field {
     pub clumps: wgpu::Buffer,
     /// Number of clumps in `clumps`.
     pub clump_count: u32,
+    /// One [`trail::Trail`] per clump of `clumps` (zero: none), written by
+    /// the simulation, read by the card draw and the culling.
+    pub trails: wgpu::Buffer,
     /// The tile grid.
     pub tiles: TileGrid,
     /// Bounds of each tile (by tile index).
@@ -177,6 +181,21 @@ pub struct Field {
     mesh: Option<mesh::MeshPlan>,
 }
 
+/// A zeroed lasting-trail buffer (8 bytes) for every clump `clumps` holds.
+fn trail_buffer(ctx: &GpuContext, clumps: &wgpu::Buffer) -> Result<wgpu::Buffer> {
+    let count = clumps.size() / std::mem::size_of::<Clump>() as u64;
+    let bytes = count.max(1) * std::mem::size_of::<trail::Trail>() as u64;
+    ctx.check_buffer_size("the lasting-trail buffer (8 bytes a clump)", bytes)?;
+    ctx.allocate("the lasting-trail buffer", bytes, || {
+        ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("sward lasting trails"),
+            size: bytes,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
+    })
+}
+
 /// The two halves of streaming, and the maps the tiles are generated from.
 struct Streamed {
     residency: stream::TileStream,
@@ -185,6 +204,8 @@ struct Streamed {
     maps: crate::LayoutMaps,
     /// Every tile is resident and stays so (an editable whole field).
     whole: bool,
+    /// Zeros of one tile slot's trails, to clear a refilled slot's.
+    no_trails: Vec<u8>,
 }
 
 impl Field {
@@ -279,6 +300,7 @@ impl Field {
             octree.nodes.len()
         );
         Ok(Self {
+            trails: trail_buffer(ctx, &clumps)?,
             clumps,
             clump_count,
             tiles,
@@ -325,6 +347,7 @@ impl Field {
             octree.nodes.len()
         );
         Ok(Self {
+            trails: trail_buffer(ctx, &clumps)?,
             clumps,
             clump_count,
             tiles: plan.tiles,
@@ -380,6 +403,7 @@ impl Field {
             );
         }
         Ok(Self {
+            trails: trail_buffer(ctx, &clumps)?,
             clumps,
             clump_count: total as u32,
             tiles,
@@ -392,6 +416,7 @@ impl Field {
                 generator,
                 maps: scene.maps.clone(),
                 whole: false,
+                no_trails: Vec::new(),
             }),
             mesh: None,
         })
@@ -418,6 +443,15 @@ impl Field {
         }
         let fills = s.residency.update(Vec2::new(eye.x, eye.z), busy, &mut self.octree);
         s.generator.write(queue, self.params, s.residency.capacity(), &fills);
+        // A refilled slot's clumps are another tile's: no trail of the old
+        // one may bend them. (Trails of an evicted tile are not kept.)
+        let bytes = s.residency.capacity() as usize * std::mem::size_of::<trail::Trail>();
+        if s.no_trails.len() != bytes {
+            s.no_trails = vec![0; bytes];
+        }
+        for f in &fills {
+            queue.write_buffer(&self.trails, f.slot as u64 * bytes as u64, &s.no_trails);
+        }
         Ok(fills.iter().map(|f| f.slot).collect())
     }
 
@@ -444,9 +478,17 @@ impl Field {
         crate::gpu::readback::read_pod(ctx, &self.clumps, self.clump_count as usize)
     }
 
-    /// Bytes of GPU memory held by the clump buffer.
+    /// The lasting trails, one per clump of [`Field::read_clumps`]. Waits for the GPU.
+    pub fn read_trails(&self, ctx: &GpuContext) -> Result<Vec<trail::Trail>> {
+        if self.clump_count == 0 {
+            return Ok(Vec::new());
+        }
+        crate::gpu::readback::read_pod(ctx, &self.trails, self.clump_count as usize)
+    }
+
+    /// Bytes of GPU memory held by the clump buffer (and the trails beside it).
     pub fn clump_bytes(&self) -> u64 {
-        self.clumps.size()
+        self.clumps.size() + self.trails.size()
     }
 
     /// Bytes of GPU memory of a streamed field's generator (its copy of the

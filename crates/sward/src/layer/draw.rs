@@ -77,7 +77,7 @@ impl GrassDraw {
             let grass = grass::GrassPass::new(
                 device,
                 &frame,
-                &field.clumps,
+                (&field.clumps, &field.trails),
                 textures,
                 visible,
                 &lighting.layout,
@@ -182,8 +182,14 @@ impl GrassDraw {
         if self.state.alpha_to_coverage && !config.sharpened_coverage {
             uniform.alpha_to_coverage = 2;
         }
+        let sim_any = sim;
         let sim = sim.filter(|_| self.refined.is_some());
         uniform.refined_drawn = sim.is_some() as u32;
+        if let Some(sim) = sim_any {
+            let c = sim.config();
+            uniform.sim_clock = sim.clock() as f32;
+            uniform.trail_duration = if c.lasting_trails { c.recover_duration } else { 0.0 };
+        }
         uniform.refined_samples = config.refined_tessellation.clamp(1, 8);
         let culling = config.culling;
         uniform.culled_list = self.visibility.is_some() as u32;

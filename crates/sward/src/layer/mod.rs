@@ -127,7 +127,7 @@ impl Default for LayerConfig {
             alpha_to_coverage: true,
             sharpened_coverage: true,
             refined_tessellation: 3,
-            refined_segment_pixels: crate::visibility::refined_lod::DEFAULT_SEGMENT_PIXELS,
+            refined_segment_pixels: crate::render::refined_lod::DEFAULT_SEGMENT_PIXELS,
             culling: CullConfig::default(),
             simulation_culling: true,
             crossed: CrossedQuads::default(),

@@ -1,6 +1,6 @@
 //! Colliders and static meshes drawn as lit meshes.
 
-use crate::base::collider::ColliderVertex;
+use crate::base::collider::{ColliderMesh, ColliderVertex};
 use crate::render::common::{self, TargetState};
 use glam::{Mat4, Vec3};
 
@@ -136,6 +136,110 @@ impl MeshPass {
             pass.set_vertex_buffer(0, m.vertices.slice(..));
             pass.set_index_buffer(m.indices.slice(..), wgpu::IndexFormat::Uint32);
             pass.draw_indexed(0..m.index_count, 0, instances);
+        }
+    }
+}
+
+/// A collider mesh simplified by vertex clustering: vertices in the same
+/// cube of edge `cell` (object space) merge into their mean, with their
+/// mean normal; triangles that collapse are dropped. For colliders far
+/// off, where a few pixels cannot show the full mesh's facets but the
+/// vertex stage (lit per vertex) would still pay for every vertex.
+pub fn clustered(mesh: &ColliderMesh, cell: f32) -> (Vec<ColliderVertex>, Vec<u32>) {
+    use std::collections::HashMap;
+    let mut cluster_of = Vec::with_capacity(mesh.positions.len());
+    let mut sums: Vec<(Vec3, Vec3, f32)> = Vec::new();
+    let mut by_cell: HashMap<glam::IVec3, u32> = HashMap::new();
+    for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
+        let key = (*p / cell).floor().as_ivec3();
+        let k = *by_cell.entry(key).or_insert_with(|| {
+            sums.push((Vec3::ZERO, Vec3::ZERO, 0.0));
+            sums.len() as u32 - 1
+        });
+        let s = &mut sums[k as usize];
+        s.0 += *p;
+        s.1 += *n;
+        s.2 += 1.0;
+        cluster_of.push(k);
+    }
+    let vertices = sums
+        .iter()
+        .map(|(p, n, w)| ColliderVertex {
+            position: (*p / *w).to_array(),
+            normal: n.try_normalize().unwrap_or(Vec3::Y).to_array(),
+        })
+        .collect();
+    let mut indices = Vec::new();
+    for t in mesh.indices.chunks_exact(3) {
+        let [a, b, c] = [0, 1, 2].map(|k| cluster_of[t[k] as usize]);
+        if a != b && b != c && a != c {
+            indices.extend_from_slice(&[a, b, c]);
+        }
+    }
+    (vertices, indices)
+}
+
+/// A collider mesh's draw levels: the mesh itself and two clustered ones
+/// (cells of a sixth and a third of its bounding sphere's diameter).
+pub struct MeshLods {
+    /// Object-space bounding sphere radius.
+    pub radius: f32,
+    /// (vertices, indices, index count) of the clustered levels.
+    pub levels: [(wgpu::Buffer, wgpu::Buffer, u32); 2],
+}
+
+/// Bounding-sphere radii in pixels below which the clustered levels are
+/// drawn: their cells then span at most about four pixels, and a vertex
+/// moves by at most half of that.
+pub const LOD_RADIUS_PIXELS: [f32; 2] = [12.0, 6.0];
+
+impl MeshLods {
+    /// The clustered levels of `mesh`.
+    pub fn new(device: &wgpu::Device, mesh: &ColliderMesh) -> Self {
+        let radius = mesh.bounding_sphere().1;
+        let levels = [6.0, 3.0].map(|parts| {
+            let (v, i) = clustered(mesh, 2.0 * radius / parts);
+            let n = i.len() as u32;
+            let (vb, ib) = crate::sim::upload_vertex_buffers(device, &v, &i);
+            (vb, ib, n)
+        });
+        Self { radius, levels }
+    }
+
+    /// The level for a bounding sphere `radius_px` pixels across on screen:
+    /// `None` for the full mesh.
+    pub fn level(&self, radius_px: f32) -> Option<&(wgpu::Buffer, wgpu::Buffer, u32)> {
+        if radius_px < LOD_RADIUS_PIXELS[1] {
+            Some(&self.levels[1])
+        } else if radius_px < LOD_RADIUS_PIXELS[0] {
+            Some(&self.levels[0])
+        } else {
+            None
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clustering_keeps_the_shape_with_fewer_triangles() {
+        let ball = ColliderMesh::sphere(0.5, 16).unwrap();
+        let (v, i) = clustered(&ball, 1.0 / 6.0);
+        assert!(
+            i.len() * 3 < ball.indices.len(),
+            "{} of {} indices",
+            i.len(),
+            ball.indices.len()
+        );
+        assert!(i.iter().all(|&k| (k as usize) < v.len()));
+        for p in &v {
+            let r = Vec3::from(p.position).length();
+            assert!((0.38..=0.5).contains(&r), "a clustered vertex at {r} m from the centre");
+        }
+        for t in i.chunks_exact(3) {
+            assert!(t[0] != t[1] && t[1] != t[2] && t[0] != t[2]);
         }
     }
 }

@@ -26,8 +26,12 @@ pub struct FrameUniform {
     pub sky_horizon: [f32; 4],
     /// Fog density per metre.
     pub fog_density: f32,
+    /// The simulation clock (s) of the last step: lasting trails' time.
+    pub sim_clock: f32,
+    /// Seconds a lasting trail takes to recover (0: no trails drawn).
+    pub trail_duration: f32,
     /// Padding to 16 bytes.
-    pub _pad_fog: [f32; 3],
+    pub _pad_fog: f32,
     /// Wind of this frame.
     pub wind: WindUniform,
     /// World corner of the lighting volumes.

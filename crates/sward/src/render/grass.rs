@@ -78,7 +78,7 @@ impl GrassPass {
     pub fn new(
         device: &wgpu::Device,
         frame: &wgpu::Buffer,
-        clumps: &wgpu::Buffer,
+        (clumps, trails): (&wgpu::Buffer, &wgpu::Buffer),
         textures: &GrassTextures,
         visible: &wgpu::Buffer,
         lighting: &wgpu::BindGroupLayout,
@@ -97,6 +97,7 @@ impl GrassPass {
         let mut slots = grass_slots();
         slots.push(Slot::storage::<u32>(true));
         slots.push(Slot::storage::<[f32; 4]>(true));
+        slots.push(Slot::storage::<crate::field::trail::Trail>(true));
         let group = GroupLayout::new(device, "sward grass", wgpu::ShaderStages::VERTEX_FRAGMENT, &slots);
         let layout = common::lit_layout(device, "sward grass pipeline layout", &group, lighting);
         let pipeline = common::render_pipeline(
@@ -111,6 +112,7 @@ impl GrassPass {
         let mut resources = grass_resources(frame, clumps, textures, &sampler);
         resources.push(visible.as_entire_binding());
         resources.push(textures.outline_buffer.as_entire_binding());
+        resources.push(trails.as_entire_binding());
         let bind_group = group.group(device, &resources);
         Self {
             pipeline,

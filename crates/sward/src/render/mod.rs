@@ -12,6 +12,7 @@ pub mod grass;
 pub(crate) mod light_bindings;
 pub mod outline;
 pub(crate) mod refined;
+pub mod refined_lod;
 pub mod shadow;
 pub(crate) mod sky;
 pub mod targets;

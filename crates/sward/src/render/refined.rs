@@ -1,6 +1,6 @@
 //! Paper §6: deformed clumps drawn with their refined meshes, one instance
 //! per pool slot. With GPU culling each slot is drawn at its level of
-//! detail ([`crate::visibility::refined_lod`]): one indexed indirect draw
+//! detail ([`crate::render::refined_lod`]): one indexed indirect draw
 //! per level, its instance count appended by the cull kernel; without it,
 //! every slot up to the pool's high-water mark at the full level (an
 //! indirect draw whose instance count the collision pass maintains).
@@ -8,10 +8,10 @@
 use crate::gpu::layout::{self, GroupLayout, Slot};
 use crate::render::common::{self, TargetState};
 use crate::render::grass::{grass_resources, grass_sampler, grass_slots};
+use crate::render::refined_lod::{LevelIndices, LEVELS};
 use crate::render::textures::GrassTextures;
 use crate::sim::gpu_types::{SimParams, SlotInfo};
 use crate::sim::Simulation;
-use crate::visibility::refined_lod::{LevelIndices, LEVELS};
 use wgpu::util::DeviceExt;
 
 /// Pipelines (one per level of detail), index buffer and bind group of the

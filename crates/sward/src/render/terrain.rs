@@ -35,9 +35,12 @@ struct Detail {
     skirt: f32,
 }
 
-/// Pipeline, meshes and bind groups of the terrain.
+/// Pipelines, meshes and bind groups of the terrain.
 pub struct TerrainPass {
+    /// Without the hole test (the detail patch, or a whole mesh without one).
     pipeline: wgpu::RenderPipeline,
+    /// The whole mesh around a placed detail patch: drops its fragments over it.
+    holed: wgpu::RenderPipeline,
     whole: Mesh,
     detail: Option<Detail>,
 }
@@ -123,16 +126,20 @@ impl TerrainPass {
         let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32];
         let buffers = [Some(common::vertex_layout::<TerrainVertex>(&attributes))];
         let state = TargetState::opaque(samples);
-        let pipeline = common::render_pipeline(
-            device,
-            "sward terrain pipeline",
-            &crate::shaders::TERRAIN,
-            &layout,
-            &buffers,
-            state,
-        );
+        let make = |label, hole: u32| {
+            common::render_pipeline_with(
+                device,
+                label,
+                &crate::shaders::TERRAIN,
+                &layout,
+                &buffers,
+                state,
+                (wgpu::PrimitiveTopology::TriangleList, &[("HOLE", hole as f64)]),
+            )
+        };
         Self {
-            pipeline,
+            pipeline: make("sward terrain pipeline", 0),
+            holed: make("sward terrain pipeline with a hole", 1),
             whole,
             detail,
         }
@@ -197,10 +204,11 @@ impl TerrainPass {
 
     /// Draws the terrain (and the patch about the eye, once placed).
     pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, lighting: &wgpu::BindGroup) {
-        pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(1, lighting, &[]);
         let placed = self.detail.as_ref().filter(|d| d.corner.is_some()).map(|d| &d.mesh);
-        for m in std::iter::once(&self.whole).chain(placed) {
+        let whole = if placed.is_some() { &self.holed } else { &self.pipeline };
+        for (m, pipeline) in std::iter::once((&self.whole, whole)).chain(placed.map(|p| (p, &self.pipeline))) {
+            pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &m.group, &[]);
             pass.set_vertex_buffer(0, m.vertices.slice(..));
             pass.set_index_buffer(m.indices.slice(..), wgpu::IndexFormat::Uint32);

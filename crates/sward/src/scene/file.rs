@@ -269,6 +269,9 @@ pub struct SimulationSection {
     pub recover_time: Option<f32>,
     /// Slot pool capacity.
     pub pool: Option<u32>,
+    /// Lasting trails (default true): the pool holds only clumps in
+    /// contact; false is the paper's recovery in the slots.
+    pub lasting_trails: Option<bool>,
 }
 
 /// `[[collider]]`: a shape moved along ground keyframes.
@@ -992,6 +995,9 @@ fn generation(f: &SceneFile) -> Checked<(FieldConfig, SimConfig)> {
     }
     if let Some(p) = f.simulation.pool {
         sim.pool_capacity = p;
+    }
+    if let Some(l) = f.simulation.lasting_trails {
+        sim.lasting_trails = l;
     }
     sim.validate().at(At::new("simulation", "pool"))?;
     Ok((field, sim))

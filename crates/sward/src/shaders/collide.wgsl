@@ -4,13 +4,16 @@
 // initialised from the wind pose) is tested vertex by vertex against each
 // overlapping collider's distance cube map, eq. (1)-(3), pushed out along
 // the stored normal, eq. (4)-(5), then shaped by the spring network,
-// eq. (6)-(7). Contact resets the recover time.
+// eq. (6)-(7). Contact resets the recover time. A clump starts from the
+// pose it is drawn in (its lasting trail's bent card, pose.wgsl); with
+// lasting trails one that gets no slot keeps its pushed pose as a trail.
 // CPU port: sward::sim::cpu::collide_clump.
 #import layout.wgsl
 #import wind.wgsl
 #import pose.wgsl
 #import collision.wgsl
 #import chunks.wgsl
+#import trail_mesh.wgsl
 
 @group(0) @binding(0) var<uniform> params: SimParams;
 @group(0) @binding(1) var<storage, read_write> clumps: array<Clump>;
@@ -21,12 +24,14 @@
 // lists (see chunks.wgsl).
 @group(0) @binding(4) var<storage, read> chunks: array<u32>;
 @group(0) @binding(5) var<storage, read_write> slot_info: array<SlotInfo>;
+// Per slot its current vertices, then its vertices at the last contact
+// (refined_index, contact_index): one buffer, so the pass keeps within
+// WebGPU's eight storage buffers a stage.
 @group(0) @binding(6) var<storage, read_write> slot_vertices: array<vec4<f32>>;
-@group(0) @binding(7) var<storage, read_write> slot_contact: array<vec4<f32>>;
-@group(0) @binding(8) var<storage, read_write> free_slots: array<u32>;
-@group(0) @binding(9) var<storage, read_write> counters: PoolCounters;
+@group(0) @binding(7) var<storage, read_write> free_slots: array<u32>;
+@group(0) @binding(8) var<storage, read_write> counters: PoolCounters;
+@group(0) @binding(9) var<storage, read_write> trails: array<vec2<u32>>;
 
-const MAX_VERTS: u32 = 64u;
 // Colliders tested against one clump: the first MAX_TOUCHING (by index)
 // whose bounding sphere meets the clump's, taken from the colliders its
 // octree leaf met (ascending, a superset). Rust: sim::cpu::MAX_TOUCHING.
@@ -191,7 +196,8 @@ fn main(
         return;
     }
     var c = clumps[ci];
-    let q = clump_wind_corners(c, params.wind);
+    let duration = select(0.0, params.recover_duration, params.lasting_trails == 1u);
+    let q = clump_posed_corners(c, params.wind, trails[ci], params.clock, duration);
 
     // §5.2: bounding sphere of the animated billboard vs the colliders' spheres.
     let centre = (q[0] + q[1] + q[2] + q[3]) * 0.25;
@@ -240,6 +246,11 @@ fn main(
         if top < 0 {
             atomicAdd(&counters.free_count, 1);
             atomicAdd(&counters.overflow, 1u);
+            if params.lasting_trails == 1u {
+                // No slot: drawn as the pushed pose's bent card, never
+                // standing up through the collider.
+                trails[ci] = vec2<u32>(mesh_trail_dir(&mesh, c, params.rows, params.cols), bitcast<u32>(max(params.clock, 1e-30)));
+            }
             return;
         }
         c.slot = free_slots[u32(top)];
@@ -249,9 +260,11 @@ fn main(
     slot_info[c.slot] = SlotInfo(ci, params.frame, 1.0, 0u);
     for (var k = 0u; k < n; k++) {
         let v = vec4<f32>(mesh[k], 1.0);
-        slot_vertices[c.slot * n + k] = v;
-        slot_contact[c.slot * n + k] = v;
+        slot_vertices[c.slot * 2u * n + k] = v;
+        slot_vertices[(c.slot * 2u + 1u) * n + k] = v;
     }
     set_recover_time(&c, 1.0);
     clumps[ci] = c;
+    // The refined mesh takes over from any trail.
+    trails[ci] = vec2<u32>(0u);
 }

@@ -37,6 +37,10 @@ struct SimParams {
     chunk_count: u32,
     // 0: distance cube maps (the paper), 1: bounding spheres (a baseline).
     collider_model: u32,
+    // Simulation clock (s): lasting trails' time (pose.wgsl).
+    clock: f32,
+    // 1: a clump leaving contact, or getting no slot, keeps a lasting trail.
+    lasting_trails: u32,
     _pad: u32,
 }
 
@@ -59,6 +63,8 @@ struct PoolCounters {
 }
 
 const RECOVER_FULL: u32 = 65535u;
+// Vertices a refined mesh may have (SimConfig: rows * cols <= 64).
+const MAX_VERTS: u32 = 64u;
 
 // Projection frames of the six cube faces (object space): axis points from
 // the face plane into the cube, u and v span the face. Rust: sim::cubemap::FACES.
@@ -97,8 +103,14 @@ fn eq1_to_face(i: u32, p: vec3<f32>, cube: vec4<f32>) -> vec3<f32> {
     return vec3<f32>(dot(l, face_u(i)) / cube.w, dot(l, face_v(i)) / cube.w, dot(l, face_axis(i)) + cube.w);
 }
 
+// A slot holds 2 * rows * cols vertices: the current ones, then those at
+// the last contact. Rust: sim::pool.
 fn refined_index(slot: u32, r: u32, c: u32, rows: u32, cols: u32) -> u32 {
-    return (slot * rows + r) * cols + c;
+    return (slot * 2u * rows + r) * cols + c;
+}
+
+fn contact_index(slot: u32, r: u32, c: u32, rows: u32, cols: u32) -> u32 {
+    return refined_index(slot, r, c, rows, cols) + rows * cols;
 }
 
 // The wind pose of refined vertex (r, c): bilinear in the posed quad.

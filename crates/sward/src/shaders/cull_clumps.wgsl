@@ -23,6 +23,8 @@
 // order, so the instance list comes out roughly front to back and the depth
 // test rejects more hidden grass before it is shaded.
 @group(0) @binding(9) var<storage, read> tile_order: array<u32>;
+// Lasting trails (pose.wgsl): a clump is culled as it is drawn.
+@group(0) @binding(10) var<storage, read> trails: array<vec2<u32>>;
 
 const WG: u32 = 256u;
 // Cull reasons; REASON_KEEP = drawn.
@@ -100,7 +102,7 @@ fn clump_reason(ci: u32) -> u32 {
     if c.slot != NO_SLOT && frame.refined_drawn == 1u {
         return REASON_DEFORMED;
     }
-    var q = clump_wind_corners(c, frame.wind);
+    var q = clump_posed_corners(c, frame.wind, trails[ci], frame.sim_clock, frame.trail_duration);
     let eye = frame.camera_pos.xyz;
     if (cull.stages & CULL_LOD) != 0u {
         let s = lod_scale(ci, distance(eye, c.position), frame.lod);

@@ -23,6 +23,8 @@
 @group(0) @binding(4) var<storage, read> visible: array<u32>;
 // Trimmed billboards: OUTLINE_VERTICES uv points per clump image, two per vec4.
 @group(0) @binding(5) var<storage, read> outlines: array<vec4<f32>>;
+// Lasting trails, one per clump (pose.wgsl): a trampled card stays bent.
+@group(0) @binding(6) var<storage, read> trails: array<vec2<u32>>;
 
 // Vertices per quad (the index list, render::grass::clump_indices, makes
 // the triangles): four corners, or the trimmed outline's vertices.
@@ -98,7 +100,7 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> 
         c = clump_turned(c, f32(quad) * (TAU * 0.5) / f32(frame.crossed_quads));
         c.info = (c.info & ~0xffu) | ((clump_texture(c) + quad * 3u) % frame.texture_layers);
     }
-    var q = clump_wind_corners(c, frame.wind);
+    var q = clump_posed_corners(c, frame.wind, trails[ci], frame.sim_clock, frame.trail_duration);
     if width < 1.0 {
         q = narrow_corners(q, width);
     }

@@ -42,9 +42,11 @@ struct Frame {
     sky_horizon: vec4<f32>,
     // Fog density per metre.
     fog_density: f32,
-    _pad_fog0: f32,
-    _pad_fog1: f32,
-    _pad_fog2: f32,
+    // Simulation clock (s) of the last step, and the seconds a lasting
+    // trail takes to recover (0: none drawn); pose.wgsl.
+    sim_clock: f32,
+    trail_duration: f32,
+    _pad_fog: f32,
     wind: Wind,
     // Lighting volumes: world corner, 1 / size.
     volume_min: vec4<f32>,

@@ -30,6 +30,8 @@ pub const GRASS_SHADING: &str = include_str!("grass_shading.wgsl");
 pub const LOD: &str = include_str!("lod.wgsl");
 /// Structs of the GPU visibility passes.
 pub const CULL: &str = include_str!("cull.wgsl");
+/// The lasting trail a refined mesh leaves (collision and recover passes).
+pub const TRAIL_MESH: &str = include_str!("trail_mesh.wgsl");
 /// Levels of detail of the refined meshes (cull and draw).
 pub const REFINED_LOD: &str = include_str!("refined_lod.wgsl");
 /// The generation kernels' parameters, candidate attributes and accept scan.
@@ -235,6 +237,7 @@ pub const MODULES: &[(&str, &str)] = &[
     ("lod.wgsl", LOD),
     ("cull.wgsl", CULL),
     ("refined_lod.wgsl", REFINED_LOD),
+    ("trail_mesh.wgsl", TRAIL_MESH),
     ("clump_gen.wgsl", CLUMP_GEN),
 ];
 

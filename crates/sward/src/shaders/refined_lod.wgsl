@@ -1,7 +1,7 @@
 // Levels of detail of a deformed clump's refined mesh (issue 30): the patch
 // through its rows x cols grid is drawn with fewer segments the fewer pixels
 // the clump covers, so a distant trampled clump costs about what a card does.
-// Rust mirror: sward::visibility::refined_lod.
+// Rust mirror: sward::render::refined_lod.
 
 // Segments (along the rows, along the columns) of level `level`: 0 the
 // full patch (`samples` per grid cell side), 1 two samples a cell, 2 the

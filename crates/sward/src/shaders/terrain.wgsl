@@ -9,6 +9,9 @@
 // Ground rectangle (min x, min z, max x, max z) drawn by a finer patch:
 // the whole-terrain mesh drops its fragments there. Rust: render::terrain.
 @group(0) @binding(1) var<uniform> hole: vec4<f32>;
+// 0 for a mesh with no hole (no discard, so the depth test runs before the
+// fragment stage: the terrain is drawn after the grass, behind most of it).
+override HOLE: u32 = 1u;
 
 struct VsIn {
     @location(0) position: vec3<f32>,
@@ -38,7 +41,7 @@ fn vs_main(v: VsIn) -> VsOut {
 
 @fragment
 fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
-    if all(in.world.xz > hole.xy) && all(in.world.xz < hole.zw) {
+    if HOLE == 1u && all(in.world.xz > hole.xy) && all(in.world.xz < hole.zw) {
         discard;
     }
     if frame.bare_ground == 1u {

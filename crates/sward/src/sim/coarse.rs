@@ -330,6 +330,14 @@ impl CoarsePhase {
         &self.ids[self.starts[k] as usize..self.starts[k + 1] as usize]
     }
 
+    /// Seconds of the clock from leaf `k`'s last contact to the last update
+    /// (infinite for a leaf never touched).
+    pub fn since_contact(&self, k: u32) -> f64 {
+        self.last_contact
+            .get(k as usize)
+            .map_or(f64::INFINITY, |&c| self.last_time - c)
+    }
+
     /// Node indices of the leaves, in the order of [`CoarsePhase::states`].
     pub fn leaves(&self) -> &[u32] {
         &self.leaves

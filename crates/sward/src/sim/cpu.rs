@@ -3,6 +3,7 @@
 //! reference for the GPU-versus-CPU tests.
 
 use crate::field::clump::{Clump, NO_SLOT};
+use crate::field::trail::Trail;
 use crate::sim::cubemap::cpu::CubeMap;
 use crate::sim::gpu_types::{ColliderGpu, SimParams};
 use glam::{Mat4, Vec3};
@@ -151,16 +152,34 @@ pub fn preserve_shape(mesh: &mut [Vec3], rest: &[Vec3; 4], p: &SimParams) {
     }
 }
 
+/// The recover duration lasting trails fade over (0 without them).
+pub fn trail_duration(p: &SimParams) -> f32 {
+    if p.lasting_trails == 1 {
+        p.recover_duration
+    } else {
+        0.0
+    }
+}
+
+/// The lasting trail a refined mesh of `clump` leaves at this step's clock.
+pub fn trail_of(p: &SimParams, clump: &Clump, vertices: &[Vec3]) -> Trail {
+    let (dir, share) = crate::field::trail::mesh_dir(vertices, (p.rows, p.cols), clump.up(), clump.size().y);
+    Trail::new(dir, share, p.clock)
+}
+
 /// The collision pass for one clump. `mesh` is its refined mesh if it has
-/// one. Returns the new mesh on contact (the caller allocates a slot if
-/// there was none), or `None` when nothing touched it.
+/// one, else it starts from its card as drawn (bent by `trail`). Returns
+/// the new mesh on contact (the caller allocates a slot if there was none;
+/// with lasting trails one that gets none keeps [`trail_of`] it, and a
+/// slot clears the trail), or `None` when nothing touched it.
 pub fn collide_clump(
     p: &SimParams,
     clump: &Clump,
     mesh: Option<&RefinedMesh>,
+    trail: Trail,
     colliders: &[CpuCollider],
 ) -> Option<RefinedMesh> {
-    let q = clump.wind_corners(&p.wind);
+    let q = clump.posed_corners(&p.wind, trail, p.clock, trail_duration(p));
     let centre = (q[0] + q[1] + q[2] + q[3]) * 0.25;
     let radius = q.iter().map(|v| v.distance(centre)).fold(0.0, f32::max);
     let touching: Vec<&CpuCollider> = colliders
@@ -201,11 +220,26 @@ pub fn eq4_5_push_out(p: Vec3, d: f32, scale: f32, n: Vec3) -> Vec3 {
     p - d * scale * n
 }
 
-/// The recover pass for one deformed clump, eq. (8). Returns `false` when
-/// the recover time is spent (the slot is freed; the clump is a quad again).
-pub fn recover_clump(p: &SimParams, clump: &Clump, mesh: &mut RefinedMesh) -> bool {
+/// What the recover pass did to a deformed clump.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Recovered {
+    /// It keeps its slot (in contact, or recovering by eq. (8)).
+    Kept,
+    /// Its recover time is spent: the slot is freed, it is a card again.
+    Spent,
+    /// Lasting trails: it left contact, the slot is freed, and it keeps
+    /// this trail.
+    Trail(Trail),
+}
+
+/// The recover pass for one deformed clump: with lasting trails, one that
+/// left contact becomes a trail; else eq. (8).
+pub fn recover_clump(p: &SimParams, clump: &Clump, mesh: &mut RefinedMesh) -> Recovered {
     if mesh.last_hit == p.frame {
-        return true;
+        return Recovered::Kept;
+    }
+    if p.lasting_trails == 1 {
+        return Recovered::Trail(trail_of(p, clump, &mesh.vertices));
     }
     let t = (mesh.recover - p.dt / p.recover_duration).max(0.0);
     mesh.recover = t;
@@ -218,7 +252,11 @@ pub fn recover_clump(p: &SimParams, clump: &Clump, mesh: &mut RefinedMesh) -> bo
         };
         mesh.vertices[k] = eq8_recover(*wk, from, t);
     }
-    t > 0.0
+    if t > 0.0 {
+        Recovered::Kept
+    } else {
+        Recovered::Spent
+    }
 }
 
 /// Whether a clump has a refined mesh.

@@ -72,6 +72,11 @@ pub struct SimParams {
     pub chunk_count: u32,
     /// 0 = distance cube maps, 1 = bounding spheres (baseline).
     pub collider_model: u32,
+    /// The simulation clock (s, the sum of the steps' dt): lasting trails' time.
+    pub clock: f32,
+    /// 1: a clump leaving contact (or getting no slot) keeps a lasting trail
+    /// instead of recovering in its slot ([`crate::field::trail`]).
+    pub lasting_trails: u32,
     /// Padding.
     pub _pad: u32,
 }

@@ -75,6 +75,12 @@ pub struct SimConfig {
     /// The coarse phase of §5.1. Off (a baseline): the collision and the
     /// recover pass run over every clump every step.
     pub coarse_phase: bool,
+    /// Lasting trails ([`crate::field::trail`]): the pool holds only clumps
+    /// in contact; one that leaves contact, or gets no slot, keeps its pose
+    /// as a bent card that recovers over `recover_duration` without a slot,
+    /// so trails outlast the pool and may take hours. Off: the paper's
+    /// refined meshes recover in their slots (eq. (8), `recover_mode`).
+    pub lasting_trails: bool,
 }
 
 impl Default for SimConfig {
@@ -93,13 +99,14 @@ impl Default for SimConfig {
             max_shapes: 32,
             collider_model: ColliderModel::DistanceCubeMap,
             coarse_phase: true,
+            lasting_trails: true,
         }
     }
 }
 
 impl SimConfig {
-    /// Seconds from the last contact to full recovery: a frame to an hour.
-    pub const RECOVER_DURATION: std::ops::RangeInclusive<f32> = 0.001..=3600.0;
+    /// Seconds from the last contact to full recovery: a frame to a day.
+    pub const RECOVER_DURATION: std::ops::RangeInclusive<f32> = 0.001..=86_400.0;
     /// Spring sweeps per step.
     pub const MAX_SPRING_ITERATIONS: u32 = 64;
 
@@ -565,10 +572,16 @@ impl Simulation {
     /// recovering after the last step: its clumps may hold refined meshes
     /// and must keep their state.
     pub fn leaf_busy(&self, k: u32) -> bool {
-        self.coarse
+        let working = self
+            .coarse
             .states
             .get(k as usize)
-            .is_some_and(|s| *s != NodeState::NonColliding)
+            .is_some_and(|s| *s != NodeState::NonColliding);
+        // Lasting trails are not kept with an evicted tile: its slot stays
+        // while the trails of its last contact can still show.
+        let trails = self.config.lasting_trails
+            && self.coarse.since_contact(k) <= self.config.recover_duration as f64 * 1.05 + 0.1;
+        working || trails
     }
 
     /// The distance cube maps (6 layers per collider shape).
@@ -579,6 +592,11 @@ impl Simulation {
     /// The GPU collider records buffer.
     pub fn collider_buffer(&self) -> &wgpu::Buffer {
         &self.collider_buf
+    }
+
+    /// The simulation clock: the sum of the steps' `dt` (s).
+    pub fn clock(&self) -> f64 {
+        self.clock
     }
 
     /// The recover-pass parameters (rows, cols for drawing).
@@ -612,6 +630,8 @@ impl Simulation {
             capacity: self.config.pool_capacity,
             chunk_count,
             collider_model: (self.config.collider_model == ColliderModel::BoundingSphere) as u32,
+            clock: self.clock as f32,
+            lasting_trails: self.config.lasting_trails as u32,
             _pad: 0,
         }
     }
@@ -629,9 +649,9 @@ impl Simulation {
                 &pass.chunks,
                 &self.pool.info,
                 &self.pool.vertices,
-                &self.pool.contact,
                 &self.pool.free,
                 &self.pool.counters,
+                &field.trails,
             ];
             pass.group = Some(passes::bind_group(
                 &ctx.device,
@@ -710,7 +730,13 @@ impl Simulation {
                 )
             })
             .unzip();
-        let window = self.config.recover_duration as f64 * 1.05 + 0.1;
+        // With lasting trails a leaf recovers for the one step after its
+        // last contact, which turns its refined meshes into trails.
+        let window = if self.config.lasting_trails {
+            0.0
+        } else {
+            self.config.recover_duration as f64 * 1.05 + 0.1
+        };
         let coarse_start = std::time::Instant::now();
         self.last = if self.config.coarse_phase {
             let mut r = self.coarse.update(&spheres, self.clock, window, self.view.as_ref());
@@ -874,10 +900,11 @@ impl Simulation {
         let cap = self.config.pool_capacity as usize;
         let n = cap * (self.config.rows * self.config.cols) as usize;
         let counters: Vec<PoolCounters> = readback::read_pod(ctx, &self.pool.counters, 1)?;
+        let both: Vec<[f32; 4]> = readback::read_pod(ctx, &self.pool.vertices, 2 * n)?;
         Ok(PoolSnapshot {
             info: readback::read_pod(ctx, &self.pool.info, cap)?,
-            vertices: readback::read_pod(ctx, &self.pool.vertices, n)?,
-            contact: readback::read_pod(ctx, &self.pool.contact, n)?,
+            vertices: pool::half_of(&both, n / cap.max(1), 0),
+            contact: pool::half_of(&both, n / cap.max(1), 1),
             free: readback::read_pod(ctx, &self.pool.free, cap)?,
             counters: counters[0],
         })

@@ -64,7 +64,8 @@ pub struct SimPipelines {
 
 /// Bindings 0-9 of `collide.wgsl` and `recover.wgsl`, in order: params,
 /// clumps, collider records, cube maps, work list, slot info, refined
-/// vertices, contact vertices, free stack, pool counters.
+/// vertices (current and at contact), free stack, pool counters, lasting
+/// trails: eight storage buffers, WebGPU's default limit a stage.
 fn slots() -> [Slot; 10] {
     use super::gpu_types::{ColliderGpu, PoolCounters, SimParams, SlotInfo};
     [
@@ -75,9 +76,9 @@ fn slots() -> [Slot; 10] {
         Slot::storage::<u32>(true),
         Slot::storage::<SlotInfo>(false),
         Slot::storage::<[f32; 4]>(false),
-        Slot::storage::<[f32; 4]>(false),
         Slot::storage::<u32>(false),
         Slot::storage::<PoolCounters>(false),
+        Slot::storage::<crate::field::trail::Trail>(false),
     ]
 }
 
@@ -146,8 +147,8 @@ impl WorkPass {
 }
 
 /// The bind group of a simulation pass: `buffers` at bindings 0-2 and 4-9
-/// (params, clumps, colliders, chunks, slot info, vertices, contact
-/// vertices, free stack, counters), the cube maps at 3 (see `slots`).
+/// (params, clumps, colliders, chunks, slot info, vertices, free stack,
+/// counters, trails), the cube maps at 3 (see `slots`).
 pub fn bind_group(
     device: &wgpu::Device,
     layout: &GroupLayout,

@@ -12,10 +12,10 @@ use wgpu::util::DeviceExt;
 pub struct SlotPool {
     /// One [`SlotInfo`] per slot.
     pub info: wgpu::Buffer,
-    /// Current refined vertices, `rows * cols` `vec4` per slot.
+    /// Per slot `rows * cols` `vec4` current refined vertices, then as many
+    /// at the last contact (`refined_index`, `contact_index` in
+    /// `shaders/collision.wgsl`).
     pub vertices: wgpu::Buffer,
-    /// Vertices at the last contact, same layout.
-    pub contact: wgpu::Buffer,
     /// Free stack of slot indices.
     pub free: wgpu::Buffer,
     /// [`PoolCounters`].
@@ -27,9 +27,9 @@ pub struct SlotPool {
 impl SlotPool {
     /// A pool of `capacity` slots of `verts` vertices each.
     pub fn new(ctx: &GpuContext, capacity: u32, verts: u32) -> Result<Self> {
-        let bytes = capacity as u64 * verts as u64 * 16;
+        let bytes = capacity as u64 * verts as u64 * 16 * 2;
         ctx.check_buffer_size(
-            "the refined-mesh pool (pool capacity x rows x columns x 16 bytes)",
+            "the refined-mesh pool (pool capacity x rows x columns x 32 bytes)",
             bytes,
         )?;
         let device = &ctx.device;
@@ -63,10 +63,9 @@ impl SlotPool {
                 usage: storage,
             })
         };
-        ctx.allocate("the refined-mesh pool", bytes * 2, || Self {
+        ctx.allocate("the refined-mesh pool", bytes, || Self {
             info: init("sward slot info", bytemuck::cast_slice(&info)),
-            vertices: empty("sward refined vertices"),
-            contact: empty("sward refined contact vertices"),
+            vertices: empty("sward refined vertices (current, at contact)"),
             free: init("sward free slots", bytemuck::cast_slice(&free)),
             counters: init("sward pool counters", bytemuck::bytes_of(&counters)),
             capacity,
@@ -75,6 +74,14 @@ impl SlotPool {
 
     /// Bytes of GPU memory the pool holds.
     pub fn bytes(&self) -> u64 {
-        self.info.size() + self.vertices.size() + self.contact.size() + self.free.size() + self.counters.size()
+        self.info.size() + self.vertices.size() + self.free.size() + self.counters.size()
     }
+}
+
+/// One half of each slot's `2 * verts` vertices read from the vertex
+/// buffer: 0 the current ones, 1 those at the last contact.
+pub fn half_of(both: &[[f32; 4]], verts: usize, half: usize) -> Vec<[f32; 4]> {
+    both.chunks_exact(2 * verts.max(1))
+        .flat_map(|slot| slot[half * verts..(half + 1) * verts].iter().copied())
+        .collect()
 }

@@ -5,6 +5,7 @@ use super::gpu_types::{stage, tile_state, CullCounters, CullParams, TileRecord};
 use super::hiz::cpu::Level;
 use super::lod;
 use crate::field::clump::unpack2x16float;
+use crate::field::trail::Trail;
 use crate::render::FrameUniform;
 use crate::sim::gpu_types::SlotInfo;
 use crate::Clump;
@@ -89,12 +90,18 @@ pub fn box_occluded(view_proj: Mat4, reverse_z: bool, hiz: &[Level], lo: Vec3, h
 }
 
 /// Why a clump is not drawn (`REASON_*`), `None` = drawn.
-fn clump_reason(frame: &FrameUniform, p: &CullParams, clumps: &[Clump], ci: u32) -> Option<usize> {
+fn clump_reason(
+    frame: &FrameUniform,
+    p: &CullParams,
+    (clumps, trails): (&[Clump], &[Trail]),
+    ci: u32,
+) -> Option<usize> {
     let c = &clumps[ci as usize];
     if c.slot != NO_SLOT && frame.refined_drawn == 1 {
         return Some(0);
     }
-    let mut q = c.wind_corners(&frame.wind);
+    let trail = trails[ci as usize];
+    let mut q = c.posed_corners(&frame.wind, trail, frame.sim_clock, frame.trail_duration);
     let eye = Vec3::from_slice(&frame.camera_pos[..3]);
     let root = c.root();
     if p.stages & stage::LOD != 0 {
@@ -124,11 +131,13 @@ fn clump_reason(frame: &FrameUniform, p: &CullParams, clumps: &[Clump], ci: u32)
 }
 
 /// `cull_clumps.wgsl` over every tile.
+/// `clumps` and their lasting `trails` as [`crate::Field::read_clumps`] and
+/// [`crate::Field::read_trails`] give them.
 pub fn cull_clumps(
     frame: &FrameUniform,
     p: &CullParams,
     tiles: &[TileRecord],
-    clumps: &[Clump],
+    clumps: (&[Clump], &[Trail]),
     hiz: &[Level],
 ) -> CullResult {
     let mut out = CullResult::default();
@@ -181,7 +190,7 @@ pub fn cull_refined(
     clumps: &[Clump],
     slots: &[SlotInfo],
 ) -> (Vec<Vec<u32>>, CullCounters) {
-    use crate::visibility::refined_lod;
+    use crate::render::refined_lod;
     let mut c = CullCounters::default();
     let mut drawn = vec![Vec::new(); refined_lod::LEVELS as usize];
     let g = p.refined_grid;

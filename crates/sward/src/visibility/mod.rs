@@ -16,7 +16,6 @@ pub mod cpu;
 pub mod gpu_types;
 pub mod hiz;
 pub mod lod;
-pub mod refined_lod;
 
 pub use lod::Lod;
 
@@ -162,7 +161,7 @@ fn read_list(ctx: &GpuContext, list: &wgpu::Buffer, count: u32) -> Result<Vec<u3
 
 /// Bytes of the refined meshes' indirect args: one wgpu
 /// `DrawIndexedIndirectArgs` per level of detail.
-pub const REFINED_ARGS_BYTES: u64 = 20 * refined_lod::LEVELS as u64;
+pub const REFINED_ARGS_BYTES: u64 = 20 * crate::render::refined_lod::LEVELS as u64;
 
 /// How the refined meshes' levels of detail are chosen in a frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -178,7 +177,7 @@ pub struct RefinedLod {
     /// The frame's height in pixels (0: the depth pyramid's).
     pub viewport_h: f32,
     /// Indexed indirect args of each level, with no instances.
-    pub args: [[u32; 5]; refined_lod::LEVELS as usize],
+    pub args: [[u32; 5]; crate::render::refined_lod::LEVELS as usize],
 }
 
 /// Buffers, pipelines and bind groups of the visibility passes.
@@ -189,6 +188,7 @@ pub struct VisibilityPass {
     /// The frame uniform and the clump buffer (shared handles), for rebinding.
     frame: wgpu::Buffer,
     clumps: wgpu::Buffer,
+    trails: wgpu::Buffer,
     /// Instance list of the quads: clump indices.
     pub visible: wgpu::Buffer,
     /// Indirect args of the quad draw.
@@ -240,10 +240,12 @@ fn cull_group(
     inputs: [&wgpu::Buffer; 4],
     hiz: &wgpu::TextureView,
     outputs: [&wgpu::Buffer; 5],
+    trails: &wgpu::Buffer,
 ) -> wgpu::BindGroup {
     let mut resources = layout::buffers(&inputs);
     resources.push(wgpu::BindingResource::TextureView(hiz));
     resources.extend(layout::buffers(&outputs));
+    resources.push(trails.as_entire_binding());
     layout.group(device, &resources)
 }
 
@@ -290,6 +292,7 @@ fn cull_layouts(device: &wgpu::Device) -> (GroupLayout, GroupLayout) {
         Slot::storage::<CullCounters>(false),
         Slot::storage::<u32>(false),
         Slot::storage::<u32>(true),
+        Slot::storage::<crate::field::trail::Trail>(true),
     ];
     let refined = [
         Slot::uniform::<FrameUniform>(),
@@ -297,7 +300,7 @@ fn cull_layouts(device: &wgpu::Device) -> (GroupLayout, GroupLayout) {
         Slot::storage::<crate::Clump>(true),
         Slot::storage::<SlotInfo>(true),
         Slot::storage::<u32>(false),
-        Slot::storage::<[[u32; 5]; refined_lod::LEVELS as usize]>(false),
+        Slot::storage::<[[u32; 5]; crate::render::refined_lod::LEVELS as usize]>(false),
         Slot::storage::<CullCounters>(false),
     ];
     let compute = wgpu::ShaderStages::COMPUTE;
@@ -381,6 +384,7 @@ impl VisibilityPass {
                 [frame, &params, &tiles, &field.clumps],
                 &hiz.view,
                 [&visible, &quad_args, &counters, &tile_state, &tile_order],
+                &field.trails,
             );
             Self {
                 tile_count: records.len() as u32,
@@ -397,6 +401,7 @@ impl VisibilityPass {
                 params,
                 frame: frame.clone(),
                 clumps: field.clumps.clone(),
+                trails: field.trails.clone(),
                 visible,
                 quad_args,
                 counters,
@@ -442,6 +447,7 @@ impl VisibilityPass {
                 &self.tile_state,
                 &self.tile_order,
             ],
+            &self.trails,
         );
     }
 
@@ -451,7 +457,7 @@ impl VisibilityPass {
         self.visible_slots = storage_buffer(
             device,
             "sward culled slot list",
-            self.capacity as u64 * 4 * refined_lod::LEVELS as u64,
+            self.capacity as u64 * 4 * crate::render::refined_lod::LEVELS as u64,
             wgpu::BufferUsages::empty(),
         );
         let resources = layout::buffers(&[
@@ -588,8 +594,12 @@ impl VisibilityPass {
     /// level of detail, each sorted.
     pub fn read_visible_slots(&self, ctx: &GpuContext) -> Result<Vec<Vec<u32>>> {
         let args: Vec<[u32; 5]> =
-            crate::gpu::readback::read_pod(ctx, &self.refined_args, refined_lod::LEVELS as usize)?;
-        let all = read_list(ctx, &self.visible_slots, self.capacity * refined_lod::LEVELS)?;
+            crate::gpu::readback::read_pod(ctx, &self.refined_args, crate::render::refined_lod::LEVELS as usize)?;
+        let all = read_list(
+            ctx,
+            &self.visible_slots,
+            self.capacity * crate::render::refined_lod::LEVELS,
+        )?;
         Ok(args
             .iter()
             .enumerate()

@@ -6,13 +6,14 @@ use glam::{Quat, Vec2, Vec3};
 use std::collections::HashMap;
 use sward::base::collider::{ColliderMesh, RigidTransform};
 use sward::field::clump::NO_SLOT;
+use sward::field::trail::{unpack_dir, Trail};
 use sward::sim::cpu::{self, CpuCollider, RefinedMesh};
 use sward::sim::cubemap::{self, EMPTY_TEXEL};
 use sward::sim::{ColliderId, ColliderModel, RecoverMode};
 use sward::{Clump, Field, FieldConfig, GpuContext, LayoutMaps, Scene, SimConfig, Simulation, Terrain, Wind};
 
 /// Flat 12 m meadow, dense, with the given wind strength.
-fn meadow(ctx: &GpuContext, seed: u32, wind: f32) -> (Scene, Field) {
+pub(crate) fn meadow(ctx: &GpuContext, seed: u32, wind: f32) -> (Scene, Field) {
     let mut scene = common::scene_with(
         Terrain::flat(Vec2::splat(12.0)).unwrap(),
         LayoutMaps::uniform((16, 16), 1.0, Vec3::Y, 0.5),
@@ -149,29 +150,43 @@ pub(crate) fn meshes_by_clump(
 /// before it (the collision pass over its colliding ranges, against every
 /// collider in `colliders`, then the recover pass over its recover ranges)
 /// and compares every refined mesh with the GPU's: (compared, mismatched).
+/// With lasting trails the trails are replayed and compared too (a
+/// refined mesh clears its clump's trail, a clump leaving contact gets one);
+/// the pool is taken to have room. Returns the refined meshes and trails
+/// compared and those that differ.
 pub(crate) fn replay_and_compare(
     ctx: &GpuContext,
     field: &Field,
     sim: &Simulation,
-    clumps_before: &[Clump],
+    (clumps_before, trails_before): (&[Clump], &[Trail]),
     mut cpu_meshes: HashMap<u32, RefinedMesh>,
     colliders: &[CpuCollider],
     verts: usize,
 ) -> (usize, usize) {
     let (colliding, recovering, params) = sim.last_work();
+    let mut cpu_trails = trails_before.to_vec();
     for range in colliding {
         for i in range.clone() {
             let c = &clumps_before[i as usize];
-            if let Some(m) = cpu::collide_clump(&params, c, cpu_meshes.get(&i), colliders) {
+            let trail = trails_before[i as usize];
+            if let Some(m) = cpu::collide_clump(&params, c, cpu_meshes.get(&i), trail, colliders) {
                 cpu_meshes.insert(i, m);
+                cpu_trails[i as usize] = Trail::NONE;
             }
         }
     }
     for range in recovering {
         for i in range.clone() {
             if let Some(m) = cpu_meshes.get_mut(&i) {
-                if !cpu::recover_clump(&params, &clumps_before[i as usize], m) {
-                    cpu_meshes.remove(&i);
+                match cpu::recover_clump(&params, &clumps_before[i as usize], m) {
+                    cpu::Recovered::Kept => {}
+                    cpu::Recovered::Spent => {
+                        cpu_meshes.remove(&i);
+                    }
+                    cpu::Recovered::Trail(t) => {
+                        cpu_meshes.remove(&i);
+                        cpu_trails[i as usize] = t;
+                    }
                 }
             }
         }
@@ -186,7 +201,20 @@ pub(crate) fn replay_and_compare(
             _ => true,
         })
         .count();
-    (keys.len(), mismatched)
+    let gpu_trails = field.read_trails(ctx).unwrap();
+    let trails: Vec<usize> = (0..cpu_trails.len())
+        .filter(|&i| cpu_trails[i] != Trail::NONE || gpu_trails[i] != Trail::NONE)
+        .collect();
+    let trails_mismatched = trails
+        .iter()
+        .filter(|&&i| !same_trail(cpu_trails[i], gpu_trails[i]))
+        .count();
+    (keys.len() + trails.len(), mismatched + trails_mismatched)
+}
+
+/// Trails made at the same clock, bent within a hundredth of a radian.
+fn same_trail(a: Trail, b: Trail) -> bool {
+    a.since == b.since && unpack_dir(a.dir).distance(unpack_dir(b.dir)) < 1e-2
 }
 
 #[test]
@@ -194,11 +222,14 @@ fn collision_and_recover_passes_match_cpu() {
     let Some(ctx) = common::gpu() else { return };
     let seed = common::fresh_seed("collision_and_recover_passes_match_cpu");
     let mut r = common::random_stream(seed);
-    // The bounding-sphere model is the baseline of the benchmarks: checked too.
-    for (mode, model) in [
-        (RecoverMode::FrameRateIndependent, ColliderModel::DistanceCubeMap),
-        (RecoverMode::Paper, ColliderModel::DistanceCubeMap),
-        (RecoverMode::FrameRateIndependent, ColliderModel::BoundingSphere),
+    // The bounding-sphere model is the baseline of the benchmarks: checked
+    // too. Lasting trails (the default) replace the refined meshes'
+    // recovery: both recover modes run without them.
+    for (mode, model, lasting_trails) in [
+        (RecoverMode::FrameRateIndependent, ColliderModel::DistanceCubeMap, true),
+        (RecoverMode::FrameRateIndependent, ColliderModel::DistanceCubeMap, false),
+        (RecoverMode::Paper, ColliderModel::DistanceCubeMap, false),
+        (RecoverMode::FrameRateIndependent, ColliderModel::BoundingSphere, true),
     ] {
         // The clumps carry the simulation's state: a fresh field for each simulation.
         let (scene, field) = meadow(&ctx, seed, 0.4);
@@ -207,6 +238,7 @@ fn collision_and_recover_passes_match_cpu() {
             recover_mode: mode,
             collider_model: model,
             stiffness: 0.3 + 0.6 * r(),
+            lasting_trails,
             ..Default::default()
         };
         let shapes = vec![
@@ -250,16 +282,18 @@ fn collision_and_recover_passes_match_cpu() {
                 sim.set_transform(id, tr).unwrap();
             }
             let clumps_before = field.read_clumps(&ctx).unwrap();
+            let trails_before = field.read_trails(&ctx).unwrap();
             let pool_before = sim.read_pool(&ctx).unwrap();
             let cpu_meshes = meshes_by_clump(&clumps_before, &pool_before, verts);
             let stats = sim.step(&ctx, &field, &scene.wind, t, dt).unwrap();
             contacts += stats.contacts;
             let colliders = cpu_colliders(&ctx, &sim, &ids);
-            let (c, m) = replay_and_compare(&ctx, &field, &sim, &clumps_before, cpu_meshes, &colliders, verts);
+            let before = (&clumps_before[..], &trails_before[..]);
+            let (c, m) = replay_and_compare(&ctx, &field, &sim, before, cpu_meshes, &colliders, verts);
             compared += c;
             mismatched += m;
         }
-        eprintln!("{mode:?} {model:?}: {contacts} contacts, {mismatched} of {compared} refined meshes differ");
+        eprintln!("{mode:?} {model:?} lasting trails {lasting_trails}: {contacts} contacts, {mismatched} of {compared} refined meshes and trails differ");
         assert!(
             contacts > 100,
             "{mode:?}: only {contacts} contacts; the test needs collisions"
@@ -862,12 +896,15 @@ fn a_concave_arch_pushes_at_its_walls_and_spares_the_grass_under_its_roof() {
         }
     }
     let clumps = field.read_clumps(&ctx).unwrap();
+    // Deformed: a refined mesh, or the lasting trail of one.
+    let trails = field.read_trails(&ctx).unwrap();
+    let is_deformed = |i: usize| clumps[i].slot != NO_SLOT || trails[i] != Trail::NONE;
     let end = arch
         .transform(&scene.terrain, (steps - 1) as f32 * dt)
         .matrix()
         .inverse();
-    let deformed: Vec<usize> = (0..clumps.len()).filter(|&i| clumps[i].slot != NO_SLOT).collect();
-    let touched_under_roof = under_roof.iter().filter(|&&i| clumps[i].slot != NO_SLOT).count();
+    let deformed: Vec<usize> = (0..clumps.len()).filter(|&i| is_deformed(i)).collect();
+    let touched_under_roof = under_roof.iter().filter(|&&i| is_deformed(i)).count();
     let at_walls = deformed
         .iter()
         .filter(|&&i| {
@@ -1025,6 +1062,7 @@ fn a_crowd_shares_cube_maps_and_matches_the_cpu_port() {
             sim.set_transform(id, tr).unwrap();
         }
         let clumps_before = field.read_clumps(&ctx).unwrap();
+        let trails_before = field.read_trails(&ctx).unwrap();
         let cpu_meshes = meshes_by_clump(&clumps_before, &sim.read_pool(&ctx).unwrap(), verts);
         let stats = sim.step(&ctx, &field, &scene.wind, t, dt).unwrap();
         if frame == 0 {
@@ -1052,7 +1090,8 @@ fn a_crowd_shares_cube_maps_and_matches_the_cpu_port() {
             }
         }
         contacts += stats.contacts;
-        let (c, m) = replay_and_compare(&ctx, &field, &sim, &clumps_before, cpu_meshes, &cpu, verts);
+        let before = (&clumps_before[..], &trails_before[..]);
+        let (c, m) = replay_and_compare(&ctx, &field, &sim, before, cpu_meshes, &cpu, verts);
         compared += c;
         mismatched += m;
     }

@@ -506,10 +506,11 @@ fn collisions_on_a_slope_match_the_cpu_port_and_keep_blades_above_the_surface() 
         sim.set_transform(ids[0], ball).unwrap();
         sim.set_transform(ids[1], lying).unwrap();
         let before = field.read_clumps(&ctx).unwrap();
+        let trails = field.read_trails(&ctx).unwrap();
         let cpu_meshes = meshes_by_clump(&before, &sim.read_pool(&ctx).unwrap(), verts);
         contacts += sim.step(&ctx, &field, &scene.wind, t, dt).unwrap().contacts;
         let colliders = cpu_colliders(&ctx, &sim, &ids);
-        let (c, m) = replay_and_compare(&ctx, &field, &sim, &before, cpu_meshes, &colliders, verts);
+        let (c, m) = replay_and_compare(&ctx, &field, &sim, (&before, &trails), cpu_meshes, &colliders, verts);
         compared += c;
         mismatched += m;
     }

@@ -23,6 +23,7 @@ mod shaders;
 mod shadow;
 mod soak;
 mod stream;
+mod trails;
 mod views;
 mod visibility;
 mod wind;

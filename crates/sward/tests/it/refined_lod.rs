@@ -6,9 +6,9 @@
 use crate::common;
 use crate::image::{difference, reference_dir};
 use glam::Vec3;
+use sward::render::refined_lod::{self, LEVELS};
 use sward::render::GrassImages;
 use sward::scene::image_io::write_png_rgba;
-use sward::visibility::refined_lod::{self, LEVELS};
 use sward::{Camera, FieldConfig, GpuContext, GrassLayer, LayerConfig, Renderer, RendererConfig, Scene, SimConfig};
 
 /// Adaptive against full tessellation at the closeup, set on lavapipe

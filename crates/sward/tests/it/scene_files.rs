@@ -170,7 +170,7 @@ fn every_number_is_bounded_and_the_bound_is_said() {
             "zero",
         ),
         ("[wind]\nstrength = 1e20\n", "wind.strength", "0..=100"),
-        ("[simulation]\nrecover_time = 0.0\n", "simulation.recover_time", "3600"),
+        ("[simulation]\nrecover_time = 0.0\n", "simulation.recover_time", "86400"),
         (
             "[[static]]\nshape = \"rock\"\nradius = 1.0\nsquash = [1.0, -1.0, 1.0]\nposition = [0.0, 0.0]\n",
             "static[0].squash",

@@ -311,16 +311,22 @@ fn a_trampled_tile_left_and_reentered_within_its_recover_time_is_still_trampled(
         t.y * g.count.x + t.x
     };
     let t = tile(&layer);
+    // Deformed: a refined mesh, or a lasting trail still bending the card.
     let deformed = |layer: &sward::GrassLayer| {
         let field = layer.field();
         let clumps = field.read_clumps(&ctx).unwrap();
+        let trails = field.read_trails(&ctx).unwrap();
+        let sim = layer.simulation().unwrap();
+        let (clock, duration) = (sim.clock() as f32, sim.config().recover_duration);
         let slot = field.stream().unwrap().slot_of(t)?;
         let leaf = &field.octree.nodes[slot as usize + 1];
+        let range = leaf.clumps.start as usize..leaf.clumps.end as usize;
         Some((
             slot,
-            clumps[leaf.clumps.start as usize..leaf.clumps.end as usize]
+            clumps[range.clone()]
                 .iter()
-                .filter(|c| c.slot != sward::field::clump::NO_SLOT)
+                .zip(&trails[range])
+                .filter(|(c, t)| c.slot != sward::field::clump::NO_SLOT || t.weight(clock, duration) > 0.0)
                 .count(),
         ))
     };

@@ -118,7 +118,7 @@ fn gpu_culling_matches_cpu_port() {
         &uniform,
         &v.params(&culling, uniform.view_proj()),
         &tile_records(field),
-        &field.read_clumps(&ctx).unwrap(),
+        (&field.read_clumps(&ctx).unwrap(), &field.read_trails(&ctx).unwrap()),
         &levels,
     );
     let states = v.read_tile_states(&ctx).unwrap();
@@ -437,7 +437,7 @@ fn refined_mesh_culling_matches_cpu_port() {
     let trail = scene.camera("trail").unwrap();
     run_colliders(&ctx, &scene, (&mut r, &mut layer), &trail, 6);
     let mut seen = (0, 0);
-    let mut levels_seen = [0u32; sward::visibility::refined_lod::LEVELS as usize];
+    let mut levels_seen = [0u32; sward::render::refined_lod::LEVELS as usize];
     let paused = sward::FrameOptions {
         pause_simulation: true,
         ..Default::default()
@@ -563,7 +563,12 @@ fn ball_meadow(ctx: &GpuContext) -> (Scene, Field, Simulation, sward::sim::Colli
         ..Default::default()
     };
     let field = Field::generate(ctx, &scene, &config, 4).unwrap();
-    let mut sim = Simulation::new(ctx, &field, SimConfig::default()).unwrap();
+    // The paper's recovery in the slots: the refined meshes are compared.
+    let config = SimConfig {
+        lasting_trails: false,
+        ..Default::default()
+    };
+    let mut sim = Simulation::new(ctx, &field, config).unwrap();
     let ball = sim.add_collider(ctx, ColliderMesh::sphere(0.6, 12).unwrap()).unwrap();
     (scene, field, sim, ball)
 }
