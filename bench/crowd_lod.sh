@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Issue 30 before and after, in one call on one card: for each binary
 # (NAME=PATH), the default meadow and closeup, the herd, 923k clumps with
-# 1,000 movers, the default scene at 320x180 1x (the terrain pass without
-# its pixels) and `bench --only colliders` (1 -> 4,096 over 1.09M clumps).
+# 1,000 movers, the open world flying, the default scene at 320x180 1x (the
+# terrain pass without its pixels), `bench --only colliders` (1 -> 4,096
+# over 1.09M clumps, with COLLIDERS) and `bench --only loop` (CPU).
 # Usage: bench/crowd_lod.sh NAME=BINARY ...; results in $OUT/crowd-lod.txt.
 set -uo pipefail
 out=${OUT:-/tmp/out}
@@ -30,4 +31,7 @@ for pair in "$@"; do
       { echo "bench FAILED"; tail -5 "/tmp/bench-$name.txt"; } | tee -a "$log"
     cat "/tmp/bench-$name/bench.md" 2>/dev/null | tee -a "$log"
   fi
+  echo "== $name: bench --only loop (CPU ms per frame)" | tee -a "$log"
+  timeout 120 "$b" bench --only loop --frames 60 --warmup 10 --out "/tmp/loop-$name" >"/tmp/loop-$name.txt" 2>&1
+  grep -iE "prepare|record|cpu" "/tmp/loop-$name/bench.md" 2>/dev/null | head -20 | tee -a "$log"
 done
