@@ -44,10 +44,12 @@ pub fn lighting_name(v: LightingView) -> &'static str {
 
 /// Render passes first, in frame order, then the simulation's.
 const PASS_ORDER: &[&str] = &[
-    "terrain",
+    "clear",
     "meshes",
+    "terrain depth",
     "grass quads",
     "refined meshes",
+    "terrain",
     "cube maps",
     "collision",
     "recover",

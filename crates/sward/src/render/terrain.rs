@@ -35,12 +35,30 @@ struct Detail {
     skirt: f32,
 }
 
+/// The terrain's two passes: its depth before the grass, its colour after.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TerrainPhase {
+    /// Depth only (an occluder for the culling, and for the grass's depth
+    /// test): drawn with the meshes, before the grass.
+    Depth,
+    /// Shaded, where the depth test at equal depth finds the terrain still
+    /// in front: after the grass, which covers most of it, so most of the
+    /// terrain's samples are never shaded or written.
+    Colour,
+}
+
+/// Pipelines of one phase: without the hole test (the detail patch, or a
+/// whole mesh without one) and with it (the whole mesh around a placed
+/// detail patch drops its fragments over it).
+struct PhasePipelines {
+    plain: wgpu::RenderPipeline,
+    holed: wgpu::RenderPipeline,
+}
+
 /// Pipelines, meshes and bind groups of the terrain.
 pub struct TerrainPass {
-    /// Without the hole test (the detail patch, or a whole mesh without one).
-    pipeline: wgpu::RenderPipeline,
-    /// The whole mesh around a placed detail patch: drops its fragments over it.
-    holed: wgpu::RenderPipeline,
+    depth: PhasePipelines,
+    colour: PhasePipelines,
     whole: Mesh,
     detail: Option<Detail>,
 }
@@ -125,21 +143,55 @@ impl TerrainPass {
         let layout = common::lit_layout(device, "sward terrain pipeline layout", &group.layout, lighting);
         let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32];
         let buffers = [Some(common::vertex_layout::<TerrainVertex>(&attributes))];
-        let state = TargetState::opaque(samples);
-        let make = |label, hole: u32| {
-            common::render_pipeline_with(
-                device,
-                label,
-                &crate::shaders::TERRAIN,
-                &layout,
-                &buffers,
-                state,
-                (wgpu::PrimitiveTopology::TriangleList, &[("HOLE", hole as f64)]),
-            )
+        // The colour pass tests at equal depth and writes none.
+        let state = TargetState {
+            depth: false,
+            ..TargetState::opaque(samples)
+        };
+        let module = crate::shaders::TERRAIN.module(device);
+        let make = |label: &str, hole: u32, phase: TerrainPhase| {
+            let constants = [("HOLE", hole as f64)];
+            let options = wgpu::PipelineCompilationOptions {
+                constants: &constants,
+                ..Default::default()
+            };
+            let (entry, write_mask, depth) = match phase {
+                TerrainPhase::Depth => ("fs_depth", wgpu::ColorWrites::empty(), TargetState::opaque(samples)),
+                TerrainPhase::Colour => ("fs_main", wgpu::ColorWrites::ALL, state),
+            };
+            let targets = [Some(wgpu::ColorTargetState {
+                write_mask,
+                ..depth.color_targets()[0].clone().expect("one colour target")
+            })];
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: options.clone(),
+                    buffers: &buffers,
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: depth.depth_stencil(),
+                multisample: depth.multisample(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some(entry),
+                    compilation_options: options,
+                    targets: &targets,
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let phase = |p: TerrainPhase, name: &str| PhasePipelines {
+            plain: make(&format!("sward terrain {name} pipeline"), 0, p),
+            holed: make(&format!("sward terrain {name} pipeline with a hole"), 1, p),
         };
         Self {
-            pipeline: make("sward terrain pipeline", 0),
-            holed: make("sward terrain pipeline with a hole", 1),
+            depth: phase(TerrainPhase::Depth, "depth"),
+            colour: phase(TerrainPhase::Colour, "colour"),
             whole,
             detail,
         }
@@ -202,12 +254,17 @@ impl TerrainPass {
         d.rect = rect;
     }
 
-    /// Draws the terrain (and the patch about the eye, once placed).
-    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, lighting: &wgpu::BindGroup) {
+    /// Draws the terrain (and the patch about the eye, once placed) in
+    /// `phase`: its depth, or its colour where that depth is still in front.
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, lighting: &wgpu::BindGroup, phase: TerrainPhase) {
         pass.set_bind_group(1, lighting, &[]);
+        let p = match phase {
+            TerrainPhase::Depth => &self.depth,
+            TerrainPhase::Colour => &self.colour,
+        };
         let placed = self.detail.as_ref().filter(|d| d.corner.is_some()).map(|d| &d.mesh);
-        let whole = if placed.is_some() { &self.holed } else { &self.pipeline };
-        for (m, pipeline) in std::iter::once((&self.whole, whole)).chain(placed.map(|p| (p, &self.pipeline))) {
+        let whole = if placed.is_some() { &p.holed } else { &p.plain };
+        for (m, pipeline) in std::iter::once((&self.whole, whole)).chain(placed.map(|d| (d, &p.plain))) {
             pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &m.group, &[]);
             pass.set_vertex_buffer(0, m.vertices.slice(..));

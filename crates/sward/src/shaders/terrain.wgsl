@@ -20,7 +20,9 @@ struct VsIn {
 }
 
 struct VsOut {
-    @builtin(position) clip: vec4<f32>,
+    // Invariant: the depth pass and the colour pass (depth test at equal
+    // depth, render::terrain) must compute the same depth.
+    @builtin(position) @invariant clip: vec4<f32>,
     @location(0) normal: vec3<f32>,
     @location(1) extent: f32,
     @location(2) world: vec3<f32>,
@@ -37,6 +39,16 @@ fn vs_main(v: VsIn) -> VsOut {
     out.world = v.position;
     out.low = ground_low(v.position.xz);
     return out;
+}
+
+// The depth pass: the terrain's depth before the grass (an occluder for the
+// culling and the grass's depth test), no colour.
+@fragment
+fn fs_depth(in: VsOut) -> @location(0) vec4<f32> {
+    if HOLE == 1u && all(in.world.xz > hole.xy) && all(in.world.xz < hole.zw) {
+        discard;
+    }
+    return vec4<f32>(0.0);
 }
 
 @fragment
