@@ -87,7 +87,8 @@ pub struct Renderer {
     /// The layer's edit revision the terrain's ground colour was made for.
     edit_revision: u64,
     /// Clustered draw levels of the collider meshes, by their vertex buffer.
-    mesh_lods: std::collections::HashMap<wgpu::Buffer, colliders::MeshLods>,
+    /// (A few distinct meshes: searched in order.)
+    mesh_lods: Vec<(wgpu::Buffer, colliders::MeshLods)>,
 }
 
 /// CPU milliseconds of the last [`Renderer::render_frame`], by phase.
@@ -358,9 +359,9 @@ impl Renderer {
                 self.mesh_lods.clear();
             }
             for (mesh, _, v, _) in sim.collider_meshes() {
-                if !self.mesh_lods.contains_key(v) {
+                if !self.mesh_lods.iter().any(|(k, _)| k == v) {
                     self.mesh_lods
-                        .insert(v.clone(), colliders::MeshLods::new(&ctx.device, mesh));
+                        .push((v.clone(), colliders::MeshLods::new(&ctx.device, mesh)));
                 }
             }
         }
@@ -369,7 +370,7 @@ impl Renderer {
         let px = 0.5 * self.config.height as f32 / (0.5 * camera.fov_y).tan();
         let lods = &self.mesh_lods;
         let level = |m: &glam::Mat4, v: &'_ wgpu::Buffer| {
-            let lod = lods.get(v)?;
+            let lod = &lods.iter().find(|(k, _)| k == v)?.1;
             let distance = m.w_axis.truncate().distance(camera.eye).max(1e-3);
             lod.level(lod.radius * m.x_axis.truncate().length() * px / distance)
         };
