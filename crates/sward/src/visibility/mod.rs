@@ -204,7 +204,7 @@ pub struct VisibilityPass {
     /// Instance list of the refined meshes: pool slots.
     pub visible_slots: wgpu::Buffer,
     /// Indexed indirect args of the refined-mesh draws, one per level of
-    /// detail ([`refined_lod`]), 20 bytes apart.
+    /// detail ([`crate::render::refined_lod`]), 20 bytes apart.
     pub refined_args: wgpu::Buffer,
     /// The refined meshes' level selection of this frame.
     refined_lod: RefinedLod,
