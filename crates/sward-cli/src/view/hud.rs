@@ -230,7 +230,7 @@ mod tests {
             "brush mow (B)",
             "24.0 clumps/m²",
             "pool 345 / 1000 (34.50 %)",
-            "GPU ms 1.75: terrain 0.50, grass quads 1.25\n",
+            "GPU ms 1.75: grass quads 1.25, terrain 0.50\n",
             "sim GPU ms 0.25: collision 0.25\n",
             "MSAA 4x, A2C on, vsync off (Immediate)",
             "tiles on, wireframe off, lighting AO only",
