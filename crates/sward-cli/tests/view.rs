@@ -187,7 +187,11 @@ fn driven_ball_deforms_grass_and_changes_the_picture() {
         return;
     };
     let dir = out_dir("view-test");
-    run_view(&display, &dir, "ball", &script(&dir, "ball"), ARGS);
+    // The paper's recovery in the slots: the trail stays refined meshes,
+    // which the wireframe view shows (lasting trails would be bent cards).
+    let mut ball_args = ARGS.to_vec();
+    ball_args.push("--no-lasting-trails");
+    run_view(&display, &dir, "ball", &script(&dir, "ball"), &ball_args);
     let mut no_ball_args = ARGS.to_vec();
     no_ball_args.push("--no-driven-collider");
     run_view(&display, &dir, "no_ball", &script(&dir, "no_ball"), &no_ball_args);
