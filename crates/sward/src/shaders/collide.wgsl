@@ -249,7 +249,7 @@ fn main(
             if params.lasting_trails == 1u {
                 // No slot: drawn as the pushed pose's bent card, never
                 // standing up through the collider.
-                trails[ci] = vec2<u32>(mesh_trail_dir(&mesh, c, params.rows, params.cols), bitcast<u32>(max(params.clock, 1e-30)));
+                trails[ci] = vec2<u32>(mesh_trail_dir(&mesh, c, params.rows, params.cols), trail_since(params.clock));
             }
             return;
         }

@@ -111,6 +111,11 @@ fn refined_trail_dir(bottom: vec3<f32>, top: vec3<f32>, free: vec3<f32>, up: vec
 }
 
 
+// trail.y of a trail made at `clock`: never 0 (no trail). Rust: Trail::new.
+fn trail_since(clock: f32) -> u32 {
+    return bitcast<u32>(max(clock, 1e-30));
+}
+
 // Eq. (8) in its time-based form: the share t^3 of the bent pose, t the
 // recover time left (1 when the trail was made, 0 `duration` s later).
 fn trail_weight(trail: vec2<u32>, clock: f32, duration: f32) -> f32 {

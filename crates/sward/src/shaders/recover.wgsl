@@ -53,7 +53,7 @@ fn main(
         for (var k = 0u; k < rows * cols; k++) {
             mesh[k] = slot_vertices[c.slot * 2u * rows * cols + k].xyz;
         }
-        trails[ci] = vec2<u32>(mesh_trail_dir(&mesh, c, rows, cols), bitcast<u32>(max(params.clock, 1e-30)));
+        trails[ci] = vec2<u32>(mesh_trail_dir(&mesh, c, rows, cols), trail_since(params.clock));
         let slot_top = atomicAdd(&counters.free_count, 1);
         free_slots[u32(slot_top)] = c.slot;
         slot_info[c.slot].clump = NO_SLOT;
