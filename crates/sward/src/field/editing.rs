@@ -39,7 +39,7 @@ impl Field {
         };
         let mut field = Self::streamed(ctx, scene, config, texture_count, sc)?;
         let centre = scene.terrain.origin + 0.5 * scene.terrain.size;
-        field.stream_to(&ctx.queue, glam::Vec3::new(centre.x, 0.0, centre.y), |_| false)?;
+        field.stream_to(ctx, glam::Vec3::new(centre.x, 0.0, centre.y), |_| super::SlotUse::Idle)?;
         let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("sward editable field generate"),
         });

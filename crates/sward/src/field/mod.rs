@@ -9,6 +9,7 @@ pub mod octree;
 pub mod stream;
 pub mod tiles;
 pub mod trail;
+pub mod trail_archive;
 
 pub use clump::Clump;
 
@@ -206,6 +207,25 @@ struct Streamed {
     whole: bool,
     /// Zeros of one tile slot's trails, to clear a refilled slot's.
     no_trails: Vec<u8>,
+    /// The trails of evicted tiles, until they stream in again.
+    archive: trail_archive::TrailArchive,
+    /// (slot, last contact) of the slots the last update refilled with a
+    /// tile that brought its trails back.
+    restored: Vec<(u32, f64)>,
+}
+
+/// What a tile slot's clumps hold, as the simulation knows it: whether a
+/// streamed field may empty the slot, and what it keeps if it does.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SlotUse {
+    /// Standing clumps: the slot may take another tile.
+    Idle,
+    /// Clumps in contact or with refined meshes recovering: the tile keeps
+    /// its slot.
+    Busy,
+    /// Lasting trails that can still show, the last contact at this
+    /// simulation clock (s): the tile may leave, its trails go with it.
+    Trailed(f64),
 }
 
 impl Field {
@@ -417,6 +437,8 @@ impl Field {
                 maps: scene.maps.clone(),
                 whole: false,
                 no_trails: Vec::new(),
+                archive: Default::default(),
+                restored: Vec::new(),
             }),
             mesh: None,
         })
@@ -430,29 +452,83 @@ impl Field {
     /// Moves a streamed field's resident tiles to `eye` (nothing for a
     /// whole field): fills slots with the tiles near it, written to the
     /// queue for [`Field::record_stream`], and empties the idle ones far
-    /// from it (`busy(slot)`: deformed or recovering clumps, kept). Returns
-    /// the slots changed, whose octree leaves are new; a pool too small for
-    /// the tiles near the eye leaves the farthest of them out and says so in
+    /// from it (`use_of(slot)` says which are: a [`SlotUse::Busy`] slot
+    /// keeps its tile). A tile that leaves with [`SlotUse::Trailed`] takes
+    /// its lasting trails along and gets them back when it streams in again
+    /// ([`Field::restored_contact`]). Returns the slots changed, whose
+    /// octree leaves are new; a pool too small for the tiles near the eye
+    /// leaves the farthest of them out and says so in
     /// [`stream::TileStream::shortfall`]. A non-finite eye is an error.
-    pub fn stream_to(&mut self, queue: &wgpu::Queue, eye: glam::Vec3, busy: impl Fn(u32) -> bool) -> Result<Vec<u32>> {
+    pub fn stream_to(
+        &mut self,
+        ctx: &GpuContext,
+        eye: glam::Vec3,
+        use_of: impl Fn(u32) -> SlotUse,
+    ) -> Result<Vec<u32>> {
         let Some(s) = self.stream.as_mut().filter(|s| !s.whole) else {
             return Ok(Vec::new());
         };
         if !eye.is_finite() {
             return Err(Error::invalid("eye", format!("{eye} is not finite")));
         }
-        let fills = s.residency.update(Vec2::new(eye.x, eye.z), busy, &mut self.octree);
-        s.generator.write(queue, self.params, s.residency.capacity(), &fills);
+        let capacity = s.residency.capacity();
+        s.archive.collect(ctx, capacity)?;
+        let fills = s.residency.update(
+            Vec2::new(eye.x, eye.z),
+            |k| use_of(k) == SlotUse::Busy,
+            &mut self.octree,
+        );
+        let leaving: Vec<(u32, u32, f64)> = s
+            .residency
+            .evicted()
+            .iter()
+            .filter_map(|&(slot, tile)| match use_of(slot) {
+                SlotUse::Trailed(contact) => Some((slot, tile, contact)),
+                _ => None,
+            })
+            .collect();
+        // Submitted before the clearing below, which lands at the next submit.
+        s.archive.evict(ctx, &self.trails, capacity, &leaving);
+        s.generator.write(&ctx.queue, self.params, capacity, &fills);
         // A refilled slot's clumps are another tile's: no trail of the old
-        // one may bend them. (Trails of an evicted tile are not kept.)
-        let bytes = s.residency.capacity() as usize * std::mem::size_of::<trail::Trail>();
+        // one may bend them; a tile coming back brings its own.
+        let bytes = capacity as usize * std::mem::size_of::<trail::Trail>();
         if s.no_trails.len() != bytes {
             s.no_trails = vec![0; bytes];
         }
+        s.restored.clear();
         for f in &fills {
-            queue.write_buffer(&self.trails, f.slot as u64 * bytes as u64, &s.no_trails);
+            let at = f.slot as u64 * bytes as u64;
+            match f.tile.map(|t| s.archive.take(ctx, capacity, t)).transpose()?.flatten() {
+                Some(a) => {
+                    ctx.queue
+                        .write_buffer(&self.trails, at, bytemuck::cast_slice(&a.expand(capacity)));
+                    s.restored.push((f.slot, a.last_contact));
+                }
+                None => ctx.queue.write_buffer(&self.trails, at, &s.no_trails),
+            }
         }
         Ok(fills.iter().map(|f| f.slot).collect())
+    }
+
+    /// The last contact (simulation clock, s) of the tile the last
+    /// [`Field::stream_to`] put in `slot` with its trails, if it did.
+    pub fn restored_contact(&self, slot: u32) -> Option<f64> {
+        let s = self.stream.as_ref()?;
+        s.restored.iter().find(|r| r.0 == slot).map(|r| r.1)
+    }
+
+    /// A streamed field's archive of evicted tiles' trails.
+    pub fn trail_archive(&self) -> Option<&trail_archive::TrailArchive> {
+        self.stream.as_ref().map(|s| &s.archive)
+    }
+
+    /// Drops the archived trails of evicted tiles that have recovered by
+    /// `clock` (s), trails recovering over `duration` s.
+    pub fn forget_recovered_trails(&mut self, clock: f64, duration: f32) {
+        if let Some(s) = &mut self.stream {
+            s.archive.forget_recovered(clock, duration);
+        }
     }
 
     /// Records the generation of the tiles [`Field::stream_to`] filled.

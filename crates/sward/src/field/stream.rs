@@ -151,6 +151,8 @@ pub struct TileStream {
     /// Tiles generated since the start.
     pub generated: u64,
     shortfall: Shortfall,
+    /// (slot, tile) of each tile the last update took out of its slot.
+    evicted: Vec<(u32, u32)>,
 }
 
 impl TileStream {
@@ -206,6 +208,7 @@ impl TileStream {
             terrain: terrain.clone(),
             generated: 0,
             shortfall: Shortfall::default(),
+            evicted: Vec::new(),
         })
     }
 
@@ -312,8 +315,10 @@ impl TileStream {
             .take_while(|(i, (d, _))| *d > outer || *i < short)
             .map(|(_, &(_, s))| s);
         let mut changed: Vec<SlotFill> = Vec::new();
+        self.evicted.clear();
         for s in leaving.collect::<Vec<_>>() {
             let t = self.slot_tile[s as usize].take().expect("an idle slot holds a tile");
+            self.evicted.push((s, t));
             self.resident.remove(&t);
             self.slot_count[s as usize] = 0;
             self.free.push(s);
@@ -384,6 +389,12 @@ impl TileStream {
             octree.fit_root();
         }
         fills
+    }
+
+    /// (slot, tile) of each tile the last [`TileStream::update`] took out
+    /// of its slot (the slot may hold another tile now).
+    pub fn evicted(&self) -> &[(u32, u32)] {
+        &self.evicted
     }
 
     /// What the last [`TileStream::update`] could not make resident.

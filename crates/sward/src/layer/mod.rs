@@ -618,9 +618,13 @@ impl GrassLayer {
     /// culling take the refilled slots. Returns the tiles to generate.
     fn stream_tiles(&mut self, eye: Vec3) -> Result<u32> {
         let sim = self.sim.as_ref();
-        let changed = self
-            .field
-            .stream_to(&self.ctx.queue, eye, |slot| sim.is_some_and(|s| s.leaf_busy(slot)))?;
+        let changed = self.field.stream_to(&self.ctx, eye, |slot| {
+            sim.map_or(crate::field::SlotUse::Idle, |s| s.slot_use(slot))
+        })?;
+        if let Some(s) = sim {
+            self.field
+                .forget_recovered_trails(s.clock(), s.config().recover_duration);
+        }
         if changed.is_empty() {
             return Ok(0);
         }

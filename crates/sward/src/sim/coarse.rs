@@ -330,6 +330,14 @@ impl CoarsePhase {
         &self.ids[self.starts[k] as usize..self.starts[k + 1] as usize]
     }
 
+    /// Sets leaf `k`'s last contact to `time` (a tile that brought its
+    /// lasting trails back into a refilled slot).
+    pub fn set_last_contact(&mut self, k: u32, time: f64) {
+        if let Some(c) = self.last_contact.get_mut(k as usize) {
+            *c = time;
+        }
+    }
+
     /// Seconds of the clock from leaf `k`'s last contact to the last update
     /// (infinite for a leaf never touched).
     pub fn since_contact(&self, k: u32) -> f64 {

@@ -563,25 +563,35 @@ impl Simulation {
 
     /// Takes the refilled tile slots `changed` of a streamed field
     /// ([`Field::stream_to`]): their contacts are forgotten (a slot is
-    /// refilled only once its old tile is idle).
+    /// refilled only once its old tile is idle), but for a tile that
+    /// brought its lasting trails back, whose last contact is restored.
     pub fn refresh_tiles(&mut self, field: &Field, changed: &[u32]) {
         self.coarse.refresh(&field.octree, changed);
+        for &k in changed {
+            if let Some(t) = field.restored_contact(k) {
+                self.coarse.set_last_contact(k, t);
+            }
+        }
     }
 
-    /// Whether leaf `k` (tile slot `k` of a streamed field) is colliding or
-    /// recovering after the last step: its clumps may hold refined meshes
-    /// and must keep their state.
-    pub fn leaf_busy(&self, k: u32) -> bool {
+    /// What leaf `k` (tile slot `k` of a streamed field) holds after the
+    /// last step: clumps colliding or recovering with refined meshes keep
+    /// their slot; lasting trails that can still show may leave with it.
+    pub fn slot_use(&self, k: u32) -> crate::field::SlotUse {
+        use crate::field::SlotUse;
         let working = self
             .coarse
             .states
             .get(k as usize)
             .is_some_and(|s| *s != NodeState::NonColliding);
-        // Lasting trails are not kept with an evicted tile: its slot stays
-        // while the trails of its last contact can still show.
-        let trails = self.config.lasting_trails
-            && self.coarse.since_contact(k) <= self.config.recover_duration as f64 * 1.05 + 0.1;
-        working || trails
+        let since = self.coarse.since_contact(k);
+        if working {
+            SlotUse::Busy
+        } else if self.config.lasting_trails && since <= self.config.recover_duration as f64 * 1.05 + 0.1 {
+            SlotUse::Trailed(self.clock - since)
+        } else {
+            SlotUse::Idle
+        }
     }
 
     /// The distance cube maps (6 layers per collider shape).
@@ -745,7 +755,7 @@ impl Simulation {
         } else {
             if field.stream().is_some() {
                 // The leaf states still say which tiles a streamed field
-                // must keep (`leaf_busy`); the work is every clump.
+                // must keep (`slot_use`); the work is every clump.
                 self.coarse.update(&spheres, self.clock, window, None);
             }
             // Every filled leaf (a streamed field's slots are not contiguous).

@@ -5,6 +5,7 @@ use crate::common;
 use glam::{Mat4, Vec2, Vec3};
 use sward::field::clump::NO_SLOT;
 use sward::field::generate::cpu;
+use sward::field::SlotUse;
 use sward::scene::edits::{Edit, EditShape};
 use sward::scene::keep_out::KeepOut;
 use sward::{Clump, Field, FieldConfig, GpuContext, GrassLayer, Renderer, Scene, Terrain};
@@ -527,7 +528,7 @@ fn a_streamed_field_takes_edits_now_where_resident_and_later_where_not() {
     let near = at(&scene, 100.0, 100.0);
     let far = at(&scene, 300.0, 300.0);
     field
-        .stream_to(&ctx.queue, Vec3::new(near.x, 0.0, near.y), |_| false)
+        .stream_to(&ctx, Vec3::new(near.x, 0.0, near.y), |_| SlotUse::Idle)
         .unwrap();
     run(&mut field);
     // A mow where the eye is and an erase where no tile is resident yet
@@ -565,7 +566,7 @@ fn a_streamed_field_takes_edits_now_where_resident_and_later_where_not() {
         "the resident tile is mowed now"
     );
     field
-        .stream_to(&ctx.queue, Vec3::new(far.x, 0.0, far.y), |_| false)
+        .stream_to(&ctx, Vec3::new(far.x, 0.0, far.y), |_| SlotUse::Idle)
         .unwrap();
     run(&mut field);
     let erased = check(&field, far);

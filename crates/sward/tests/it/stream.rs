@@ -5,6 +5,7 @@ use crate::common;
 use glam::{Vec2, Vec3};
 use sward::field::generate::{cpu, GenParams};
 use sward::field::stream::StreamConfig;
+use sward::field::SlotUse;
 use sward::gpu::GpuTimer;
 use sward::{Clump, Field, FieldConfig, GpuContext, Scene, Terrain};
 
@@ -33,7 +34,7 @@ fn streamed(ctx: &GpuContext, seed: u32, size: f32, radius: f32) -> (Scene, Fiel
 
 /// Streams to `eye` with nothing busy and runs the generation.
 fn stream_to(ctx: &GpuContext, field: &mut Field, eye: Vec3) -> Vec<u32> {
-    let changed = field.stream_to(&ctx.queue, eye, |_| false).unwrap();
+    let changed = field.stream_to(ctx, eye, |_| SlotUse::Idle).unwrap();
     let mut enc = ctx.device.create_command_encoder(&Default::default());
     field.record_stream(&mut enc, &mut GpuTimer::inert());
     ctx.queue.submit([enc.finish()]);
@@ -167,14 +168,14 @@ fn a_pool_too_small_for_the_ring_asks_for_a_larger_one() {
     };
     let mut field = Field::generate(&ctx, &scene, &config, 4).unwrap();
     field
-        .stream_to(&ctx.queue, Vec3::new(100.0, 0.0, 100.0), |_| true)
+        .stream_to(&ctx, Vec3::new(100.0, 0.0, 100.0), |_| SlotUse::Busy)
         .unwrap();
     let resident = field.stream().unwrap().resident_tiles();
     assert_eq!(field.stream().unwrap().shortfall().missing, 0);
     // Far off with every tile busy: the free slots take the nearest tiles,
     // the rest are missing, and the shortfall asks for a larger pool.
     let far = Vec3::new(-300.0, 0.0, -300.0);
-    field.stream_to(&ctx.queue, far, |_| true).unwrap();
+    field.stream_to(&ctx, far, |_| SlotUse::Busy).unwrap();
     let s = field.stream().unwrap();
     let short = s.shortfall();
     assert_eq!(short.kept as usize, resident, "the busy tiles stay");
@@ -195,7 +196,7 @@ fn a_pool_too_small_for_the_ring_asks_for_a_larger_one() {
         "{msg}"
     );
     // Once idle, the old tiles make room.
-    field.stream_to(&ctx.queue, far, |_| false).unwrap();
+    field.stream_to(&ctx, far, |_| SlotUse::Idle).unwrap();
     let s = field.stream().unwrap();
     assert_eq!(s.shortfall().missing, 0);
     assert!(near.iter().all(|&t| s.slot_of(t).is_some()));
@@ -213,7 +214,7 @@ fn a_pool_too_small_for_the_ring_asks_for_a_larger_one() {
     let mut field = Field::generate(&ctx, &scene, &config, 4).unwrap();
     for frame in 0..120 {
         let eye = Vec3::new(-200.0 + 1.5 * frame as f32, 0.0, 40.0 * (frame as f32 * 0.05).sin());
-        field.stream_to(&ctx.queue, eye, |_| false).unwrap();
+        field.stream_to(&ctx, eye, |_| SlotUse::Idle).unwrap();
         let s = field.stream().unwrap();
         assert_eq!(s.shortfall().missing, 0, "frame {frame}");
         assert!(s
@@ -283,8 +284,14 @@ fn a_trampled_tile_left_and_reentered_within_its_recover_time_is_still_trampled(
         height: 36,
         msaa: 1,
     };
+    // The paper's recovery in the pool's slots (lasting trails leave with
+    // their tile instead: `trails_leave_with_an_evicted_tile_and_come_back`).
     let lc = sward::LayerConfig {
         shadows: None,
+        sim: Some(sward::SimConfig {
+            lasting_trails: false,
+            ..Default::default()
+        }),
         ..Default::default()
     };
     let (mut r, mut layer) = common::host(&ctx, &scene, field, textures, rc, lc);
@@ -371,6 +378,158 @@ fn a_trampled_tile_left_and_reentered_within_its_recover_time_is_still_trampled(
     );
     let sim = last.unwrap().sim.unwrap();
     assert_eq!(sim.deformed, 0, "no refined mesh is left behind: {sim:?}");
+}
+
+/// The trail words of the resident tile `t` (`None`: not resident), with
+/// the pool slot of each clump.
+fn tile_trails(ctx: &GpuContext, layer: &sward::GrassLayer, t: u32) -> Option<Vec<(sward::field::trail::Trail, u32)>> {
+    let field = layer.field();
+    let slot = field.stream().unwrap().slot_of(t)?;
+    let leaf = &field.octree.nodes[slot as usize + 1];
+    let range = leaf.clumps.start as usize..leaf.clumps.end as usize;
+    let trails = field.read_trails(ctx).unwrap();
+    let clumps = field.read_clumps(ctx).unwrap();
+    Some(
+        trails[range.clone()]
+            .iter()
+            .copied()
+            .zip(clumps[range].iter().map(|c| c.slot))
+            .collect(),
+    )
+}
+
+#[test]
+fn trails_leave_with_an_evicted_tile_and_come_back() {
+    // 1,024 balls walk across a 1 km streamed world for three simulated
+    // minutes with an hour's recover time. The camera watches the first
+    // trail being made, flies 400 m off along the crowd, and comes back.
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("stream trails archived");
+    let terrain = Terrain::flat(Vec2::splat(1024.0)).unwrap();
+    let scene = common::scene_with(terrain, sward::LayoutMaps::uniform((8, 8), 1.0, Vec3::Y, 0.3));
+    let field_config = FieldConfig {
+        density: 3.0,
+        seed,
+        stream: Some(stream_config(20.0)),
+        ..Default::default()
+    };
+    let textures = sward::render::GrassImages::procedural(32, 2, seed)
+        .unwrap()
+        .upload(&ctx);
+    let field = Field::generate(&ctx, &scene, &field_config, textures.layers).unwrap();
+    let rc = sward::RendererConfig {
+        width: 32,
+        height: 18,
+        msaa: 1,
+    };
+    let duration = 3600.0;
+    let lc = sward::LayerConfig {
+        shadows: None,
+        sim: Some(sward::SimConfig {
+            recover_duration: duration,
+            ..Default::default()
+        }),
+        ..Default::default()
+    };
+    let (mut r, mut layer) = common::host(&ctx, &scene, field, textures, rc, lc);
+    let ball = sward::base::collider::ColliderMesh::sphere(0.5, 12).unwrap();
+    let ids: Vec<_> = (0..1024).map(|_| layer.add_collider(ball.clone()).unwrap()).collect();
+    // A 32 x 32 grid 32 m apart, walking +x at 1.2 m/s (0.3 m a step).
+    let mover = |i: usize, t: f32| {
+        Vec3::new(
+            -496.0 + 32.0 * (i % 32) as f32 + 1.2 * t,
+            0.4,
+            -496.0 + 32.0 * (i / 32) as f32,
+        )
+    };
+    let first = 16 * 32 + 16;
+    let dt = 0.25;
+    let mut t = 0.0f32;
+    // The frame at `t` (s); the balls where they are then.
+    let frame = |layer: &mut sward::GrassLayer, r: &mut sward::Renderer, eye: Vec3, t: f32| {
+        for (i, &id) in ids.iter().enumerate() {
+            layer
+                .set_transform(id, glam::Mat4::from_translation(mover(i, t)))
+                .unwrap();
+        }
+        let camera = sward::Camera::look_at(eye, eye + Vec3::new(1.0, -0.4, 0.0));
+        r.render_frame(&ctx, &scene, layer, &camera, t, dt, Default::default())
+            .unwrap();
+        let stats = layer.wait_for_stats().unwrap().1;
+        assert_eq!(stats.tiles_missing, 0, "at {t} s the pool was short: {stats:?}");
+        stats
+    };
+    let behind = |i: usize, t: f32| mover(i, t) + Vec3::new(-3.0, 1.6, 0.0);
+    // 15 s watching the first ball.
+    let mut contacts = 0;
+    while t < 15.0 {
+        t += dt;
+        contacts += frame(&mut layer, &mut r, behind(first, t), t).sim.unwrap().contacts;
+    }
+    assert!(contacts > 0, "the first ball touched no grass");
+    let g = layer.field().tiles.clone();
+    let tile_of = |p: Vec3| {
+        let c = ((Vec2::new(p.x, p.z) - g.origin) / g.tile_size).floor().as_uvec2();
+        c.y * g.count.x + c.x
+    };
+    // The tiles of the trail so far, but for the ball's own.
+    let mut trail_tiles: Vec<u32> = (0..14).map(|k| tile_of(mover(first, k as f32))).collect();
+    trail_tiles.dedup();
+    trail_tiles.retain(|&k| k != tile_of(mover(first, t)));
+    let read = |layer: &sward::GrassLayer| -> Option<Vec<_>> {
+        trail_tiles
+            .iter()
+            .map(|&k| tile_trails(&ctx, layer, k))
+            .collect::<Option<Vec<_>>>()
+            .map(|v| v.concat())
+    };
+    let before = read(&layer).expect("the trail's tiles are resident");
+    let trailed = before.iter().filter(|(w, _)| w.since != 0).count();
+    assert!(trailed > 20, "only {trailed} trails behind the ball");
+
+    // Two and a half minutes 400 m away, following the crowd's row there.
+    let mut left = false;
+    let mut archived = 0;
+    while t < 165.0 {
+        t += dt;
+        frame(&mut layer, &mut r, behind(first + 12 * 32, t), t);
+        let stream = layer.field().stream().unwrap();
+        left |= trail_tiles.iter().all(|&k| stream.slot_of(k).is_none());
+        archived = archived.max(layer.field().trail_archive().unwrap().tiles());
+    }
+    assert!(left, "the trail's tiles never left the pool");
+    assert!(archived > 0, "no evicted tile kept its trails");
+    let bytes = layer.field().trail_archive().unwrap().bytes();
+
+    // Back where the first trail was made.
+    t += dt;
+    frame(&mut layer, &mut r, mover(first, 10.0) + Vec3::new(0.0, 1.6, 0.0), t);
+    let after = read(&layer).expect("the trail's tiles streamed back");
+    let mut same = 0;
+    for ((b, _), (a, slot)) in before.iter().zip(&after).filter(|((b, _), _)| b.since != 0) {
+        if a == b {
+            same += 1;
+        } else {
+            // Only a ball of the crowd passing again may change it.
+            let newer = f32::from_bits(a.since) > f32::from_bits(b.since);
+            assert!(
+                newer || *slot != sward::field::clump::NO_SLOT,
+                "a trail changed with no contact: {b:?} -> {a:?}"
+            );
+        }
+    }
+    assert!(
+        same * 10 >= trailed * 8,
+        "{same} of {trailed} trails came back unchanged ({bytes} bytes archived in {archived} tiles)"
+    );
+    let sim = layer.simulation().unwrap();
+    let clock = sim.clock() as f32;
+    // 150 s into an hour: (1 - 150 / 3600)^3 = 0.88 of the bend is left.
+    let showing = after.iter().filter(|(w, _)| w.weight(clock, duration) > 0.8).count();
+    assert!(
+        showing * 10 >= trailed * 8,
+        "{showing} of {trailed} trails still bend their cards"
+    );
 }
 
 #[test]
