@@ -475,17 +475,16 @@ fn culling_sweep(a: &BenchArgs, add: &mut Add<'_>) {
     }
 }
 
-/// The frame loop itself: 64 colliders over the default-size meadow, never
-/// waiting, against waiting for every frame's statistics.
+/// The frame loop itself: 64 and 1,024 colliders over the default-size
+/// meadow, never waiting, against waiting for every frame's statistics.
 fn loop_sweep(_: &BenchArgs, add: &mut Add<'_>) {
-    for (name, blocking) in [
-        ("64 colliders, no waiting", false),
-        ("64 colliders, waits each frame", true),
-    ] {
-        add("loop", name.into(), &|v| {
-            v.colliders = 64;
-            v.blocking = blocking;
-        });
+    for colliders in [64, 1024] {
+        for (wait, blocking) in [("no waiting", false), ("waits each frame", true)] {
+            add("loop", format!("{colliders} colliders, {wait}"), &|v| {
+                v.colliders = colliders;
+                v.blocking = blocking;
+            });
+        }
     }
 }
 
