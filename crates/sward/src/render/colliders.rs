@@ -37,30 +37,51 @@ pub struct MeshDraw<'a> {
     pub instances: std::ops::Range<u32>,
 }
 
-/// Groups `meshes` (each with its instance) by shared vertex buffer: one
-/// instanced draw per distinct mesh, so a herd of one shape is one draw.
-/// Returns the instances reordered to match the draws' ranges.
-pub fn instanced<'a>(
-    meshes: impl IntoIterator<Item = (&'a wgpu::Buffer, &'a wgpu::Buffer, u32, MeshInstance)>,
+/// Groups `meshes` (each with its instance) by shared vertex and index
+/// buffers: one instanced draw per distinct mesh, so a herd of one shape is
+/// one draw. Appends the instances, reordered to match the draws' ranges.
+pub fn instanced<'a, T: Copy>(
+    meshes: impl IntoIterator<Item = (&'a wgpu::Buffer, &'a wgpu::Buffer, u32, T)>,
     draws: &mut Vec<MeshDraw<'a>>,
-    instances: &mut Vec<MeshInstance>,
+    instances: &mut Vec<T>,
 ) {
-    let mut groups: Vec<(&'a wgpu::Buffer, &'a wgpu::Buffer, u32, Vec<MeshInstance>)> = Vec::new();
-    for (v, i, n, inst) in meshes {
-        match groups.iter_mut().find(|g| g.0 == v && g.1 == i) {
-            Some(g) => g.3.push(inst),
-            None => groups.push((v, i, n, vec![inst])),
-        }
+    let first_draw = draws.len();
+    // Each instance with its draw, counted per draw, then placed by a
+    // counting sort (stable: a mesh's instances keep their order).
+    let items: Vec<(usize, T)> = meshes
+        .into_iter()
+        .map(|(v, i, n, inst)| {
+            let d = match draws[first_draw..]
+                .iter()
+                .position(|d| d.vertices == v && d.indices == i)
+            {
+                Some(d) => first_draw + d,
+                None => {
+                    draws.push(MeshDraw {
+                        vertices: v,
+                        indices: i,
+                        index_count: n,
+                        instances: 0..0,
+                    });
+                    draws.len() - 1
+                }
+            };
+            draws[d].instances.end += 1;
+            (d, inst)
+        })
+        .collect();
+    let mut at = instances.len() as u32;
+    for d in &mut draws[first_draw..] {
+        let count = d.instances.end;
+        d.instances = at..at;
+        at += count;
     }
-    for (v, i, n, list) in groups {
-        let first = instances.len() as u32;
-        instances.extend(list);
-        draws.push(MeshDraw {
-            vertices: v,
-            indices: i,
-            index_count: n,
-            instances: first..instances.len() as u32,
-        });
+    let Some(&(_, fill)) = items.first() else { return };
+    instances.resize(at as usize, fill);
+    for (d, inst) in items {
+        let r = &mut draws[d].instances;
+        instances[r.end as usize] = inst;
+        r.end += 1;
     }
 }
 
@@ -179,49 +200,84 @@ pub fn clustered(mesh: &ColliderMesh, cell: f32) -> (Vec<ColliderVertex>, Vec<u3
     (vertices, indices)
 }
 
-/// A collider mesh's draw levels: the mesh itself and two clustered ones
-/// (cells of a sixth and a third of its bounding sphere's diameter).
+/// A collider mesh's draw levels: the mesh itself and clustered ones, with
+/// cells of 1/24, 1/12, 1/6 and 1/3 of its bounding sphere's diameter.
 pub struct MeshLods {
     /// Object-space bounding sphere radius.
     pub radius: f32,
-    /// (vertices, indices, index count) of the clustered levels.
-    pub levels: [(wgpu::Buffer, wgpu::Buffer, u32); 2],
+    /// (vertices, indices, index count) of the clustered levels, finest
+    /// first; a level no coarser than the one before is left out (its
+    /// entry repeats the finer one).
+    pub levels: [(wgpu::Buffer, wgpu::Buffer, u32); LOD_PARTS.len()],
 }
 
-/// Bounding-sphere radii in pixels below which the clustered levels are
-/// drawn: their cells then span at most about four pixels, and a vertex
-/// moves by at most half of that.
-pub const LOD_RADIUS_PIXELS: [f32; 2] = [12.0, 6.0];
+/// Cells across the bounding sphere's diameter of each clustered level.
+pub const LOD_PARTS: [f32; 4] = [24.0, 12.0, 6.0, 3.0];
+
+/// Pixels a clustered level's cells may span: a level is drawn while its
+/// cells are at most this wide on screen, so a vertex moves by at most
+/// half of that (the mesh is lit per vertex, so its facets barely show).
+pub const LOD_CELL_PIXELS: f32 = 4.0;
 
 impl MeshLods {
     /// The clustered levels of `mesh`.
     pub fn new(device: &wgpu::Device, mesh: &ColliderMesh) -> Self {
         let radius = mesh.bounding_sphere().1;
-        let levels = [6.0, 3.0].map(|parts| {
+        let mut finer: Option<(wgpu::Buffer, wgpu::Buffer, u32)> = None;
+        let levels = LOD_PARTS.map(|parts| {
             let (v, i) = clustered(mesh, 2.0 * radius / parts);
             let n = i.len() as u32;
-            let (vb, ib) = crate::sim::upload_vertex_buffers(device, &v, &i);
-            (vb, ib, n)
+            match &finer {
+                Some(f) if f.2 <= n => f.clone(),
+                _ => {
+                    let (vb, ib) = crate::sim::upload_vertex_buffers(device, &v, &i);
+                    finer = Some((vb, ib, n));
+                    finer.clone().expect("just set")
+                }
+            }
         });
         Self { radius, levels }
     }
 
     /// The level for a bounding sphere `radius_px` pixels across on screen:
-    /// `None` for the full mesh.
+    /// the coarsest whose cells span at most [`LOD_CELL_PIXELS`]; `None`
+    /// for the full mesh.
     pub fn level(&self, radius_px: f32) -> Option<&(wgpu::Buffer, wgpu::Buffer, u32)> {
-        if radius_px < LOD_RADIUS_PIXELS[1] {
-            Some(&self.levels[1])
-        } else if radius_px < LOD_RADIUS_PIXELS[0] {
-            Some(&self.levels[0])
-        } else {
-            None
-        }
+        lod_level(radius_px).map(|k| &self.levels[k])
     }
+}
+
+/// The index into [`MeshLods::levels`] for a bounding sphere `radius_px`
+/// pixels across on screen (`None`: the full mesh).
+pub fn lod_level(radius_px: f32) -> Option<usize> {
+    let cells_px = |parts: f32| 2.0 * radius_px / parts;
+    (0..LOD_PARTS.len())
+        .rev()
+        .find(|&k| cells_px(LOD_PARTS[k]) <= LOD_CELL_PIXELS)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn nearer_colliders_get_finer_levels() {
+        assert_eq!(lod_level(2.0), Some(3));
+        assert_eq!(lod_level(200.0), None);
+        let mut last = Some(3);
+        for px in 1..120 {
+            let k = lod_level(px as f32);
+            // None (the full mesh) is the finest of all.
+            assert!(
+                k.is_none_or(|k| last.is_some_and(|l| k <= l)),
+                "{px} px: {k:?} after {last:?}"
+            );
+            if let Some(k) = k {
+                assert!(2.0 * px as f32 / LOD_PARTS[k] <= LOD_CELL_PIXELS);
+            }
+            last = k;
+        }
+    }
 
     #[test]
     fn clustering_keeps_the_shape_with_fewer_triangles() {

@@ -193,16 +193,18 @@ impl ShadowMap {
         });
     }
 
-    /// Renders the static meshes and `colliders` into the map.
+    /// Renders the static meshes and `colliders` into the map: one
+    /// instanced draw per distinct mesh (a crowd of one shape is one draw).
     pub fn record(&self, queue: &wgpu::Queue, enc: &mut wgpu::CommandEncoder, colliders: &[Caster<'_>]) {
-        let all: Vec<Caster<'_>> = self
+        let all = self
             .statics
             .iter()
             .map(|(m, v, i, n)| (*m, v, i, *n))
             .chain(colliders.iter().copied())
             .take(self.capacity as usize)
-            .collect();
-        let matrices: Vec<[[f32; 4]; 4]> = all.iter().map(|c| c.0.to_cols_array_2d()).collect();
+            .map(|(m, v, i, n)| (v, i, n, m.to_cols_array_2d()));
+        let (mut draws, mut matrices) = (Vec::new(), Vec::new());
+        crate::render::colliders::instanced(all, &mut draws, &mut matrices);
         if !matrices.is_empty() {
             queue.write_buffer(&self.casters, 0, bytemuck::cast_slice(&matrices));
         }
@@ -223,10 +225,10 @@ impl ShadowMap {
         });
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.group, &[]);
-        for (k, (_, v, i, n)) in all.iter().enumerate() {
-            pass.set_vertex_buffer(0, v.slice(..));
-            pass.set_index_buffer(i.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..*n, 0, k as u32..k as u32 + 1);
+        for d in &draws {
+            pass.set_vertex_buffer(0, d.vertices.slice(..));
+            pass.set_index_buffer(d.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..d.index_count, 0, d.instances.clone());
         }
     }
 }

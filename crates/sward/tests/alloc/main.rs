@@ -46,7 +46,9 @@ fn note(size: usize) {
 /// Writes the traced stacks (addresses less the executable's load base,
 /// for `addr2line -f -C -e EXE`) to `SWARD_ALLOC_TRACE`'s file.
 fn write_trace() {
-    let Some(path) = std::env::var_os("SWARD_ALLOC_TRACE") else { return };
+    let Some(path) = std::env::var_os("SWARD_ALLOC_TRACE") else {
+        return;
+    };
     let maps = std::fs::read_to_string("/proc/self/maps").unwrap();
     let exe = std::env::current_exe().unwrap();
     let base = maps
@@ -111,7 +113,9 @@ fn the_steady_state_frame_allocates_nothing_of_its_own() {
         seed,
         ..Default::default()
     };
-    let textures = sward::render::GrassImages::procedural(32, 2, seed).unwrap().upload(&ctx);
+    let textures = sward::render::GrassImages::procedural(32, 2, seed)
+        .unwrap()
+        .upload(&ctx);
     let field = sward::Field::generate(&ctx, &scene, &config, textures.layers).unwrap();
     let rc = sward::RendererConfig {
         width: 32,

@@ -467,7 +467,7 @@ fn trails_leave_with_an_evicted_tile_and_come_back() {
         contacts += frame(&mut layer, &mut r, behind(first, t), t).sim.unwrap().contacts;
     }
     assert!(contacts > 0, "the first ball touched no grass");
-    let g = layer.field().tiles.clone();
+    let g = layer.field().tiles;
     let tile_of = |p: Vec3| {
         let c = ((Vec2::new(p.x, p.z) - g.origin) / g.tile_size).floor().as_uvec2();
         c.y * g.count.x + c.x
