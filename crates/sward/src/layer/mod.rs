@@ -479,15 +479,8 @@ impl GrassLayer {
     /// spheres (the colliders' bounding spheres).
     fn fit_shadow(&mut self, vp: Mat4, eye: Vec3) {
         let Some(shadow) = &mut self.shadow else { return };
-        let spheres: Vec<glam::Vec4> = self.sim.as_ref().map_or(Vec::new(), |sim| {
-            sim.collider_meshes()
-                .map(|(mesh, m, _, _)| {
-                    let (c, r) = mesh.bounding_sphere();
-                    m.transform_point3(c).extend(r * m.x_axis.truncate().length())
-                })
-                .collect()
-        });
-        shadow.fit(&self.ctx.queue, vp, eye, self.lighting.sun_direction, &spheres);
+        let spheres = self.sim.iter().flat_map(|sim| sim.collider_spheres());
+        shadow.fit(&self.ctx.queue, vp, eye, self.lighting.sun_direction, spheres);
         let frame = shadow.frame().copied();
         self.draw.set_shadow_frame(frame);
         for d in self.views.each_mut() {
@@ -674,12 +667,11 @@ impl GrassLayer {
             }
         }
         if let Some(shadow) = &self.shadow {
-            let casters: Vec<crate::render::shadow::Caster<'_>> = self.sim.as_ref().map_or(Vec::new(), |sim| {
+            let casters = self.sim.iter().flat_map(|sim| {
                 sim.collider_meshes()
                     .map(|(mesh, m, v, i)| (m, v, i, mesh.indices.len() as u32))
-                    .collect()
             });
-            shadow.record(&self.ctx.queue, encoder, &casters);
+            shadow.record(&self.ctx.queue, encoder, casters);
         }
     }
 

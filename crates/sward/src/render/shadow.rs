@@ -173,17 +173,20 @@ impl ShadowMap {
     /// world `view_proj`, eye `eye`) for a sun toward `sun_dir`, and sets
     /// the contact spheres (nearest to the eye kept). Texel-snapped, so
     /// shadows do not shimmer as the camera moves.
-    pub fn fit(&mut self, queue: &wgpu::Queue, view_proj: Mat4, eye: Vec3, sun_dir: Vec3, spheres: &[Vec4]) {
+    pub fn fit(
+        &mut self,
+        queue: &wgpu::Queue,
+        view_proj: Mat4,
+        eye: Vec3,
+        sun_dir: Vec3,
+        spheres: impl IntoIterator<Item = Vec4>,
+    ) {
         let m = fit_light(view_proj, eye, sun_dir, self.config.distance, self.config.resolution);
         queue.write_buffer(&self.light_view_proj, 0, bytemuck::bytes_of(&m.to_cols_array_2d()));
-        let mut sorted: Vec<Vec4> = match self.config.contact_darkening {
-            true => spheres.to_vec(),
-            false => Vec::new(),
+        let (contacts, count) = match self.config.contact_darkening {
+            true => nearest_contacts(eye, spheres),
+            false => ([Vec4::ZERO; MAX_CONTACTS], 0),
         };
-        sorted.sort_by(|a, b| eye.distance(a.truncate()).total_cmp(&eye.distance(b.truncate())));
-        let mut contacts = [Vec4::ZERO; MAX_CONTACTS];
-        let count = sorted.len().min(MAX_CONTACTS);
-        contacts[..count].copy_from_slice(&sorted[..count]);
         self.frame = Some(ShadowFrame {
             light_view_proj: m,
             texel: 1.0 / self.config.resolution as f32,
@@ -195,12 +198,17 @@ impl ShadowMap {
 
     /// Renders the static meshes and `colliders` into the map: one
     /// instanced draw per distinct mesh (a crowd of one shape is one draw).
-    pub fn record(&self, queue: &wgpu::Queue, enc: &mut wgpu::CommandEncoder, colliders: &[Caster<'_>]) {
+    pub fn record<'a>(
+        &'a self,
+        queue: &wgpu::Queue,
+        enc: &mut wgpu::CommandEncoder,
+        colliders: impl IntoIterator<Item = Caster<'a>>,
+    ) {
         let all = self
             .statics
             .iter()
             .map(|(m, v, i, n)| (*m, v, i, *n))
-            .chain(colliders.iter().copied())
+            .chain(colliders)
             .take(self.capacity as usize)
             .map(|(m, v, i, n)| (v, i, n, m.to_cols_array_2d()));
         let (mut draws, mut matrices) = (Vec::new(), Vec::new());
@@ -274,6 +282,27 @@ fn shadow_pipeline(device: &wgpu::Device, group: &GroupLayout) -> wgpu::RenderPi
     })
 }
 
+/// The [`MAX_CONTACTS`] spheres nearest `eye`, nearest first (of equally
+/// near ones, the first given), and how many there are.
+fn nearest_contacts(eye: Vec3, spheres: impl IntoIterator<Item = Vec4>) -> ([Vec4; MAX_CONTACTS], usize) {
+    let mut near = [(f32::INFINITY, Vec4::ZERO); MAX_CONTACTS];
+    let mut count = 0;
+    for s in spheres {
+        let d = eye.distance(s.truncate());
+        let Some(k) = near[..count]
+            .iter()
+            .position(|n| d < n.0)
+            .or((count < MAX_CONTACTS).then_some(count))
+        else {
+            continue;
+        };
+        near.copy_within(k..MAX_CONTACTS - 1, k + 1);
+        near[k] = (d, s);
+        count = (count + 1).min(MAX_CONTACTS);
+    }
+    (near.map(|n| n.1), count)
+}
+
 /// The sun's orthographic clip from world over the first `distance` metres
 /// of the view `view_proj` seen from `eye`: the slice's corners bound in
 /// light space, the box grown toward the sun so casters above it count,
@@ -285,11 +314,17 @@ pub fn fit_light(view_proj: Mat4, eye: Vec3, sun_dir: Vec3, distance: f32, resol
     // point of the view within `distance` of the eye.
     let ray = |x: f32, y: f32| (inv.project_point3(Vec3::new(x, y, 0.5)) - eye).normalize_or_zero();
     let forward = ray(0.0, 0.0);
-    let mut corners = vec![eye];
-    for (x, y) in [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)] {
+    let corner = |x: f32, y: f32| {
         let dir = ray(x, y);
-        corners.push(eye + dir * (distance / dir.dot(forward).max(0.05)));
-    }
+        eye + dir * (distance / dir.dot(forward).max(0.05))
+    };
+    let corners = [
+        eye,
+        corner(-1.0, -1.0),
+        corner(1.0, -1.0),
+        corner(-1.0, 1.0),
+        corner(1.0, 1.0),
+    ];
     let up = if sun.y.abs() > 0.99 { Vec3::Z } else { Vec3::Y };
     let light_view = glam::camera::rh::view::look_to_mat4(Vec3::ZERO, -sun, up);
     let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
@@ -319,4 +354,37 @@ pub fn fit_light(view_proj: Mat4, eye: Vec3, sun_dir: Vec3, distance: f32, resol
         far,
     );
     proj * light_view
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nearest_contacts_match_a_stable_sort() {
+        use crate::base::rng::{pcg, rand01};
+        let seed = std::env::var("SWARD_TEST_SEED").ok().and_then(|s| s.parse().ok());
+        let seed: u32 = seed.unwrap_or_else(|| {
+            let t = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH);
+            t.unwrap().as_nanos() as u32
+        });
+        eprintln!("nearest contacts: seed {seed} (rerun with SWARD_TEST_SEED={seed})");
+        let mut h = seed;
+        let mut next = || {
+            h = pcg(h);
+            rand01(h)
+        };
+        for n in [0, 3, MAX_CONTACTS, 40] {
+            // Whole-metre distances: many ties, which keep their order.
+            let spheres: Vec<Vec4> = (0..n)
+                .map(|k| Vec4::new((next() * 8.0).floor(), 0.0, 0.0, k as f32))
+                .collect();
+            let eye = Vec3::ZERO;
+            let mut sorted = spheres.clone();
+            sorted.sort_by(|a, b| eye.distance(a.truncate()).total_cmp(&eye.distance(b.truncate())));
+            let (near, count) = nearest_contacts(eye, spheres.iter().copied());
+            assert_eq!(count, n.min(MAX_CONTACTS));
+            assert_eq!(&near[..count], &sorted[..count], "{n} spheres");
+        }
+    }
 }

@@ -552,6 +552,17 @@ impl Simulation {
         })
     }
 
+    /// Colliders' world bounding spheres (centre, radius).
+    pub fn collider_spheres(&self) -> impl Iterator<Item = glam::Vec4> + '_ {
+        self.colliders.iter().flatten().map(|c| {
+            let (centre, r) = self.shapes.get(c.shape).sphere;
+            c.transform
+                .matrix()
+                .transform_point3(centre)
+                .extend(r * c.transform.scale)
+        })
+    }
+
     /// Leaf states of the last step (node index, state), for the debug overlay.
     pub fn leaf_states(&self) -> impl Iterator<Item = (u32, NodeState)> + '_ {
         self.coarse
