@@ -89,6 +89,19 @@ pub struct Renderer {
     /// Clustered draw levels of the collider meshes, by their vertex buffer.
     /// (A few distinct meshes: searched in order.)
     mesh_lods: Vec<(wgpu::Buffer, colliders::MeshLods)>,
+    /// The mesh pass's lists, kept between frames (the frame path
+    /// allocates nothing once they have grown).
+    mesh_scratch: MeshScratch,
+}
+
+/// See [`Renderer::record_meshes`].
+#[derive(Default)]
+struct MeshScratch {
+    /// The colliders' draw handles, cloned (wgpu handles are reference
+    /// counted) so the layer can be borrowed again for pass timestamps.
+    colliders: Vec<(glam::Mat4, wgpu::Buffer, wgpu::Buffer, u32)>,
+    draws: Vec<colliders::MeshDraw>,
+    instances: Vec<colliders::MeshInstance>,
 }
 
 /// CPU milliseconds of the last [`Renderer::render_frame`], by phase.
@@ -143,6 +156,7 @@ impl Renderer {
                 cpu: FrameCpuTimes::default(),
                 edit_revision: 0,
                 mesh_lods: Default::default(),
+                mesh_scratch: Default::default(),
                 frame,
                 targets,
                 config,
@@ -365,7 +379,13 @@ impl Renderer {
                 }
             }
         }
-        let sim = collider_handles(layer.simulation());
+        let mut sc = std::mem::take(&mut self.mesh_scratch);
+        sc.colliders.clear();
+        if let Some(sim) = layer.simulation() {
+            let handles = sim.collider_meshes();
+            sc.colliders
+                .extend(handles.map(|(mesh, m, v, i)| (m, v.clone(), i.clone(), mesh.indices.len() as u32)));
+        }
         // Pixels per metre at unit distance.
         let px = 0.5 * self.config.height as f32 / (0.5 * camera.fov_y).tan();
         let lods = &self.mesh_lods;
@@ -378,13 +398,14 @@ impl Renderer {
             .statics
             .iter()
             .map(|s| (&s.0, &s.1, s.2, colliders::MeshInstance::new(s.3, STATIC_COLOR)));
-        let movers = sim.iter().map(|(m, v, i, n)| {
+        let movers = sc.colliders.iter().map(|(m, v, i, n)| {
             let (v, i, n) = level(m, v).map_or((v, i, *n), |l| (&l.0, &l.1, l.2));
             (v, i, n, colliders::MeshInstance::new(*m, COLLIDER_COLOR))
         });
-        let (mut draws, mut instances) = (Vec::new(), Vec::new());
-        colliders::instanced(statics.chain(movers), &mut draws, &mut instances);
-        self.meshes.update(&ctx.queue, &instances);
+        sc.draws.clear();
+        sc.instances.clear();
+        colliders::instanced(statics.chain(movers), &mut sc.draws, &mut sc.instances);
+        self.meshes.update(&ctx.queue, &sc.instances);
         {
             let ts = layer.render_pass_timestamps("clear");
             // SAFETY: every sample of the colour target is written before it
@@ -402,11 +423,12 @@ impl Renderer {
                 multiview_mask: None,
             }));
         }
-        if !draws.is_empty() {
+        if !sc.draws.is_empty() {
             let ts = layer.render_pass_timestamps("meshes");
             let mut pass = self.load_pass(enc, "sward mesh pass", ts, false);
-            self.meshes.draw(&mut pass, &self.lighting.group, &draws);
+            self.meshes.draw(&mut pass, &self.lighting.group, &sc.draws);
         }
+        self.mesh_scratch = sc;
         // The terrain's depth: an occluder for the culling and the grass.
         let ts = layer.render_pass_timestamps("terrain depth");
         let mut pass = self.load_pass(enc, "sward terrain depth pass", ts, false);
@@ -448,14 +470,4 @@ impl Renderer {
         let rgba = self.read_rgba(ctx)?;
         crate::scene::image_io::write_png_rgba(path, self.config.width, self.config.height, &rgba)
     }
-}
-
-/// The colliders' draw handles, cloned (wgpu handles are reference
-/// counted) so the layer can be borrowed again for pass timestamps.
-fn collider_handles(sim: Option<&crate::Simulation>) -> Vec<(glam::Mat4, wgpu::Buffer, wgpu::Buffer, u32)> {
-    sim.map_or(Vec::new(), |sim| {
-        sim.collider_meshes()
-            .map(|(mesh, m, v, i)| (m, v.clone(), i.clone(), mesh.indices.len() as u32))
-            .collect()
-    })
 }

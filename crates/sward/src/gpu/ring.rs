@@ -83,10 +83,10 @@ impl<T> ReadbackRing<T> {
     /// Records copies of `sources` (buffer, source offset, slot offset,
     /// bytes) into a free slot with `payload`; when none is free, the
     /// oldest frame's readback is given up (its mapping aborted) for this one.
-    pub fn record(
+    pub fn record<'b>(
         &mut self,
         encoder: &mut wgpu::CommandEncoder,
-        sources: &[(&wgpu::Buffer, u64, u64, u64)],
+        sources: impl IntoIterator<Item = (&'b wgpu::Buffer, u64, u64, u64)>,
         payload: T,
     ) {
         let free = self.slots.iter().position(|s| s.state.get().1 == FREE);
@@ -108,7 +108,7 @@ impl<T> ReadbackRing<T> {
         };
         self.sequence += 1;
         let slot = &mut self.slots[i];
-        for &(buffer, offset, at, bytes) in sources {
+        for (buffer, offset, at, bytes) in sources {
             debug_assert!(at + bytes <= self.size, "readback sources exceed the slot");
             encoder.copy_buffer_to_buffer(buffer, offset, &slot.buffer, at, bytes);
         }
@@ -145,22 +145,30 @@ impl<T> ReadbackRing<T> {
     /// waits: call `device.poll(wgpu::PollType::Poll)` first to run the callbacks.
     pub fn harvest(&mut self) -> Vec<(T, Vec<u8>)> {
         let mut out = Vec::new();
-        let mut order: Vec<usize> = (0..self.slots.len()).collect();
-        order.sort_by_key(|&i| self.slots[i].sequence);
-        for i in order {
+        self.harvest_each(|p, bytes| out.push((p, bytes.to_vec())));
+        out
+    }
+
+    /// [`ReadbackRing::harvest`] without copying: `f` gets each finished
+    /// slot's payload and mapped bytes, oldest first (nothing allocated).
+    pub fn harvest_each(&mut self, mut f: impl FnMut(T, &[u8])) {
+        let mut after = None;
+        // The slots in sequence order: a few, so each turn finds the next.
+        while let Some(i) = (0..self.slots.len())
+            .filter(|&i| after.is_none_or(|a| self.slots[i].sequence > a))
+            .min_by_key(|&i| self.slots[i].sequence)
+        {
+            after = Some(self.slots[i].sequence);
             let slot = &mut self.slots[i];
             match slot.state.get() {
                 (g, READY) if g == slot.generation => {
-                    let bytes = slot
-                        .buffer
-                        .slice(..)
-                        .get_mapped_range()
-                        .map(|r| r.to_vec())
-                        .unwrap_or_default();
-                    slot.buffer.unmap();
-                    if let (Some(p), false) = (slot.payload.take(), bytes.is_empty()) {
-                        out.push((p, bytes));
+                    if let Ok(range) = slot.buffer.slice(..).get_mapped_range() {
+                        if let (Some(p), false) = (slot.payload.take(), range.is_empty()) {
+                            f(p, &range);
+                        }
                     }
+                    slot.payload = None;
+                    slot.buffer.unmap();
                     slot.state.set(slot.generation, FREE);
                 }
                 (g, FAILED) if g == slot.generation => {
@@ -172,7 +180,6 @@ impl<T> ReadbackRing<T> {
                 _ => {}
             }
         }
-        out
     }
 
     /// Slots recorded or mapping, not yet harvested.

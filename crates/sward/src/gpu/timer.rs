@@ -138,6 +138,24 @@ impl GpuTimer {
         &self.used
     }
 
+    /// [`GpuTimer::times`] from the resolved ticks' bytes (u64s, in any
+    /// alignment) into `out` (cleared first; its allocation reused).
+    pub fn times_from_bytes(&self, passes: &[&'static str], ticks: &[u8], out: &mut Vec<PassTime>) {
+        let tick = |k: usize| -> u64 { bytemuck::pod_read_unaligned(&ticks[8 * k..8 * k + 8]) };
+        let n = ticks.len() / 8;
+        out.clear();
+        out.extend(
+            passes
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| 2 * i + 1 < n)
+                .map(|(i, &pass)| PassTime {
+                    pass,
+                    ms: tick(2 * i + 1).saturating_sub(tick(2 * i)) as f64 * self.period_ns * 1e-6,
+                }),
+        );
+    }
+
     /// Milliseconds per pass from resolved ticks (begin, end per pass).
     pub fn times(&self, passes: &[&'static str], ticks: &[u64]) -> Vec<PassTime> {
         passes

@@ -297,7 +297,7 @@ impl FrameStats {
 struct PendingFrame {
     index: u64,
     stats: FrameStats,
-    passes: Vec<&'static str>,
+    passes: std::sync::Arc<[&'static str]>,
 }
 
 /// Bytes of a readback slot: pool counters, cull counters, timestamps.
@@ -330,6 +330,8 @@ pub struct GrassLayer {
     ring: ReadbackRing<PendingFrame>,
     pending: Option<PendingFrame>,
     latest: Option<(u64, FrameStats)>,
+    /// The last frame's pass names (shared by the frames in flight).
+    pass_names: std::sync::Arc<[&'static str]>,
     /// Frames whose statistics arrived and were not drained yet (oldest first, bounded).
     arrived: std::collections::VecDeque<(u64, FrameStats)>,
     /// The host's depth texture and the depth-only view made of it.
@@ -415,6 +417,7 @@ impl GrassLayer {
             ring,
             pending: None,
             latest: None,
+            pass_names: Default::default(),
             arrived: Default::default(),
             depth: None,
             views: Default::default(),
@@ -601,7 +604,7 @@ impl GrassLayer {
                 sim: sim_stats,
                 ..Default::default()
             },
-            passes: Vec::new(),
+            passes: self.pass_names.clone(),
         });
         self.frames += 1;
         Ok(())
@@ -666,7 +669,7 @@ impl GrassLayer {
                 p.stats.sim = Some(stats);
             }
         }
-        if let Some(shadow) = &self.shadow {
+        if let Some(shadow) = &mut self.shadow {
             let casters = self.sim.iter().flat_map(|sim| {
                 sim.collider_meshes()
                     .map(|(mesh, m, v, i)| (m, v, i, mesh.indices.len() as u32))
@@ -755,17 +758,16 @@ impl GrassLayer {
         // Frees the slots whose readback has arrived, so none is given up needlessly.
         self.harvest();
         self.timer.resolve(encoder);
-        pending.passes = self.timer.passes().to_vec();
-        let mut sources = Vec::new();
-        if let Some(sim) = &self.sim {
-            sources.push((&sim.pool.counters, 0, POOL_AT, 16));
+        // The passes' names, shared with the frames before while unchanged.
+        if *self.pass_names != *self.timer.passes() {
+            self.pass_names = self.timer.passes().into();
         }
-        if let Some(c) = self.draw.cull_counters() {
-            sources.push((c, 0, CULL_AT, std::mem::size_of::<CullCounters>() as u64));
-        }
-        if let Some((buf, bytes)) = self.timer.resolved() {
-            sources.push((buf, 0, TIMES_AT, bytes));
-        }
+        pending.passes = self.pass_names.clone();
+        let sources = [
+            self.sim.as_ref().map(|sim| (&sim.pool.counters, 0, POOL_AT, 16)),
+            (self.draw.cull_counters()).map(|c| (c, 0, CULL_AT, std::mem::size_of::<CullCounters>() as u64)),
+            self.timer.resolved().map(|(buf, bytes)| (buf, 0, TIMES_AT, bytes)),
+        ];
         let (drawn, visible, draws) = self.draw.cpu_culling();
         if self.draw.visibility().is_none() {
             pending.stats.drawn_clumps = drawn;
@@ -774,7 +776,7 @@ impl GrassLayer {
         } else {
             pending.stats.grass_draws = 1;
         }
-        self.ring.record(encoder, &sources, pending);
+        self.ring.record(encoder, sources.into_iter().flatten(), pending);
     }
 
     /// The statistics of the newest frame whose readback has arrived, with
@@ -824,38 +826,34 @@ impl GrassLayer {
     }
 
     fn harvest(&mut self) {
-        for (pending, bytes) in self.ring.harvest() {
-            if self.latest.as_ref().is_some_and(|(i, _)| *i > pending.index) {
-                continue;
+        let (draw, timer) = (&self.draw, &self.timer);
+        let (latest, arrived) = (&mut self.latest, &mut self.arrived);
+        self.ring.harvest_each(|pending, bytes| {
+            if latest.as_ref().is_some_and(|(i, _)| *i > pending.index) {
+                return;
             }
-            let stats = self.decode(pending.stats, &pending.passes, &bytes);
-            if self.arrived.len() >= ARRIVED_KEPT {
-                self.arrived.pop_front();
-            }
-            self.arrived.push_back((pending.index, stats.clone()));
-            self.latest = Some((pending.index, stats));
-        }
-    }
-
-    /// The frame's statistics with the GPU half from its readback bytes.
-    fn decode(&self, mut stats: FrameStats, passes: &[&'static str], bytes: &[u8]) -> FrameStats {
-        let at = |o: u64, n: usize| &bytes[o as usize..o as usize + n];
-        if let Some(s) = &mut stats.sim {
-            let c: PoolCounters = bytemuck::pod_read_unaligned(at(POOL_AT, 16));
-            s.apply_counters(&c);
-        }
-        if self.draw.visibility().is_some() {
-            let c: CullCounters = bytemuck::pod_read_unaligned(at(CULL_AT, std::mem::size_of::<CullCounters>()));
-            stats.drawn_clumps = c.clumps_drawn;
-            stats.visible_tiles = c.tiles_visible;
-            stats.cull = Some(CullStats {
-                tiles: stats.total_tiles,
-                counters: c,
-            });
-        }
-        let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(&bytes[TIMES_AT as usize..]);
-        stats.passes = self.timer.times(passes, &ticks);
-        stats
+            // The pass lists of the replaced latest frame and of the oldest
+            // kept one are refilled: the frame path allocates nothing.
+            let passes_of = |s: Option<(u64, FrameStats)>| s.map(|(_, s)| s.passes).unwrap_or_default();
+            let times = passes_of(latest.take());
+            let mut stats = decode(draw, timer, pending.stats, &pending.passes, bytes, times);
+            let mut kept = match arrived.len() >= ARRIVED_KEPT {
+                true => passes_of(arrived.pop_front()),
+                false => Vec::new(),
+            };
+            kept.clear();
+            kept.extend_from_slice(&stats.passes);
+            let passes = std::mem::take(&mut stats.passes);
+            arrived.push_back((
+                pending.index,
+                FrameStats {
+                    passes: kept,
+                    ..stats.clone()
+                },
+            ));
+            stats.passes = passes;
+            *latest = Some((pending.index, stats));
+        });
     }
 
     /// The device, queue and adapter the layer runs on.
@@ -926,4 +924,33 @@ fn attach(ctx: &GpuContext, volumes: Option<&LightingVolumes>, shadow: Option<&S
     if let Some(s) = shadow {
         draw.set_shadow_map(&ctx.device, s.view());
     }
+}
+
+/// A frame's statistics with the GPU half from its readback bytes (the
+/// pass times into `times`, cleared first).
+fn decode(
+    draw: &draw::GrassDraw,
+    timer: &crate::gpu::GpuTimer,
+    mut stats: FrameStats,
+    passes: &[&'static str],
+    bytes: &[u8],
+    mut times: Vec<PassTime>,
+) -> FrameStats {
+    let at = |o: u64, n: usize| &bytes[o as usize..o as usize + n];
+    if let Some(s) = &mut stats.sim {
+        let c: PoolCounters = bytemuck::pod_read_unaligned(at(POOL_AT, 16));
+        s.apply_counters(&c);
+    }
+    if draw.visibility().is_some() {
+        let c: CullCounters = bytemuck::pod_read_unaligned(at(CULL_AT, std::mem::size_of::<CullCounters>()));
+        stats.drawn_clumps = c.clumps_drawn;
+        stats.visible_tiles = c.tiles_visible;
+        stats.cull = Some(CullStats {
+            tiles: stats.total_tiles,
+            counters: c,
+        });
+    }
+    timer.times_from_bytes(passes, &bytes[TIMES_AT as usize..], &mut times);
+    stats.passes = times;
+    stats
 }

@@ -25,12 +25,15 @@ impl MeshInstance {
 }
 
 /// A mesh to draw: vertices, indices, index count, and the instances
-/// (indices into the pass's instance list) drawn with it.
-pub struct MeshDraw<'a> {
+/// (indices into the pass's instance list) drawn with it. Holds its own
+/// handles (reference counted), so a host can keep its list of draws
+/// from frame to frame and allocate nothing.
+#[derive(Clone, Debug)]
+pub struct MeshDraw {
     /// Vertex buffer ([`ColliderVertex`]).
-    pub vertices: &'a wgpu::Buffer,
+    pub vertices: wgpu::Buffer,
     /// Index buffer (u32).
-    pub indices: &'a wgpu::Buffer,
+    pub indices: wgpu::Buffer,
     /// Indices to draw.
     pub index_count: u32,
     /// Its instances.
@@ -39,46 +42,46 @@ pub struct MeshDraw<'a> {
 
 /// Groups `meshes` (each with its instance) by shared vertex and index
 /// buffers: one instanced draw per distinct mesh, so a herd of one shape is
-/// one draw. Appends the instances, reordered to match the draws' ranges.
-pub fn instanced<'a, T: Copy>(
-    meshes: impl IntoIterator<Item = (&'a wgpu::Buffer, &'a wgpu::Buffer, u32, T)>,
-    draws: &mut Vec<MeshDraw<'a>>,
-    instances: &mut Vec<T>,
-) {
+/// one draw. Appends the draws and the instances, reordered to match the
+/// draws' ranges (a mesh's instances keep their order). Walks `meshes`
+/// twice (count, then place) and allocates only when the lists grow.
+pub fn instanced<'a, T: Copy, I>(meshes: I, draws: &mut Vec<MeshDraw>, instances: &mut Vec<T>)
+where
+    I: IntoIterator<Item = (&'a wgpu::Buffer, &'a wgpu::Buffer, u32, T)> + Clone,
+{
     let first_draw = draws.len();
-    // Each instance with its draw, counted per draw, then placed by a
-    // counting sort (stable: a mesh's instances keep their order).
-    let items: Vec<(usize, T)> = meshes
-        .into_iter()
-        .map(|(v, i, n, inst)| {
-            let d = match draws[first_draw..]
-                .iter()
-                .position(|d| d.vertices == v && d.indices == i)
-            {
-                Some(d) => first_draw + d,
-                None => {
-                    draws.push(MeshDraw {
-                        vertices: v,
-                        indices: i,
-                        index_count: n,
-                        instances: 0..0,
-                    });
-                    draws.len() - 1
-                }
-            };
-            draws[d].instances.end += 1;
-            (d, inst)
-        })
-        .collect();
+    let find = |draws: &[MeshDraw], v: &wgpu::Buffer, i: &wgpu::Buffer| {
+        draws[first_draw..]
+            .iter()
+            .position(|d| d.vertices == *v && d.indices == *i)
+            .map(|d| first_draw + d)
+    };
+    let mut fill = None;
+    for (v, i, n, inst) in meshes.clone() {
+        let d = find(draws, v, i).unwrap_or_else(|| {
+            draws.push(MeshDraw {
+                vertices: v.clone(),
+                indices: i.clone(),
+                index_count: n,
+                instances: 0..0,
+            });
+            draws.len() - 1
+        });
+        draws[d].instances.end += 1;
+        fill.get_or_insert(inst);
+    }
+    let Some(fill) = fill else { return };
+    // Each draw's range starts where the last one's ends; `end` then
+    // counts the placed instances up.
     let mut at = instances.len() as u32;
     for d in &mut draws[first_draw..] {
         let count = d.instances.end;
         d.instances = at..at;
         at += count;
     }
-    let Some(&(_, fill)) = items.first() else { return };
     instances.resize(at as usize, fill);
-    for (d, inst) in items {
+    for (v, i, _, inst) in meshes {
+        let d = find(draws, v, i).expect("counted above");
         let r = &mut draws[d].instances;
         instances[r.end as usize] = inst;
         r.end += 1;
@@ -145,7 +148,7 @@ impl MeshPass {
     }
 
     /// Draws each mesh with its instances (those within the capacity).
-    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, lighting: &wgpu::BindGroup, meshes: &[MeshDraw<'_>]) {
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, lighting: &wgpu::BindGroup, meshes: &[MeshDraw]) {
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.bind_group, &[]);
         pass.set_bind_group(1, lighting, &[]);
@@ -217,7 +220,7 @@ pub const LOD_PARTS: [f32; 4] = [24.0, 12.0, 6.0, 3.0];
 /// Pixels a clustered level's cells may span: a level is drawn while its
 /// cells are at most this wide on screen, so a vertex moves by at most
 /// half of that (the mesh is lit per vertex, so its facets barely show).
-pub const LOD_CELL_PIXELS: f32 = 4.0;
+pub const LOD_CELL_PIXELS: f32 = 8.0;
 
 impl MeshLods {
     /// The clustered levels of `mesh`.

@@ -79,6 +79,8 @@ pub struct ShadowMap {
     capacity: u32,
     statics: Vec<(Mat4, wgpu::Buffer, wgpu::Buffer, u32)>,
     frame: Option<ShadowFrame>,
+    /// The casters' draws and matrices, kept between frames.
+    scratch: (Vec<crate::render::colliders::MeshDraw>, Vec<[[f32; 4]; 4]>),
 }
 
 impl ShadowMap {
@@ -156,6 +158,7 @@ impl ShadowMap {
             capacity,
             statics,
             frame: None,
+            scratch: Default::default(),
         }
     }
 
@@ -199,19 +202,21 @@ impl ShadowMap {
     /// Renders the static meshes and `colliders` into the map: one
     /// instanced draw per distinct mesh (a crowd of one shape is one draw).
     pub fn record<'a>(
-        &'a self,
+        &mut self,
         queue: &wgpu::Queue,
         enc: &mut wgpu::CommandEncoder,
-        colliders: impl IntoIterator<Item = Caster<'a>>,
+        colliders: impl Iterator<Item = Caster<'a>> + Clone,
     ) {
         let all = self
             .statics
             .iter()
             .map(|(m, v, i, n)| (*m, v, i, *n))
-            .chain(colliders)
+            .chain(colliders.map(shorter))
             .take(self.capacity as usize)
             .map(|(m, v, i, n)| (v, i, n, m.to_cols_array_2d()));
-        let (mut draws, mut matrices) = (Vec::new(), Vec::new());
+        let (mut draws, mut matrices) = std::mem::take(&mut self.scratch);
+        draws.clear();
+        matrices.clear();
         crate::render::colliders::instanced(all, &mut draws, &mut matrices);
         if !matrices.is_empty() {
             queue.write_buffer(&self.casters, 0, bytemuck::cast_slice(&matrices));
@@ -238,6 +243,8 @@ impl ShadowMap {
             pass.set_index_buffer(d.indices.slice(..), wgpu::IndexFormat::Uint32);
             pass.draw_indexed(0..d.index_count, 0, d.instances.clone());
         }
+        drop(pass);
+        self.scratch = (draws, matrices);
     }
 }
 
@@ -280,6 +287,12 @@ fn shadow_pipeline(device: &wgpu::Device, group: &GroupLayout) -> wgpu::RenderPi
         multiview_mask: None,
         cache: None,
     })
+}
+
+/// A caster borrowed for less long (so the colliders' casters chain with
+/// the map's own).
+fn shorter<'s, 'l: 's>(c: Caster<'l>) -> Caster<'s> {
+    c
 }
 
 /// The [`MAX_CONTACTS`] spheres nearest `eye`, nearest first (of equally

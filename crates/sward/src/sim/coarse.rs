@@ -107,6 +107,8 @@ pub struct CoarsePhase {
     starts: Vec<u32>,
     /// Scratch: (leaf, collider) pairs in collider order.
     pairs: Vec<(u32, u32)>,
+    /// Scratch: each leaf's next free place in `ids`.
+    next: Vec<u32>,
 }
 
 /// What the update needs of one leaf.
@@ -267,6 +269,7 @@ impl CoarsePhase {
             ids: Vec::new(),
             starts: vec![0; leaves.len() + 1],
             pairs: Vec::new(),
+            next: Vec::new(),
             leaves,
         }
     }
@@ -316,11 +319,11 @@ impl CoarsePhase {
             self.starts[k] += self.starts[k - 1];
         }
         self.ids.resize(self.pairs.len(), 0);
-        // Each leaf's next free place in `ids`.
-        let mut next = self.starts.clone();
+        self.next.clear();
+        self.next.extend_from_slice(&self.starts);
         for &(k, j) in &self.pairs {
-            self.ids[next[k as usize] as usize] = j;
-            next[k as usize] += 1;
+            self.ids[self.next[k as usize] as usize] = j;
+            self.next[k as usize] += 1;
         }
     }
 
@@ -362,8 +365,23 @@ impl CoarsePhase {
         recover_window: f64,
         view: Option<&SimView>,
     ) -> CoarseResult {
-        self.fill_lists(colliders);
         let mut out = CoarseResult::default();
+        self.update_into(colliders, time, recover_window, view, &mut out);
+        out
+    }
+
+    /// [`CoarsePhase::update`] into `out` (cleared first), reusing its
+    /// allocations: the frame path allocates nothing once they have grown.
+    pub fn update_into(
+        &mut self,
+        colliders: &[BoundingSphere],
+        time: f64,
+        recover_window: f64,
+        view: Option<&SimView>,
+        out: &mut CoarseResult,
+    ) {
+        self.fill_lists(colliders);
+        out.clear();
         for (k, node) in self.info.iter().enumerate() {
             let mut hit = self.starts[k + 1] > self.starts[k];
             if hit && view.is_some_and(|v| !v.simulates(&node.bounds)) {
@@ -398,11 +416,21 @@ impl CoarsePhase {
             }
         }
         self.last_time = time;
-        out
     }
 }
 
 impl CoarseResult {
+    /// Empties the result, keeping its allocations.
+    pub fn clear(&mut self) {
+        self.colliding.clear();
+        self.colliding_lists.clear();
+        self.collider_ids.clear();
+        self.recovering.clear();
+        self.colliding_tiles = 0;
+        self.recovering_tiles = 0;
+        self.skipped_tiles = 0;
+    }
+
     /// Appends a colliding clump range and its colliders, merged with the
     /// last range when adjacent and tested against the same colliders.
     pub fn push_colliding(&mut self, r: Range<u32>, colliders: &[u32]) {

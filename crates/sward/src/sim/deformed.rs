@@ -113,7 +113,7 @@ impl DeformedCounts {
             pass.dispatch_workgroups(self.params.pool_capacity.div_ceil(64).max(1), 1, 1);
         }
         let bytes = self.counts.size();
-        self.ring.record(encoder, &[(&self.counts, 0, 0, bytes)], step);
+        self.ring.record(encoder, [(&self.counts, 0, 0, bytes)], step);
     }
 
     /// Starts mapping the submitted readbacks and keeps the newest arrived
@@ -121,13 +121,16 @@ impl DeformedCounts {
     pub fn collect(&mut self, device: &wgpu::Device) {
         self.ring.map_submitted();
         let _ = device.poll(wgpu::PollType::Poll);
-        for (step, bytes) in self.ring.harvest() {
-            if self.latest.as_ref().is_none_or(|(s, _)| step >= *s) {
-                let n = self.params.leaves as usize;
-                let counts: Vec<u32> = bytemuck::pod_collect_to_vec(&bytes[..n * 4]);
-                self.latest = Some((step, counts));
+        let (n, latest) = (self.params.leaves as usize, &mut self.latest);
+        self.ring.harvest_each(|step, bytes| {
+            if latest.as_ref().is_none_or(|(s, _)| step >= *s) {
+                // The last counts' list is refilled, not made again.
+                let mut counts = latest.take().map(|(_, c)| c).unwrap_or_default();
+                counts.clear();
+                counts.extend(bytes[..n * 4].chunks_exact(4).map(bytemuck::pod_read_unaligned::<u32>));
+                *latest = Some((step, counts));
             }
-        }
+        });
     }
 
     /// The newest per-leaf counts (in the octree's leaf order) and the step.

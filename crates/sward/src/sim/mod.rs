@@ -237,6 +237,8 @@ pub struct Simulation {
     coarse: CoarsePhase,
     last: CoarseResult,
     last_recover: Vec<std::ops::Range<u32>>,
+    /// The step's lists, kept so the frame path allocates nothing.
+    scratch: StepScratch,
     last_params: SimParams,
     pipelines: passes::SimPipelines,
     cube_pass: cubemap::CubeMapPass,
@@ -300,6 +302,16 @@ impl SimStats {
     }
 }
 
+/// The lists a step is prepared in, kept between steps.
+#[derive(Default)]
+struct StepScratch {
+    records: Vec<ColliderGpu>,
+    ids: Vec<u32>,
+    spheres: Vec<BoundingSphere>,
+    collide: passes::WorkList,
+    recover: passes::WorkList,
+}
+
 impl Simulation {
     /// Creates the collision system for `field`. The field's clumps carry
     /// the simulation state (slot, recover time): use one simulation per field.
@@ -355,6 +367,7 @@ impl Simulation {
                 coarse: CoarsePhase::new(&field.octree),
                 last: CoarseResult::default(),
                 last_recover: Vec::new(),
+                scratch: StepScratch::default(),
                 last_params: SimParams::default(),
                 colliders: Vec::new(),
                 shapes: shapes::ShapeTable::default(),
@@ -522,30 +535,35 @@ impl Simulation {
     /// GPU records of the colliders at their current transforms, by id (a
     /// removed collider's record has a sphere no clump can meet).
     pub fn collider_records(&self) -> Vec<ColliderGpu> {
-        self.colliders
-            .iter()
-            .map(|c| {
-                let Some(c) = c else {
-                    return ColliderGpu::REMOVED;
-                };
-                let m = c.transform.matrix();
-                let shape = self.shapes.get(c.shape);
-                let (cube_c, half) = shape.cube;
-                let (sc, r) = shape.sphere;
-                ColliderGpu {
-                    world_from_object: m.to_cols_array_2d(),
-                    object_from_world: m.inverse().to_cols_array_2d(),
-                    sphere: m.transform_point3(sc).extend(r * c.transform.scale).to_array(),
-                    cube: cube_c.extend(half).to_array(),
-                    map: c.shape,
-                    ..Default::default()
-                }
-            })
-            .collect()
+        let mut out = Vec::new();
+        self.fill_collider_records(&mut out);
+        out
+    }
+
+    /// [`Simulation::collider_records`] into `out` (cleared first).
+    fn fill_collider_records(&self, out: &mut Vec<ColliderGpu>) {
+        out.clear();
+        out.extend(self.colliders.iter().map(|c| {
+            let Some(c) = c else {
+                return ColliderGpu::REMOVED;
+            };
+            let m = c.transform.matrix();
+            let shape = self.shapes.get(c.shape);
+            let (cube_c, half) = shape.cube;
+            let (sc, r) = shape.sphere;
+            ColliderGpu {
+                world_from_object: m.to_cols_array_2d(),
+                object_from_world: m.inverse().to_cols_array_2d(),
+                sphere: m.transform_point3(sc).extend(r * c.transform.scale).to_array(),
+                cube: cube_c.extend(half).to_array(),
+                map: c.shape,
+                ..Default::default()
+            }
+        }));
     }
 
     /// Colliders: meshes, transforms and GPU buffers, for drawing.
-    pub fn collider_meshes(&self) -> impl Iterator<Item = (&ColliderMesh, Mat4, &wgpu::Buffer, &wgpu::Buffer)> {
+    pub fn collider_meshes(&self) -> impl Iterator<Item = (&ColliderMesh, Mat4, &wgpu::Buffer, &wgpu::Buffer)> + Clone {
         self.colliders.iter().flatten().map(|c| {
             let s = self.shapes.get(c.shape);
             (&s.mesh, c.transform.matrix(), &s.vertices, &s.indices)
@@ -733,24 +751,20 @@ impl Simulation {
         self.frame += 1;
         self.time = time as f64;
         self.clock += dt as f64;
-        let records = self.collider_records();
+        let mut sc = std::mem::take(&mut self.scratch);
+        self.fill_collider_records(&mut sc.records);
         // Removed colliders (negative radius) take no part in the coarse
         // phase: `ids` maps its collider indices back to collider ids.
-        let (ids, spheres): (Vec<u32>, Vec<BoundingSphere>) = records
-            .iter()
-            .enumerate()
-            .filter(|(_, r)| r.sphere[3] >= 0.0)
-            .map(|(i, r)| {
-                let center = Vec3::from_slice(&r.sphere[..3]);
-                (
-                    i as u32,
-                    BoundingSphere {
-                        center,
-                        radius: r.sphere[3],
-                    },
-                )
-            })
-            .unzip();
+        sc.ids.clear();
+        sc.spheres.clear();
+        for (i, r) in sc.records.iter().enumerate().filter(|(_, r)| r.sphere[3] >= 0.0) {
+            sc.ids.push(i as u32);
+            sc.spheres.push(BoundingSphere {
+                center: Vec3::from_slice(&r.sphere[..3]),
+                radius: r.sphere[3],
+            });
+        }
+        let (ids, spheres) = (&sc.ids, &sc.spheres);
         // With lasting trails a leaf recovers for the one step after its
         // last contact, which turns its refined meshes into trails.
         let window = if self.config.lasting_trails {
@@ -759,46 +773,50 @@ impl Simulation {
             self.config.recover_duration as f64 * 1.05 + 0.1
         };
         let coarse_start = std::time::Instant::now();
-        self.last = if self.config.coarse_phase {
-            let mut r = self.coarse.update(&spheres, self.clock, window, self.view.as_ref());
-            r.collider_ids.iter_mut().for_each(|i| *i = ids[*i as usize]);
-            r
+        let mut last = std::mem::take(&mut self.last);
+        if self.config.coarse_phase {
+            self.coarse
+                .update_into(spheres, self.clock, window, self.view.as_ref(), &mut last);
+            last.collider_ids.iter_mut().for_each(|i| *i = ids[*i as usize]);
         } else {
             if field.stream().is_some() {
                 // The leaf states still say which tiles a streamed field
                 // must keep (`slot_use`); the work is every clump.
-                self.coarse.update(&spheres, self.clock, window, None);
+                self.coarse.update_into(spheres, self.clock, window, None, &mut last);
             }
             // Every filled leaf (a streamed field's slots are not contiguous).
-            let mut r = CoarseResult::default();
+            last.clear();
             for leaf in field.octree.leaves().filter(|n| !n.tiles.is_empty()) {
-                r.colliding_tiles += leaf.tiles.len() as u32;
-                r.push_colliding(leaf.clumps.clone(), &ids);
+                last.colliding_tiles += leaf.tiles.len() as u32;
+                last.push_colliding(leaf.clumps.clone(), ids);
             }
-            r
-        };
-        let coarse_ms = coarse_start.elapsed().as_secs_f64() * 1e3;
-        let collide_work = passes::work_list(&self.last.colliding, |k| self.last.colliders_of(k));
-        let mut recover_ranges = self.last.colliding.clone();
-        for r in &self.last.recovering {
-            coarse::push_merged(&mut recover_ranges, r.clone());
         }
-        recover_ranges.sort_by_key(|r| r.start);
-        let recover_work = passes::work_list(&recover_ranges, |_| &[]);
+        self.last = last;
+        let coarse_ms = coarse_start.elapsed().as_secs_f64() * 1e3;
+        sc.collide.fill(&self.last.colliding, |k| self.last.colliders_of(k));
+        let recover_ranges = &mut self.last_recover;
+        recover_ranges.clear();
+        recover_ranges.extend_from_slice(&self.last.colliding);
+        for r in &self.last.recovering {
+            coarse::push_merged(recover_ranges, r.clone());
+        }
+        recover_ranges.sort_unstable_by_key(|r| r.start);
+        sc.recover.fill(recover_ranges, |_| &[]);
 
-        for (pass, work) in [(&mut self.collide, &collide_work), (&mut self.recover, &recover_work)] {
+        for (pass, work) in [(&mut self.collide, &sc.collide), (&mut self.recover, &sc.recover)] {
             pass.ensure_capacity(ctx, (work.words.len().max(4) * 4) as u64)?;
         }
         let windu = wind.uniform(self.time as f32);
         self.last_params = self.sim_params(windu, dt, 0);
-        self.write_step(&ctx.queue, windu, dt, [&collide_work, &recover_work], &records);
-        let clumps_recovering = recover_ranges.iter().map(|r| r.len() as u32).sum();
-        self.last_recover = recover_ranges;
+        self.write_step(&ctx.queue, windu, dt, [&sc.collide, &sc.recover], &sc.records);
+        let clumps_recovering = self.last_recover.iter().map(|r| r.len() as u32).sum();
+        let chunks = WorkChunks {
+            collide: sc.collide.chunks,
+            recover: sc.recover.chunks,
+        };
+        self.scratch = sc;
         self.planned = Some(PlannedStep {
-            chunks: WorkChunks {
-                collide: collide_work.chunks,
-                recover: recover_work.chunks,
-            },
+            chunks,
             stats: SimStats {
                 colliding_tiles: self.last.colliding_tiles,
                 recovering_tiles: self.last.recovering_tiles,
@@ -883,9 +901,8 @@ impl Simulation {
             let (Some(group), true) = (&pass.group, n > 0) else {
                 continue;
             };
-            let label = format!("sward {} pass", pass.name);
             let mut cpass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some(&label),
+                label: Some(&pass.label),
                 timestamp_writes: timer.compute_pass(pass.name),
             });
             cpass.set_pipeline(pipeline);

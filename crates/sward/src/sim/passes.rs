@@ -27,23 +27,35 @@ pub struct WorkList {
 /// Splits clump ranges into chunks of at most 64 clumps; range k's chunks
 /// carry `lists(k)` (the recover pass's are empty).
 pub fn work_list<'a>(ranges: &[Range<u32>], lists: impl Fn(usize) -> &'a [u32]) -> WorkList {
-    let chunks: u32 = ranges.iter().map(|r| r.len().div_ceil(CHUNK as usize) as u32).sum();
-    let mut words = Vec::with_capacity(chunks as usize * CHUNK_WORDS);
-    let mut tail: Vec<u32> = Vec::new();
-    let base = chunks as usize * CHUNK_WORDS;
-    for (k, r) in ranges.iter().enumerate() {
-        let list = lists(k);
-        let at = (base + tail.len()) as u32;
-        tail.extend_from_slice(list);
-        let mut s = r.start;
-        while s < r.end {
-            let n = (r.end - s).min(CHUNK);
-            words.extend_from_slice(&[s, n, at, list.len() as u32]);
-            s += n;
+    let mut out = WorkList {
+        chunks: 0,
+        words: Vec::new(),
+    };
+    out.fill(ranges, lists);
+    out
+}
+
+impl WorkList {
+    /// [`work_list`] into this list, reusing its words' allocation: the
+    /// chunk headers, then each range's list.
+    pub fn fill<'a>(&mut self, ranges: &[Range<u32>], lists: impl Fn(usize) -> &'a [u32]) {
+        self.chunks = ranges.iter().map(|r| r.len().div_ceil(CHUNK as usize) as u32).sum();
+        self.words.clear();
+        let mut at = self.chunks as usize * CHUNK_WORDS;
+        for (k, r) in ranges.iter().enumerate() {
+            let n_list = lists(k).len();
+            let mut s = r.start;
+            while s < r.end {
+                let n = (r.end - s).min(CHUNK);
+                self.words.extend_from_slice(&[s, n, at as u32, n_list as u32]);
+                s += n;
+            }
+            at += n_list;
+        }
+        for k in 0..ranges.len() {
+            self.words.extend_from_slice(lists(k));
         }
     }
-    words.extend(tail);
-    WorkList { chunks, words }
 }
 
 /// Workgroup grid for `n` chunks (x at most 65535).
@@ -102,6 +114,8 @@ impl SimPipelines {
 pub struct WorkPass {
     /// "collision" or "recover".
     pub name: &'static str,
+    /// "sward {name} pass", made once (the frame path allocates nothing).
+    pub label: String,
     /// [`super::gpu_types::SimParams`] of the pass.
     pub params: wgpu::Buffer,
     /// Its work list (chunks of clump indices).
@@ -124,6 +138,7 @@ impl WorkPass {
         let psize = std::mem::size_of::<super::gpu_types::SimParams>() as u64;
         Self {
             name,
+            label: format!("sward {name} pass"),
             params: buffer("params", psize, wgpu::BufferUsages::UNIFORM),
             chunks: buffer("chunks", 16 * 1024, wgpu::BufferUsages::STORAGE),
             group: None,

@@ -322,7 +322,7 @@ fn readback_ring_keeps_the_newest_frames_without_waiting() {
         ring.map_submitted();
         ctx.queue.write_buffer(&src, 0, &frame.to_le_bytes());
         let mut enc = ctx.device.create_command_encoder(&Default::default());
-        ring.record(&mut enc, &[(&src, 0, 0, 4)], frame);
+        ring.record(&mut enc, [(&src, 0, 0, 4)], frame);
         ctx.queue.submit([enc.finish()]);
         assert!(ring.in_flight() <= 2);
     }
