@@ -518,6 +518,7 @@ fn trails_leave_with_an_evicted_tile_and_come_back() {
             );
         }
     }
+    eprintln!("{same} of {trailed} trails came back unchanged; {bytes} bytes archived in up to {archived} tiles");
     assert!(
         same * 10 >= trailed * 8,
         "{same} of {trailed} trails came back unchanged ({bytes} bytes archived in {archived} tiles)"
