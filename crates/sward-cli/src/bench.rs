@@ -11,8 +11,10 @@ use crate::ceilings;
 use crate::summary::{median_p95, median_u32};
 use anyhow::{Context, Result};
 use std::path::PathBuf;
+use sward::base::collider::ColliderMesh;
 use sward::lighting::LightingConfig;
 use sward::render::GrassImages;
+use sward::scene::motion;
 use sward::sim::{ColliderId, ColliderModel, RecoverMode};
 use sward::visibility::CullConfig;
 use sward::{
@@ -28,6 +30,7 @@ pub const SWEEPS: &[&str] = &[
     "baselines",
     "culling",
     "loop",
+    "contact",
     "ceilings",
     "stream",
     "edits",
@@ -106,9 +109,40 @@ pub struct Variant {
     pub view: View,
     /// Measure how far blades end up inside the true collider shapes.
     pub penetration: bool,
+    /// One collider of this shape and motion instead of the scene's
+    /// (the contact sweep).
+    pub contact: Option<ContactCase>,
     /// Wait for each frame's statistics before the next (how the frame
     /// loop ran before the layer: a baseline of the "loop" sweep).
     pub blocking: bool,
+}
+
+/// One collider crossing the field through its centre (the contact sweep).
+#[derive(Clone, Debug)]
+pub struct ContactCase {
+    pub shape: motion::Shape,
+    pub motion: motion::Motion,
+    /// Uniform scale.
+    pub scale: f32,
+    /// Ground speed, m/s.
+    pub speed: f32,
+    /// Direction of travel, radians from +x (a sliding shape faces it).
+    pub heading: f32,
+}
+
+impl ContactCase {
+    /// The collider: over `duration` s, centred on the field's middle.
+    fn collider(&self, duration: f32) -> motion::ScriptedCollider {
+        let half = glam::Vec2::from_angle(self.heading) * self.speed * duration * 0.5;
+        motion::ScriptedCollider {
+            name: "contact".into(),
+            shape: self.shape.clone(),
+            motion: self.motion,
+            keys: vec![(0.0, -half), (duration, half)],
+            lift: 0.0,
+            scale: self.scale,
+        }
+    }
 }
 
 /// One configuration's results.
@@ -204,6 +238,9 @@ fn run_variant(ctx: &GpuContext, a: &BenchArgs, v: &Variant) -> Result<Row> {
 fn build_variant(ctx: &GpuContext, a: &BenchArgs, v: &Variant) -> Result<Bench> {
     let size = terrain_for(v.clumps);
     let mut scene = Scene::default_scene_sized(1, size)?;
+    if let Some(c) = &v.contact {
+        scene.colliders = vec![c.collider((a.frames + a.warmup) as f32 / 60.0)];
+    }
     let extra = v.colliders.saturating_sub(scene.colliders.len() as u32);
     scene.colliders.truncate(v.colliders as usize);
     let frames = a.frames + a.warmup;
@@ -382,6 +419,7 @@ fn variants(a: &BenchArgs) -> Vec<Variant> {
         sim: SimConfig::default(),
         view: View::Overview,
         penetration: false,
+        contact: None,
         blocking: false,
     };
     let mut out = Vec::new();
@@ -395,7 +433,7 @@ fn variants(a: &BenchArgs) -> Vec<Variant> {
         out.push(v);
     };
     // In the order the report lists them.
-    let sweeps: [(&str, Sweep); 7] = [
+    let sweeps: [(&str, Sweep); 8] = [
         ("clumps", clump_sweep),
         ("colliders", collider_sweep),
         ("resolution", resolution_sweep),
@@ -403,6 +441,7 @@ fn variants(a: &BenchArgs) -> Vec<Variant> {
         ("baselines", baselines),
         ("culling", culling_sweep),
         ("loop", loop_sweep),
+        ("contact", contact_sweep),
     ];
     for (name, sweep) in sweeps {
         if picked(name) {
@@ -485,6 +524,101 @@ fn loop_sweep(_: &BenchArgs, add: &mut Add<'_>) {
                 v.blocking = blocking;
             });
         }
+    }
+}
+
+/// Issue 31's shapes and motions, each one collider crossing 250k clumps,
+/// with the penetration measured after the last step; then the sphere and
+/// the torus with finer maps and with bounding spheres (causes). `--quick`
+/// runs the first case only.
+fn contact_sweep(a: &BenchArgs, add: &mut Add<'_>) {
+    use motion::{Motion, Shape};
+    let arch = ColliderMesh::parse_obj(include_str!("../../../scenes/arch.obj"), "scenes/arch.obj")
+        .expect("scenes/arch.obj parses");
+    let case = |shape: Shape, motion, scale, speed, heading| ContactCase {
+        shape,
+        motion,
+        scale,
+        speed,
+        heading,
+    };
+    let sphere = Shape::Sphere { radius: 0.5 };
+    let torus = Shape::Torus { major: 0.6, minor: 0.2 };
+    let bx = Shape::Box {
+        half: glam::Vec3::new(0.5, 0.4, 0.5),
+    };
+    let cases = [
+        (
+            "sphere r 0.5 m, rolling 1.5 m/s",
+            case(sphere.clone(), Motion::Roll, 1.0, 1.5, 0.0),
+        ),
+        (
+            "box 1 x 0.8 x 1 m, sliding 1.5 m/s",
+            case(bx.clone(), Motion::Slide, 1.0, 1.5, 0.0),
+        ),
+        (
+            "capsule r 0.3 m, 0.8 m long, sliding",
+            case(
+                Shape::Capsule {
+                    radius: 0.3,
+                    half_length: 0.4,
+                },
+                Motion::Slide,
+                1.0,
+                1.5,
+                0.0,
+            ),
+        ),
+        (
+            "torus 0.6 / 0.2 m, sliding",
+            case(torus.clone(), Motion::Slide, 1.0, 1.5, 0.0),
+        ),
+        (
+            "scenes/arch.obj (concave), sliding",
+            case(Shape::Mesh(std::sync::Arc::new(arch)), Motion::Slide, 1.0, 1.5, 0.0),
+        ),
+        (
+            "sphere scaled 1.6x, rolling",
+            case(sphere.clone(), Motion::Roll, 1.6, 1.5, 0.0),
+        ),
+        (
+            "box yawed 30 deg, sliding",
+            case(bx, Motion::Slide, 1.0, 1.5, 30f32.to_radians()),
+        ),
+        (
+            "sphere at 10 m/s, rolling",
+            case(sphere.clone(), Motion::Roll, 1.0, 10.0, 0.0),
+        ),
+    ];
+    let take = if a.quick { 1 } else { cases.len() };
+    for (name, c) in cases.iter().take(take) {
+        add("contact", (*name).into(), &|v| {
+            v.clumps = 250_000;
+            v.colliders = 1;
+            v.penetration = true;
+            v.contact = Some(c.clone());
+        });
+    }
+    if a.quick {
+        return;
+    }
+    for (name, shape) in [("sphere", sphere), ("torus", torus)] {
+        let motion = if name == "sphere" { Motion::Roll } else { Motion::Slide };
+        let c = case(shape, motion, 1.0, 1.5, 0.0);
+        add("contact", format!("{name}, 256-texel maps"), &|v| {
+            v.clumps = 250_000;
+            v.colliders = 1;
+            v.penetration = true;
+            v.sim.cube_resolution = 256;
+            v.contact = Some(c.clone());
+        });
+        add("contact", format!("{name}, bounding spheres"), &|v| {
+            v.clumps = 250_000;
+            v.colliders = 1;
+            v.penetration = true;
+            v.sim.collider_model = ColliderModel::BoundingSphere;
+            v.contact = Some(c.clone());
+        });
     }
 }
 

@@ -26,6 +26,8 @@ pub struct Penetration {
     pub vertices: u32,
     /// Of those, more than 1 mm inside a collider.
     pub inside: u32,
+    /// Of those, more than 1 cm inside.
+    pub inside_cm: u32,
     /// Deepest of those, millimetres.
     pub max_depth_mm: f64,
     /// Mean over the clumps of the gap between the true surface and the
@@ -64,6 +66,9 @@ pub fn penetration(ctx: &GpuContext, scene: &Scene, field: &Field, sim: &Simulat
         for v in &pool.vertices[slot * verts + cols..(slot + 1) * verts] {
             let d = distance(glam::Vec3::from_slice(&v[..3]));
             out.vertices += 1;
+            if d < -1e-2 {
+                out.inside_cm += 1;
+            }
             if d < -1e-3 {
                 out.inside += 1;
                 depth_max = depth_max.max(-d as f64 * 1e3);
@@ -163,7 +168,7 @@ pub fn markdown(h: &Header, rows: &[Row], c: &Ceilings) -> String {
         if g == "loop" {
             loop_notes(&mut s, &rs);
         }
-        if g == "baselines" {
+        if g == "baselines" || g == "contact" {
             penetration_notes(&mut s, &rs);
         }
     }
@@ -221,19 +226,37 @@ fn loop_notes(s: &mut String, rows: &[&Row]) {
     s.push('\n');
 }
 
-/// The "baselines" group's [`Penetration`]s: how well each collider model
-/// keeps the grass out of the true shapes.
+/// The [`Penetration`]s of the "baselines" and "contact" groups: how well
+/// each collider model keeps the grass out of the true shapes. The check
+/// places each true shape by the transform the last step itself was given
+/// (the scene's motion at the last frame's time). The default model's
+/// lines say "(default)".
 fn penetration_notes(s: &mut String, rows: &[&Row]) {
+    let pct = |n: u32, of: u32| 100.0 * n as f64 / of.max(1) as f64;
     for r in rows.iter().filter(|r| r.penetration.is_some()) {
         let p = r.penetration.unwrap();
+        let model = r.variant.sim.collider_model;
+        let default = if model == sward::SimConfig::default().collider_model {
+            " (default)"
+        } else {
+            ""
+        };
         let _ = writeln!(
             s,
-            "- {}: {} clumps in contact, {} of {} refined vertices > 1 mm inside a true shape (deepest {:.1} mm), \
-mean gap between a contact clump and the true surface {:.1} mm",
-            r.variant.name, p.clumps, p.inside, p.vertices, p.max_depth_mm, p.mean_gap_mm
+            "- {}, {model:?}{default}: {} clumps in contact, {} of {} refined vertices > 1 mm inside a true shape ({:.1} %), \
+{} > 1 cm ({:.1} %), deepest {:.1} mm; mean gap between a contact clump and the true surface {:.1} mm",
+            r.variant.name,
+            p.clumps,
+            p.inside,
+            p.vertices,
+            pct(p.inside, p.vertices),
+            p.inside_cm,
+            pct(p.inside_cm, p.vertices),
+            p.max_depth_mm,
+            p.mean_gap_mm
         );
     }
-    s.push('\n');
+    s.push_str("\nThe true shapes are placed by the transforms the last step was given.\n\n");
 }
 
 /// Each measured pass of the baselines and clumps groups against its
@@ -299,7 +322,7 @@ pub fn json(h: &Header, rows: &[Row], c: &Ceilings) -> String {
             });
             if let Some(p) = r.penetration {
                 o["penetration"] = json!({
-                    "clumps": p.clumps, "vertices": p.vertices, "inside": p.inside,
+                    "clumps": p.clumps, "vertices": p.vertices, "inside": p.inside, "inside_cm": p.inside_cm,
                     "max_depth_mm": p.max_depth_mm, "mean_gap_mm": p.mean_gap_mm,
                 });
             }
