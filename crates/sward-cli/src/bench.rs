@@ -128,6 +128,9 @@ pub struct ContactCase {
     pub speed: f32,
     /// Direction of travel, radians from +x (a sliding shape faces it).
     pub heading: f32,
+    /// The mesh the simulation gets instead of the shape's own (its maps
+    /// are rendered from it); the check stays against the true shape.
+    pub map_mesh: Option<ColliderMesh>,
 }
 
 impl ContactCase {
@@ -277,7 +280,11 @@ fn build_variant(ctx: &GpuContext, a: &BenchArgs, v: &Variant) -> Result<Bench> 
     renderer.set_lighting(ctx, &volumes);
     layer.set_lighting(&volumes);
     for c in &scene.colliders {
-        layer.add_collider(c.shape.mesh()?)?;
+        let mesh = match v.contact.as_ref().and_then(|c| c.map_mesh.clone()) {
+            Some(m) => m,
+            None => c.shape.mesh()?,
+        };
+        layer.add_collider(mesh)?;
     }
     let camera = camera_for(&scene, size, v.view);
     Ok(Bench {
@@ -541,6 +548,7 @@ fn contact_sweep(a: &BenchArgs, add: &mut Add<'_>) {
         scale,
         speed,
         heading,
+        map_mesh: None,
     };
     let sphere = Shape::Sphere { radius: 0.5 };
     let torus = Shape::Torus { major: 0.6, minor: 0.2 };
@@ -602,24 +610,52 @@ fn contact_sweep(a: &BenchArgs, add: &mut Add<'_>) {
     if a.quick {
         return;
     }
-    for (name, shape) in [("sphere", sphere), ("torus", torus)] {
-        let motion = if name == "sphere" { Motion::Roll } else { Motion::Slide };
-        let c = case(shape, motion, 1.0, 1.5, 0.0);
-        add("contact", format!("{name}, 256-texel maps"), &|v| {
+    // Causes, one at a time: finer maps; bounding spheres; the sphere's
+    // maps from a mesh of 64 rings (its facets 0.3 mm inside the true
+    // sphere, against 4.8 mm for the 16 rings of `Shape::mesh`); more
+    // spring iterations; the fast ball with all of those.
+    let fine_ball = ColliderMesh::sphere(0.5, 64).expect("a sphere");
+    let mut cause = |name: &str, c: &ContactCase, f: &dyn Fn(&mut Variant)| {
+        add("contact", name.into(), &|v| {
             v.clumps = 250_000;
             v.colliders = 1;
             v.penetration = true;
-            v.sim.cube_resolution = 256;
             v.contact = Some(c.clone());
+            f(v);
         });
-        add("contact", format!("{name}, bounding spheres"), &|v| {
-            v.clumps = 250_000;
-            v.colliders = 1;
-            v.penetration = true;
-            v.sim.collider_model = ColliderModel::BoundingSphere;
-            v.contact = Some(c.clone());
-        });
-    }
+    };
+    let ball = case(sphere.clone(), Motion::Roll, 1.0, 1.5, 0.0);
+    let fine = ContactCase {
+        map_mesh: Some(fine_ball),
+        ..ball.clone()
+    };
+    let ring = case(torus, Motion::Slide, 1.0, 1.5, 0.0);
+    let cube = case(
+        Shape::Box {
+            half: glam::Vec3::new(0.5, 0.4, 0.5),
+        },
+        Motion::Slide,
+        1.0,
+        1.5,
+        0.0,
+    );
+    let res256 = |v: &mut Variant| v.sim.cube_resolution = 256;
+    let spheres = |v: &mut Variant| v.sim.collider_model = ColliderModel::BoundingSphere;
+    let springs8 = |v: &mut Variant| v.sim.spring_iterations = 8;
+    cause("sphere, 256-texel maps", &ball, &res256);
+    cause("sphere, bounding spheres", &ball, &spheres);
+    cause("sphere, maps from 64 rings", &fine, &|_| {});
+    cause("sphere, maps from 64 rings, 256 texels", &fine, &res256);
+    cause("sphere, 8 spring iterations", &ball, &springs8);
+    cause("torus, 256-texel maps", &ring, &res256);
+    cause("torus, bounding spheres", &ring, &spheres);
+    cause("box, 256-texel maps", &cube, &res256);
+    cause("box, 8 spring iterations", &cube, &springs8);
+    let fast = ContactCase {
+        speed: 10.0,
+        ..fine.clone()
+    };
+    cause("sphere at 10 m/s, maps from 64 rings, 256 texels", &fast, &res256);
 }
 
 fn baselines(a: &BenchArgs, add: &mut Add<'_>) {
