@@ -158,17 +158,8 @@ impl GpuTimer {
 
     /// Milliseconds per pass from resolved ticks (begin, end per pass).
     pub fn times(&self, passes: &[&'static str], ticks: &[u64]) -> Vec<PassTime> {
-        passes
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| 2 * i + 1 < ticks.len())
-            .map(|(i, &pass)| {
-                let dt = ticks[2 * i + 1].saturating_sub(ticks[2 * i]);
-                PassTime {
-                    pass,
-                    ms: dt as f64 * self.period_ns * 1e-6,
-                }
-            })
-            .collect()
+        let mut out = Vec::new();
+        self.times_from_bytes(passes, bytemuck::cast_slice(ticks), &mut out);
+        out
     }
 }
