@@ -133,18 +133,29 @@ pub struct ContactCase {
     pub map_mesh: Option<ColliderMesh>,
 }
 
+/// Colliders of a contact case: parallel lanes 3 m apart, so one step's
+/// readback holds enough clumps in contact for its shares to mean something.
+const CONTACT_LANES: u32 = 16;
+
 impl ContactCase {
-    /// The collider: over `duration` s, centred on the field's middle.
-    fn collider(&self, duration: f32) -> motion::ScriptedCollider {
-        let half = glam::Vec2::from_angle(self.heading) * self.speed * duration * 0.5;
-        motion::ScriptedCollider {
-            name: "contact".into(),
-            shape: self.shape.clone(),
-            motion: self.motion,
-            keys: vec![(0.0, -half), (duration, half)],
-            lift: 0.0,
-            scale: self.scale,
-        }
+    /// The colliders: lane `k` of [`CONTACT_LANES`] over `duration` s,
+    /// the lanes centred on the field's middle.
+    fn colliders(&self, duration: f32) -> Vec<motion::ScriptedCollider> {
+        let dir = glam::Vec2::from_angle(self.heading);
+        let half = dir * self.speed * duration * 0.5;
+        (0..CONTACT_LANES)
+            .map(|k| {
+                let side = dir.perp() * 3.0 * (k as f32 - (CONTACT_LANES - 1) as f32 * 0.5);
+                motion::ScriptedCollider {
+                    name: format!("contact {k}"),
+                    shape: self.shape.clone(),
+                    motion: self.motion,
+                    keys: vec![(0.0, side - half), (duration, side + half)],
+                    lift: 0.0,
+                    scale: self.scale,
+                }
+            })
+            .collect()
     }
 }
 
@@ -242,7 +253,7 @@ fn build_variant(ctx: &GpuContext, a: &BenchArgs, v: &Variant) -> Result<Bench> 
     let size = terrain_for(v.clumps);
     let mut scene = Scene::default_scene_sized(1, size)?;
     if let Some(c) = &v.contact {
-        scene.colliders = vec![c.collider((a.frames + a.warmup) as f32 / 60.0)];
+        scene.colliders = c.colliders((a.frames + a.warmup) as f32 / 60.0);
     }
     let extra = v.colliders.saturating_sub(scene.colliders.len() as u32);
     scene.colliders.truncate(v.colliders as usize);
@@ -534,7 +545,7 @@ fn loop_sweep(_: &BenchArgs, add: &mut Add<'_>) {
     }
 }
 
-/// Issue 31's shapes and motions, each one collider crossing 250k clumps,
+/// Issue 31's shapes and motions, each 16 colliders crossing 250k clumps,
 /// with the penetration measured after the last step; then the sphere and
 /// the torus with finer maps and with bounding spheres (causes). `--quick`
 /// runs the first case only.
@@ -602,7 +613,7 @@ fn contact_sweep(a: &BenchArgs, add: &mut Add<'_>) {
     for (name, c) in cases.iter().take(take) {
         add("contact", (*name).into(), &|v| {
             v.clumps = 250_000;
-            v.colliders = 1;
+            v.colliders = CONTACT_LANES;
             v.penetration = true;
             v.contact = Some(c.clone());
         });
@@ -618,7 +629,7 @@ fn contact_sweep(a: &BenchArgs, add: &mut Add<'_>) {
     let mut cause = |name: &str, c: &ContactCase, f: &dyn Fn(&mut Variant)| {
         add("contact", name.into(), &|v| {
             v.clumps = 250_000;
-            v.colliders = 1;
+            v.colliders = CONTACT_LANES;
             v.penetration = true;
             v.contact = Some(c.clone());
             f(v);
