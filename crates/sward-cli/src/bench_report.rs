@@ -28,6 +28,12 @@ pub struct Penetration {
     pub inside: u32,
     /// Of those, more than 1 cm inside.
     pub inside_cm: u32,
+    /// Of those, vertices of clumps rooted within 5 cm of the shape (or
+    /// under it): a blade can hardly leave a collider resting on its root.
+    pub inside_cm_rooted: u32,
+    /// Of those, vertices within 2 cm of the ground: pushed out below it
+    /// and lifted back by the ground.
+    pub inside_cm_grounded: u32,
     /// Deepest of those, millimetres.
     pub max_depth_mm: f64,
     /// Mean over the clumps of the gap between the true surface and the
@@ -63,11 +69,15 @@ pub fn penetration(ctx: &GpuContext, scene: &Scene, field: &Field, sim: &Simulat
         out.clumps += 1;
         let mut nearest = f32::INFINITY;
         // Row 0 is the root on the ground; it never moves.
+        let root = distance(glam::Vec3::from_slice(&pool.vertices[slot * verts][..3]));
         for v in &pool.vertices[slot * verts + cols..(slot + 1) * verts] {
             let d = distance(glam::Vec3::from_slice(&v[..3]));
             out.vertices += 1;
             if d < -1e-2 {
                 out.inside_cm += 1;
+                out.inside_cm_rooted += (root < 0.05) as u32;
+                let ground = scene.terrain.height(glam::Vec2::new(v[0], v[2]));
+                out.inside_cm_grounded += (v[1] - ground < 0.02) as u32;
             }
             if d < -1e-3 {
                 out.inside += 1;
@@ -244,7 +254,7 @@ fn penetration_notes(s: &mut String, rows: &[&Row]) {
         let _ = writeln!(
             s,
             "- {}, {model:?}{default}: {} clumps in contact, {} of {} refined vertices > 1 mm inside a true shape ({:.1} %), \
-{} > 1 cm ({:.1} %), deepest {:.1} mm; mean gap between a contact clump and the true surface {:.1} mm",
+{} > 1 cm ({:.1} %; {} of them of clumps rooted within 5 cm of the shape, {} within 2 cm of the ground), deepest {:.1} mm; mean gap between a contact clump and the true surface {:.1} mm",
             r.variant.name,
             p.clumps,
             p.inside,
@@ -252,6 +262,8 @@ fn penetration_notes(s: &mut String, rows: &[&Row]) {
             pct(p.inside, p.vertices),
             p.inside_cm,
             pct(p.inside_cm, p.vertices),
+            p.inside_cm_rooted,
+            p.inside_cm_grounded,
             p.max_depth_mm,
             p.mean_gap_mm
         );
@@ -322,7 +334,7 @@ pub fn json(h: &Header, rows: &[Row], c: &Ceilings) -> String {
             });
             if let Some(p) = r.penetration {
                 o["penetration"] = json!({
-                    "clumps": p.clumps, "vertices": p.vertices, "inside": p.inside, "inside_cm": p.inside_cm,
+                    "clumps": p.clumps, "vertices": p.vertices, "inside": p.inside, "inside_cm": p.inside_cm, "inside_cm_rooted": p.inside_cm_rooted, "inside_cm_grounded": p.inside_cm_grounded,
                     "max_depth_mm": p.max_depth_mm, "mean_gap_mm": p.mean_gap_mm,
                 });
             }
