@@ -31,8 +31,9 @@ pub struct Penetration {
     /// Of those, vertices of clumps rooted within 5 cm of the shape (or
     /// under it): a blade can hardly leave a collider resting on its root.
     pub inside_cm_rooted: u32,
-    /// Of those, vertices within 2 cm of the ground: pushed out below it
-    /// and lifted back by the ground.
+    /// Of those, vertices within 5 cm of the ground: pinned between the
+    /// shape and the ground (the collision pass keeps vertices
+    /// `GROUND_CLEARANCE` above their root's plane).
     pub inside_cm_grounded: u32,
     /// Deepest of those, millimetres.
     pub max_depth_mm: f64,
@@ -77,7 +78,7 @@ pub fn penetration(ctx: &GpuContext, scene: &Scene, field: &Field, sim: &Simulat
                 out.inside_cm += 1;
                 out.inside_cm_rooted += (root < 0.05) as u32;
                 let ground = scene.terrain.height(glam::Vec2::new(v[0], v[2]));
-                out.inside_cm_grounded += (v[1] - ground < 0.02) as u32;
+                out.inside_cm_grounded += (v[1] - ground < 0.05) as u32;
             }
             if d < -1e-3 {
                 out.inside += 1;
@@ -254,7 +255,7 @@ fn penetration_notes(s: &mut String, rows: &[&Row]) {
         let _ = writeln!(
             s,
             "- {}, {model:?}{default}: {} clumps in contact, {} of {} refined vertices > 1 mm inside a true shape ({:.1} %), \
-{} > 1 cm ({:.1} %; {} of them of clumps rooted within 5 cm of the shape, {} within 2 cm of the ground), deepest {:.1} mm; mean gap between a contact clump and the true surface {:.1} mm",
+{} > 1 cm ({:.1} %; {} of them of clumps rooted within 5 cm of the shape, {} within 5 cm of the ground), deepest {:.1} mm; mean gap between a contact clump and the true surface {:.1} mm",
             r.variant.name,
             p.clumps,
             p.inside,
