@@ -5,6 +5,7 @@ use crate::bench::{Ceilings, Row};
 use crate::plot::{Plot, Series};
 use anyhow::Result;
 use std::fmt::Write as _;
+use sward::scene::motion::Shape;
 use sward::{Field, GpuContext, Scene, Simulation};
 
 /// The run's setting, for every output.
@@ -26,6 +27,12 @@ pub struct Penetration {
     pub vertices: u32,
     /// Of those, more than 1 mm inside a collider.
     pub inside: u32,
+    /// Of those, within 5 cm of the ground (pinned: see `inside_cm_grounded`).
+    pub inside_grounded: u32,
+    /// Of those not pinned, in a box within 5 cm of two of its faces (by an
+    /// edge or a corner, where the face-axis push of eq. (4)-(5) is not
+    /// along the true normal).
+    pub inside_box_edge: u32,
     /// Of those, more than 1 cm inside.
     pub inside_cm: u32,
     /// Of those, vertices of clumps rooted within 5 cm of the shape (or
@@ -54,12 +61,7 @@ pub fn penetration(ctx: &GpuContext, scene: &Scene, field: &Field, sim: &Simulat
         .map(|c| (&c.shape, c.transform(scene.rest_terrain(), t)))
         .map(|(s, tr)| (s, tr.matrix().inverse(), tr.scale))
         .collect();
-    let distance = |p: glam::Vec3| {
-        inverse
-            .iter()
-            .map(|(s, m, scale)| s.signed_distance(m.transform_point3(p)) * scale)
-            .fold(f32::INFINITY, f32::min)
-    };
+    let distance = |p: glam::Vec3| nearest_shape(&inverse, p).0;
     let mut out = Penetration::default();
     let (mut gap_sum, mut depth_max) = (0.0f64, 0.0f64);
     let _ = field;
@@ -83,6 +85,18 @@ pub fn penetration(ctx: &GpuContext, scene: &Scene, field: &Field, sim: &Simulat
             if d < -1e-3 {
                 out.inside += 1;
                 depth_max = depth_max.max(-d as f64 * 1e3);
+                let ground = scene.terrain.height(glam::Vec2::new(v[0], v[2]));
+                if v[1] - ground < 0.05 {
+                    out.inside_grounded += 1;
+                } else if let (_, Some((Shape::Box { half }, q))) =
+                    nearest_shape(&inverse, glam::Vec3::from_slice(&v[..3]))
+                {
+                    let near_faces = (half.abs() - q.abs())
+                        .cmplt(glam::Vec3::splat(0.05))
+                        .bitmask()
+                        .count_ones();
+                    out.inside_box_edge += (near_faces >= 2) as u32;
+                }
             }
             nearest = nearest.min(d);
         }
@@ -95,6 +109,24 @@ pub fn penetration(ctx: &GpuContext, scene: &Scene, field: &Field, sim: &Simulat
         0.0
     };
     Ok(out)
+}
+
+/// The signed distance (m) from `p` to the nearest of the placed shapes
+/// (shape, object from world, scale), with that shape and `p` in its
+/// object space.
+fn nearest_shape<'a>(
+    placed: &'a [(&'a Shape, glam::Mat4, f32)],
+    p: glam::Vec3,
+) -> (f32, Option<(&'a Shape, glam::Vec3)>) {
+    let mut best = (f32::INFINITY, None);
+    for (s, m, scale) in placed {
+        let q = m.transform_point3(p);
+        let d = s.signed_distance(q) * scale;
+        if d < best.0 {
+            best = (d, Some((*s, q)));
+        }
+    }
+    best
 }
 
 fn all_passes(rows: &[&Row]) -> Vec<&'static str> {
@@ -254,13 +286,16 @@ fn penetration_notes(s: &mut String, rows: &[&Row]) {
         };
         let _ = writeln!(
             s,
-            "- {}, {model:?}{default}: {} clumps in contact, {} of {} refined vertices > 1 mm inside a true shape ({:.1} %), \
+            "- {}, {model:?}{default}: {} clumps in contact, {} of {} refined vertices > 1 mm inside a true shape ({:.1} %; \
+{} of them within 5 cm of the ground, {} others by a box's edge), \
 {} > 1 cm ({:.1} %; {} of them of clumps rooted within 5 cm of the shape, {} within 5 cm of the ground), deepest {:.1} mm; mean gap between a contact clump and the true surface {:.1} mm",
             r.variant.name,
             p.clumps,
             p.inside,
             p.vertices,
             pct(p.inside, p.vertices),
+            p.inside_grounded,
+            p.inside_box_edge,
             p.inside_cm,
             pct(p.inside_cm, p.vertices),
             p.inside_cm_rooted,
@@ -335,7 +370,7 @@ pub fn json(h: &Header, rows: &[Row], c: &Ceilings) -> String {
             });
             if let Some(p) = r.penetration {
                 o["penetration"] = json!({
-                    "clumps": p.clumps, "vertices": p.vertices, "inside": p.inside, "inside_cm": p.inside_cm, "inside_cm_rooted": p.inside_cm_rooted, "inside_cm_grounded": p.inside_cm_grounded,
+                    "clumps": p.clumps, "vertices": p.vertices, "inside": p.inside, "inside_grounded": p.inside_grounded, "inside_box_edge": p.inside_box_edge, "inside_cm": p.inside_cm, "inside_cm_rooted": p.inside_cm_rooted, "inside_cm_grounded": p.inside_cm_grounded,
                     "max_depth_mm": p.max_depth_mm, "mean_gap_mm": p.mean_gap_mm,
                 });
             }
