@@ -230,14 +230,15 @@ impl MeshLods {
         let levels = LOD_PARTS.map(|parts| {
             let (v, i) = clustered(mesh, 2.0 * radius / parts);
             let n = i.len() as u32;
-            match &finer {
-                Some(f) if f.2 <= n => f.clone(),
+            let level = match finer.take() {
+                Some(f) if f.2 <= n => f,
                 _ => {
                     let (vb, ib) = crate::sim::upload_vertex_buffers(device, &v, &i);
-                    finer = Some((vb, ib, n));
-                    finer.clone().expect("just set")
+                    (vb, ib, n)
                 }
-            }
+            };
+            finer = Some(level.clone());
+            level
         });
         Self { radius, levels }
     }

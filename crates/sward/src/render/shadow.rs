@@ -376,13 +376,7 @@ mod tests {
     #[test]
     fn nearest_contacts_match_a_stable_sort() {
         use crate::base::rng::{pcg, rand01};
-        let seed = std::env::var("SWARD_TEST_SEED").ok().and_then(|s| s.parse().ok());
-        let seed: u32 = seed.unwrap_or_else(|| {
-            let t = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH);
-            t.unwrap().as_nanos() as u32
-        });
-        eprintln!("nearest contacts: seed {seed} (rerun with SWARD_TEST_SEED={seed})");
-        let mut h = seed;
+        let mut h = crate::base::rng::test_seed("nearest contacts");
         let mut next = || {
             h = pcg(h);
             rand01(h)

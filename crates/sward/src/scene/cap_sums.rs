@@ -141,12 +141,7 @@ mod tests {
 
     #[test]
     fn the_tree_sums_what_testing_each_facing_sums() {
-        let seed = std::env::var("SWARD_TEST_SEED").ok().and_then(|s| s.parse().ok());
-        let seed: u32 = seed.unwrap_or_else(|| {
-            let t = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH);
-            t.unwrap().as_nanos() as u32
-        });
-        eprintln!("cap sums: seed {seed} (rerun with SWARD_TEST_SEED={seed})");
+        let seed = crate::base::rng::test_seed("cap sums");
         let queries = random_facings(seed ^ 0x5eed, 60);
         for (k, n) in [33, 100, 1000, 5000].into_iter().enumerate() {
             let facings = random_facings(seed.wrapping_add(k as u32), n);

@@ -550,11 +550,10 @@ impl Simulation {
             let m = c.transform.matrix();
             let shape = self.shapes.get(c.shape);
             let (cube_c, half) = shape.cube;
-            let (sc, r) = shape.sphere;
             ColliderGpu {
                 world_from_object: m.to_cols_array_2d(),
                 object_from_world: m.inverse().to_cols_array_2d(),
-                sphere: m.transform_point3(sc).extend(r * c.transform.scale).to_array(),
+                sphere: self.world_sphere(c).to_array(),
                 cube: cube_c.extend(half).to_array(),
                 map: c.shape,
                 ..Default::default()
@@ -572,13 +571,16 @@ impl Simulation {
 
     /// Colliders' world bounding spheres (centre, radius).
     pub fn collider_spheres(&self) -> impl Iterator<Item = glam::Vec4> + '_ {
-        self.colliders.iter().flatten().map(|c| {
-            let (centre, r) = self.shapes.get(c.shape).sphere;
-            c.transform
-                .matrix()
-                .transform_point3(centre)
-                .extend(r * c.transform.scale)
-        })
+        self.colliders.iter().flatten().map(|c| self.world_sphere(c))
+    }
+
+    /// A collider's shape's bounding sphere placed by its transform.
+    fn world_sphere(&self, c: &Collider) -> glam::Vec4 {
+        let (centre, r) = self.shapes.get(c.shape).sphere;
+        c.transform
+            .matrix()
+            .transform_point3(centre)
+            .extend(r * c.transform.scale)
     }
 
     /// Leaf states of the last step (node index, state), for the debug overlay.

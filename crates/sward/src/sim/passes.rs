@@ -24,20 +24,11 @@ pub struct WorkList {
     pub words: Vec<u32>,
 }
 
-/// Splits clump ranges into chunks of at most 64 clumps; range k's chunks
-/// carry `lists(k)` (the recover pass's are empty).
-pub fn work_list<'a>(ranges: &[Range<u32>], lists: impl Fn(usize) -> &'a [u32]) -> WorkList {
-    let mut out = WorkList {
-        chunks: 0,
-        words: Vec::new(),
-    };
-    out.fill(ranges, lists);
-    out
-}
-
 impl WorkList {
-    /// [`work_list`] into this list, reusing its words' allocation: the
-    /// chunk headers, then each range's list.
+    /// Splits clump ranges into chunks of at most 64 clumps; range k's
+    /// chunks carry `lists(k)` (the recover pass's are empty). Refills this
+    /// list, reusing its words' allocation: the chunk headers, then each
+    /// range's list.
     pub fn fill<'a>(&mut self, ranges: &[Range<u32>], lists: impl Fn(usize) -> &'a [u32]) {
         self.chunks = ranges.iter().map(|r| r.len().div_ceil(CHUNK as usize) as u32).sum();
         self.words.clear();
