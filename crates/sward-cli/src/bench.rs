@@ -109,15 +109,16 @@ pub struct Variant {
     pub view: View,
     /// Measure how far blades end up inside the true collider shapes.
     pub penetration: bool,
-    /// One collider of this shape and motion instead of the scene's
-    /// (the contact sweep).
+    /// Colliders of this shape and motion instead of the scene's (the
+    /// contact sweep).
     pub contact: Option<ContactCase>,
     /// Wait for each frame's statistics before the next (how the frame
     /// loop ran before the layer: a baseline of the "loop" sweep).
     pub blocking: bool,
 }
 
-/// One collider crossing the field through its centre (the contact sweep).
+/// A shape and motion of the contact sweep: [`CONTACT_LANES`] colliders
+/// crossing the field's middle side by side.
 #[derive(Clone, Debug)]
 pub struct ContactCase {
     pub shape: motion::Shape,
@@ -545,10 +546,9 @@ fn loop_sweep(_: &BenchArgs, add: &mut Add<'_>) {
     }
 }
 
-/// Issue 31's shapes and motions, each 16 colliders crossing 250k clumps,
-/// with the penetration measured after the last step; then the sphere and
-/// the torus with finer maps and with bounding spheres (causes). `--quick`
-/// runs the first case only.
+/// Issue 31's shapes and motions, each [`CONTACT_LANES`] colliders crossing
+/// 250k clumps, with the penetration measured after the last step; then
+/// the causes, one changed at a time. `--quick` runs the first case only.
 fn contact_sweep(a: &BenchArgs, add: &mut Add<'_>) {
     use motion::{Motion, Shape};
     let arch = ColliderMesh::parse_obj(include_str!("../../../scenes/arch.obj"), "scenes/arch.obj")
@@ -561,72 +561,7 @@ fn contact_sweep(a: &BenchArgs, add: &mut Add<'_>) {
         heading,
         map_mesh: None,
     };
-    let sphere = Shape::Sphere { radius: 0.5 };
-    let torus = Shape::Torus { major: 0.6, minor: 0.2 };
-    let bx = Shape::Box {
-        half: glam::Vec3::new(0.5, 0.4, 0.5),
-    };
-    let cases = [
-        (
-            "sphere r 0.5 m, rolling 1.5 m/s",
-            case(sphere.clone(), Motion::Roll, 1.0, 1.5, 0.0),
-        ),
-        (
-            "box 1 x 0.8 x 1 m, sliding 1.5 m/s",
-            case(bx.clone(), Motion::Slide, 1.0, 1.5, 0.0),
-        ),
-        (
-            "capsule r 0.3 m, 0.8 m long, sliding",
-            case(
-                Shape::Capsule {
-                    radius: 0.3,
-                    half_length: 0.4,
-                },
-                Motion::Slide,
-                1.0,
-                1.5,
-                0.0,
-            ),
-        ),
-        (
-            "torus 0.6 / 0.2 m, sliding",
-            case(torus.clone(), Motion::Slide, 1.0, 1.5, 0.0),
-        ),
-        (
-            "scenes/arch.obj (concave), sliding",
-            case(Shape::Mesh(std::sync::Arc::new(arch)), Motion::Slide, 1.0, 1.5, 0.0),
-        ),
-        (
-            "sphere scaled 1.6x, rolling",
-            case(sphere.clone(), Motion::Roll, 1.6, 1.5, 0.0),
-        ),
-        (
-            "box yawed 30 deg, sliding",
-            case(bx, Motion::Slide, 1.0, 1.5, 30f32.to_radians()),
-        ),
-        (
-            "sphere at 10 m/s, rolling",
-            case(sphere.clone(), Motion::Roll, 1.0, 10.0, 0.0),
-        ),
-    ];
-    let take = if a.quick { 1 } else { cases.len() };
-    for (name, c) in cases.iter().take(take) {
-        add("contact", (*name).into(), &|v| {
-            v.clumps = 250_000;
-            v.colliders = CONTACT_LANES;
-            v.penetration = true;
-            v.contact = Some(c.clone());
-        });
-    }
-    if a.quick {
-        return;
-    }
-    // Causes, one at a time: finer maps; bounding spheres; the sphere's
-    // maps from a mesh of 64 rings (its facets 0.3 mm inside the true
-    // sphere, against 4.8 mm for the 16 rings of `Shape::mesh`); more
-    // spring iterations; the fast ball with all of those.
-    let fine_ball = ColliderMesh::sphere(0.5, 64).expect("a sphere");
-    let mut cause = |name: &str, c: &ContactCase, f: &dyn Fn(&mut Variant)| {
+    let mut run = |name: &str, c: &ContactCase, f: &dyn Fn(&mut Variant)| {
         add("contact", name.into(), &|v| {
             v.clumps = 250_000;
             v.colliders = CONTACT_LANES;
@@ -635,38 +570,57 @@ fn contact_sweep(a: &BenchArgs, add: &mut Add<'_>) {
             f(v);
         });
     };
+    let same = |_: &mut Variant| {};
+    let sphere = Shape::Sphere { radius: 0.5 };
+    let bx = Shape::Box {
+        half: glam::Vec3::new(0.5, 0.4, 0.5),
+    };
+    let capsule = Shape::Capsule {
+        radius: 0.3,
+        half_length: 0.4,
+    };
     let ball = case(sphere.clone(), Motion::Roll, 1.0, 1.5, 0.0);
+    let cube = case(bx.clone(), Motion::Slide, 1.0, 1.5, 0.0);
+    let ring = case(Shape::Torus { major: 0.6, minor: 0.2 }, Motion::Slide, 1.0, 1.5, 0.0);
+    run("sphere r 0.5 m, rolling 1.5 m/s", &ball, &same);
+    if a.quick {
+        return;
+    }
+    run("box 1 x 0.8 x 1 m, sliding 1.5 m/s", &cube, &same);
+    let pill = case(capsule, Motion::Slide, 1.0, 1.5, 0.0);
+    run("capsule r 0.3 m, 0.8 m long, sliding", &pill, &same);
+    run("torus 0.6 / 0.2 m, sliding", &ring, &same);
+    let arch = case(Shape::Mesh(std::sync::Arc::new(arch)), Motion::Slide, 1.0, 1.5, 0.0);
+    run("scenes/arch.obj (concave), sliding", &arch, &same);
+    let big = case(sphere.clone(), Motion::Roll, 1.6, 1.5, 0.0);
+    run("sphere scaled 1.6x, rolling", &big, &same);
+    let yawed = case(bx, Motion::Slide, 1.0, 1.5, 30f32.to_radians());
+    run("box yawed 30 deg, sliding", &yawed, &same);
+    let fast = case(sphere, Motion::Roll, 1.0, 10.0, 0.0);
+    run("sphere at 10 m/s, rolling", &fast, &same);
+
+    // Causes, one at a time: finer maps; bounding spheres; the sphere's
+    // maps from a mesh of 64 rings (its facets 0.3 mm inside the true
+    // sphere, against 4.8 mm for the 16 rings of `Shape::mesh`); more
+    // spring iterations; the fast ball with all of those.
     let fine = ContactCase {
-        map_mesh: Some(fine_ball),
+        map_mesh: Some(ColliderMesh::sphere(0.5, 64).expect("a sphere")),
         ..ball.clone()
     };
-    let ring = case(torus, Motion::Slide, 1.0, 1.5, 0.0);
-    let cube = case(
-        Shape::Box {
-            half: glam::Vec3::new(0.5, 0.4, 0.5),
-        },
-        Motion::Slide,
-        1.0,
-        1.5,
-        0.0,
-    );
     let res256 = |v: &mut Variant| v.sim.cube_resolution = 256;
     let spheres = |v: &mut Variant| v.sim.collider_model = ColliderModel::BoundingSphere;
     let springs8 = |v: &mut Variant| v.sim.spring_iterations = 8;
-    cause("sphere, 256-texel maps", &ball, &res256);
-    cause("sphere, bounding spheres", &ball, &spheres);
-    cause("sphere, maps from 64 rings", &fine, &|_| {});
-    cause("sphere, maps from 64 rings, 256 texels", &fine, &res256);
-    cause("sphere, 8 spring iterations", &ball, &springs8);
-    cause("torus, 256-texel maps", &ring, &res256);
-    cause("torus, bounding spheres", &ring, &spheres);
-    cause("box, 256-texel maps", &cube, &res256);
-    cause("box, 8 spring iterations", &cube, &springs8);
-    let fast = ContactCase {
-        speed: 10.0,
-        ..fine.clone()
-    };
-    cause("sphere at 10 m/s, maps from 64 rings, 256 texels", &fast, &res256);
+    run("sphere, 256-texel maps", &ball, &res256);
+    run("sphere, bounding spheres", &ball, &spheres);
+    run("sphere, maps from 64 rings", &fine, &same);
+    run("sphere, maps from 64 rings, 256 texels", &fine, &res256);
+    run("sphere, 8 spring iterations", &ball, &springs8);
+    run("torus, 256-texel maps", &ring, &res256);
+    run("torus, bounding spheres", &ring, &spheres);
+    run("box, 256-texel maps", &cube, &res256);
+    run("box, 8 spring iterations", &cube, &springs8);
+    let fine_fast = ContactCase { speed: 10.0, ..fine };
+    run("sphere at 10 m/s, maps from 64 rings, 256 texels", &fine_fast, &res256);
 }
 
 fn baselines(a: &BenchArgs, add: &mut Add<'_>) {
