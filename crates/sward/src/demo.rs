@@ -257,7 +257,14 @@ impl Renderer {
             self.terrain.refresh_extent(&ctx.queue, scene, maps);
             self.edit_revision = layer.edit_revision();
         }
-        self.terrain.follow(&ctx.queue, scene, maps, camera.eye);
+        // A streamed field's grass stands only near the eye (its tiles
+        // within the radius, and those generated ahead).
+        let reach = layer.field().stream().map(|s| {
+            let c = s.config();
+            c.radius + c.prefetch + layer.field().config.tile_size * std::f32::consts::SQRT_2
+        });
+        self.terrain
+            .follow(&ctx.device, &ctx.queue, scene, maps, camera.eye, reach);
         let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("sward demo frame"),
         });
@@ -342,17 +349,21 @@ impl Renderer {
         ctx.queue.write_buffer(&self.frame, 0, bytemuck::bytes_of(&uniform));
     }
 
-    /// The terrain's colour and the sky, after the grass (the frame's last
-    /// pass, resolved): the grass covers most of the ground, so the depth
-    /// test (at the terrain's own depth, from the depth pass) rejects most
-    /// of the terrain's samples before they are shaded or written. On a
-    /// fill-bound GPU (an H200's few raster units) the terrain shaded
-    /// before the grass cost 1.5 ms at 1080p 4x MSAA, after it 0.6 ms.
+    /// The terrain's colour, after the grass: the grass covers most of the
+    /// ground, so the depth test rejects most of the terrain's samples
+    /// before they are shaded or written. On a fill-bound GPU (an H200's
+    /// few raster units) the terrain shaded before the grass cost 1.5 ms at
+    /// 1080p 4x MSAA, after it 0.15 ms. Then the sky and the MSAA resolve,
+    /// a pass of their own (timed apart: the resolve is most of it).
     fn record_ground(&mut self, enc: &mut wgpu::CommandEncoder, layer: &mut GrassLayer) {
-        let ts = layer.render_pass_timestamps("terrain");
-        let mut pass = self.load_pass(enc, "sward terrain + sky pass", ts, true);
-        self.terrain
-            .draw(&mut pass, &self.lighting.group, terrain::TerrainPhase::Colour);
+        {
+            let ts = layer.render_pass_timestamps("terrain");
+            let mut pass = self.load_pass(enc, "sward terrain pass", ts, false);
+            self.terrain
+                .draw(&mut pass, &self.lighting.group, terrain::TerrainPhase::Colour);
+        }
+        let ts = layer.render_pass_timestamps("sky + resolve");
+        let mut pass = self.load_pass(enc, "sward sky pass", ts, true);
         // After the terrain: the depth test skips the sky behind it.
         self.sky.draw(&mut pass);
     }
@@ -386,6 +397,13 @@ impl Renderer {
             sc.colliders
                 .extend(handles.map(|(mesh, m, v, i)| (m, v.clone(), i.clone(), mesh.indices.len() as u32)));
         }
+        // Nearest first: the depth test then rejects the samples of
+        // colliders behind others before they are shaded (the herd's mesh
+        // pass 0.51 -> 0.48 ms on an H200). Instanced draws keep the order.
+        let eye = camera.eye;
+        let distance = |m: &glam::Mat4| m.w_axis.truncate().distance_squared(eye);
+        sc.colliders
+            .sort_unstable_by(|a, b| distance(&a.0).total_cmp(&distance(&b.0)));
         // Pixels per metre at unit distance.
         let px = 0.5 * self.config.height as f32 / (0.5 * camera.fov_y).tan();
         let lods = &self.mesh_lods;

@@ -50,6 +50,7 @@ const PASS_ORDER: &[&str] = &[
     "grass quads",
     "refined meshes",
     "terrain",
+    "sky + resolve",
     "cube maps",
     "collision",
     "recover",

@@ -1,12 +1,14 @@
 //! The terrain pass: the heightfield mesh, and near the eye, where that
 //! mesh is coarser than the heightfield (a large terrain), a patch at the
 //! heightfield's own spacing, so the ground under the grass is the ground
-//! the grass stands on.
+//! the grass stands on. Where the grass stands only near the eye (a
+//! streamed field) the patch is that fine only under the grass, in rings
+//! of doubling spacing beyond it ([`Terrain::mesh_patch`]).
 
-use crate::gpu::layout::{GroupLayout, Slot};
+use crate::gpu::layout::GroupLayout;
 use crate::render::common::{self, TargetState};
 use crate::scene::terrain::TerrainVertex;
-use crate::{LayoutMaps, Scene};
+use crate::{LayoutMaps, Scene, Terrain};
 use glam::{UVec2, Vec2};
 use wgpu::util::DeviceExt;
 
@@ -15,17 +17,15 @@ const MAX_QUADS: u32 = 256;
 /// Quads per side of the detail patch about the eye.
 const PATCH_QUADS: u32 = 512;
 
-/// One mesh and the bind group it is drawn with (its hole rectangle).
+/// One mesh's buffers.
 struct Mesh {
     vertices: wgpu::Buffer,
     indices: wgpu::Buffer,
     index_count: u32,
-    hole: wgpu::Buffer,
-    group: wgpu::BindGroup,
 }
 
-/// The patch about the eye, rebuilt when the eye has moved a fifth of its
-/// side from the centre.
+/// The patch about the eye, rebuilt before the eye leaves the middle of
+/// its finest ring.
 struct Detail {
     mesh: Mesh,
     /// Sample index of its lower corner; `None` until first placed.
@@ -33,33 +33,37 @@ struct Detail {
     rect: (Vec2, Vec2),
     /// Metres its skirt hangs down.
     skirt: f32,
+    /// Samples either side of its centre at the heightfield's spacing.
+    fine: u32,
+    /// Indices of the finest ring (the first ones): the ground under the
+    /// grass, where that stands only near the eye.
+    fine_indices: Option<u32>,
 }
 
 /// The terrain's two passes: its depth before the grass, its colour after.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TerrainPhase {
     /// Depth only (an occluder for the culling, and for the grass's depth
-    /// test): drawn with the meshes, before the grass.
+    /// test): drawn with the meshes, before the grass. Only the ground the
+    /// grass stands on: terrain beyond all grass hides none of it.
     Depth,
-    /// Shaded, where the depth test at equal depth finds the terrain still
-    /// in front: after the grass, which covers most of it, so most of the
-    /// terrain's samples are never shaded or written.
+    /// Shaded after the grass, which covers most of the ground, so most of
+    /// the terrain's samples fail the depth test before they are shaded or
+    /// written: at equal depth where the depth pass drew it, nearer than
+    /// what is there elsewhere (writing its depth).
     Colour,
 }
 
-/// Pipelines of one phase: without the hole test (the detail patch, or a
-/// whole mesh without one) and with it (the whole mesh around a placed
-/// detail patch drops its fragments over it).
-struct PhasePipelines {
-    plain: wgpu::RenderPipeline,
-    holed: wgpu::RenderPipeline,
-}
-
-/// Pipelines, meshes and bind groups of the terrain.
+/// Pipelines, meshes and bind group of the terrain.
 pub struct TerrainPass {
-    depth: PhasePipelines,
-    colour: PhasePipelines,
+    depth: wgpu::RenderPipeline,
+    colour: wgpu::RenderPipeline,
+    group: wgpu::BindGroup,
     whole: Mesh,
+    /// Quads per side (x, z) of the whole-terrain mesh.
+    whole_quads: UVec2,
+    /// The whole mesh's indices without the quads under the placed patch.
+    holed_indices: Vec<u32>,
     detail: Option<Detail>,
 }
 
@@ -69,17 +73,7 @@ fn extent_on<'a>(scene: &'a Scene, maps: &'a LayoutMaps) -> impl Fn(Vec2) -> f32
     move |p| maps.extent_at((p - scene.terrain.origin) / scene.terrain.size)
 }
 
-/// A hole rectangle (min x, min z, max x, max z) the fragment stage drops;
-/// this one is empty.
-const NO_HOLE: [f32; 4] = [1.0, 1.0, -1.0, -1.0];
-
-fn mesh(
-    device: &wgpu::Device,
-    layout: &GroupLayout,
-    frame: &wgpu::Buffer,
-    verts: &[TerrainVertex],
-    idx: &[u32],
-) -> Mesh {
+fn mesh(device: &wgpu::Device, verts: &[TerrainVertex], idx: &[u32]) -> Mesh {
     let init = |label, contents: &[u8], usage| {
         device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some(label),
@@ -87,12 +81,6 @@ fn mesh(
             usage: usage | wgpu::BufferUsages::COPY_DST,
         })
     };
-    let hole = init(
-        "sward terrain hole",
-        bytemuck::bytes_of(&NO_HOLE),
-        wgpu::BufferUsages::UNIFORM,
-    );
-    let group = layout.group(device, &[frame.as_entire_binding(), hole.as_entire_binding()]);
     Mesh {
         vertices: init(
             "sward terrain vertices",
@@ -105,9 +93,40 @@ fn mesh(
             wgpu::BufferUsages::INDEX,
         ),
         index_count: idx.len() as u32,
-        hole,
-        group,
     }
+}
+
+/// Samples either side of the patch's centre at the heightfield's spacing
+/// for grass standing within `reach` metres of the eye (`None`: grass
+/// everywhere, the whole patch fine). The eye may stray a quarter of that
+/// from the centre before the patch follows it.
+fn fine_samples(terrain: &Terrain, reach: Option<f32>) -> u32 {
+    match reach {
+        Some(r) => ((r / terrain.cell_size().min_element()) * 4.0 / 3.0).ceil() as u32,
+        None => PATCH_QUADS,
+    }
+}
+
+/// The detail patch of a terrain whose whole mesh is coarser than its
+/// heightfield (`None` otherwise), for grass within `reach` of the eye: a
+/// placeholder of the right size, placed at the first follow.
+fn detail(device: &wgpu::Device, scene: &Scene, reach: Option<f32>) -> Option<Detail> {
+    let t = &scene.terrain;
+    let coarse = scene.ground.is_none() && (t.resolution.0 - 1 > MAX_QUADS || t.resolution.1 - 1 > MAX_QUADS);
+    coarse.then(|| {
+        let fine = fine_samples(t, reach);
+        let patch = t.mesh_patch(UVec2::ZERO, PATCH_QUADS, fine, 0.0, |_| 0.0);
+        // Deep enough to hide where the coarse mesh lies below the patch.
+        let (lo, hi) = t.height_range(t.origin, t.origin + t.size);
+        Detail {
+            mesh: mesh(device, &patch.vertices, &patch.indices),
+            corner: None,
+            rect: patch.rect,
+            skirt: ((hi - lo) * 0.1).clamp(0.5, 20.0),
+            fine,
+            fine_indices: reach.map(|_| patch.fine_indices),
+        }
+    })
 }
 
 impl TerrainPass {
@@ -119,81 +138,83 @@ impl TerrainPass {
         scene: &Scene,
         samples: u32,
     ) -> Self {
-        let slots = [common::frame_slot(), Slot::uniform::<[f32; 4]>()];
-        let group = GroupLayout::new(device, "sward terrain", wgpu::ShaderStages::VERTEX_FRAGMENT, &slots);
+        let group = GroupLayout::new(
+            device,
+            "sward terrain",
+            wgpu::ShaderStages::VERTEX_FRAGMENT,
+            &[common::frame_slot()],
+        );
         let (verts, idx) = match &scene.ground {
             Some(g) => ground_vertices(g, &scene.maps),
             None => scene.terrain.mesh(MAX_QUADS, extent_on(scene, &scene.maps)),
         };
-        let whole = mesh(device, &group, frame, &verts, &idx);
+        let whole = mesh(device, &verts, &idx);
         let t = &scene.terrain;
-        let coarse = scene.ground.is_none() && (t.resolution.0 - 1 > MAX_QUADS || t.resolution.1 - 1 > MAX_QUADS);
-        let detail = coarse.then(|| {
-            // A placeholder of the right size, placed at the first frame.
-            let (v, i, rect) = t.mesh_patch(UVec2::ZERO, PATCH_QUADS, 0.0, |_| 0.0);
-            // Deep enough to hide where the coarse mesh lies below the patch.
-            let (lo, hi) = t.height_range(t.origin, t.origin + t.size);
-            Detail {
-                mesh: mesh(device, &group, frame, &v, &i),
-                corner: None,
-                rect,
-                skirt: ((hi - lo) * 0.1).clamp(0.5, 20.0),
-            }
-        });
         let layout = common::lit_layout(device, "sward terrain pipeline layout", &group.layout, lighting);
         let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32];
         let buffers = [Some(common::vertex_layout::<TerrainVertex>(&attributes))];
-        // The colour pass tests at equal depth and writes none.
-        let state = TargetState {
-            depth: false,
-            ..TargetState::opaque(samples)
-        };
         let module = crate::shaders::TERRAIN.module(device);
-        let make = |label: &str, hole: u32, phase: TerrainPhase| {
-            let constants = [("HOLE", hole as f64)];
-            let options = wgpu::PipelineCompilationOptions {
-                constants: &constants,
-                ..Default::default()
-            };
-            let (entry, write_mask, depth) = match phase {
-                TerrainPhase::Depth => ("fs_depth", wgpu::ColorWrites::empty(), TargetState::opaque(samples)),
-                TerrainPhase::Colour => ("fs_main", wgpu::ColorWrites::ALL, state),
+        let make = |phase: TerrainPhase| {
+            let opaque = TargetState::opaque(samples);
+            let (label, entry, write_mask, compare) = match phase {
+                TerrainPhase::Depth => (
+                    "sward terrain depth pipeline",
+                    "fs_depth",
+                    wgpu::ColorWrites::empty(),
+                    wgpu::CompareFunction::Less,
+                ),
+                // Equal where the depth pass drew it, nearer elsewhere.
+                TerrainPhase::Colour => (
+                    "sward terrain colour pipeline",
+                    "fs_main",
+                    wgpu::ColorWrites::ALL,
+                    wgpu::CompareFunction::LessEqual,
+                ),
             };
             let targets = [Some(wgpu::ColorTargetState {
                 write_mask,
-                ..depth.color_targets()[0].clone().expect("one colour target")
+                ..opaque.color_targets()[0].clone().expect("one colour target")
             })];
+            let depth_stencil = opaque.depth_stencil().map(|d| wgpu::DepthStencilState {
+                depth_compare: Some(compare),
+                ..d
+            });
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
                 layout: Some(&layout),
                 vertex: wgpu::VertexState {
                     module: &module,
                     entry_point: Some("vs_main"),
-                    compilation_options: options.clone(),
+                    compilation_options: Default::default(),
                     buffers: &buffers,
                 },
                 primitive: wgpu::PrimitiveState::default(),
-                depth_stencil: depth.depth_stencil(),
-                multisample: depth.multisample(),
+                depth_stencil,
+                multisample: opaque.multisample(),
                 fragment: Some(wgpu::FragmentState {
                     module: &module,
                     entry_point: Some(entry),
-                    compilation_options: options,
+                    compilation_options: Default::default(),
                     targets: &targets,
                 }),
                 multiview_mask: None,
                 cache: None,
             })
         };
-        let phase = |p: TerrainPhase, name: &str| PhasePipelines {
-            plain: make(&format!("sward terrain {name} pipeline"), 0, p),
-            holed: make(&format!("sward terrain {name} pipeline with a hole"), 1, p),
+        let whole_quads = match &scene.ground {
+            Some(_) => UVec2::ZERO,
+            None => UVec2::new(t.resolution.0 - 1, t.resolution.1 - 1)
+                .min(UVec2::splat(MAX_QUADS))
+                .max(UVec2::ONE),
         };
         Self {
-            depth: phase(TerrainPhase::Depth, "depth"),
-            colour: phase(TerrainPhase::Colour, "colour"),
+            depth: make(TerrainPhase::Depth),
+            colour: make(TerrainPhase::Colour),
+            group: group.group(device, &[frame.as_entire_binding()]),
             whole,
-            detail,
+            whole_quads,
+            holed_indices: Vec::new(),
+            detail: detail(device, scene, None),
         }
     }
 
@@ -213,18 +234,36 @@ impl TerrainPass {
         }
     }
 
-    /// Moves the detail patch (when there is one) to `eye`: rebuilt once the
-    /// eye is a fifth of its side from its centre, and the whole-terrain
-    /// mesh drops its fragments over it. `maps` give the ground colour (the
-    /// field's edited maps, or the scene's).
-    pub fn follow(&mut self, queue: &wgpu::Queue, scene: &Scene, maps: &LayoutMaps, eye: glam::Vec3) {
-        let Some(d) = &mut self.detail else { return };
+    /// Moves the detail patch (when there is one) to `eye`: rebuilt before
+    /// the eye leaves the middle of its finest ring, and the whole-terrain
+    /// mesh leaves out its quads under it. `reach`: metres about the eye
+    /// within which grass stands (a streamed field's), `None` for grass
+    /// everywhere; the patch is made again when it changes. `maps` give the
+    /// ground colour (the field's edited maps, or the scene's).
+    pub fn follow(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+        maps: &LayoutMaps,
+        eye: glam::Vec3,
+        reach: Option<f32>,
+    ) {
         let t = &scene.terrain;
+        let wanted = (fine_samples(t, reach), reach.is_some());
+        if self
+            .detail
+            .as_ref()
+            .is_some_and(|d| (d.fine, d.fine_indices.is_some()) != wanted)
+        {
+            self.detail = detail(device, scene, reach);
+        }
+        let Some(d) = &mut self.detail else { return };
         let cell = t.cell_size();
         let eye = Vec2::new(eye.x, eye.z);
-        let half = cell * (PATCH_QUADS / 2) as f32;
+        let stray = cell * (0.4 * (PATCH_QUADS / 2) as f32).min(0.25 * d.fine as f32);
         let centre = (d.rect.0 + d.rect.1) * 0.5;
-        if d.corner.is_some() && ((eye - centre).abs() / half).max_element() < 0.4 {
+        if d.corner.is_some() && ((eye - centre).abs() / stray).max_element() < 1.0 {
             return;
         }
         // The corner mesh_patch would use: the patch stays inside the terrain.
@@ -237,39 +276,65 @@ impl TerrainPass {
         if d.corner == Some(corner) {
             return;
         }
-        let (v, i, rect) = t.mesh_patch(corner, PATCH_QUADS, d.skirt, extent_on(scene, maps));
-        queue.write_buffer(&d.mesh.vertices, 0, bytemuck::cast_slice(&v));
-        queue.write_buffer(&d.mesh.indices, 0, bytemuck::cast_slice(&i));
-        // The whole mesh stops two of its quads inside the patch: where the
-        // two overlap, a ray cannot pass between them to the sky.
-        let band = 2.0 * t.size / MAX_QUADS as f32;
-        let hole = [
-            rect.0.x + band.x,
-            rect.0.y + band.y,
-            rect.1.x - band.x,
-            rect.1.y - band.y,
-        ];
-        queue.write_buffer(&self.whole.hole, 0, bytemuck::bytes_of(&hole));
+        let patch = t.mesh_patch(corner, PATCH_QUADS, d.fine, d.skirt, extent_on(scene, maps));
+        queue.write_buffer(&d.mesh.vertices, 0, bytemuck::cast_slice(&patch.vertices));
+        queue.write_buffer(&d.mesh.indices, 0, bytemuck::cast_slice(&patch.indices));
         d.corner = Some(corner);
-        d.rect = rect;
+        d.rect = patch.rect;
+        self.leave_out_of_whole(queue, t, patch.rect);
+    }
+
+    /// The whole mesh without its quads two of its quads inside `rect` (the
+    /// placed patch): where the two overlap, a ray cannot pass between them
+    /// to the sky.
+    fn leave_out_of_whole(&mut self, queue: &wgpu::Queue, t: &Terrain, rect: (Vec2, Vec2)) {
+        let n = self.whole_quads;
+        let quad = t.size / n.as_vec2();
+        let (lo, hi) = (rect.0 + 2.0 * quad, rect.1 - 2.0 * quad);
+        self.holed_indices.clear();
+        for j in 0..n.y {
+            for i in 0..n.x {
+                let a = t.origin + UVec2::new(i, j).as_vec2() * quad;
+                if a.cmpge(lo).all() && (a + quad).cmple(hi).all() {
+                    continue;
+                }
+                let a = j * (n.x + 1) + i;
+                let b = a + n.x + 1;
+                self.holed_indices.extend_from_slice(&[a, b, a + 1, a + 1, b, b + 1]);
+            }
+        }
+        queue.write_buffer(&self.whole.indices, 0, bytemuck::cast_slice(&self.holed_indices));
+        self.whole.index_count = self.holed_indices.len() as u32;
     }
 
     /// Draws the terrain (and the patch about the eye, once placed) in
-    /// `phase`: its depth, or its colour where that depth is still in front.
+    /// `phase`: the depth of the ground under the grass, or the colour of
+    /// all of it where it is in front.
     pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, lighting: &wgpu::BindGroup, phase: TerrainPhase) {
+        pass.set_bind_group(0, &self.group, &[]);
         pass.set_bind_group(1, lighting, &[]);
-        let p = match phase {
+        pass.set_pipeline(match phase {
             TerrainPhase::Depth => &self.depth,
             TerrainPhase::Colour => &self.colour,
-        };
-        let placed = self.detail.as_ref().filter(|d| d.corner.is_some()).map(|d| &d.mesh);
-        let whole = if placed.is_some() { &p.holed } else { &p.plain };
-        for (m, pipeline) in std::iter::once((&self.whole, whole)).chain(placed.map(|d| (d, &p.plain))) {
-            pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, &m.group, &[]);
+        });
+        let placed = self.detail.as_ref().filter(|d| d.corner.is_some());
+        // Grass near the eye only: its ground is the patch's finest ring.
+        let under_grass = placed.and_then(|d| d.fine_indices);
+        let draws = [
+            (placed.is_none() || under_grass.is_none() || phase == TerrainPhase::Colour)
+                .then_some((&self.whole, self.whole.index_count)),
+            placed.map(|d| {
+                let n = match phase {
+                    TerrainPhase::Depth => under_grass.unwrap_or(d.mesh.index_count),
+                    TerrainPhase::Colour => d.mesh.index_count,
+                };
+                (&d.mesh, n)
+            }),
+        ];
+        for (m, count) in draws.into_iter().flatten() {
             pass.set_vertex_buffer(0, m.vertices.slice(..));
             pass.set_index_buffer(m.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..m.index_count, 0, 0..1);
+            pass.draw_indexed(0..count, 0, 0..1);
         }
     }
 }

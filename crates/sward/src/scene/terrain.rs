@@ -31,6 +31,18 @@ pub struct TerrainVertex {
     pub extent: f32,
 }
 
+impl TerrainVertex {
+    /// Halfway between `a` and `b`: on the straight edge between them.
+    fn midpoint(a: &Self, b: &Self) -> Self {
+        let mid = |x: [f32; 3], y: [f32; 3]| (Vec3::from(x) + Vec3::from(y)) * 0.5;
+        Self {
+            position: mid(a.position, b.position).to_array(),
+            normal: mid(a.normal, b.normal).normalize_or(Vec3::Y).to_array(),
+            extent: (a.extent + b.extent) * 0.5,
+        }
+    }
+}
+
 fn check_size(size: Vec2) -> Result<()> {
     if !size.is_finite() || size.min_element() <= 0.0 {
         return Err(Error::invalid(
@@ -206,61 +218,157 @@ impl Terrain {
 }
 
 impl Terrain {
-    /// A square patch of `quads` x `quads` quads at the heightfield's own
-    /// spacing, its lower corner at sample `corner` (clamped to the
-    /// terrain), for a renderer that draws the ground near the eye finer
-    /// than a whole-terrain mesh can. A skirt hangs `skirt` metres down from
-    /// its border, so a coarser mesh around it leaves no crack. Returns the
-    /// mesh and the patch's ground rectangle.
+    /// A square patch of `quads` x `quads` quads about the eye, for a
+    /// renderer that draws the ground near the eye finer than a
+    /// whole-terrain mesh can; its lower corner at sample `corner` (clamped
+    /// to the terrain). Drawn in nested square rings (a geometry clipmap):
+    /// the innermost, `fine` samples either side of the patch's centre, at
+    /// the heightfield's own spacing; each ring around it twice as wide at
+    /// twice the spacing, the last one the patch's border. A `fine` of at
+    /// least half of `quads` gives one ring: the heightfield's spacing
+    /// everywhere. A ring's border samples between those of the coarser
+    /// ring outside it lie on the coarser ring's edges, so the rings meet
+    /// without cracks. A skirt hangs `skirt` metres down from the patch's
+    /// border, so a coarser mesh around it leaves no crack.
     pub fn mesh_patch(
         &self,
         corner: glam::UVec2,
         quads: u32,
+        fine: u32,
         skirt: f32,
         extent: impl Fn(Vec2) -> f32,
-    ) -> (Vec<TerrainVertex>, Vec<u32>, (Vec2, Vec2)) {
+    ) -> PatchMesh {
         let max = glam::UVec2::new(self.resolution.0 - 1, self.resolution.1 - 1);
-        let n = glam::UVec2::splat(quads).min(max).max(glam::UVec2::ONE);
+        let rings = PatchRings::new(quads.min(max.min_element()).max(1), fine);
+        let n = glam::UVec2::splat(rings.side).min(max);
         let corner = corner.min(max - n);
         let cell = self.cell_size();
         let at = |i: u32, j: u32| self.origin + (corner + glam::UVec2::new(i, j)).as_vec2() * cell;
-        let vertex = |p: Vec2, drop: f32| TerrainVertex {
-            position: [p.x, self.height(p) - drop, p.y],
-            normal: self.normal(p).to_array(),
-            extent: extent(p),
+        let vertex = |i: u32, j: u32, drop: f32| {
+            let p = at(i, j);
+            TerrainVertex {
+                position: [p.x, self.height(p) - drop, p.y],
+                normal: self.normal(p).to_array(),
+                extent: extent(p),
+            }
         };
-        let mut vertices = Vec::with_capacity(((n.x + 1) * (n.y + 1) + 4 * (n.x + n.y)) as usize);
-        for j in 0..=n.y {
-            for i in 0..=n.x {
-                vertices.push(vertex(at(i, j), 0.0));
+        let mut vertices = Vec::new();
+        let mut indices = Vec::new();
+        let mut inner: Option<(u32, u32)> = None;
+        let mut outer = 0;
+        let mut fine_indices = 0;
+        for (k, &(lo, hi)) in rings.squares.iter().enumerate() {
+            let step = 1 << k;
+            let w = (hi - lo) / step;
+            let base = vertices.len() as u32;
+            let id = |i: u32, j: u32| base + j * (w + 1) + i;
+            for j in 0..=w {
+                for i in 0..=w {
+                    vertices.push(vertex(lo + i * step, lo + j * step, 0.0));
+                }
             }
-        }
-        let mut indices = Vec::with_capacity((n.x * n.y * 6 + 12 * (n.x + n.y)) as usize);
-        for j in 0..n.y {
-            for i in 0..n.x {
-                let a = j * (n.x + 1) + i;
-                let b = a + n.x + 1;
-                indices.extend_from_slice(&[a, b, a + 1, a + 1, b, b + 1]);
+            if k + 1 < rings.squares.len() {
+                // Samples between the coarser ring's: onto its edges.
+                for e in (1..w).step_by(2) {
+                    for (m, a, b) in [
+                        (id(e, 0), id(e - 1, 0), id(e + 1, 0)),
+                        (id(e, w), id(e - 1, w), id(e + 1, w)),
+                        (id(0, e), id(0, e - 1), id(0, e + 1)),
+                        (id(w, e), id(w, e - 1), id(w, e + 1)),
+                    ] {
+                        let mid = TerrainVertex::midpoint(&vertices[a as usize], &vertices[b as usize]);
+                        vertices[m as usize] = mid;
+                    }
+                }
             }
+            for j in 0..w {
+                for i in 0..w {
+                    let (x, z) = (lo + i * step, lo + j * step);
+                    let inside = |(a, b): (u32, u32)| x >= a && z >= a && x + step <= b && z + step <= b;
+                    if inner.is_some_and(inside) {
+                        continue;
+                    }
+                    let (a, b) = (id(i, j), id(i, j + 1));
+                    indices.extend_from_slice(&[a, b, a + 1, a + 1, b, b + 1]);
+                }
+            }
+            if k == 0 {
+                fine_indices = indices.len() as u32;
+            }
+            inner = Some((lo, hi));
+            outer = base;
         }
-        // The border, once around, and a dropped copy of it.
-        let mut ring: Vec<(u32, u32)> = (0..n.x).map(|i| (i, 0)).collect();
-        ring.extend((0..n.y).map(|j| (n.x, j)));
-        ring.extend((1..=n.x).rev().map(|i| (i, n.y)));
-        ring.extend((1..=n.y).rev().map(|j| (0, j)));
+        // The border of the outer ring, once around, and a dropped copy of it.
+        let (lo, hi) = *rings.squares.last().expect("at least one ring");
+        let step = 1 << (rings.squares.len() - 1);
+        let w = (hi - lo) / step;
+        let mut ring: Vec<(u32, u32)> = (0..w).map(|i| (i, 0)).collect();
+        ring.extend((0..w).map(|j| (w, j)));
+        ring.extend((1..=w).rev().map(|i| (i, w)));
+        ring.extend((1..=w).rev().map(|j| (0, j)));
         let first = vertices.len() as u32;
         for &(i, j) in &ring {
-            vertices.push(vertex(at(i, j), skirt));
+            vertices.push(vertex(lo + i * step, lo + j * step, skirt));
         }
         let k = ring.len() as u32;
         for r in 0..k {
             let (i0, j0) = ring[r as usize];
             let (i1, j1) = ring[((r + 1) % k) as usize];
-            let (a, b) = (j0 * (n.x + 1) + i0, j1 * (n.x + 1) + i1);
+            let (a, b) = (outer + j0 * (w + 1) + i0, outer + j1 * (w + 1) + i1);
             let (c, d) = (first + r, first + (r + 1) % k);
             indices.extend_from_slice(&[a, c, b, b, c, d]);
         }
-        (vertices, indices, (at(0, 0), at(n.x, n.y)))
+        PatchMesh {
+            vertices,
+            indices,
+            rect: (at(0, 0), at(n.x, n.y)),
+            fine_indices,
+        }
+    }
+}
+
+/// A detail patch ([`Terrain::mesh_patch`]).
+pub struct PatchMesh {
+    /// Its vertices: each ring's grid, then the skirt's.
+    pub vertices: Vec<TerrainVertex>,
+    /// Its triangles: the finest ring's first.
+    pub indices: Vec<u32>,
+    /// Its ground rectangle (lower corner, upper corner).
+    pub rect: (Vec2, Vec2),
+    /// Indices of the finest ring (the first ones).
+    pub fine_indices: u32,
+}
+
+/// The rings of a detail patch ([`Terrain::mesh_patch`]): squares in
+/// samples from the patch's lower corner, ring `k` at a spacing of `2^k`
+/// samples (the last is the whole patch).
+struct PatchRings {
+    /// Samples per side of the patch.
+    side: u32,
+    /// Ring `k`'s square (low, high), the same on both axes.
+    squares: Vec<(u32, u32)>,
+}
+
+impl PatchRings {
+    fn new(side: u32, fine: u32) -> Self {
+        let fine = fine.max(1).next_multiple_of(2);
+        // As many rings as double before reaching the border, and a side
+        // that every ring's spacing divides (centre on the coarsest grid).
+        let mut levels = 1;
+        while fine << (levels - 1) < side / 2 {
+            levels += 1;
+        }
+        loop {
+            let side = if levels == 1 { side } else { side >> levels << levels };
+            let c = side / 2;
+            if levels == 1 || (fine << (levels - 2)) < c {
+                let mut squares: Vec<(u32, u32)> =
+                    (0..levels - 1).map(|k| (c - (fine << k), c + (fine << k))).collect();
+                squares.push((0, side));
+                return Self { side, squares };
+            }
+            levels -= 1;
+        }
     }
 }
 

@@ -6,12 +6,6 @@
 #import look.wgsl
 
 @group(0) @binding(0) var<uniform> frame: Frame;
-// Ground rectangle (min x, min z, max x, max z) drawn by a finer patch:
-// the whole-terrain mesh drops its fragments there. Rust: render::terrain.
-@group(0) @binding(1) var<uniform> hole: vec4<f32>;
-// 0 for a mesh with no hole (no discard, so the depth test runs before the
-// fragment stage: the terrain is drawn after the grass, behind most of it).
-override HOLE: u32 = 1u;
 
 struct VsIn {
     @location(0) position: vec3<f32>,
@@ -43,19 +37,15 @@ fn vs_main(v: VsIn) -> VsOut {
 
 // The depth pass: the terrain's depth before the grass (an occluder for the
 // culling and the grass's depth test), no colour.
+// No discard in either stage: the depth test runs before the fragment stage
+// (the colour pass comes after the grass, behind most of it).
 @fragment
 fn fs_depth(in: VsOut) -> @location(0) vec4<f32> {
-    if HOLE == 1u && all(in.world.xz > hole.xy) && all(in.world.xz < hole.zw) {
-        discard;
-    }
     return vec4<f32>(0.0);
 }
 
 @fragment
 fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
-    if HOLE == 1u && all(in.world.xz > hole.xy) && all(in.world.xz < hole.zw) {
-        discard;
-    }
     if frame.bare_ground == 1u {
         // Debug view: every visible terrain pixel, to measure the gaps.
         return vec4<f32>(1.0, 0.0, 1.0, 1.0);

@@ -538,7 +538,8 @@ fn the_detail_patch_lies_on_the_heightfield_and_its_skirt_below_it() {
     let seed = common::fresh_seed("detail patch");
     let t = Terrain::rolling_hills(Vec2::splat(2048.0), 14.0, 1025, seed).unwrap();
     let corner = glam::UVec2::new(pcg_in(seed, 900), pcg_in(seed ^ 5, 900));
-    let (v, idx, (lo, hi)) = t.mesh_patch(corner, 64, 3.0, |_| 1.0);
+    let patch = t.mesh_patch(corner, 64, 64, 3.0, |_| 1.0);
+    let (v, idx, (lo, hi)) = (patch.vertices, patch.indices, patch.rect);
     let cell = t.cell_size();
     assert!(
         (hi - lo - cell * 64.0).abs().max_element() < 1e-2,
@@ -562,8 +563,81 @@ fn the_detail_patch_lies_on_the_heightfield_and_its_skirt_below_it() {
     assert!(idx.iter().all(|&i| (i as usize) < v.len()));
     assert_eq!(idx.len(), 64 * 64 * 6 + 4 * 64 * 6);
     // Clamped to the terrain: a corner past the far edge still fits.
-    let (_, _, (lo, hi)) = t.mesh_patch(glam::UVec2::splat(5000), 64, 3.0, |_| 1.0);
+    let (lo, hi) = t.mesh_patch(glam::UVec2::splat(5000), 64, 64, 3.0, |_| 1.0).rect;
     assert!(hi.cmple(t.origin + t.size + 1e-3).all() && (hi - lo - cell * 64.0).abs().max_element() < 1e-2);
+}
+
+#[test]
+fn the_detail_patch_rings_meet_without_cracks_at_a_fraction_of_the_triangles() {
+    use std::collections::HashMap;
+    let seed = common::fresh_seed("detail rings");
+    let t = Terrain::rolling_hills(Vec2::splat(2048.0), 14.0, 1025, seed).unwrap();
+    let corner = glam::UVec2::new(pcg_in(seed, 700), pcg_in(seed ^ 9, 700));
+    let uniform = t.mesh_patch(corner, 256, 256, 3.0, |_| 1.0);
+    let rings = t.mesh_patch(corner, 256, 32, 3.0, |_| 1.0);
+    assert_eq!(uniform.rect, rings.rect, "the same ground rectangle");
+    assert_eq!(
+        uniform.fine_indices as usize,
+        uniform.indices.len() - 2048 * 3,
+        "one ring, then the skirt"
+    );
+    assert_eq!(rings.fine_indices, 64 * 64 * 6, "the finest ring first");
+    let (v, idx, uniform) = (rings.vertices, rings.indices, uniform.indices);
+    // Rings of 1, 2 and 4 samples' spacing: 20,480 triangles and the skirt's
+    // 512, against 131,072 and 2,048.
+    assert_eq!(idx.len() / 3, 20_480 + 512);
+    assert!(idx.len() * 6 < uniform.len(), "{} against {}", idx.len(), uniform.len());
+    // Vertices by ground position (on a 2 m grid) and whether of the
+    // skirt (the last vertices, one per border vertex of the outer ring).
+    type Key = (i64, i64, bool);
+    let mut height: HashMap<Key, f32> = HashMap::new();
+    let skirt_from = v.len() - 4 * 64;
+    let key = |i: u32| {
+        let p = Vec3::from(v[i as usize].position);
+        (
+            (p.x * 100.0).round() as i64,
+            (p.z * 100.0).round() as i64,
+            i as usize >= skirt_from,
+        )
+    };
+    let mut uses: HashMap<(Key, Key), u32> = HashMap::new();
+    for tri in idx.chunks_exact(3) {
+        for k in 0..3 {
+            let (a, b) = (key(tri[k]), key(tri[(k + 1) % 3]));
+            for (q, i) in [(a, tri[k]), (b, tri[(k + 1) % 3])] {
+                let y = v[i as usize].position[1];
+                let was = *height.entry(q).or_insert(y);
+                assert!((was - y).abs() < 1e-4, "two heights at {q:?}");
+            }
+            *uses.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    let single = |a: Key, b: Key| uses.get(&(a.min(b), a.max(b))) == Some(&1);
+    let mid = |a: Key, b: Key| ((a.0 + b.0) / 2, (a.1 + b.1) / 2, a.2);
+    let reflect = |p: Key, q: Key| (2 * q.0 - p.0, 2 * q.1 - p.1, p.2);
+    // An edge of a coarser ring whose halves are the finer ring's edges.
+    let coarse = |a: Key, b: Key| single(a, mid(a, b)) && single(mid(a, b), b);
+    let mut t_junctions = 0;
+    for (&(a, b), &n) in &uses {
+        assert!(n <= 2, "an edge of {n} triangles");
+        if n == 2 || (a.2 && b.2) {
+            continue; // inside the mesh, or the skirt's lower rim
+        }
+        let half = coarse(a, reflect(a, b)) || coarse(reflect(b, a), b);
+        assert!(coarse(a, b) || half, "an open edge at {a:?}-{b:?}: a crack");
+        if coarse(a, b) {
+            // The finer ring's sample on the coarser ring's edge.
+            let m = height[&mid(a, b)];
+            assert!(
+                (m - (height[&a] + height[&b]) * 0.5).abs() < 1e-4,
+                "a step at {:?}",
+                mid(a, b)
+            );
+            t_junctions += 1;
+        }
+    }
+    // Two rings' borders, 32 coarse edges a side each.
+    assert_eq!(t_junctions, 4 * (32 + 32));
 }
 
 fn pcg_in(seed: u32, n: u32) -> u32 {
