@@ -379,7 +379,7 @@ fn summarise(ctx: &GpuContext, a: &BenchArgs, v: &Variant, b: &Bench, s: Samples
         let sim_total: f64 = r
             .passes
             .iter()
-            .filter(|p| matches!(p.pass, "cube maps" | "collision" | "recover"))
+            .filter(|p| matches!(p.pass, "cube maps" | "distance volumes" | "collision" | "recover"))
             .map(|p| p.ms)
             .sum();
         frame.push(r.passes.iter().map(|p| p.ms).sum::<f64>());
@@ -582,45 +582,50 @@ fn contact_sweep(a: &BenchArgs, add: &mut Add<'_>) {
     let ball = case(sphere.clone(), Motion::Roll, 1.0, 1.5, 0.0);
     let cube = case(bx.clone(), Motion::Slide, 1.0, 1.5, 0.0);
     let ring = case(Shape::Torus { major: 0.6, minor: 0.2 }, Motion::Slide, 1.0, 1.5, 0.0);
-    run("sphere r 0.5 m, rolling 1.5 m/s", &ball, &same);
+    let arch = case(Shape::Mesh(std::sync::Arc::new(arch)), Motion::Slide, 1.0, 1.5, 0.0);
+    let fast = case(sphere.clone(), Motion::Roll, 1.0, 10.0, 0.0);
+    let shapes = [
+        ("sphere r 0.5 m, rolling 1.5 m/s", ball.clone()),
+        ("box 1 x 0.8 x 1 m, sliding 1.5 m/s", cube.clone()),
+        ("capsule r 0.3 m, 0.8 m long, sliding", case(capsule, Motion::Slide, 1.0, 1.5, 0.0)),
+        ("torus 0.6 / 0.2 m, sliding", ring.clone()),
+        ("scenes/arch.obj (concave), sliding", arch.clone()),
+        ("sphere scaled 1.6x, rolling", case(sphere.clone(), Motion::Roll, 1.6, 1.5, 0.0)),
+        ("box yawed 30 deg, sliding", case(bx, Motion::Slide, 1.0, 1.5, 30f32.to_radians())),
+        ("sphere at 10 m/s, rolling", fast.clone()),
+    ];
+    let quick = if a.quick { 1 } else { shapes.len() };
+    for (name, c) in &shapes[..quick] {
+        run(name, c, &same);
+    }
     if a.quick {
         return;
     }
-    run("box 1 x 0.8 x 1 m, sliding 1.5 m/s", &cube, &same);
-    let pill = case(capsule, Motion::Slide, 1.0, 1.5, 0.0);
-    run("capsule r 0.3 m, 0.8 m long, sliding", &pill, &same);
-    run("torus 0.6 / 0.2 m, sliding", &ring, &same);
-    let arch = case(Shape::Mesh(std::sync::Arc::new(arch)), Motion::Slide, 1.0, 1.5, 0.0);
-    run("scenes/arch.obj (concave), sliding", &arch, &same);
-    let big = case(sphere.clone(), Motion::Roll, 1.6, 1.5, 0.0);
-    run("sphere scaled 1.6x, rolling", &big, &same);
-    let yawed = case(bx, Motion::Slide, 1.0, 1.5, 30f32.to_radians());
-    run("box yawed 30 deg, sliding", &yawed, &same);
-    let fast = case(sphere, Motion::Roll, 1.0, 10.0, 0.0);
-    run("sphere at 10 m/s, rolling", &fast, &same);
-
-    // Causes, one at a time: finer maps; bounding spheres; the sphere's
-    // maps from a mesh of 64 rings (its facets 0.3 mm inside the true
-    // sphere, against 4.8 mm for the 16 rings of `Shape::mesh`); more
-    // spring iterations; the fast ball with all of those.
+    // The paper's cube maps on the same cases (the model before issue 31).
+    let cube_maps = |v: &mut Variant| v.sim.collider_model = ColliderModel::DistanceCubeMap;
+    for (name, c) in &shapes {
+        run(&format!("{name}, cube maps"), c, &cube_maps);
+    }
+    // Causes, one at a time: finer volumes; the sphere's volume from a
+    // mesh of 64 rings (its facets 0.3 mm inside the true sphere, against
+    // 4.8 mm for the 16 rings of `Shape::mesh`); more spring iterations;
+    // the bounding-sphere baseline.
     let fine = ContactCase {
         map_mesh: Some(ColliderMesh::sphere(0.5, 64).expect("a sphere")),
         ..ball.clone()
     };
-    let res256 = |v: &mut Variant| v.sim.cube_resolution = 256;
-    let spheres = |v: &mut Variant| v.sim.collider_model = ColliderModel::BoundingSphere;
+    let voxels64 = |v: &mut Variant| v.sim.volume_resolution = 64;
     let springs8 = |v: &mut Variant| v.sim.spring_iterations = 8;
-    run("sphere, 256-texel maps", &ball, &res256);
-    run("sphere, bounding spheres", &ball, &spheres);
-    run("sphere, maps from 64 rings", &fine, &same);
-    run("sphere, maps from 64 rings, 256 texels", &fine, &res256);
+    let spheres = |v: &mut Variant| v.sim.collider_model = ColliderModel::BoundingSphere;
+    run("sphere, 64³ voxels", &ball, &voxels64);
+    run("sphere, volume from 64 rings", &fine, &same);
+    run("sphere, volume from 64 rings, 64³ voxels", &fine, &voxels64);
+    run("box, 64³ voxels", &cube, &voxels64);
+    run("torus, 64³ voxels", &ring, &voxels64);
+    run("arch, 64³ voxels", &arch, &voxels64);
+    run("sphere at 10 m/s, 64³ voxels", &fast, &voxels64);
     run("sphere, 8 spring iterations", &ball, &springs8);
-    run("torus, 256-texel maps", &ring, &res256);
-    run("torus, bounding spheres", &ring, &spheres);
-    run("box, 256-texel maps", &cube, &res256);
-    run("box, 8 spring iterations", &cube, &springs8);
-    let fine_fast = ContactCase { speed: 10.0, ..fine };
-    run("sphere at 10 m/s, maps from 64 rings, 256 texels", &fine_fast, &res256);
+    run("sphere, bounding spheres", &ball, &spheres);
 }
 
 fn baselines(a: &BenchArgs, add: &mut Add<'_>) {
@@ -635,6 +640,7 @@ fn baselines(a: &BenchArgs, add: &mut Add<'_>) {
         v.sim.coarse_phase = false;
     });
     for (name, model) in [
+        ("(b) distance volumes", ColliderModel::DistanceVolume),
         ("(b) distance cube maps", ColliderModel::DistanceCubeMap),
         ("(b) bounding spheres", ColliderModel::BoundingSphere),
     ] {

@@ -28,6 +28,17 @@ pub enum Ambient {
     Paper,
 }
 
+/// What the collision pass pushes blades out of.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Colliders {
+    /// Each shape's signed distance volume: out along the distance's gradient (default).
+    Volumes,
+    /// The paper's distance cube maps, eq. (1)-(5).
+    CubeMaps,
+    /// Bounding spheres only (a baseline).
+    Spheres,
+}
+
 /// How deformed clumps recover.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Recover {
@@ -163,6 +174,12 @@ pub struct SceneArgs {
     /// Texels per side of each distance cube-map face.
     #[arg(long, default_value_t = SimConfig::default().cube_resolution)]
     pub cube_resolution: u32,
+    /// What blades are pushed out of.
+    #[arg(long, value_enum, default_value_t = Colliders::Volumes)]
+    pub colliders: Colliders,
+    /// Voxels per side of each shape's distance volume (a multiple of 4, 8..=128).
+    #[arg(long, default_value_t = SimConfig::default().volume_resolution)]
+    pub volume_resolution: u32,
     /// Quads per clump near the eye, at angles about its root (1 = the paper's single billboard).
     #[arg(long, default_value_t = sward::layer::CrossedQuads::default().quads)]
     pub crossed_quads: u32,
@@ -316,6 +333,12 @@ fn sim_config(a: &SceneArgs, base: &SimConfig, colliders: u32, shapes: u32) -> R
         },
         pool_capacity: a.pool.unwrap_or(base.pool_capacity),
         cube_resolution: a.cube_resolution,
+        volume_resolution: a.volume_resolution,
+        collider_model: match a.colliders {
+            Colliders::Volumes => sward::sim::ColliderModel::DistanceVolume,
+            Colliders::CubeMaps => sward::sim::ColliderModel::DistanceCubeMap,
+            Colliders::Spheres => sward::sim::ColliderModel::BoundingSphere,
+        },
         spring_iterations: a.springs,
         max_colliders: colliders.clamp(1, sward::sim::MAX_COLLIDERS),
         max_shapes: shapes.clamp(1, sward::sim::MAX_COLLIDER_SHAPES),
@@ -560,12 +583,14 @@ fn add_scene_colliders(scene: &Scene, layer: &mut GrassLayer, sc: &SimConfig) ->
     let gpu = layer.simulation().map_or(0, |s| s.gpu_bytes());
     let maps = layer.simulation().map_or(0, |s| s.shape_count());
     println!(
-        "collisions: {} colliders, {}x{} refined meshes, pool of {} ({:.1} MB GPU), {maps} {} texel cube maps (one per distinct mesh)",
+        "collisions: {} colliders, {}x{} refined meshes, pool of {} ({:.1} MB GPU), {maps} distinct meshes ({:?}: {}³ voxel volumes, {} texel cube maps)",
         scene.colliders.len(),
         sc.rows,
         sc.cols,
         sc.pool_capacity,
         gpu as f64 / 1e6,
+        sc.collider_model,
+        sc.volume_resolution,
         sc.cube_resolution
     );
     Ok(())

@@ -12,6 +12,7 @@
 #import wind.wgsl
 #import pose.wgsl
 #import collision.wgsl
+#import distance_volume.wgsl
 #import chunks.wgsl
 #import trail_mesh.wgsl
 
@@ -31,6 +32,8 @@
 @group(0) @binding(7) var<storage, read_write> free_slots: array<u32>;
 @group(0) @binding(8) var<storage, read_write> counters: PoolCounters;
 @group(0) @binding(9) var<storage, read_write> trails: array<vec2<u32>>;
+// Every shape's signed distance volume, stacked along depth (sim::volume).
+@group(0) @binding(10) var volumes: texture_3d<f32>;
 
 // Colliders tested against one clump: the first MAX_TOUCHING (by index)
 // whose bounding sphere meets the clump's, taken from the colliders its
@@ -52,12 +55,77 @@ fn push_out_of_sphere(p: vec3<f32>, s: vec4<f32>) -> vec4<f32> {
     return vec4<f32>(s.xyz + l * ((s.w + SPHERE_SKIN) / d), 1.0);
 }
 
+fn volume_voxel(i: vec3<u32>) -> f32 {
+    return textureLoad(volumes, i, 0).x;
+}
+
+// The collider's signed distance (x) and its gradient (yzw), object units,
+// trilinear in its volume at object point o; x = 1e30 outside the voxel
+// centres' box (outside the shape, whose cube lies a voxel inside).
+// Rust: sim::volume::cpu::DistanceVolume::sample.
+fn volume_sample(o: vec3<f32>, col: Collider) -> vec4<f32> {
+    let r = params.volume_resolution;
+    let g = volume_coords(o, col.cube, r);
+    if any(g < vec3<f32>(0.0)) || any(g > vec3<f32>(f32(r - 1u))) {
+        return vec4<f32>(1e30, 0.0, 0.0, 0.0);
+    }
+    let i0 = min(vec3<u32>(floor(g)), vec3<u32>(r - 2u));
+    let f = g - vec3<f32>(i0);
+    let b = vec3<u32>(i0.x, i0.y, i0.z + col.map * r);
+    let d000 = volume_voxel(b);
+    let d100 = volume_voxel(b + vec3<u32>(1u, 0u, 0u));
+    let d010 = volume_voxel(b + vec3<u32>(0u, 1u, 0u));
+    let d110 = volume_voxel(b + vec3<u32>(1u, 1u, 0u));
+    let d001 = volume_voxel(b + vec3<u32>(0u, 0u, 1u));
+    let d101 = volume_voxel(b + vec3<u32>(1u, 0u, 1u));
+    let d011 = volume_voxel(b + vec3<u32>(0u, 1u, 1u));
+    let d111 = volume_voxel(b + vec3<u32>(1u, 1u, 1u));
+    let value = mix(mix(mix(d000, d100, f.x), mix(d010, d110, f.x), f.y), mix(mix(d001, d101, f.x), mix(d011, d111, f.x), f.y), f.z);
+    let gx = mix(mix(d100 - d000, d110 - d010, f.y), mix(d101 - d001, d111 - d011, f.y), f.z);
+    let gy = mix(mix(d010 - d000, d110 - d100, f.x), mix(d011 - d001, d111 - d101, f.x), f.z);
+    let gz = mix(mix(d001 - d000, d101 - d100, f.x), mix(d011 - d010, d111 - d110, f.x), f.y);
+    let voxel = 2.0 * volume_half(col.cube.w, r) / f32(r);
+    return vec4<f32>(value, vec3<f32>(gx, gy, gz) / voxel);
+}
+
+// Unit v, or up where v has no length.
+fn direction_or_up(v: vec3<f32>) -> vec3<f32> {
+    let l = length(v);
+    return select(vec3<f32>(0.0, 1.0, 0.0), v / l, l > 0.0);
+}
+
+// Issue 31: a vertex inside the collider's distance volume moved out along
+// the distance's gradient, Newton steps onto the surface and VOLUME_SKIN
+// past it. Returns the position and whether it was inside.
+// Rust: sim::cpu::push_out (DistanceVolume::push_out).
+fn push_out_of_volume(p: vec3<f32>, col: Collider) -> vec4<f32> {
+    var o = (col.object_from_world * vec4<f32>(p, 1.0)).xyz;
+    var s = volume_sample(o, col);
+    if s.x >= 0.0 {
+        return vec4<f32>(p, 0.0);
+    }
+    // The volume measures object units; the uniform scale makes them metres.
+    let skin = VOLUME_SKIN / length(col.world_from_object[0].xyz);
+    for (var k = 0u; k < VOLUME_STEPS; k++) {
+        o -= direction_or_up(s.yzw) * (s.x - skin);
+        let next = volume_sample(o, col);
+        if next.x >= 0.5 * skin {
+            break;
+        }
+        s = next;
+    }
+    return vec4<f32>((col.world_from_object * vec4<f32>(o, 1.0)).xyz, 1.0);
+}
+
 // Eq. (1)-(5) for one vertex and one collider: returns the pushed-out
 // position and whether the vertex was inside.
 fn push_out(p: vec3<f32>, j: u32) -> vec4<f32> {
     let col = colliders[j];
     if params.collider_model == 1u {
         return push_out_of_sphere(p, col.sphere);
+    }
+    if params.collider_model == 2u {
+        return push_out_of_volume(p, col);
     }
     let o = (col.object_from_world * vec4<f32>(p, 1.0)).xyz;
     let res = params.cube_resolution;

@@ -35,13 +35,15 @@ struct SimParams {
     cube_resolution: u32,
     capacity: u32,
     chunk_count: u32,
-    // 0: distance cube maps (the paper), 1: bounding spheres (a baseline).
+    // 0: distance cube maps (the paper), 1: bounding spheres (a baseline),
+    // 2: distance volumes (issue 31).
     collider_model: u32,
     // Simulation clock (s): lasting trails' time (pose.wgsl).
     clock: f32,
     // 1: a clump leaving contact, or getting no slot, keeps a lasting trail.
     lasting_trails: u32,
-    _pad: u32,
+    // Voxels per side of the distance volumes.
+    volume_resolution: u32,
 }
 
 // Rust: sward::sim::gpu_types::SlotInfo.

@@ -9,6 +9,11 @@ pub const MAX_TOUCHING: u32 = 8;
 pub const SPHERE_SKIN: f32 = 1e-3;
 /// Vertices stay this far above the clump's root when pushed down.
 pub const GROUND_CLEARANCE: f32 = 0.01;
+/// Metres outside a collider's surface (by its distance volume) a pushed
+/// vertex lands.
+pub const VOLUME_SKIN: f32 = 1e-3;
+/// Newton steps onto a distance volume's surface a pushed vertex takes at most.
+pub const VOLUME_STEPS: u32 = 4;
 /// Fraction of a clump's height its quad reaches below the root, so the
 /// card's lower edge is hidden in the ground on slopes too.
 pub const ROOT_SINK: f32 = 0.12;
@@ -74,6 +79,8 @@ pub fn all() -> Vec<(&'static str, Value)> {
         ("MAX_TOUCHING", U32(MAX_TOUCHING)),
         ("SPHERE_SKIN", F32(SPHERE_SKIN)),
         ("GROUND_CLEARANCE", F32(GROUND_CLEARANCE)),
+        ("VOLUME_SKIN", F32(VOLUME_SKIN)),
+        ("VOLUME_STEPS", U32(VOLUME_STEPS)),
         ("ROOT_SINK", F32(ROOT_SINK)),
         ("TRIM_MAX_LOD", U32(TRIM_MAX_LOD)),
         ("OUTLINE_VERTICES", U32(OUTLINE_VERTICES)),

@@ -18,6 +18,8 @@ pub const CHUNKS: &str = include_str!("chunks.wgsl");
 pub const HEIGHTFIELD: &str = include_str!("heightfield.wgsl");
 /// Collision records, cube-map faces and refined-mesh helpers (§5).
 pub const COLLISION: &str = include_str!("collision.wgsl");
+/// Signed distance volumes: voxel geometry, nearest point and winding.
+pub const DISTANCE_VOLUME: &str = include_str!("distance_volume.wgsl");
 /// §6.1 volume lighting: AO, irradiance SH, two-sided grass light.
 pub const LIGHTING: &str = include_str!("lighting.wgsl");
 /// Up and the turned environment of a sky around a ground mesh.
@@ -103,6 +105,11 @@ pub const POSE_PROBE: Kernel = Kernel {
 pub const CUBEMAP: Kernel = Kernel {
     name: "cubemap.wgsl",
     body: include_str!("cubemap.wgsl"),
+};
+/// Issue 31: the signed distance volume of a collider shape.
+pub const DISTANCE_VOLUME_BAKE: Kernel = Kernel {
+    name: "distance_volume_bake.wgsl",
+    body: include_str!("distance_volume_bake.wgsl"),
 };
 /// §5.2-5.4 collision pass.
 pub const COLLIDE: Kernel = Kernel {
@@ -230,6 +237,7 @@ pub const MODULES: &[(&str, &str)] = &[
     ("chunks.wgsl", CHUNKS),
     ("heightfield.wgsl", HEIGHTFIELD),
     ("collision.wgsl", COLLISION),
+    ("distance_volume.wgsl", DISTANCE_VOLUME),
     ("sky_frame.wgsl", SKY_FRAME),
     ("lighting.wgsl", LIGHTING),
     ("look.wgsl", LOOK),
@@ -252,6 +260,7 @@ pub const ALL: &[Kernel] = &[
     SKY,
     POSE_PROBE,
     CUBEMAP,
+    DISTANCE_VOLUME_BAKE,
     COLLIDE,
     RECOVER,
     RELEASE_SLOTS,

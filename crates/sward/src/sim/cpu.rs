@@ -5,6 +5,8 @@
 use crate::field::clump::{Clump, NO_SLOT};
 use crate::field::trail::Trail;
 use crate::sim::cubemap::cpu::CubeMap;
+use crate::sim::volume::cpu::DistanceVolume;
+use crate::sim::ColliderModel;
 use crate::sim::gpu_types::{ColliderGpu, SimParams};
 use glam::{Mat4, Vec3};
 
@@ -12,15 +14,18 @@ use glam::{Mat4, Vec3};
 /// meets the clump's). Mirrors `MAX_TOUCHING` in `shaders/collide.wgsl`.
 pub const MAX_TOUCHING: usize = crate::shaders::constants::MAX_TOUCHING as usize;
 
-/// A collider as the kernels see it: its record and its cube map.
+/// A collider as the kernels see it: its record, its cube map and its
+/// distance volume.
 #[derive(Clone, Debug)]
 pub struct CpuCollider {
     /// The GPU record (transforms, sphere, cube).
     pub record: ColliderGpu,
     /// The distance cube map.
     pub map: CubeMap,
-    /// The baseline model: push out of the bounding sphere, ignore the map.
-    pub bounding_sphere_only: bool,
+    /// The distance volume (needed by [`ColliderModel::DistanceVolume`] only).
+    pub volume: Option<DistanceVolume>,
+    /// What blades are pushed out of.
+    pub model: ColliderModel,
 }
 
 /// The refined mesh of a deformed clump: current vertices and the pose at
@@ -52,14 +57,22 @@ pub fn wind_grid(q: &[Vec3; 4], rows: u32, cols: u32) -> Vec<Vec3> {
 
 /// Eq. (1)-(5) for one vertex and one collider: pushed-out position, or `None` outside.
 pub fn push_out(p: Vec3, col: &CpuCollider) -> Option<Vec3> {
-    if col.bounding_sphere_only {
-        let (c, r) = (Vec3::from_slice(&col.record.sphere[..3]), col.record.sphere[3]);
-        let d = p.distance(c);
-        return (d < r && d >= 1e-6).then(|| c + (p - c) * ((r + SPHERE_SKIN) / d));
-    }
     let o = Mat4::from_cols_array_2d(&col.record.object_from_world).transform_point3(p);
-    let (d, n) = col.map.inside(o)?;
     let world_from_object = Mat4::from_cols_array_2d(&col.record.world_from_object);
+    match col.model {
+        ColliderModel::BoundingSphere => {
+            let (c, r) = (Vec3::from_slice(&col.record.sphere[..3]), col.record.sphere[3]);
+            let d = p.distance(c);
+            return (d < r && d >= 1e-6).then(|| c + (p - c) * ((r + SPHERE_SKIN) / d));
+        }
+        ColliderModel::DistanceVolume => {
+            let volume = col.volume.as_ref().expect("the volume model needs the collider's volume");
+            let skin = crate::sim::volume::VOLUME_SKIN / world_from_object.x_axis.truncate().length();
+            return volume.push_out(o, skin).map(|o| world_from_object.transform_point3(o));
+        }
+        ColliderModel::DistanceCubeMap => {}
+    }
+    let (d, n) = col.map.inside(o)?;
     // d is measured in object space (the map); the uniform scale makes it metres.
     let scale = world_from_object.x_axis.truncate().length();
     let n = world_from_object.transform_vector3(n.normalize()).normalize();

@@ -70,15 +70,16 @@ pub struct SimParams {
     pub capacity: u32,
     /// Work chunks of this dispatch.
     pub chunk_count: u32,
-    /// 0 = distance cube maps, 1 = bounding spheres (baseline).
+    /// 0 = distance cube maps (the paper), 1 = bounding spheres (baseline),
+    /// 2 = distance volumes.
     pub collider_model: u32,
     /// The simulation clock (s, the sum of the steps' dt): lasting trails' time.
     pub clock: f32,
     /// 1: a clump leaving contact (or getting no slot) keeps a lasting trail
     /// instead of recovering in its slot ([`crate::field::trail`]).
     pub lasting_trails: u32,
-    /// Padding.
-    pub _pad: u32,
+    /// Voxels per side of the distance volumes.
+    pub volume_resolution: u32,
 }
 
 /// Mirrors `struct SlotInfo` in `shaders/collision.wgsl`.

@@ -4,6 +4,7 @@
 pub mod coarse;
 pub mod cpu;
 pub mod cubemap;
+pub mod volume;
 pub mod deformed;
 pub mod gpu_types;
 pub mod passes;
@@ -34,8 +35,14 @@ pub enum RecoverMode {
 /// What the collision pass tests blades against.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum ColliderModel {
-    /// The collider's distance cube map, eq. (1)-(3) (the paper).
+    /// The collider's signed distance volume ([`volume`]): a vertex inside
+    /// moves out along the distance's gradient onto the surface. Sees every
+    /// surface of a concave shape (issue 31).
     #[default]
+    DistanceVolume,
+    /// The collider's distance cube map, eq. (1)-(3) (the paper), kept for
+    /// comparison: six views along the cube's axes, pushed out along the
+    /// stored normal by the depth along a face's axis, eq. (4)-(5).
     DistanceCubeMap,
     /// Its bounding sphere only: the analytic-sphere approach of most engines
     /// (and Jahrmann & Wimmer 2017), kept as a baseline.
@@ -63,6 +70,8 @@ pub struct SimConfig {
     pub pool_capacity: u32,
     /// Texels per cube-map face side.
     pub cube_resolution: u32,
+    /// Voxels per side of a shape's distance volume (a multiple of 4).
+    pub volume_resolution: u32,
     /// Colliders that can exist at once (1..=[`MAX_COLLIDERS`]).
     pub max_colliders: u32,
     /// Distinct collider meshes that can exist at once: each takes one
@@ -94,10 +103,11 @@ impl Default for SimConfig {
             recover_mode: RecoverMode::FrameRateIndependent,
             pool_capacity: 32768,
             cube_resolution: 64,
+            volume_resolution: 32,
             max_colliders: 1024,
             // 6 * 32 + 1 layers fit WebGPU's default limit of 256.
             max_shapes: 32,
-            collider_model: ColliderModel::DistanceCubeMap,
+            collider_model: ColliderModel::DistanceVolume,
             coarse_phase: true,
             lasting_trails: true,
         }
@@ -135,6 +145,12 @@ impl SimConfig {
         crate::error::check_range("recover duration", self.recover_duration, Self::RECOVER_DURATION, "s")?;
         if self.pool_capacity == 0 || self.pool_capacity > (1 << 24) {
             return fail("pool capacity", format!("{} (1..=16777216)", self.pool_capacity));
+        }
+        if !(8..=128).contains(&self.volume_resolution) || self.volume_resolution % 4 != 0 {
+            return fail(
+                "distance volume resolution",
+                format!("{} (a multiple of 4 in 8..=128)", self.volume_resolution),
+            );
         }
         if !(4..=1024).contains(&self.cube_resolution) {
             return fail("cube map resolution", format!("{} (4..=1024)", self.cube_resolution));
@@ -244,6 +260,9 @@ pub struct Simulation {
     cube_pass: cubemap::CubeMapPass,
     cube_maps: wgpu::Texture,
     cube_view: wgpu::TextureView,
+    volume_pass: volume::VolumePass,
+    volumes: wgpu::Texture,
+    volume_view: wgpu::TextureView,
     /// The pool of refined meshes.
     pub pool: pool::SlotPool,
     collider_buf: wgpu::Buffer,
@@ -331,10 +350,23 @@ impl Simulation {
                 limit: format!("{max_layers} layers (lower SimConfig::max_shapes)"),
             });
         }
+        let depth = config.volume_resolution * config.max_shapes;
+        let max_depth = ctx.device.limits().max_texture_dimension_3d;
+        if depth > max_depth {
+            return Err(Error::TooLarge {
+                what: format!(
+                    "distance volumes of {} collider shapes at {}³ voxels",
+                    config.max_shapes, config.volume_resolution
+                ),
+                requested: format!("a 3D texture {depth} voxels deep"),
+                limit: format!("{max_depth} (lower SimConfig::max_shapes or volume_resolution)"),
+            });
+        }
         ctx.checked("creating the collision system", || {
             let device = &ctx.device;
             let res = config.cube_resolution;
             let (cube_maps, cube_view) = cubemap::array_texture(device, res, layers);
+            let (volumes, volume_view) = volume::volume_texture(device, config.volume_resolution, config.max_shapes);
             let buffer = |label, size: u64, usage| {
                 device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some(label),
@@ -364,6 +396,9 @@ impl Simulation {
                 cube_pass: cubemap::CubeMapPass::new(device, res),
                 cube_maps,
                 cube_view,
+                volume_pass: volume::VolumePass::new(device, config.volume_resolution),
+                volumes,
+                volume_view,
                 coarse: CoarsePhase::new(&field.octree),
                 last: CoarseResult::default(),
                 last_recover: Vec::new(),
@@ -648,8 +683,10 @@ impl Simulation {
     /// Bytes of GPU memory held (pool, cube maps, collider buffers).
     pub fn gpu_bytes(&self) -> u64 {
         let r = self.config.cube_resolution as u64;
+        let v = self.config.volume_resolution as u64;
         self.pool.bytes()
             + r * r * 16 * 6 * self.config.max_shapes as u64
+            + v * v * v * 4 * self.config.max_shapes as u64
             + self.collider_buf.size()
             + self.collide.chunks.size()
             + self.recover.chunks.size()
@@ -670,10 +707,14 @@ impl Simulation {
             cube_resolution: self.config.cube_resolution,
             capacity: self.config.pool_capacity,
             chunk_count,
-            collider_model: (self.config.collider_model == ColliderModel::BoundingSphere) as u32,
+            collider_model: match self.config.collider_model {
+                ColliderModel::DistanceCubeMap => 0,
+                ColliderModel::BoundingSphere => 1,
+                ColliderModel::DistanceVolume => 2,
+            },
             clock: self.clock as f32,
             lasting_trails: self.config.lasting_trails as u32,
-            _pad: 0,
+            volume_resolution: self.config.volume_resolution,
         }
     }
 
@@ -700,6 +741,7 @@ impl Simulation {
                 pass.name,
                 buffers,
                 &self.cube_view,
+                &self.volume_view,
             ));
         }
     }
@@ -877,6 +919,17 @@ impl Simulation {
         let dirty = self.shapes.dirty_mut().count();
         let span = if dirty > 0 { timer.span("cube maps") } else { None };
         let mut rendered = 0;
+        let volumes = dirty > 0 && self.config.collider_model == ColliderModel::DistanceVolume;
+        if volumes {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("sward distance volume bake pass"),
+                timestamp_writes: timer.compute_pass("distance volumes"),
+            });
+            for (slot, shape) in self.shapes.dirty_mut() {
+                let mesh = (&shape.mesh, &shape.vertices, &shape.indices);
+                self.volume_pass.bake(&ctx.device, &mut pass, &self.volume_view, slot, mesh);
+            }
+        }
         for (slot, shape) in self.shapes.dirty_mut() {
             let stamps = span
                 .as_ref()
@@ -947,6 +1000,54 @@ impl Simulation {
             contact: pool::half_of(&both, n / cap.max(1), 1),
             free: readback::read_pod(ctx, &self.pool.free, cap)?,
             counters: counters[0],
+        })
+    }
+
+    /// Reads one collider's distance volume (tests, tools).
+    pub fn read_volume(&self, ctx: &GpuContext, id: ColliderId) -> Result<volume::cpu::DistanceVolume> {
+        let slot = self.collider(id)?.shape;
+        let (center, half) = self.shapes.get(slot).cube;
+        let res = self.config.volume_resolution;
+        let row = readback::padded_row_bytes(res, 4);
+        let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("sward distance volume readback"),
+            size: row as u64 * res as u64 * res as u64,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut enc = ctx.device.create_command_encoder(&Default::default());
+        enc.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &self.volumes,
+                mip_level: 0,
+                origin: wgpu::Origin3d { x: 0, y: 0, z: slot * res },
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &staging,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(row),
+                    rows_per_image: Some(res),
+                },
+            },
+            wgpu::Extent3d {
+                width: res,
+                height: res,
+                depth_or_array_layers: res,
+            },
+        );
+        ctx.queue.submit([enc.finish()]);
+        let bytes = readback::map_read(ctx, &staging)?;
+        let voxels = bytes
+            .chunks_exact(row as usize)
+            .flat_map(|r| bytemuck::cast_slice::<u8, f32>(&r[..res as usize * 4]).iter().copied())
+            .collect();
+        Ok(volume::cpu::DistanceVolume {
+            center,
+            half,
+            resolution: res,
+            voxels,
         })
     }
 
@@ -1023,12 +1124,13 @@ pub fn upload_vertex_buffers(
     let v = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("sward collider vertices"),
         contents: bytemuck::cast_slice(vertices),
-        usage: wgpu::BufferUsages::VERTEX,
+        // Storage: the distance volume bake reads the triangles.
+        usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::STORAGE,
     });
     let i = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("sward collider indices"),
         contents: bytemuck::cast_slice(indices),
-        usage: wgpu::BufferUsages::INDEX,
+        usage: wgpu::BufferUsages::INDEX | wgpu::BufferUsages::STORAGE,
     });
     (v, i)
 }

@@ -61,15 +61,16 @@ pub struct SimPipelines {
     pub collide: wgpu::ComputePipeline,
     /// Recover pass.
     pub recover: wgpu::ComputePipeline,
-    /// Layout of both (bindings 0-9 of `collide.wgsl`).
+    /// Layout of both (bindings 0-10 of `collide.wgsl`).
     pub layout: GroupLayout,
 }
 
-/// Bindings 0-9 of `collide.wgsl` and `recover.wgsl`, in order: params,
+/// Bindings 0-10 of `collide.wgsl` and `recover.wgsl`, in order: params,
 /// clumps, collider records, cube maps, work list, slot info, refined
 /// vertices (current and at contact), free stack, pool counters, lasting
-/// trails: eight storage buffers, WebGPU's default limit a stage.
-fn slots() -> [Slot; 10] {
+/// trails (eight storage buffers, WebGPU's default limit a stage), the
+/// distance volumes.
+fn slots() -> [Slot; 11] {
     use super::gpu_types::{ColliderGpu, PoolCounters, SimParams, SlotInfo};
     [
         Slot::uniform::<SimParams>(),
@@ -82,6 +83,10 @@ fn slots() -> [Slot; 10] {
         Slot::storage::<u32>(false),
         Slot::storage::<PoolCounters>(false),
         Slot::storage::<crate::field::trail::Trail>(false),
+        Slot::texture(
+            wgpu::TextureSampleType::Float { filterable: false },
+            wgpu::TextureViewDimension::D3,
+        ),
     ]
 }
 
@@ -154,15 +159,17 @@ impl WorkPass {
 
 /// The bind group of a simulation pass: `buffers` at bindings 0-2 and 4-9
 /// (params, clumps, colliders, chunks, slot info, vertices, free stack,
-/// counters, trails), the cube maps at 3 (see `slots`).
+/// counters, trails), the cube maps at 3, the distance volumes at 10 (see `slots`).
 pub fn bind_group(
     device: &wgpu::Device,
     layout: &GroupLayout,
     name: &str,
     buffers: [&wgpu::Buffer; 9],
     cube_maps: &wgpu::TextureView,
+    volumes: &wgpu::TextureView,
 ) -> wgpu::BindGroup {
     let mut resources = layout::buffers(&buffers);
     resources.insert(3, wgpu::BindingResource::TextureView(cube_maps));
+    resources.push(wgpu::BindingResource::TextureView(volumes));
     layout.group_labelled(device, &format!("sward {name} bind group"), &resources)
 }

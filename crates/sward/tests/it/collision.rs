@@ -48,6 +48,66 @@ pub(crate) fn sim_with(
 }
 
 #[test]
+fn distance_volumes_match_the_cpu_bake_and_the_shapes() {
+    let Some(ctx) = common::gpu() else { return };
+    let seed = common::fresh_seed("distance volumes");
+    let mut r = common::random_stream(seed);
+    let (_, field) = meadow(&ctx, 1, 0.0);
+    let radius = 0.3 + 0.4 * r();
+    let meshes = [
+        ColliderMesh::sphere(radius, 12).unwrap(),
+        ColliderMesh::cuboid(Vec3::new(0.3 + 0.3 * r(), 0.2 + 0.2 * r(), 0.3 + 0.3 * r())).unwrap(),
+        ColliderMesh::torus(0.5 + 0.3 * r(), 0.15 + 0.1 * r(), 12).unwrap(),
+    ];
+    let res = 16;
+    let config = SimConfig {
+        volume_resolution: res,
+        ..Default::default()
+    };
+    let shapes = meshes
+        .iter()
+        .map(|m| (m.clone(), RigidTransform::at(Vec3::new(0.0, 50.0, 0.0))))
+        .collect();
+    let (mut sim, ids) = sim_with(&ctx, &field, config, shapes);
+    sim.step(&ctx, &field, &Wind::default(), 0.0, 1.0 / 60.0).unwrap();
+    for (k, (mesh, id)) in meshes.iter().zip(ids).enumerate() {
+        let gpu = sim.read_volume(&ctx, id).unwrap();
+        let cpu = sward::sim::volume::cpu::bake(mesh, res);
+        assert_eq!((gpu.center, gpu.half), (cpu.center, cpu.half), "shape {k}: the volume's cube");
+        let far = gpu
+            .voxels
+            .iter()
+            .zip(&cpu.voxels)
+            .filter(|(g, c)| (*g - *c).abs() > 1e-4 && c.abs() > 1e-3)
+            .count();
+        assert_eq!(far, 0, "shape {k}: {far} voxels differ from the CPU bake");
+        // Inside is negative: the volume's middle voxels of the sphere and
+        // the box, the corners of all three outside.
+        let at = |x: u32, y: u32, z: u32| gpu.voxels[((z * res + y) * res + x) as usize];
+        if k < 2 {
+            assert!(at(res / 2, res / 2, res / 2) < 0.0, "shape {k}: inside at the centre");
+        } else {
+            assert!(at(res / 2, res / 2, res / 2) > 0.0, "the torus's hole is outside");
+        }
+        assert!(at(0, 0, 0) > 0.0 && at(res - 1, res - 1, res - 1) > 0.0);
+    }
+    // The sphere's voxels: the distance to a sphere, less the facets'
+    // depth (12 rings: at most 1 - cos 15 deg of the radius).
+    let v = sward::sim::volume::cpu::bake(&meshes[0], res);
+    let facets = radius * (1.0 - 15f32.to_radians().cos()) + 1e-4;
+    for z in 0..res {
+        for y in 0..res {
+            for x in 0..res {
+                let p = sward::sim::volume::voxel_centre(glam::UVec3::new(x, y, z), v.center, v.half, res);
+                let d = v.voxels[((z * res + y) * res + x) as usize];
+                let exact = p.length() - radius;
+                assert!(d >= exact - 1e-4 && d <= exact + facets, "sphere at {p}: {d} against {exact}");
+            }
+        }
+    }
+}
+
+#[test]
 fn cube_maps_match_ray_casting() {
     let Some(ctx) = common::gpu() else { return };
     let (_, field) = meadow(&ctx, 1, 0.0);
@@ -101,14 +161,15 @@ fn cube_maps_match_ray_casting() {
 }
 
 pub(crate) fn cpu_colliders(ctx: &GpuContext, sim: &Simulation, ids: &[ColliderId]) -> Vec<CpuCollider> {
-    let sphere_only = sim.config().collider_model == ColliderModel::BoundingSphere;
+    let model = sim.config().collider_model;
     sim.collider_records()
         .into_iter()
         .zip(ids)
         .map(|(record, &id)| CpuCollider {
             record,
             map: sim.read_cube_map(ctx, id).unwrap(),
-            bounding_sphere_only: sphere_only,
+            volume: (model == ColliderModel::DistanceVolume).then(|| sim.read_volume(ctx, id).unwrap()),
+            model,
         })
         .collect()
 }
@@ -222,10 +283,11 @@ fn collision_and_recover_passes_match_cpu() {
     let Some(ctx) = common::gpu() else { return };
     let seed = common::fresh_seed("collision_and_recover_passes_match_cpu");
     let mut r = common::random_stream(seed);
-    // The bounding-sphere model is the baseline of the benchmarks: checked
-    // too. Lasting trails (the default) replace the refined meshes'
+    // The distance volumes (the default), the paper's cube maps and the
+    // bounding-sphere baseline of the benchmarks: all checked. Lasting trails (the default) replace the refined meshes'
     // recovery: both recover modes run without them.
     for (mode, model, lasting_trails) in [
+        (RecoverMode::FrameRateIndependent, ColliderModel::DistanceVolume, true),
         (RecoverMode::FrameRateIndependent, ColliderModel::DistanceCubeMap, true),
         (RecoverMode::FrameRateIndependent, ColliderModel::DistanceCubeMap, false),
         (RecoverMode::Paper, ColliderModel::DistanceCubeMap, false),
@@ -1073,6 +1135,11 @@ fn a_crowd_shares_cube_maps_and_matches_the_cpu_port() {
                 sim.read_cube_map(&ctx, ids[1]).unwrap(),
             ];
             assert_eq!(maps[0], sim.read_cube_map(&ctx, ids[3]).unwrap());
+            let volumes = [
+                sim.read_volume(&ctx, ids[0]).unwrap(),
+                sim.read_volume(&ctx, ids[1]).unwrap(),
+            ];
+            assert_eq!(volumes[0], sim.read_volume(&ctx, ids[3]).unwrap());
             cpu = sim
                 .collider_records()
                 .into_iter()
@@ -1080,7 +1147,8 @@ fn a_crowd_shares_cube_maps_and_matches_the_cpu_port() {
                 .map(|(k, record)| CpuCollider {
                     record,
                     map: maps[(k % 3 != 0) as usize].clone(),
-                    bounding_sphere_only: false,
+                    volume: Some(volumes[(k % 3 != 0) as usize].clone()),
+                    model: sim.config().collider_model,
                 })
                 .collect();
         } else {

@@ -321,7 +321,7 @@ fn collision_mirrors_match_wgsl_layouts() {
             ("collider_model", offset_of!(SimParams, collider_model)),
             ("clock", offset_of!(SimParams, clock)),
             ("lasting_trails", offset_of!(SimParams, lasting_trails)),
-            ("_pad", offset_of!(SimParams, _pad)),
+            ("volume_resolution", offset_of!(SimParams, volume_resolution)),
         ],
     );
     check(
