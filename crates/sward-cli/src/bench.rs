@@ -66,6 +66,9 @@ pub struct BenchArgs {
     /// Sweeps to run (default: all): clumps, colliders, resolution, msaa, baselines, culling, loop, ceilings, stream, edits.
     #[arg(long, value_delimiter = ',')]
     only: Vec<String>,
+    /// Of those sweeps, only the configurations whose names contain one of these (separated by `;`, as names hold commas; `=NAME` for exactly NAME).
+    #[arg(long, value_delimiter = ';')]
+    cases: Vec<String>,
     /// Frame size WIDTHxHEIGHT of every sweep but the resolution sweep.
     #[arg(long, default_value = "1920x1080", value_parser = crate::parse_size)]
     size: (u32, u32),
@@ -443,6 +446,13 @@ fn variants(a: &BenchArgs) -> Vec<Variant> {
     };
     let mut out = Vec::new();
     let mut add = |group, name: String, f: &dyn Fn(&mut Variant)| {
+        let picked = |c: &String| {
+            c.strip_prefix('=')
+                .map_or(name.contains(c.as_str()), |exact| name == exact)
+        };
+        if !a.cases.is_empty() && !a.cases.iter().any(picked) {
+            return;
+        }
         let mut v = Variant {
             group,
             name,
@@ -587,11 +597,20 @@ fn contact_sweep(a: &BenchArgs, add: &mut Add<'_>) {
     let shapes = [
         ("sphere r 0.5 m, rolling 1.5 m/s", ball.clone()),
         ("box 1 x 0.8 x 1 m, sliding 1.5 m/s", cube.clone()),
-        ("capsule r 0.3 m, 0.8 m long, sliding", case(capsule, Motion::Slide, 1.0, 1.5, 0.0)),
+        (
+            "capsule r 0.3 m, 0.8 m long, sliding",
+            case(capsule, Motion::Slide, 1.0, 1.5, 0.0),
+        ),
         ("torus 0.6 / 0.2 m, sliding", ring.clone()),
         ("scenes/arch.obj (concave), sliding", arch.clone()),
-        ("sphere scaled 1.6x, rolling", case(sphere.clone(), Motion::Roll, 1.6, 1.5, 0.0)),
-        ("box yawed 30 deg, sliding", case(bx, Motion::Slide, 1.0, 1.5, 30f32.to_radians())),
+        (
+            "sphere scaled 1.6x, rolling",
+            case(sphere.clone(), Motion::Roll, 1.6, 1.5, 0.0),
+        ),
+        (
+            "box yawed 30 deg, sliding",
+            case(bx, Motion::Slide, 1.0, 1.5, 30f32.to_radians()),
+        ),
         ("sphere at 10 m/s, rolling", fast.clone()),
     ];
     let quick = if a.quick { 1 } else { shapes.len() };

@@ -27,8 +27,12 @@ pub struct Penetration {
     pub vertices: u32,
     /// Of those, more than 1 mm inside a collider.
     pub inside: u32,
-    /// Of those, within 5 cm of the ground (pinned: see `inside_cm_grounded`).
+    /// Of those, within 5 cm of the ground.
     pub inside_grounded: u32,
+    /// Of those, pinned: the shape reaches down to the ground under the
+    /// vertex (`GROUND_CLEARANCE` above it), so no pose of a blade lying
+    /// on the ground is outside it (a collider resting on the grass).
+    pub inside_pinned: u32,
     /// Of those not pinned, in a box within 5 cm of two of its faces (by an
     /// edge or a corner, where the face-axis push of eq. (4)-(5) is not
     /// along the true normal).
@@ -42,6 +46,10 @@ pub struct Penetration {
     /// shape and the ground (the collision pass keeps vertices
     /// `GROUND_CLEARANCE` above their root's plane).
     pub inside_cm_grounded: u32,
+    /// Of those, pinned (as `inside_pinned`).
+    pub inside_cm_pinned: u32,
+    /// Deepest of the vertices not pinned, millimetres.
+    pub max_depth_unpinned_mm: f64,
     /// Deepest of those, millimetres.
     pub max_depth_mm: f64,
     /// Mean over the clumps of the gap between the true surface and the
@@ -76,16 +84,22 @@ pub fn penetration(ctx: &GpuContext, scene: &Scene, field: &Field, sim: &Simulat
         for v in &pool.vertices[slot * verts + cols..(slot + 1) * verts] {
             let d = distance(glam::Vec3::from_slice(&v[..3]));
             out.vertices += 1;
+            let ground = scene.terrain.height(glam::Vec2::new(v[0], v[2]));
+            let floor = glam::Vec3::new(v[0], ground + sward::sim::cpu::GROUND_CLEARANCE, v[2]);
+            let pinned = d < -1e-3 && distance(floor) < 0.0;
             if d < -1e-2 {
                 out.inside_cm += 1;
                 out.inside_cm_rooted += (root < 0.05) as u32;
-                let ground = scene.terrain.height(glam::Vec2::new(v[0], v[2]));
                 out.inside_cm_grounded += (v[1] - ground < 0.05) as u32;
+                out.inside_cm_pinned += pinned as u32;
             }
             if d < -1e-3 {
                 out.inside += 1;
+                out.inside_pinned += pinned as u32;
                 depth_max = depth_max.max(-d as f64 * 1e3);
-                let ground = scene.terrain.height(glam::Vec2::new(v[0], v[2]));
+                if !pinned {
+                    out.max_depth_unpinned_mm = out.max_depth_unpinned_mm.max(-d as f64 * 1e3);
+                }
                 if v[1] - ground < 0.05 {
                     out.inside_grounded += 1;
                 } else if let (_, Some((Shape::Box { half }, q))) =
@@ -272,8 +286,9 @@ fn loop_notes(s: &mut String, rows: &[&Row]) {
 /// The [`Penetration`]s of the "baselines" and "contact" groups: how well
 /// each collider model keeps the grass out of the true shapes. The check
 /// places each true shape by the transform the last step itself was given
-/// (the scene's motion at the last frame's time). The default model's
-/// lines say "(default)".
+/// (the scene's motion at the last frame's time). A vertex is pinned where
+/// the shape reaches down to the ground under it: no blade lying on the
+/// ground there is outside it. The default model's lines say "(default)".
 fn penetration_notes(s: &mut String, rows: &[&Row]) {
     let pct = |n: u32, of: u32| 100.0 * n as f64 / of.max(1) as f64;
     for r in rows.iter().filter(|r| r.penetration.is_some()) {
@@ -284,20 +299,27 @@ fn penetration_notes(s: &mut String, rows: &[&Row]) {
         } else {
             ""
         };
+        let free = p.inside - p.inside_pinned;
         let _ = writeln!(
             s,
-            "- {}, {model:?}{default}: {} clumps in contact, {} of {} refined vertices > 1 mm inside a true shape ({:.1} %; \
-{} of them within 5 cm of the ground, {} others by a box's edge), \
-{} > 1 cm ({:.1} %; {} of them of clumps rooted within 5 cm of the shape, {} within 5 cm of the ground), deepest {:.1} mm; mean gap between a contact clump and the true surface {:.1} mm",
+            "- {}, {model:?}{default}: {} clumps in contact, {} refined vertices; not pinned: {free} > 1 mm inside a true shape ({:.2} %), \
+{} > 1 cm, deepest {:.1} mm; pinned between the shape and the ground: {} > 1 mm ({:.1} %), {} > 1 cm; \
+all: {} > 1 mm ({:.1} %; {} within 5 cm of the ground, {} others by a box's edge), {} > 1 cm ({} of clumps rooted within 5 cm of the shape, \
+{} within 5 cm of the ground), deepest {:.1} mm; mean gap between a contact clump and the true surface {:.1} mm",
             r.variant.name,
             p.clumps,
-            p.inside,
             p.vertices,
+            pct(free, p.vertices),
+            p.inside_cm - p.inside_cm_pinned,
+            p.max_depth_unpinned_mm,
+            p.inside_pinned,
+            pct(p.inside_pinned, p.vertices),
+            p.inside_cm_pinned,
+            p.inside,
             pct(p.inside, p.vertices),
             p.inside_grounded,
             p.inside_box_edge,
             p.inside_cm,
-            pct(p.inside_cm, p.vertices),
             p.inside_cm_rooted,
             p.inside_cm_grounded,
             p.max_depth_mm,
@@ -370,7 +392,7 @@ pub fn json(h: &Header, rows: &[Row], c: &Ceilings) -> String {
             });
             if let Some(p) = r.penetration {
                 o["penetration"] = json!({
-                    "clumps": p.clumps, "vertices": p.vertices, "inside": p.inside, "inside_grounded": p.inside_grounded, "inside_box_edge": p.inside_box_edge, "inside_cm": p.inside_cm, "inside_cm_rooted": p.inside_cm_rooted, "inside_cm_grounded": p.inside_cm_grounded,
+                    "clumps": p.clumps, "vertices": p.vertices, "inside": p.inside, "inside_grounded": p.inside_grounded, "inside_pinned": p.inside_pinned, "inside_cm_pinned": p.inside_cm_pinned, "max_depth_unpinned_mm": p.max_depth_unpinned_mm, "inside_box_edge": p.inside_box_edge, "inside_cm": p.inside_cm, "inside_cm_rooted": p.inside_cm_rooted, "inside_cm_grounded": p.inside_cm_grounded,
                     "max_depth_mm": p.max_depth_mm, "mean_gap_mm": p.mean_gap_mm,
                 });
             }

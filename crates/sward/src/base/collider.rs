@@ -9,7 +9,7 @@ pub const MAX_COLLIDERS: u32 = 4096;
 /// distance cube map of 6 texture layers (2048 layers, a common device
 /// limit, hold 341), shared by the rigid colliders of that mesh.
 pub const MAX_COLLIDER_SHAPES: u32 = 341;
-use glam::{Mat4, Quat, Vec3};
+use glam::{Mat4, Quat, Vec2, Vec3};
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -177,32 +177,12 @@ impl ColliderMesh {
         (c, r)
     }
 
-    /// A UV sphere of `radius`.
+    /// A UV sphere of `segments` rings that holds the sphere of `radius`
+    /// (its faces touch it from outside: see [`circumscribe`]).
     pub fn sphere(radius: f32, segments: u32) -> Result<Self> {
         check_dims("sphere", &[radius])?;
-        let (rings, seg) = (segments.max(3), segments.max(3) * 2);
-        let mut p = vec![Vec3::Y * radius];
-        for i in 1..rings {
-            let th = std::f32::consts::PI * i as f32 / rings as f32;
-            for j in 0..seg {
-                let ph = std::f32::consts::TAU * j as f32 / seg as f32;
-                p.push(Vec3::new(th.sin() * ph.cos(), th.cos(), th.sin() * ph.sin()) * radius);
-            }
-        }
-        p.push(-Vec3::Y * radius);
-        let mut idx = Vec::new();
-        let ring = |i: u32, j: u32| 1 + (i - 1) * seg + j % seg;
-        let bottom = p.len() as u32 - 1;
-        for j in 0..seg {
-            idx.extend([0, ring(1, j + 1), ring(1, j)]);
-            idx.extend([bottom, ring(rings - 1, j), ring(rings - 1, j + 1)]);
-        }
-        for i in 1..rings - 1 {
-            for j in 0..seg {
-                let (a, b, c, d) = (ring(i, j), ring(i, j + 1), ring(i + 1, j), ring(i + 1, j + 1));
-                idx.extend([a, b, c, b, d, c]);
-            }
-        }
+        let (mut p, idx) = uv_sphere(radius, segments);
+        circumscribe(&mut p, &idx, |q| q.length() - radius);
         Self::new("sphere", p, idx)
     }
 
@@ -228,17 +208,24 @@ impl ColliderMesh {
     }
 
     /// A capsule along y: cylinder of `half_length` either side of the
-    /// centre, capped by hemispheres of `radius`.
+    /// centre, capped by hemispheres of `radius`; the mesh holds it.
     pub fn capsule(radius: f32, half_length: f32, segments: u32) -> Result<Self> {
         check_dims("capsule", &[radius, half_length + radius])?;
-        let mut m = Self::sphere(radius, segments.max(3) * 2 / 2 * 2)?;
-        for p in &mut m.positions {
-            p.y += half_length.max(0.0) * p.y.signum();
+        // An odd ring count: no ring on the equator, whose two nearest
+        // rings become the cylinder's ends.
+        let (mut p, idx) = uv_sphere(radius, segments.max(3) | 1);
+        let l = half_length.max(0.0);
+        for q in &mut p {
+            q.y += l * q.y.signum();
         }
-        Self::new("capsule", m.positions, m.indices)
+        circumscribe(&mut p, &idx, |q| {
+            Vec3::new(q.x, q.y - q.y.clamp(-l, l), q.z).length() - radius
+        });
+        Self::new("capsule", p, idx)
     }
 
-    /// A torus around y: ring radius `major`, tube radius `minor` (non-convex).
+    /// A torus around y: ring radius `major`, tube radius `minor`
+    /// (non-convex); the mesh holds it.
     pub fn torus(major: f32, minor: f32, segments: u32) -> Result<Self> {
         check_dims("torus", &[major, minor])?;
         if minor >= major {
@@ -271,6 +258,9 @@ impl ColliderMesh {
                 ]);
             }
         }
+        circumscribe(&mut p, &idx, |q| {
+            Vec2::new(Vec2::new(q.x, q.z).length() - major, q.y).length() - minor
+        });
         Self::new("torus", p, idx)
     }
 
@@ -391,6 +381,92 @@ fn ray_hits_triangle(o: Vec3, d: Vec3, a: Vec3, b: Vec3, c: Vec3) -> bool {
     f * e2.dot(q) > 0.0
 }
 
+/// A UV sphere's positions and triangles: `segments` rings of twice as
+/// many segments, its vertices on the sphere (its faces inside it).
+fn uv_sphere(radius: f32, segments: u32) -> (Vec<Vec3>, Vec<u32>) {
+    let (rings, seg) = (segments.max(3), segments.max(3) * 2);
+    let mut p = vec![Vec3::Y * radius];
+    for i in 1..rings {
+        let th = std::f32::consts::PI * i as f32 / rings as f32;
+        for j in 0..seg {
+            let ph = std::f32::consts::TAU * j as f32 / seg as f32;
+            p.push(Vec3::new(th.sin() * ph.cos(), th.cos(), th.sin() * ph.sin()) * radius);
+        }
+    }
+    p.push(-Vec3::Y * radius);
+    let mut idx = Vec::new();
+    let ring = |i: u32, j: u32| 1 + (i - 1) * seg + j % seg;
+    let bottom = p.len() as u32 - 1;
+    for j in 0..seg {
+        idx.extend([0, ring(1, j + 1), ring(1, j)]);
+        idx.extend([bottom, ring(rings - 1, j), ring(rings - 1, j + 1)]);
+    }
+    for i in 1..rings - 1 {
+        for j in 0..seg {
+            let (a, b, c, d) = (ring(i, j), ring(i, j + 1), ring(i + 1, j), ring(i + 1, j + 1));
+            idx.extend([a, b, c, b, d, c]);
+        }
+    }
+    (p, idx)
+}
+
+/// Moves the vertices of a mesh approximating the exact shape of signed
+/// distance `sdf` out along their normals until none of its faces cuts
+/// into the shape (tested at each face's centre, edge midpoints and the
+/// points between them and the corners): the mesh then holds the shape,
+/// so what the collision pushes out of the mesh is out of the shape too.
+/// A UV sphere's faces otherwise cut r pi^2 / (4 n^2) into it (4.8 mm at
+/// 16 rings and 0.5 m).
+fn circumscribe(p: &mut [Vec3], idx: &[u32], sdf: impl Fn(Vec3) -> f32) {
+    for _ in 0..8 {
+        let mut normals = vec![Vec3::ZERO; p.len()];
+        let mut depth = 0.0f32;
+        for t in idx.chunks_exact(3) {
+            let [a, b, c] = [t[0], t[1], t[2]].map(|i| p[i as usize]);
+            let n = (b - a).cross(c - a);
+            for &i in t {
+                normals[i as usize] += n;
+            }
+            let centre = (a + b + c) / 3.0;
+            let samples = [
+                centre,
+                (a + b) * 0.5,
+                (b + c) * 0.5,
+                (c + a) * 0.5,
+                (centre + a) * 0.5,
+                (centre + b) * 0.5,
+                (centre + c) * 0.5,
+            ];
+            depth = samples.iter().fold(depth, |d, &q| d.max(-sdf(q)));
+        }
+        if depth <= 1e-6 {
+            return;
+        }
+        // Each vertex far enough along its normal that each face about it
+        // moves out by `depth` at least (by the least cosine between the
+        // vertex's normal and its faces').
+        let mut least = vec![1.0f32; p.len()];
+        for t in idx.chunks_exact(3) {
+            let [a, b, c] = [t[0], t[1], t[2]].map(|i| p[i as usize]);
+            let n = (b - a).cross(c - a).normalize_or_zero();
+            for &i in t {
+                let v = normals[i as usize].normalize_or_zero();
+                least[i as usize] = least[i as usize].min(n.dot(v).abs().max(0.2));
+            }
+        }
+        for ((q, n), c) in p.iter_mut().zip(&normals).zip(&least) {
+            let n = n.normalize_or_zero();
+            // Outward: the winding may be either way.
+            let out = if sdf(*q + n * 1e-3) >= sdf(*q - n * 1e-3) {
+                n
+            } else {
+                -n
+            };
+            *q += out * (depth * 1.02 / c);
+        }
+    }
+}
+
 fn check_dims(shape: &'static str, dims: &[f32]) -> Result<()> {
     if dims.iter().all(|d| d.is_finite() && *d > 0.0) {
         Ok(())
@@ -482,5 +558,69 @@ impl RigidTransform {
     /// World from object.
     pub fn matrix(&self) -> Mat4 {
         Mat4::from_scale_rotation_translation(Vec3::splat(self.scale), self.rotation, self.translation)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::base::rng::{pcg, rand01, test_seed};
+
+    /// Random points on each built-in shape's exact surface lie inside its
+    /// mesh (or on it), and the mesh is no fatter than its facets need.
+    #[test]
+    fn built_in_meshes_hold_their_exact_shapes() {
+        let seed = test_seed("built-in meshes");
+        let mut h = seed;
+        let mut r = move || {
+            h = pcg(h);
+            rand01(h)
+        };
+        let (radius, l, major, minor) = (0.2 + r(), 0.1 + r(), 0.5 + r(), 0.1 + 0.3 * r());
+        // How far a 12-ring mesh's faces reach into its shape: r pi^2 / 4n^2
+        // of a tube of radius r, and the torus's ring of 24 chords.
+        let chords = |r: f32| r * std::f32::consts::PI.powi(2) / (4.0 * 144.0);
+        let ring = (major + minor) * (1.0 - (std::f32::consts::PI / 24.0).cos());
+        type Surface = Box<dyn Fn(Vec3) -> Vec3>;
+        let shapes: [(ColliderMesh, Surface, f32); 3] = [
+            (
+                ColliderMesh::sphere(radius, 12).unwrap(),
+                Box::new(move |d| d * radius),
+                chords(radius),
+            ),
+            (
+                ColliderMesh::capsule(radius, l, 12).unwrap(),
+                Box::new(move |d: Vec3| d * radius + Vec3::Y * l * d.y.signum()),
+                chords(radius),
+            ),
+            (
+                ColliderMesh::torus(major, minor, 12).unwrap(),
+                // Angles about the ring and the tube from the direction.
+                Box::new(move |d: Vec3| {
+                    let (a, b) = (std::f32::consts::PI * d.x, std::f32::consts::PI * d.y);
+                    Vec3::new(a.cos(), 0.0, a.sin()) * (major + minor * b.cos()) + Vec3::Y * minor * b.sin()
+                }),
+                chords(minor).max(ring),
+            ),
+        ];
+        for (k, (mesh, surface, facets)) in shapes.iter().enumerate() {
+            let mut outside = 0.0f32;
+            for _ in 0..400 {
+                let d = loop {
+                    let d = Vec3::new(r(), r(), r()) * 2.0 - 1.0;
+                    if (1e-3..=1.0).contains(&d.length_squared()) {
+                        break d.normalize();
+                    }
+                };
+                let q = surface(d);
+                let s = mesh.signed_distance(q);
+                assert!(s <= 1e-5, "shape {k}: {q} is {s} m outside its mesh");
+                outside = outside.max(-s);
+            }
+            assert!(
+                outside <= 2.5 * *facets,
+                "shape {k}: the mesh reaches {outside} m past the shape (facets {facets})"
+            );
+        }
     }
 }

@@ -117,6 +117,31 @@ fn push_out_of_volume(p: vec3<f32>, col: Collider) -> vec4<f32> {
     return vec4<f32>((col.world_from_object * vec4<f32>(o, 1.0)).xyz, 1.0);
 }
 
+// A pushed vertex the ground held inside the collider (the push went under
+// the ground): moved along the ground, perpendicular to up, out of the
+// volume by Newton steps on the distance's along-ground gradient. Left
+// where it is when there is no way out along the ground (a collider
+// resting on the grass pins it). Rust: sim::cpu::slide_out_of_volume.
+fn slide_out_of_volume(p: vec3<f32>, col: Collider, up: vec3<f32>) -> vec3<f32> {
+    var o = (col.object_from_world * vec4<f32>(p, 1.0)).xyz;
+    let axis = direction_or_up((col.object_from_world * vec4<f32>(up, 0.0)).xyz);
+    let skin = VOLUME_SKIN / length(col.world_from_object[0].xyz);
+    var s = volume_sample(o, col);
+    for (var k = 0u; k < VOLUME_STEPS && s.x < 0.5 * skin; k++) {
+        let g = s.yzw - axis * dot(s.yzw, axis);
+        let g2 = dot(g, g);
+        if g2 < 0.01 {
+            return p;
+        }
+        o -= g * ((s.x - skin) / g2);
+        s = volume_sample(o, col);
+    }
+    if s.x < 0.0 {
+        return p;
+    }
+    return (col.world_from_object * vec4<f32>(o, 1.0)).xyz;
+}
+
 // Eq. (1)-(5) for one vertex and one collider: returns the pushed-out
 // position and whether the vertex was inside.
 fn push_out(p: vec3<f32>, j: u32) -> vec4<f32> {
@@ -183,7 +208,11 @@ fn push_out_all(mesh: ptr<function, array<vec3<f32>, MAX_VERTS>>, touching: Touc
             // springs left lower, outside every collider, stays where it is.
             if r.w > 0.0 {
                 let below = GROUND_CLEARANCE - dot(r.xyz - root, up);
-                (*mesh)[k] = r.xyz + up * max(below, 0.0);
+                var p = r.xyz + up * max(below, 0.0);
+                if below > 0.0 && params.collider_model == 2u {
+                    p = slide_out_of_volume(p, colliders[touching.ids[t]], up);
+                }
+                (*mesh)[k] = p;
                 hit = true;
             }
         }
@@ -308,6 +337,10 @@ fn main(
     // Springs may pull a vertex back in: project once more.
     push_out_all(&mesh, touching, c.position, clump_up(c));
     keep_above_ground(&mesh, c.position, clump_up(c));
+    // Lifted above the ground, a vertex may be inside a collider again.
+    if params.collider_model == 2u {
+        push_out_all(&mesh, touching, c.position, clump_up(c));
+    }
 
     if c.slot == NO_SLOT {
         let top = atomicSub(&counters.free_count, 1) - 1;

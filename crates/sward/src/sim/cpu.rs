@@ -5,9 +5,9 @@
 use crate::field::clump::{Clump, NO_SLOT};
 use crate::field::trail::Trail;
 use crate::sim::cubemap::cpu::CubeMap;
+use crate::sim::gpu_types::{ColliderGpu, SimParams};
 use crate::sim::volume::cpu::DistanceVolume;
 use crate::sim::ColliderModel;
-use crate::sim::gpu_types::{ColliderGpu, SimParams};
 use glam::{Mat4, Vec3};
 
 /// Colliders tested against one clump (the first ones by index whose sphere
@@ -66,7 +66,10 @@ pub fn push_out(p: Vec3, col: &CpuCollider) -> Option<Vec3> {
             return (d < r && d >= 1e-6).then(|| c + (p - c) * ((r + SPHERE_SKIN) / d));
         }
         ColliderModel::DistanceVolume => {
-            let volume = col.volume.as_ref().expect("the volume model needs the collider's volume");
+            let volume = col
+                .volume
+                .as_ref()
+                .expect("the volume model needs the collider's volume");
             let skin = crate::sim::volume::VOLUME_SKIN / world_from_object.x_axis.truncate().length();
             return volume.push_out(o, skin).map(|o| world_from_object.transform_point3(o));
         }
@@ -86,7 +89,9 @@ pub use crate::shaders::constants::SPHERE_SKIN;
 pub use crate::shaders::constants::GROUND_CLEARANCE;
 
 /// Pushes the free vertices out of the colliders; a pushed vertex stays
-/// `GROUND_CLEARANCE` above the root along the clump's up vector.
+/// `GROUND_CLEARANCE` above the root along the clump's up vector, and one
+/// the ground holds inside a distance volume slides along the ground out
+/// of it where it can ([`slide_out_of_volume`]).
 fn push_out_all(mesh: &mut [Vec3], cols: u32, colliders: &[&CpuCollider], root: Vec3, up: Vec3) -> bool {
     let mut hit = false;
     for v in mesh.iter_mut().skip(cols as usize) {
@@ -94,11 +99,45 @@ fn push_out_all(mesh: &mut [Vec3], cols: u32, colliders: &[&CpuCollider], root: 
             if let Some(p) = push_out(*v, c) {
                 let below = GROUND_CLEARANCE - (p - root).dot(up);
                 *v = p + up * below.max(0.0);
+                if below > 0.0 && c.model == ColliderModel::DistanceVolume {
+                    *v = slide_out_of_volume(*v, c, up);
+                }
                 hit = true;
             }
         }
     }
     hit
+}
+
+/// A vertex the ground held inside collider `col`'s distance volume moved
+/// along the ground (perpendicular to `up`) out of it, or left where it is
+/// when there is no way out along the ground. Mirrors `slide_out_of_volume`.
+pub fn slide_out_of_volume(p: Vec3, col: &CpuCollider, up: Vec3) -> Vec3 {
+    let Some(volume) = col.volume.as_ref() else { return p };
+    let object_from_world = Mat4::from_cols_array_2d(&col.record.object_from_world);
+    let world_from_object = Mat4::from_cols_array_2d(&col.record.world_from_object);
+    let axis = object_from_world.transform_vector3(up);
+    let l = axis.length();
+    let axis = if l > 0.0 { axis / l } else { Vec3::Y };
+    let skin = crate::sim::volume::VOLUME_SKIN / world_from_object.x_axis.truncate().length();
+    let mut o = object_from_world.transform_point3(p);
+    let Some(mut s) = volume.sample(o) else { return p };
+    for _ in 0..crate::sim::volume::VOLUME_STEPS {
+        if s.0 >= 0.5 * skin {
+            break;
+        }
+        let g = s.1 - axis * s.1.dot(axis);
+        let g2 = g.dot(g);
+        if g2 < 0.01 {
+            return p;
+        }
+        o -= g * ((s.0 - skin) / g2);
+        s = volume.sample(o).unwrap_or((1e30, Vec3::ZERO));
+    }
+    if s.0 < 0.0 {
+        return p;
+    }
+    world_from_object.transform_point3(o)
 }
 
 /// Lifts every free vertex to at least `GROUND_CLEARANCE` above the root
@@ -213,6 +252,10 @@ pub fn collide_clump(
     preserve_shape(&mut v, &clump.rest_corners(), p);
     push_out_all(&mut v, p.cols, &touching, clump.root(), clump.up());
     keep_above_ground(&mut v, p.cols, clump.root(), clump.up());
+    // Lifted above the ground, a vertex may be inside a collider again.
+    if p.collider_model == 2 {
+        push_out_all(&mut v, p.cols, &touching, clump.root(), clump.up());
+    }
     Some(RefinedMesh {
         contact: v.clone(),
         vertices: v,

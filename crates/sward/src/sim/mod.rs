@@ -4,13 +4,13 @@
 pub mod coarse;
 pub mod cpu;
 pub mod cubemap;
-pub mod volume;
 pub mod deformed;
 pub mod gpu_types;
 pub mod passes;
 pub mod pool;
 pub mod release;
 pub mod shapes;
+pub mod volume;
 
 use crate::base::collider::{ColliderMesh, RigidTransform};
 use crate::gpu::{readback, GpuTimer, PassTime};
@@ -146,7 +146,7 @@ impl SimConfig {
         if self.pool_capacity == 0 || self.pool_capacity > (1 << 24) {
             return fail("pool capacity", format!("{} (1..=16777216)", self.pool_capacity));
         }
-        if !(8..=128).contains(&self.volume_resolution) || self.volume_resolution % 4 != 0 {
+        if !(8..=128).contains(&self.volume_resolution) || !self.volume_resolution.is_multiple_of(4) {
             return fail(
                 "distance volume resolution",
                 format!("{} (a multiple of 4 in 8..=128)", self.volume_resolution),
@@ -927,7 +927,8 @@ impl Simulation {
             });
             for (slot, shape) in self.shapes.dirty_mut() {
                 let mesh = (&shape.mesh, &shape.vertices, &shape.indices);
-                self.volume_pass.bake(&ctx.device, &mut pass, &self.volume_view, slot, mesh);
+                self.volume_pass
+                    .bake(&ctx.device, &mut pass, &self.volume_view, slot, mesh);
             }
         }
         for (slot, shape) in self.shapes.dirty_mut() {
@@ -1020,7 +1021,11 @@ impl Simulation {
             wgpu::TexelCopyTextureInfo {
                 texture: &self.volumes,
                 mip_level: 0,
-                origin: wgpu::Origin3d { x: 0, y: 0, z: slot * res },
+                origin: wgpu::Origin3d {
+                    x: 0,
+                    y: 0,
+                    z: slot * res,
+                },
                 aspect: wgpu::TextureAspect::All,
             },
             wgpu::TexelCopyBufferInfo {

@@ -239,7 +239,8 @@ pub mod cpu {
             winding += solid_angle(p, a, b, c);
         }
         let d = nearest.sqrt();
-        if winding.abs() > 6.283_185_3 {
+        // |winding| / (4 pi) > 1/2, as the kernel's 6.2831853.
+        if winding.abs() > std::f32::consts::TAU {
             -d
         } else {
             d
@@ -315,9 +316,21 @@ pub mod cpu {
                 lerp(lerp(d001, d101, f.x), lerp(d011, d111, f.x), f.y),
                 f.z,
             );
-            let gx = lerp(lerp(d100 - d000, d110 - d010, f.y), lerp(d101 - d001, d111 - d011, f.y), f.z);
-            let gy = lerp(lerp(d010 - d000, d110 - d100, f.x), lerp(d011 - d001, d111 - d101, f.x), f.z);
-            let gz = lerp(lerp(d001 - d000, d101 - d100, f.x), lerp(d011 - d010, d111 - d110, f.x), f.y);
+            let gx = lerp(
+                lerp(d100 - d000, d110 - d010, f.y),
+                lerp(d101 - d001, d111 - d011, f.y),
+                f.z,
+            );
+            let gy = lerp(
+                lerp(d010 - d000, d110 - d100, f.x),
+                lerp(d011 - d001, d111 - d101, f.x),
+                f.z,
+            );
+            let gz = lerp(
+                lerp(d001 - d000, d101 - d100, f.x),
+                lerp(d011 - d010, d111 - d110, f.x),
+                f.y,
+            );
             let voxel = 2.0 * volume_half(self.half, r) / r as f32;
             Some((value, Vec3::new(gx, gy, gz) / voxel))
         }

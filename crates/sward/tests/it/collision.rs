@@ -73,7 +73,11 @@ fn distance_volumes_match_the_cpu_bake_and_the_shapes() {
     for (k, (mesh, id)) in meshes.iter().zip(ids).enumerate() {
         let gpu = sim.read_volume(&ctx, id).unwrap();
         let cpu = sward::sim::volume::cpu::bake(mesh, res);
-        assert_eq!((gpu.center, gpu.half), (cpu.center, cpu.half), "shape {k}: the volume's cube");
+        assert_eq!(
+            (gpu.center, gpu.half),
+            (cpu.center, cpu.half),
+            "shape {k}: the volume's cube"
+        );
         let far = gpu
             .voxels
             .iter()
@@ -101,7 +105,10 @@ fn distance_volumes_match_the_cpu_bake_and_the_shapes() {
                 let p = sward::sim::volume::voxel_centre(glam::UVec3::new(x, y, z), v.center, v.half, res);
                 let d = v.voxels[((z * res + y) * res + x) as usize];
                 let exact = p.length() - radius;
-                assert!(d >= exact - 1e-4 && d <= exact + facets, "sphere at {p}: {d} against {exact}");
+                assert!(
+                    d >= exact - 1e-4 && d <= exact + facets,
+                    "sphere at {p}: {d} against {exact}"
+                );
             }
         }
     }

@@ -6,6 +6,7 @@ mod architecture;
 mod bad_input;
 mod collision;
 mod common;
+mod contact;
 mod coverage;
 mod edits;
 mod embed;
