@@ -84,7 +84,7 @@ pub struct SceneArgs {
     /// Grass density in clumps per m² where the extent map is full, replacing the scene's.
     #[arg(long)]
     pub density: Option<f32>,
-    /// Camera preset of the scene (default scene: meadow, overview, closeup, tracks, trail, top); default: the scene's first.
+    /// Camera preset of the scene (default scene: meadow, overview, closeup, tracks, contact, trail, top); default: the scene's first.
     #[arg(long)]
     pub camera: Option<String>,
     /// Scene file (TOML, see scenes/); default: the embedded default scene.

@@ -294,9 +294,16 @@ mod tests {
             ball.indices.len()
         );
         assert!(i.iter().all(|&k| (k as usize) < v.len()));
+        // Averages of the mesh's vertices, which lie just outside the
+        // sphere it holds (its faces touch it).
+        let outer = ball.positions.iter().map(|p| p.length()).fold(0.0, f32::max);
+        assert!((0.5..0.52).contains(&outer));
         for p in &v {
             let r = Vec3::from(p.position).length();
-            assert!((0.38..=0.5).contains(&r), "a clustered vertex at {r} m from the centre");
+            assert!(
+                (0.38..=outer).contains(&r),
+                "a clustered vertex at {r} m from the centre"
+            );
         }
         for t in i.chunks_exact(3) {
             assert!(t[0] != t[1] && t[1] != t[2] && t[0] != t[2]);

@@ -95,10 +95,14 @@ fn distance_volumes_match_the_cpu_bake_and_the_shapes() {
         }
         assert!(at(0, 0, 0) > 0.0 && at(res - 1, res - 1, res - 1) > 0.0);
     }
-    // The sphere's voxels: the distance to a sphere, less the facets'
-    // depth (12 rings: at most 1 - cos 15 deg of the radius).
+    // The sphere's voxels: the distance to a sphere, less at most how far
+    // the mesh, which holds the sphere, reaches past it.
     let v = sward::sim::volume::cpu::bake(&meshes[0], res);
-    let facets = radius * (1.0 - 15f32.to_radians().cos()) + 1e-4;
+    let reach = meshes[0].positions.iter().map(|p| p.length()).fold(0.0, f32::max) - radius;
+    assert!(
+        reach > 0.0 && reach < 0.05 * radius,
+        "the mesh reaches {reach} m past the sphere"
+    );
     for z in 0..res {
         for y in 0..res {
             for x in 0..res {
@@ -106,7 +110,7 @@ fn distance_volumes_match_the_cpu_bake_and_the_shapes() {
                 let d = v.voxels[((z * res + y) * res + x) as usize];
                 let exact = p.length() - radius;
                 assert!(
-                    d >= exact - 1e-4 && d <= exact + facets,
+                    d >= exact - reach - 1e-4 && d <= exact + 1e-4,
                     "sphere at {p}: {d} against {exact}"
                 );
             }
@@ -403,8 +407,10 @@ fn resting_shapes_leave_no_vertex_inside_and_far_clumps_alone() {
     // blades that the ground clamp holds up).
     let (sc, sr) = (Vec3::new(-2.0, 0.6, -1.0), 0.6);
     let (bc, bh) = (Vec3::new(2.0, 0.3, 1.5), Vec3::new(0.5, 0.3, 0.7));
+    // The paper's cube maps: the bound below is in their texels.
     let config = SimConfig {
         cube_resolution: res,
+        collider_model: ColliderModel::DistanceCubeMap,
         ..Default::default()
     };
     let shapes = vec![
@@ -766,7 +772,7 @@ fn animated_collider_rebuilds_its_cube_map_rigid_one_does_not() {
 }
 
 #[test]
-fn shape_distance_is_zero_on_the_builtin_meshes() {
+fn the_builtin_meshes_lie_on_or_just_outside_their_shapes() {
     use sward::scene::motion::Shape;
     let shapes = [
         Shape::Sphere { radius: 0.7 },
@@ -784,9 +790,14 @@ fn shape_distance_is_zero_on_the_builtin_meshes() {
     ];
     for s in shapes {
         let mesh = s.mesh().unwrap();
+        // The meshes hold their shapes: the vertices on or just outside.
         for v in mesh.vertices() {
             let d = s.signed_distance(Vec3::from(v.position));
-            assert!(d.abs() < 1e-4, "{s:?}: vertex {:?} at distance {d}", v.position);
+            assert!(
+                (-1e-4..0.015).contains(&d),
+                "{s:?}: vertex {:?} at distance {d}",
+                v.position
+            );
         }
         assert!(s.signed_distance(Vec3::new(0.0, 3.0, 0.0)) > 1.0, "{s:?}: far point");
     }
