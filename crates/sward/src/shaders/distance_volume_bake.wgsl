@@ -3,7 +3,9 @@
 // negative where the mesh winds about it (|winding number| > 1/2, so a mesh
 // with small holes or either winding still has an inside). Baked once per
 // shape (a rigid collider's never changes), again when an animated
-// collider's vertices change. CPU port: sward::sim::volume::cpu::bake.
+// collider's vertices change. It writes a buffer the simulation copies into
+// the shape's slot of the volumes' 3D texture (wgpu's GL backend binds one
+// depth slice of a 3D storage texture). CPU port: sward::sim::volume::cpu::bake.
 #import distance_volume.wgsl
 
 // Rust: sward::sim::volume::BakeParams.
@@ -12,8 +14,8 @@ struct BakeParams {
     cube: vec4<f32>,
     // Voxels per side.
     res: u32,
-    // The shape's slot: its volume is layers res * slot .. of the texture.
-    slot: u32,
+    // Floats per row of the output (rows padded to 256 bytes for the copy).
+    row: u32,
     triangles: u32,
     _pad: u32,
 }
@@ -22,7 +24,7 @@ struct BakeParams {
 // The collider vertex buffer (position xyz, normal xyz) as floats.
 @group(0) @binding(1) var<storage, read> vertices: array<f32>;
 @group(0) @binding(2) var<storage, read> indices: array<u32>;
-@group(0) @binding(3) var volume: texture_storage_3d<r32float, write>;
+@group(0) @binding(3) var<storage, read_write> volume: array<f32>;
 
 fn corner(i: u32) -> vec3<f32> {
     let k = indices[i] * 6u;
@@ -49,5 +51,5 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     // |winding| / (4 pi) > 1/2.
     let inside = abs(winding) > 6.2831853;
     let d = select(sqrt(nearest), -sqrt(nearest), inside);
-    textureStore(volume, vec3<u32>(id.x, id.y, id.z + params.slot * res), vec4<f32>(d, 0.0, 0.0, 0.0));
+    volume[(id.z * res + id.y) * params.row + id.x] = d;
 }

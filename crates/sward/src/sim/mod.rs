@@ -925,10 +925,19 @@ impl Simulation {
                 label: Some("sward distance volume bake pass"),
                 timestamp_writes: timer.compute_pass("distance volumes"),
             });
-            for (slot, shape) in self.shapes.dirty_mut() {
-                let mesh = (&shape.mesh, &shape.vertices, &shape.indices);
-                self.volume_pass
-                    .bake(&ctx.device, &mut pass, &self.volume_view, slot, mesh);
+            // A buffer each (baking is rare: a new or reshaped mesh), copied
+            // into the shapes' slots after the pass.
+            let baked: Vec<(u32, wgpu::Buffer)> = self
+                .shapes
+                .dirty_mut()
+                .map(|(slot, shape)| {
+                    let mesh = (&shape.mesh, &shape.vertices, &shape.indices);
+                    (slot, self.volume_pass.bake(&ctx.device, &mut pass, mesh))
+                })
+                .collect();
+            drop(pass);
+            for (slot, output) in &baked {
+                self.volume_pass.copy(enc, output, &self.volumes, *slot);
             }
         }
         for (slot, shape) in self.shapes.dirty_mut() {
@@ -1010,9 +1019,13 @@ impl Simulation {
         let (center, half) = self.shapes.get(slot).cube;
         let res = self.config.volume_resolution;
         let row = readback::padded_row_bytes(res, 4);
+        // From depth 0 to the slot's end: wgpu 30's GL backend reads a 3D
+        // texture's slices from depth 0 only (a copy from a later origin
+        // reads nothing), so the slot is the last `res` slices read.
+        let depth = (slot + 1) * res;
         let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("sward distance volume readback"),
-            size: row as u64 * res as u64 * res as u64,
+            size: row as u64 * res as u64 * depth as u64,
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
@@ -1021,11 +1034,7 @@ impl Simulation {
             wgpu::TexelCopyTextureInfo {
                 texture: &self.volumes,
                 mip_level: 0,
-                origin: wgpu::Origin3d {
-                    x: 0,
-                    y: 0,
-                    z: slot * res,
-                },
+                origin: wgpu::Origin3d::ZERO,
                 aspect: wgpu::TextureAspect::All,
             },
             wgpu::TexelCopyBufferInfo {
@@ -1039,12 +1048,12 @@ impl Simulation {
             wgpu::Extent3d {
                 width: res,
                 height: res,
-                depth_or_array_layers: res,
+                depth_or_array_layers: depth,
             },
         );
         ctx.queue.submit([enc.finish()]);
         let bytes = readback::map_read(ctx, &staging)?;
-        let voxels = bytes
+        let voxels = bytes[(row * res * slot * res) as usize..]
             .chunks_exact(row as usize)
             .flat_map(|r| bytemuck::cast_slice::<u8, f32>(&r[..res as usize * 4]).iter().copied())
             .collect();

@@ -53,8 +53,8 @@ pub struct BakeParams {
     pub cube: [f32; 4],
     /// Voxels per side.
     pub res: u32,
-    /// The shape's slot: its volume is depth layers `res * slot ..`.
-    pub slot: u32,
+    /// Floats per row of the output buffer (rows padded to 256 bytes).
+    pub row: u32,
     /// Triangles of the mesh.
     pub triangles: u32,
     /// Padding.
@@ -75,9 +75,7 @@ pub fn volume_texture(device: &wgpu::Device, res: u32, shapes: u32) -> (wgpu::Te
         sample_count: 1,
         dimension: wgpu::TextureDimension::D3,
         format: FORMAT,
-        usage: wgpu::TextureUsages::STORAGE_BINDING
-            | wgpu::TextureUsages::TEXTURE_BINDING
-            | wgpu::TextureUsages::COPY_SRC,
+        usage: wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
         view_formats: &[],
     });
     let view = texture.create_view(&wgpu::TextureViewDescriptor {
@@ -105,11 +103,7 @@ impl VolumePass {
                 Slot::uniform::<BakeParams>(),
                 Slot::storage::<f32>(true),
                 Slot::storage::<u32>(true),
-                Slot::StorageTexture {
-                    access: wgpu::StorageTextureAccess::WriteOnly,
-                    format: FORMAT,
-                    dimension: wgpu::TextureViewDimension::D3,
-                },
+                Slot::storage::<f32>(false),
             ],
         );
         let module = crate::shaders::DISTANCE_VOLUME_BAKE.module(device);
@@ -127,24 +121,36 @@ impl VolumePass {
         }
     }
 
-    /// Records the bake of `mesh` (its GPU `vertices` and `indices`) into
-    /// slot `slot` of `volumes`, in `pass`.
+    /// Floats per row of a bake's output: rows of 256 bytes' multiples, as
+    /// a buffer-to-texture copy needs.
+    fn row(&self) -> u32 {
+        (self.resolution * 4).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) / 4
+    }
+
+    /// Records the bake of `mesh` (its GPU `vertices` and `indices`) in
+    /// `pass`, into a buffer of its own, returned: copy it into the shape's
+    /// slot with [`VolumePass::copy`] after the pass.
     pub fn bake(
         &self,
         device: &wgpu::Device,
         pass: &mut wgpu::ComputePass<'_>,
-        volumes: &wgpu::TextureView,
-        slot: u32,
         (mesh, vertices, indices): (&ColliderMesh, &wgpu::Buffer, &wgpu::Buffer),
-    ) {
+    ) -> wgpu::Buffer {
         let (center, half) = mesh.bounding_cube();
+        let (res, row) = (self.resolution, self.row());
         let params = BakeParams {
             cube: center.extend(half).to_array(),
-            res: self.resolution,
-            slot,
+            res,
+            row,
             triangles: (mesh.indices.len() / 3) as u32,
             _pad: 0,
         };
+        let output = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("sward distance volume bake output"),
+            size: (row * res * res * 4) as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
         let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("sward distance volume bake params"),
             contents: bytemuck::bytes_of(&params),
@@ -157,13 +163,44 @@ impl VolumePass {
                 uniform.as_entire_binding(),
                 vertices.as_entire_binding(),
                 indices.as_entire_binding(),
-                wgpu::BindingResource::TextureView(volumes),
+                output.as_entire_binding(),
             ],
         );
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &group, &[]);
-        let n = self.resolution.div_ceil(4);
+        let n = res.div_ceil(4);
         pass.dispatch_workgroups(n, n, n);
+        output
+    }
+
+    /// Copies a bake's `output` into slot `slot` of the `volumes` texture.
+    pub fn copy(&self, enc: &mut wgpu::CommandEncoder, output: &wgpu::Buffer, volumes: &wgpu::Texture, slot: u32) {
+        let res = self.resolution;
+        enc.copy_buffer_to_texture(
+            wgpu::TexelCopyBufferInfo {
+                buffer: output,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.row() * 4),
+                    rows_per_image: Some(res),
+                },
+            },
+            wgpu::TexelCopyTextureInfo {
+                texture: volumes,
+                mip_level: 0,
+                origin: wgpu::Origin3d {
+                    x: 0,
+                    y: 0,
+                    z: slot * res,
+                },
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::Extent3d {
+                width: res,
+                height: res,
+                depth_or_array_layers: res,
+            },
+        );
     }
 
     /// Voxels per side.
