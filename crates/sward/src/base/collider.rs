@@ -418,7 +418,7 @@ fn uv_sphere(radius: f32, segments: u32) -> (Vec<Vec3>, Vec<u32>) {
 /// A UV sphere's faces otherwise cut r pi^2 / (4 n^2) into it (4.8 mm at
 /// 16 rings and 0.5 m).
 fn circumscribe(p: &mut [Vec3], idx: &[u32], sdf: impl Fn(Vec3) -> f32) {
-    for _ in 0..8 {
+    for _ in 0..16 {
         let mut normals = vec![Vec3::ZERO; p.len()];
         let mut depth = 0.0f32;
         for t in idx.chunks_exact(3) {
@@ -451,7 +451,7 @@ fn circumscribe(p: &mut [Vec3], idx: &[u32], sdf: impl Fn(Vec3) -> f32) {
             let n = (b - a).cross(c - a).normalize_or_zero();
             for &i in t {
                 let v = normals[i as usize].normalize_or_zero();
-                least[i as usize] = least[i as usize].min(n.dot(v).abs().max(0.2));
+                least[i as usize] = least[i as usize].min(n.dot(v).abs().max(0.5));
             }
         }
         for ((q, n), c) in p.iter_mut().zip(&normals).zip(&least) {
@@ -600,7 +600,8 @@ mod tests {
                     let (a, b) = (std::f32::consts::PI * d.x, std::f32::consts::PI * d.y);
                     Vec3::new(a.cos(), 0.0, a.sin()) * (major + minor * b.cos()) + Vec3::Y * minor * b.sin()
                 }),
-                chords(minor).max(ring),
+                // A face at the outer equator: both chords' depths.
+                chords(minor) + ring,
             ),
         ];
         for (k, (mesh, surface, facets)) in shapes.iter().enumerate() {

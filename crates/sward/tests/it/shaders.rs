@@ -281,6 +281,23 @@ fn rust_mirrors_match_wgsl_layouts() {
 }
 
 #[test]
+fn distance_volume_bake_params_match_wgsl() {
+    use sward::sim::volume::BakeParams;
+    check(
+        &parse(&shaders::DISTANCE_VOLUME_BAKE),
+        "BakeParams",
+        size_of::<BakeParams>(),
+        &[
+            ("cube", offset_of!(BakeParams, cube)),
+            ("res", offset_of!(BakeParams, res)),
+            ("row", offset_of!(BakeParams, row)),
+            ("triangles", offset_of!(BakeParams, triangles)),
+            ("_pad", offset_of!(BakeParams, _pad)),
+        ],
+    );
+}
+
+#[test]
 fn collision_mirrors_match_wgsl_layouts() {
     use sward::sim::cubemap::FaceUniform;
     use sward::sim::gpu_types::{ColliderGpu, PoolCounters, SimParams, SlotInfo};
