@@ -10,7 +10,8 @@
 //! | §4 octree over the tiles, leaf = index range | [`field::octree`] |
 //! | §5 wind animation (weighted sum of trigonometric terms) | [`base::wind`] |
 //! | §5.1 coarse phase on the CPU | [`sim::coarse`] |
-//! | §5.2 distance cube maps: eq. (1) [`sim::cubemap::eq1_to_face`], eq. (2) [`sim::cubemap::eq2_face_depth`], eq. (3) [`sim::cubemap::cpu::CubeMap::inside`] | [`sim::cubemap`], `shaders/cubemap.wgsl` |
+//! | §5.2 distance cube maps: eq. (1) [`sim::cubemap::eq1_to_face`], eq. (2) [`sim::cubemap::eq2_face_depth`], eq. (3) [`sim::cubemap::cpu::CubeMap::inside`] (a model for comparison) | [`sim::cubemap`], `shaders/cubemap.wgsl` |
+//! | signed distance volumes, the default collider model (issue 31, beyond the paper): bake [`sim::volume::cpu::bake`], push-out [`sim::volume::cpu::DistanceVolume::push_out`], [`sim::cpu::slide_out_of_volume`] | [`sim::volume`], `shaders/distance_volume_bake.wgsl`, `shaders/collide.wgsl` |
 //! | §5.2-5.4 collision pass: push-out eq. (4)-(5) [`sim::cpu::eq4_5_push_out`], springs eq. (6)-(7) (`eq6_7_spring`, [`sim::cpu::preserve_shape`]) | `shaders/collide.wgsl`, [`sim::cpu::collide_clump`] |
 //! | §5.5 recovery, eq. (8) [`sim::cpu::eq8_recover`] | `shaders/recover.wgsl`, [`sim::cpu::recover_clump`] |
 //! | §5.2 slot pool of refined meshes | [`sim::pool`] |

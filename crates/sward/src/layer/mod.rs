@@ -3,7 +3,7 @@
 //!
 //! ```text
 //! layer.prepare(&FrameInput { view, proj, eye, time, dt, .. })?; // CPU: coarse phase, uploads
-//! layer.record_compute(&mut encoder);                            // cube maps, collision, recover
+//! layer.record_compute(&mut encoder);                            // distance volumes, collision, recover
 //! // the host draws its opaque geometry, then
 //! layer.record_occlusion(&mut encoder, Some(&depth_view))?;      // depth pyramid, culling
 //! layer.draw(&mut pass);                                         // inside the host's pass
@@ -650,8 +650,8 @@ impl GrassLayer {
     }
 
     /// Records the layer's compute work into the host's encoder: a
-    /// streamed field's new tiles, then the simulation's cube maps of new
-    /// colliders, the collision and the recover pass. Call it every frame,
+    /// streamed field's new tiles, then the simulation's distance volumes
+    /// and cube maps of new colliders, the collision and the recover pass. Call it every frame,
     /// before [`GrassLayer::record_occlusion`].
     pub fn record_compute(&mut self, encoder: &mut wgpu::CommandEncoder) {
         if self.pending.is_none() {

@@ -1,4 +1,5 @@
-//! Simulation (§5): wind, the coarse phase, distance cube maps, the
+//! Simulation (§5): wind, the coarse phase, the colliders' distance
+//! volumes (the default model) and distance cube maps (the paper's), the
 //! collision and recover passes and the slot pool of refined meshes.
 
 pub mod coarse;
