@@ -282,8 +282,9 @@ impl Report {
     ) {
         self.printed = Some(n);
         for p in &stats.passes {
-            // Cube maps of rigid colliders are rendered once, in frame 0.
-            if n >= self.warmup || p.pass == "cube maps" {
+            // Cube maps and distance volumes of rigid colliders are made
+            // once, in frame 0.
+            if n >= self.warmup || matches!(p.pass, "cube maps" | "distance volumes") {
                 self.timings.entry(p.pass).or_default().push(p.ms);
             }
         }
