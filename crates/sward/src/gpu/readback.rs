@@ -77,11 +77,26 @@ pub fn read_texture_level(
     aspect: wgpu::TextureAspect,
     bytes_per_pixel: u32,
 ) -> Result<Vec<u8>> {
+    read_texture_region(ctx, texture, level, aspect, bytes_per_pixel, 0..1)
+}
+
+/// Layers (array layers, or depth slices of a 3D texture) `layers` of
+/// mip `level` of a single-sample texture (`COPY_SRC`), as tight rows,
+/// layer after layer.
+pub fn read_texture_region(
+    ctx: &GpuContext,
+    texture: &wgpu::Texture,
+    level: u32,
+    aspect: wgpu::TextureAspect,
+    bytes_per_pixel: u32,
+    layers: std::ops::Range<u32>,
+) -> Result<Vec<u8>> {
     let (w, h) = ((texture.width() >> level).max(1), (texture.height() >> level).max(1));
     let row = padded_row_bytes(w, bytes_per_pixel);
+    let depth = layers.len() as u32;
     let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("sward texture readback staging"),
-        size: row as u64 * h as u64,
+        size: row as u64 * h as u64 * depth as u64,
         usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
         mapped_at_creation: false,
     });
@@ -92,7 +107,11 @@ pub fn read_texture_level(
         wgpu::TexelCopyTextureInfo {
             texture,
             mip_level: level,
-            origin: wgpu::Origin3d::ZERO,
+            origin: wgpu::Origin3d {
+                x: 0,
+                y: 0,
+                z: layers.start,
+            },
             aspect,
         },
         wgpu::TexelCopyBufferInfo {
@@ -106,16 +125,15 @@ pub fn read_texture_level(
         wgpu::Extent3d {
             width: w,
             height: h,
-            depth_or_array_layers: 1,
+            depth_or_array_layers: depth,
         },
     );
     ctx.queue.submit([enc.finish()]);
     let padded = map_read(ctx, &staging)?;
     let tight = (w * bytes_per_pixel) as usize;
-    let mut out = Vec::with_capacity(tight * h as usize);
-    for y in 0..h as usize {
-        let start = y * row as usize;
-        out.extend_from_slice(&padded[start..start + tight]);
+    let mut out = Vec::with_capacity(tight * (h * depth) as usize);
+    for r in padded.chunks_exact(row as usize) {
+        out.extend_from_slice(&r[..tight]);
     }
     Ok(out)
 }

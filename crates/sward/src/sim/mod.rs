@@ -1019,45 +1019,12 @@ impl Simulation {
         let slot = self.collider(id)?.shape;
         let (center, half) = self.shapes.get(slot).cube;
         let res = self.config.volume_resolution;
-        let row = readback::padded_row_bytes(res, 4);
         // From depth 0 to the slot's end: wgpu 30's GL backend reads a 3D
         // texture's slices from depth 0 only (a copy from a later origin
         // reads nothing), so the slot is the last `res` slices read.
-        let depth = (slot + 1) * res;
-        let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("sward distance volume readback"),
-            size: row as u64 * res as u64 * depth as u64,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let mut enc = ctx.device.create_command_encoder(&Default::default());
-        enc.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture: &self.volumes,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
-                buffer: &staging,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(row),
-                    rows_per_image: Some(res),
-                },
-            },
-            wgpu::Extent3d {
-                width: res,
-                height: res,
-                depth_or_array_layers: depth,
-            },
-        );
-        ctx.queue.submit([enc.finish()]);
-        let bytes = readback::map_read(ctx, &staging)?;
-        let voxels = bytes[(row * res * slot * res) as usize..]
-            .chunks_exact(row as usize)
-            .flat_map(|r| bytemuck::cast_slice::<u8, f32>(&r[..res as usize * 4]).iter().copied())
-            .collect();
+        let all = wgpu::TextureAspect::All;
+        let bytes = readback::read_texture_region(ctx, &self.volumes, 0, all, 4, 0..(slot + 1) * res)?;
+        let voxels = bytemuck::pod_collect_to_vec(&bytes[(4 * res * res * res * slot) as usize..]);
         Ok(volume::cpu::DistanceVolume {
             center,
             half,
@@ -1068,53 +1035,13 @@ impl Simulation {
 
     /// Reads one collider's cube map faces (tests, tools).
     pub fn read_cube_map(&self, ctx: &GpuContext, id: ColliderId) -> Result<cubemap::cpu::CubeMap> {
-        let shape = self.shapes.get(self.collider(id)?.shape);
+        let slot = self.collider(id)?.shape;
+        let shape = self.shapes.get(slot);
         let res = self.config.cube_resolution;
-        let row = readback::padded_row_bytes(res, 16);
-        let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("sward cube map readback"),
-            size: row as u64 * res as u64 * 6,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let mut enc = ctx.device.create_command_encoder(&Default::default());
-        enc.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture: &self.cube_maps,
-                mip_level: 0,
-                origin: wgpu::Origin3d {
-                    x: 0,
-                    y: 0,
-                    z: self.collider(id)?.shape * 6,
-                },
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
-                buffer: &staging,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(row),
-                    rows_per_image: Some(res),
-                },
-            },
-            wgpu::Extent3d {
-                width: res,
-                height: res,
-                depth_or_array_layers: 6,
-            },
-        );
-        ctx.queue.submit([enc.finish()]);
-        let bytes = readback::map_read(ctx, &staging)?;
-        let mut faces = Vec::new();
-        for f in 0..6usize {
-            let mut face = Vec::with_capacity((res * res) as usize);
-            for y in 0..res as usize {
-                let start = (f * res as usize + y) * row as usize;
-                let texels: &[[f32; 4]] = bytemuck::cast_slice(&bytes[start..start + res as usize * 16]);
-                face.extend_from_slice(texels);
-            }
-            faces.push(face);
-        }
+        let all = wgpu::TextureAspect::All;
+        let bytes = readback::read_texture_region(ctx, &self.cube_maps, 0, all, 16, slot * 6..slot * 6 + 6)?;
+        let texels: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes);
+        let faces = texels.chunks_exact((res * res) as usize).map(<[_]>::to_vec).collect();
         let (center, half) = shape.cube;
         Ok(cubemap::cpu::CubeMap {
             center,

@@ -202,11 +202,6 @@ impl VolumePass {
             },
         );
     }
-
-    /// Voxels per side.
-    pub fn resolution(&self) -> u32 {
-        self.resolution
-    }
 }
 
 /// CPU ports of the bake and of the collision pass's lookup.

@@ -47,6 +47,23 @@ pub(crate) fn sim_with(
     (sim, ids)
 }
 
+/// A simulation of colliders of `meshes` 50 m above the grass, stepped
+/// once: their cube maps and volumes are made, no clump is touched.
+fn stepped_above_the_grass(
+    ctx: &GpuContext,
+    field: &Field,
+    config: SimConfig,
+    meshes: &[ColliderMesh],
+) -> (Simulation, Vec<ColliderId>) {
+    let shapes = meshes
+        .iter()
+        .map(|m| (m.clone(), RigidTransform::at(Vec3::new(0.0, 50.0, 0.0))))
+        .collect();
+    let (mut sim, ids) = sim_with(ctx, field, config, shapes);
+    sim.step(ctx, field, &Wind::default(), 0.0, 1.0 / 60.0).unwrap();
+    (sim, ids)
+}
+
 #[test]
 fn distance_volumes_match_the_cpu_bake_and_the_shapes() {
     let Some(ctx) = common::gpu() else { return };
@@ -64,12 +81,7 @@ fn distance_volumes_match_the_cpu_bake_and_the_shapes() {
         volume_resolution: res,
         ..Default::default()
     };
-    let shapes = meshes
-        .iter()
-        .map(|m| (m.clone(), RigidTransform::at(Vec3::new(0.0, 50.0, 0.0))))
-        .collect();
-    let (mut sim, ids) = sim_with(&ctx, &field, config, shapes);
-    sim.step(&ctx, &field, &Wind::default(), 0.0, 1.0 / 60.0).unwrap();
+    let (sim, ids) = stepped_above_the_grass(&ctx, &field, config, &meshes);
     for (k, (mesh, id)) in meshes.iter().zip(ids).enumerate() {
         let gpu = sim.read_volume(&ctx, id).unwrap();
         let cpu = sward::sim::volume::cpu::bake(mesh, res);
@@ -132,12 +144,7 @@ fn cube_maps_match_ray_casting() {
         cube_resolution: res,
         ..Default::default()
     };
-    let shapes = meshes
-        .iter()
-        .map(|m| (m.clone(), RigidTransform::at(Vec3::new(0.0, 50.0, 0.0))))
-        .collect();
-    let (mut sim, ids) = sim_with(&ctx, &field, config, shapes);
-    sim.step(&ctx, &field, &Wind::default(), 0.0, 1.0 / 60.0).unwrap();
+    let (sim, ids) = stepped_above_the_grass(&ctx, &field, config, &meshes);
     for (mesh, id) in meshes.iter().zip(ids) {
         let gpu = sim.read_cube_map(&ctx, id).unwrap();
         let (mut both, mut disagree_hit, mut far) = (0, 0, 0);
