@@ -177,8 +177,10 @@ impl ColliderMesh {
         (c, r)
     }
 
-    /// A UV sphere of `segments` rings that holds the sphere of `radius`
-    /// (its faces touch it from outside: see [`circumscribe`]).
+    /// A UV sphere of `segments` rings that holds the sphere of `radius`:
+    /// its vertices are moved out until its faces touch the sphere from
+    /// outside, so what the collision pushes out of the mesh is out of the
+    /// sphere too.
     pub fn sphere(radius: f32, segments: u32) -> Result<Self> {
         check_dims("sphere", &[radius])?;
         let (mut p, idx) = uv_sphere(radius, segments);
