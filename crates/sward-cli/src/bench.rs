@@ -642,6 +642,14 @@ fn contact_sweep(a: &BenchArgs, add: &mut Add<'_>) {
     run("box, 64³ voxels", &cube, &voxels64);
     run("torus, 64³ voxels", &ring, &voxels64);
     run("arch, 64³ voxels", &arch, &voxels64);
+    // Finer still: the arch's volume spans 3.3 m, so at 32³ a voxel is
+    // 10 cm, and trilinear interpolation across a convex edge overestimates
+    // the distance inside by up to 0.3 voxel.
+    for res in [96, 128] {
+        run(&format!("arch, {res}³ voxels"), &arch, &|v: &mut Variant| {
+            v.sim.volume_resolution = res
+        });
+    }
     run("sphere at 10 m/s, 64³ voxels", &fast, &voxels64);
     run("sphere, 8 spring iterations", &ball, &springs8);
     run("sphere, bounding spheres", &ball, &spheres);

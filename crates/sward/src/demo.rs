@@ -265,6 +265,8 @@ impl Renderer {
         });
         self.terrain
             .follow(&ctx.device, &ctx.queue, scene, maps, camera.eye, reach);
+        let aspect = self.config.width as f32 / self.config.height as f32;
+        self.terrain.cull(camera.view_proj(aspect));
         let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("sward demo frame"),
         });

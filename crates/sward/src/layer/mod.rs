@@ -388,7 +388,10 @@ impl GrassLayer {
         if let Some(s) = &config.shadows {
             s.validate(ctx)?;
         }
-        let sim = config.sim.map(|c| Simulation::new(ctx, &field, c)).transpose()?;
+        let mut sim = config.sim.map(|c| Simulation::new(ctx, &field, c)).transpose()?;
+        if let (Some(sim), None) = (&mut sim, &scene.ground) {
+            sim.set_ground(ctx, &scene.terrain)?;
+        }
         let mut draw = draw::GrassDraw::new(ctx, &field, &textures, sim.as_ref(), &targets, &config)?;
         let colliders = config.sim.map_or(0, |s| s.max_colliders);
         let shadow = config.shadows.map(|c| ShadowMap::new(&ctx.device, c, scene, colliders));

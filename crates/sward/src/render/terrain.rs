@@ -5,11 +5,14 @@
 //! streamed field) the patch is that fine only under the grass, in rings
 //! of doubling spacing beyond it ([`Terrain::mesh_patch`]).
 
+use crate::base::camera::Frustum;
+use crate::base::geom::Aabb;
 use crate::gpu::layout::GroupLayout;
 use crate::render::common::{self, TargetState};
-use crate::scene::terrain::TerrainVertex;
+use crate::scene::terrain::{GridChunks, MeshChunk, TerrainVertex};
 use crate::{LayoutMaps, Scene, Terrain};
-use glam::{UVec2, Vec2};
+use glam::{Mat4, UVec2, Vec2, Vec3};
+use std::ops::Range;
 use wgpu::util::DeviceExt;
 
 /// Largest number of quads per side of the whole-terrain mesh.
@@ -17,11 +20,46 @@ const MAX_QUADS: u32 = 256;
 /// Quads per side of the detail patch about the eye.
 const PATCH_QUADS: u32 = 512;
 
-/// One mesh's buffers.
+/// One mesh's buffers, its chunks, and the runs of its indices in view.
 struct Mesh {
     vertices: wgpu::Buffer,
     indices: wgpu::Buffer,
-    index_count: u32,
+    chunks: Vec<MeshChunk>,
+    /// Index runs of the chunks in view ([`TerrainPass::cull`]), for the
+    /// depth and the colour phase.
+    visible: [Vec<Range<u32>>; 2],
+}
+
+impl Mesh {
+    /// Keeps the chunks in `frustum` whose ring `depth_rings` holds (depth
+    /// phase) and all in it (colour phase), neighbours merged into one run.
+    fn cull(&mut self, frustum: Option<&Frustum>, depth_rings: u32) {
+        for (phase, rings) in [(0, depth_rings), (1, u32::MAX)] {
+            let runs = &mut self.visible[phase];
+            runs.clear();
+            for c in &self.chunks {
+                if c.ring > rings || frustum.is_some_and(|f| !f.intersects(&c.bounds)) {
+                    continue;
+                }
+                match runs.last_mut() {
+                    Some(r) if r.end == c.indices.start => r.end = c.indices.end,
+                    _ => runs.push(c.indices.clone()),
+                }
+            }
+        }
+    }
+
+    fn draw(&self, pass: &mut wgpu::RenderPass<'_>, phase: TerrainPhase) {
+        let runs = &self.visible[(phase == TerrainPhase::Colour) as usize];
+        if runs.is_empty() {
+            return;
+        }
+        pass.set_vertex_buffer(0, self.vertices.slice(..));
+        pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
+        for r in runs {
+            pass.draw_indexed(r.clone(), 0, 0..1);
+        }
+    }
 }
 
 /// The patch about the eye, rebuilt before the eye leaves the middle of
@@ -35,9 +73,9 @@ struct Detail {
     skirt: f32,
     /// Samples either side of its centre at the heightfield's spacing.
     fine: u32,
-    /// Indices of the finest ring (the first ones): the ground under the
-    /// grass, where that stands only near the eye.
-    fine_indices: Option<u32>,
+    /// Whether the depth phase draws only the finest ring: the ground
+    /// under the grass, where that stands only near the eye.
+    fine_only: bool,
 }
 
 /// The terrain's two passes: its depth before the grass, its colour after.
@@ -62,9 +100,13 @@ pub struct TerrainPass {
     whole: Mesh,
     /// Quads per side (x, z) of the whole-terrain mesh.
     whole_quads: UVec2,
+    /// The whole mesh's vertices (their heights bound its chunks).
+    whole_vertices: Vec<TerrainVertex>,
     /// The whole mesh's indices without the quads under the placed patch.
     holed_indices: Vec<u32>,
     detail: Option<Detail>,
+    /// Whether the whole mesh is drawn in the depth phase.
+    whole_depth: bool,
 }
 
 /// The extent at a terrain point (x, z) from `maps`, which cover the terrain:
@@ -73,7 +115,7 @@ fn extent_on<'a>(scene: &'a Scene, maps: &'a LayoutMaps) -> impl Fn(Vec2) -> f32
     move |p| maps.extent_at((p - scene.terrain.origin) / scene.terrain.size)
 }
 
-fn mesh(device: &wgpu::Device, verts: &[TerrainVertex], idx: &[u32]) -> Mesh {
+fn mesh(device: &wgpu::Device, verts: &[TerrainVertex], idx: &[u32], chunks: Vec<MeshChunk>) -> Mesh {
     let init = |label, contents: &[u8], usage| {
         device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some(label),
@@ -92,8 +134,34 @@ fn mesh(device: &wgpu::Device, verts: &[TerrainVertex], idx: &[u32]) -> Mesh {
             bytemuck::cast_slice(idx),
             wgpu::BufferUsages::INDEX,
         ),
-        index_count: idx.len() as u32,
+        chunks,
+        visible: [Vec::new(), Vec::new()],
     }
+}
+
+/// The whole mesh's indices, chunk by chunk, without its quads that lie
+/// inside `hole` (ground rectangle).
+fn whole_indices(
+    t: &Terrain,
+    n: UVec2,
+    verts: &[TerrainVertex],
+    hole: Option<(Vec2, Vec2)>,
+    indices: &mut Vec<u32>,
+) -> Vec<MeshChunk> {
+    let quad = t.size / n.as_vec2();
+    let keep = |i: u32, j: u32| {
+        let a = t.origin + UVec2::new(i, j).as_vec2() * quad;
+        !hole.is_some_and(|(lo, hi)| a.cmpge(lo).all() && (a + quad).cmple(hi).all())
+    };
+    let mut chunks = Vec::new();
+    indices.clear();
+    let grid = GridChunks {
+        quads: n,
+        first: 0,
+        ring: 0,
+    };
+    grid.emit(verts, keep, indices, &mut chunks);
+    chunks
 }
 
 /// Samples either side of the patch's centre at the heightfield's spacing
@@ -119,12 +187,12 @@ fn detail(device: &wgpu::Device, scene: &Scene, reach: Option<f32>) -> Option<De
         // Deep enough to hide where the coarse mesh lies below the patch.
         let (lo, hi) = t.height_range(t.origin, t.origin + t.size);
         Detail {
-            mesh: mesh(device, &patch.vertices, &patch.indices),
+            mesh: mesh(device, &patch.vertices, &patch.indices, patch.chunks),
             corner: None,
             rect: patch.rect,
             skirt: ((hi - lo) * 0.1).clamp(0.5, 20.0),
             fine,
-            fine_indices: reach.map(|_| patch.fine_indices),
+            fine_only: reach.is_some(),
         }
     })
 }
@@ -144,12 +212,31 @@ impl TerrainPass {
             wgpu::ShaderStages::VERTEX_FRAGMENT,
             &[common::frame_slot()],
         );
-        let (verts, idx) = match &scene.ground {
-            Some(g) => ground_vertices(g, &scene.maps),
-            None => scene.terrain.mesh(MAX_QUADS, extent_on(scene, &scene.maps)),
-        };
-        let whole = mesh(device, &verts, &idx);
         let t = &scene.terrain;
+        let whole_quads = match &scene.ground {
+            Some(_) => UVec2::ZERO,
+            None => UVec2::new(t.resolution.0 - 1, t.resolution.1 - 1)
+                .min(UVec2::splat(MAX_QUADS))
+                .max(UVec2::ONE),
+        };
+        let (verts, mut idx) = match &scene.ground {
+            Some(g) => ground_vertices(g, &scene.maps),
+            None => t.mesh(MAX_QUADS, extent_on(scene, &scene.maps)),
+        };
+        let chunks = match &scene.ground {
+            // A ground mesh is one chunk: it is rarely much larger than the view.
+            Some(_) => {
+                let points: Vec<Vec3> = verts.iter().map(|v| Vec3::from(v.position)).collect();
+                vec![MeshChunk {
+                    indices: 0..idx.len() as u32,
+                    bounds: Aabb::of_points(&points),
+                    ring: 0,
+                }]
+            }
+            None => whole_indices(t, whole_quads, &verts, None, &mut idx),
+        };
+        let mut whole = mesh(device, &verts, &idx, chunks);
+        whole.cull(None, 0);
         let layout = common::lit_layout(device, "sward terrain pipeline layout", &group.layout, lighting);
         let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32];
         let buffers = [Some(common::vertex_layout::<TerrainVertex>(&attributes))];
@@ -201,20 +288,16 @@ impl TerrainPass {
                 cache: None,
             })
         };
-        let whole_quads = match &scene.ground {
-            Some(_) => UVec2::ZERO,
-            None => UVec2::new(t.resolution.0 - 1, t.resolution.1 - 1)
-                .min(UVec2::splat(MAX_QUADS))
-                .max(UVec2::ONE),
-        };
         Self {
             depth: make(TerrainPhase::Depth),
             colour: make(TerrainPhase::Colour),
             group: group.group(device, &[frame.as_entire_binding()]),
             whole,
             whole_quads,
-            holed_indices: Vec::new(),
+            whole_vertices: verts,
+            holed_indices: idx,
             detail: detail(device, scene, None),
+            whole_depth: true,
         }
     }
 
@@ -229,6 +312,7 @@ impl TerrainPass {
         }
         let (verts, _) = scene.terrain.mesh(MAX_QUADS, extent_on(scene, maps));
         queue.write_buffer(&self.whole.vertices, 0, bytemuck::cast_slice(&verts));
+        self.whole_vertices = verts;
         if let Some(d) = &mut self.detail {
             d.corner = None;
         }
@@ -251,11 +335,7 @@ impl TerrainPass {
     ) {
         let t = &scene.terrain;
         let wanted = (fine_samples(t, reach), reach.is_some());
-        if self
-            .detail
-            .as_ref()
-            .is_some_and(|d| (d.fine, d.fine_indices.is_some()) != wanted)
-        {
+        if self.detail.as_ref().is_some_and(|d| (d.fine, d.fine_only) != wanted) {
             self.detail = detail(device, scene, reach);
         }
         let Some(d) = &mut self.detail else { return };
@@ -279,6 +359,7 @@ impl TerrainPass {
         let patch = t.mesh_patch(corner, PATCH_QUADS, d.fine, d.skirt, extent_on(scene, maps));
         queue.write_buffer(&d.mesh.vertices, 0, bytemuck::cast_slice(&patch.vertices));
         queue.write_buffer(&d.mesh.indices, 0, bytemuck::cast_slice(&patch.indices));
+        d.mesh.chunks = patch.chunks;
         d.corner = Some(corner);
         d.rect = patch.rect;
         self.leave_out_of_whole(queue, t, patch.rect);
@@ -290,21 +371,24 @@ impl TerrainPass {
     fn leave_out_of_whole(&mut self, queue: &wgpu::Queue, t: &Terrain, rect: (Vec2, Vec2)) {
         let n = self.whole_quads;
         let quad = t.size / n.as_vec2();
-        let (lo, hi) = (rect.0 + 2.0 * quad, rect.1 - 2.0 * quad);
-        self.holed_indices.clear();
-        for j in 0..n.y {
-            for i in 0..n.x {
-                let a = t.origin + UVec2::new(i, j).as_vec2() * quad;
-                if a.cmpge(lo).all() && (a + quad).cmple(hi).all() {
-                    continue;
-                }
-                let a = j * (n.x + 1) + i;
-                let b = a + n.x + 1;
-                self.holed_indices.extend_from_slice(&[a, b, a + 1, a + 1, b, b + 1]);
-            }
-        }
+        let hole = (rect.0 + 2.0 * quad, rect.1 - 2.0 * quad);
+        let verts = &self.whole_vertices;
+        self.whole.chunks = whole_indices(t, n, verts, Some(hole), &mut self.holed_indices);
         queue.write_buffer(&self.whole.indices, 0, bytemuck::cast_slice(&self.holed_indices));
-        self.whole.index_count = self.holed_indices.len() as u32;
+    }
+
+    /// Keeps for [`TerrainPass::draw`] the chunks of the meshes that lie in
+    /// the view of `view_proj`: flying over a large terrain, most of the
+    /// patch about the eye and of the whole mesh is behind or beside it.
+    pub fn cull(&mut self, view_proj: Mat4) {
+        let frustum = Frustum::from_view_proj(view_proj);
+        let placed = self.detail.as_mut().filter(|d| d.corner.is_some());
+        // Grass near the eye only: its ground is the patch's finest ring.
+        self.whole_depth = placed.as_ref().is_none_or(|d| !d.fine_only);
+        if let Some(d) = placed {
+            d.mesh.cull(Some(&frustum), if d.fine_only { 0 } else { u32::MAX });
+        }
+        self.whole.cull(Some(&frustum), u32::MAX);
     }
 
     /// Draws the terrain (and the patch about the eye, once placed) in
@@ -317,24 +401,11 @@ impl TerrainPass {
             TerrainPhase::Depth => &self.depth,
             TerrainPhase::Colour => &self.colour,
         });
-        let placed = self.detail.as_ref().filter(|d| d.corner.is_some());
-        // Grass near the eye only: its ground is the patch's finest ring.
-        let under_grass = placed.and_then(|d| d.fine_indices);
-        let draws = [
-            (placed.is_none() || under_grass.is_none() || phase == TerrainPhase::Colour)
-                .then_some((&self.whole, self.whole.index_count)),
-            placed.map(|d| {
-                let n = match phase {
-                    TerrainPhase::Depth => under_grass.unwrap_or(d.mesh.index_count),
-                    TerrainPhase::Colour => d.mesh.index_count,
-                };
-                (&d.mesh, n)
-            }),
-        ];
-        for (m, count) in draws.into_iter().flatten() {
-            pass.set_vertex_buffer(0, m.vertices.slice(..));
-            pass.set_index_buffer(m.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..count, 0, 0..1);
+        if self.whole_depth || phase == TerrainPhase::Colour {
+            self.whole.draw(pass, phase);
+        }
+        if let Some(d) = self.detail.as_ref().filter(|d| d.corner.is_some()) {
+            d.mesh.draw(pass, phase);
         }
     }
 }

@@ -17,7 +17,7 @@ pub(crate) mod terrain;
 pub use crate::base::camera::{Camera, Frustum};
 pub use look::Look;
 pub use maps::LayoutMaps;
-pub use terrain::{PatchMesh, Terrain};
+pub use terrain::{MeshChunk, PatchMesh, Terrain, CHUNK_QUADS};
 
 use crate::base::wind::Wind;
 use glam::{Vec2, Vec3};

@@ -1,8 +1,10 @@
 //! The terrain: a heightfield over a rectangle of the ground plane (x, z), y up.
 
+use crate::base::geom::Aabb;
 use crate::scene::{image_io, noise};
 use crate::{Error, Result};
-use glam::{Vec2, Vec3};
+use glam::{UVec2, Vec2, Vec3};
+use std::ops::Range;
 use std::path::Path;
 
 /// A regular grid of heights. Sample (0, 0) lies at `origin`, sample
@@ -254,6 +256,7 @@ impl Terrain {
         };
         let mut vertices = Vec::new();
         let mut indices = Vec::new();
+        let mut chunks = Vec::new();
         let mut inner: Option<(u32, u32)> = None;
         let mut outer = 0;
         let mut fine_indices = 0;
@@ -281,17 +284,17 @@ impl Terrain {
                     }
                 }
             }
-            for j in 0..w {
-                for i in 0..w {
-                    let (x, z) = (lo + i * step, lo + j * step);
-                    let inside = |(a, b): (u32, u32)| x >= a && z >= a && x + step <= b && z + step <= b;
-                    if inner.is_some_and(inside) {
-                        continue;
-                    }
-                    let (a, b) = (id(i, j), id(i, j + 1));
-                    indices.extend_from_slice(&[a, b, a + 1, a + 1, b, b + 1]);
-                }
-            }
+            let keep = |i: u32, j: u32| {
+                let (x, z) = (lo + i * step, lo + j * step);
+                let inside = |(a, b): (u32, u32)| x >= a && z >= a && x + step <= b && z + step <= b;
+                !inner.is_some_and(inside)
+            };
+            let grid = GridChunks {
+                quads: UVec2::splat(w),
+                first: base,
+                ring: k as u32,
+            };
+            grid.emit(&vertices, keep, &mut indices, &mut chunks);
             if k == 0 {
                 fine_indices = indices.len() as u32;
             }
@@ -311,6 +314,7 @@ impl Terrain {
             vertices.push(vertex(lo + i * step, lo + j * step, skirt));
         }
         let k = ring.len() as u32;
+        let skirt_from = indices.len() as u32;
         for r in 0..k {
             let (i0, j0) = ring[r as usize];
             let (i1, j1) = ring[((r + 1) % k) as usize];
@@ -318,11 +322,21 @@ impl Terrain {
             let (c, d) = (first + r, first + (r + 1) % k);
             indices.extend_from_slice(&[a, c, b, b, c, d]);
         }
+        let rim: Vec<Vec3> = vertices[outer as usize..]
+            .iter()
+            .map(|v| Vec3::from(v.position))
+            .collect();
+        chunks.push(MeshChunk {
+            indices: skirt_from..indices.len() as u32,
+            bounds: Aabb::of_points(&rim),
+            ring: rings.squares.len() as u32,
+        });
         PatchMesh {
             vertices,
             indices,
             rect: (at(0, 0), at(n.x, n.y)),
             fine_indices,
+            chunks,
         }
     }
 }
@@ -337,6 +351,87 @@ pub struct PatchMesh {
     pub rect: (Vec2, Vec2),
     /// Indices of the finest ring (the first ones).
     pub fine_indices: u32,
+    /// Its triangles in runs of at most [`CHUNK_QUADS`]² quads, ring by
+    /// ring (the skirt last, as ring "rings + 1"), for frustum culling.
+    pub chunks: Vec<MeshChunk>,
+}
+
+/// Quads per side of a [`MeshChunk`]: a square of the terrain that a
+/// renderer culls against the view frustum as a whole. Flying over a 4 km
+/// world, about a quarter of the patch about the eye is in view.
+pub const CHUNK_QUADS: u32 = 32;
+
+/// A run of a terrain mesh's indices that covers one square of at most
+/// [`CHUNK_QUADS`]² quads, and the box around its vertices.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MeshChunk {
+    /// Its indices in the mesh's index list.
+    pub indices: Range<u32>,
+    /// Box around its triangles.
+    pub bounds: Aabb,
+    /// The ring of a detail patch it belongs to (0: the finest); 0 in a
+    /// whole-terrain mesh.
+    pub ring: u32,
+}
+
+/// A row-major grid of `quads` quads whose vertex (i, j) is
+/// `first + j * (quads.x + 1) + i`, emitted chunk by chunk.
+pub(crate) struct GridChunks {
+    pub quads: UVec2,
+    pub first: u32,
+    pub ring: u32,
+}
+
+impl GridChunks {
+    /// Appends the triangles of the quads that `keep` (by quad (i, j)) to
+    /// `indices`, in runs of a chunk each, and the chunks to `chunks`.
+    pub fn emit(
+        &self,
+        vertices: &[TerrainVertex],
+        keep: impl Fn(u32, u32) -> bool,
+        indices: &mut Vec<u32>,
+        chunks: &mut Vec<MeshChunk>,
+    ) {
+        let n = self.quads;
+        let row = n.x + 1;
+        let y = |v: u32| vertices[v as usize].position[1];
+        for cj in (0..n.y).step_by(CHUNK_QUADS as usize) {
+            for ci in (0..n.x).step_by(CHUNK_QUADS as usize) {
+                let start = indices.len() as u32;
+                let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+                for j in cj..(cj + CHUNK_QUADS).min(n.y) {
+                    for i in ci..(ci + CHUNK_QUADS).min(n.x) {
+                        if !keep(i, j) {
+                            continue;
+                        }
+                        let a = self.first + j * row + i;
+                        let b = a + row;
+                        indices.extend_from_slice(&[a, b, a + 1, a + 1, b, b + 1]);
+                        for v in [a, a + 1, b, b + 1] {
+                            lo = lo.min(y(v));
+                            hi = hi.max(y(v));
+                        }
+                    }
+                }
+                if indices.len() as u32 == start {
+                    continue;
+                }
+                let corner = |i: u32, j: u32| {
+                    let i = (i.min(n.x) + j.min(n.y) * row) + self.first;
+                    Vec3::from(vertices[i as usize].position)
+                };
+                let (c0, c1) = (corner(ci, cj), corner(ci + CHUNK_QUADS, cj + CHUNK_QUADS));
+                chunks.push(MeshChunk {
+                    indices: start..indices.len() as u32,
+                    bounds: Aabb {
+                        min: Vec3::new(c0.x.min(c1.x), lo, c0.z.min(c1.z)),
+                        max: Vec3::new(c0.x.max(c1.x), hi, c0.z.max(c1.z)),
+                    },
+                    ring: self.ring,
+                });
+            }
+        }
+    }
 }
 
 /// The rings of a detail patch ([`Terrain::mesh_patch`]): squares in

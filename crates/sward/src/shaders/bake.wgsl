@@ -39,6 +39,10 @@ struct BakeParams {
 
 @group(0) @binding(0) var<uniform> bake: BakeParams;
 @group(0) @binding(1) var<storage, read> heights: array<f32>;
+
+fn height_sample(i: vec2<u32>, res: vec2<u32>) -> f32 {
+    return heights[i.y * res.x + i.x];
+}
 @group(0) @binding(2) var<storage, read> env: array<vec4<f32>>;
 // Three vec4 corners per triangle, world space.
 @group(0) @binding(3) var<storage, read> triangles: array<vec4<f32>>;

@@ -13,6 +13,7 @@
 #import pose.wgsl
 #import collision.wgsl
 #import distance_volume.wgsl
+#import heightfield.wgsl
 #import chunks.wgsl
 #import trail_mesh.wgsl
 
@@ -34,6 +35,27 @@
 @group(0) @binding(9) var<storage, read_write> trails: array<vec2<u32>>;
 // Every shape's signed distance volume, stacked along depth (sim::volume).
 @group(0) @binding(10) var volumes: texture_3d<f32>;
+// The terrain's heights (params.ground_*; sim::ground), when params.ground is 1.
+@group(0) @binding(11) var ground_heights: texture_2d<f32>;
+
+fn height_sample(i: vec2<u32>, res: vec2<u32>) -> f32 {
+    return textureLoad(ground_heights, i, 0).x;
+}
+
+// p lifted to GROUND_CLEARANCE above the ground where it is below it (xyz),
+// and how far below it was (w; at most 0: at or above). The ground is the
+// heightfield under p (lifted straight up), or without one the plane
+// through the clump's root across its up vector (lifted along up).
+// CPU: sim::ground::ClumpGround::lift.
+fn lift_above_ground(p: vec3<f32>, root: vec3<f32>, up: vec3<f32>) -> vec4<f32> {
+    if params.ground == 1u {
+        let h = heightfield_at(p.xz, params.ground_min, params.ground_size, params.ground_res);
+        let below = h + GROUND_CLEARANCE - p.y;
+        return vec4<f32>(p + vec3<f32>(0.0, max(below, 0.0), 0.0), below);
+    }
+    let below = GROUND_CLEARANCE - dot(p - root, up);
+    return vec4<f32>(p + up * max(below, 0.0), below);
+}
 
 // Colliders tested against one clump: the first MAX_TOUCHING (by index)
 // whose bounding sphere meets the clump's, taken from the colliders its
@@ -195,8 +217,7 @@ fn eq4_5_push_out(p: vec3<f32>, d: f32, scale: f32, n: vec3<f32>) -> vec3<f32> {
 
 // Pushes every free vertex out of every touching collider; a collider
 // reaching below the ground cannot push blades under it, so vertices stay
-// GROUND_CLEARANCE above the clump's root along its up vector (the ground
-// surface's normal).
+// GROUND_CLEARANCE above the ground (lift_above_ground).
 fn push_out_all(mesh: ptr<function, array<vec3<f32>, MAX_VERTS>>, touching: Touching, root: vec3<f32>, up: vec3<f32>) -> bool {
     var hit = false;
     let n = params.rows * params.cols;
@@ -207,9 +228,9 @@ fn push_out_all(mesh: ptr<function, array<vec3<f32>, MAX_VERTS>>, touching: Touc
             // Only a pushed vertex is clamped (as the CPU port does): one the
             // springs left lower, outside every collider, stays where it is.
             if r.w > 0.0 {
-                let below = GROUND_CLEARANCE - dot(r.xyz - root, up);
-                var p = r.xyz + up * max(below, 0.0);
-                if below > 0.0 && params.collider_model == 2u {
+                let lifted = lift_above_ground(r.xyz, root, up);
+                var p = lifted.xyz;
+                if lifted.w > 0.0 && params.collider_model == 2u {
                     p = slide_out_of_volume(p, colliders[touching.ids[t]], up);
                 }
                 (*mesh)[k] = p;
@@ -220,13 +241,12 @@ fn push_out_all(mesh: ptr<function, array<vec3<f32>, MAX_VERTS>>, touching: Touc
     return hit;
 }
 
-// Lifts every free vertex to GROUND_CLEARANCE above the root along up: the
-// springs may have pulled one no collider touched under the ground (a blade
-// pressed flat drags its middle down). CPU: sim::cpu::keep_above_ground.
+// Lifts every free vertex to GROUND_CLEARANCE above the ground: the springs
+// may have pulled one no collider touched under it (a blade pressed flat
+// drags its middle down). CPU: sim::cpu::keep_above_ground.
 fn keep_above_ground(mesh: ptr<function, array<vec3<f32>, MAX_VERTS>>, root: vec3<f32>, up: vec3<f32>) {
     for (var k = params.cols; k < params.rows * params.cols; k++) {
-        let below = GROUND_CLEARANCE - dot((*mesh)[k] - root, up);
-        (*mesh)[k] += up * max(below, 0.0);
+        (*mesh)[k] = lift_above_ground((*mesh)[k], root, up).xyz;
     }
 }
 

@@ -44,6 +44,14 @@ struct SimParams {
     lasting_trails: u32,
     // Voxels per side of the distance volumes.
     volume_resolution: u32,
+    // The heightfield the collision keeps vertices above (collide.wgsl's
+    // ground_heights): lower corner and size (m), samples per side; ground
+    // 0: none, the plane through each clump's root instead.
+    ground_min: vec2<f32>,
+    ground_size: vec2<f32>,
+    ground_res: vec2<u32>,
+    ground: u32,
+    _pad_ground: u32,
 }
 
 // Rust: sward::sim::gpu_types::SlotInfo.

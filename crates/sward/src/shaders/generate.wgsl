@@ -12,6 +12,10 @@
 
 @group(0) @binding(0) var<uniform> params: GenParams;
 @group(0) @binding(1) var<storage, read> heights: array<f32>;
+
+fn height_sample(i: vec2<u32>, res: vec2<u32>) -> f32 {
+    return heights[i.y * res.x + i.x];
+}
 // x: extent | messiness << 8 | mow cap << 16; y: direction r | g << 8 | b << 16.
 @group(0) @binding(2) var<storage, read> layout_maps: array<vec2<u32>>;
 // Tile index (z * tiles.x + x) of each octree-ordered tile slot.

@@ -6,6 +6,7 @@ use crate::field::clump::{Clump, NO_SLOT};
 use crate::field::trail::Trail;
 use crate::sim::cubemap::cpu::CubeMap;
 use crate::sim::gpu_types::{ColliderGpu, SimParams};
+use crate::sim::ground::ClumpGround;
 use crate::sim::volume::cpu::DistanceVolume;
 use crate::sim::ColliderModel;
 use glam::{Mat4, Vec3};
@@ -89,18 +90,18 @@ pub use crate::shaders::constants::SPHERE_SKIN;
 pub use crate::shaders::constants::GROUND_CLEARANCE;
 
 /// Pushes the free vertices out of the colliders; a pushed vertex stays
-/// `GROUND_CLEARANCE` above the root along the clump's up vector, and one
+/// `GROUND_CLEARANCE` above the ground ([`ClumpGround::lift`]), and one
 /// the ground holds inside a distance volume slides along the ground out
 /// of it where it can ([`slide_out_of_volume`]).
-fn push_out_all(mesh: &mut [Vec3], cols: u32, colliders: &[&CpuCollider], root: Vec3, up: Vec3) -> bool {
+fn push_out_all(mesh: &mut [Vec3], cols: u32, colliders: &[&CpuCollider], ground: &ClumpGround) -> bool {
     let mut hit = false;
     for v in mesh.iter_mut().skip(cols as usize) {
         for c in colliders {
             if let Some(p) = push_out(*v, c) {
-                let below = GROUND_CLEARANCE - (p - root).dot(up);
-                *v = p + up * below.max(0.0);
+                let (lifted, below) = ground.lift(p);
+                *v = lifted;
                 if below > 0.0 && c.model == ColliderModel::DistanceVolume {
-                    *v = slide_out_of_volume(*v, c, up);
+                    *v = slide_out_of_volume(*v, c, ground.up);
                 }
                 hit = true;
             }
@@ -140,14 +141,13 @@ pub fn slide_out_of_volume(p: Vec3, col: &CpuCollider, up: Vec3) -> Vec3 {
     world_from_object.transform_point3(o)
 }
 
-/// Lifts every free vertex to at least `GROUND_CLEARANCE` above the root
-/// along the clump's up vector: the springs may have pulled one that no
-/// collider touched under the ground (a blade pressed flat drags its middle
-/// down). Mirrors `keep_above_ground` in `shaders/collide.wgsl`.
-fn keep_above_ground(mesh: &mut [Vec3], cols: u32, root: Vec3, up: Vec3) {
+/// Lifts every free vertex to at least `GROUND_CLEARANCE` above the
+/// ground: the springs may have pulled one that no collider touched under
+/// it (a blade pressed flat drags its middle down). Mirrors
+/// `keep_above_ground` in `shaders/collide.wgsl`.
+fn keep_above_ground(mesh: &mut [Vec3], cols: u32, ground: &ClumpGround) {
     for v in mesh.iter_mut().skip(cols as usize) {
-        let below = GROUND_CLEARANCE - (*v - root).dot(up);
-        *v += up * below.max(0.0);
+        *v = ground.lift(*v).0;
     }
 }
 
@@ -223,13 +223,17 @@ pub fn trail_of(p: &SimParams, clump: &Clump, vertices: &[Vec3]) -> Trail {
 /// one, else it starts from its card as drawn (bent by `trail`). Returns
 /// the new mesh on contact (the caller allocates a slot if there was none;
 /// with lasting trails one that gets none keeps [`trail_of`] it, and a
-/// slot clears the trail), or `None` when nothing touched it.
+/// slot clears the trail), or `None` when nothing touched it. `ground`: the
+/// heightfield the simulation keeps vertices above ([`crate::sim::ground`];
+/// `p.ground` says whether there is one), `None` for the plane through the
+/// clump's root.
 pub fn collide_clump(
     p: &SimParams,
     clump: &Clump,
     mesh: Option<&RefinedMesh>,
     trail: Trail,
     colliders: &[CpuCollider],
+    ground: Option<&crate::Terrain>,
 ) -> Option<RefinedMesh> {
     let q = clump.posed_corners(&p.wind, trail, p.clock, trail_duration(p));
     let centre = (q[0] + q[1] + q[2] + q[3]) * 0.25;
@@ -246,15 +250,20 @@ pub fn collide_clump(
         Some(m) => m.vertices.clone(),
         None => wind_grid(&q, p.rows, p.cols),
     };
-    if !push_out_all(&mut v, p.cols, &touching, clump.root(), clump.up()) {
+    let ground = ClumpGround {
+        root: clump.root(),
+        up: clump.up(),
+        heights: ground.filter(|_| p.ground == 1),
+    };
+    if !push_out_all(&mut v, p.cols, &touching, &ground) {
         return None;
     }
     preserve_shape(&mut v, &clump.rest_corners(), p);
-    push_out_all(&mut v, p.cols, &touching, clump.root(), clump.up());
-    keep_above_ground(&mut v, p.cols, clump.root(), clump.up());
+    push_out_all(&mut v, p.cols, &touching, &ground);
+    keep_above_ground(&mut v, p.cols, &ground);
     // Lifted above the ground, a vertex may be inside a collider again.
     if p.collider_model == 2 {
-        push_out_all(&mut v, p.cols, &touching, clump.root(), clump.up());
+        push_out_all(&mut v, p.cols, &touching, &ground);
     }
     Some(RefinedMesh {
         contact: v.clone(),

@@ -80,6 +80,18 @@ pub struct SimParams {
     pub lasting_trails: u32,
     /// Voxels per side of the distance volumes.
     pub volume_resolution: u32,
+    /// Lower corner (x, z) of the heightfield the collision keeps vertices
+    /// above ([`crate::sim::ground`]).
+    pub ground_min: [f32; 2],
+    /// Its size in metres.
+    pub ground_size: [f32; 2],
+    /// Its samples per side.
+    pub ground_res: [u32; 2],
+    /// 1: that heightfield is the ground; 0: the plane through each clump's
+    /// root across its up vector.
+    pub ground: u32,
+    /// Padding.
+    pub _pad_ground: u32,
 }
 
 /// Mirrors `struct SlotInfo` in `shaders/collision.wgsl`.

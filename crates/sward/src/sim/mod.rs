@@ -7,6 +7,7 @@ pub mod cpu;
 pub mod cubemap;
 pub mod deformed;
 pub mod gpu_types;
+pub mod ground;
 pub mod passes;
 pub mod pool;
 pub mod release;
@@ -264,6 +265,10 @@ pub struct Simulation {
     volume_pass: volume::VolumePass,
     volumes: wgpu::Texture,
     volume_view: wgpu::TextureView,
+    /// The heightfield the collision keeps vertices above ([`ground`]),
+    /// and where it lies (`None`: the plane through each clump's root).
+    ground_view: wgpu::TextureView,
+    ground: Option<GroundPlacement>,
     /// The pool of refined meshes.
     pub pool: pool::SlotPool,
     collider_buf: wgpu::Buffer,
@@ -287,6 +292,14 @@ pub struct Simulation {
     release: Option<release::ReleasePass>,
     /// Deformed clumps per octree leaf, read back for grass queries.
     deformed: deformed::DeformedCounts,
+}
+
+/// Where the collision's heightfield lies (`SimParams::ground_*`).
+#[derive(Clone, Copy, Debug)]
+struct GroundPlacement {
+    min: [f32; 2],
+    size: [f32; 2],
+    res: [u32; 2],
 }
 
 /// A prepared step: chunk counts of the two passes and its CPU statistics.
@@ -363,6 +376,7 @@ impl Simulation {
                 limit: format!("{max_depth} (lower SimConfig::max_shapes or volume_resolution)"),
             });
         }
+        let (_, ground_view) = ground::texture(ctx, None)?;
         ctx.checked("creating the collision system", || {
             let device = &ctx.device;
             let res = config.cube_resolution;
@@ -400,6 +414,8 @@ impl Simulation {
                 volume_pass: volume::VolumePass::new(device, config.volume_resolution),
                 volumes,
                 volume_view,
+                ground_view,
+                ground: None,
                 coarse: CoarsePhase::new(&field.octree),
                 last: CoarseResult::default(),
                 last_recover: Vec::new(),
@@ -716,7 +732,40 @@ impl Simulation {
             clock: self.clock as f32,
             lasting_trails: self.config.lasting_trails as u32,
             volume_resolution: self.config.volume_resolution,
+            ground_min: self.ground.map_or([0.0; 2], |g| g.min),
+            ground_size: self.ground.map_or([0.0; 2], |g| g.size),
+            ground_res: self.ground.map_or([0; 2], |g| g.res),
+            ground: self.ground.is_some() as u32,
+            _pad_ground: 0,
         }
+    }
+
+    /// Keeps the refined meshes' free vertices above `terrain` (the
+    /// heightfield the field's clumps stand on) instead of above the plane
+    /// through each clump's root: that plane leaves blades inside a
+    /// collider that rests on ground bending away from the root. A
+    /// heightfield larger than the device's 2D textures is resampled to
+    /// fit ([`ground::fitted`]); a ground mesh's field keeps the plane.
+    pub fn set_ground(&mut self, ctx: &GpuContext, terrain: &crate::Terrain) -> Result<()> {
+        let t = ground::fitted(terrain, ctx.device.limits().max_texture_dimension_2d)?;
+        let (_, view) = ground::texture(ctx, Some(&t))?;
+        let mut p = SimParams::default();
+        ground::describe(&mut p, Some(&t));
+        self.ground = Some(GroundPlacement {
+            min: p.ground_min,
+            size: p.ground_size,
+            res: p.ground_res,
+        });
+        self.ground_view = view;
+        self.collide.group = None;
+        self.recover.group = None;
+        Ok(())
+    }
+
+    /// Whether the collision keeps vertices above a heightfield
+    /// ([`Simulation::set_ground`]).
+    pub fn has_ground(&self) -> bool {
+        self.ground.is_some()
     }
 
     /// The bind groups of both passes (made again when a work list grew).
@@ -743,6 +792,7 @@ impl Simulation {
                 buffers,
                 &self.cube_view,
                 &self.volume_view,
+                &self.ground_view,
             ));
         }
     }

@@ -231,15 +231,16 @@ pub(crate) fn meshes_by_clump(
 /// and compares every refined mesh with the GPU's: (compared, mismatched).
 /// With lasting trails the trails are replayed and compared too (a
 /// refined mesh clears its clump's trail, a clump leaving contact gets one);
-/// the pool is taken to have room. Returns the refined meshes and trails
-/// compared and those that differ.
+/// the pool is taken to have room. `ground`: the heightfield the simulation
+/// was given ([`Simulation::set_ground`]), if any. Returns the refined
+/// meshes and trails compared and those that differ.
 pub(crate) fn replay_and_compare(
     ctx: &GpuContext,
     field: &Field,
     sim: &Simulation,
     (clumps_before, trails_before): (&[Clump], &[Trail]),
     mut cpu_meshes: HashMap<u32, RefinedMesh>,
-    colliders: &[CpuCollider],
+    (colliders, ground): (&[CpuCollider], Option<&Terrain>),
     verts: usize,
 ) -> (usize, usize) {
     let (colliding, recovering, params) = sim.last_work();
@@ -248,7 +249,7 @@ pub(crate) fn replay_and_compare(
         for i in range.clone() {
             let c = &clumps_before[i as usize];
             let trail = trails_before[i as usize];
-            if let Some(m) = cpu::collide_clump(&params, c, cpu_meshes.get(&i), trail, colliders) {
+            if let Some(m) = cpu::collide_clump(&params, c, cpu_meshes.get(&i), trail, colliders, ground) {
                 cpu_meshes.insert(i, m);
                 cpu_trails[i as usize] = Trail::NONE;
             }
@@ -369,7 +370,7 @@ fn collision_and_recover_passes_match_cpu() {
             contacts += stats.contacts;
             let colliders = cpu_colliders(&ctx, &sim, &ids);
             let before = (&clumps_before[..], &trails_before[..]);
-            let (c, m) = replay_and_compare(&ctx, &field, &sim, before, cpu_meshes, &colliders, verts);
+            let (c, m) = replay_and_compare(&ctx, &field, &sim, before, cpu_meshes, (&colliders, None), verts);
             compared += c;
             mismatched += m;
         }
@@ -1184,7 +1185,7 @@ fn a_crowd_shares_cube_maps_and_matches_the_cpu_port() {
         }
         contacts += stats.contacts;
         let before = (&clumps_before[..], &trails_before[..]);
-        let (c, m) = replay_and_compare(&ctx, &field, &sim, before, cpu_meshes, &cpu, verts);
+        let (c, m) = replay_and_compare(&ctx, &field, &sim, before, cpu_meshes, (&cpu, None), verts);
         compared += c;
         mismatched += m;
     }

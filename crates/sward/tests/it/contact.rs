@@ -4,24 +4,44 @@
 //! 1 mm inside, none more than 1 cm, with a mean gap of at most 5 mm
 //! (vertices pinned between a shape resting on the grass and the ground
 //! excepted: no pose of a blade is outside there). The last step is
-//! replayed on the CPU port too.
+//! replayed on the CPU port too. The box crosses rough hills too, where
+//! the ground bends away within a blade's reach.
 
 use crate::collision::{cpu_colliders, meadow, meshes_by_clump, replay_and_compare, sim_with};
 use crate::common;
-use glam::{Quat, Vec3};
+use glam::{Quat, Vec2, Vec3};
 use sward::base::collider::{ColliderMesh, RigidTransform};
 use sward::scene::motion::Shape;
 use sward::sim::cpu::GROUND_CLEARANCE;
-use sward::{GpuContext, SimConfig};
+use sward::{Field, FieldConfig, GpuContext, LayoutMaps, Scene, SimConfig, Terrain};
 
-/// A shape, how high its centre rests above the ground, its scale, and
-/// whether it rolls (a ball) or slides.
+/// A shape, how high its centre rests above the ground, its scale,
+/// whether it rolls (a ball) or slides, and the amplitude of the hills it
+/// crosses (0: flat ground).
 struct Case {
     name: &'static str,
     shape: Shape,
     lift: f32,
     scale: f32,
     rolls: bool,
+    hills: f32,
+}
+
+/// A 12 m meadow on the default rolling hills of amplitude `hills`: over
+/// a few metres their finest octave bends the ground by centimetres under
+/// a blade.
+fn meadow_on_hills(ctx: &GpuContext, seed: u32, hills: f32) -> (Scene, Field) {
+    let terrain = Terrain::rolling_hills(Vec2::splat(12.0), hills, 97, seed).unwrap();
+    let mut scene = common::scene_with(terrain, LayoutMaps::uniform((16, 16), 1.0, Vec3::Y, 0.5));
+    scene.wind.strength = 0.3;
+    let config = FieldConfig {
+        density: 24.0,
+        tile_size: 2.0,
+        seed,
+        ..Default::default()
+    };
+    let field = Field::generate(ctx, &scene, &config, 4).unwrap();
+    (scene, field)
 }
 
 /// What the last step left: vertices of the clumps in contact, those more
@@ -39,10 +59,18 @@ struct Contact {
 
 fn cross(ctx: &GpuContext, case: &Case, seed: u32) -> Contact {
     let mut r = common::random_stream(seed);
-    let (scene, field) = meadow(ctx, seed, 0.3);
+    let (scene, field) = match case.hills {
+        0.0 => meadow(ctx, seed, 0.3),
+        h => meadow_on_hills(ctx, seed, h),
+    };
+    let ground = (case.hills != 0.0).then_some(&scene.terrain);
     let config = SimConfig::default();
     let mesh = case.shape.mesh().unwrap();
     let (mut sim, ids) = sim_with(ctx, &field, config, vec![(mesh, RigidTransform::at(Vec3::Y * 50.0))]);
+    if let Some(t) = ground {
+        sim.set_ground(ctx, t).unwrap();
+    }
+    let height = |p: Vec3| scene.terrain.height(Vec2::new(p.x, p.z));
     let heading = r() * std::f32::consts::TAU;
     let dir = Vec3::new(heading.cos(), 0.0, heading.sin());
     let start = Vec3::new(r() * 4.0 - 2.0, 0.0, r() * 4.0 - 2.0) - dir * 1.0;
@@ -55,9 +83,10 @@ fn cross(ctx: &GpuContext, case: &Case, seed: u32) -> Contact {
         } else {
             yaw
         };
+        let at = start + dir * travelled;
         RigidTransform {
             rotation,
-            translation: start + dir * travelled + Vec3::Y * case.lift,
+            translation: at + Vec3::Y * (height(at) + case.lift),
             scale: case.scale,
         }
     };
@@ -72,8 +101,15 @@ fn cross(ctx: &GpuContext, case: &Case, seed: u32) -> Contact {
             let before = meshes_by_clump(&clumps, &sim.read_pool(ctx).unwrap(), verts);
             sim.step(ctx, &field, &scene.wind, t, dt).unwrap();
             let colliders = cpu_colliders(ctx, &sim, &ids);
-            let (compared, mismatched) =
-                replay_and_compare(ctx, &field, &sim, (&clumps, &trails), before, &colliders, verts);
+            let (compared, mismatched) = replay_and_compare(
+                ctx,
+                &field,
+                &sim,
+                (&clumps, &trails),
+                before,
+                (&colliders, ground),
+                verts,
+            );
             assert!(
                 mismatched * 50 <= compared,
                 "{}: {mismatched} of {compared} refined meshes differ from the CPU port",
@@ -101,8 +137,8 @@ fn cross(ctx: &GpuContext, case: &Case, seed: u32) -> Contact {
             let d = distance(p);
             nearest = nearest.min(d);
             out.vertices += 1;
-            // Flat ground at 0: the shape reaches down to where a blade may lie.
-            let pinned = distance(Vec3::new(p.x, GROUND_CLEARANCE, p.z)) < 0.0;
+            // The shape reaches down to where a blade may lie.
+            let pinned = distance(Vec3::new(p.x, height(p) + GROUND_CLEARANCE, p.z)) < 0.0;
             if d < -1e-3 && pinned {
                 out.pinned += 1;
             } else if d < -1e-3 {
@@ -153,6 +189,7 @@ fn contact_holds_for_a_rolling_sphere() {
         lift: 0.5,
         scale: 1.0,
         rolls: true,
+        hills: 0.0,
     });
 }
 
@@ -165,6 +202,7 @@ fn contact_holds_for_a_scaled_sphere() {
         lift: 0.8,
         scale: 1.6,
         rolls: true,
+        hills: 0.0,
     });
 }
 
@@ -179,6 +217,22 @@ fn contact_holds_for_a_yawed_box() {
         lift: 0.4,
         scale: 1.0,
         rolls: false,
+        hills: 0.0,
+    });
+}
+
+#[test]
+fn contact_holds_for_a_box_on_hills() {
+    let shape = Shape::Box {
+        half: Vec3::new(0.5, 0.4, 0.5),
+    };
+    check(Case {
+        name: "box on hills",
+        shape,
+        lift: 0.4,
+        scale: 1.0,
+        rolls: false,
+        hills: 4.0,
     });
 }
 
@@ -194,6 +248,7 @@ fn contact_holds_for_a_capsule() {
         lift: 0.7,
         scale: 1.0,
         rolls: false,
+        hills: 0.0,
     });
 }
 
@@ -206,6 +261,7 @@ fn contact_holds_for_a_torus() {
         lift: 0.2,
         scale: 1.0,
         rolls: false,
+        hills: 0.0,
     });
 }
 
@@ -221,6 +277,7 @@ fn contact_holds_for_the_concave_arch() {
         lift,
         scale: 1.0,
         rolls: false,
+        hills: 0.0,
     });
 }
 

@@ -260,7 +260,14 @@ fn an_edit_over_trampled_grass_returns_its_refined_meshes_to_the_pool() {
     let seed = common::fresh_seed("edits release");
     let scene = hills(seed);
     let (mut r, mut layer) = editable(&ctx, seed, &scene);
-    let ball_at = at(&scene, 10.0, 10.0);
+    // Where the random maps grow the most grass (some seeds leave a
+    // clearing at any one point).
+    let density = |p: Vec2| layer.grass_at(p, 0.8).unwrap().density;
+    let ball_at = [(10.0, 10.0), (6.0, 6.0), (14.0, 14.0), (6.0, 14.0), (14.0, 6.0)]
+        .map(|(x, z)| at(&scene, x, z))
+        .into_iter()
+        .max_by(|a, b| density(*a).total_cmp(&density(*b)))
+        .unwrap();
     let y = scene.terrain.height(ball_at);
     let ball = trample(&ctx, &scene, (&mut r, &mut layer), ball_at, 0.8);
     // A paused frame takes the last step's counts; the pool stays as it left it.

@@ -510,7 +510,15 @@ fn collisions_on_a_slope_match_the_cpu_port_and_keep_blades_above_the_surface() 
         let cpu_meshes = meshes_by_clump(&before, &sim.read_pool(&ctx).unwrap(), verts);
         contacts += sim.step(&ctx, &field, &scene.wind, t, dt).unwrap().contacts;
         let colliders = cpu_colliders(&ctx, &sim, &ids);
-        let (c, m) = replay_and_compare(&ctx, &field, &sim, (&before, &trails), cpu_meshes, &colliders, verts);
+        let (c, m) = replay_and_compare(
+            &ctx,
+            &field,
+            &sim,
+            (&before, &trails),
+            cpu_meshes,
+            (&colliders, None),
+            verts,
+        );
         compared += c;
         mismatched += m;
     }

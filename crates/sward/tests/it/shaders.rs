@@ -339,6 +339,11 @@ fn collision_mirrors_match_wgsl_layouts() {
             ("clock", offset_of!(SimParams, clock)),
             ("lasting_trails", offset_of!(SimParams, lasting_trails)),
             ("volume_resolution", offset_of!(SimParams, volume_resolution)),
+            ("ground_min", offset_of!(SimParams, ground_min)),
+            ("ground_size", offset_of!(SimParams, ground_size)),
+            ("ground_res", offset_of!(SimParams, ground_res)),
+            ("ground", offset_of!(SimParams, ground)),
+            ("_pad_ground", offset_of!(SimParams, _pad_ground)),
         ],
     );
     check(

@@ -582,6 +582,21 @@ fn the_detail_patch_rings_meet_without_cracks_at_a_fraction_of_the_triangles() {
         "one ring, then the skirt"
     );
     assert_eq!(rings.fine_indices, 64 * 64 * 6, "the finest ring first");
+    // The chunks (frustum culling's units) cover every triangle once, ring
+    // by ring, and bound their vertices.
+    let mut next = 0;
+    for c in &rings.chunks {
+        assert_eq!(c.indices.start, next, "chunks in order, without gaps");
+        next = c.indices.end;
+        assert_eq!(c.ring == 0, c.indices.end <= rings.fine_indices, "{c:?}");
+        for &i in &rings.indices[c.indices.start as usize..c.indices.end as usize] {
+            let p = Vec3::from(rings.vertices[i as usize].position);
+            let inside = p.cmpge(c.bounds.min - 1e-3).all() && p.cmple(c.bounds.max + 1e-3).all();
+            assert!(inside, "vertex {i} at {p} outside its chunk {c:?}");
+        }
+    }
+    assert_eq!(next as usize, rings.indices.len(), "the skirt's chunk last");
+    assert!(rings.chunks.len() > 8, "{} chunks", rings.chunks.len());
     let (v, idx, uniform) = (rings.vertices, rings.indices, uniform.indices);
     // Rings of 1, 2 and 4 samples' spacing: 20,480 triangles and the skirt's
     // 512, against 131,072 and 2,048.
