@@ -13,7 +13,7 @@ use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
 /// The default scene's file, embedded in the library.
-pub const DEFAULT_SCENE: &str = include_str!("../../../../scenes/default.toml");
+pub const DEFAULT_SCENE: &str = include_str!("../../scenes/default.toml");
 
 /// A parsed scene file.
 #[derive(Debug, Deserialize)]
