@@ -633,7 +633,11 @@ fn contact_sweep(a: &BenchArgs, add: &mut Add<'_>) {
         map_mesh: Some(ColliderMesh::sphere(0.5, 64).expect("a sphere")),
         ..ball.clone()
     };
-    let voxels64 = |v: &mut Variant| v.sim.volume_resolution = 64;
+    // Every shape at 64³ (the finer volumes of larger shapes too).
+    let voxels64 = |v: &mut Variant| {
+        v.sim.volume_resolution = 64;
+        v.sim.fine_volume_resolution = 64;
+    };
     let springs8 = |v: &mut Variant| v.sim.spring_iterations = 8;
     let spheres = |v: &mut Variant| v.sim.collider_model = ColliderModel::BoundingSphere;
     run("sphere, 64³ voxels", &ball, &voxels64);
@@ -644,12 +648,17 @@ fn contact_sweep(a: &BenchArgs, add: &mut Add<'_>) {
     run("arch, 64³ voxels", &arch, &voxels64);
     // Finer still: the arch's volume spans 3.3 m, so at 32³ a voxel is
     // 10 cm, and trilinear interpolation across a convex edge overestimates
-    // the distance inside by up to 0.3 voxel.
+    // the distance inside by up to 0.3 voxel. Every shape at `res`³.
     for res in [96, 128] {
         run(&format!("arch, {res}³ voxels"), &arch, &|v: &mut Variant| {
-            v.sim.volume_resolution = res
+            v.sim.volume_resolution = res;
+            v.sim.fine_volume_resolution = res;
         });
     }
+    // The default's coarse volumes for every shape (no finer ones).
+    let coarse_only = |v: &mut Variant| v.sim.max_fine_shapes = 0;
+    run("arch, 32³ voxels only", &arch, &coarse_only);
+    run("torus, 32³ voxels only", &ring, &coarse_only);
     run("sphere at 10 m/s, 64³ voxels", &fast, &voxels64);
     run("sphere, 8 spring iterations", &ball, &springs8);
     run("sphere, bounding spheres", &ball, &spheres);

@@ -177,9 +177,14 @@ pub struct SceneArgs {
     /// What blades are pushed out of.
     #[arg(long, value_enum, default_value_t = Colliders::Volumes)]
     pub colliders: Colliders,
-    /// Voxels per side of each shape's distance volume (a multiple of 4, 8..=128).
+    /// Voxels per side of a small shape's distance volume (a multiple of 4, 8..=128).
     #[arg(long, default_value_t = SimConfig::default().volume_resolution)]
     pub volume_resolution: u32,
+    /// At most this many voxels per side for a larger shape's distance
+    /// volume, so its voxels are about 3.5 cm (a multiple of 4, from
+    /// --volume-resolution to 128; at least --volume-resolution).
+    #[arg(long)]
+    pub fine_volume_resolution: Option<u32>,
     /// Quads per clump near the eye, at angles about its root (1 = the paper's single billboard).
     #[arg(long, default_value_t = sward::layer::CrossedQuads::default().quads)]
     pub crossed_quads: u32,
@@ -334,6 +339,9 @@ fn sim_config(a: &SceneArgs, base: &SimConfig, colliders: u32, shapes: u32) -> R
         pool_capacity: a.pool.unwrap_or(base.pool_capacity),
         cube_resolution: a.cube_resolution,
         volume_resolution: a.volume_resolution,
+        fine_volume_resolution: a
+            .fine_volume_resolution
+            .unwrap_or(base.fine_volume_resolution.max(a.volume_resolution)),
         collider_model: match a.colliders {
             Colliders::Volumes => sward::sim::ColliderModel::DistanceVolume,
             Colliders::CubeMaps => sward::sim::ColliderModel::DistanceCubeMap,
@@ -583,7 +591,7 @@ fn add_scene_colliders(scene: &Scene, layer: &mut GrassLayer, sc: &SimConfig) ->
     let gpu = layer.simulation().map_or(0, |s| s.gpu_bytes());
     let maps = layer.simulation().map_or(0, |s| s.shape_count());
     println!(
-        "collisions: {} colliders, {}x{} refined meshes, pool of {} ({:.1} MB GPU), {maps} distinct meshes ({:?}: {}³ voxel volumes, {} texel cube maps)",
+        "collisions: {} colliders, {}x{} refined meshes, pool of {} ({:.1} MB GPU), {maps} distinct meshes ({:?}: {}³ voxel volumes, up to {}³ for {} larger shapes, {} texel cube maps)",
         scene.colliders.len(),
         sc.rows,
         sc.cols,
@@ -591,6 +599,8 @@ fn add_scene_colliders(scene: &Scene, layer: &mut GrassLayer, sc: &SimConfig) ->
         gpu as f64 / 1e6,
         sc.collider_model,
         sc.volume_resolution,
+        sc.fine_volume_resolution,
+        sc.max_fine_shapes,
         sc.cube_resolution
     );
     Ok(())

@@ -37,6 +37,9 @@
 @group(0) @binding(10) var volumes: texture_3d<f32>;
 // The terrain's heights (params.ground_*; sim::ground), when params.ground is 1.
 @group(0) @binding(11) var ground_heights: texture_2d<f32>;
+// The finer volumes of larger shapes (a collider's fine_volume), a slot of
+// as many slices as the texture is wide each.
+@group(0) @binding(12) var fine_volumes: texture_3d<f32>;
 
 fn height_sample(i: vec2<u32>, res: vec2<u32>) -> f32 {
     return textureLoad(ground_heights, i, 0).x;
@@ -77,7 +80,10 @@ fn push_out_of_sphere(p: vec3<f32>, s: vec4<f32>) -> vec4<f32> {
     return vec4<f32>(s.xyz + l * ((s.w + SPHERE_SKIN) / d), 1.0);
 }
 
-fn volume_voxel(i: vec3<u32>) -> f32 {
+fn volume_voxel(i: vec3<u32>, fine: bool) -> f32 {
+    if fine {
+        return textureLoad(fine_volumes, i, 0).x;
+    }
     return textureLoad(volumes, i, 0).x;
 }
 
@@ -86,22 +92,26 @@ fn volume_voxel(i: vec3<u32>) -> f32 {
 // centres' box (outside the shape, whose cube lies a voxel inside).
 // Rust: sim::volume::cpu::DistanceVolume::sample.
 fn volume_sample(o: vec3<f32>, col: Collider) -> vec4<f32> {
-    let r = params.volume_resolution;
+    let r = col.volume_resolution;
     let g = volume_coords(o, col.cube, r);
     if any(g < vec3<f32>(0.0)) || any(g > vec3<f32>(f32(r - 1u))) {
         return vec4<f32>(1e30, 0.0, 0.0, 0.0);
     }
     let i0 = min(vec3<u32>(floor(g)), vec3<u32>(r - 2u));
     let f = g - vec3<f32>(i0);
-    let b = vec3<u32>(i0.x, i0.y, i0.z + col.map * r);
-    let d000 = volume_voxel(b);
-    let d100 = volume_voxel(b + vec3<u32>(1u, 0u, 0u));
-    let d010 = volume_voxel(b + vec3<u32>(0u, 1u, 0u));
-    let d110 = volume_voxel(b + vec3<u32>(1u, 1u, 0u));
-    let d001 = volume_voxel(b + vec3<u32>(0u, 0u, 1u));
-    let d101 = volume_voxel(b + vec3<u32>(1u, 0u, 1u));
-    let d011 = volume_voxel(b + vec3<u32>(0u, 1u, 1u));
-    let d111 = volume_voxel(b + vec3<u32>(1u, 1u, 1u));
+    let fine = col.fine_volume != 0u;
+    // A slot of the volume texture is params.volume_resolution slices deep,
+    // one of the fine texture as deep as that texture is wide.
+    let first = select(col.map * params.volume_resolution, (col.fine_volume - 1u) * textureDimensions(fine_volumes).x, fine);
+    let b = vec3<u32>(i0.x, i0.y, i0.z + first);
+    let d000 = volume_voxel(b, fine);
+    let d100 = volume_voxel(b + vec3<u32>(1u, 0u, 0u), fine);
+    let d010 = volume_voxel(b + vec3<u32>(0u, 1u, 0u), fine);
+    let d110 = volume_voxel(b + vec3<u32>(1u, 1u, 0u), fine);
+    let d001 = volume_voxel(b + vec3<u32>(0u, 0u, 1u), fine);
+    let d101 = volume_voxel(b + vec3<u32>(1u, 0u, 1u), fine);
+    let d011 = volume_voxel(b + vec3<u32>(0u, 1u, 1u), fine);
+    let d111 = volume_voxel(b + vec3<u32>(1u, 1u, 1u), fine);
     let value = mix(mix(mix(d000, d100, f.x), mix(d010, d110, f.x), f.y), mix(mix(d001, d101, f.x), mix(d011, d111, f.x), f.y), f.z);
     let gx = mix(mix(d100 - d000, d110 - d010, f.y), mix(d101 - d001, d111 - d011, f.y), f.z);
     let gy = mix(mix(d010 - d000, d110 - d100, f.x), mix(d011 - d001, d111 - d101, f.x), f.z);

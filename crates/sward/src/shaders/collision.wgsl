@@ -10,11 +10,14 @@ struct Collider {
     sphere: vec4<f32>,
     // Object-space bounding cube of the distance cube map: centre xyz, half edge w.
     cube: vec4<f32>,
-    // Slot of its shape: the cube map is layers 6 * map .. 6 * map + 6.
+    // Slot of its shape: the cube map is layers 6 * map .. 6 * map + 6, the
+    // distance volume (unless fine) the volume texture's slot map.
     map: u32,
+    // 1 + its distance volume's slot in the fine volume texture; 0: none.
+    fine_volume: u32,
+    // Voxels per side of its distance volume.
+    volume_resolution: u32,
     _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
 }
 
 // Rust: sward::sim::gpu_types::SimParams.

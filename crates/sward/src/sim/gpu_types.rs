@@ -14,10 +14,15 @@ pub struct ColliderGpu {
     pub sphere: [f32; 4],
     /// Object-space cube of the distance cube map: centre, half edge.
     pub cube: [f32; 4],
-    /// Slot of its shape: the cube map is layers `6 * map .. 6 * map + 6`.
+    /// Slot of its shape: the cube map is layers `6 * map .. 6 * map + 6`,
+    /// the distance volume (unless fine) the volume texture's slot `map`.
     pub map: u32,
+    /// 1 + its distance volume's slot in the fine volume texture; 0: none.
+    pub fine_volume: u32,
+    /// Voxels per side of its distance volume.
+    pub volume_resolution: u32,
     /// Padding.
-    pub _pad: [u32; 3],
+    pub _pad: u32,
 }
 
 impl ColliderGpu {
@@ -29,7 +34,9 @@ impl ColliderGpu {
         sphere: [0.0, 0.0, 0.0, -f32::MAX],
         cube: [0.0, 0.0, 0.0, 1.0],
         map: 0,
-        _pad: [0; 3],
+        fine_volume: 0,
+        volume_resolution: 8,
+        _pad: 0,
     };
 }
 

@@ -72,8 +72,16 @@ pub struct SimConfig {
     pub pool_capacity: u32,
     /// Texels per cube-map face side.
     pub cube_resolution: u32,
-    /// Voxels per side of a shape's distance volume (a multiple of 4).
+    /// Voxels per side of a small shape's distance volume (a multiple of 4).
     pub volume_resolution: u32,
+    /// At most this many voxels per side for a larger shape's volume, so
+    /// its voxels are about [`volume::VOXEL_TARGET`] wide (a multiple of 4,
+    /// `volume_resolution..=128`; [`volume::shape_resolution`]).
+    pub fine_volume_resolution: u32,
+    /// Shapes that can hold such a finer volume at once (at most
+    /// `max_shapes` are used; the rest get `volume_resolution`³ voxels).
+    /// Each slot costs `fine_volume_resolution`³ × 4 bytes (3.5 MB at 96).
+    pub max_fine_shapes: u32,
     /// Colliders that can exist at once (1..=[`MAX_COLLIDERS`]).
     pub max_colliders: u32,
     /// Distinct collider meshes that can exist at once: each takes one
@@ -106,6 +114,8 @@ impl Default for SimConfig {
             pool_capacity: 32768,
             cube_resolution: 64,
             volume_resolution: 32,
+            fine_volume_resolution: 96,
+            max_fine_shapes: 4,
             max_colliders: 1024,
             // 6 * 32 + 1 layers fit WebGPU's default limit of 256.
             max_shapes: 32,
@@ -152,6 +162,16 @@ impl SimConfig {
             return fail(
                 "distance volume resolution",
                 format!("{} (a multiple of 4 in 8..=128)", self.volume_resolution),
+            );
+        }
+        let fine = self.fine_volume_resolution;
+        if !(self.volume_resolution..=128).contains(&fine) || !fine.is_multiple_of(4) {
+            return fail(
+                "fine distance volume resolution",
+                format!(
+                    "{fine} (a multiple of 4 from the volume resolution, {}, to 128)",
+                    self.volume_resolution
+                ),
             );
         }
         if !(4..=1024).contains(&self.cube_resolution) {
@@ -265,6 +285,9 @@ pub struct Simulation {
     volume_pass: volume::VolumePass,
     volumes: wgpu::Texture,
     volume_view: wgpu::TextureView,
+    /// The finer volumes of larger shapes (`SimConfig::max_fine_shapes`).
+    fine_volumes: wgpu::Texture,
+    fine_volume_view: wgpu::TextureView,
     /// The heightfield the collision keeps vertices above ([`ground`]),
     /// and where it lies (`None`: the plane through each clump's root).
     ground_view: wgpu::TextureView,
@@ -364,24 +387,45 @@ impl Simulation {
                 limit: format!("{max_layers} layers (lower SimConfig::max_shapes)"),
             });
         }
-        let depth = config.volume_resolution * config.max_shapes;
         let max_depth = ctx.device.limits().max_texture_dimension_3d;
-        if depth > max_depth {
-            return Err(Error::TooLarge {
-                what: format!(
-                    "distance volumes of {} collider shapes at {}³ voxels",
-                    config.max_shapes, config.volume_resolution
-                ),
-                requested: format!("a 3D texture {depth} voxels deep"),
-                limit: format!("{max_depth} (lower SimConfig::max_shapes or volume_resolution)"),
-            });
+        for (shapes, res, what) in [
+            (
+                config.max_shapes,
+                config.volume_resolution,
+                "max_shapes or volume_resolution",
+            ),
+            (
+                config.max_fine_shapes.min(config.max_shapes),
+                config.fine_volume_resolution,
+                "max_fine_shapes or fine_volume_resolution",
+            ),
+        ] {
+            let depth = res * shapes;
+            if depth > max_depth {
+                return Err(Error::TooLarge {
+                    what: format!("distance volumes of {shapes} collider shapes at {res}³ voxels"),
+                    requested: format!("a 3D texture {depth} voxels deep"),
+                    limit: format!("{max_depth} (lower SimConfig::{what})"),
+                });
+            }
         }
         let (_, ground_view) = ground::texture(ctx, None)?;
         ctx.checked("creating the collision system", || {
             let device = &ctx.device;
             let res = config.cube_resolution;
             let (cube_maps, cube_view) = cubemap::array_texture(device, res, layers);
-            let (volumes, volume_view) = volume::volume_texture(device, config.volume_resolution, config.max_shapes);
+            let (volumes, volume_view) = volume::volume_texture(
+                device,
+                "sward distance volumes",
+                config.volume_resolution,
+                config.max_shapes,
+            );
+            let (fine_volumes, fine_volume_view) = volume::volume_texture(
+                device,
+                "sward fine distance volumes",
+                config.fine_volume_resolution,
+                config.max_fine_shapes.min(config.max_shapes).max(1),
+            );
             let buffer = |label, size: u64, usage| {
                 device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some(label),
@@ -411,9 +455,11 @@ impl Simulation {
                 cube_pass: cubemap::CubeMapPass::new(device, res),
                 cube_maps,
                 cube_view,
-                volume_pass: volume::VolumePass::new(device, config.volume_resolution),
+                volume_pass: volume::VolumePass::new(device),
                 volumes,
                 volume_view,
+                fine_volumes,
+                fine_volume_view,
                 ground_view,
                 ground: None,
                 coarse: CoarsePhase::new(&field.octree),
@@ -531,7 +577,12 @@ impl Simulation {
     /// A shape slot for `mesh` (shared with an equal mesh when `shared`).
     fn acquire_shape(&mut self, ctx: &GpuContext, mesh: ColliderMesh, shared: bool) -> Result<u32> {
         let limit = self.config.max_shapes;
-        self.shapes.acquire(&ctx.device, mesh, shared, limit).ok_or_else(|| {
+        let plan = shapes::VolumePlan {
+            coarse: self.config.volume_resolution,
+            fine: self.config.fine_volume_resolution,
+            fine_slots: self.fine_slots(),
+        };
+        self.shapes.acquire(&ctx.device, mesh, (shared, limit), plan).ok_or_else(|| {
             Error::invalid(
                 "collider",
                 format!(
@@ -539,6 +590,11 @@ impl Simulation {
                 ),
             )
         })
+    }
+
+    /// Slots of the fine volume texture: `max_fine_shapes`, at most one a shape.
+    fn fine_slots(&self) -> u32 {
+        self.config.max_fine_shapes.min(self.config.max_shapes)
     }
 
     fn collider(&self, id: ColliderId) -> Result<&Collider> {
@@ -608,6 +664,8 @@ impl Simulation {
                 sphere: self.world_sphere(c).to_array(),
                 cube: cube_c.extend(half).to_array(),
                 map: c.shape,
+                fine_volume: shape.volume.fine_slot.map_or(0, |f| f + 1),
+                volume_resolution: shape.volume.resolution,
                 ..Default::default()
             }
         }));
@@ -701,9 +759,11 @@ impl Simulation {
     pub fn gpu_bytes(&self) -> u64 {
         let r = self.config.cube_resolution as u64;
         let v = self.config.volume_resolution as u64;
+        let f = self.config.fine_volume_resolution as u64;
         self.pool.bytes()
             + r * r * 16 * 6 * self.config.max_shapes as u64
             + v * v * v * 4 * self.config.max_shapes as u64
+            + f * f * f * 4 * self.fine_slots().max(1) as u64
             + self.collider_buf.size()
             + self.collide.chunks.size()
             + self.recover.chunks.size()
@@ -790,9 +850,12 @@ impl Simulation {
                 &self.pipelines.layout,
                 pass.name,
                 buffers,
-                &self.cube_view,
-                &self.volume_view,
-                &self.ground_view,
+                [
+                    &self.cube_view,
+                    &self.volume_view,
+                    &self.fine_volume_view,
+                    &self.ground_view,
+                ],
             ));
         }
     }
@@ -978,17 +1041,23 @@ impl Simulation {
             });
             // A buffer each (baking is rare: a new or reshaped mesh), copied
             // into the shapes' slots after the pass.
-            let baked: Vec<(u32, wgpu::Buffer)> = self
+            let baked: Vec<(u32, shapes::ShapeVolume, wgpu::Buffer)> = self
                 .shapes
                 .dirty_mut()
                 .map(|(slot, shape)| {
                     let mesh = (&shape.mesh, &shape.vertices, &shape.indices);
-                    (slot, self.volume_pass.bake(&ctx.device, &mut pass, mesh))
+                    let res = shape.volume.resolution;
+                    let output = self.volume_pass.bake(&ctx.device, &mut pass, mesh, res);
+                    (slot, shape.volume, output)
                 })
                 .collect();
             drop(pass);
-            for (slot, output) in &baked {
-                self.volume_pass.copy(enc, output, &self.volumes, *slot);
+            for (slot, v, output) in &baked {
+                let (texture, z) = match v.fine_slot {
+                    Some(f) => (&self.fine_volumes, f * self.config.fine_volume_resolution),
+                    None => (&self.volumes, slot * self.config.volume_resolution),
+                };
+                self.volume_pass.copy(enc, output, texture, z, v.resolution);
             }
         }
         for (slot, shape) in self.shapes.dirty_mut() {
@@ -1067,14 +1136,26 @@ impl Simulation {
     /// Reads one collider's distance volume (tests, tools).
     pub fn read_volume(&self, ctx: &GpuContext, id: ColliderId) -> Result<volume::cpu::DistanceVolume> {
         let slot = self.collider(id)?.shape;
-        let (center, half) = self.shapes.get(slot).cube;
-        let res = self.config.volume_resolution;
+        let shape = self.shapes.get(slot);
+        let (center, half) = shape.cube;
+        let res = shape.volume.resolution;
+        let (texture, stride, index) = match shape.volume.fine_slot {
+            Some(f) => (&self.fine_volumes, self.config.fine_volume_resolution, f),
+            None => (&self.volumes, self.config.volume_resolution, slot),
+        };
         // From depth 0 to the slot's end: wgpu 30's GL backend reads a 3D
         // texture's slices from depth 0 only (a copy from a later origin
-        // reads nothing), so the slot is the last `res` slices read.
+        // reads nothing), so the slot is the last `stride` slices read.
         let all = wgpu::TextureAspect::All;
-        let bytes = readback::read_texture_region(ctx, &self.volumes, 0, all, 4, 0..(slot + 1) * res)?;
-        let voxels = bytemuck::pod_collect_to_vec(&bytes[(4 * res * res * res * slot) as usize..]);
+        let bytes = readback::read_texture_region(ctx, texture, 0, all, 4, 0..(index + 1) * stride)?;
+        let texels: &[f32] = bytemuck::cast_slice(&bytes);
+        // The volume is the slot's corner of `res`³ voxels.
+        let first = (stride * stride * stride * index) as usize;
+        let at = |x: u32, y: u32, z: u32| texels[first + ((z * stride + y) * stride + x) as usize];
+        let voxels = (0..res)
+            .flat_map(|z| (0..res).flat_map(move |y| (0..res).map(move |x| (x, y, z))))
+            .map(|(x, y, z)| at(x, y, z))
+            .collect();
         Ok(volume::cpu::DistanceVolume {
             center,
             half,

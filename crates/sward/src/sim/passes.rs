@@ -61,17 +61,17 @@ pub struct SimPipelines {
     pub collide: wgpu::ComputePipeline,
     /// Recover pass.
     pub recover: wgpu::ComputePipeline,
-    /// Layout of both (bindings 0-11 of `collide.wgsl`).
+    /// Layout of both (bindings 0-12 of `collide.wgsl`).
     pub layout: GroupLayout,
 }
 
-/// Bindings 0-11 of `collide.wgsl` and `recover.wgsl`, in order: params,
+/// Bindings 0-12 of `collide.wgsl` and `recover.wgsl`, in order: params,
 /// clumps, collider records, cube maps, work list, slot info, refined
 /// vertices (current and at contact), free stack, pool counters, lasting
 /// trails (eight storage buffers, WebGPU's default limit a stage), the
 /// distance volumes, the ground's heights (a texture: no storage buffer
-/// is left).
-fn slots() -> [Slot; 12] {
+/// is left), the fine distance volumes.
+fn slots() -> [Slot; 13] {
     use super::gpu_types::{ColliderGpu, PoolCounters, SimParams, SlotInfo};
     [
         Slot::uniform::<SimParams>(),
@@ -91,6 +91,10 @@ fn slots() -> [Slot; 12] {
         Slot::texture(
             wgpu::TextureSampleType::Float { filterable: false },
             wgpu::TextureViewDimension::D2,
+        ),
+        Slot::texture(
+            wgpu::TextureSampleType::Float { filterable: false },
+            wgpu::TextureViewDimension::D3,
         ),
     ]
 }
@@ -164,20 +168,20 @@ impl WorkPass {
 
 /// The bind group of a simulation pass: `buffers` at bindings 0-2 and 4-9
 /// (params, clumps, colliders, chunks, slot info, vertices, free stack,
-/// counters, trails), the cube maps at 3, the distance volumes at 10, the
-/// ground's heights at 11 (see `slots`).
+/// counters, trails), then `textures`: the cube maps at 3, the distance
+/// volumes at 10, the fine distance volumes at 12, the ground's heights at
+/// 11 (see `slots`).
 pub fn bind_group(
     device: &wgpu::Device,
     layout: &GroupLayout,
     name: &str,
     buffers: [&wgpu::Buffer; 9],
-    cube_maps: &wgpu::TextureView,
-    volumes: &wgpu::TextureView,
-    ground: &wgpu::TextureView,
+    [cube_maps, volumes, fine_volumes, ground]: [&wgpu::TextureView; 4],
 ) -> wgpu::BindGroup {
     let mut resources = layout::buffers(&buffers);
     resources.insert(3, wgpu::BindingResource::TextureView(cube_maps));
     resources.push(wgpu::BindingResource::TextureView(volumes));
     resources.push(wgpu::BindingResource::TextureView(ground));
+    resources.push(wgpu::BindingResource::TextureView(fine_volumes));
     layout.group_labelled(device, &format!("sward {name} bind group"), &resources)
 }

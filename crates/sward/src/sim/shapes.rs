@@ -21,6 +21,8 @@ pub struct ColliderShape {
     pub vertices: wgpu::Buffer,
     /// Index buffer.
     pub indices: wgpu::Buffer,
+    /// Where its distance volume lies.
+    pub volume: ShapeVolume,
     /// The cube map must be rendered (new shape).
     pub dirty: bool,
     /// Colliders using the shape.
@@ -30,12 +32,37 @@ pub struct ColliderShape {
     key: Option<u64>,
 }
 
+/// A shape's distance volume: its voxels per side, and its slot in the
+/// fine volume texture (`None`: the volume texture's slot of the shape's
+/// own index, at the coarse resolution).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ShapeVolume {
+    /// Voxels per side.
+    pub resolution: u32,
+    /// Slot in the fine volume texture.
+    pub fine_slot: Option<u32>,
+}
+
+/// The volume textures' resolutions and the fine one's slots
+/// (`SimConfig::{volume_resolution, fine_volume_resolution, max_fine_shapes}`).
+#[derive(Clone, Copy, Debug)]
+pub struct VolumePlan {
+    /// Voxels per side of the volume texture's slots.
+    pub coarse: u32,
+    /// Of the fine volume texture's.
+    pub fine: u32,
+    /// Slots of the fine volume texture.
+    pub fine_slots: u32,
+}
+
 /// The shapes by cube-map slot; a freed slot is reused.
 #[derive(Default)]
 pub struct ShapeTable {
     slots: Vec<Option<ColliderShape>>,
     /// Content hash -> slots holding a mesh of that hash.
     by_key: HashMap<u64, Vec<u32>>,
+    /// Which fine volume slots are taken.
+    fine_taken: Vec<bool>,
 }
 
 /// Hash of a mesh's exact bits (positions and triangles).
@@ -53,7 +80,16 @@ impl ShapeTable {
     /// Slot of a shape holding exactly `mesh`, shared, or of a new one
     /// (`None` when `limit` slots are taken). `shared: false` always makes
     /// a new, unshared shape (a collider whose vertices will change).
-    pub fn acquire(&mut self, device: &wgpu::Device, mesh: ColliderMesh, shared: bool, limit: u32) -> Option<u32> {
+    /// Its distance volume gets voxels of about
+    /// [`super::volume::VOXEL_TARGET`]: in a fine slot while one is free,
+    /// else at the coarse resolution.
+    pub fn acquire(
+        &mut self,
+        device: &wgpu::Device,
+        mesh: ColliderMesh,
+        (shared, limit): (bool, u32),
+        plan: VolumePlan,
+    ) -> Option<u32> {
         let key = shared.then(|| mesh_key(&mesh));
         if let Some(k) = key {
             let found = self
@@ -73,8 +109,10 @@ impl ShapeTable {
             return None;
         }
         let (vertices, indices) = super::upload_mesh_buffers(device, &mesh);
+        let cube = mesh.bounding_cube();
         let shape = ColliderShape {
-            cube: mesh.bounding_cube(),
+            volume: self.place_volume(cube.1, plan),
+            cube,
             sphere: mesh.bounding_sphere(),
             mesh,
             vertices,
@@ -99,6 +137,34 @@ impl ShapeTable {
         Some(slot)
     }
 
+    /// A new shape's volume: a fine slot when it wants more voxels than the
+    /// coarse resolution and one is free.
+    fn place_volume(&mut self, cube_half: f32, plan: VolumePlan) -> ShapeVolume {
+        let coarse = ShapeVolume {
+            resolution: plan.coarse,
+            fine_slot: None,
+        };
+        let res = super::volume::shape_resolution(cube_half, plan.coarse, plan.fine);
+        if res <= plan.coarse {
+            return coarse;
+        }
+        self.fine_taken.resize(plan.fine_slots as usize, false);
+        let Some(free) = self.fine_taken.iter().position(|t| !t) else {
+            log::warn!(
+                "no fine distance volume slot left (SimConfig::max_fine_shapes = {}): a shape of {:.2} m gets {}³ voxels",
+                plan.fine_slots,
+                2.0 * cube_half,
+                plan.coarse
+            );
+            return coarse;
+        };
+        self.fine_taken[free] = true;
+        ShapeVolume {
+            resolution: res,
+            fine_slot: Some(free as u32),
+        }
+    }
+
     /// Drops one user of `slot`; the last one frees it.
     pub fn release(&mut self, slot: u32) {
         let Some(shape) = self.slots.get_mut(slot as usize).and_then(Option::as_mut) else {
@@ -115,6 +181,9 @@ impl ShapeTable {
                     self.by_key.remove(&k);
                 }
             }
+        }
+        if let Some(f) = shape.volume.fine_slot {
+            self.fine_taken[f as usize] = false;
         }
         self.slots[slot as usize] = None;
         while self.slots.last().is_some_and(Option::is_none) {

@@ -10,6 +10,14 @@
 //! torus's hole, an arch's underside), and its distance is the distance to
 //! the surface, not along a face's axis. The paper's cube maps stay as a
 //! model for comparison ([`super::ColliderModel`]).
+//!
+//! A volume's voxels are about [`VOXEL_TARGET`] wide where the shape allows:
+//! small shapes take `SimConfig::volume_resolution`³ voxels in the volume
+//! texture, larger ones (an arch, a torus, a capsule) up to
+//! `SimConfig::fine_volume_resolution`³ in the fine volume texture
+//! ([`shape_resolution`]). Trilinear interpolation across a convex edge
+//! overestimates the distance inside by up to about 0.3 voxel, so at 10 cm
+//! voxels (a 3.3 m arch at 32³) blades stood up to 4 cm inside its walls.
 
 use crate::base::collider::ColliderMesh;
 use crate::gpu::layout::{GroupLayout, Slot};
@@ -25,6 +33,20 @@ pub use crate::shaders::constants::VOLUME_SKIN;
 
 /// Newton steps onto the surface a pushed vertex takes at most.
 pub use crate::shaders::constants::VOLUME_STEPS;
+
+/// Voxel edge a shape's volume aims at, object units (metres): at about
+/// 3.4 cm the contact sweep's arch keeps 0.2 % of its contact vertices
+/// more than 1 mm inside and none more than 1 cm (at 10 cm, 2.8 % and 1.8 %).
+pub const VOXEL_TARGET: f32 = 0.035;
+
+/// Voxels per side of the volume of a shape whose bounding cube has half
+/// edge `cube_half`: voxels of about [`VOXEL_TARGET`], at least `coarse`
+/// (the volume texture's) and at most `fine`, a multiple of 4.
+pub fn shape_resolution(cube_half: f32, coarse: u32, fine: u32) -> u32 {
+    // The volume spans the cube and a voxel either side: res - 2 voxels over it.
+    let wanted = (2.0 * cube_half / VOXEL_TARGET).ceil() as u32 + 2;
+    wanted.next_multiple_of(4).clamp(coarse, fine.max(coarse))
+}
 
 /// Half edge of a shape's volume: its bounding cube's and a voxel more.
 /// Mirrors `volume_half` in `shaders/distance_volume.wgsl`.
@@ -63,9 +85,9 @@ pub struct BakeParams {
 
 /// The 3D texture of every shape's volume (`shapes` volumes of `res`³
 /// voxels stacked along depth) and its view.
-pub fn volume_texture(device: &wgpu::Device, res: u32, shapes: u32) -> (wgpu::Texture, wgpu::TextureView) {
+pub fn volume_texture(device: &wgpu::Device, label: &str, res: u32, shapes: u32) -> (wgpu::Texture, wgpu::TextureView) {
     let texture = device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("sward distance volumes"),
+        label: Some(label),
         size: wgpu::Extent3d {
             width: res,
             height: res,
@@ -79,7 +101,7 @@ pub fn volume_texture(device: &wgpu::Device, res: u32, shapes: u32) -> (wgpu::Te
         view_formats: &[],
     });
     let view = texture.create_view(&wgpu::TextureViewDescriptor {
-        label: Some("sward distance volumes view"),
+        label: Some(&format!("{label} view")),
         ..Default::default()
     });
     (texture, view)
@@ -89,12 +111,17 @@ pub fn volume_texture(device: &wgpu::Device, res: u32, shapes: u32) -> (wgpu::Te
 pub struct VolumePass {
     pipeline: wgpu::ComputePipeline,
     layout: GroupLayout,
-    resolution: u32,
+}
+
+/// Floats per row of a bake's output at `res` voxels a side: rows of 256
+/// bytes' multiples, as a buffer-to-texture copy needs.
+fn row(res: u32) -> u32 {
+    (res * 4).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) / 4
 }
 
 impl VolumePass {
-    /// The bake of volumes of `resolution`³ voxels (a multiple of 4).
-    pub fn new(device: &wgpu::Device, resolution: u32) -> Self {
+    /// The bake's pipeline.
+    pub fn new(device: &wgpu::Device) -> Self {
         let layout = GroupLayout::new(
             device,
             "sward distance volume bake",
@@ -114,30 +141,21 @@ impl VolumePass {
             &module,
             &[],
         );
-        Self {
-            pipeline,
-            layout,
-            resolution,
-        }
+        Self { pipeline, layout }
     }
 
-    /// Floats per row of a bake's output: rows of 256 bytes' multiples, as
-    /// a buffer-to-texture copy needs.
-    fn row(&self) -> u32 {
-        (self.resolution * 4).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) / 4
-    }
-
-    /// Records the bake of `mesh` (its GPU `vertices` and `indices`) in
-    /// `pass`, into a buffer of its own, returned: copy it into the shape's
-    /// slot with [`VolumePass::copy`] after the pass.
+    /// Records the bake of `mesh` (its GPU `vertices` and `indices`) at
+    /// `res`³ voxels in `pass`, into a buffer of its own, returned: copy it
+    /// into the shape's slot with [`VolumePass::copy`] after the pass.
     pub fn bake(
         &self,
         device: &wgpu::Device,
         pass: &mut wgpu::ComputePass<'_>,
         (mesh, vertices, indices): (&ColliderMesh, &wgpu::Buffer, &wgpu::Buffer),
+        res: u32,
     ) -> wgpu::Buffer {
         let (center, half) = mesh.bounding_cube();
-        let (res, row) = (self.resolution, self.row());
+        let row = row(res);
         let params = BakeParams {
             cube: center.extend(half).to_array(),
             res,
@@ -173,26 +191,29 @@ impl VolumePass {
         output
     }
 
-    /// Copies a bake's `output` into slot `slot` of the `volumes` texture.
-    pub fn copy(&self, enc: &mut wgpu::CommandEncoder, output: &wgpu::Buffer, volumes: &wgpu::Texture, slot: u32) {
-        let res = self.resolution;
+    /// Copies a bake's `output` of `res`³ voxels into the `volumes`
+    /// texture from depth `z` (its slot's first slice).
+    pub fn copy(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        output: &wgpu::Buffer,
+        volumes: &wgpu::Texture,
+        z: u32,
+        res: u32,
+    ) {
         enc.copy_buffer_to_texture(
             wgpu::TexelCopyBufferInfo {
                 buffer: output,
                 layout: wgpu::TexelCopyBufferLayout {
                     offset: 0,
-                    bytes_per_row: Some(self.row() * 4),
+                    bytes_per_row: Some(row(res) * 4),
                     rows_per_image: Some(res),
                 },
             },
             wgpu::TexelCopyTextureInfo {
                 texture: volumes,
                 mip_level: 0,
-                origin: wgpu::Origin3d {
-                    x: 0,
-                    y: 0,
-                    z: slot * res,
-                },
+                origin: wgpu::Origin3d { x: 0, y: 0, z },
                 aspect: wgpu::TextureAspect::All,
             },
             wgpu::Extent3d {

@@ -77,13 +77,26 @@ fn distance_volumes_match_the_cpu_bake_and_the_shapes() {
         ColliderMesh::torus(0.5 + 0.3 * r(), 0.15 + 0.1 * r(), 12).unwrap(),
     ];
     let res = 16;
+    // Two slots of finer volumes: the sphere and the box get one (voxels
+    // of about 3.5 cm, at most 32 a side), the torus, third, the coarse 16.
     let config = SimConfig {
         volume_resolution: res,
+        fine_volume_resolution: 32,
+        max_fine_shapes: 2,
         ..Default::default()
     };
     let (sim, ids) = stepped_above_the_grass(&ctx, &field, config, &meshes);
     for (k, (mesh, id)) in meshes.iter().zip(ids).enumerate() {
         let gpu = sim.read_volume(&ctx, id).unwrap();
+        let half = mesh.bounding_cube().1;
+        let wanted = sward::sim::volume::shape_resolution(half, res, 32);
+        let expected = if k < 2 { wanted } else { res };
+        assert!(
+            wanted > res,
+            "shape {k} wants a finer volume (the torus finds no slot left)"
+        );
+        assert_eq!(gpu.resolution, expected, "shape {k}'s voxels per side");
+        let res = gpu.resolution;
         let cpu = sward::sim::volume::cpu::bake(mesh, res);
         assert_eq!(
             (gpu.center, gpu.half),
@@ -863,9 +876,13 @@ fn push_out_honours_the_collider_scale() {
     let Some(ctx) = common::gpu() else { return };
     let seed = common::fresh_seed("push_out_honours_the_collider_scale");
     let (radius, segments, res) = (1.0, 32, 128);
+    // Both meshes' volumes at the coarse resolution: a finer volume is
+    // chosen by the mesh's own size, which would give the two different
+    // voxels in the world.
     let config = SimConfig {
         cube_resolution: res,
         spring_iterations: 0,
+        max_fine_shapes: 0,
         ..Default::default()
     };
     let verts = (config.rows * config.cols) as usize;

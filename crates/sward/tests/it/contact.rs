@@ -4,8 +4,8 @@
 //! 1 mm inside, none more than 1 cm, with a mean gap of at most 5 mm
 //! (vertices pinned between a shape resting on the grass and the ground
 //! excepted: no pose of a blade is outside there). The last step is
-//! replayed on the CPU port too. The box crosses rough hills too, where
-//! the ground bends away within a blade's reach.
+//! replayed on the CPU port too. The box and the arch cross rough hills
+//! too, where the ground bends away within a blade's reach.
 
 use crate::collision::{cpu_colliders, meadow, meshes_by_clump, replay_and_compare, sim_with};
 use crate::common;
@@ -273,11 +273,21 @@ fn contact_holds_for_the_concave_arch() {
     let shape = Shape::Mesh(std::sync::Arc::new(mesh));
     check(Case {
         name: "arch",
-        shape,
+        shape: shape.clone(),
         lift,
         scale: 1.0,
         rolls: false,
         hills: 0.0,
+    });
+    // Over hills its walls stand clear of the ground in places: blades
+    // reach up under their inner edges (4 cm deep at 32³ voxels).
+    check(Case {
+        name: "arch on hills",
+        shape,
+        lift,
+        scale: 1.0,
+        rolls: false,
+        hills: 4.0,
     });
 }
 

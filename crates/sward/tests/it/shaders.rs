@@ -312,9 +312,9 @@ fn collision_mirrors_match_wgsl_layouts() {
             ("sphere", offset_of!(ColliderGpu, sphere)),
             ("cube", offset_of!(ColliderGpu, cube)),
             ("map", offset_of!(ColliderGpu, map)),
+            ("fine_volume", offset_of!(ColliderGpu, fine_volume)),
+            ("volume_resolution", offset_of!(ColliderGpu, volume_resolution)),
             ("_pad0", offset_of!(ColliderGpu, _pad)),
-            ("_pad1", offset_of!(ColliderGpu, _pad) + 4),
-            ("_pad2", offset_of!(ColliderGpu, _pad) + 8),
         ],
     );
     check(
