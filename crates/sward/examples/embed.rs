@@ -121,7 +121,8 @@ impl Host {
             proj,
             eye,
             time: t,
-            dt: 1.0 / 60.0,
+            // No time has passed before the first frame: nothing is simulated.
+            dt: if n == 0 { 0.0 } else { 1.0 / 60.0 },
             ..Default::default()
         })?;
         self.queue
@@ -148,6 +149,8 @@ impl Host {
         }
         self.layer.end_frame(&mut enc);
         self.queue.submit([enc.finish()]);
+        // The frame's statistics read back from now on.
+        self.layer.submitted();
         Ok(())
     }
 

@@ -189,7 +189,9 @@ pub struct FrameInput {
     pub eye: Vec3,
     /// Seconds: the wind's clock.
     pub time: f32,
-    /// Seconds since the last frame, in (0, 10): the simulation's step.
+    /// Seconds since the last frame, in [0, 10): the simulation's step. A
+    /// step of 0 (a host's first frame, or a frame with no time passing)
+    /// simulates nothing, as `pause_simulation` does.
     pub dt: f32,
     /// Debug views.
     pub debug: DebugView,
@@ -203,7 +205,7 @@ pub struct FrameInput {
 
 impl FrameInput {
     /// Rejects NaN or infinite matrices, eye, time and step, a singular
-    /// view-projection and a step outside (0, 10) s.
+    /// view-projection and a step outside [0, 10) s.
     pub fn validate(&self) -> Result<()> {
         let bad = |name: &'static str, what: String| Err(Error::invalid(name, what));
         if !self.view.is_finite() {
@@ -219,6 +221,10 @@ impl FrameInput {
         }
         if !self.eye.is_finite() {
             return bad("eye", format!("{} is not finite", self.eye));
+        }
+        if self.dt == 0.0 {
+            // No step: only the time is used.
+            return crate::sim::check_step(self.time, 1.0);
         }
         crate::sim::check_step(self.time, self.dt)
     }
@@ -575,7 +581,8 @@ impl GrassLayer {
         self.timer.begin_frame();
         let vp = input.proj * input.view;
         let mut sim_stats = None;
-        if let Some(sim) = self.sim.as_mut().filter(|_| !input.pause_simulation) {
+        let step = !input.pause_simulation && input.dt > 0.0;
+        if let Some(sim) = self.sim.as_mut().filter(|_| step) {
             // With several views, what one does not see another may.
             let one_view = self.views.is_empty();
             if self.config.simulation_culling && self.config.culling.gpu && one_view {
@@ -782,9 +789,20 @@ impl GrassLayer {
         self.ring.record(encoder, sources.into_iter().flatten(), pending);
     }
 
+    /// Tells the layer that the encoder [`GrassLayer::end_frame`] ended the
+    /// frame in has been submitted: its statistics start reading back now,
+    /// not at the next [`GrassLayer::prepare`], so [`GrassLayer::latest_stats`]
+    /// can return the last ended frame once the GPU has run it (after the
+    /// host waits on the device, say). Optional; never waits. Calling it
+    /// before the submit is an error of wgpu's (a buffer mapped while in use).
+    pub fn submitted(&mut self) {
+        self.ring.map_submitted();
+    }
+
     /// The statistics of the newest frame whose readback has arrived, with
-    /// its index (0 = the first prepared frame): a frame or more late.
-    /// Never waits.
+    /// its index (0 = the first prepared frame): a frame or more late
+    /// ([`GrassLayer::submitted`] makes it the last ended frame as soon as
+    /// the GPU has run it). Never waits.
     pub fn latest_stats(&mut self) -> Option<(u64, FrameStats)> {
         let _ = self.ctx.device.poll(wgpu::PollType::Poll);
         self.harvest();

@@ -68,10 +68,9 @@ fn check_targets(targets: sward::Targets) {
         .layer
         .latest_stats()
         .expect("statistics arrived after the GPU finished");
-    assert!(
-        frame >= 8,
-        "the newest statistics are of frame {frame}, not of one of the last"
-    );
+    // Told of each submit, the layer reads the last ended frame back as
+    // soon as the GPU has run it.
+    assert_eq!(frame, 10, "the newest statistics are of frame {frame}, not the last");
     assert!(
         stats.drawn_clumps > 0 && stats.drawn_clumps <= stats.clumps,
         "{stats:?}"
@@ -253,6 +252,15 @@ fn bad_targets_and_inputs_are_errors_naming_them() {
             eye,
             time: 0.0,
             dt: f32::NAN,
+            ..Default::default()
+        },
+        // A step of 0 is a frame without simulation; a negative one is wrong.
+        sward::FrameInput {
+            view,
+            proj,
+            eye,
+            time: 0.0,
+            dt: -0.016,
             ..Default::default()
         },
     ] {
