@@ -53,6 +53,8 @@ pub use demo::{FrameCpuTimes, FrameOptions, Renderer, RendererConfig};
 pub use error::{Error, Result};
 pub use field::{stream::StreamConfig, Clump, Field, FieldConfig};
 pub use gpu::GpuContext;
-pub use layer::{DepthConvention, FrameInput, FrameStats, GrassLayer, GrassQuery, LayerConfig, Targets, ViewId};
+pub use layer::{
+    open_scene, DepthConvention, FrameInput, FrameStats, GrassLayer, GrassQuery, LayerConfig, Targets, ViewId,
+};
 pub use scene::{LayoutMaps, Scene, Terrain};
 pub use sim::{SimConfig, SimStats, Simulation};

@@ -177,6 +177,31 @@ impl LayerConfig {
     }
 }
 
+impl LayerConfig {
+    /// The layer settings a scene file gives: its `[grass]` generation and
+    /// its `[simulation]` collision settings, the rest the defaults.
+    pub fn from_scene_file(loaded: &crate::scene::file::LoadedScene) -> Self {
+        Self {
+            field: loaded.field,
+            sim: Some(loaded.sim),
+            ..Self::default()
+        }
+    }
+}
+
+/// A scene file, or the embedded default scene for `None`, as what
+/// [`GrassLayer::new`] takes: the scene and the layer settings its file
+/// gives ([`LayerConfig::from_scene_file`]; edit maps beside the file are
+/// read too). The one call from a file to a layer.
+pub fn open_scene(path: Option<&std::path::Path>) -> Result<(Scene, LayerConfig)> {
+    let loaded = match path {
+        Some(p) => crate::scene::file::load(p)?,
+        None => crate::scene::file::default_scene()?,
+    };
+    let config = LayerConfig::from_scene_file(&loaded);
+    Ok((loaded.scene, config))
+}
+
 /// The host's camera and clock for one frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct FrameInput {

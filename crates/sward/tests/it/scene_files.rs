@@ -432,3 +432,31 @@ fn keep_out_volumes_and_edit_folders_load_and_bad_ones_name_the_field() {
     let e = error_of("[terrain]\nsize = 32.0\n[maps]\nedits = \"no-such.edits\"\n");
     assert!(e.contains("maps.edits") && e.contains("no-such.edits"), "{e}");
 }
+
+#[test]
+fn one_call_opens_a_scene_file_with_its_layer_settings() {
+    let dir = std::env::temp_dir().join(format!("sward-open-scene-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("small.toml");
+    let text = "[terrain]\nsize = 12.0\n[grass]\ndensity = 7.5\nseed = 3\n[simulation]\nrecover_time = 33.0\n";
+    std::fs::write(&path, text).unwrap();
+    let (scene, config) = sward::open_scene(Some(&path)).unwrap();
+    assert_eq!(scene.terrain.size, glam::Vec2::splat(12.0));
+    assert_eq!(config.field.density, 7.5, "the file's [grass]");
+    assert_eq!(config.field.seed, 3);
+    assert_eq!(
+        config.sim.map(|s| s.recover_duration),
+        Some(33.0),
+        "the file's [simulation]"
+    );
+    // The embedded default: its file's settings, not the library's defaults.
+    let (_, default) = sward::open_scene(None).unwrap();
+    let loaded = sward::scene::file::default_scene().unwrap();
+    assert_eq!(default.field, loaded.field);
+    assert_eq!(default.sim, Some(loaded.sim));
+    let e = sward::open_scene(Some(&dir.join("missing.toml")))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("missing.toml"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
