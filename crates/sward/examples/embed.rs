@@ -128,7 +128,7 @@ impl Host {
         self.queue
             .write_buffer(&self.box_uniform, 0, bytemuck::bytes_of(&(proj * view)));
         let mut enc = self.device.create_command_encoder(&Default::default());
-        self.layer.record_compute(&mut enc);
+        self.layer.record_compute(&mut enc)?;
         let (color, resolved, depth) = (&self.views[0], &self.views[1], &self.views[2]);
         let msaa = self.targets.samples > 1;
         {
@@ -144,14 +144,27 @@ impl Host {
         {
             let mut p = begin_pass(&mut enc, color, msaa.then_some(resolved), depth, None);
             if self.draw_grass {
-                self.layer.draw(&mut p);
+                self.layer.draw(&mut p)?;
             }
         }
-        self.layer.end_frame(&mut enc);
+        self.layer.end_frame(&mut enc)?;
         self.queue.submit([enc.finish()]);
         // The frame's statistics read back from now on.
         self.layer.submitted();
         Ok(())
+    }
+
+    /// A pass that loads the host's colour and depth (the one the grass is
+    /// drawn in), for tests that drive the layer's calls themselves.
+    pub fn grass_pass<'a>(&self, enc: &'a mut wgpu::CommandEncoder) -> wgpu::RenderPass<'a> {
+        let msaa = self.targets.samples > 1;
+        begin_pass(
+            enc,
+            &self.views[0],
+            msaa.then_some(&self.views[1]),
+            &self.views[2],
+            None,
+        )
     }
 
     /// The resolved frame as sRGB RGBA8 (Reinhard-tonemapped from HDR; waits for the GPU).

@@ -270,7 +270,7 @@ impl Renderer {
         let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("sward demo frame"),
         });
-        layer.record_compute(&mut enc);
+        layer.record_compute(&mut enc)?;
         self.record_meshes(ctx, &mut enc, layer, camera);
         let depth = self.targets.depth_sampleable.then_some(&self.targets.depth);
         layer.record_occlusion(&mut enc, depth)?;
@@ -281,16 +281,16 @@ impl Renderer {
         {
             let ts = layer.render_pass_timestamps("grass quads");
             let mut pass = self.load_pass(&mut enc, "sward grass pass", ts, false);
-            layer.draw_quads(&mut pass);
+            layer.draw_quads(&mut pass)?;
         }
         if layer.simulation().is_some() || !lines.is_empty() {
             let ts = layer.render_pass_timestamps("refined meshes");
             let mut pass = self.load_pass(&mut enc, "sward refined mesh pass", ts, false);
-            layer.draw_refined(&mut pass);
+            layer.draw_refined(&mut pass)?;
             self.overlay.draw(&ctx.device, &mut pass, &lines);
         }
         self.record_ground(&mut enc, layer);
-        layer.end_frame(&mut enc);
+        layer.end_frame(&mut enc)?;
         let commands = enc.finish();
         let recorded = std::time::Instant::now();
         self.in_flight.push_back(ctx.queue.submit([commands]));

@@ -166,6 +166,16 @@ pub enum Error {
         /// A pool size that would hold them.
         suggest: u64,
     },
+    /// A [`crate::GrassLayer`] frame call out of order: each frame is
+    /// `prepare`, `record_compute`, `record_occlusion`, `draw` (in the
+    /// host's pass), `end_frame`.
+    #[error("GrassLayer::{call} out of order: {expected}")]
+    FrameOrder {
+        /// The call.
+        call: &'static str,
+        /// What it needs first.
+        expected: &'static str,
+    },
     /// The GPU reported a validation or out-of-memory error for an operation.
     #[error("GPU error during {during}: {message}")]
     Gpu {

@@ -436,7 +436,9 @@ fn simulate(mut render: ResMut<GrassRender>, mut ctx: RenderContext) {
         return;
     }
     if let Some(layer) = render.layer.as_mut() {
-        layer.record_compute(ctx.command_encoder());
+        if let Err(e) = layer.record_compute(ctx.command_encoder()) {
+            warn!("sward: {e}");
+        }
     }
     render.cpu += start.elapsed();
 }
@@ -497,7 +499,11 @@ fn record_view(
         pass.set_viewport(p.x, p.y, s.x, s.y, vp.depth.start, vp.depth.end);
     }
     match which {
-        View::Main => layer.draw(&mut pass),
+        View::Main => {
+            if let Err(e) = layer.draw(&mut pass) {
+                warn!("sward: camera {entity}: {e}");
+            }
+        }
         View::Extra(id) => {
             let _ = layer.draw_view(id, &mut pass);
         }
@@ -512,7 +518,9 @@ fn end_frame(mut render: ResMut<GrassRender>, mut ctx: RenderContext, shared: Re
         return;
     };
     if prepared {
-        layer.end_frame(ctx.command_encoder());
+        if let Err(e) = layer.end_frame(ctx.command_encoder()) {
+            warn!("sward: {e}");
+        }
     }
     let latest = layer.latest_stats();
     let cpu_ms = (render.cpu + start.elapsed()).as_secs_f64() * 1e3;

@@ -329,6 +329,23 @@ struct PendingFrame {
     index: u64,
     stats: FrameStats,
     passes: std::sync::Arc<[&'static str]>,
+    /// How far the frame's calls got.
+    phase: FramePhase,
+    /// Whether `draw` (or `draw_quads`) ran.
+    drawn: std::cell::Cell<bool>,
+}
+
+/// A frame's calls so far, in their order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum FramePhase {
+    Prepared,
+    Computed,
+    Culled,
+}
+
+/// An [`Error::FrameOrder`] for `call`.
+fn out_of_order(call: &'static str, expected: &'static str) -> Error {
+    Error::FrameOrder { call, expected }
 }
 
 /// Bytes of a readback slot: pool counters, cull counters, timestamps.
@@ -640,6 +657,8 @@ impl GrassLayer {
                 ..Default::default()
             },
             passes: self.pass_names.clone(),
+            phase: FramePhase::Prepared,
+            drawn: std::cell::Cell::new(false),
         });
         self.frames += 1;
         Ok(())
@@ -687,10 +706,13 @@ impl GrassLayer {
     /// Records the layer's compute work into the host's encoder: a
     /// streamed field's new tiles, then the simulation's distance volumes
     /// and cube maps of new colliders, the collision and the recover pass. Call it every frame,
-    /// before [`GrassLayer::record_occlusion`].
-    pub fn record_compute(&mut self, encoder: &mut wgpu::CommandEncoder) {
-        if self.pending.is_none() {
-            return;
+    /// once, after [`GrassLayer::prepare`] and before [`GrassLayer::record_occlusion`];
+    /// otherwise it records nothing and is an [`Error::FrameOrder`].
+    pub fn record_compute(&mut self, encoder: &mut wgpu::CommandEncoder) -> Result<()> {
+        match self.pending.as_mut() {
+            Some(p) if p.phase == FramePhase::Prepared => p.phase = FramePhase::Computed,
+            Some(_) => return Err(out_of_order("record_compute", "once a frame, after prepare")),
+            None => return Err(out_of_order("record_compute", "after a successful prepare")),
         }
         if let Some(sim) = &mut self.sim {
             // Edited tiles' refined meshes go back before the tiles are made again.
@@ -711,21 +733,26 @@ impl GrassLayer {
             });
             shadow.record(&self.ctx.queue, encoder, casters);
         }
+        Ok(())
     }
 
     /// Records the culling into the host's encoder: the depth pyramid of
     /// `depth` (the host's depth after its opaque geometry; `None` turns
     /// occlusion culling off) and the cull kernels that fill the indirect
     /// draws. Call it outside any pass, before the pass that draws the
-    /// grass. `depth` must be a view of a 2D depth texture with the
+    /// grass, once a frame after [`GrassLayer::record_compute`] (else an
+    /// [`Error::FrameOrder`]). `depth` must be a view of a 2D depth texture with the
     /// layer's depth format and sample count and `TEXTURE_BINDING` usage.
     pub fn record_occlusion(
         &mut self,
         encoder: &mut wgpu::CommandEncoder,
         depth: Option<&wgpu::TextureView>,
     ) -> Result<()> {
-        if self.pending.is_none() {
-            return Ok(()); // no frame prepared (or its prepare failed): nothing to cull
+        match self.pending.as_ref().map(|p| p.phase) {
+            Some(FramePhase::Computed) => {}
+            Some(FramePhase::Prepared) => return Err(out_of_order("record_occlusion", "after record_compute")),
+            Some(FramePhase::Culled) => return Err(out_of_order("record_occlusion", "once a frame")),
+            None => return Err(out_of_order("record_occlusion", "after a successful prepare")),
         }
         let depth_only = match depth {
             Some(view) => Some(self.depth_only(view)?),
@@ -741,6 +768,9 @@ impl GrassLayer {
             &culling,
             with_sim,
         );
+        if let Some(p) = self.pending.as_mut() {
+            p.phase = FramePhase::Culled;
+        }
         Ok(())
     }
 
@@ -753,25 +783,37 @@ impl GrassLayer {
 
     /// Draws the grass (undeformed quads, then refined meshes) inside the
     /// host's render pass, depth-tested against what it drew there. The
-    /// pass must use the layer's [`Targets`].
-    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
-        self.draw_quads(pass);
-        self.draw_refined(pass);
+    /// pass must use the layer's [`Targets`]. After [`GrassLayer::record_occlusion`]
+    /// (else nothing is drawn and it is an [`Error::FrameOrder`]: the
+    /// indirect draws would hold another frame's culling).
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>) -> Result<()> {
+        self.draw_quads(pass)?;
+        self.draw_refined(pass)
     }
 
-    /// Draws the undeformed clumps only (a host that times the two apart).
-    /// Draws nothing when no frame was prepared since the last [`GrassLayer::end_frame`].
-    pub fn draw_quads(&self, pass: &mut wgpu::RenderPass<'_>) {
-        if self.pending.is_some() {
-            self.draw.draw_quads(pass);
+    /// The frame, when its culling is recorded (`call` names the draw).
+    fn culled_frame(&self, call: &'static str) -> Result<&PendingFrame> {
+        match self.pending.as_ref() {
+            Some(p) if p.phase == FramePhase::Culled => Ok(p),
+            Some(_) => Err(out_of_order(call, "after record_occlusion")),
+            None => Err(out_of_order(call, "after prepare, before end_frame")),
         }
     }
 
-    /// Draws the deformed clumps' refined meshes only (nothing without a prepared frame).
-    pub fn draw_refined(&self, pass: &mut wgpu::RenderPass<'_>) {
-        if self.pending.is_some() {
-            self.draw.draw_refined(pass, self.sim.as_ref());
-        }
+    /// Draws the undeformed clumps only (a host that times the two apart);
+    /// in the order [`GrassLayer::draw`] is.
+    pub fn draw_quads(&self, pass: &mut wgpu::RenderPass<'_>) -> Result<()> {
+        self.culled_frame("draw_quads")?.drawn.set(true);
+        self.draw.draw_quads(pass);
+        Ok(())
+    }
+
+    /// Draws the deformed clumps' refined meshes only; in the order
+    /// [`GrassLayer::draw`] is.
+    pub fn draw_refined(&self, pass: &mut wgpu::RenderPass<'_>) -> Result<()> {
+        self.culled_frame("draw_refined")?;
+        self.draw.draw_refined(pass, self.sim.as_ref());
+        Ok(())
     }
 
     /// Timestamp writes for one of the host's render passes, reported as
@@ -784,11 +826,13 @@ impl GrassLayer {
     /// Ends the frame in the host's encoder: resolves the timestamps and
     /// copies the counters into a readback slot (when all are still in
     /// flight, the oldest frame's statistics are given up for this one's).
-    /// Call after the last pass that drew grass, then submit.
-    pub fn end_frame(&mut self, encoder: &mut wgpu::CommandEncoder) {
+    /// Call after the last pass that drew grass, then submit. A frame whose
+    /// grass no pass drew reports no clumps drawn. Without a prepared frame
+    /// it records nothing and is an [`Error::FrameOrder`].
+    pub fn end_frame(&mut self, encoder: &mut wgpu::CommandEncoder) -> Result<()> {
         self.views.end_frame();
         let Some(mut pending) = self.pending.take() else {
-            return;
+            return Err(out_of_order("end_frame", "after prepare"));
         };
         // Frees the slots whose readback has arrived, so none is given up needlessly.
         self.harvest();
@@ -812,6 +856,7 @@ impl GrassLayer {
             pending.stats.grass_draws = 1;
         }
         self.ring.record(encoder, sources.into_iter().flatten(), pending);
+        Ok(())
     }
 
     /// Tells the layer that the encoder [`GrassLayer::end_frame`] ended the
@@ -882,7 +927,12 @@ impl GrassLayer {
             // kept one are refilled: the frame path allocates nothing.
             let passes_of = |s: Option<(u64, FrameStats)>| s.map(|(_, s)| s.passes).unwrap_or_default();
             let times = passes_of(latest.take());
+            let drawn = pending.drawn.get();
             let mut stats = decode(draw, timer, pending.stats, &pending.passes, bytes, times);
+            if !drawn {
+                // Culled, but no pass drew the grass.
+                (stats.drawn_clumps, stats.grass_draws) = (0, 0);
+            }
             let mut kept = match arrived.len() >= ARRIVED_KEPT {
                 true => passes_of(arrived.pop_front()),
                 false => Vec::new(),

@@ -298,6 +298,7 @@ fn bad_targets_and_inputs_are_errors_naming_them() {
     };
     h.layer.prepare(&good).unwrap();
     let mut enc = h.device.create_command_encoder(&Default::default());
+    h.layer.record_compute(&mut enc).unwrap();
     let e = h
         .layer
         .record_occlusion(&mut enc, Some(&one.create_view(&Default::default())))
@@ -353,4 +354,68 @@ fn readback_ring_keeps_the_newest_frames_without_waiting() {
         "every frame harvested or counted as given up"
     );
     assert_eq!(ring.in_flight(), 0);
+}
+
+/// Each frame is prepare, record_compute, record_occlusion, draw, end_frame:
+/// a call out of that order records nothing and is an error naming the
+/// order; a frame whose grass no pass drew reports no clumps drawn.
+#[test]
+fn calls_out_of_order_are_errors_naming_the_order() {
+    let Some(mut h) = host(TextureFormat::Rgba8UnormSrgb, DepthConvention::Standard, 1) else {
+        return;
+    };
+    let (view, proj, eye) = h.camera();
+    let input = sward::FrameInput {
+        view,
+        proj,
+        eye,
+        time: 0.0,
+        dt: 1.0 / 60.0,
+        ..Default::default()
+    };
+    let says = |r: sward::Result<()>, call: &str, order: &str| {
+        let e = r.expect_err(call).to_string();
+        assert!(e.contains(call) && e.contains(order), "{call}: {e}");
+    };
+    let mut enc = h.device.create_command_encoder(&Default::default());
+    says(
+        h.layer.record_compute(&mut enc),
+        "record_compute",
+        "after a successful prepare",
+    );
+    says(h.layer.end_frame(&mut enc), "end_frame", "after prepare");
+    h.layer.prepare(&input).unwrap();
+    says(
+        h.layer.record_occlusion(&mut enc, None),
+        "record_occlusion",
+        "after record_compute",
+    );
+    {
+        let mut pass = h.grass_pass(&mut enc);
+        says(h.layer.draw(&mut pass), "draw_quads", "after record_occlusion");
+    }
+    h.layer.record_compute(&mut enc).unwrap();
+    says(h.layer.record_compute(&mut enc), "record_compute", "once a frame");
+    h.layer.record_occlusion(&mut enc, None).unwrap();
+    says(
+        h.layer.record_occlusion(&mut enc, None),
+        "record_occlusion",
+        "once a frame",
+    );
+    // Ended without a draw: its statistics say nothing was drawn.
+    h.layer.end_frame(&mut enc).unwrap();
+    {
+        let mut pass = h.grass_pass(&mut enc);
+        says(h.layer.draw_refined(&mut pass), "draw_refined", "after prepare");
+    }
+    h.queue.submit([enc.finish()]);
+    h.layer.submitted();
+    let (frame, stats) = h.layer.wait_for_stats().unwrap();
+    assert_eq!(frame, 0);
+    assert_eq!((stats.drawn_clumps, stats.grass_draws), (0, 0), "{stats:?}");
+    // The same frame drawn counts its clumps.
+    h.frame(1).unwrap();
+    let (frame, stats) = h.layer.wait_for_stats().unwrap();
+    assert_eq!(frame, 1);
+    assert!(stats.drawn_clumps > 0, "{stats:?}");
 }

@@ -117,14 +117,14 @@ fn each_view_is_culled_and_drawn_with_its_own_camera() {
         layer.prepare(&input(main_cam, t)).unwrap();
         layer.prepare_view(other, &input(other_cam, t)).unwrap();
         let mut enc = ctx.device.create_command_encoder(&Default::default());
-        layer.record_compute(&mut enc);
+        layer.record_compute(&mut enc).unwrap();
         layer.record_occlusion(&mut enc, None).unwrap();
         layer.record_view_occlusion(other, &mut enc, None).unwrap();
-        layer.draw(&mut pass(&mut enc, &color[0], &depth[0]));
+        layer.draw(&mut pass(&mut enc, &color[0], &depth[0])).unwrap();
         layer
             .draw_view(other, &mut pass(&mut enc, &color[1], &depth[1]))
             .unwrap();
-        layer.end_frame(&mut enc);
+        layer.end_frame(&mut enc).unwrap();
         ctx.queue.submit([enc.finish()]);
         let (main_green, other_green) = (green(&ctx, &color[0]), green(&ctx, &color[1]));
         let (grass, sky) = if frame == 0 {
