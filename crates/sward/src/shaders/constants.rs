@@ -7,7 +7,8 @@
 pub const MAX_TOUCHING: u32 = 8;
 /// Metres outside the bounding sphere a vertex lands.
 pub const SPHERE_SKIN: f32 = 1e-3;
-/// Vertices stay this far above the clump's root when pushed down.
+/// Metres the free vertices stay above the ground (the heightfield under
+/// them, or the plane through the clump's root: [`crate::sim::ground`]).
 pub const GROUND_CLEARANCE: f32 = 0.01;
 /// Metres outside a collider's surface (by its distance volume) a pushed
 /// vertex lands.

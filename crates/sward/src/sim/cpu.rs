@@ -86,7 +86,8 @@ pub fn push_out(p: Vec3, col: &CpuCollider) -> Option<Vec3> {
 /// Metres outside the bounding sphere a vertex lands (`SPHERE_SKIN`).
 pub use crate::shaders::constants::SPHERE_SKIN;
 
-/// Vertices stay this far above the clump's root when pushed down.
+/// Metres the free vertices stay above the ground (the heightfield under
+/// them, or the plane through the clump's root: [`crate::sim::ground`]).
 pub use crate::shaders::constants::GROUND_CLEARANCE;
 
 /// Pushes the free vertices out of the colliders; a pushed vertex stays
