@@ -43,6 +43,7 @@ use crate::visibility::gpu_types::CullCounters;
 use crate::visibility::{CullConfig, CullStats, VisibilityPass};
 use crate::{Error, Field, FieldConfig, GpuContext, Result, Scene, SimConfig, SimStats, Simulation, Wind};
 use glam::{Mat4, Vec3};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// How the layer simulates and draws.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -331,9 +332,15 @@ struct PendingFrame {
     passes: std::sync::Arc<[&'static str]>,
     /// How far the frame's calls got.
     phase: FramePhase,
-    /// Whether `draw` (or `draw_quads`) ran.
-    drawn: std::cell::Cell<bool>,
+    /// Whether `draw` (or `draw_quads`) ran (atomic: the layer is `Sync`).
+    drawn: AtomicBool,
 }
+
+/// Hosts keep the layer where threads share it (Bevy's render world).
+const _: () = {
+    const fn shared<T: Send + Sync>() {}
+    shared::<GrassLayer>();
+};
 
 /// A frame's calls so far, in their order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -658,7 +665,7 @@ impl GrassLayer {
             },
             passes: self.pass_names.clone(),
             phase: FramePhase::Prepared,
-            drawn: std::cell::Cell::new(false),
+            drawn: AtomicBool::new(false),
         });
         self.frames += 1;
         Ok(())
@@ -803,7 +810,7 @@ impl GrassLayer {
     /// Draws the undeformed clumps only (a host that times the two apart);
     /// in the order [`GrassLayer::draw`] is.
     pub fn draw_quads(&self, pass: &mut wgpu::RenderPass<'_>) -> Result<()> {
-        self.culled_frame("draw_quads")?.drawn.set(true);
+        self.culled_frame("draw_quads")?.drawn.store(true, Ordering::Relaxed);
         self.draw.draw_quads(pass);
         Ok(())
     }
@@ -927,7 +934,7 @@ impl GrassLayer {
             // kept one are refilled: the frame path allocates nothing.
             let passes_of = |s: Option<(u64, FrameStats)>| s.map(|(_, s)| s.passes).unwrap_or_default();
             let times = passes_of(latest.take());
-            let drawn = pending.drawn.get();
+            let drawn = pending.drawn.load(Ordering::Relaxed);
             let mut stats = decode(draw, timer, pending.stats, &pending.passes, bytes, times);
             if !drawn {
                 // Culled, but no pass drew the grass.
