@@ -6,9 +6,14 @@
 use super::{draw::GrassDraw, FrameInput, GrassLayer, Targets};
 use crate::{Error, Result};
 
-/// Handle of an extra view of a [`GrassLayer`] ([`GrassLayer::add_view`]).
+/// Handle of an extra view of a [`GrassLayer`] ([`GrassLayer::add_view`]):
+/// its slot and the slot's generation, so the id of a removed view is an
+/// error even after another view takes its slot.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct ViewId(u32);
+pub struct ViewId {
+    index: u32,
+    generation: u32,
+}
 
 pub(super) struct ExtraView {
     draw: GrassDraw,
@@ -19,10 +24,12 @@ pub(super) struct ExtraView {
     prepared: bool,
 }
 
-/// The extra views by id; a removed one leaves `None` for the next to reuse.
+/// The extra views by id; a removed one leaves `None` for the next to
+/// reuse, and its slot's generation goes up.
 #[derive(Default)]
 pub(super) struct ExtraViews {
     slots: Vec<Option<ExtraView>>,
+    generations: Vec<u32>,
 }
 
 impl ExtraViews {
@@ -36,18 +43,20 @@ impl ExtraViews {
         }
     }
 
+    /// Whether `id` names the view now in its slot.
+    fn current(&self, id: ViewId) -> bool {
+        self.generations.get(id.index as usize) == Some(&id.generation)
+    }
+
     fn get(&self, id: ViewId) -> Result<&ExtraView> {
-        self.slots
-            .get(id.0 as usize)
-            .and_then(Option::as_ref)
-            .ok_or_else(|| no_view(id))
+        let slot = self.slots.get(id.index as usize).and_then(Option::as_ref);
+        slot.filter(|_| self.current(id)).ok_or_else(|| no_view(id))
     }
 
     fn get_mut(&mut self, id: ViewId) -> Result<&mut ExtraView> {
-        self.slots
-            .get_mut(id.0 as usize)
-            .and_then(Option::as_mut)
-            .ok_or_else(|| no_view(id))
+        let current = self.current(id);
+        let slot = self.slots.get_mut(id.index as usize).and_then(Option::as_mut);
+        slot.filter(|_| current).ok_or_else(|| no_view(id))
     }
 
     /// Replaces every view's drawing part with `make(its targets)`; on an
@@ -70,7 +79,13 @@ impl ExtraViews {
 }
 
 fn no_view(id: ViewId) -> Error {
-    Error::invalid("view", format!("no view {} (GrassLayer::add_view)", id.0))
+    Error::invalid(
+        "view",
+        format!(
+            "no view {} of generation {} (removed, or not from GrassLayer::add_view)",
+            id.index, id.generation
+        ),
+    )
 }
 
 /// The depth-only view of the texture of `view` (a host's depth), cached
@@ -122,24 +137,30 @@ impl GrassLayer {
             depth: None,
             prepared: false,
         });
-        let slots = &mut self.views.slots;
-        let index = match slots.iter().position(Option::is_none) {
+        let views = &mut self.views;
+        let index = match views.slots.iter().position(Option::is_none) {
             Some(i) => {
-                slots[i] = view;
+                views.slots[i] = view;
                 i
             }
             None => {
-                slots.push(view);
-                slots.len() - 1
+                views.slots.push(view);
+                views.generations.push(0);
+                views.slots.len() - 1
             }
         };
-        Ok(ViewId(index as u32))
+        Ok(ViewId {
+            index: index as u32,
+            generation: views.generations[index],
+        })
     }
 
-    /// Removes an extra view.
+    /// Removes an extra view; its id is an error from then on.
     pub fn remove_view(&mut self, id: ViewId) -> Result<()> {
         self.views.get(id)?;
-        self.views.slots[id.0 as usize] = None;
+        let i = id.index as usize;
+        self.views.slots[i] = None;
+        self.views.generations[i] += 1;
         Ok(())
     }
 

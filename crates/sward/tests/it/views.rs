@@ -147,4 +147,14 @@ fn each_view_is_culled_and_drawn_with_its_own_camera() {
         .draw_view(other, &mut pass(&mut enc, &color[1], &depth[1]))
         .is_err());
     assert!(layer.record_view_occlusion(other, &mut enc, None).is_err());
+    // A new view takes the removed one's slot: the old id still names
+    // nothing, the new one its own view.
+    let again = layer.add_view(targets).unwrap();
+    assert_ne!(again, other, "a reused slot gets a new generation");
+    let e = layer.view_targets(other).unwrap_err().to_string();
+    assert!(e.contains("removed"), "{e}");
+    assert!(layer.prepare_view(other, &input(&at_grass, 0.0)).is_err());
+    assert!(layer.remove_view(other).is_err());
+    assert_eq!(layer.view_targets(again).unwrap(), &targets);
+    layer.remove_view(again).unwrap();
 }
