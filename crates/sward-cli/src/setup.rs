@@ -254,7 +254,15 @@ impl World {
         if let Some(v) = &self.volumes {
             renderer.set_lighting(ctx, v);
         }
-        self.layer.reconfigure(renderer.layer_targets(), config.layer)?;
+        // The layer's own field, simulation and shadows: reconfigure keeps them.
+        let own = self.layer.config();
+        let layer = sward::LayerConfig {
+            field: own.field,
+            sim: own.sim,
+            shadows: own.shadows,
+            ..config.layer
+        };
+        self.layer.reconfigure(renderer.layer_targets(), layer)?;
         self.renderer = renderer;
         Ok(())
     }

@@ -490,10 +490,26 @@ impl GrassLayer {
 
     /// Rebuilds the drawing part for new targets or drawing options (MSAA,
     /// culling, alpha-to-coverage, tessellation); field and simulation
-    /// state are kept. `config.field` and `config.sim` are ignored. Extra
-    /// views keep their targets and take the new options. On error the old
-    /// drawing part stays.
+    /// state are kept. It cannot change `config.field`, `config.sim` or
+    /// `config.shadows` (make a new layer for those): where they differ
+    /// from the layer's, the layer's are kept and a warning names them.
+    /// Extra views keep their targets and take the new options. On error
+    /// the old drawing part stays.
     pub fn reconfigure(&mut self, targets: Targets, config: LayerConfig) -> Result<()> {
+        let kept: Vec<&str> = [
+            (config.field != self.config.field, "field"),
+            (config.sim != self.config.sim, "sim"),
+            (config.shadows != self.config.shadows, "shadows"),
+        ]
+        .into_iter()
+        .filter_map(|(differs, name)| differs.then_some(name))
+        .collect();
+        if !kept.is_empty() {
+            log::warn!(
+                "GrassLayer::reconfigure cannot change LayerConfig::{{{}}}: the layer keeps its own (make a new layer to change them)",
+                kept.join(", ")
+            );
+        }
         let config = LayerConfig {
             field: self.config.field,
             sim: self.config.sim,
