@@ -4,8 +4,9 @@
 # default meadow, the herd) and the frame loop's CPU, each with the binary
 # before (OLD) and after (NEW) one after the other; then, with NEW only,
 # the contact sweep's default-model cases, the cube-map cases of the same
-# shapes (the collision pass's time to compare) and the arch at finer
-# volumes (issue 31).
+# shapes (the collision pass's time to compare: issue 31's goal is at most
+# 1.5x), the arch at every shape's finer volumes and the coarse volumes
+# only (issue 31).
 # Usage: bench/session_gpu.sh NEW OLD [PART]; PART: terrain, contact or
 # both (default). Results in $OUT.
 set -uo pipefail
@@ -34,6 +35,7 @@ if [ "$part" != terrain ]; then
   cases="$cases;=box yawed 30 deg, sliding;=sphere at 10 m/s, rolling"
   cases="$cases;=sphere r 0.5 m, rolling 1.5 m/s, cube maps;=box 1 x 0.8 x 1 m, sliding 1.5 m/s, cube maps"
   cases="$cases;=scenes/arch.obj (concave), sliding, cube maps;=arch, 64³ voxels;=arch, 96³ voxels;=arch, 128³ voxels"
+  cases="$cases;=arch, 32³ voxels only;=torus, 32³ voxels only"
   "$new" bench --only contact --cases "$cases" --out /tmp/contact >/tmp/contact.txt 2>&1 || tail -5 /tmp/contact.txt | tee -a "$log"
   cat /tmp/contact/bench.md >>"$log"
 fi
