@@ -293,7 +293,7 @@ fn build_variant(ctx: &GpuContext, a: &BenchArgs, v: &Variant) -> Result<Bench> 
     };
     let volumes = sward::lighting::bake(ctx, &scene, &lighting)?;
     renderer.set_lighting(ctx, &volumes);
-    layer.set_lighting(&volumes);
+    layer.set_volumes(&volumes);
     for c in &scene.colliders {
         let mesh = match v.contact.as_ref().and_then(|c| c.map_mesh.clone()) {
             Some(m) => m,

@@ -532,7 +532,7 @@ pub fn build(ctx: &GpuContext, a: &SceneArgs, o: &SetupOptions) -> Result<World>
     let volumes = if a.lighting == LightingMode::Volumes {
         let volumes = bake_lighting(ctx, &scene, &lc)?;
         renderer.set_lighting(ctx, &volumes);
-        layer.set_lighting(&volumes);
+        layer.set_volumes(&volumes);
         Some(volumes)
     } else {
         None

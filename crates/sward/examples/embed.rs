@@ -140,7 +140,7 @@ impl Host {
             p.draw(0..42, 0..1);
         }
         // Occlusion culling reads the host's depth after its opaque geometry.
-        self.layer.record_occlusion(&mut enc, self.occlusion.then_some(depth))?;
+        self.layer.record_culling(&mut enc, self.occlusion.then_some(depth))?;
         {
             let mut p = begin_pass(&mut enc, color, msaa.then_some(resolved), depth, None);
             if self.draw_grass {

@@ -193,7 +193,7 @@ impl Renderer {
     /// Recreates the frame targets at `width` x `height` (a resized window);
     /// the pipelines do not depend on the size and are kept. On error (zero
     /// or too large) the old targets stay. The layer follows the new depth
-    /// target at its next [`GrassLayer::record_occlusion`].
+    /// target at its next [`GrassLayer::record_culling`].
     pub fn resize(&mut self, ctx: &GpuContext, width: u32, height: u32) -> Result<()> {
         if (width, height) == (self.config.width, self.config.height) {
             return Ok(());
@@ -205,7 +205,7 @@ impl Renderer {
     }
 
     /// Lights terrain and meshes from baked volumes (§6.1); give the layer
-    /// the same volumes ([`GrassLayer::set_lighting`]).
+    /// the same volumes ([`GrassLayer::set_volumes`]).
     pub fn set_lighting(&mut self, ctx: &GpuContext, volumes: &crate::lighting::LightingVolumes) {
         self.lighting.set(&ctx.device, volumes);
     }
@@ -273,7 +273,7 @@ impl Renderer {
         layer.record_compute(&mut enc)?;
         self.record_meshes(ctx, &mut enc, layer, camera);
         let depth = self.targets.depth_sampleable.then_some(&self.targets.depth);
-        layer.record_occlusion(&mut enc, depth)?;
+        layer.record_culling(&mut enc, depth)?;
         let lines = match (options.debug_tiles, layer.simulation()) {
             (true, Some(sim)) => debug::TileOverlay::lines(layer.field(), sim),
             _ => Vec::new(),

@@ -167,7 +167,7 @@ pub enum Error {
         suggest: u64,
     },
     /// A [`crate::GrassLayer`] frame call out of order: each frame is
-    /// `prepare`, `record_compute`, `record_occlusion`, `draw` (in the
+    /// `prepare`, `record_compute`, `record_culling`, `draw` (in the
     /// host's pass), `end_frame`.
     #[error("GrassLayer::{call} out of order: {expected}")]
     FrameOrder {

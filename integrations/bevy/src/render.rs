@@ -259,7 +259,7 @@ fn prepare_views(
     // Between the layer's frames: edits, then the probes' answers.
     crate::edit::apply_and_answer(layer, edits, answers, &state.probes);
     layer.set_wind(frame.wind);
-    layer.set_sun_and_sky(lighting(&frame, main_camera.exposure));
+    layer.set_lighting(lighting(&frame, main_camera.exposure));
     if let Err(e) = layer.prepare(&frame_input(main_view, &frame)) {
         warn_once(&mut state.logged, format!("the main camera's frame was rejected: {e}"));
         return;
@@ -474,8 +474,8 @@ fn record_view(
     let encoder = ctx.command_encoder();
     let occlusion = sampleable.then_some(depth_view);
     let culled = match which {
-        View::Main => layer.record_occlusion(encoder, occlusion),
-        View::Extra(id) => layer.record_view_occlusion(id, encoder, occlusion),
+        View::Main => layer.record_culling(encoder, occlusion),
+        View::Extra(id) => layer.record_view_culling(id, encoder, occlusion),
     };
     if let Err(e) = culled {
         warn!("sward: camera {entity}: {e}");

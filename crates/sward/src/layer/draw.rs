@@ -117,7 +117,7 @@ impl GrassDraw {
         })
     }
 
-    pub fn set_lighting(&mut self, device: &wgpu::Device, volumes: &crate::lighting::LightingVolumes) {
+    pub fn set_volumes(&mut self, device: &wgpu::Device, volumes: &crate::lighting::LightingVolumes) {
         self.lighting.set(device, volumes);
     }
 

@@ -5,7 +5,7 @@
 //! layer.prepare(&FrameInput { view, proj, eye, time, dt, .. })?; // CPU: coarse phase, uploads
 //! layer.record_compute(&mut encoder);                            // distance volumes, collision, recover
 //! // the host draws its opaque geometry, then
-//! layer.record_occlusion(&mut encoder, Some(&depth_view))?;      // depth pyramid, culling
+//! layer.record_culling(&mut encoder, Some(&depth_view))?;      // depth pyramid, culling
 //! layer.draw(&mut pass);                                         // inside the host's pass
 //! layer.end_frame(&mut encoder);                                 // counters to the readback ring
 //! queue.submit([encoder.finish()]);
@@ -69,7 +69,7 @@ pub struct LayerConfig {
     /// drawn with the fewest segments that keep one along its height within
     /// this many pixels, down to a single quad far off; 0 draws every one
     /// at the full `refined_tessellation`. Needs [`FrameInput::viewport_size`]
-    /// or a depth for [`GrassLayer::record_occlusion`] to know the frame's size.
+    /// or a depth for [`GrassLayer::record_culling`] to know the frame's size.
     pub refined_segment_pixels: f32,
     /// GPU-driven culling and distance LOD, or the paper's tiles.
     pub culling: CullConfig,
@@ -566,17 +566,17 @@ impl GrassLayer {
     }
 
     /// Lights the grass from baked volumes (§6.1) instead of the constant ambient.
-    pub fn set_lighting(&mut self, volumes: &LightingVolumes) {
-        self.draw.set_lighting(&self.ctx.device, volumes);
+    pub fn set_volumes(&mut self, volumes: &LightingVolumes) {
+        self.draw.set_volumes(&self.ctx.device, volumes);
         for view in self.views.each_mut() {
-            view.set_lighting(&self.ctx.device, volumes);
+            view.set_volumes(&self.ctx.device, volumes);
         }
         self.volumes = Some(volumes.clone());
     }
 
     /// Replaces the sun, ambient, sky and fog the grass is lit with (the
     /// scene's at creation), from the next prepared frame.
-    pub fn set_sun_and_sky(&mut self, lighting: Lighting) {
+    pub fn set_lighting(&mut self, lighting: Lighting) {
         self.lighting = lighting;
     }
 
@@ -729,7 +729,7 @@ impl GrassLayer {
     /// Records the layer's compute work into the host's encoder: a
     /// streamed field's new tiles, then the simulation's distance volumes
     /// and cube maps of new colliders, the collision and the recover pass. Call it every frame,
-    /// once, after [`GrassLayer::prepare`] and before [`GrassLayer::record_occlusion`];
+    /// once, after [`GrassLayer::prepare`] and before [`GrassLayer::record_culling`];
     /// otherwise it records nothing and is an [`Error::FrameOrder`].
     pub fn record_compute(&mut self, encoder: &mut wgpu::CommandEncoder) -> Result<()> {
         match self.pending.as_mut() {
@@ -766,16 +766,16 @@ impl GrassLayer {
     /// grass, once a frame after [`GrassLayer::record_compute`] (else an
     /// [`Error::FrameOrder`]). `depth` must be a view of a 2D depth texture with the
     /// layer's depth format and sample count and `TEXTURE_BINDING` usage.
-    pub fn record_occlusion(
+    pub fn record_culling(
         &mut self,
         encoder: &mut wgpu::CommandEncoder,
         depth: Option<&wgpu::TextureView>,
     ) -> Result<()> {
         match self.pending.as_ref().map(|p| p.phase) {
             Some(FramePhase::Computed) => {}
-            Some(FramePhase::Prepared) => return Err(out_of_order("record_occlusion", "after record_compute")),
-            Some(FramePhase::Culled) => return Err(out_of_order("record_occlusion", "once a frame")),
-            None => return Err(out_of_order("record_occlusion", "after a successful prepare")),
+            Some(FramePhase::Prepared) => return Err(out_of_order("record_culling", "after record_compute")),
+            Some(FramePhase::Culled) => return Err(out_of_order("record_culling", "once a frame")),
+            None => return Err(out_of_order("record_culling", "after a successful prepare")),
         }
         let depth_only = match depth {
             Some(view) => Some(self.depth_only(view)?),
@@ -806,7 +806,7 @@ impl GrassLayer {
 
     /// Draws the grass (undeformed quads, then refined meshes) inside the
     /// host's render pass, depth-tested against what it drew there. The
-    /// pass must use the layer's [`Targets`]. After [`GrassLayer::record_occlusion`]
+    /// pass must use the layer's [`Targets`]. After [`GrassLayer::record_culling`]
     /// (else nothing is drawn and it is an [`Error::FrameOrder`]: the
     /// indirect draws would hold another frame's culling).
     pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>) -> Result<()> {
@@ -818,7 +818,7 @@ impl GrassLayer {
     fn culled_frame(&self, call: &'static str) -> Result<&PendingFrame> {
         match self.pending.as_ref() {
             Some(p) if p.phase == FramePhase::Culled => Ok(p),
-            Some(_) => Err(out_of_order(call, "after record_occlusion")),
+            Some(_) => Err(out_of_order(call, "after record_culling")),
             None => Err(out_of_order(call, "after prepare, before end_frame")),
         }
     }
@@ -1038,7 +1038,7 @@ fn no_sim(what: &str) -> Error {
 /// Binds `volumes` and `shadow` to a new draw half.
 fn attach(ctx: &GpuContext, volumes: Option<&LightingVolumes>, shadow: Option<&ShadowMap>, draw: &mut draw::GrassDraw) {
     if let Some(v) = volumes {
-        draw.set_lighting(&ctx.device, v);
+        draw.set_volumes(&ctx.device, v);
     }
     if let Some(s) = shadow {
         draw.set_shadow_map(&ctx.device, s.view());

@@ -200,8 +200,8 @@ impl GrassLayer {
         Ok(())
     }
 
-    /// [`GrassLayer::record_occlusion`] for an extra view, with its depth.
-    pub fn record_view_occlusion(
+    /// [`GrassLayer::record_culling`] for an extra view, with its depth.
+    pub fn record_view_culling(
         &mut self,
         id: ViewId,
         encoder: &mut wgpu::CommandEncoder,

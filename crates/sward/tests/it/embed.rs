@@ -301,7 +301,7 @@ fn bad_targets_and_inputs_are_errors_naming_them() {
     h.layer.record_compute(&mut enc).unwrap();
     let e = h
         .layer
-        .record_occlusion(&mut enc, Some(&one.create_view(&Default::default())))
+        .record_culling(&mut enc, Some(&one.create_view(&Default::default())))
         .unwrap_err()
         .to_string();
     assert!(e.contains("1 samples") && e.contains("Depth32Float"), "{e}");
@@ -356,7 +356,7 @@ fn readback_ring_keeps_the_newest_frames_without_waiting() {
     assert_eq!(ring.in_flight(), 0);
 }
 
-/// Each frame is prepare, record_compute, record_occlusion, draw, end_frame:
+/// Each frame is prepare, record_compute, record_culling, draw, end_frame:
 /// a call out of that order records nothing and is an error naming the
 /// order; a frame whose grass no pass drew reports no clumps drawn.
 #[test]
@@ -386,22 +386,18 @@ fn calls_out_of_order_are_errors_naming_the_order() {
     says(h.layer.end_frame(&mut enc), "end_frame", "after prepare");
     h.layer.prepare(&input).unwrap();
     says(
-        h.layer.record_occlusion(&mut enc, None),
-        "record_occlusion",
+        h.layer.record_culling(&mut enc, None),
+        "record_culling",
         "after record_compute",
     );
     {
         let mut pass = h.grass_pass(&mut enc);
-        says(h.layer.draw(&mut pass), "draw_quads", "after record_occlusion");
+        says(h.layer.draw(&mut pass), "draw_quads", "after record_culling");
     }
     h.layer.record_compute(&mut enc).unwrap();
     says(h.layer.record_compute(&mut enc), "record_compute", "once a frame");
-    h.layer.record_occlusion(&mut enc, None).unwrap();
-    says(
-        h.layer.record_occlusion(&mut enc, None),
-        "record_occlusion",
-        "once a frame",
-    );
+    h.layer.record_culling(&mut enc, None).unwrap();
+    says(h.layer.record_culling(&mut enc, None), "record_culling", "once a frame");
     // Ended without a draw: its statistics say nothing was drawn.
     h.layer.end_frame(&mut enc).unwrap();
     {

@@ -66,7 +66,7 @@ fn render_camera(
         };
         let volumes = sward::lighting::bake(ctx, &scene, &lc).unwrap();
         r.set_lighting(ctx, &volumes);
-        layer.set_lighting(&volumes);
+        layer.set_volumes(&volumes);
     }
     let camera = scene.camera(camera).unwrap();
     common::render(ctx, &scene, &mut r, &mut layer, &camera, 1.5, Default::default());

@@ -118,8 +118,8 @@ fn each_view_is_culled_and_drawn_with_its_own_camera() {
         layer.prepare_view(other, &input(other_cam, t)).unwrap();
         let mut enc = ctx.device.create_command_encoder(&Default::default());
         layer.record_compute(&mut enc).unwrap();
-        layer.record_occlusion(&mut enc, None).unwrap();
-        layer.record_view_occlusion(other, &mut enc, None).unwrap();
+        layer.record_culling(&mut enc, None).unwrap();
+        layer.record_view_culling(other, &mut enc, None).unwrap();
         layer.draw(&mut pass(&mut enc, &color[0], &depth[0])).unwrap();
         layer
             .draw_view(other, &mut pass(&mut enc, &color[1], &depth[1]))
@@ -146,7 +146,7 @@ fn each_view_is_culled_and_drawn_with_its_own_camera() {
     assert!(layer
         .draw_view(other, &mut pass(&mut enc, &color[1], &depth[1]))
         .is_err());
-    assert!(layer.record_view_occlusion(other, &mut enc, None).is_err());
+    assert!(layer.record_view_culling(other, &mut enc, None).is_err());
     // A new view takes the removed one's slot: the old id still names
     // nothing, the new one its own view.
     let again = layer.add_view(targets).unwrap();
