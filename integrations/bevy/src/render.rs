@@ -199,6 +199,8 @@ fn frame_input(view: &ExtractedView, frame: &FrameData) -> FrameInput {
 
 type CameraItem<'a> = (Entity, &'a ExtractedCamera, &'a ExtractedView, &'a ViewTarget, &'a Msaa);
 
+// A Bevy system: its parameters are the resources and queries it reads.
+#[allow(clippy::too_many_arguments)]
 fn prepare(
     mut render: ResMut<GrassRender>,
     device: Res<RenderDevice>,
