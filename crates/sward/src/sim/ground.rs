@@ -10,7 +10,6 @@
 
 use crate::gpu::GpuContext;
 use crate::scene::terrain::Terrain;
-use crate::sim::gpu_types::SimParams;
 use crate::Result;
 use glam::{Vec2, Vec3};
 use std::borrow::Cow;
@@ -35,18 +34,6 @@ pub fn fitted(terrain: &Terrain, max_side: u32) -> Result<Cow<'_, Terrain>> {
         }
     }
     Terrain::from_heights(terrain.origin, terrain.size, res, heights).map(Cow::Owned)
-}
-
-/// Writes the heightfield's placement into the collision's parameters.
-pub fn describe(params: &mut SimParams, ground: Option<&Terrain>) {
-    let Some(t) = ground else {
-        params.ground = 0;
-        return;
-    };
-    params.ground_min = t.origin.to_array();
-    params.ground_size = t.size.to_array();
-    params.ground_res = [t.resolution.0, t.resolution.1];
-    params.ground = 1;
 }
 
 /// The heights as a texture (`ground_heights`, binding 11 of the

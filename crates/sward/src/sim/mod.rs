@@ -809,23 +809,15 @@ impl Simulation {
     pub fn set_ground(&mut self, ctx: &GpuContext, terrain: &crate::Terrain) -> Result<()> {
         let t = ground::fitted(terrain, ctx.device.limits().max_texture_dimension_2d)?;
         let (_, view) = ground::texture(ctx, Some(&t))?;
-        let mut p = SimParams::default();
-        ground::describe(&mut p, Some(&t));
         self.ground = Some(GroundPlacement {
-            min: p.ground_min,
-            size: p.ground_size,
-            res: p.ground_res,
+            min: t.origin.to_array(),
+            size: t.size.to_array(),
+            res: [t.resolution.0, t.resolution.1],
         });
         self.ground_view = view;
         self.collide.group = None;
         self.recover.group = None;
         Ok(())
-    }
-
-    /// Whether the collision keeps vertices above a heightfield
-    /// ([`Simulation::set_ground`]).
-    pub fn has_ground(&self) -> bool {
-        self.ground.is_some()
     }
 
     /// The bind groups of both passes (made again when a work list grew).

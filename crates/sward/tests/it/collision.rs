@@ -14,10 +14,12 @@ use sward::{Clump, Field, FieldConfig, GpuContext, LayoutMaps, Scene, SimConfig,
 
 /// Flat 12 m meadow, dense, with the given wind strength.
 pub(crate) fn meadow(ctx: &GpuContext, seed: u32, wind: f32) -> (Scene, Field) {
-    let mut scene = common::scene_with(
-        Terrain::flat(Vec2::splat(12.0)).unwrap(),
-        LayoutMaps::uniform((16, 16), 1.0, Vec3::Y, 0.5),
-    );
+    meadow_on(ctx, seed, wind, Terrain::flat(Vec2::splat(12.0)).unwrap())
+}
+
+/// A dense meadow over `terrain`, with the given wind strength.
+pub(crate) fn meadow_on(ctx: &GpuContext, seed: u32, wind: f32, terrain: Terrain) -> (Scene, Field) {
+    let mut scene = common::scene_with(terrain, LayoutMaps::uniform((16, 16), 1.0, Vec3::Y, 0.5));
     scene.wind.strength = wind;
     let config = FieldConfig {
         density: 24.0,

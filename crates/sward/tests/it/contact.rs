@@ -7,13 +7,13 @@
 //! replayed on the CPU port too. The box and the arch cross rough hills
 //! too, where the ground bends away within a blade's reach.
 
-use crate::collision::{cpu_colliders, meadow, meshes_by_clump, replay_and_compare, sim_with};
+use crate::collision::{cpu_colliders, meadow, meadow_on, meshes_by_clump, replay_and_compare, sim_with};
 use crate::common;
 use glam::{Quat, Vec2, Vec3};
 use sward::base::collider::{ColliderMesh, RigidTransform};
 use sward::scene::motion::Shape;
 use sward::sim::cpu::GROUND_CLEARANCE;
-use sward::{Field, FieldConfig, GpuContext, LayoutMaps, Scene, SimConfig, Terrain};
+use sward::{GpuContext, SimConfig, Terrain};
 
 /// A shape, how high its centre rests above the ground, its scale,
 /// whether it rolls (a ball) or slides, and the amplitude of the hills it
@@ -25,23 +25,6 @@ struct Case {
     scale: f32,
     rolls: bool,
     hills: f32,
-}
-
-/// A 12 m meadow on the default rolling hills of amplitude `hills`: over
-/// a few metres their finest octave bends the ground by centimetres under
-/// a blade.
-fn meadow_on_hills(ctx: &GpuContext, seed: u32, hills: f32) -> (Scene, Field) {
-    let terrain = Terrain::rolling_hills(Vec2::splat(12.0), hills, 97, seed).unwrap();
-    let mut scene = common::scene_with(terrain, LayoutMaps::uniform((16, 16), 1.0, Vec3::Y, 0.5));
-    scene.wind.strength = 0.3;
-    let config = FieldConfig {
-        density: 24.0,
-        tile_size: 2.0,
-        seed,
-        ..Default::default()
-    };
-    let field = Field::generate(ctx, &scene, &config, 4).unwrap();
-    (scene, field)
 }
 
 /// What the last step left: vertices of the clumps in contact, those more
@@ -59,9 +42,16 @@ struct Contact {
 
 fn cross(ctx: &GpuContext, case: &Case, seed: u32) -> Contact {
     let mut r = common::random_stream(seed);
+    // Over rough hills (the default rolling hills at amplitude `hills`) the
+    // finest octave bends the ground by centimetres under a blade.
     let (scene, field) = match case.hills {
         0.0 => meadow(ctx, seed, 0.3),
-        h => meadow_on_hills(ctx, seed, h),
+        h => meadow_on(
+            ctx,
+            seed,
+            0.3,
+            Terrain::rolling_hills(Vec2::splat(12.0), h, 97, seed).unwrap(),
+        ),
     };
     let ground = (case.hills != 0.0).then_some(&scene.terrain);
     let config = SimConfig::default();
